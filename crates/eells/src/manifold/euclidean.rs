@@ -1,0 +1,75 @@
+//! N = R^p, the flat case: the Eells energy (1) is the classical thin-plate energy.
+
+use super::{check_finite, Manifold};
+
+/// Euclidean space R^p. Values are p plain numbers; every operation is the identity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Euclidean {
+    dim: usize,
+}
+
+impl Euclidean {
+    /// R^dim; `dim` ≥ 1 (checked by the problem builder, which names the field).
+    pub fn new(dim: usize) -> Self {
+        Euclidean { dim }
+    }
+}
+
+impl Manifold for Euclidean {
+    fn ambient_dim(&self) -> usize {
+        self.dim
+    }
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn natural_dim(&self) -> usize {
+        self.dim
+    }
+    fn name(&self) -> String {
+        format!("euclidean R^{}", self.dim)
+    }
+    fn project(&self, x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(x);
+    }
+    fn tangent_basis(&self, _x: &[f64], basis: &mut [f64]) {
+        let p = self.dim;
+        basis.iter_mut().for_each(|b| *b = 0.0);
+        for i in 0..p {
+            basis[i * p + i] = 1.0;
+        }
+    }
+    fn log(&self, x: &[f64], y: &[f64], v: &mut [f64]) {
+        for i in 0..self.dim {
+            v[i] = y[i] - x[i];
+        }
+    }
+    fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        for i in 0..self.dim {
+            out[i] = x[i] + v[i];
+        }
+    }
+    fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
+        check_finite(natural)?;
+        out.copy_from_slice(natural);
+        Ok(())
+    }
+    fn to_natural(&self, x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(x);
+    }
+    fn second_fundamental_form(&self, _x: &[f64], _u: &[f64], _v: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+    }
+    fn projector_derivative(&self, _x: &[f64], _u: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+    }
+    fn projector_second_derivative(&self, _x: &[f64], _u: &[f64], _v: &[f64], out: &mut [f64]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+    }
+    fn project_jacobian(&self, _z: &[f64], out: &mut [f64]) {
+        let p = self.dim;
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for i in 0..p {
+            out[i * p + i] = 1.0;
+        }
+    }
+}
