@@ -28,6 +28,9 @@ impl Manifold for Euclidean {
     fn name(&self) -> String {
         format!("euclidean R^{}", self.dim)
     }
+    fn is_flat(&self) -> bool {
+        true
+    }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
     }

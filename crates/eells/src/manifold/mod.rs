@@ -205,6 +205,11 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         }
     }
 
+    /// Whether N is flat and affine (R^p): all curvature terms vanish and the solver skips them.
+    fn is_flat(&self) -> bool {
+        false
+    }
+
     /// Distance of any z ∈ R^p from N, |z − π(z)|.
     fn distance_from(&self, z: &[f64]) -> f64 {
         let mut y = vec![0.0; self.ambient_dim()];
