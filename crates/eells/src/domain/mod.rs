@@ -1,0 +1,354 @@
+//! Input domains M: regular grids over intervals, rectangles, circles (and boxes).
+//!
+//! A [`Grid`] is a tensor product of one to three [`Axis`] values. Each axis is either a closed
+//! interval [lo, hi] sampled at `points` nodes with spacing h = (hi − lo)/(points − 1), or a
+//! periodic parameter t ∈ [0, 1) sampled at `points` nodes t_k = k/points (spacing 1/points,
+//! no boundary). Nodes are numbered with the **first axis fastest**: node (i, j, k) has index
+//! i + n₀ (j + n₁ k). Everything downstream (stencils, interpolation, the unknown vector)
+//! works on any number of axes, so a 3-D box is one more constructor, not a rewrite.
+
+use crate::error::{Error, Result};
+
+/// Largest number of grid nodes accepted (2^31, far above what fits in memory with the
+/// solver's factorisation; memory is checked separately and more tightly).
+pub const MAX_NODES: usize = 1 << 31;
+
+/// One axis of a grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axis {
+    /// Left end (0 for a periodic axis).
+    pub lo: f64,
+    /// Right end (1 for a periodic axis, where 1 is identified with 0).
+    pub hi: f64,
+    /// Number of nodes (≥ 2 for an interval axis, ≥ 3 for a periodic one).
+    pub points: usize,
+    /// Whether the axis wraps around (a circle).
+    pub periodic: bool,
+}
+
+impl Axis {
+    /// Node spacing h.
+    pub fn spacing(&self) -> f64 {
+        if self.periodic {
+            (self.hi - self.lo) / self.points as f64
+        } else {
+            (self.hi - self.lo) / (self.points - 1) as f64
+        }
+    }
+
+    /// Coordinate of node k.
+    pub fn node(&self, k: usize) -> f64 {
+        if !self.periodic && k + 1 == self.points {
+            self.hi
+        } else {
+            self.lo + k as f64 * self.spacing()
+        }
+    }
+
+    fn validate(&self, field: &str) -> Result<()> {
+        if !self.lo.is_finite() {
+            return Err(Error::invalid(format!("{field}.lo"), "is not a finite number"));
+        }
+        if !self.hi.is_finite() {
+            return Err(Error::invalid(format!("{field}.hi"), "is not a finite number"));
+        }
+        if self.hi <= self.lo {
+            return Err(Error::invalid(
+                format!("{field}.hi"),
+                format!("must be greater than lo ({} <= {})", self.hi, self.lo),
+            ));
+        }
+        let min = if self.periodic { 3 } else { 2 };
+        if self.points < min {
+            return Err(Error::invalid(
+                format!("{field}.points"),
+                format!("needs at least {min} points per axis, got {}", self.points),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Cell index and fractional position of x on this axis: x lies between nodes
+    /// `k` and `k + 1` (mod points if periodic) at fraction `f ∈ [0, 1]`.
+    /// `None` if x is outside the axis (periodic axes accept [lo, hi]).
+    fn locate(&self, x: f64) -> Option<(usize, f64)> {
+        if !x.is_finite() || x < self.lo || x > self.hi {
+            return None;
+        }
+        let h = self.spacing();
+        let s = (x - self.lo) / h;
+        if self.periodic {
+            let k = (s.floor() as usize).min(self.points);
+            let f = s - k as f64;
+            Some((k % self.points, f.clamp(0.0, 1.0)))
+        } else {
+            let k = (s.floor() as usize).min(self.points - 2);
+            Some((k, (s - k as f64).clamp(0.0, 1.0)))
+        }
+    }
+}
+
+/// A regular grid over the input domain M.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    axes: Vec<Axis>,
+}
+
+/// Multilinear interpolation weights of one point: up to 2^d (node, weight) pairs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stencil {
+    /// Node indices.
+    pub nodes: Vec<usize>,
+    /// Weights, non-negative, summing to 1.
+    pub weights: Vec<f64>,
+}
+
+impl Grid {
+    /// A grid from explicit axes (1 to 3 of them), validated.
+    pub fn new(axes: Vec<Axis>) -> Result<Self> {
+        if axes.is_empty() || axes.len() > 3 {
+            return Err(Error::invalid("domain", "a grid has 1 to 3 axes"));
+        }
+        let single = axes.len() == 1;
+        for (a, axis) in axes.iter().enumerate() {
+            let field = if single {
+                "domain".to_string()
+            } else {
+                format!("domain.axis[{a}]")
+            };
+            axis.validate(&field)?;
+        }
+        let grid = Grid { axes };
+        grid.nodes_checked()?;
+        Ok(grid)
+    }
+
+    /// The interval [lo, hi] with `points` nodes.
+    pub fn interval(lo: f64, hi: f64, points: usize) -> Result<Self> {
+        Grid::new(vec![Axis {
+            lo,
+            hi,
+            points,
+            periodic: false,
+        }])
+    }
+
+    /// The rectangle [lo₀, hi₀] × [lo₁, hi₁] with its own node count per axis.
+    pub fn rectangle(lo: [f64; 2], hi: [f64; 2], points: [usize; 2]) -> Result<Self> {
+        Self::boxed(&lo, &hi, &points)
+    }
+
+    /// The box [lo₀, hi₀] × [lo₁, hi₁] × [lo₂, hi₂].
+    pub fn cuboid(lo: [f64; 3], hi: [f64; 3], points: [usize; 3]) -> Result<Self> {
+        Self::boxed(&lo, &hi, &points)
+    }
+
+    fn boxed(lo: &[f64], hi: &[f64], points: &[usize]) -> Result<Self> {
+        let axes = (0..lo.len())
+            .map(|a| Axis {
+                lo: lo[a],
+                hi: hi[a],
+                points: points[a],
+                periodic: false,
+            })
+            .collect();
+        Grid::new(axes).map_err(|e| match e {
+            Error::Invalid { field, message } => {
+                // domain.axis[a].lo → domain.lo[a]
+                let renamed = field
+                    .strip_prefix("domain.axis[")
+                    .and_then(|rest| {
+                        let (a, tail) = rest.split_once("].")?;
+                        Some(format!("domain.{tail}[{a}]"))
+                    })
+                    .unwrap_or(field);
+                Error::invalid(renamed, message)
+            }
+            other => other,
+        })
+    }
+
+    /// The circle: periodic parameter t ∈ [0, 1) with `points` nodes (no boundary).
+    pub fn circle(points: usize) -> Result<Self> {
+        Grid::new(vec![Axis {
+            lo: 0.0,
+            hi: 1.0,
+            points,
+            periodic: true,
+        }])
+    }
+
+    fn nodes_checked(&self) -> Result<usize> {
+        let mut n: usize = 1;
+        for a in &self.axes {
+            n = n
+                .checked_mul(a.points)
+                .filter(|&n| n <= MAX_NODES)
+                .ok_or_else(|| Error::invalid("domain.points", "too many grid points"))?;
+        }
+        Ok(n)
+    }
+
+    /// The axes.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// Number of axes (the dimension m of M).
+    pub fn dim(&self) -> usize {
+        self.axes.len()
+    }
+
+    /// Node counts per axis.
+    pub fn shape(&self) -> Vec<usize> {
+        self.axes.iter().map(|a| a.points).collect()
+    }
+
+    /// Total number of nodes.
+    pub fn len(&self) -> usize {
+        self.axes.iter().map(|a| a.points).product()
+    }
+
+    /// Always false: a valid grid has at least 2 nodes.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Index stride of each axis (first axis fastest).
+    pub fn strides(&self) -> Vec<usize> {
+        let mut s = Vec::with_capacity(self.axes.len());
+        let mut acc = 1;
+        for a in &self.axes {
+            s.push(acc);
+            acc *= a.points;
+        }
+        s
+    }
+
+    /// Volume of one grid cell, Π h_a.
+    pub fn cell_volume(&self) -> f64 {
+        self.axes.iter().map(|a| a.spacing()).product()
+    }
+
+    /// Multi-index of node `k`.
+    pub fn multi_index(&self, mut k: usize) -> Vec<usize> {
+        self.axes
+            .iter()
+            .map(|a| {
+                let i = k % a.points;
+                k /= a.points;
+                i
+            })
+            .collect()
+    }
+
+    /// Coordinates of node `k`.
+    pub fn node(&self, k: usize) -> Vec<f64> {
+        self.multi_index(k)
+            .iter()
+            .zip(&self.axes)
+            .map(|(&i, a)| a.node(i))
+            .collect()
+    }
+
+    /// Multilinear interpolation stencil of the point x (2^d corners, zero weights kept so
+    /// the sparsity pattern does not depend on where inside its cell x falls).
+    ///
+    /// Errors name `field` when x has the wrong length, is not finite or lies outside M.
+    pub fn locate(&self, x: &[f64], field: &str) -> Result<Stencil> {
+        let d = self.axes.len();
+        if x.len() != d {
+            return Err(Error::invalid(
+                field,
+                format!("expected {d} coordinate(s), got {}", x.len()),
+            ));
+        }
+        let strides = self.strides();
+        let mut cells = Vec::with_capacity(d);
+        for (a, (axis, &xa)) in self.axes.iter().zip(x).enumerate() {
+            let name = if d == 1 {
+                field.to_string()
+            } else {
+                format!("{field}[{a}]")
+            };
+            if !xa.is_finite() {
+                return Err(Error::invalid(name, "is not a finite number"));
+            }
+            let cell = axis.locate(xa).ok_or_else(|| {
+                Error::invalid(
+                    name,
+                    format!("{xa} is outside the domain [{}, {}]", axis.lo, axis.hi),
+                )
+            })?;
+            cells.push(cell);
+        }
+        let corners = 1usize << d;
+        let mut nodes = Vec::with_capacity(corners);
+        let mut weights = Vec::with_capacity(corners);
+        for c in 0..corners {
+            let mut node = 0;
+            let mut w = 1.0;
+            for (a, (axis, &(k, f))) in self.axes.iter().zip(&cells).enumerate() {
+                let upper = (c >> a) & 1 == 1;
+                let idx = if upper { (k + 1) % axis.points } else { k };
+                node += idx * strides[a];
+                w *= if upper { f } else { 1.0 - f };
+            }
+            nodes.push(node);
+            weights.push(w);
+        }
+        Ok(Stencil { nodes, weights })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interval_nodes_and_locate() {
+        let g = Grid::interval(0.0, 2.0, 5).unwrap();
+        assert_eq!(g.len(), 5);
+        assert_eq!(g.node(4), vec![2.0]);
+        let s = g.locate(&[1.25], "x").unwrap();
+        assert_eq!(s.nodes, vec![2, 3]);
+        assert!((s.weights[0] - 0.5).abs() < 1e-15 && (s.weights[1] - 0.5).abs() < 1e-15);
+        // right end lies in the last cell with weight 1 on the last node
+        let s = g.locate(&[2.0], "x").unwrap();
+        assert_eq!(s.nodes, vec![3, 4]);
+        assert_eq!(s.weights, vec![0.0, 1.0]);
+        assert!(g.locate(&[2.0000001], "x").is_err());
+    }
+
+    #[test]
+    fn circle_wraps() {
+        let g = Grid::circle(4).unwrap();
+        let s = g.locate(&[0.875], "x").unwrap();
+        assert_eq!(s.nodes, vec![3, 0]);
+        assert!((s.weights[1] - 0.5).abs() < 1e-15);
+        let s = g.locate(&[1.0], "x").unwrap();
+        assert_eq!(s.nodes[0], 0);
+        assert!((s.weights[0] - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rectangle_first_axis_fastest() {
+        let g = Grid::rectangle([0.0, 0.0], [1.0, 2.0], [3, 5]).unwrap();
+        assert_eq!(g.multi_index(7), vec![1, 2]);
+        assert_eq!(g.node(7), vec![0.5, 1.0]);
+        let s = g.locate(&[0.25, 1.0], "x").unwrap();
+        assert_eq!(s.nodes, vec![6, 7, 9, 10]);
+        let sum: f64 = s.weights.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn invalid_grids_name_the_field() {
+        let e = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [4, 1]).unwrap_err();
+        assert_eq!(e.to_string().split(':').next().unwrap(), "domain.points[1]");
+        let e = Grid::interval(1.0, 0.0, 4).unwrap_err();
+        assert!(e.to_string().starts_with("domain.hi:"), "{e}");
+        let e = Grid::interval(0.0, f64::NAN, 4).unwrap_err();
+        assert!(e.to_string().starts_with("domain.hi:"), "{e}");
+    }
+}

@@ -1,0 +1,257 @@
+//! Discrete energies on the grid: Eells (eq. 1) and harmonic (eq. 9), and the data term (eq. 3).
+//!
+//! Both energies are sums of **terms** `w · |P(Ψ_k) Σ_j c_j Ψ_j|²` over finite-difference
+//! stencils, where P(Ψ_k) is the tangent projector of N at the stencil's centre (Eells) or the
+//! identity (harmonic). The weights w carry the cell volume, so that the sum approximates the
+//! integral over M and a fixed data weight C gives the same spline at every resolution.
+//!
+//! **Eells** (eq. 1), S = ∫_M Σ_{α,β} |(∂_α∂_β Ψ)^⊤|² dx: at every node k and axis α whose
+//! central second difference fits, the term (Ψ_{k−e_α} − 2Ψ_k + Ψ_{k+e_α}) / h_α² with weight
+//! vol · Π_{β≠α} τ_β, where vol = Π h and τ_β is the trapezoid factor (½ on the two boundary
+//! layers of a non-periodic axis β, 1 elsewhere); for every pair α < β at nodes interior in both,
+//! the central mixed difference (Ψ_{++} − Ψ_{+−} − Ψ_{−+} + Ψ_{−−}) / (4 h_α h_β), weight 2·vol
+//! (the pairs αβ and βα of the sum).
+//!
+//! **Natural boundary conditions** (eq. 2): no term is placed where a stencil does not fit.
+//! This is exactly the paper's virtual-point scheme (Sec. 3.1) with the virtual values
+//! eliminated: a virtual value enters only the boundary node's own second difference, so
+//! minimising over it makes that difference vanish — the first condition of (2) — and the
+//! second condition only determines the outer virtual values. The free boundary of the discrete
+//! problem then yields a spline that continues linearly (geodesically) beyond the data.
+//!
+//! **Harmonic** (eq. 9), S = ∫_M Σ_α |∂_α Ψ|² dx, discretised by forward differences on every
+//! grid edge, (Ψ_{k+e_α} − Ψ_k) / h_α with the trapezoid weights of the other axes. The chord
+//! |Ψ_{k+e} − Ψ_k| is used rather than the geodesic distance: both agree to O(h³) per edge, the
+//! chord keeps the energy a quadratic in the embedding, and its constrained minimisers are
+//! equally spaced along geodesics, like the continuous harmonic map (piecewise geodesic,
+//! constant beyond the data).
+//!
+//! **Data term** (eq. 3), C Σ_i d²(y_i, Ψ(x_i)) with Ψ(x_i) = π(Σ_j s_ij Ψ_j), the
+//! projection onto N of the multilinear interpolant of the grid values (the issue's
+//! improvement over the paper's weighted k-nearest neighbours).
+
+use crate::domain::Grid;
+use crate::manifold::{tangent_projector, Manifold};
+
+/// Which smoothness energy the spline minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Energy {
+    /// Second order, eq. (1): smooth splines extrapolating geodesically (the default).
+    #[default]
+    Eells,
+    /// First order, eq. (9): piecewise geodesic, constant beyond the data.
+    Harmonic,
+}
+
+/// The energy's stencil terms, stored flat: term t uses nodes `idx[start[t]..start[t+1]]`
+/// with coefficients `coef[..]`, weight `weight[t]`, and is projected at `center[t]`
+/// (`NO_CENTER` for unprojected, harmonic terms).
+#[derive(Debug, Clone, Default)]
+pub struct Terms {
+    /// Offsets into `idx`/`coef`, one more than the number of terms.
+    pub start: Vec<usize>,
+    /// Node indices of all stencils, concatenated (distinct within a stencil).
+    pub idx: Vec<usize>,
+    /// Finite-difference coefficients, parallel to `idx`.
+    pub coef: Vec<f64>,
+    /// Volume weight of each term.
+    pub weight: Vec<f64>,
+    /// Node whose tangent projector applies, or `NO_CENTER`.
+    pub center: Vec<usize>,
+}
+
+/// Marker for an unprojected term.
+pub const NO_CENTER: usize = usize::MAX;
+
+impl Terms {
+    /// Number of terms.
+    pub fn len(&self) -> usize {
+        self.weight.len()
+    }
+
+    /// Whether there are no terms (a 2-point interval has no second differences).
+    pub fn is_empty(&self) -> bool {
+        self.weight.is_empty()
+    }
+
+    /// Nodes and coefficients of term t.
+    pub fn stencil(&self, t: usize) -> (&[usize], &[f64]) {
+        let r = self.start[t]..self.start[t + 1];
+        (&self.idx[r.clone()], &self.coef[r])
+    }
+
+    fn push(&mut self, nodes: &[(usize, f64)], weight: f64, center: usize) {
+        if self.start.is_empty() {
+            self.start.push(0);
+        }
+        // merge repeated nodes (only possible on very small periodic axes)
+        let base = self.idx.len();
+        for &(n, c) in nodes {
+            match self.idx[base..].iter().position(|&m| m == n) {
+                Some(p) => self.coef[base + p] += c,
+                None => {
+                    self.idx.push(n);
+                    self.coef.push(c);
+                }
+            }
+        }
+        self.start.push(self.idx.len());
+        self.weight.push(weight);
+        self.center.push(center);
+    }
+
+    /// Build the terms of `energy` on `grid`.
+    pub fn build(grid: &Grid, energy: Energy) -> Terms {
+        let axes = grid.axes();
+        let d = axes.len();
+        let strides = grid.strides();
+        let vol = grid.cell_volume();
+        let mut terms = Terms {
+            start: vec![0],
+            ..Default::default()
+        };
+        let fits = |i: usize, a: usize| axes[a].periodic || (i >= 1 && i + 1 < axes[a].points);
+        let step = |k: usize, i: usize, a: usize, delta: isize| -> usize {
+            let n = axes[a].points as isize;
+            let j = (i as isize + delta).rem_euclid(n) as usize;
+            k - i * strides[a] + j * strides[a]
+        };
+        let trap = |mi: &[usize], skip: &[usize]| -> f64 {
+            let mut t = 1.0;
+            for (b, axis) in axes.iter().enumerate() {
+                if skip.contains(&b) || axis.periodic {
+                    continue;
+                }
+                if mi[b] == 0 || mi[b] + 1 == axis.points {
+                    t *= 0.5;
+                }
+            }
+            t
+        };
+        for k in 0..grid.len() {
+            let mi = grid.multi_index(k);
+            match energy {
+                Energy::Eells => {
+                    for a in 0..d {
+                        if !fits(mi[a], a) {
+                            continue;
+                        }
+                        let h2 = axes[a].spacing().powi(2);
+                        let nodes = [
+                            (step(k, mi[a], a, -1), 1.0 / h2),
+                            (k, -2.0 / h2),
+                            (step(k, mi[a], a, 1), 1.0 / h2),
+                        ];
+                        terms.push(&nodes, vol * trap(&mi, &[a]), k);
+                    }
+                    for a in 0..d {
+                        for b in a + 1..d {
+                            if !fits(mi[a], a) || !fits(mi[b], b) {
+                                continue;
+                            }
+                            let c = 1.0 / (4.0 * axes[a].spacing() * axes[b].spacing());
+                            let mut nodes = Vec::with_capacity(4);
+                            for (da, db, s) in [(1, 1, c), (1, -1, -c), (-1, 1, -c), (-1, -1, c)] {
+                                let ka = step(k, mi[a], a, da);
+                                let kab = step(ka, mi[b], b, db);
+                                nodes.push((kab, s));
+                            }
+                            terms.push(&nodes, 2.0 * vol * trap(&mi, &[a, b]), k);
+                        }
+                    }
+                }
+                Energy::Harmonic => {
+                    for a in 0..d {
+                        if !axes[a].periodic && mi[a] + 1 == axes[a].points {
+                            continue;
+                        }
+                        let h = axes[a].spacing();
+                        let nodes = [(k, -1.0 / h), (step(k, mi[a], a, 1), 1.0 / h)];
+                        terms.push(&nodes, vol * trap(&mi, &[a]), NO_CENTER);
+                    }
+                }
+            }
+        }
+        terms
+    }
+
+    /// Energy of grid values `psi` (node-major, p values per node, all on N):
+    /// Σ_t w_t |P(Ψ_center) Σ_j c_j Ψ_j|².
+    pub fn energy(&self, manifold: &dyn Manifold, psi: &[f64]) -> f64 {
+        let p = manifold.ambient_dim();
+        let mut proj = vec![0.0; p * p];
+        let mut r = vec![0.0; p];
+        let mut last_center = NO_CENTER;
+        let mut total = 0.0;
+        for t in 0..self.len() {
+            let (nodes, coefs) = self.stencil(t);
+            r.iter_mut().for_each(|v| *v = 0.0);
+            for (&j, &c) in nodes.iter().zip(coefs) {
+                for i in 0..p {
+                    r[i] += c * psi[j * p + i];
+                }
+            }
+            let center = self.center[t];
+            let sq = if center == NO_CENTER {
+                r.iter().map(|v| v * v).sum::<f64>()
+            } else {
+                if center != last_center {
+                    tangent_projector(manifold, &psi[center * p..(center + 1) * p], &mut proj);
+                    last_center = center;
+                }
+                let mut s = 0.0;
+                for i in 0..p {
+                    let pr: f64 = (0..p).map(|j| proj[i * p + j] * r[j]).sum();
+                    s += pr * pr;
+                }
+                s
+            };
+            total += self.weight[t] * sq;
+        }
+        total
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::Euclidean;
+
+    /// The discrete Eells energy of a smooth function converges to the integral.
+    #[test]
+    fn eells_energy_of_quadratic_on_rectangle() {
+        // Ψ = (x², x y, y²)  ⇒  Σ_αβ |∂αβΨ|² = 4 + 2·1 + 4 = 10 (Euclidean), ∫ over [0,1]×[0,2] = 20
+        for n in [11usize, 41] {
+            let g = Grid::rectangle([0.0, 0.0], [1.0, 2.0], [n, 2 * n - 1]).unwrap();
+            let t = Terms::build(&g, Energy::Eells);
+            let psi: Vec<f64> = (0..g.len())
+                .flat_map(|k| {
+                    let x = g.node(k);
+                    [x[0] * x[0], x[0] * x[1], x[1] * x[1]]
+                })
+                .collect();
+            let e = t.energy(&Euclidean::new(3), &psi);
+            // missing half cells at the boundary: error O(h)
+            let h = 1.0 / (n - 1) as f64;
+            assert!((e - 20.0).abs() < 40.0 * h, "n={n}: {e}");
+        }
+    }
+
+    #[test]
+    fn harmonic_energy_of_linear_function_is_exact() {
+        // Ψ = 3x − y on [0,1]×[0,1]: |∇Ψ|² = 10, trapezoid weights make the sum exact.
+        let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [7, 5]).unwrap();
+        let t = Terms::build(&g, Energy::Harmonic);
+        let psi: Vec<f64> = (0..g.len()).map(|k| { let x = g.node(k); 3.0 * x[0] - x[1] }).collect();
+        let e = t.energy(&Euclidean::new(1), &psi);
+        assert!((e - 10.0).abs() < 1e-12, "{e}");
+    }
+
+    #[test]
+    fn affine_functions_have_zero_eells_energy() {
+        let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [6, 9]).unwrap();
+        let t = Terms::build(&g, Energy::Eells);
+        let psi: Vec<f64> = (0..g.len()).map(|k| { let x = g.node(k); 2.0 + 3.0 * x[0] - 5.0 * x[1] }).collect();
+        assert!(t.energy(&Euclidean::new(1), &psi).abs() < 1e-18);
+    }
+}

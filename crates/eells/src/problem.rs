@@ -1,0 +1,295 @@
+//! A spline problem — domain, manifold, energy, data, weight — and its solution.
+
+use std::sync::Arc;
+
+use crate::domain::Grid;
+use crate::energy::{Energy, Terms};
+use crate::error::{Error, Result};
+use crate::manifold::{check_natural_len, Euclidean, Manifold};
+use crate::solver::{DataTerm, Init, SolveReport, Solver, SolverOptions};
+
+/// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
+/// makes the spline pass within a few thousandths of smooth data while still smoothing
+/// noise; use 1e6 and more for practical interpolation. C scales like 1/L³ (intervals) or
+/// 1/L² (rectangles) when the domain is stretched by L.
+pub const DEFAULT_WEIGHT: f64 = 1000.0;
+
+/// One data pair (x_i, y_i): a point of M and a value on N in natural coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Point of the domain (one coordinate per axis).
+    pub x: Vec<f64>,
+    /// Value in the manifold's natural coordinates.
+    pub y: Vec<f64>,
+}
+
+/// A manifold-valued thin-plate spline problem, eq. (3): minimise S(Ψ) + C Σ d²(y_i, Ψ(x_i)).
+///
+/// ```
+/// use eells::{Grid, Problem, manifold::Sphere};
+/// let spline = Problem::new(Grid::interval(0.0, 1.0, 101)?, Sphere::new(2))
+///     .weight(1e4)
+///     .sample([0.2], [1.0, 0.0, 0.0])
+///     .sample([0.5], [0.0, 1.0, 0.0])
+///     .sample([0.8], [0.0, 0.0, 1.0])
+///     .fit()?;
+/// let y = spline.eval(&[0.5])?;
+/// assert!((y[1] - 1.0).abs() < 0.05);
+/// assert!(spline.report().converged);
+/// # Ok::<(), eells::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Problem {
+    grid: Grid,
+    manifold: Arc<dyn Manifold>,
+    energy: Energy,
+    weight: f64,
+    samples: Vec<Sample>,
+    options: SolverOptions,
+}
+
+impl Problem {
+    /// A problem on `grid` with values in `manifold`, Eells energy, weight [`DEFAULT_WEIGHT`].
+    pub fn new(grid: Grid, manifold: impl Manifold + 'static) -> Self {
+        Self::with_shared(grid, Arc::new(manifold))
+    }
+
+    /// Same as [`Problem::new`] for a manifold already behind an `Arc` (e.g. chosen at run time).
+    pub fn with_shared(grid: Grid, manifold: Arc<dyn Manifold>) -> Self {
+        Problem {
+            grid,
+            manifold,
+            energy: Energy::Eells,
+            weight: DEFAULT_WEIGHT,
+            samples: Vec::new(),
+            options: SolverOptions::default(),
+        }
+    }
+
+    /// Choose the energy (default [`Energy::Eells`]).
+    pub fn energy(mut self, energy: Energy) -> Self {
+        self.energy = energy;
+        self
+    }
+
+    /// Set the data weight C (checked by [`Problem::fit`]: finite and positive).
+    pub fn weight(mut self, c: f64) -> Self {
+        self.weight = c;
+        self
+    }
+
+    /// Add one data pair.
+    pub fn sample(mut self, x: impl AsRef<[f64]>, y: impl AsRef<[f64]>) -> Self {
+        self.samples.push(Sample {
+            x: x.as_ref().to_vec(),
+            y: y.as_ref().to_vec(),
+        });
+        self
+    }
+
+    /// Add many data pairs.
+    pub fn samples(mut self, samples: impl IntoIterator<Item = Sample>) -> Self {
+        self.samples.extend(samples);
+        self
+    }
+
+    /// Solver settings.
+    pub fn options(mut self, options: SolverOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The manifold.
+    pub fn manifold(&self) -> &dyn Manifold {
+        self.manifold.as_ref()
+    }
+
+    /// Check everything and build the data term (targets embedded in R^p).
+    fn data_term(&self) -> Result<DataTerm> {
+        if !(self.weight.is_finite() && self.weight > 0.0) {
+            return Err(Error::invalid(
+                "weight",
+                format!("must be a positive finite number, got {}", self.weight),
+            ));
+        }
+        if self.samples.is_empty() {
+            return Err(Error::invalid("data", "needs at least one data point"));
+        }
+        let man = self.manifold.as_ref();
+        let p = man.ambient_dim();
+        let corners = 1usize << self.grid.dim();
+        let mut data = DataTerm {
+            corners,
+            nodes: Vec::with_capacity(self.samples.len() * corners),
+            weights: Vec::with_capacity(self.samples.len() * corners),
+            y: vec![0.0; self.samples.len() * p],
+            c: self.weight,
+        };
+        for (i, s) in self.samples.iter().enumerate() {
+            let st = self.grid.locate(&s.x, &format!("data[{i}].x"))?;
+            data.nodes.extend_from_slice(&st.nodes);
+            data.weights.extend_from_slice(&st.weights);
+            let field = format!("data[{i}].y");
+            check_natural_len(man, &s.y).map_err(|e| e.within(&field))?;
+            man.from_natural(&s.y, &mut data.y[i * p..(i + 1) * p])
+                .map_err(|msg| Error::invalid(field, msg))?;
+        }
+        Ok(data)
+    }
+
+    /// Objective parts (energy, misfit) of arbitrary grid values in the embedding (node-major,
+    /// p per node, first axis fastest), e.g. to verify a solution independently.
+    pub fn objective(&self, values: &[f64]) -> Result<(f64, f64)> {
+        let p = self.manifold.ambient_dim();
+        if values.len() != self.grid.len() * p {
+            return Err(Error::invalid(
+                "values",
+                format!("expected {} numbers, got {}", self.grid.len() * p, values.len()),
+            ));
+        }
+        let data = self.data_term()?;
+        let terms = Terms::build(&self.grid, self.energy);
+        Ok((
+            terms.energy(self.manifold.as_ref(), values),
+            data.misfit(self.manifold.as_ref(), values),
+        ))
+    }
+
+    /// Solve: Algorithm 1 (free solution, projection onto N, Riemannian Newton steps).
+    pub fn fit(&self) -> Result<Spline> {
+        let data = self.data_term()?;
+        let o = &self.options;
+        if !(o.tolerance.is_finite() && o.tolerance > 0.0) {
+            return Err(Error::invalid("tolerance", "must be a positive number"));
+        }
+        let man = self.manifold.as_ref();
+        let p = man.ambient_dim();
+        let terms = Terms::build(&self.grid, self.energy);
+        let edges = grid_edges(&self.grid);
+        let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+
+        // Step 1: the free solution, N replaced by R^p.
+        let flat = Euclidean::new(p);
+        let mut values = vec![0.0; self.grid.len() * p];
+        let free_options = SolverOptions {
+            step: crate::solver::StepModel::Newton,
+            max_iterations: o.max_iterations.max(1),
+            ..*o
+        };
+        let free_report = {
+            let mut free = Solver::new(&self.grid, &flat, &terms, &edges, &data)?;
+            free.minimise(&mut values, &free_options, scale)?
+        };
+        let mut report = if man.is_flat() {
+            free_report.clone()
+        } else {
+            let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data)?;
+            if let Init::Homotopy { stages, mu0 } = o.init {
+                crate::solver::homotopy(&self.grid, man, &terms, &data, &mut values, stages, mu0)?;
+            }
+            // Project onto N.
+            let mut q = vec![0.0; p];
+            for k in 0..self.grid.len() {
+                man.project(&values[k * p..(k + 1) * p], &mut q);
+                values[k * p..(k + 1) * p].copy_from_slice(&q);
+            }
+            solver.minimise(&mut values, o, scale)?
+        };
+        report.free_iterations = free_report.iterations;
+        if report.energy.is_nan() || values.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Numerical("the iteration produced non-finite values".into()));
+        }
+        Ok(Spline {
+            problem: self.clone(),
+            values,
+            report,
+        })
+    }
+}
+
+/// Node pairs of the grid's edges (neighbours along each axis), for the step regulariser.
+fn grid_edges(grid: &Grid) -> Vec<(usize, usize)> {
+    let t = Terms::build(grid, Energy::Harmonic);
+    (0..t.len())
+        .map(|k| {
+            let (idx, _) = t.stencil(k);
+            (idx[0], idx[1])
+        })
+        .collect()
+}
+
+/// A fitted spline: grid values on N, the solver's report, and evaluation anywhere in M.
+#[derive(Debug, Clone)]
+pub struct Spline {
+    problem: Problem,
+    values: Vec<f64>,
+    report: SolveReport,
+}
+
+impl Spline {
+    /// Value at a point of M in natural coordinates: π of the multilinear interpolant.
+    pub fn eval(&self, x: &[f64]) -> Result<Vec<f64>> {
+        let y = self.eval_embedded(x)?;
+        let mut out = vec![0.0; self.manifold().natural_dim()];
+        self.manifold().to_natural(&y, &mut out);
+        Ok(out)
+    }
+
+    /// Value at a point of M as a point of N ⊂ R^p.
+    pub fn eval_embedded(&self, x: &[f64]) -> Result<Vec<f64>> {
+        let st = self.problem.grid.locate(x, "x")?;
+        let p = self.manifold().ambient_dim();
+        let mut z = vec![0.0; p];
+        for (&j, &s) in st.nodes.iter().zip(&st.weights) {
+            for a in 0..p {
+                z[a] += s * self.values[j * p + a];
+            }
+        }
+        let mut y = vec![0.0; p];
+        self.manifold().project(&z, &mut y);
+        Ok(y)
+    }
+
+    /// Grid values in the embedding, node-major (p per node, first axis fastest).
+    pub fn grid_values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Grid values in natural coordinates, one vector per node (first axis fastest).
+    pub fn grid_values_natural(&self) -> Vec<Vec<f64>> {
+        let (p, d) = (self.manifold().ambient_dim(), self.manifold().natural_dim());
+        self.values
+            .chunks(p)
+            .map(|x| {
+                let mut out = vec![0.0; d];
+                self.manifold().to_natural(x, &mut out);
+                out
+            })
+            .collect()
+    }
+
+    /// The solver's report (iterations, energy, misfit, convergence, history).
+    pub fn report(&self) -> &SolveReport {
+        &self.report
+    }
+
+    /// The problem this spline solves.
+    pub fn problem(&self) -> &Problem {
+        &self.problem
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.problem.grid
+    }
+
+    /// The manifold.
+    pub fn manifold(&self) -> &dyn Manifold {
+        self.problem.manifold.as_ref()
+    }
+}

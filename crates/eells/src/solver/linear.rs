@@ -1,0 +1,264 @@
+//! The sparse symmetric systems of the Newton steps, and their Cholesky factorisation.
+//!
+//! The unknowns are m numbers per grid node (m = dim N: tangent coordinates, or m = p for the
+//! free Euclidean solution), so the matrix is block sparse with m × m blocks on a pattern that
+//! depends only on the grid, the energy's stencils and the data's interpolation cells. The
+//! pattern is built once per problem, its lower triangle laid out as a scalar CSC matrix, and
+//! faer's symbolic Cholesky analysis (AMD ordering, supernodal) is computed once and reused by
+//! the numeric factorisation of every Newton step.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Par, Side};
+
+use crate::error::{Error, Result};
+
+/// Lower-triangular block pattern over grid nodes, with the scalar CSC layout for block size m.
+#[derive(Debug)]
+pub struct BlockPattern {
+    m: usize,
+    /// For node column j: the sorted node rows i ≥ j with a nonzero block (first is j).
+    col_nodes: Vec<Vec<usize>>,
+    /// Scalar CSC: column pointers and row indices of the lower triangle.
+    symbolic: SymbolicSparseColMat<usize>,
+}
+
+impl BlockPattern {
+    /// Build from groups of nodes that couple (every pair within a group gets a block).
+    pub fn new(nodes: usize, m: usize, groups: impl Iterator<Item = Vec<usize>>) -> Result<Self> {
+        let mut col_nodes: Vec<Vec<usize>> = (0..nodes).map(|j| vec![j]).collect();
+        for g in groups {
+            for &a in &g {
+                for &b in &g {
+                    if a > b {
+                        col_nodes[b].push(a);
+                    }
+                }
+            }
+        }
+        for c in &mut col_nodes {
+            c.sort_unstable();
+            c.dedup();
+        }
+        let n = nodes * m;
+        let nnz: usize = col_nodes
+            .iter()
+            .map(|c| m * (m + 1) / 2 + (c.len() - 1) * m * m)
+            .sum();
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        row_idx
+            .try_reserve_exact(nnz)
+            .map_err(|_| Error::Numerical("out of memory building the matrix pattern".into()))?;
+        col_ptr.push(0);
+        for (j, c) in col_nodes.iter().enumerate() {
+            for b in 0..m {
+                for &i in c {
+                    let a0 = if i == j { b } else { 0 };
+                    for a in a0..m {
+                        row_idx.push(i * m + a);
+                    }
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        Ok(BlockPattern {
+            m,
+            col_nodes,
+            symbolic,
+        })
+    }
+
+    /// Block size.
+    pub fn block(&self) -> usize {
+        self.m
+    }
+
+    /// Number of scalar unknowns.
+    pub fn dim(&self) -> usize {
+        self.col_nodes.len() * self.m
+    }
+
+    /// Number of stored (lower-triangle) values.
+    pub fn nnz(&self) -> usize {
+        self.symbolic.row_idx().len()
+    }
+
+    /// Add the m × m block `blk` (row-major) at node block (i, j), i ≥ j, to `values`.
+    /// For i = j only the lower triangle of `blk` is used.
+    pub fn add_block(&self, values: &mut [f64], i: usize, j: usize, blk: &[f64]) {
+        let m = self.m;
+        let cp = self.symbolic.col_ptr();
+        if i == j {
+            for b in 0..m {
+                let base = cp[j * m + b];
+                for a in b..m {
+                    values[base + a - b] += blk[a * m + b];
+                }
+            }
+        } else {
+            let k = self.col_nodes[j]
+                .binary_search(&i)
+                .expect("block outside the pattern");
+            for b in 0..m {
+                let base = cp[j * m + b] + (m - b) + (k - 1) * m;
+                for a in 0..m {
+                    values[base + a] += blk[a * m + b];
+                }
+            }
+        }
+    }
+
+    /// Add `v` to every diagonal entry.
+    pub fn add_diagonal(&self, values: &mut [f64], v: &[f64]) {
+        let cp = self.symbolic.col_ptr();
+        for (c, &d) in v.iter().enumerate() {
+            values[cp[c]] += d;
+        }
+    }
+
+    /// Diagonal entries.
+    pub fn diagonal(&self, values: &[f64]) -> Vec<f64> {
+        let cp = self.symbolic.col_ptr();
+        (0..self.dim()).map(|c| values[cp[c]]).collect()
+    }
+}
+
+/// A symbolic Cholesky analysis reused across numeric factorisations.
+pub struct Cholesky {
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    buffer: MemBuffer,
+}
+
+impl std::fmt::Debug for Cholesky {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Cholesky")
+            .field("len_val", &self.symbolic.len_val())
+            .finish()
+    }
+}
+
+impl Cholesky {
+    /// Symbolic analysis of the pattern (AMD ordering). Refuses, with an estimate, a factor
+    /// that would not fit in `available_bytes`.
+    pub fn analyse(pattern: &BlockPattern, available_bytes: u64) -> Result<Self> {
+        let symbolic = factorize_symbolic_cholesky(
+            pattern.symbolic.as_ref(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| Error::Numerical(format!("symbolic factorisation failed: {e:?}")))?;
+        let need = symbolic.len_val() as u64 * 8 * 2;
+        if need > available_bytes {
+            return Err(Error::TooLarge {
+                field: "domain.points".into(),
+                needed_mib: need >> 20,
+                available_mib: available_bytes >> 20,
+            });
+        }
+        let req = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let buffer = MemBuffer::try_new(req)
+            .map_err(|_| Error::Numerical("out of memory for the factorisation workspace".into()))?;
+        let mut l_values = Vec::new();
+        l_values
+            .try_reserve_exact(symbolic.len_val())
+            .map_err(|_| Error::Numerical("out of memory for the Cholesky factor".into()))?;
+        l_values.resize(symbolic.len_val(), 0.0);
+        Ok(Cholesky {
+            symbolic,
+            l_values,
+            buffer,
+        })
+    }
+
+    /// Number of values in the factor L.
+    pub fn factor_len(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
+    /// Factor the matrix with the pattern's layout and `values`, then solve A x = rhs in place.
+    /// Returns `false` if the matrix is not numerically positive definite.
+    pub fn factor_solve(&mut self, pattern: &BlockPattern, values: &[f64], rhs: &mut [f64]) -> bool {
+        let a = SparseColMatRef::new(pattern.symbolic.as_ref(), values);
+        let stack = MemStack::new(&mut self.buffer);
+        let llt = match self.symbolic.factorize_numeric_llt(
+            &mut self.l_values,
+            a,
+            Side::Lower,
+            LltRegularization::default(),
+            Par::Seq,
+            stack,
+            Default::default(),
+        ) {
+            Ok(llt) => llt,
+            Err(_) => return false,
+        };
+        let n = rhs.len();
+        let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
+        llt.solve_in_place_with_conj(Conj::No, rhs_mat, Par::Seq, MemStack::new(&mut self.buffer));
+        rhs.iter().all(|v| v.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_pattern_solves_a_small_spd_system() {
+        // 3 nodes in a chain, block size 2: A = kron(T, I2) + diag, T tridiagonal [2 -1; -1 2 -1; -1 2]
+        let p = BlockPattern::new(3, 2, [vec![0, 1], vec![1, 2]].into_iter()).unwrap();
+        let mut values = vec![0.0; p.nnz()];
+        let i2 = |s: f64| vec![s, 0.0, 0.0, s];
+        for k in 0..3 {
+            p.add_block(&mut values, k, k, &i2(2.0));
+        }
+        p.add_block(&mut values, 1, 0, &[-1.0, 0.5, 0.0, -1.0]);
+        p.add_block(&mut values, 2, 1, &i2(-1.0));
+        let mut chol = Cholesky::analyse(&p, u64::MAX).unwrap();
+        let x_true = [1.0, -2.0, 0.5, 3.0, -1.0, 0.25];
+        // A x by hand (dense)
+        let mut a = [[0.0; 6]; 6];
+        for k in 0..3 {
+            a[2 * k][2 * k] = 2.0;
+            a[2 * k + 1][2 * k + 1] = 2.0;
+        }
+        let b10 = [[-1.0, 0.5], [0.0, -1.0]];
+        for r in 0..2 {
+            for c in 0..2 {
+                a[2 + r][c] = b10[r][c];
+                a[c][2 + r] = b10[r][c];
+            }
+        }
+        for r in 0..2 {
+            a[4 + r][2 + r] = -1.0;
+            a[2 + r][4 + r] = -1.0;
+        }
+        let mut rhs: Vec<f64> = (0..6).map(|r| (0..6).map(|c| a[r][c] * x_true[c]).sum()).collect();
+        assert!(chol.factor_solve(&p, &values, &mut rhs));
+        for (x, t) in rhs.iter().zip(x_true) {
+            assert!((x - t).abs() < 1e-12, "{rhs:?}");
+        }
+    }
+
+    #[test]
+    fn indefinite_matrix_is_reported() {
+        let p = BlockPattern::new(2, 1, [vec![0, 1]].into_iter()).unwrap();
+        let mut values = vec![0.0; p.nnz()];
+        p.add_block(&mut values, 0, 0, &[1.0]);
+        p.add_block(&mut values, 1, 1, &[1.0]);
+        p.add_block(&mut values, 1, 0, &[2.0]);
+        let mut chol = Cholesky::analyse(&p, u64::MAX).unwrap();
+        let mut rhs = vec![1.0, 1.0];
+        assert!(!chol.factor_solve(&p, &values, &mut rhs));
+    }
+}

@@ -1,0 +1,833 @@
+//! Minimising the discrete objective (4): Algorithm 1 with an exact Riemannian Newton step.
+//!
+//! The objective over grid values Ψ_k ∈ N is
+//!
+//! f(Ψ) = Σ_t w_t |P(Ψ_{c_t}) r_t|² + C Σ_i d²(π(Σ_j s_ij Ψ_j), y_i),   r_t = Σ_j c_tj Ψ_j
+//!
+//! (see [`crate::energy`]). As in Algorithm 1 we start from the free (Euclidean, N = R^p)
+//! solution projected onto N, and improve it by steps that stay on N: every node moves along
+//! its tangent space, Ψ_j ← π(Ψ_j + t B_j ξ_j), with B_j an orthonormal tangent basis, so the
+//! unknowns are dim N numbers per node and each linear system is symmetric positive definite
+//! (no Lagrange multipliers, no ridge-regularised KKT system as in eq. 6).
+//!
+//! **Why not the paper's step.** Algorithm 1 freezes the tangent projector P within a step. The
+//! energy's true derivative also contains the derivative of P(Ψ_c) with respect to Ψ_c, the
+//! term ⟨r, dP[u] r⟩ = 2⟨r, Π(u, P r)⟩ with the second fundamental form Π (Appendix C). On
+//! curved, non-geodesic data this term does not vanish, so the frozen scheme's fixed point is
+//! not a stationary point of (4). Here the step is the Newton step of the exact second-order
+//! expansion of f along the retraction. With u_j = B_j ξ_j, ρ = P r, and Ψ_j(ξ) = Ψ_j + u_j +
+//! ½Π_j(u_j, u_j) + O(ξ³), one stencil term expands to
+//!
+//! w|P r|² + w[2 Σ_j c_j ⟨ρ, u_j⟩ + ⟨r, dP[u_c] r⟩]
+//!   + w[|P δr|² + Σ_j c_j ⟨ρ, Π_j(u_j, u_j)⟩ + 2⟨r, dP[u_c] δr⟩ + ½⟨r, d²P[u_c, u_c] r⟩],
+//!
+//! δr = Σ_j c_j u_j, and the data terms expand with Dπ at the interpolated point, the
+//! Riemannian Hessian of d², and the retraction's Π. Only the second derivative of π at the
+//! (off-N, by O(h²)) interpolated point is left out of the data Hessian, which affects the rate,
+//! not the fixed point. Where that Hessian is not positive definite (far from a minimum) the step
+//! falls back to the Gauss–Newton model (its first quadratic term, and the identity for the
+//! distance Hessian), which always is; both use the exact gradient, so every fixed point is a
+//! stationary point of f — the tests check the tangent gradient by finite differences.
+//!
+//! **Regularisation.** A tiny multiple λ of the graph Laplacian of the step, λ Σ_edges |u_a −
+//! u_b|² with λ = 1e-10 · mean diagonal, is added to every system: it makes the system definite
+//! when the data leave directions free (a single marker, markers on one line of a rectangle) and
+//! selects the smoothest step among equal ones. It damps only the *step*, not the objective,
+//! so the iteration still converges to an exact stationary point.
+//!
+//! **Line search.** Backtracking (Armijo, factor ½) on the true objective after projecting back
+//! onto N, as in step 6 of Algorithm 1; the iteration stops when the largest change of a grid
+//! value is below the tolerance.
+
+pub mod linear;
+
+use crate::domain::Grid;
+use crate::energy::{Terms, NO_CENTER};
+use crate::error::{Error, Result};
+use crate::manifold::Manifold;
+use linear::{BlockPattern, Cholesky};
+
+/// How the Newton systems are built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StepModel {
+    /// Exact Riemannian Newton step, Gauss–Newton where it is not positive definite (default).
+    #[default]
+    Newton,
+    /// Gauss–Newton model with the exact gradient (linear convergence, same fixed point).
+    GaussNewton,
+    /// The paper's Algorithm 1 taken literally: tangent projector frozen within a step, so the
+    /// gradient misses the dP term. Converges to a point that is **not** a minimiser on curved
+    /// data; offered for comparison only.
+    PaperFrozenProjector,
+}
+
+/// How the iteration is started.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Init {
+    /// The free solution (N replaced by R^p) projected onto N — step 1 of Algorithm 1.
+    #[default]
+    FreeSolution,
+    /// The paper's gradual approach (end of Sec. 3.2): starting from the free solution, solve
+    /// a sequence of unconstrained problems with a penalty μ Σ_k dist²(Ψ_k, N) whose weight
+    /// grows by ×10 per stage from `mu0` (relative to the energy's scale) over `stages` stages,
+    /// so Ψ moves to N gradually while keeping its energy low; then project and continue with
+    /// Newton steps on N. For hard initialisations where the projection of the free solution
+    /// folds the map.
+    Homotopy {
+        /// Number of penalty stages.
+        stages: usize,
+        /// First penalty weight, relative to the mean diagonal of the energy's matrix.
+        mu0: f64,
+    },
+}
+
+/// Tuning of the solver, with [`SolverOptions::default`] suitable for most problems.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Stop when the largest change of a grid value (in the embedding, relative to
+    /// max(1, largest |y| entry)) in one iteration is below this. Default 1e-10.
+    pub tolerance: f64,
+    /// Stop after this many Newton iterations (reported as not converged). Default 100.
+    pub max_iterations: usize,
+    /// Step model, default exact Newton.
+    pub step: StepModel,
+    /// Initialisation, default the projected free solution.
+    pub init: Init,
+    /// Relative weight of the step regulariser (see module docs). Default 1e-10.
+    pub ridge: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            tolerance: 1e-10,
+            max_iterations: 100,
+            step: StepModel::Newton,
+            init: Init::FreeSolution,
+            ridge: 1e-10,
+        }
+    }
+}
+
+/// Why the iteration stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The largest change fell below the tolerance: converged.
+    Tolerance,
+    /// `max_iterations` reached before the tolerance.
+    MaxIterations,
+    /// No step along the Newton or Gauss–Newton direction lowered the objective, and the
+    /// gradient was not yet negligible.
+    LineSearchFailed,
+}
+
+impl StopReason {
+    /// Short name for reports: `tolerance`, `max_iterations`, `line_search`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            StopReason::Tolerance => "tolerance",
+            StopReason::MaxIterations => "max_iterations",
+            StopReason::LineSearchFailed => "line_search",
+        }
+    }
+}
+
+/// One Newton iteration's record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IterationLog {
+    /// Objective after the step.
+    pub objective: f64,
+    /// Step length t chosen by the line search.
+    pub step_length: f64,
+    /// Largest change of a grid value.
+    pub max_change: f64,
+    /// Whether the exact Newton model was used (false: Gauss–Newton fallback).
+    pub newton: bool,
+}
+
+/// What the solver reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveReport {
+    /// Newton iterations on N (not counting the free solution).
+    pub iterations: usize,
+    /// Iterations of the free (Euclidean) solve that produced the initial guess.
+    pub free_iterations: usize,
+    /// Eells or harmonic energy of the result.
+    pub energy: f64,
+    /// Σ_i d²(y_i, Ψ(x_i)) (without the weight C).
+    pub misfit: f64,
+    /// energy + C · misfit.
+    pub objective: f64,
+    /// Whether the tolerance was met.
+    pub converged: bool,
+    /// Which stop applied.
+    pub stop: StopReason,
+    /// Max-norm of the tangent gradient at the result.
+    pub gradient_norm: f64,
+    /// Per-iteration history.
+    pub history: Vec<IterationLog>,
+}
+
+/// The data term: for each datum its interpolation corners and weights, and its target on N.
+#[derive(Debug, Clone)]
+pub(crate) struct DataTerm {
+    pub corners: usize,
+    pub nodes: Vec<usize>,
+    pub weights: Vec<f64>,
+    /// Targets in the embedding, p per datum.
+    pub y: Vec<f64>,
+    pub c: f64,
+}
+
+impl DataTerm {
+    pub fn len(&self) -> usize {
+        self.nodes.len() / self.corners.max(1)
+    }
+
+    /// Interpolated (off-N) point z_i = Σ_j s_ij Ψ_j.
+    fn interpolate(&self, i: usize, psi: &[f64], p: usize, z: &mut [f64]) {
+        z.iter_mut().for_each(|v| *v = 0.0);
+        let r = i * self.corners..(i + 1) * self.corners;
+        for (&j, &s) in self.nodes[r.clone()].iter().zip(&self.weights[r]) {
+            for a in 0..p {
+                z[a] += s * psi[j * p + a];
+            }
+        }
+    }
+
+    /// Σ_i d²(π(z_i), y_i).
+    pub fn misfit(&self, m: &dyn Manifold, psi: &[f64]) -> f64 {
+        let p = m.ambient_dim();
+        let mut z = vec![0.0; p];
+        let mut q = vec![0.0; p];
+        (0..self.len())
+            .map(|i| {
+                self.interpolate(i, psi, p, &mut z);
+                m.project(&z, &mut q);
+                m.dist2(&q, &self.y[i * p..(i + 1) * p])
+            })
+            .sum()
+    }
+}
+
+/// Everything fixed for one problem: terms, data, pattern and symbolic factorisation.
+pub(crate) struct Solver<'a> {
+    manifold: &'a dyn Manifold,
+    terms: &'a Terms,
+    edges: &'a [(usize, usize)],
+    data: &'a DataTerm,
+    nodes: usize,
+    pattern: BlockPattern,
+    chol: Cholesky,
+}
+
+/// Memory the solver may use: MemAvailable from /proc/meminfo, or 8 GiB if unknown.
+pub(crate) fn available_memory() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemAvailable:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map(|kb| kb * 1024)
+        .unwrap_or(8 << 30)
+}
+
+/// Rough peak-memory estimate of a solve before anything is allocated (bytes), from the
+/// measured Cholesky fill of grid Laplacian-squared systems (AMD ordering): about
+/// 900 m² log₂(N) bytes per node in 2-D, N^{1/3} more in 3-D, little in 1-D.
+pub(crate) fn estimate_memory(grid: &Grid, m: usize, p: usize) -> u64 {
+    let n = grid.len() as f64;
+    let per_node_pattern = 25.0 * (m * m) as f64 * 16.0 + 200.0 + 40.0 * (p * p) as f64;
+    let fill = match grid.dim() {
+        1 => 5.0 * (m * m) as f64 * 8.0,
+        2 => 90.0 * (m * m) as f64 * n.log2().max(1.0),
+        _ => 40.0 * (m * m) as f64 * n.powf(1.0 / 3.0) * n.log2().max(1.0),
+    };
+    (n * (per_node_pattern + fill)) as u64
+}
+
+impl<'a> Solver<'a> {
+    pub fn new(
+        grid: &Grid,
+        manifold: &'a dyn Manifold,
+        terms: &'a Terms,
+        edges: &'a [(usize, usize)],
+        data: &'a DataTerm,
+    ) -> Result<Self> {
+        let m = manifold.dim();
+        let available = available_memory();
+        let estimate = estimate_memory(grid, m, manifold.ambient_dim());
+        if estimate > available {
+            return Err(Error::TooLarge {
+                field: "domain.points".into(),
+                needed_mib: estimate >> 20,
+                available_mib: available >> 20,
+            });
+        }
+        let nodes = grid.len();
+        let mut groups: Vec<Vec<usize>> = Vec::with_capacity(terms.len() + data.len());
+        for t in 0..terms.len() {
+            let (idx, _) = terms.stencil(t);
+            let mut g = idx.to_vec();
+            if terms.center[t] != NO_CENTER && !g.contains(&terms.center[t]) {
+                g.push(terms.center[t]);
+            }
+            groups.push(g);
+        }
+        for i in 0..data.len() {
+            groups.push(data.nodes[i * data.corners..(i + 1) * data.corners].to_vec());
+        }
+        for &(a, b) in edges {
+            groups.push(vec![a, b]);
+        }
+        let pattern = BlockPattern::new(nodes, m, groups.into_iter())?;
+        let chol = Cholesky::analyse(&pattern, available)?;
+        Ok(Solver {
+            manifold,
+            terms,
+            edges,
+            data,
+            nodes,
+            pattern,
+            chol,
+        })
+    }
+
+    /// (energy, misfit) at grid values `psi`.
+    pub fn evaluate(&self, psi: &[f64]) -> (f64, f64) {
+        (
+            self.terms.energy(self.manifold, psi),
+            self.data.misfit(self.manifold, psi),
+        )
+    }
+
+    fn objective(&self, psi: &[f64]) -> f64 {
+        let (e, f) = self.evaluate(psi);
+        e + self.data.c * f
+    }
+
+    /// Run Newton iterations from `psi` (on N), in place.
+    pub fn minimise(&mut self, psi: &mut [f64], options: &SolverOptions, scale: f64) -> Result<SolveReport> {
+        let man = self.manifold;
+        let (p, m) = (man.ambient_dim(), man.dim());
+        let n_nodes = self.nodes;
+        let mut f0 = self.objective(psi);
+        let mut history = Vec::new();
+        let mut stop = StopReason::MaxIterations;
+        let mut iterations = 0;
+        let mut values = vec![0.0; self.pattern.nnz()];
+        let mut grad = vec![0.0; n_nodes * m];
+        let mut trial = vec![0.0; psi.len()];
+        let mut z = vec![0.0; p];
+        while iterations < options.max_iterations {
+            let geo = Geometry::compute(man, psi, n_nodes, options.step == StepModel::Newton);
+            let models: &[StepModel] = match options.step {
+                StepModel::Newton => &[StepModel::Newton, StepModel::GaussNewton],
+                s => std::slice::from_ref(match s {
+                    StepModel::GaussNewton => &StepModel::GaussNewton,
+                    _ => &StepModel::PaperFrozenProjector,
+                }),
+            };
+            let mut accepted = None;
+            for &model in models {
+                values.iter_mut().for_each(|v| *v = 0.0);
+                grad.iter_mut().for_each(|v| *v = 0.0);
+                self.assemble(psi, &geo, model, &mut values, &mut grad);
+                let mut delta: Vec<f64> = grad.iter().map(|g| -g).collect();
+                if !self.regularise_and_solve(&geo, &mut values, &mut delta, options.ridge)? {
+                    continue;
+                }
+                let slope: f64 = grad.iter().zip(&delta).map(|(g, d)| g * d).sum();
+                if !(slope < 0.0) {
+                    continue;
+                }
+                // ambient step u_j = B_j ξ_j
+                let mut step = vec![0.0; psi.len()];
+                for j in 0..n_nodes {
+                    let b = geo.basis(j, p, m);
+                    for i in 0..p {
+                        step[j * p + i] = (0..m).map(|a| b[i * m + a] * delta[j * m + a]).sum();
+                    }
+                }
+                // line search
+                let negligible = -slope <= 1e-13 * f0.abs().max(1e-300);
+                let mut t = 1.0;
+                let mut found = None;
+                for _ in 0..50 {
+                    for j in 0..n_nodes {
+                        for i in 0..p {
+                            z[i] = psi[j * p + i] + t * step[j * p + i];
+                        }
+                        man.project(&z, &mut trial[j * p..(j + 1) * p]);
+                    }
+                    let f = self.objective(&trial);
+                    if f.is_finite() && (negligible || f <= f0 + 1e-4 * t * slope) {
+                        found = Some((t, f));
+                        break;
+                    }
+                    t *= 0.5;
+                }
+                if let Some((t, f)) = found {
+                    let change = psi
+                        .iter()
+                        .zip(&trial)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max);
+                    accepted = Some((t, f, change, model == StepModel::Newton));
+                    break;
+                }
+            }
+            match accepted {
+                Some((t, f, change, newton)) => {
+                    psi.copy_from_slice(&trial);
+                    f0 = f;
+                    iterations += 1;
+                    history.push(IterationLog {
+                        objective: f,
+                        step_length: t,
+                        max_change: change,
+                        newton,
+                    });
+                    if change < options.tolerance * scale {
+                        stop = StopReason::Tolerance;
+                        break;
+                    }
+                }
+                None => {
+                    // No descent possible: converged if the gradient is at round-off level.
+                    stop = StopReason::LineSearchFailed;
+                    break;
+                }
+            }
+        }
+        let (energy, misfit) = self.evaluate(psi);
+        let gradient_norm = self.gradient_norm(psi);
+        if stop == StopReason::LineSearchFailed && gradient_norm <= 1e-9 * (energy + self.data.c * misfit).max(1e-300) {
+            stop = StopReason::Tolerance;
+        }
+        Ok(SolveReport {
+            iterations,
+            free_iterations: 0,
+            energy,
+            misfit,
+            objective: energy + self.data.c * misfit,
+            converged: stop == StopReason::Tolerance,
+            stop,
+            gradient_norm,
+            history,
+        })
+    }
+
+    /// Max-norm of the exact tangent gradient at `psi`.
+    pub fn gradient_norm(&self, psi: &[f64]) -> f64 {
+        self.gradient(psi).iter().fold(0.0, |a, g| a.max(g.abs()))
+    }
+
+    /// The exact tangent gradient (in the solver's tangent bases) at `psi`.
+    pub fn gradient(&self, psi: &[f64]) -> Vec<f64> {
+        let m = self.manifold.dim();
+        let geo = Geometry::compute(self.manifold, psi, self.nodes, false);
+        let mut values = vec![0.0; self.pattern.nnz()];
+        let mut grad = vec![0.0; self.nodes * m];
+        self.assemble(psi, &geo, StepModel::GaussNewton, &mut values, &mut grad);
+        grad
+    }
+
+    /// Add the step regulariser and solve; false if the matrix is not positive definite.
+    fn regularise_and_solve(&mut self, geo: &Geometry, values: &mut [f64], rhs: &mut [f64], ridge: f64) -> Result<bool> {
+        let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
+        let diag = self.pattern.diagonal(values);
+        let mean = diag.iter().map(|d| d.abs()).sum::<f64>() / diag.len().max(1) as f64;
+        let lambda = ridge * mean.max(1e-300);
+        let mut blk = vec![0.0; m * m];
+        let eye: Vec<f64> = (0..m * m).map(|k| if k % (m + 1) == 0 { lambda } else { 0.0 }).collect();
+        for &(a, b) in self.edges {
+            // λ|u_a − u_b|²: +λI on both diagonals, −λ B_aᵀB_b off the diagonal
+            self.pattern.add_block(values, a, a, &eye);
+            self.pattern.add_block(values, b, b, &eye);
+            let (hi, lo) = if a > b { (a, b) } else { (b, a) };
+            let (bh, bl) = (geo.basis(hi, p, m), geo.basis(lo, p, m));
+            for r in 0..m {
+                for c in 0..m {
+                    blk[r * m + c] = -lambda * (0..p).map(|i| bh[i * m + r] * bl[i * m + c]).sum::<f64>();
+                }
+            }
+            self.pattern.add_block(values, hi, lo, &blk);
+        }
+        self.pattern.add_diagonal(values, &vec![1e-3 * lambda; diag.len()]);
+        Ok(self.chol.factor_solve(&self.pattern, values, rhs))
+    }
+
+    /// Assemble the gradient and the Hessian model at `psi` (see the module docs).
+    fn assemble(&self, psi: &[f64], geo: &Geometry, model: StepModel, values: &mut [f64], grad: &mut [f64]) {
+        let man = self.manifold;
+        let (p, m) = (man.ambient_dim(), man.dim());
+        let newton = model == StepModel::Newton && !man.is_flat();
+        let frozen = model == StepModel::PaperFrozenProjector;
+        let mut local = LocalSystem::default();
+        let mut r = vec![0.0; p];
+        let mut rho = vec![0.0; p];
+        let mut last_center = NO_CENTER;
+        let mut center_geo = CenterGeometry::default();
+        // energy terms
+        for t in 0..self.terms.len() {
+            let (idx, coef) = self.terms.stencil(t);
+            let w = self.terms.weight[t];
+            let center = self.terms.center[t];
+            local.reset(idx, center, m);
+            r.iter_mut().for_each(|v| *v = 0.0);
+            for (&j, &c) in idx.iter().zip(coef) {
+                for i in 0..p {
+                    r[i] += c * psi[j * p + i];
+                }
+            }
+            let projected = center != NO_CENTER && !man.is_flat();
+            if projected && center != last_center {
+                center_geo.compute(man, &psi[center * p..(center + 1) * p], geo.basis(center, p, m), newton || !frozen, newton);
+                last_center = center;
+            }
+            // ρ = P r
+            if projected {
+                let bk = geo.basis(center, p, m);
+                let coords: Vec<f64> = (0..m).map(|a| (0..p).map(|i| bk[i * m + a] * r[i]).sum()).collect();
+                for i in 0..p {
+                    rho[i] = (0..m).map(|a| bk[i * m + a] * coords[a]).sum();
+                }
+            } else {
+                rho.copy_from_slice(&r);
+            }
+            // projected frames F_α = P B_α (ambient p × m)
+            let s = idx.len();
+            let mut frames = vec![0.0; s * p * m];
+            for (al, &j) in idx.iter().enumerate() {
+                let bj = geo.basis(j, p, m);
+                let f = &mut frames[al * p * m..(al + 1) * p * m];
+                if projected {
+                    let bk = geo.basis(center, p, m);
+                    for b in 0..m {
+                        let coords: Vec<f64> = (0..m).map(|a| (0..p).map(|i| bk[i * m + a] * bj[i * m + b]).sum()).collect();
+                        for i in 0..p {
+                            f[i * m + b] = (0..m).map(|a| bk[i * m + a] * coords[a]).sum();
+                        }
+                    }
+                } else {
+                    f.copy_from_slice(bj);
+                }
+            }
+            // gradient 2w c_α F_αᵀ ρ  and Gauss–Newton blocks 2w c_α c_β F_αᵀ F_β
+            for al in 0..s {
+                let fa = &frames[al * p * m..(al + 1) * p * m];
+                let la = local.slot(idx[al]);
+                for a in 0..m {
+                    local.g[la * m + a] += 2.0 * w * coef[al] * (0..p).map(|i| fa[i * m + a] * rho[i]).sum::<f64>();
+                }
+                for be in 0..s {
+                    let fb = &frames[be * p * m..(be + 1) * p * m];
+                    let lb = local.slot(idx[be]);
+                    let cc = 2.0 * w * coef[al] * coef[be];
+                    for a in 0..m {
+                        for b in 0..m {
+                            let v: f64 = (0..p).map(|i| fa[i * m + a] * fb[i * m + b]).sum();
+                            local.add(la, lb, a, b, cc * v);
+                        }
+                    }
+                }
+            }
+            if projected && !frozen {
+                // gradient of the projector: w ⟨r, dP[b_a] r⟩ at the centre
+                let lk = local.slot(center);
+                let tv = center_geo.dp_times(&r, p, m);
+                for a in 0..m {
+                    local.g[lk * m + a] += w * (0..p).map(|i| tv[a * p + i] * r[i]).sum::<f64>();
+                }
+                if newton {
+                    // cross terms 2w c_α X_α, X_α[a][b] = (dP_a r) · B_α[:, b]
+                    for (al, &j) in idx.iter().enumerate() {
+                        let bj = geo.basis(j, p, m);
+                        let la = local.slot(j);
+                        let cc = 2.0 * w * coef[al];
+                        for a in 0..m {
+                            for b in 0..m {
+                                let x: f64 = (0..p).map(|i| tv[a * p + i] * bj[i * m + b]).sum();
+                                local.add(lk, la, a, b, cc * x);
+                                local.add(la, lk, b, a, cc * x);
+                            }
+                        }
+                    }
+                    // w ⟨r, d²P[b_a, b_b] r⟩
+                    for a in 0..m {
+                        for b in 0..m {
+                            let d2 = center_geo.d2p(a, b, p, m);
+                            let mut v = 0.0;
+                            for i in 0..p {
+                                let row: f64 = (0..p).map(|k| d2[i * p + k] * r[k]).sum();
+                                v += r[i] * row;
+                            }
+                            local.add(lk, lk, a, b, w * v);
+                        }
+                    }
+                }
+            }
+            if newton {
+                // retraction: 2w c_α W_α(ρ)
+                for (al, &j) in idx.iter().enumerate() {
+                    let la = local.slot(j);
+                    let sff = geo.sff(j, p, m);
+                    for a in 0..m {
+                        for b in 0..m {
+                            let v: f64 = (0..p).map(|i| rho[i] * sff[(a * m + b) * p + i]).sum();
+                            local.add(la, la, a, b, 2.0 * w * coef[al] * v);
+                        }
+                    }
+                }
+            }
+            local.scatter(&self.pattern, values, grad, m);
+        }
+        // data terms
+        let data = self.data;
+        let mut zq = vec![0.0; p];
+        let mut q = vec![0.0; p];
+        let mut jac = vec![0.0; p * p];
+        let mut bq = vec![0.0; p * m];
+        let mut v = vec![0.0; p];
+        let mut hq = vec![0.0; m * m];
+        for i in 0..data.len() {
+            let nodes = &data.nodes[i * data.corners..(i + 1) * data.corners];
+            let ws = &data.weights[i * data.corners..(i + 1) * data.corners];
+            let y = &data.y[i * p..(i + 1) * p];
+            data.interpolate(i, psi, p, &mut zq);
+            man.project(&zq, &mut q);
+            man.project_jacobian(&zq, &mut jac);
+            man.tangent_basis(&q, &mut bq);
+            man.log(&q, y, &mut v);
+            if model == StepModel::Newton {
+                man.half_dist2_hessian(&q, y, &bq, &mut hq);
+            } else {
+                hq.iter_mut().enumerate().for_each(|(k, h)| *h = if k % (m + 1) == 0 { 1.0 } else { 0.0 });
+            }
+            // γ = Jᵀ(−2v)
+            let gamma: Vec<f64> = (0..p).map(|b| (0..p).map(|a| -2.0 * jac[a * p + b] * v[a]).sum()).collect();
+            local.reset(nodes, NO_CENTER, m);
+            // K_α = B_qᵀ J B_α
+            let mut ks = vec![0.0; nodes.len() * m * m];
+            for (al, &j) in nodes.iter().enumerate() {
+                let bj = geo.basis(j, p, m);
+                let la = local.slot(j);
+                for a in 0..m {
+                    local.g[la * m + a] += data.c * ws[al] * (0..p).map(|k| bj[k * m + a] * gamma[k]).sum::<f64>();
+                }
+                let jb: Vec<f64> = (0..p * m).map(|e| { let (r0, c0) = (e / m, e % m); (0..p).map(|k| jac[r0 * p + k] * bj[k * m + c0]).sum() }).collect();
+                for a in 0..m {
+                    for b in 0..m {
+                        ks[al * m * m + a * m + b] = (0..p).map(|k| bq[k * m + a] * jb[k * m + b]).sum();
+                    }
+                }
+            }
+            for al in 0..nodes.len() {
+                let la = local.slot(nodes[al]);
+                for be in 0..nodes.len() {
+                    let lb = local.slot(nodes[be]);
+                    let cc = 2.0 * data.c * ws[al] * ws[be];
+                    if cc == 0.0 {
+                        continue;
+                    }
+                    let ka = &ks[al * m * m..(al + 1) * m * m];
+                    let kb = &ks[be * m * m..(be + 1) * m * m];
+                    for a in 0..m {
+                        for b in 0..m {
+                            let mut s = 0.0;
+                            for c in 0..m {
+                                for d in 0..m {
+                                    s += ka[c * m + a] * hq[c * m + d] * kb[d * m + b];
+                                }
+                            }
+                            local.add(la, lb, a, b, cc * s);
+                        }
+                    }
+                }
+            }
+            if newton {
+                for (al, &j) in nodes.iter().enumerate() {
+                    let la = local.slot(j);
+                    let sff = geo.sff(j, p, m);
+                    for a in 0..m {
+                        for b in 0..m {
+                            let val: f64 = (0..p).map(|k| gamma[k] * sff[(a * m + b) * p + k]).sum();
+                            local.add(la, la, a, b, data.c * ws[al] * val);
+                        }
+                    }
+                }
+            }
+            local.scatter(&self.pattern, values, grad, m);
+        }
+    }
+}
+
+/// Per-node geometry at the current iterate: tangent bases and second fundamental forms.
+struct Geometry {
+    basis: Vec<f64>,
+    sff: Vec<f64>,
+}
+
+impl Geometry {
+    fn compute(man: &dyn Manifold, psi: &[f64], nodes: usize, with_sff: bool) -> Self {
+        let (p, m) = (man.ambient_dim(), man.dim());
+        let mut basis = vec![0.0; nodes * p * m];
+        for j in 0..nodes {
+            man.tangent_basis(&psi[j * p..(j + 1) * p], &mut basis[j * p * m..(j + 1) * p * m]);
+        }
+        let mut sff = Vec::new();
+        if with_sff && !man.is_flat() {
+            sff = vec![0.0; nodes * m * m * p];
+            let mut u = vec![0.0; p];
+            let mut w = vec![0.0; p];
+            let mut tmp = vec![0.0; p];
+            for j in 0..nodes {
+                let x = &psi[j * p..(j + 1) * p];
+                let b = &basis[j * p * m..(j + 1) * p * m];
+                for a in 0..m {
+                    for c in a..m {
+                        for i in 0..p {
+                            u[i] = b[i * m + a];
+                            w[i] = b[i * m + c];
+                        }
+                        let base = j * m * m * p;
+                        man.second_fundamental_form(x, &u, &w, &mut tmp);
+                        sff[base + (a * m + c) * p..base + (a * m + c + 1) * p].copy_from_slice(&tmp);
+                        sff[base + (c * m + a) * p..base + (c * m + a + 1) * p].copy_from_slice(&tmp);
+                    }
+                }
+            }
+        }
+        Geometry { basis, sff }
+    }
+
+    fn basis(&self, j: usize, p: usize, m: usize) -> &[f64] {
+        &self.basis[j * p * m..(j + 1) * p * m]
+    }
+
+    fn sff(&self, j: usize, p: usize, m: usize) -> &[f64] {
+        &self.sff[j * m * m * p..(j + 1) * m * m * p]
+    }
+}
+
+/// Projector derivatives at one stencil centre: dP[b_a] and d²P[b_a, b_b], p × p each.
+#[derive(Default)]
+struct CenterGeometry {
+    dp: Vec<f64>,
+    d2p: Vec<f64>,
+}
+
+impl CenterGeometry {
+    fn compute(&mut self, man: &dyn Manifold, x: &[f64], basis: &[f64], first: bool, second: bool) {
+        let (p, m) = (man.ambient_dim(), man.dim());
+        let col = |a: usize| -> Vec<f64> { (0..p).map(|i| basis[i * m + a]).collect() };
+        if first {
+            self.dp.resize(m * p * p, 0.0);
+            for a in 0..m {
+                man.projector_derivative(x, &col(a), &mut self.dp[a * p * p..(a + 1) * p * p]);
+            }
+        }
+        if second {
+            self.d2p.resize(m * m * p * p, 0.0);
+            for a in 0..m {
+                for b in a..m {
+                    let off = (a * m + b) * p * p;
+                    man.projector_second_derivative(x, &col(a), &col(b), &mut self.d2p[off..off + p * p]);
+                    if a != b {
+                        let src: Vec<f64> = self.d2p[off..off + p * p].to_vec();
+                        let off2 = (b * m + a) * p * p;
+                        self.d2p[off2..off2 + p * p].copy_from_slice(&src);
+                    }
+                }
+            }
+        }
+    }
+
+    /// t_a = dP[b_a] r for every a (m × p).
+    fn dp_times(&self, r: &[f64], p: usize, m: usize) -> Vec<f64> {
+        let mut t = vec![0.0; m * p];
+        for a in 0..m {
+            let d = &self.dp[a * p * p..(a + 1) * p * p];
+            for i in 0..p {
+                t[a * p + i] = (0..p).map(|k| d[i * p + k] * r[k]).sum();
+            }
+        }
+        t
+    }
+
+    fn d2p(&self, a: usize, b: usize, p: usize, m: usize) -> &[f64] {
+        let off = (a * m + b) * p * p;
+        &self.d2p[off..off + p * p]
+    }
+}
+
+/// Dense local gradient and Hessian over one stencil's nodes, scattered into the global system.
+#[derive(Default)]
+struct LocalSystem {
+    nodes: Vec<usize>,
+    g: Vec<f64>,
+    h: Vec<f64>,
+}
+
+impl LocalSystem {
+    fn reset(&mut self, idx: &[usize], center: usize, m: usize) {
+        self.nodes.clear();
+        self.nodes.extend_from_slice(idx);
+        if center != NO_CENTER && !self.nodes.contains(&center) {
+            self.nodes.push(center);
+        }
+        let s = self.nodes.len() * m;
+        self.g.clear();
+        self.g.resize(s, 0.0);
+        self.h.clear();
+        self.h.resize(s * s, 0.0);
+    }
+
+    fn slot(&self, node: usize) -> usize {
+        self.nodes.iter().position(|&n| n == node).expect("node in stencil")
+    }
+
+    fn add(&mut self, la: usize, lb: usize, a: usize, b: usize, v: f64) {
+        let s = self.g.len();
+        let m = s / self.nodes.len();
+        self.h[(la * m + a) * s + lb * m + b] += v;
+    }
+
+    fn scatter(&self, pattern: &BlockPattern, values: &mut [f64], grad: &mut [f64], m: usize) {
+        let s = self.g.len();
+        let mut blk = vec![0.0; m * m];
+        for (la, &i) in self.nodes.iter().enumerate() {
+            for a in 0..m {
+                grad[i * m + a] += self.g[la * m + a];
+            }
+            for (lb, &j) in self.nodes.iter().enumerate() {
+                if i < j {
+                    continue;
+                }
+                for a in 0..m {
+                    for b in 0..m {
+                        blk[a * m + b] = self.h[(la * m + a) * s + lb * m + b];
+                    }
+                }
+                if i == j {
+                    // symmetrise the diagonal block
+                    for a in 0..m {
+                        for b in 0..a {
+                            let v = 0.5 * (blk[a * m + b] + blk[b * m + a]);
+                            blk[a * m + b] = v;
+                            blk[b * m + a] = v;
+                        }
+                    }
+                }
+                pattern.add_block(values, i, j, &blk);
+            }
+        }
+    }
+}
+
+mod homotopy;
+pub(crate) use homotopy::homotopy;
