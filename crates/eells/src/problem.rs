@@ -176,9 +176,11 @@ impl Problem {
         // Step 1: the free solution, N replaced by R^p.
         let flat = Euclidean::new(p);
         let mut values = vec![0.0; self.grid.len() * p];
+        // On curved N the free solution is only a starting guess: one exact solve of the
+        // quadratic problem suffices. For N = R^p it is the answer, refined to the tolerance.
         let free_options = SolverOptions {
             step: crate::solver::StepModel::Newton,
-            max_iterations: o.max_iterations.max(1),
+            max_iterations: if man.is_flat() { o.max_iterations.max(1) } else { 1 },
             ..*o
         };
         let free_report = {
