@@ -30,7 +30,7 @@
 //! stationary point of f — the tests check the tangent gradient by finite differences.
 //!
 //! **Regularisation.** A tiny multiple λ of the graph Laplacian of the step, λ Σ_edges |u_a −
-//! u_b|² with λ = 1e-10 · mean diagonal, is added to every system: it makes the system definite
+//! u_b|² with λ = 1e-12 · mean diagonal, is added to every system: it makes the system definite
 //! when the data leave directions free (a single marker, markers on one line of a rectangle) and
 //! selects the smoothest step among equal ones. It damps only the *step*, not the objective,
 //! so the iteration still converges to an exact stationary point.
@@ -93,7 +93,7 @@ pub struct SolverOptions {
     pub step: StepModel,
     /// Initialisation, default the projected free solution.
     pub init: Init,
-    /// Relative weight of the step regulariser (see module docs). Default 1e-10.
+    /// Relative weight of the step regulariser (see module docs). Default 1e-12.
     pub ridge: f64,
 }
 
@@ -104,7 +104,7 @@ impl Default for SolverOptions {
             max_iterations: 100,
             step: StepModel::Newton,
             init: Init::FreeSolution,
-            ridge: 1e-10,
+            ridge: 1e-12,
         }
     }
 }
