@@ -32,7 +32,10 @@
 //! **Regularisation.** A tiny multiple λ of the graph Laplacian of the step, λ Σ_edges |u_a −
 //! u_b|² with λ = 1e-12 · mean diagonal, is added to every system: it makes the system definite
 //! when the data leave directions free (a single marker, markers on one line of a rectangle) and
-//! selects the smoothest step among equal ones. It damps only the *step*, not the objective,
+//! selects the smoothest step among equal ones (so a single marker gives a constant map, not
+//! some other zero-energy geodesic map through it). The Laplacian's own null space, a step
+//! that is the same vector at every node, is fixed by the data term, which needs at least one
+//! datum. It damps only the *step*, not the objective,
 //! so the iteration still converges to an exact stationary point.
 //!
 //! **Line search.** Backtracking (Armijo, factor ½) on the true objective after projecting back
@@ -46,6 +49,11 @@ use crate::energy::{Terms, NO_CENTER};
 use crate::error::{Error, Result};
 use crate::manifold::Manifold;
 use linear::{BlockPattern, Cholesky};
+
+/// Regulariser of the first step: with λ/|A| = 1e-8 a direction the objective leaves free is
+/// resolved to about 1e-16 · 1e8 = 1e-8, while the bias it puts on the determined directions is
+/// removed by the following steps, which use [`SolverOptions::ridge`].
+const FIRST_STEP_RIDGE: f64 = 1e-8;
 
 /// How the Newton systems are built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -337,7 +345,10 @@ impl<'a> Solver<'a> {
                 grad.iter_mut().for_each(|v| *v = 0.0);
                 self.assemble(psi, &geo, model, &mut values, &mut grad);
                 let mut delta: Vec<f64> = grad.iter().map(|g| -g).collect();
-                if !self.regularise_and_solve(&geo, &mut values, &mut delta, options.ridge)? {
+                // The very first step decides the directions the objective leaves free (see
+                // the module docs): a stronger regulariser there keeps round-off out of them.
+                let ridge = if iterations == 0 { options.ridge.max(FIRST_STEP_RIDGE) } else { options.ridge };
+                if !self.regularise_and_solve(&geo, &mut values, &mut delta, ridge)? {
                     continue;
                 }
                 let slope: f64 = grad.iter().zip(&delta).map(|(g, d)| g * d).sum();
@@ -457,7 +468,6 @@ impl<'a> Solver<'a> {
             }
             self.pattern.add_block(values, hi, lo, &blk);
         }
-        self.pattern.add_diagonal(values, &vec![1e-3 * lambda; diag.len()]);
         Ok(self.chol.factor_solve(&self.pattern, values, rhs))
     }
 

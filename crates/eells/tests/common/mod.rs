@@ -1,0 +1,103 @@
+//! Helpers shared by the integration tests: independent finite-difference checks built only on
+//! the public API (`Problem::objective`, the manifold's projection and tangent basis).
+#![allow(dead_code)]
+
+use eells::{Manifold, Problem, Spline};
+
+/// A tiny deterministic RNG (splitmix64), so tests need no rand dependency.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u = self.uniform().max(1e-300);
+        let v = self.uniform();
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}
+
+/// Objective f = energy + C·misfit of arbitrary grid values.
+pub fn objective(problem: &Problem, weight: f64, values: &[f64]) -> f64 {
+    let (e, m) = problem.objective(values).unwrap();
+    e + weight * m
+}
+
+/// Directional derivative of the objective at the spline's grid values along a random
+/// tangent field (unit max-norm per node), by central differences through the projection
+/// retraction, relative to the same derivative of the energy alone: a dimensionless measure
+/// of how far the returned grid is from a stationary point.
+pub fn relative_tangent_gradient(spline: &Spline, weight: f64, seed: u64) -> f64 {
+    let problem = spline.problem();
+    let man = problem.manifold();
+    let (p, m) = (man.ambient_dim(), man.dim());
+    let psi = spline.grid_values();
+    let nodes = psi.len() / p;
+    let mut rng = Rng(seed);
+    let mut dir = vec![0.0; psi.len()];
+    let mut basis = vec![0.0; p * m];
+    for k in 0..nodes {
+        man.tangent_basis(&psi[k * p..(k + 1) * p], &mut basis);
+        let coef: Vec<f64> = (0..m).map(|_| rng.normal()).collect();
+        for i in 0..p {
+            dir[k * p + i] = (0..m).map(|a| basis[i * m + a] * coef[a]).sum();
+        }
+    }
+    let moved = |t: f64| -> Vec<f64> {
+        let mut out = vec![0.0; psi.len()];
+        for k in 0..nodes {
+            let z: Vec<f64> = (0..p).map(|i| psi[k * p + i] + t * dir[k * p + i]).collect();
+            man.project(&z, &mut out[k * p..(k + 1) * p]);
+        }
+        out
+    };
+    let eps = 1e-5;
+    let (fp, fm) = (moved(eps), moved(-eps));
+    let d_obj = (objective(problem, weight, &fp) - objective(problem, weight, &fm)) / (2.0 * eps);
+    let (ep, _) = problem.objective(&fp).unwrap();
+    let (em, _) = problem.objective(&fm).unwrap();
+    let d_energy = (ep - em) / (2.0 * eps);
+    d_obj.abs() / d_energy.abs().max(1e-300)
+}
+
+/// Rotate a 3-vector by the matrix `r` (row-major).
+pub fn rotate(r: &[[f64; 3]; 3], v: &[f64]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for i in 0..3 {
+        out[i] = (0..3).map(|j| r[i][j] * v[j]).sum();
+    }
+    out
+}
+
+/// Rotation by `angle` about the unit axis `u` (Rodrigues).
+pub fn rotation(u: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
+    let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+    let (x, y, z) = (u[0] / n, u[1] / n, u[2] / n);
+    let (c, s) = (angle.cos(), angle.sin());
+    let t = 1.0 - c;
+    [
+        [t * x * x + c, t * x * y - s * z, t * x * z + s * y],
+        [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
+        [t * x * z - s * y, t * y * z + s * x, t * z * z + c],
+    ]
+}
+
+/// Max distance of the spline's grid values from the manifold.
+pub fn max_distance_from_manifold(spline: &Spline) -> f64 {
+    let man: &dyn Manifold = spline.manifold();
+    spline
+        .grid_values()
+        .chunks(man.ambient_dim())
+        .map(|x| man.distance_from(x))
+        .fold(0.0, f64::max)
+}
