@@ -73,3 +73,33 @@ impl Manifold for Euclidean {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::testing::{check_manifold, Rng};
+
+    #[test]
+    fn r1_and_r3_pass_the_shared_suite() {
+        check_manifold(
+            &Euclidean::new(1),
+            &|r: &mut Rng| vec![3.0 * r.normal()],
+            20,
+        );
+        check_manifold(
+            &Euclidean::new(3),
+            &|r: &mut Rng| r.normal_vec(3).iter().map(|a| 5.0 * a).collect(),
+            20,
+        );
+    }
+
+    #[test]
+    fn rejects_non_finite_values() {
+        let m = Euclidean::new(2);
+        let mut out = [0.0; 2];
+        assert_eq!(
+            m.from_natural(&[1.0, f64::INFINITY], &mut out).unwrap_err(),
+            "component 1 is not a finite number"
+        );
+    }
+}

@@ -28,6 +28,8 @@
 
 mod euclidean;
 mod sphere;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 
 pub use euclidean::Euclidean;
 pub use sphere::Sphere;

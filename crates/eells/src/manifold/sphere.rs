@@ -198,3 +198,80 @@ impl Manifold for Sphere {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::testing::{check_manifold, check_pairs, Rng};
+
+    fn sample(n: usize) -> impl Fn(&mut Rng) -> Vec<f64> {
+        move |r: &mut Rng| r.unit_vector(n + 1)
+    }
+
+    #[test]
+    fn s1_passes_the_shared_suite() {
+        check_manifold(&Sphere::new(1), &sample(1), 30);
+    }
+
+    #[test]
+    fn s2_passes_the_shared_suite() {
+        check_manifold(&Sphere::new(2), &sample(2), 30);
+    }
+
+    #[test]
+    fn s5_passes_the_shared_suite() {
+        check_manifold(&Sphere::new(5), &sample(5), 20);
+    }
+
+    #[test]
+    fn s2_passes_the_pair_checks_near_antipodal() {
+        // y at angle 179°–179.999° from x: the value checks run at the pair itself.
+        let m = Sphere::new(2);
+        check_pairs(
+            &m,
+            &|r: &mut Rng| {
+                let x = r.unit_vector(3);
+                let mut b = vec![0.0; 6];
+                m.tangent_basis(&x, &mut b);
+                let c = r.unit_vector(2);
+                let t = (179.0 + 0.999 * r.uniform()).to_radians();
+                let y = (0..3)
+                    .map(|i| t.cos() * x[i] + t.sin() * (b[i * 2] * c[0] + b[i * 2 + 1] * c[1]))
+                    .collect();
+                (x, y)
+            },
+            20,
+        );
+    }
+
+    #[test]
+    fn rejects_the_zero_vector_and_non_unit_vectors() {
+        let m = Sphere::new(2);
+        let mut out = [0.0; 3];
+        assert_eq!(
+            m.from_natural(&[0.0, 0.0, 0.0], &mut out).unwrap_err(),
+            "is the zero vector, not a point of the sphere"
+        );
+        let e = m.from_natural(&[0.0, 1.01, 0.0], &mut out).unwrap_err();
+        assert!(e.starts_with("is not a unit vector (norm 1.01"), "{e}");
+        assert!(m.from_natural(&[0.0, 0.0, 0.99], &mut out).is_err());
+        assert!(m.from_natural(&[f64::NAN, 0.0, 1.0], &mut out).is_err());
+        // within 1e-6: accepted and normalised exactly
+        m.from_natural(&[0.0, 0.0, 1.0 + 5e-7], &mut out).unwrap();
+        assert_eq!(out, [0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn antipodal_log_is_deterministic_and_of_length_pi() {
+        let m = Sphere::new(2);
+        let x = [0.0, 0.0, 1.0];
+        let y = [0.0, 0.0, -1.0];
+        let mut v = [0.0; 3];
+        m.log(&x, &y, &mut v);
+        assert!((norm(&v) - std::f64::consts::PI).abs() < 1e-15);
+        assert!(dot(&v, &x).abs() < 1e-15);
+        let mut e = [0.0; 3];
+        m.exp(&x, &v, &mut e);
+        assert!(e.iter().zip(&y).all(|(a, b)| (a - b).abs() < 1e-15));
+    }
+}
