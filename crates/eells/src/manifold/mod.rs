@@ -26,11 +26,13 @@
 //! * dP_x[u] = d/dt P(π(x + t u)) at 0 = Σ_a Π(u, b_a) b_aᵀ + b_a Π(u, b_a)ᵀ;
 //! * d²P_x[u, v] = ∂²/∂s∂t P(π(x + s u + t v)) at 0 (symmetric in u, v).
 
+mod circle;
 mod euclidean;
 mod sphere;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 
+pub use circle::Circle;
 pub use euclidean::Euclidean;
 pub use sphere::Sphere;
 
