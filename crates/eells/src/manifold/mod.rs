@@ -28,12 +28,14 @@
 
 mod circle;
 mod euclidean;
+mod so3;
 mod sphere;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 
 pub use circle::Circle;
 pub use euclidean::Euclidean;
+pub use so3::SO3;
 pub use sphere::Sphere;
 
 use crate::error::Error;
