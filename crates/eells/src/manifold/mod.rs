@@ -28,6 +28,7 @@
 
 mod circle;
 mod euclidean;
+mod product;
 mod so3;
 mod sphere;
 #[cfg(any(test, feature = "testing"))]
@@ -35,6 +36,7 @@ pub mod testing;
 
 pub use circle::Circle;
 pub use euclidean::Euclidean;
+pub use product::Product;
 pub use so3::SO3;
 pub use sphere::Sphere;
 
