@@ -33,12 +33,14 @@ mod so3;
 mod sphere;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
+mod torus;
 
 pub use circle::Circle;
 pub use euclidean::Euclidean;
 pub use product::Product;
 pub use so3::SO3;
 pub use sphere::Sphere;
+pub use torus::Torus;
 
 use crate::error::Error;
 
