@@ -297,7 +297,7 @@ impl SO3 {
         Rotation3::from_matrix_unchecked(Matrix3::from_row_slice(&r))
     }
 
-    /// The rotation exp([ω]×) of a rotation vector ω (axis times angle in radians), row-major.
+    /// The rotation `exp([ω]×)` of a rotation vector ω (axis times angle in radians), row-major.
     pub fn from_scaled_axis(omega: [f64; 3]) -> [f64; 9] {
         exp_vec(omega)
     }
