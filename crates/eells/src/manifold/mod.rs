@@ -26,11 +26,21 @@
 //! * dP_x[u] = d/dt P(π(x + t u)) at 0 = Σ_a Π(u, b_a) b_aᵀ + b_a Π(u, b_a)ᵀ;
 //! * d²P_x[u, v] = ∂²/∂s∂t P(π(x + s u + t v)) at 0 (symmetric in u, v).
 
+mod circle;
 mod euclidean;
+mod product;
+mod so3;
 mod sphere;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
+mod torus;
 
+pub use circle::Circle;
 pub use euclidean::Euclidean;
+pub use product::Product;
+pub use so3::SO3;
 pub use sphere::Sphere;
+pub use torus::Torus;
 
 use crate::error::Error;
 
