@@ -6,7 +6,7 @@ use crate::domain::Grid;
 use crate::energy::{Energy, Terms};
 use crate::error::{Error, Result};
 use crate::manifold::{check_natural_len, Euclidean, Manifold};
-use crate::solver::{DataTerm, Init, SolveReport, Solver, SolverOptions};
+use crate::solver::{DataTerm, Init, SolveReport, Solver, SolverOptions, AUTO_HOMOTOPY_STRETCH};
 
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
@@ -191,7 +191,25 @@ impl Problem {
             free_report.clone()
         } else {
             let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data)?;
-            if let Init::Homotopy { stages, mu0 } = o.init {
+            // how much the projection magnifies near the free solution (1/|z| on a sphere)
+            let n = man.dim() as f64;
+            let mut jac = vec![0.0; p * p];
+            let stretch = values
+                .chunks(p)
+                .map(|x| {
+                    man.project_jacobian(x, &mut jac);
+                    (jac.iter().map(|v| v * v).sum::<f64>() / n).sqrt()
+                })
+                .fold(0.0, f64::max);
+            let far = stretch > AUTO_HOMOTOPY_STRETCH;
+            let init = match o.init {
+                Init::Auto if far => Init::Homotopy {
+                    stages: 4,
+                    mu0: 1e-4,
+                },
+                other => other,
+            };
+            if let Init::Homotopy { stages, mu0 } = init {
                 crate::solver::homotopy(&self.grid, man, &terms, &data, &mut values, stages, mu0)?;
             }
             // Project onto N.

@@ -40,7 +40,11 @@
 //!
 //! **Line search.** Backtracking (Armijo, factor ½) on the true objective after projecting back
 //! onto N, as in step 6 of Algorithm 1; the iteration stops when the largest change of a grid
-//! value is below the tolerance.
+//! value is below the tolerance. When the search has to cut a step below ¼, the next system gets
+//! a Levenberg–Marquardt damping μ·(mean diagonal)·I (μ from 1e-6, ×10 per cut step, ÷10 per full
+//! step): far from the solution (keys nearly half a turn apart, whose projected free solution
+//! jumps) the model is trusted only nearby, and damped steps get there in far fewer
+//! iterations than ever shorter line-search steps. Damping too acts on the step only.
 
 pub mod linear;
 
@@ -54,6 +58,10 @@ use linear::{BlockPattern, Cholesky};
 /// resolved to about 1e-16 · 1e8 = 1e-8, while the bias it puts on the determined directions is
 /// removed by the following steps, which use [`SolverOptions::ridge`].
 const FIRST_STEP_RIDGE: f64 = 1e-8;
+
+/// Magnification of the projection (RMS singular value of Dπ; 1/|z| on a sphere) beyond which
+/// [`Init::Auto`] approaches N gradually.
+pub const AUTO_HOMOTOPY_STRETCH: f64 = 2.0;
 
 /// How the Newton systems are built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -72,8 +80,17 @@ pub enum StepModel {
 /// How the iteration is started.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Init {
-    /// The free solution (N replaced by R^p) projected onto N — step 1 of Algorithm 1.
+    /// [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
+    /// the free solution (RMS singular value of Dπ at most [`AUTO_HOMOTOPY_STRETCH`]),
+    /// otherwise [`Init::Homotopy`] with 4 stages from μ₀ = 1e-4 (the default). A free solution
+    /// near the medial axis of N (the centre of a sphere, a nearly singular matrix for SO(3) —
+    /// keys almost half a turn apart) projects onto N with a jump that the Newton iteration
+    /// needs many damped steps to undo; the gradual approach avoids it (179.9° keys: 5 Newton
+    /// steps instead of 40). Values far *outside* a sphere project without harm and do not
+    /// trigger it.
     #[default]
+    Auto,
+    /// The free solution (N replaced by R^p) projected onto N — step 1 of Algorithm 1.
     FreeSolution,
     /// The paper's gradual approach (end of Sec. 3.2): starting from the free solution, solve
     /// a sequence of unconstrained problems with a penalty μ Σ_k dist²(Ψ_k, N) whose weight
@@ -99,7 +116,7 @@ pub struct SolverOptions {
     pub max_iterations: usize,
     /// Step model, default exact Newton.
     pub step: StepModel,
-    /// Initialisation, default the projected free solution.
+    /// Initialisation, default [`Init::Auto`].
     pub init: Init,
     /// Relative weight of the step regulariser (see module docs). Default 1e-12.
     pub ridge: f64,
@@ -111,7 +128,7 @@ impl Default for SolverOptions {
             tolerance: 1e-10,
             max_iterations: 100,
             step: StepModel::Newton,
-            init: Init::FreeSolution,
+            init: Init::Auto,
             ridge: 1e-12,
         }
     }
@@ -330,6 +347,8 @@ impl<'a> Solver<'a> {
         let mut grad = vec![0.0; n_nodes * m];
         let mut trial = vec![0.0; psi.len()];
         let mut z = vec![0.0; p];
+        let mut damping = 0.0;
+        let mut t_start = 1.0;
         while iterations < options.max_iterations {
             let geo = Geometry::compute(man, psi, n_nodes, options.step == StepModel::Newton);
             let models: &[StepModel] = match options.step {
@@ -348,7 +367,7 @@ impl<'a> Solver<'a> {
                 // The very first step decides the directions the objective leaves free (see
                 // the module docs): a stronger regulariser there keeps round-off out of them.
                 let ridge = if iterations == 0 { options.ridge.max(FIRST_STEP_RIDGE) } else { options.ridge };
-                if !self.regularise_and_solve(&geo, &mut values, &mut delta, ridge)? {
+                if !self.regularise_and_solve(&geo, &mut values, &mut delta, ridge, damping)? {
                     continue;
                 }
                 let slope: f64 = grad.iter().zip(&delta).map(|(g, d)| g * d).sum();
@@ -363,10 +382,17 @@ impl<'a> Solver<'a> {
                         step[j * p + i] = (0..m).map(|a| b[i * m + a] * delta[j * m + a]).sum();
                     }
                 }
+                let step_max = step.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                if step_max < options.tolerance * scale && damping == 0.0 {
+                    // the model's step is below the tolerance: nothing left to do
+                    accepted = Some((0.0, f0, 0.0, model == StepModel::Newton));
+                    break;
+                }
                 // line search
                 let negligible = -slope <= 1e-13 * f0.abs().max(1e-300);
                 let mut t = 1.0;
                 let mut found = None;
+                let t_first = t;
                 for _ in 0..50 {
                     for j in 0..n_nodes {
                         for i in 0..p {
@@ -381,6 +407,7 @@ impl<'a> Solver<'a> {
                     }
                     t *= 0.5;
                 }
+                t_start = t_first;
                 if let Some((t, f)) = found {
                     let change = psi
                         .iter()
@@ -391,7 +418,19 @@ impl<'a> Solver<'a> {
                     break;
                 }
             }
+            // Levenberg–Marquardt control of the step size: when the line search had to cut the
+            // step, the quadratic model was not trusted that far, so damp the next step; when
+            // the full step was taken, relax the damping.
+            damping = match accepted {
+                Some((t, ..)) if t >= 0.99 * t_start => if damping > 1e-9 { damping * 0.1 } else { 0.0 },
+                Some((t, ..)) if t > 0.0 && t < 0.25 * t_start => (damping * 10.0).max(1e-6),
+                _ => damping,
+            };
             match accepted {
+                Some((t, _, _, _)) if t == 0.0 => {
+                    stop = StopReason::Tolerance;
+                    break;
+                }
                 Some((t, f, change, newton)) => {
                     psi.copy_from_slice(&trial);
                     f0 = f;
@@ -448,7 +487,14 @@ impl<'a> Solver<'a> {
     }
 
     /// Add the step regulariser and solve; false if the matrix is not positive definite.
-    fn regularise_and_solve(&mut self, geo: &Geometry, values: &mut [f64], rhs: &mut [f64], ridge: f64) -> Result<bool> {
+    fn regularise_and_solve(
+        &mut self,
+        geo: &Geometry,
+        values: &mut [f64],
+        rhs: &mut [f64],
+        ridge: f64,
+        damping: f64,
+    ) -> Result<bool> {
         let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
         let diag = self.pattern.diagonal(values);
         let mean = diag.iter().map(|d| d.abs()).sum::<f64>() / diag.len().max(1) as f64;
@@ -467,6 +513,9 @@ impl<'a> Solver<'a> {
                 }
             }
             self.pattern.add_block(values, hi, lo, &blk);
+        }
+        if damping > 0.0 {
+            self.pattern.add_diagonal(values, &vec![damping * mean; diag.len()]);
         }
         Ok(self.chol.factor_solve(&self.pattern, values, rhs))
     }
