@@ -1,1 +1,132 @@
-fn main(){}
+//! `eells`: manifold-valued thin-plate splines from the command line.
+//!
+//! Every failure prints exactly one line `error: <field path>: <what is wrong>` on stderr and
+//! exits with status 2 (also a panic, as a last resort); success exits 0.
+
+mod commands;
+mod figure2;
+mod problem_file;
+#[allow(dead_code)]
+mod render;
+mod result_file;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use clap::{Parser, Subcommand};
+
+/// Exit status of every error.
+const EXIT_ERROR: u8 = 2;
+
+/// Manifold-valued thin-plate splines (Steinke et al. 2008).
+#[derive(Debug, Parser)]
+#[command(name = "eells", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Fit a spline to the data of PROBLEM.json and write RESULT.json.
+    Fit(commands::fit::FitArgs),
+    /// Write the example figures.
+    Demo {
+        /// Output directory.
+        #[arg(long, default_value = "eells-demo")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    install_panic_hook();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return command_line_error(&e),
+    };
+    let result = match &cli.command {
+        Command::Fit(args) => commands::fit::run(args),
+        Command::Demo { out } => commands::demo::run(out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_ERROR)
+        }
+    }
+}
+
+/// A panic is a bug, but it still ends as one `error:` line and status 2.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "panic".into());
+        let at = info
+            .location()
+            .map(|l| format!(" (at {}:{})", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!("error: internal: {}{at}", commands::one_line(&msg));
+        std::process::exit(EXIT_ERROR.into());
+    }));
+}
+
+/// `--help` and `--version` print as usual; every other command-line problem becomes one
+/// `error: <argument>: <message>` line.
+fn command_line_error(e: &clap::Error) -> ExitCode {
+    if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+        let _ = e.print();
+        return ExitCode::SUCCESS;
+    }
+    eprintln!("error: {}", clap_message(e));
+    ExitCode::from(EXIT_ERROR)
+}
+
+fn clap_message(e: &clap::Error) -> String {
+    // "--tolerance <T>" → "--tolerance"
+    let arg_name = |s: &str| {
+        let s = s.split_whitespace().next().unwrap_or(s);
+        s.trim_start_matches('<').trim_end_matches('>').to_string()
+    };
+    let arg = match e.get(ContextKind::InvalidArg) {
+        Some(ContextValue::String(s)) => Some(arg_name(s)),
+        Some(ContextValue::Strings(v)) => v.first().map(|s| arg_name(s)),
+        _ => None,
+    };
+    let value = match e.get(ContextKind::InvalidValue) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        _ => None,
+    };
+    let source = std::error::Error::source(e).map(|s| s.to_string());
+    match (e.kind(), arg) {
+        (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
+        (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
+            "command line: missing subcommand (expected one of: fit, demo; see eells --help)".into()
+        }
+        (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {
+            let value = value.unwrap_or_default();
+            match source {
+                Some(why) => format!(
+                    "{arg}: invalid value {value:?}: {}",
+                    commands::one_line(&why)
+                ),
+                None => format!("{arg}: invalid value {value:?}"),
+            }
+        }
+        (_, arg) => {
+            let rendered = e.render().to_string();
+            let first = rendered
+                .lines()
+                .next()
+                .unwrap_or("invalid command line")
+                .trim();
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            format!("{}: {first}", arg.unwrap_or_else(|| "command line".into()))
+        }
+    }
+}

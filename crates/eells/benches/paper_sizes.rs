@@ -32,12 +32,15 @@ fn line() -> Problem {
 
 fn square(n: usize) -> Problem {
     let s = 0.5f64.sqrt();
-    Problem::new(Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(), Sphere::new(2))
-        .weight(1e4)
-        .sample([0.25, 0.25], [s, -s, 0.0])
-        .sample([0.75, 0.25], [s, s, 0.0])
-        .sample([0.25, 0.75], [s, -0.5, 0.5])
-        .sample([0.75, 0.75], [s, 0.5, 0.5])
+    Problem::new(
+        Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
+        Sphere::new(2),
+    )
+    .weight(1e4)
+    .sample([0.25, 0.25], [s, -s, 0.0])
+    .sample([0.75, 0.25], [s, s, 0.0])
+    .sample([0.25, 0.75], [s, -0.5, 0.5])
+    .sample([0.75, 0.75], [s, 0.5, 0.5])
 }
 
 /// A smooth hue field with a wrap through red, sampled at 2 % of a 133 × 100 grid.
@@ -50,7 +53,9 @@ fn hue() -> Problem {
     .weight(1e3);
     let mut state = 12345u64;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
     for _ in 0..(w * h) / 50 {

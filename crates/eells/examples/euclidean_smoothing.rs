@@ -10,7 +10,11 @@ fn main() -> Result<(), eells::Error> {
         problem = problem.sample([x], [(2.0 * std::f64::consts::PI * x).sin()]);
     }
     let spline = problem.fit()?;
-    println!("energy ∫f''² = {:.4}, misfit = {:.3e}", spline.report().energy, spline.report().misfit);
+    println!(
+        "energy ∫f''² = {:.4}, misfit = {:.3e}",
+        spline.report().energy,
+        spline.report().misfit
+    );
     for x in [0.0, 0.05, 0.1, 0.5, 0.9, 0.95, 1.0] {
         println!("  f({x:.2}) = {:+.5}", spline.eval(&[x])?[0]);
     }

@@ -17,7 +17,9 @@ pub enum Error {
         message: String,
     },
     /// The problem would need more memory than this machine can give.
-    #[error("{field}: problem too large: needs about {needed_mib} MiB, {available_mib} MiB available")]
+    #[error(
+        "{field}: problem too large: needs about {needed_mib} MiB, {available_mib} MiB available"
+    )]
     TooLarge {
         /// Path of the field responsible (usually `domain.points`).
         field: String,

@@ -34,6 +34,9 @@
 //! The pieces: [`domain`] (grids), [`manifold`] (the output manifolds and their three
 //! operations of Sec. 3.3), [`energy`] (the discrete energies), [`solver`] (Algorithm 1 with
 //! an exact Riemannian Newton step), [`problem`] (the user-facing [`Problem`] → [`Spline`]).
+// Index loops mirror the formulas in the docs (r_i = Σ_j c_j Ψ_ji, …); keep them.
+#![allow(clippy::needless_range_loop)]
+
 pub mod domain;
 pub mod energy;
 pub mod error;

@@ -149,7 +149,11 @@ impl Problem {
         if values.len() != self.grid.len() * p {
             return Err(Error::invalid(
                 "values",
-                format!("expected {} numbers, got {}", self.grid.len() * p, values.len()),
+                format!(
+                    "expected {} numbers, got {}",
+                    self.grid.len() * p,
+                    values.len()
+                ),
             ));
         }
         let data = self.data_term()?;
@@ -160,8 +164,31 @@ impl Problem {
         ))
     }
 
+    /// Estimated peak memory of [`Problem::fit`] in bytes (see [`crate::solver::estimate_memory`]).
+    pub fn estimated_memory(&self) -> u64 {
+        let man = self.manifold.as_ref();
+        crate::solver::estimate_memory(
+            self.grid.len() as f64,
+            self.grid.dim(),
+            man.dim(),
+            man.ambient_dim(),
+        )
+    }
+
     /// Solve: Algorithm 1 (free solution, projection onto N, Riemannian Newton steps).
     pub fn fit(&self) -> Result<Spline> {
+        if self.manifold.dim() == 0 {
+            return Err(Error::invalid("manifold.dim", "must be at least 1"));
+        }
+        // refuse a problem too large for the machine before allocating anything
+        let (needed, available) = (self.estimated_memory(), crate::solver::available_memory());
+        if needed > available {
+            return Err(Error::TooLarge {
+                field: "domain.points".into(),
+                needed_mib: needed >> 20,
+                available_mib: available >> 20,
+            });
+        }
         let data = self.data_term()?;
         let o = &self.options;
         if !(o.tolerance.is_finite() && o.tolerance > 0.0) {
@@ -180,7 +207,11 @@ impl Problem {
         // quadratic problem suffices. For N = R^p it is the answer, refined to the tolerance.
         let free_options = SolverOptions {
             step: crate::solver::StepModel::Newton,
-            max_iterations: if man.is_flat() { o.max_iterations.max(1) } else { 1 },
+            max_iterations: if man.is_flat() {
+                o.max_iterations.max(1)
+            } else {
+                1
+            },
             ..*o
         };
         let free_report = {
@@ -203,10 +234,7 @@ impl Problem {
                 .fold(0.0, f64::max);
             let far = stretch > AUTO_HOMOTOPY_STRETCH;
             let init = match o.init {
-                Init::Auto if far => Init::Homotopy {
-                    stages: 4,
-                    mu0: 1e-4,
-                },
+                Init::Auto if far => Init::gradual(),
                 other => other,
             };
             if let Init::Homotopy { stages, mu0 } = init {
@@ -222,7 +250,9 @@ impl Problem {
         };
         report.free_iterations = free_report.iterations;
         if report.energy.is_nan() || values.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Numerical("the iteration produced non-finite values".into()));
+            return Err(Error::Numerical(
+                "the iteration produced non-finite values".into(),
+            ));
         }
         Ok(Spline {
             problem: self.clone(),

@@ -12,7 +12,10 @@ fn mat(r: &Rotation3<f64>) -> [f64; 9] {
 }
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// R(t) = R0 · exp(t ω): a one-parameter subgroup through R0 (a geodesic of SO(3)).
@@ -33,7 +36,10 @@ fn keyframes_on_a_one_parameter_subgroup_give_that_geodesic_with_extrapolation()
     let mut worst = 0.0f64;
     for k in 0..grid.len() {
         let t = grid.node(k)[0];
-        worst = worst.max(max_abs_diff(&s.grid_values()[9 * k..9 * k + 9], &mat(&subgroup(t))));
+        worst = worst.max(max_abs_diff(
+            &s.grid_values()[9 * k..9 * k + 9],
+            &mat(&subgroup(t)),
+        ));
     }
     // the subgroup has zero discrete Eells energy (its second differences R(e^{δΩ}+e^{−δΩ}−2I)
     // are normal) and zero misfit at nodes: the exact minimiser, extrapolation included
@@ -46,7 +52,12 @@ fn left_and_right_multiplication_commute_with_the_spline() {
     let grid = Grid::interval(0.0, 1.0, 61).unwrap();
     let keys: Vec<(f64, Rotation3<f64>)> = [0.1, 0.35, 0.6, 0.9]
         .iter()
-        .map(|&t| (t, Rotation3::from_scaled_axis(Vector3::new(rng.normal(), rng.normal(), rng.normal()))))
+        .map(|&t| {
+            (
+                t,
+                Rotation3::from_scaled_axis(Vector3::new(rng.normal(), rng.normal(), rng.normal())),
+            )
+        })
         .collect();
     let fit = |l: &Rotation3<f64>, r: &Rotation3<f64>| {
         let mut p = Problem::new(grid.clone(), SO3::new()).weight(500.0);
@@ -63,7 +74,10 @@ fn left_and_right_multiplication_commute_with_the_spline() {
     let mut worst = 0.0f64;
     for k in 0..grid.len() {
         let b = SO3::to_rotation(&base.grid_values()[9 * k..9 * k + 9]);
-        worst = worst.max(max_abs_diff(&mat(&(l * b * r)), &moved.grid_values()[9 * k..9 * k + 9]));
+        worst = worst.max(max_abs_diff(
+            &mat(&(l * b * r)),
+            &moved.grid_values()[9 * k..9 * k + 9],
+        ));
     }
     assert!(worst < 1e-9, "bi-invariance broken by {worst}");
     assert!(max_distance_from_manifold(&moved) < 1e-12);
@@ -74,7 +88,9 @@ fn left_and_right_multiplication_commute_with_the_spline() {
 fn distance_is_the_embedding_metric_two_theta_squared() {
     let a = mat(&Rotation3::identity());
     let b = mat(&Rotation3::from_scaled_axis(Vector3::new(0.0, 0.0, 1.25)));
-    let s = Problem::new(Grid::interval(0.0, 1.0, 3).unwrap(), SO3::new()).sample([0.0], a).sample([1.0], b);
+    let s = Problem::new(Grid::interval(0.0, 1.0, 3).unwrap(), SO3::new())
+        .sample([0.0], a)
+        .sample([1.0], b);
     // a 3-node grid whose end values are the data: misfit 0; check the objective's misfit at a
     // grid that is off by a known rotation instead
     let values: Vec<f64> = [a, a, a].concat();
@@ -88,14 +104,22 @@ fn affine_angles_on_the_square_are_reproduced_exactly_on_the_torus() {
     // ordinary spline of the raw angles cannot follow; on (S¹)³ these are geodesic maps with zero
     // discrete energy (the second differences of e^{iθ} with θ affine are radial).
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [13, 11]).unwrap();
-    let th = |x: &[f64]| [4.0 * x[0] - 3.0 * x[1] + 1.0, -5.0 * x[0] + 0.5, 2.0 * x[1] - 3.0];
+    let th = |x: &[f64]| {
+        [
+            4.0 * x[0] - 3.0 * x[1] + 1.0,
+            -5.0 * x[0] + 0.5,
+            2.0 * x[1] - 3.0,
+        ]
+    };
     let mut p = Problem::new(grid.clone(), Torus::new(3)).weight(1e3);
     for k in [0usize, 5, 12, 40, 77, 100, 142] {
         p = p.sample(grid.node(k), th(&grid.node(k)));
     }
     let s = p.fit().unwrap();
     assert!(s.report().converged, "{:#?}", s.report());
-    let wrap = |a: f64| (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+    let wrap = |a: f64| {
+        (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
+    };
     let mut worst = 0.0f64;
     for (k, v) in s.grid_values_natural().iter().enumerate() {
         let want = th(&grid.node(k));
@@ -149,11 +173,24 @@ fn a_product_of_independent_factors_is_solved_as_its_factors() {
     // the separate splines
     let grid = Grid::interval(0.0, 1.0, 51).unwrap();
     let keys: Vec<(f64, [f64; 3], Rotation3<f64>)> = vec![
-        (0.1, [0.0, 1.0, 2.0], Rotation3::from_scaled_axis(Vector3::new(0.2, 0.0, 0.0))),
-        (0.5, [1.0, -1.0, 0.0], Rotation3::from_scaled_axis(Vector3::new(0.0, 1.2, 0.3))),
-        (0.9, [2.0, 0.5, -1.0], Rotation3::from_scaled_axis(Vector3::new(-0.5, 0.4, 2.0))),
+        (
+            0.1,
+            [0.0, 1.0, 2.0],
+            Rotation3::from_scaled_axis(Vector3::new(0.2, 0.0, 0.0)),
+        ),
+        (
+            0.5,
+            [1.0, -1.0, 0.0],
+            Rotation3::from_scaled_axis(Vector3::new(0.0, 1.2, 0.3)),
+        ),
+        (
+            0.9,
+            [2.0, 0.5, -1.0],
+            Rotation3::from_scaled_axis(Vector3::new(-0.5, 0.4, 2.0)),
+        ),
     ];
-    let mut pose = Problem::new(grid.clone(), Product::pair(Euclidean::new(3), SO3::new())).weight(1e3);
+    let mut pose =
+        Problem::new(grid.clone(), Product::pair(Euclidean::new(3), SO3::new())).weight(1e3);
     let mut pos = Problem::new(grid.clone(), Euclidean::new(3)).weight(1e3);
     let mut rot = Problem::new(grid.clone(), SO3::new()).weight(1e3);
     for (t, x, r) in &keys {
@@ -175,9 +212,18 @@ fn rotations_near_half_a_turn_are_handled() {
     let grid = Grid::interval(0.0, 1.0, 41).unwrap();
     let a = Rotation3::identity();
     let b = Rotation3::from_scaled_axis(Vector3::new(0.0, 0.0, 179.9f64.to_radians()));
-    let s = Problem::new(grid, SO3::new()).weight(1e4).sample([0.25], mat(&a)).sample([0.75], mat(&b)).fit().unwrap();
+    let s = Problem::new(grid, SO3::new())
+        .weight(1e4)
+        .sample([0.25], mat(&a))
+        .sample([0.75], mat(&b))
+        .fit()
+        .unwrap();
     assert!(s.report().converged, "{:#?}", s.report());
     let mid = SO3::to_rotation(&s.eval(&[0.5]).unwrap());
     // halfway along the geodesic: 89.95° about z
-    assert!((mid.angle().to_degrees() - 89.95).abs() < 0.05, "{}", mid.angle().to_degrees());
+    assert!(
+        (mid.angle().to_degrees() - 89.95).abs() < 0.05,
+        "{}",
+        mid.angle().to_degrees()
+    );
 }

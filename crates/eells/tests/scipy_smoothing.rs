@@ -81,19 +81,29 @@ fn euclidean_1d_splines_converge_to_scipy_at_second_order() {
         let xs: Vec<f64> = sizes[..4].iter().map(|&n| -((n - 1) as f64).ln()).collect();
         let ys: Vec<f64> = runs[..4].iter().map(|r| r.0.ln()).collect();
         let (mx, my) = (xs.iter().sum::<f64>() / 4.0, ys.iter().sum::<f64>() / 4.0);
-        let order = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum::<f64>()
+        let order = xs
+            .iter()
+            .zip(&ys)
+            .map(|(x, y)| (x - mx) * (y - my))
+            .sum::<f64>()
             / xs.iter().map(|x| (x - mx) * (x - mx)).sum::<f64>();
         let (e, en, mi) = runs[4];
         println!(
             "{:14} errors {:?}, order {order:.2}, energy {en:.1e}, misfit {mi:.1e}",
             case.name,
-            runs.iter().map(|r| format!("{:.1e}", r.0)).collect::<Vec<_>>()
+            runs.iter()
+                .map(|r| format!("{:.1e}", r.0))
+                .collect::<Vec<_>>()
         );
         // second order with a position-dependent oscillation: measured 1.70 … 2.3; a first-order
         // scheme (e.g. k-nearest-neighbour data weights) gives about 1
         assert!(order > 1.6, "{}: observed order {order}", case.name);
         // at h = (hi − lo)/3200 second order leaves at most a few 1e-6 of the data's range
-        assert!(e < 2e-5, "{}: max relative error {e} at 3201 points", case.name);
+        assert!(
+            e < 2e-5,
+            "{}: max relative error {e} at 3201 points",
+            case.name
+        );
         // energy and misfit are sums over the grid of the discrete solution; measured worst
         // cases at 3201 nodes: energy 3.3e-4 (wide_domain), misfit 5e-5
         assert!(en < 1e-3, "{}: energy relative error {en}", case.name);

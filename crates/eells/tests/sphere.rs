@@ -50,14 +50,24 @@ fn markers_on_a_great_circle_off_nodes_stay_on_it_and_extrapolate_geodesically()
     let spline = problem.fit().unwrap();
     let psi = spline.grid_values();
     // reflection y → −y maps the data to itself: the minimiser lies in the plane y = 0
-    let off_plane = (0..grid.len()).map(|k| psi[3 * k + 1].abs()).fold(0.0, f64::max);
+    let off_plane = (0..grid.len())
+        .map(|k| psi[3 * k + 1].abs())
+        .fold(0.0, f64::max);
     assert!(off_plane < 1e-10, "left the great circle by {off_plane}");
     // beyond the data the curve is a constant-speed geodesic: equal angles between nodes
-    let angle = |k: usize| dot(&psi[3 * k..3 * k + 3], &psi[3 * k + 3..3 * k + 6]).clamp(-1.0, 1.0).acos();
+    let angle = |k: usize| {
+        dot(&psi[3 * k..3 * k + 3], &psi[3 * k + 3..3 * k + 6])
+            .clamp(-1.0, 1.0)
+            .acos()
+    };
     for range in [0..55, 135..200] {
         let a0 = angle(range.start);
         for k in range {
-            assert!((angle(k) - a0).abs() < 1e-9, "node {k}: step {} vs {a0}", angle(k));
+            assert!(
+                (angle(k) - a0).abs() < 1e-9,
+                "node {k}: step {} vs {a0}",
+                angle(k)
+            );
         }
     }
     // and the speed matches the data's: 2.5 rad per unit time, up to the O(h²) interpolation
@@ -67,17 +77,20 @@ fn markers_on_a_great_circle_off_nodes_stay_on_it_and_extrapolate_geodesically()
 
 fn four_markers(n: usize, step: StepModel) -> (Problem, eells::Spline) {
     let s = 0.5f64.sqrt();
-    let problem = Problem::new(Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(), Sphere::new(2))
-        .weight(1e4)
-        .sample([0.2, 0.2], [1.0, 0.0, 0.0])
-        .sample([0.8, 0.25], [0.0, 1.0, 0.0])
-        .sample([0.15, 0.8], [0.0, 0.0, 1.0])
-        .sample([0.8, 0.8], [-s, 0.0, s])
-        .options(SolverOptions {
-            step,
-            max_iterations: 300,
-            ..Default::default()
-        });
+    let problem = Problem::new(
+        Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
+        Sphere::new(2),
+    )
+    .weight(1e4)
+    .sample([0.2, 0.2], [1.0, 0.0, 0.0])
+    .sample([0.8, 0.25], [0.0, 1.0, 0.0])
+    .sample([0.15, 0.8], [0.0, 0.0, 1.0])
+    .sample([0.8, 0.8], [-s, 0.0, s])
+    .options(SolverOptions {
+        step,
+        max_iterations: 300,
+        ..Default::default()
+    });
     let spline = problem.fit().unwrap();
     (problem, spline)
 }
@@ -96,7 +109,10 @@ fn newton_result_is_stationary_and_the_frozen_projector_result_is_not() {
     // Algorithm 1 taken literally stops elsewhere (see solver docs) …
     let (_, paper) = four_markers(21, StepModel::PaperFrozenProjector);
     let g = relative_tangent_gradient(&paper, 1e4, 1);
-    assert!(g > 1e-3, "the frozen-projector fixed point looked stationary: {g}");
+    assert!(
+        g > 1e-3,
+        "the frozen-projector fixed point looked stationary: {g}"
+    );
     // … at a higher objective than the true minimiser.
     assert!(paper.report().objective > r.objective * (1.0 + 1e-3));
     // Gauss–Newton with the exact gradient reaches the same minimiser, more slowly.
@@ -167,7 +183,11 @@ fn periodic_domain_keeps_the_symmetry_of_symmetric_data() {
     // data symmetric under t → 1 − t combined with the reflection y₂ → −y₂
     let grid = Grid::circle(64).unwrap();
     let refl = |y: [f64; 3]| [y[0], -y[1], y[2]];
-    let pts = [(0.1, [0.8, 0.6, 0.0]), (0.3, [0.0, 0.6, 0.8]), (0.45, [-0.6, 0.0, 0.8])];
+    let pts = [
+        (0.1, [0.8, 0.6, 0.0]),
+        (0.3, [0.0, 0.6, 0.8]),
+        (0.45, [-0.6, 0.0, 0.8]),
+    ];
     let mut problem = Problem::new(grid.clone(), Sphere::new(2)).weight(1e3);
     for (t, y) in pts {
         problem = problem.sample([t], y).sample([1.0 - t], refl(y));
@@ -185,7 +205,9 @@ fn periodic_domain_keeps_the_symmetry_of_symmetric_data() {
     // and the curve is closed and smooth across t = 0: second differences are bounded there
     let d2 = |k: usize| {
         let (a, b, c) = ((k + n - 1) % n, k, (k + 1) % n);
-        (0..3).map(|i| (psi[3 * a + i] - 2.0 * psi[3 * b + i] + psi[3 * c + i]).abs()).fold(0.0, f64::max)
+        (0..3)
+            .map(|i| (psi[3 * a + i] - 2.0 * psi[3 * b + i] + psi[3 * c + i]).abs())
+            .fold(0.0, f64::max)
     };
     let interior = (1..n - 1).map(d2).fold(0.0, f64::max);
     assert!(d2(0) <= interior);
@@ -196,7 +218,9 @@ fn harmonic_energy_gives_piecewise_geodesics_constant_beyond_the_data() {
     let grid = Grid::interval(0.0, 1.0, 101).unwrap();
     let ys = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.6, 0.8]];
     let ts = [0.2, 0.5, 0.8];
-    let mut problem = Problem::new(grid.clone(), Sphere::new(2)).energy(Energy::Harmonic).weight(1e3);
+    let mut problem = Problem::new(grid.clone(), Sphere::new(2))
+        .energy(Energy::Harmonic)
+        .weight(1e3);
     for (t, y) in ts.iter().zip(&ys) {
         problem = problem.sample([*t], y);
     }
@@ -206,11 +230,15 @@ fn harmonic_energy_gives_piecewise_geodesics_constant_beyond_the_data() {
     let node = |k: usize| [psi[3 * k], psi[3 * k + 1], psi[3 * k + 2]];
     // constant beyond the first and last marker (nodes 20 and 80)
     for k in 0..20 {
-        let d = (0..3).map(|i| (node(k)[i] - node(20)[i]).abs()).fold(0.0, f64::max);
+        let d = (0..3)
+            .map(|i| (node(k)[i] - node(20)[i]).abs())
+            .fold(0.0, f64::max);
         assert!(d < 1e-9, "node {k} moved {d}");
     }
     for k in 81..101 {
-        let d = (0..3).map(|i| (node(k)[i] - node(80)[i]).abs()).fold(0.0, f64::max);
+        let d = (0..3)
+            .map(|i| (node(k)[i] - node(80)[i]).abs())
+            .fold(0.0, f64::max);
         assert!(d < 1e-9, "node {k} moved {d}");
     }
     // between markers: on the great circle through the segment's end values, equally spaced
@@ -224,7 +252,10 @@ fn harmonic_energy_gives_piecewise_geodesics_constant_beyond_the_data() {
         let step = dot(&node(a), &node(a + 1)).acos();
         for k in a..b {
             assert!(dot(&node(k), &normal).abs() < 1e-9, "node {k} off the arc");
-            assert!((dot(&node(k), &node(k + 1)).acos() - step).abs() < 1e-8, "uneven at {k}");
+            assert!(
+                (dot(&node(k), &node(k + 1)).acos() - step).abs() < 1e-8,
+                "uneven at {k}"
+            );
         }
     }
     // the kink: directions before and after the middle marker differ
@@ -241,7 +272,9 @@ fn refinement_converges() {
     // error at the boundary (the paper's virtual-point scheme has the same), so the order lies
     // between 1 and 2; measured against the 121-node reference: 1.28 (16→31) and 1.63 (31→61),
     // the second biased up by the reference's own error. A first-order scheme would give ≤ 1.
-    let eval: Vec<[f64; 2]> = (0..5).flat_map(|i| (0..5).map(move |j| [0.1 + 0.2 * i as f64, 0.1 + 0.2 * j as f64])).collect();
+    let eval: Vec<[f64; 2]> = (0..5)
+        .flat_map(|i| (0..5).map(move |j| [0.1 + 0.2 * i as f64, 0.1 + 0.2 * j as f64]))
+        .collect();
     let values = |n: usize| {
         let (_, s) = four_markers(n, StepModel::Newton);
         eval.iter().map(|x| s.eval(x).unwrap()).collect::<Vec<_>>()
@@ -260,16 +293,22 @@ fn refinement_converges() {
     println!("refinement errors {errs:?}");
     let order1 = (errs[0] / errs[1]).log2();
     let order2 = (errs[1] / errs[2]).log2();
-    assert!(order1 > 1.2 && order2 > 1.4, "orders {order1} {order2} from {errs:?}");
+    assert!(
+        order1 > 1.2 && order2 > 1.4,
+        "orders {order1} {order2} from {errs:?}"
+    );
 }
 
 #[test]
 fn single_marker_gives_a_constant_map() {
     let y = [0.0, 0.6, -0.8];
-    let spline = Problem::new(Grid::rectangle([0.0, 0.0], [1.0, 1.0], [9, 7]).unwrap(), Sphere::new(2))
-        .sample([0.3, 0.6], y)
-        .fit()
-        .unwrap();
+    let spline = Problem::new(
+        Grid::rectangle([0.0, 0.0], [1.0, 1.0], [9, 7]).unwrap(),
+        Sphere::new(2),
+    )
+    .sample([0.3, 0.6], y)
+    .fit()
+    .unwrap();
     // any geodesic map through y has zero objective; the step regulariser picks the constant,
     // resolving that free direction to about 1e-8 (solver docs: FIRST_STEP_RIDGE)
     for v in spline.grid_values().chunks(3) {

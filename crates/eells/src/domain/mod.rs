@@ -47,15 +47,30 @@ impl Axis {
 
     fn validate(&self, field: &str) -> Result<()> {
         if !self.lo.is_finite() {
-            return Err(Error::invalid(format!("{field}.lo"), "is not a finite number"));
+            return Err(Error::invalid(
+                format!("{field}.lo"),
+                "is not a finite number",
+            ));
         }
         if !self.hi.is_finite() {
-            return Err(Error::invalid(format!("{field}.hi"), "is not a finite number"));
+            return Err(Error::invalid(
+                format!("{field}.hi"),
+                "is not a finite number",
+            ));
         }
         if self.hi <= self.lo {
             return Err(Error::invalid(
                 format!("{field}.hi"),
                 format!("must be greater than lo ({} <= {})", self.hi, self.lo),
+            ));
+        }
+        if !(self.hi - self.lo).is_finite() {
+            return Err(Error::invalid(
+                format!("{field}.hi"),
+                format!(
+                    "the domain's width hi − lo = {} − ({}) overflows",
+                    self.hi, self.lo
+                ),
             ));
         }
         let min = if self.periodic { 3 } else { 2 };

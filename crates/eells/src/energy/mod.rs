@@ -242,7 +242,12 @@ mod tests {
         // Ψ = 3x − y on [0,1]×[0,1]: |∇Ψ|² = 10, trapezoid weights make the sum exact.
         let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [7, 5]).unwrap();
         let t = Terms::build(&g, Energy::Harmonic);
-        let psi: Vec<f64> = (0..g.len()).map(|k| { let x = g.node(k); 3.0 * x[0] - x[1] }).collect();
+        let psi: Vec<f64> = (0..g.len())
+            .map(|k| {
+                let x = g.node(k);
+                3.0 * x[0] - x[1]
+            })
+            .collect();
         let e = t.energy(&Euclidean::new(1), &psi);
         assert!((e - 10.0).abs() < 1e-12, "{e}");
     }
@@ -251,7 +256,12 @@ mod tests {
     fn affine_functions_have_zero_eells_energy() {
         let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [6, 9]).unwrap();
         let t = Terms::build(&g, Energy::Eells);
-        let psi: Vec<f64> = (0..g.len()).map(|k| { let x = g.node(k); 2.0 + 3.0 * x[0] - 5.0 * x[1] }).collect();
+        let psi: Vec<f64> = (0..g.len())
+            .map(|k| {
+                let x = g.node(k);
+                2.0 + 3.0 * x[0] - 5.0 * x[1]
+            })
+            .collect();
         assert!(t.energy(&Euclidean::new(1), &psi).abs() < 1e-18);
     }
 }

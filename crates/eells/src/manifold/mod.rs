@@ -100,6 +100,8 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     /// Returns `Err(message)` (without field path) when the value is not (within the
     /// manifold's documented tolerance) a point of N, e.g. a sphere value whose norm is
     /// not within 1e-6 of 1. Accepted values are projected exactly onto N.
+    // a conversion that needs the manifold's parameters, hence `&self`
+    #[allow(clippy::wrong_self_convention)]
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String>;
 
     /// Convert a point of N (in R^p) to natural coordinates (length `natural_dim()`).
@@ -115,7 +117,12 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         let mut acc = vec![0.0; p];
         let mut z = vec![0.0; p];
         let mut y = vec![0.0; p];
-        for (ss, tt, sign) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
+        for (ss, tt, sign) in [
+            (1.0, 1.0, 1.0),
+            (1.0, -1.0, -1.0),
+            (-1.0, 1.0, -1.0),
+            (-1.0, -1.0, 1.0),
+        ] {
             for i in 0..p {
                 z[i] = x[i] + eps * (ss * u[i] + tt * v[i]);
             }
@@ -165,7 +172,12 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         let mut z = vec![0.0; p];
         let mut y = vec![0.0; p];
         let mut proj = vec![0.0; p * p];
-        for (ss, tt, sign) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
+        for (ss, tt, sign) in [
+            (1.0, 1.0, 1.0),
+            (1.0, -1.0, -1.0),
+            (-1.0, 1.0, -1.0),
+            (-1.0, -1.0, 1.0),
+        ] {
             for i in 0..p {
                 z[i] = x[i] + eps * (ss * u[i] + tt * v[i]);
             }
@@ -224,7 +236,11 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     fn distance_from(&self, z: &[f64]) -> f64 {
         let mut y = vec![0.0; self.ambient_dim()];
         self.project(z, &mut y);
-        z.iter().zip(&y).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt()
+        z.iter()
+            .zip(&y)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt()
     }
 }
 

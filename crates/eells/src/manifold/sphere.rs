@@ -109,7 +109,11 @@ impl Manifold for Sphere {
     }
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         let t = norm(v);
-        let sinc = if t < 1e-8 { 1.0 - t * t / 6.0 } else { t.sin() / t };
+        let sinc = if t < 1e-8 {
+            1.0 - t * t / 6.0
+        } else {
+            t.sin() / t
+        };
         for i in 0..x.len() {
             out[i] = t.cos() * x[i] + sinc * v[i];
         }

@@ -44,7 +44,9 @@ pub fn homotopy(
             g
         })
         .collect();
-    groups.extend((0..data.len()).map(|i| data.nodes[i * data.corners..(i + 1) * data.corners].to_vec()));
+    groups.extend(
+        (0..data.len()).map(|i| data.nodes[i * data.corners..(i + 1) * data.corners].to_vec()),
+    );
     let pattern = BlockPattern::new(nodes, p, groups.into_iter())?;
     let mut chol = Cholesky::analyse(&pattern, available_memory())?;
     let mut proj = vec![0.0; nodes * p * p];
@@ -55,7 +57,11 @@ pub fn homotopy(
         for _ in 0..STEPS_PER_STAGE {
             for k in 0..nodes {
                 man.project(&values[k * p..(k + 1) * p], &mut q[k * p..(k + 1) * p]);
-                tangent_projector(man, &q[k * p..(k + 1) * p], &mut proj[k * p * p..(k + 1) * p * p]);
+                tangent_projector(
+                    man,
+                    &q[k * p..(k + 1) * p],
+                    &mut proj[k * p * p..(k + 1) * p * p],
+                );
             }
             let mut a = vec![0.0; pattern.nnz()];
             let mut rhs = vec![0.0; nodes * p];
@@ -72,7 +78,11 @@ pub fn homotopy(
                         let cc = 2.0 * w * coef[aj] * coef[al];
                         for e in 0..p * p {
                             let pc = if c == NO_CENTER {
-                                if e % (p + 1) == 0 { 1.0 } else { 0.0 }
+                                if e % (p + 1) == 0 {
+                                    1.0
+                                } else {
+                                    0.0
+                                }
                             } else {
                                 proj[c * p * p + e]
                             };
@@ -119,7 +129,9 @@ pub fn homotopy(
                 rhs[k] += 2.0 * mu * q[k];
             }
             if !chol.factor_solve(&pattern, &a, &mut rhs) {
-                return Err(Error::Numerical("homotopy stage: system not positive definite".into()));
+                return Err(Error::Numerical(
+                    "homotopy stage: system not positive definite".into(),
+                ));
             }
             values.copy_from_slice(&rhs);
         }

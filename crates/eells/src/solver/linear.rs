@@ -166,8 +166,9 @@ impl Cholesky {
         let req = symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
-        let buffer = MemBuffer::try_new(req)
-            .map_err(|_| Error::Numerical("out of memory for the factorisation workspace".into()))?;
+        let buffer = MemBuffer::try_new(req).map_err(|_| {
+            Error::Numerical("out of memory for the factorisation workspace".into())
+        })?;
         let mut l_values = Vec::new();
         l_values
             .try_reserve_exact(symbolic.len_val())
@@ -187,7 +188,12 @@ impl Cholesky {
 
     /// Factor the matrix with the pattern's layout and `values`, then solve A x = rhs in place.
     /// Returns `false` if the matrix is not numerically positive definite.
-    pub fn factor_solve(&mut self, pattern: &BlockPattern, values: &[f64], rhs: &mut [f64]) -> bool {
+    pub fn factor_solve(
+        &mut self,
+        pattern: &BlockPattern,
+        values: &[f64],
+        rhs: &mut [f64],
+    ) -> bool {
         let a = SparseColMatRef::new(pattern.symbolic.as_ref(), values);
         let stack = MemStack::new(&mut self.buffer);
         let llt = match self.symbolic.factorize_numeric_llt(
@@ -243,7 +249,9 @@ mod tests {
             a[4 + r][2 + r] = -1.0;
             a[2 + r][4 + r] = -1.0;
         }
-        let mut rhs: Vec<f64> = (0..6).map(|r| (0..6).map(|c| a[r][c] * x_true[c]).sum()).collect();
+        let mut rhs: Vec<f64> = (0..6)
+            .map(|r| (0..6).map(|c| a[r][c] * x_true[c]).sum())
+            .collect();
         assert!(chol.factor_solve(&p, &values, &mut rhs));
         for (x, t) in rhs.iter().zip(x_true) {
             assert!((x - t).abs() < 1e-12, "{rhs:?}");

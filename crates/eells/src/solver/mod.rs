@@ -77,6 +77,16 @@ pub enum StepModel {
     PaperFrozenProjector,
 }
 
+impl Init {
+    /// The gradual approach with the settings [`Init::Auto`] uses: 4 stages from μ₀ = 1e-4.
+    pub const fn gradual() -> Self {
+        Init::Homotopy {
+            stages: 4,
+            mu0: 1e-4,
+        }
+    }
+}
+
 /// How the iteration is started.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Init {
@@ -247,7 +257,7 @@ pub(crate) struct Solver<'a> {
 }
 
 /// Memory the solver may use: MemAvailable from /proc/meminfo, or 8 GiB if unknown.
-pub(crate) fn available_memory() -> u64 {
+pub fn available_memory() -> u64 {
     std::fs::read_to_string("/proc/meminfo")
         .ok()
         .and_then(|s| {
@@ -260,18 +270,25 @@ pub(crate) fn available_memory() -> u64 {
         .unwrap_or(8 << 30)
 }
 
-/// Rough peak-memory estimate of a solve before anything is allocated (bytes), from the
-/// measured Cholesky fill of grid Laplacian-squared systems (AMD ordering): about
-/// 900 m² log₂(N) bytes per node in 2-D, N^{1/3} more in 3-D, little in 1-D.
-pub(crate) fn estimate_memory(grid: &Grid, m: usize, p: usize) -> u64 {
-    let n = grid.len() as f64;
+/// Rough peak-memory estimate of a solve before anything is allocated (bytes, saturating),
+/// for a grid of `nodes` nodes in `grid_dim` dimensions, tangent dimension m and embedding
+/// dimension p: the stencils and block pattern, plus the measured Cholesky fill of grid
+/// bi-Laplacian systems with AMD ordering (about 90 m² log₂(N) values per node in 2-D,
+/// N^{1/3} more in 3-D, little in 1-D; see the performance notes).
+pub fn estimate_memory(nodes: f64, grid_dim: usize, m: usize, p: usize) -> u64 {
+    let n = nodes;
     let per_node_pattern = 25.0 * (m * m) as f64 * 16.0 + 200.0 + 40.0 * (p * p) as f64;
-    let fill = match grid.dim() {
+    let fill = match grid_dim {
         1 => 5.0 * (m * m) as f64 * 8.0,
         2 => 90.0 * (m * m) as f64 * n.log2().max(1.0),
         _ => 40.0 * (m * m) as f64 * n.powf(1.0 / 3.0) * n.log2().max(1.0),
     };
-    (n * (per_node_pattern + fill)) as u64
+    let bytes = n * (per_node_pattern + fill);
+    if bytes >= u64::MAX as f64 {
+        u64::MAX
+    } else {
+        bytes as u64
+    }
 }
 
 impl<'a> Solver<'a> {
@@ -284,7 +301,7 @@ impl<'a> Solver<'a> {
     ) -> Result<Self> {
         let m = manifold.dim();
         let available = available_memory();
-        let estimate = estimate_memory(grid, m, manifold.ambient_dim());
+        let estimate = estimate_memory(grid.len() as f64, grid.dim(), m, manifold.ambient_dim());
         if estimate > available {
             return Err(Error::TooLarge {
                 field: "domain.points".into(),
@@ -335,7 +352,12 @@ impl<'a> Solver<'a> {
     }
 
     /// Run Newton iterations from `psi` (on N), in place.
-    pub fn minimise(&mut self, psi: &mut [f64], options: &SolverOptions, scale: f64) -> Result<SolveReport> {
+    pub fn minimise(
+        &mut self,
+        psi: &mut [f64],
+        options: &SolverOptions,
+        scale: f64,
+    ) -> Result<SolveReport> {
         let man = self.manifold;
         let (p, m) = (man.ambient_dim(), man.dim());
         let n_nodes = self.nodes;
@@ -366,12 +388,16 @@ impl<'a> Solver<'a> {
                 let mut delta: Vec<f64> = grad.iter().map(|g| -g).collect();
                 // The very first step decides the directions the objective leaves free (see
                 // the module docs): a stronger regulariser there keeps round-off out of them.
-                let ridge = if iterations == 0 { options.ridge.max(FIRST_STEP_RIDGE) } else { options.ridge };
+                let ridge = if iterations == 0 {
+                    options.ridge.max(FIRST_STEP_RIDGE)
+                } else {
+                    options.ridge
+                };
                 if !self.regularise_and_solve(&geo, &mut values, &mut delta, ridge, damping)? {
                     continue;
                 }
                 let slope: f64 = grad.iter().zip(&delta).map(|(g, d)| g * d).sum();
-                if !(slope < 0.0) {
+                if slope.is_nan() || slope >= 0.0 {
                     continue;
                 }
                 // ambient step u_j = B_j ξ_j
@@ -422,16 +448,22 @@ impl<'a> Solver<'a> {
             // step, the quadratic model was not trusted that far, so damp the next step; when
             // the full step was taken, relax the damping.
             damping = match accepted {
-                Some((t, ..)) if t >= 0.99 * t_start => if damping > 1e-9 { damping * 0.1 } else { 0.0 },
+                Some((t, ..)) if t >= 0.99 * t_start => {
+                    if damping > 1e-9 {
+                        damping * 0.1
+                    } else {
+                        0.0
+                    }
+                }
                 Some((t, ..)) if t > 0.0 && t < 0.25 * t_start => (damping * 10.0).max(1e-6),
                 _ => damping,
             };
             match accepted {
-                Some((t, _, _, _)) if t == 0.0 => {
-                    stop = StopReason::Tolerance;
-                    break;
-                }
                 Some((t, f, change, newton)) => {
+                    if t == 0.0 {
+                        stop = StopReason::Tolerance;
+                        break;
+                    }
                     psi.copy_from_slice(&trial);
                     f0 = f;
                     iterations += 1;
@@ -455,7 +487,9 @@ impl<'a> Solver<'a> {
         }
         let (energy, misfit) = self.evaluate(psi);
         let gradient_norm = self.gradient_norm(psi);
-        if stop == StopReason::LineSearchFailed && gradient_norm <= 1e-9 * (energy + self.data.c * misfit).max(1e-300) {
+        if stop == StopReason::LineSearchFailed
+            && gradient_norm <= 1e-9 * (energy + self.data.c * misfit).max(1e-300)
+        {
             stop = StopReason::Tolerance;
         }
         Ok(SolveReport {
@@ -500,7 +534,9 @@ impl<'a> Solver<'a> {
         let mean = diag.iter().map(|d| d.abs()).sum::<f64>() / diag.len().max(1) as f64;
         let lambda = ridge * mean.max(1e-300);
         let mut blk = vec![0.0; m * m];
-        let eye: Vec<f64> = (0..m * m).map(|k| if k % (m + 1) == 0 { lambda } else { 0.0 }).collect();
+        let eye: Vec<f64> = (0..m * m)
+            .map(|k| if k % (m + 1) == 0 { lambda } else { 0.0 })
+            .collect();
         for &(a, b) in self.edges {
             // λ|u_a − u_b|²: +λI on both diagonals, −λ B_aᵀB_b off the diagonal
             self.pattern.add_block(values, a, a, &eye);
@@ -509,19 +545,28 @@ impl<'a> Solver<'a> {
             let (bh, bl) = (geo.basis(hi, p, m), geo.basis(lo, p, m));
             for r in 0..m {
                 for c in 0..m {
-                    blk[r * m + c] = -lambda * (0..p).map(|i| bh[i * m + r] * bl[i * m + c]).sum::<f64>();
+                    blk[r * m + c] =
+                        -lambda * (0..p).map(|i| bh[i * m + r] * bl[i * m + c]).sum::<f64>();
                 }
             }
             self.pattern.add_block(values, hi, lo, &blk);
         }
         if damping > 0.0 {
-            self.pattern.add_diagonal(values, &vec![damping * mean; diag.len()]);
+            self.pattern
+                .add_diagonal(values, &vec![damping * mean; diag.len()]);
         }
         Ok(self.chol.factor_solve(&self.pattern, values, rhs))
     }
 
     /// Assemble the gradient and the Hessian model at `psi` (see the module docs).
-    fn assemble(&self, psi: &[f64], geo: &Geometry, model: StepModel, values: &mut [f64], grad: &mut [f64]) {
+    fn assemble(
+        &self,
+        psi: &[f64],
+        geo: &Geometry,
+        model: StepModel,
+        values: &mut [f64],
+        grad: &mut [f64],
+    ) {
         let man = self.manifold;
         let (p, m) = (man.ambient_dim(), man.dim());
         let newton = model == StepModel::Newton && !man.is_flat();
@@ -545,13 +590,21 @@ impl<'a> Solver<'a> {
             }
             let projected = center != NO_CENTER && !man.is_flat();
             if projected && center != last_center {
-                center_geo.compute(man, &psi[center * p..(center + 1) * p], geo.basis(center, p, m), newton || !frozen, newton);
+                center_geo.compute(
+                    man,
+                    &psi[center * p..(center + 1) * p],
+                    geo.basis(center, p, m),
+                    newton || !frozen,
+                    newton,
+                );
                 last_center = center;
             }
             // ρ = P r
             if projected {
                 let bk = geo.basis(center, p, m);
-                let coords: Vec<f64> = (0..m).map(|a| (0..p).map(|i| bk[i * m + a] * r[i]).sum()).collect();
+                let coords: Vec<f64> = (0..m)
+                    .map(|a| (0..p).map(|i| bk[i * m + a] * r[i]).sum())
+                    .collect();
                 for i in 0..p {
                     rho[i] = (0..m).map(|a| bk[i * m + a] * coords[a]).sum();
                 }
@@ -567,7 +620,9 @@ impl<'a> Solver<'a> {
                 if projected {
                     let bk = geo.basis(center, p, m);
                     for b in 0..m {
-                        let coords: Vec<f64> = (0..m).map(|a| (0..p).map(|i| bk[i * m + a] * bj[i * m + b]).sum()).collect();
+                        let coords: Vec<f64> = (0..m)
+                            .map(|a| (0..p).map(|i| bk[i * m + a] * bj[i * m + b]).sum())
+                            .collect();
                         for i in 0..p {
                             f[i * m + b] = (0..m).map(|a| bk[i * m + a] * coords[a]).sum();
                         }
@@ -581,7 +636,8 @@ impl<'a> Solver<'a> {
                 let fa = &frames[al * p * m..(al + 1) * p * m];
                 let la = local.slot(idx[al]);
                 for a in 0..m {
-                    local.g[la * m + a] += 2.0 * w * coef[al] * (0..p).map(|i| fa[i * m + a] * rho[i]).sum::<f64>();
+                    local.g[la * m + a] +=
+                        2.0 * w * coef[al] * (0..p).map(|i| fa[i * m + a] * rho[i]).sum::<f64>();
                 }
                 for be in 0..s {
                     let fb = &frames[be * p * m..(be + 1) * p * m];
@@ -665,10 +721,14 @@ impl<'a> Solver<'a> {
             if model == StepModel::Newton {
                 man.half_dist2_hessian(&q, y, &bq, &mut hq);
             } else {
-                hq.iter_mut().enumerate().for_each(|(k, h)| *h = if k % (m + 1) == 0 { 1.0 } else { 0.0 });
+                hq.iter_mut()
+                    .enumerate()
+                    .for_each(|(k, h)| *h = if k % (m + 1) == 0 { 1.0 } else { 0.0 });
             }
             // γ = Jᵀ(−2v)
-            let gamma: Vec<f64> = (0..p).map(|b| (0..p).map(|a| -2.0 * jac[a * p + b] * v[a]).sum()).collect();
+            let gamma: Vec<f64> = (0..p)
+                .map(|b| (0..p).map(|a| -2.0 * jac[a * p + b] * v[a]).sum())
+                .collect();
             local.reset(nodes, NO_CENTER, m);
             // K_α = B_qᵀ J B_α
             let mut ks = vec![0.0; nodes.len() * m * m];
@@ -676,12 +736,19 @@ impl<'a> Solver<'a> {
                 let bj = geo.basis(j, p, m);
                 let la = local.slot(j);
                 for a in 0..m {
-                    local.g[la * m + a] += data.c * ws[al] * (0..p).map(|k| bj[k * m + a] * gamma[k]).sum::<f64>();
+                    local.g[la * m + a] +=
+                        data.c * ws[al] * (0..p).map(|k| bj[k * m + a] * gamma[k]).sum::<f64>();
                 }
-                let jb: Vec<f64> = (0..p * m).map(|e| { let (r0, c0) = (e / m, e % m); (0..p).map(|k| jac[r0 * p + k] * bj[k * m + c0]).sum() }).collect();
+                let jb: Vec<f64> = (0..p * m)
+                    .map(|e| {
+                        let (r0, c0) = (e / m, e % m);
+                        (0..p).map(|k| jac[r0 * p + k] * bj[k * m + c0]).sum()
+                    })
+                    .collect();
                 for a in 0..m {
                     for b in 0..m {
-                        ks[al * m * m + a * m + b] = (0..p).map(|k| bq[k * m + a] * jb[k * m + b]).sum();
+                        ks[al * m * m + a * m + b] =
+                            (0..p).map(|k| bq[k * m + a] * jb[k * m + b]).sum();
                     }
                 }
             }
@@ -714,7 +781,8 @@ impl<'a> Solver<'a> {
                     let sff = geo.sff(j, p, m);
                     for a in 0..m {
                         for b in 0..m {
-                            let val: f64 = (0..p).map(|k| gamma[k] * sff[(a * m + b) * p + k]).sum();
+                            let val: f64 =
+                                (0..p).map(|k| gamma[k] * sff[(a * m + b) * p + k]).sum();
                             local.add(la, la, a, b, data.c * ws[al] * val);
                         }
                     }
@@ -736,7 +804,10 @@ impl Geometry {
         let (p, m) = (man.ambient_dim(), man.dim());
         let mut basis = vec![0.0; nodes * p * m];
         for j in 0..nodes {
-            man.tangent_basis(&psi[j * p..(j + 1) * p], &mut basis[j * p * m..(j + 1) * p * m]);
+            man.tangent_basis(
+                &psi[j * p..(j + 1) * p],
+                &mut basis[j * p * m..(j + 1) * p * m],
+            );
         }
         let mut sff = Vec::new();
         if with_sff && !man.is_flat() {
@@ -755,8 +826,10 @@ impl Geometry {
                         }
                         let base = j * m * m * p;
                         man.second_fundamental_form(x, &u, &w, &mut tmp);
-                        sff[base + (a * m + c) * p..base + (a * m + c + 1) * p].copy_from_slice(&tmp);
-                        sff[base + (c * m + a) * p..base + (c * m + a + 1) * p].copy_from_slice(&tmp);
+                        sff[base + (a * m + c) * p..base + (a * m + c + 1) * p]
+                            .copy_from_slice(&tmp);
+                        sff[base + (c * m + a) * p..base + (c * m + a + 1) * p]
+                            .copy_from_slice(&tmp);
                     }
                 }
             }
@@ -795,7 +868,12 @@ impl CenterGeometry {
             for a in 0..m {
                 for b in a..m {
                     let off = (a * m + b) * p * p;
-                    man.projector_second_derivative(x, &col(a), &col(b), &mut self.d2p[off..off + p * p]);
+                    man.projector_second_derivative(
+                        x,
+                        &col(a),
+                        &col(b),
+                        &mut self.d2p[off..off + p * p],
+                    );
                     if a != b {
                         let src: Vec<f64> = self.d2p[off..off + p * p].to_vec();
                         let off2 = (b * m + a) * p * p;
@@ -847,7 +925,10 @@ impl LocalSystem {
     }
 
     fn slot(&self, node: usize) -> usize {
-        self.nodes.iter().position(|&n| n == node).expect("node in stencil")
+        self.nodes
+            .iter()
+            .position(|&n| n == node)
+            .expect("node in stencil")
     }
 
     fn add(&mut self, la: usize, lb: usize, a: usize, b: usize, v: f64) {

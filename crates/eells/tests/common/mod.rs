@@ -56,7 +56,9 @@ pub fn relative_tangent_gradient(spline: &Spline, weight: f64, seed: u64) -> f64
     let moved = |t: f64| -> Vec<f64> {
         let mut out = vec![0.0; psi.len()];
         for k in 0..nodes {
-            let z: Vec<f64> = (0..p).map(|i| psi[k * p + i] + t * dir[k * p + i]).collect();
+            let z: Vec<f64> = (0..p)
+                .map(|i| psi[k * p + i] + t * dir[k * p + i])
+                .collect();
             man.project(&z, &mut out[k * p..(k + 1) * p]);
         }
         out

@@ -1,0 +1,41 @@
+//! `eells demo`: the main job on embedded data — Figure 2 of the paper.
+//!
+//! Writes `OUT/figure2.png` (one curve on S² through six markers, solved four ways) and
+//! `OUT/figure2.json` (per method: misfit, intrinsic Eells energy, spread of equally spaced
+//! samples), and prints the table.
+
+use std::path::Path;
+
+use super::CliError;
+use crate::figure2;
+use crate::render::sphere::save_sphere_panels;
+
+/// Write the demo figures into `out`.
+pub fn run(out: &Path) -> Result<(), CliError> {
+    let out_name = out.display().to_string();
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::new(&out_name, format!("cannot create directory: {e}")))?;
+    let fig = figure2::compute()?;
+    let png = out.join("figure2.png");
+    save_sphere_panels(&png, &fig.panels, &figure2::view(), 360, 4)
+        .map_err(|e| CliError::new(png.display(), e))?;
+    let json = out.join("figure2.json");
+    let text = serde_json::to_string_pretty(&fig.summary).expect("summary serialises");
+    std::fs::write(&json, text + "\n").map_err(|e| CliError::new(json.display(), e))?;
+    println!(
+        "Figure 2: six markers on S^2, one curve four ways ({} nodes on [0, 1])",
+        201
+    );
+    println!(
+        "{:<52} {:>10} {:>14} {:>12} {:>6}",
+        "method", "misfit", "Eells energy", "speed ratio", "steps"
+    );
+    for m in &fig.summary {
+        println!(
+            "{:<52} {:>10.2e} {:>14.2} {:>12.2} {:>6}",
+            m.method, m.misfit, m.eells_energy, m.speed_ratio, m.iterations
+        );
+    }
+    println!("wrote {} and {}", png.display(), json.display());
+    Ok(())
+}

@@ -1,0 +1,118 @@
+//! `eells fit PROBLEM.json`: fit a spline and write RESULT.json.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::CliError;
+use crate::problem_file;
+use crate::result_file::ResultFile;
+
+/// Arguments of `eells fit`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct FitArgs {
+    /// The problem (JSON; `-` reads standard input).
+    #[arg(value_name = "PROBLEM.json")]
+    pub problem: PathBuf,
+    /// Write the result here instead of to standard output (atomically: the file appears only
+    /// when everything succeeded).
+    #[arg(long, value_name = "RESULT.json")]
+    pub out: Option<PathBuf>,
+    /// Also write the values at every grid node.
+    #[arg(long)]
+    pub grid: bool,
+    /// Maximum number of Newton iterations (overrides `solver.max_iterations`).
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
+    pub max_iterations: Option<usize>,
+    /// Convergence tolerance, a positive number (overrides `solver.tolerance`).
+    #[arg(long, value_name = "T", value_parser = parse_tolerance, allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
+}
+
+fn parse_tolerance(s: &str) -> Result<f64, String> {
+    let t: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    problem_file::check_tolerance(t, "--tolerance")
+        .map(|()| t)
+        .map_err(|_| "must be a positive finite number".to_string())
+}
+
+/// Run `eells fit`.
+pub fn run(args: &FitArgs) -> Result<(), CliError> {
+    let stdin = args.problem.as_os_str() == "-";
+    let root = if stdin {
+        "<stdin>".to_string()
+    } else {
+        args.problem.display().to_string()
+    };
+    let text = read_input(&args.problem, stdin)
+        .map_err(|e| CliError::new(&root, format!("cannot read: {e}")))?;
+    let file = problem_file::parse_str(&text, &root)?;
+
+    let mut options = file.options;
+    if let Some(n) = args.max_iterations {
+        options.max_iterations = n;
+    }
+    if let Some(t) = args.tolerance {
+        options.tolerance = t;
+    }
+    let problem = file.problem.options(options);
+
+    let start = Instant::now();
+    let spline = problem.fit()?;
+    let seconds = start.elapsed().as_secs_f64();
+
+    let eval = file
+        .eval
+        .iter()
+        .enumerate()
+        .map(|(i, x)| spline.eval(x).map_err(|e| e.within(&format!("eval[{i}]"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    let json = ResultFile::new(&spline, eval, seconds, args.grid).to_json();
+
+    match &args.out {
+        Some(path) => write_atomically(path, &json),
+        None => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(json.as_bytes())
+                .and_then(|()| out.flush())
+                .map_err(|e| CliError::new("stdout", format!("cannot write: {e}")))
+        }
+    }
+}
+
+fn read_input(path: &Path, stdin: bool) -> std::io::Result<Vec<u8>> {
+    if stdin {
+        let mut buf = Vec::new();
+        std::io::stdin().lock().read_to_end(&mut buf)?;
+        Ok(buf)
+    } else {
+        std::fs::read(path)
+    }
+}
+
+/// Write `text` to a temporary file next to `path` and rename it into place, so that `path`
+/// is either the complete result or untouched.
+fn write_atomically(path: &Path, text: &str) -> Result<(), CliError> {
+    let fail = |e: std::io::Error| CliError::new(path.display(), format!("cannot write: {e}"));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".eells-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(fail)?;
+    tmp.write_all(text.as_bytes()).map_err(fail)?;
+    tmp.as_file().sync_all().map_err(fail)?;
+    #[cfg(unix)]
+    {
+        // tempfile creates 0600; a result file is an ordinary file.
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(fail)?;
+    }
+    tmp.persist(path).map_err(|e| fail(e.error))?;
+    Ok(())
+}

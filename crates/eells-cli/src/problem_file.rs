@@ -1,0 +1,495 @@
+//! PROBLEM.json → a validated [`eells::Problem`] plus evaluation points.
+//!
+//! The file is parsed into a [`serde_json::Value`] first and then walked by hand, so every
+//! error names the offending field with a JSON path (`domain.lo[1]`, `data[2].y`, `eval[3]`)
+//! and reads `path: what is wrong`. Checks the library does itself (grid sizes, data values,
+//! the weight) are left to it, and its messages are passed through unchanged; this module only
+//! adds what the library cannot know: the shape of the JSON, the names of the kinds, unknown
+//! and missing fields, and a memory check *before* anything is allocated.
+
+use std::sync::Arc;
+
+use eells::manifold::{Circle, Euclidean, Manifold, Sphere, Torus, SO3};
+use eells::{Energy, Error, Grid, Init, Problem, Sample, SolverOptions};
+use serde_json::{Map, Value};
+
+/// Largest manifold dimension accepted before the memory check (anything near it is far too
+/// large for memory anyway; the cap only keeps the arithmetic below from overflowing).
+const MAX_MANIFOLD_DIM: usize = 1 << 16;
+
+/// A problem file, checked.
+#[derive(Debug, Clone)]
+pub struct ProblemFile {
+    /// Domain, manifold, energy, weight and data (solver options not yet applied).
+    pub problem: Problem,
+    /// Solver settings from the optional `"solver"` object (defaults otherwise).
+    pub options: SolverOptions,
+    /// Query points, each already checked to lie in the domain.
+    pub eval: Vec<Vec<f64>>,
+}
+
+type Result<T> = std::result::Result<T, Error>;
+
+/// Parse a problem from JSON text. `root` names the whole document in messages that concern
+/// it (a parse error, an unknown top-level field), usually the file name.
+pub fn parse_str(text: &[u8], root: &str) -> Result<ProblemFile> {
+    let value: Value = serde_json::from_slice(text).map_err(|e| syntax_error(&e, root))?;
+    parse_value(&value, root)
+}
+
+/// `root:line:column: message` for a JSON syntax error.
+fn syntax_error(e: &serde_json::Error, root: &str) -> Error {
+    let full = e.to_string();
+    // serde_json appends " at line L column C"; the position goes in front instead.
+    let message = match full.rfind(" at line ") {
+        Some(i) => full[..i].to_string(),
+        None => full,
+    };
+    Error::invalid(format!("{root}:{}:{}", e.line(), e.column()), message)
+}
+
+/// Parse a problem from an already parsed JSON document.
+pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
+    let top = object(value, root)?;
+    check_fields(
+        top,
+        root,
+        &[
+            "domain", "manifold", "energy", "weight", "data", "eval", "solver",
+        ],
+    )?;
+
+    let grid = domain(required(top, "", "domain")?, "domain")?;
+    let manifold = manifold(required(top, "", "manifold")?, "manifold")?;
+    check_memory(&grid, manifold.as_ref())?;
+
+    let mut problem = Problem::with_shared(grid, manifold);
+    if let Some(v) = top.get("energy") {
+        problem = problem.energy(energy(v, "energy")?);
+    }
+    if let Some(v) = top.get("weight") {
+        problem = problem.weight(number(v, "weight")?);
+    }
+    let samples = data(required(top, "", "data")?, "data")?;
+    problem = problem.samples(samples);
+
+    let options = match top.get("solver") {
+        Some(v) => solver(v, "solver")?,
+        None => SolverOptions::default(),
+    };
+
+    let eval = match top.get("eval") {
+        Some(v) => eval_points(v, "eval", problem.grid())?,
+        None => Vec::new(),
+    };
+
+    Ok(ProblemFile {
+        problem,
+        options,
+        eval,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// The sections of the file.
+
+/// `"domain"`: interval, rectangle or circle.
+fn domain(v: &Value, path: &str) -> Result<Grid> {
+    let obj = object(v, path)?;
+    let kind = kind(obj, path, &["interval", "rectangle", "circle"])?;
+    match kind {
+        "interval" => {
+            check_fields(obj, path, &["kind", "lo", "hi", "points"])?;
+            let lo = number(required(obj, path, "lo")?, &join(path, "lo"))?;
+            let hi = number(required(obj, path, "hi")?, &join(path, "hi"))?;
+            let points = count(required(obj, path, "points")?, &join(path, "points"))?;
+            Grid::interval(lo, hi, points)
+        }
+        "rectangle" => {
+            check_fields(obj, path, &["kind", "lo", "hi", "points"])?;
+            let lo = fixed::<2, _>(
+                numbers(required(obj, path, "lo")?, &join(path, "lo"))?,
+                &join(path, "lo"),
+            )?;
+            let hi = fixed::<2, _>(
+                numbers(required(obj, path, "hi")?, &join(path, "hi"))?,
+                &join(path, "hi"),
+            )?;
+            let pts_path = join(path, "points");
+            let pts = array(required(obj, path, "points")?, &pts_path)?
+                .iter()
+                .enumerate()
+                .map(|(i, p)| count(p, &index(&pts_path, i)))
+                .collect::<Result<Vec<_>>>()?;
+            let points = fixed::<2, _>(pts, &pts_path)?;
+            Grid::rectangle(lo, hi, points)
+        }
+        "circle" => {
+            check_fields(obj, path, &["kind", "points"])?;
+            let points = count(required(obj, path, "points")?, &join(path, "points"))?;
+            Grid::circle(points)
+        }
+        _ => unreachable!("kind() only returns listed kinds"),
+    }
+}
+
+/// The manifold kinds, in the order error messages list them.
+pub const MANIFOLD_KINDS: [&str; 5] = ["euclidean", "sphere", "circle", "torus", "so3"];
+
+/// `"manifold"`: euclidean, sphere, circle, torus or so3.
+fn manifold(v: &Value, path: &str) -> Result<Arc<dyn Manifold>> {
+    let obj = object(v, path)?;
+    let kind = kind(obj, path, &MANIFOLD_KINDS)?;
+    let with_dim = matches!(kind, "euclidean" | "sphere" | "torus");
+    if with_dim {
+        check_fields(obj, path, &["kind", "dim"])?;
+    } else {
+        check_fields(obj, path, &["kind"])?;
+    }
+    let dim = if with_dim {
+        let dim_path = join(path, "dim");
+        let dim = count(required(obj, path, "dim")?, &dim_path)?;
+        if dim == 0 {
+            return Err(Error::invalid(dim_path, "must be at least 1, got 0"));
+        }
+        if dim > MAX_MANIFOLD_DIM {
+            return Err(Error::invalid(
+                dim_path,
+                format!("is too large ({dim}; at most {MAX_MANIFOLD_DIM})"),
+            ));
+        }
+        dim
+    } else {
+        0
+    };
+    Ok(match kind {
+        "euclidean" => Arc::new(Euclidean::new(dim)),
+        "sphere" => Arc::new(Sphere::new(dim)),
+        "circle" => Arc::new(Circle::new()),
+        "torus" => Arc::new(Torus::new(dim)),
+        "so3" => Arc::new(SO3::new()),
+        _ => unreachable!("kind() only returns listed kinds"),
+    })
+}
+
+/// `"energy"`: `"eells"` or `"harmonic"`.
+fn energy(v: &Value, path: &str) -> Result<Energy> {
+    match string(v, path)? {
+        "eells" => Ok(Energy::Eells),
+        "harmonic" => Ok(Energy::Harmonic),
+        other => Err(unknown_value(path, other, &["eells", "harmonic"])),
+    }
+}
+
+/// `"data"`: a list of `{"x": …, "y": …}`. Values are checked by the library when it fits.
+fn data(v: &Value, path: &str) -> Result<Vec<Sample>> {
+    array(v, path)?
+        .iter()
+        .enumerate()
+        .map(|(i, item)| {
+            let p = index(path, i);
+            let obj = object(item, &p)?;
+            check_fields(obj, &p, &["x", "y"])?;
+            Ok(Sample {
+                x: point(required(obj, &p, "x")?, &join(&p, "x"))?,
+                y: point(required(obj, &p, "y")?, &join(&p, "y"))?,
+            })
+        })
+        .collect()
+}
+
+/// `"eval"`: a list of points, each checked to lie in the domain.
+fn eval_points(v: &Value, path: &str, grid: &Grid) -> Result<Vec<Vec<f64>>> {
+    array(v, path)?
+        .iter()
+        .enumerate()
+        .map(|(i, item)| {
+            let p = index(path, i);
+            let x = point(item, &p)?;
+            grid.locate(&x, &p)?;
+            Ok(x)
+        })
+        .collect()
+}
+
+/// `"solver"`: `max_iterations`, `tolerance`, `init`.
+fn solver(v: &Value, path: &str) -> Result<SolverOptions> {
+    let obj = object(v, path)?;
+    check_fields(obj, path, &["max_iterations", "tolerance", "init"])?;
+    let mut options = SolverOptions::default();
+    if let Some(v) = obj.get("max_iterations") {
+        options.max_iterations = count(v, &join(path, "max_iterations"))?;
+    }
+    if let Some(v) = obj.get("tolerance") {
+        let p = join(path, "tolerance");
+        options.tolerance = number(v, &p)?;
+        check_tolerance(options.tolerance, &p)?;
+    }
+    if let Some(v) = obj.get("init") {
+        let p = join(path, "init");
+        options.init = match string(v, &p)? {
+            "auto" => Init::Auto,
+            "free" => Init::FreeSolution,
+            "homotopy" => Init::gradual(),
+            other => return Err(unknown_value(&p, other, &["auto", "free", "homotopy"])),
+        };
+    }
+    Ok(options)
+}
+
+/// The tolerance must be a positive finite number (checked here, under its own path, before
+/// the library would report it as plain `tolerance`).
+pub fn check_tolerance(t: f64, path: &str) -> Result<()> {
+    if t.is_finite() && t > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            path,
+            format!("must be a positive finite number, got {t}"),
+        ))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Memory.
+
+/// The library's memory model, in floating point so that no size overflows. The library
+/// checks the same at the top of `Problem::fit`; checking here as well blames the manifold
+/// when even the smallest grid would not fit.
+fn estimate_memory(nodes: f64, grid_dim: usize, m: usize, p: usize) -> f64 {
+    eells::solver::estimate_memory(nodes, grid_dim, m, p) as f64
+}
+
+fn available_memory() -> f64 {
+    eells::solver::available_memory() as f64
+}
+
+fn check_memory(grid: &Grid, manifold: &dyn Manifold) -> Result<()> {
+    let (m, p) = (manifold.dim(), manifold.ambient_dim());
+    let available = available_memory();
+    let needed = estimate_memory(grid.len() as f64, grid.dim(), m, p);
+    if needed <= available {
+        return Ok(());
+    }
+    // Blame the manifold if even the smallest grid of this shape would not fit.
+    let smallest = estimate_memory((1usize << grid.dim()) as f64, grid.dim(), m, p);
+    let field = if smallest > available {
+        "manifold.dim"
+    } else {
+        "domain.points"
+    };
+    Err(Error::TooLarge {
+        field: field.into(),
+        needed_mib: mib(needed),
+        available_mib: mib(available),
+    })
+}
+
+fn mib(bytes: f64) -> u64 {
+    let m = bytes / (1u64 << 20) as f64;
+    if m >= u64::MAX as f64 {
+        u64::MAX
+    } else {
+        m as u64
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Walking JSON with paths.
+
+fn join(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+fn index(path: &str, i: usize) -> String {
+    format!("{path}[{i}]")
+}
+
+/// What a JSON value is, for "expected …, got …" messages.
+fn describe(v: &Value) -> String {
+    match v {
+        Value::Null => "null".into(),
+        Value::Bool(b) => format!("{b}"),
+        Value::Number(n) => format!("the number {n}"),
+        Value::String(s) if s.chars().count() <= 40 => format!("the string {s:?}"),
+        Value::String(_) => "a string".into(),
+        Value::Array(_) => "an array".into(),
+        Value::Object(_) => "an object".into(),
+    }
+}
+
+fn expected(path: &str, what: &str, v: &Value) -> Error {
+    Error::invalid(path, format!("expected {what}, got {}", describe(v)))
+}
+
+fn object<'a>(v: &'a Value, path: &str) -> Result<&'a Map<String, Value>> {
+    v.as_object().ok_or_else(|| expected(path, "an object", v))
+}
+
+fn array<'a>(v: &'a Value, path: &str) -> Result<&'a [Value]> {
+    v.as_array()
+        .map(Vec::as_slice)
+        .ok_or_else(|| expected(path, "an array", v))
+}
+
+fn string<'a>(v: &'a Value, path: &str) -> Result<&'a str> {
+    v.as_str().ok_or_else(|| expected(path, "a string", v))
+}
+
+/// A finite number. (serde_json already refuses `NaN` tokens and numbers such as 1e400 that
+/// overflow to infinity, as syntax errors; the check is kept for other sources of values.)
+fn number(v: &Value, path: &str) -> Result<f64> {
+    let x = v.as_f64().ok_or_else(|| expected(path, "a number", v))?;
+    if !x.is_finite() {
+        return Err(Error::invalid(path, "is not a finite number"));
+    }
+    Ok(x)
+}
+
+/// A non-negative whole number (`201` or `201.0`).
+fn count(v: &Value, path: &str) -> Result<usize> {
+    if let Some(n) = v.as_u64() {
+        return usize::try_from(n).map_err(|_| Error::invalid(path, format!("is too large ({n})")));
+    }
+    let x = v
+        .as_f64()
+        .ok_or_else(|| expected(path, "a non-negative whole number", v))?;
+    if !x.is_finite() || x < 0.0 || x.fract() != 0.0 {
+        return Err(expected(path, "a non-negative whole number", v));
+    }
+    if x >= usize::MAX as f64 {
+        return Err(Error::invalid(path, format!("is too large ({x:e})")));
+    }
+    Ok(x as usize)
+}
+
+fn numbers(v: &Value, path: &str) -> Result<Vec<f64>> {
+    array(v, path)?
+        .iter()
+        .enumerate()
+        .map(|(i, x)| number(x, &index(path, i)))
+        .collect()
+}
+
+/// A point or value: a list of numbers, or a single number standing for a list of one.
+fn point(v: &Value, path: &str) -> Result<Vec<f64>> {
+    match v {
+        Value::Number(_) => Ok(vec![number(v, path)?]),
+        Value::Array(_) => numbers(v, path),
+        _ => Err(expected(path, "a number or an array of numbers", v)),
+    }
+}
+
+fn fixed<const N: usize, T: Copy + Default>(values: Vec<T>, path: &str) -> Result<[T; N]> {
+    let n = values.len();
+    <[T; N]>::try_from(values)
+        .map_err(|_| Error::invalid(path, format!("expected {N} numbers, got {n}")))
+}
+
+fn required<'a>(obj: &'a Map<String, Value>, path: &str, key: &str) -> Result<&'a Value> {
+    obj.get(key)
+        .ok_or_else(|| Error::invalid(join(path, key), "missing"))
+}
+
+/// Reject fields other than `allowed`; the message names the first unknown one.
+fn check_fields(obj: &Map<String, Value>, path: &str, allowed: &[&str]) -> Result<()> {
+    match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(k) => Err(Error::invalid(path, format!("unknown field {k:?}"))),
+        None => Ok(()),
+    }
+}
+
+/// The `"kind"` of an object, one of `kinds`.
+fn kind<'a>(obj: &Map<String, Value>, path: &str, kinds: &[&'a str]) -> Result<&'a str> {
+    let p = join(path, "kind");
+    let k = string(required(obj, path, "kind")?, &p)?;
+    kinds
+        .iter()
+        .find(|&&known| known == k)
+        .copied()
+        .ok_or_else(|| {
+            Error::invalid(
+                &p,
+                format!("unknown kind {k:?} (expected one of: {})", kinds.join(", ")),
+            )
+        })
+}
+
+fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
+    Error::invalid(
+        path,
+        format!(
+            "unknown value {value:?} (expected one of: {})",
+            known.join(", ")
+        ),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(json: &str) -> String {
+        parse_str(json.as_bytes(), "p.json")
+            .unwrap_err()
+            .to_string()
+    }
+
+    const OK: &str = r#"{"domain": {"kind": "interval", "lo": 0, "hi": 1, "points": 11},
+        "manifold": {"kind": "sphere", "dim": 2}, "data": [{"x": 0.5, "y": [1, 0, 0]}]}"#;
+
+    #[test]
+    fn valid_problem_parses() {
+        let f = parse_str(OK.as_bytes(), "p.json").unwrap();
+        assert_eq!(f.problem.grid().len(), 11);
+        assert!(f.eval.is_empty());
+    }
+
+    #[test]
+    fn syntax_errors_lead_with_the_position() {
+        assert_eq!(err("{\n  \"domain\": NaN}"), "p.json:2:13: expected value");
+        assert!(
+            err("[1e400]").starts_with("p.json:1:"),
+            "{}",
+            err("[1e400]")
+        );
+    }
+
+    #[test]
+    fn paths() {
+        let e = err(&OK.replace("\"points\": 11", "\"pionts\": 11"));
+        assert_eq!(e, "domain: unknown field \"pionts\"");
+        let e = err(&OK.replace("\"sphere\"", "\"sphear\""));
+        assert_eq!(
+            e,
+            "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3)"
+        );
+        let e = err(&OK.replace("\"dim\": 2", "\"dim\": 2.5"));
+        assert_eq!(
+            e,
+            "manifold.dim: expected a non-negative whole number, got the number 2.5"
+        );
+        let e = err(&OK.replace("\"x\": 0.5", "\"x\": \"a\""));
+        assert_eq!(
+            e,
+            "data[0].x: expected a number or an array of numbers, got the string \"a\""
+        );
+    }
+
+    #[test]
+    fn memory_model_matches_small_and_refuses_huge() {
+        assert!(estimate_memory(1e3, 1, 2, 3) < 1e8);
+        let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [40000, 40000]).unwrap();
+        let e = check_memory(&g, &Sphere::new(2)).unwrap_err().to_string();
+        assert!(e.starts_with("domain.points: problem too large"), "{e}");
+        let g = Grid::interval(0.0, 1.0, 3).unwrap();
+        let e = check_memory(&g, &Euclidean::new(MAX_MANIFOLD_DIM))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("manifold.dim: problem too large"), "{e}");
+    }
+}
