@@ -200,9 +200,12 @@ impl Problem {
         let edges = grid_edges(&self.grid);
         let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
 
-        // Step 1: the free solution, N replaced by R^p.
-        let flat = Euclidean::new(p);
-        let mut values = vec![0.0; self.grid.len() * p];
+        // Step 1: the free solution, N replaced by R^p. Its energy and data term do not couple
+        // the p components (the paper's remark at the end of Sec. 3.2): it is p scalar problems
+        // with one matrix, far cheaper than one p-block system (p = 9 for SO(3)).
+        let scalar = Euclidean::new(1);
+        let nodes = self.grid.len();
+        let mut values = vec![0.0; nodes * p];
         // On curved N the free solution is only a starting guess: one exact solve of the
         // quadratic problem suffices. For N = R^p it is the answer, refined to the tolerance.
         let free_options = SolverOptions {
@@ -214,9 +217,25 @@ impl Problem {
             },
             ..*o
         };
+        let components: Vec<DataTerm> = (0..p)
+            .map(|c| DataTerm {
+                y: data.y.iter().skip(c).step_by(p).copied().collect(),
+                ..data.clone()
+            })
+            .collect();
         let free_report = {
-            let mut free = Solver::new(&self.grid, &flat, &terms, &edges, &data)?;
-            free.minimise(&mut values, &free_options, scale)?
+            let mut free = Solver::new(&self.grid, &scalar, &terms, &edges, &components[0])?;
+            let mut column = vec![0.0; nodes];
+            let mut reports = Vec::with_capacity(p);
+            for (c, comp) in components.iter().enumerate() {
+                free.set_data(comp);
+                column.iter_mut().for_each(|v| *v = 0.0);
+                reports.push(free.minimise(&mut column, &free_options, scale)?);
+                for (k, v) in column.iter().enumerate() {
+                    values[k * p + c] = *v;
+                }
+            }
+            SolveReport::combine(&reports)
         };
         let mut report = if man.is_flat() {
             free_report.clone()

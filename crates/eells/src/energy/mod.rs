@@ -31,7 +31,7 @@
 //! improvement over the paper's weighted k-nearest neighbours).
 
 use crate::domain::Grid;
-use crate::manifold::{tangent_projector, Manifold};
+use crate::manifold::Manifold;
 
 /// Which smoothness energy the spline minimises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -178,8 +178,9 @@ impl Terms {
     /// Energy of grid values `psi` (node-major, p values per node, all on N):
     /// Σ_t w_t |P(Ψ_center) Σ_j c_j Ψ_j|².
     pub fn energy(&self, manifold: &dyn Manifold, psi: &[f64]) -> f64 {
-        let p = manifold.ambient_dim();
-        let mut proj = vec![0.0; p * p];
+        let (p, m) = (manifold.ambient_dim(), manifold.dim());
+        let flat = manifold.is_flat();
+        let mut basis = vec![0.0; p * m];
         let mut r = vec![0.0; p];
         let mut last_center = NO_CENTER;
         let mut total = 0.0;
@@ -192,19 +193,20 @@ impl Terms {
                 }
             }
             let center = self.center[t];
-            let sq = if center == NO_CENTER {
+            let sq = if center == NO_CENTER || flat {
                 r.iter().map(|v| v * v).sum::<f64>()
             } else {
                 if center != last_center {
-                    tangent_projector(manifold, &psi[center * p..(center + 1) * p], &mut proj);
+                    manifold.tangent_basis(&psi[center * p..(center + 1) * p], &mut basis);
                     last_center = center;
                 }
-                let mut s = 0.0;
-                for i in 0..p {
-                    let pr: f64 = (0..p).map(|j| proj[i * p + j] * r[j]).sum();
-                    s += pr * pr;
-                }
-                s
+                // |P r|² = |Bᵀ r|² for an orthonormal tangent basis B
+                (0..m)
+                    .map(|a| {
+                        let c: f64 = (0..p).map(|i| basis[i * m + a] * r[i]).sum();
+                        c * c
+                    })
+                    .sum()
             };
             total += self.weight[t] * sq;
         }

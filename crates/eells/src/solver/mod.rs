@@ -203,6 +203,29 @@ pub struct SolveReport {
     pub history: Vec<IterationLog>,
 }
 
+impl SolveReport {
+    /// The report of independent component problems solved one after another: energies and
+    /// misfits add up, iterations are the largest, converged if all converged.
+    pub fn combine(reports: &[SolveReport]) -> SolveReport {
+        let worst = reports
+            .iter()
+            .find(|r| !r.converged)
+            .or(reports.first())
+            .expect("at least one component");
+        SolveReport {
+            iterations: reports.iter().map(|r| r.iterations).max().unwrap_or(0),
+            free_iterations: 0,
+            energy: reports.iter().map(|r| r.energy).sum(),
+            misfit: reports.iter().map(|r| r.misfit).sum(),
+            objective: reports.iter().map(|r| r.objective).sum(),
+            converged: reports.iter().all(|r| r.converged),
+            stop: worst.stop,
+            gradient_norm: reports.iter().map(|r| r.gradient_norm).fold(0.0, f64::max),
+            history: worst.history.clone(),
+        }
+    }
+}
+
 /// The data term: for each datum its interpolation corners and weights, and its target on N.
 #[derive(Debug, Clone)]
 pub(crate) struct DataTerm {
@@ -336,6 +359,13 @@ impl<'a> Solver<'a> {
             pattern,
             chol,
         })
+    }
+
+    /// Use another data term with the same interpolation cells (same pattern), e.g. another
+    /// component of a Euclidean problem.
+    pub fn set_data(&mut self, data: &'a DataTerm) {
+        debug_assert_eq!(data.nodes, self.data.nodes);
+        self.data = data;
     }
 
     /// (energy, misfit) at grid values `psi`.
@@ -576,6 +606,9 @@ impl<'a> Solver<'a> {
         let mut rho = vec![0.0; p];
         let mut last_center = NO_CENTER;
         let mut center_geo = CenterGeometry::default();
+        let mut frames: Vec<f64> = Vec::new();
+        let mut rho_f: Vec<f64> = Vec::new();
+        let mut tv: Vec<f64> = vec![0.0; m * p];
         // energy terms
         for t in 0..self.terms.len() {
             let (idx, coef) = self.terms.stencil(t);
@@ -599,53 +632,54 @@ impl<'a> Solver<'a> {
                 );
                 last_center = center;
             }
-            // ρ = P r
+            // Frame coordinates: with P = B_k B_kᵀ, |P δr|² = |B_kᵀ δr|², so a projected term
+            // works in the centre's tangent coordinates (q = m rows), an unprojected one in the
+            // embedding (q = p rows). F_α = B_kᵀ B_α or B_α (q × m), ρ_f = B_kᵀ r or r.
+            let s = idx.len();
+            let q = if projected { m } else { p };
+            frames.clear();
+            frames.resize(s * q * m, 0.0);
+            rho_f.clear();
+            rho_f.resize(q, 0.0);
             if projected {
                 let bk = geo.basis(center, p, m);
-                let coords: Vec<f64> = (0..m)
-                    .map(|a| (0..p).map(|i| bk[i * m + a] * r[i]).sum())
-                    .collect();
+                for a in 0..m {
+                    rho_f[a] = (0..p).map(|i| bk[i * m + a] * r[i]).sum();
+                }
                 for i in 0..p {
-                    rho[i] = (0..m).map(|a| bk[i * m + a] * coords[a]).sum();
+                    rho[i] = (0..m).map(|a| bk[i * m + a] * rho_f[a]).sum();
+                }
+                for (al, &j) in idx.iter().enumerate() {
+                    let bj = geo.basis(j, p, m);
+                    let f = &mut frames[al * q * m..(al + 1) * q * m];
+                    for a in 0..m {
+                        for b in 0..m {
+                            f[a * m + b] = (0..p).map(|i| bk[i * m + a] * bj[i * m + b]).sum();
+                        }
+                    }
                 }
             } else {
                 rho.copy_from_slice(&r);
-            }
-            // projected frames F_α = P B_α (ambient p × m)
-            let s = idx.len();
-            let mut frames = vec![0.0; s * p * m];
-            for (al, &j) in idx.iter().enumerate() {
-                let bj = geo.basis(j, p, m);
-                let f = &mut frames[al * p * m..(al + 1) * p * m];
-                if projected {
-                    let bk = geo.basis(center, p, m);
-                    for b in 0..m {
-                        let coords: Vec<f64> = (0..m)
-                            .map(|a| (0..p).map(|i| bk[i * m + a] * bj[i * m + b]).sum())
-                            .collect();
-                        for i in 0..p {
-                            f[i * m + b] = (0..m).map(|a| bk[i * m + a] * coords[a]).sum();
-                        }
-                    }
-                } else {
-                    f.copy_from_slice(bj);
+                rho_f.copy_from_slice(&r);
+                for (al, &j) in idx.iter().enumerate() {
+                    frames[al * q * m..(al + 1) * q * m].copy_from_slice(geo.basis(j, p, m));
                 }
             }
-            // gradient 2w c_α F_αᵀ ρ  and Gauss–Newton blocks 2w c_α c_β F_αᵀ F_β
+            // gradient 2w c_α F_αᵀ ρ_f  and Gauss–Newton blocks 2w c_α c_β F_αᵀ F_β
             for al in 0..s {
-                let fa = &frames[al * p * m..(al + 1) * p * m];
+                let fa = &frames[al * q * m..(al + 1) * q * m];
                 let la = local.slot(idx[al]);
                 for a in 0..m {
                     local.g[la * m + a] +=
-                        2.0 * w * coef[al] * (0..p).map(|i| fa[i * m + a] * rho[i]).sum::<f64>();
+                        2.0 * w * coef[al] * (0..q).map(|i| fa[i * m + a] * rho_f[i]).sum::<f64>();
                 }
                 for be in 0..s {
-                    let fb = &frames[be * p * m..(be + 1) * p * m];
+                    let fb = &frames[be * q * m..(be + 1) * q * m];
                     let lb = local.slot(idx[be]);
                     let cc = 2.0 * w * coef[al] * coef[be];
                     for a in 0..m {
                         for b in 0..m {
-                            let v: f64 = (0..p).map(|i| fa[i * m + a] * fb[i * m + b]).sum();
+                            let v: f64 = (0..q).map(|i| fa[i * m + a] * fb[i * m + b]).sum();
                             local.add(la, lb, a, b, cc * v);
                         }
                     }
@@ -654,7 +688,7 @@ impl<'a> Solver<'a> {
             if projected && !frozen {
                 // gradient of the projector: w ⟨r, dP[b_a] r⟩ at the centre
                 let lk = local.slot(center);
-                let tv = center_geo.dp_times(&r, p, m);
+                center_geo.dp_times(&r, p, m, &mut tv);
                 for a in 0..m {
                     local.g[lk * m + a] += w * (0..p).map(|i| tv[a * p + i] * r[i]).sum::<f64>();
                 }
@@ -884,16 +918,14 @@ impl CenterGeometry {
         }
     }
 
-    /// t_a = dP[b_a] r for every a (m × p).
-    fn dp_times(&self, r: &[f64], p: usize, m: usize) -> Vec<f64> {
-        let mut t = vec![0.0; m * p];
+    /// t_a = dP[b_a] r for every a (m × p), into `t`.
+    fn dp_times(&self, r: &[f64], p: usize, m: usize, t: &mut [f64]) {
         for a in 0..m {
             let d = &self.dp[a * p * p..(a + 1) * p * p];
             for i in 0..p {
                 t[a * p + i] = (0..p).map(|k| d[i * p + k] * r[k]).sum();
             }
         }
-        t
     }
 
     fn d2p(&self, a: usize, b: usize, p: usize, m: usize) -> &[f64] {
@@ -908,6 +940,7 @@ struct LocalSystem {
     nodes: Vec<usize>,
     g: Vec<f64>,
     h: Vec<f64>,
+    blk: Vec<f64>,
 }
 
 impl LocalSystem {
@@ -937,9 +970,10 @@ impl LocalSystem {
         self.h[(la * m + a) * s + lb * m + b] += v;
     }
 
-    fn scatter(&self, pattern: &BlockPattern, values: &mut [f64], grad: &mut [f64], m: usize) {
+    fn scatter(&mut self, pattern: &BlockPattern, values: &mut [f64], grad: &mut [f64], m: usize) {
         let s = self.g.len();
-        let mut blk = vec![0.0; m * m];
+        let mut blk = std::mem::take(&mut self.blk);
+        blk.resize(m * m, 0.0);
         for (la, &i) in self.nodes.iter().enumerate() {
             for a in 0..m {
                 grad[i * m + a] += self.g[la * m + a];
@@ -966,6 +1000,7 @@ impl LocalSystem {
                 pattern.add_block(values, i, j, &blk);
             }
         }
+        self.blk = blk;
     }
 }
 
