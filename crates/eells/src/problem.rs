@@ -224,7 +224,14 @@ impl Problem {
             })
             .collect();
         let free_report = {
-            let mut free = Solver::new(&self.grid, &scalar, &terms, &edges, &components[0])?;
+            let mut free = Solver::new(
+                &self.grid,
+                &scalar,
+                &terms,
+                &edges,
+                &components[0],
+                o.ordering,
+            )?;
             let mut column = vec![0.0; nodes];
             let mut reports = Vec::with_capacity(p);
             for (c, comp) in components.iter().enumerate() {
@@ -240,7 +247,7 @@ impl Problem {
         let mut report = if man.is_flat() {
             free_report.clone()
         } else {
-            let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data)?;
+            let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
             // how much the projection magnifies near the free solution (1/|z| on a sphere)
             let n = man.dim() as f64;
             let mut jac = vec![0.0; p * p];

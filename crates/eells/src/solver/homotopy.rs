@@ -48,7 +48,8 @@ pub fn homotopy(
         (0..data.len()).map(|i| data.nodes[i * data.corners..(i + 1) * data.corners].to_vec()),
     );
     let pattern = BlockPattern::new(nodes, p, groups.into_iter())?;
-    let mut chol = Cholesky::analyse(&pattern, available_memory())?;
+    let order = super::Ordering::Auto.node_order(grid);
+    let mut chol = Cholesky::analyse(&pattern, available_memory(), order.as_deref())?;
     let mut proj = vec![0.0; nodes * p * p];
     let mut q = vec![0.0; nodes * p];
     let mut blk = vec![0.0; p * p];

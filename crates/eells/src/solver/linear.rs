@@ -9,6 +9,7 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
 };
@@ -145,13 +146,38 @@ impl std::fmt::Debug for Cholesky {
 }
 
 impl Cholesky {
-    /// Symbolic analysis of the pattern (AMD ordering). Refuses, with an estimate, a factor
-    /// that would not fit in `available_bytes`.
-    pub fn analyse(pattern: &BlockPattern, available_bytes: u64) -> Result<Self> {
+    /// Symbolic analysis of the pattern, with the node elimination order `order`
+    /// (`order[new] = old`, expanded to the pattern's blocks) or AMD when `None`. Refuses, with
+    /// an estimate, a factor that would not fit in `available_bytes`.
+    pub fn analyse(
+        pattern: &BlockPattern,
+        available_bytes: u64,
+        order: Option<&[usize]>,
+    ) -> Result<Self> {
+        let m = pattern.block();
+        let (fwd, inv): (Vec<usize>, Vec<usize>) = match order {
+            Some(order) => {
+                let fwd: Vec<usize> = order
+                    .iter()
+                    .flat_map(|&k| (0..m).map(move |a| k * m + a))
+                    .collect();
+                let mut inv = vec![0; fwd.len()];
+                for (new, &old) in fwd.iter().enumerate() {
+                    inv[old] = new;
+                }
+                (fwd, inv)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let ordering = if order.is_some() {
+            SymmetricOrdering::Custom(PermRef::new_checked(&fwd, &inv, fwd.len()))
+        } else {
+            SymmetricOrdering::Amd
+        };
         let symbolic = factorize_symbolic_cholesky(
             pattern.symbolic.as_ref(),
             Side::Lower,
-            SymmetricOrdering::Amd,
+            ordering,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| Error::Numerical(format!("symbolic factorisation failed: {e:?}")))?;
@@ -230,7 +256,7 @@ mod tests {
         }
         p.add_block(&mut values, 1, 0, &[-1.0, 0.5, 0.0, -1.0]);
         p.add_block(&mut values, 2, 1, &i2(-1.0));
-        let mut chol = Cholesky::analyse(&p, u64::MAX).unwrap();
+        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
         let x_true = [1.0, -2.0, 0.5, 3.0, -1.0, 0.25];
         // A x by hand (dense)
         let mut a = [[0.0; 6]; 6];
@@ -265,7 +291,7 @@ mod tests {
         p.add_block(&mut values, 0, 0, &[1.0]);
         p.add_block(&mut values, 1, 1, &[1.0]);
         p.add_block(&mut values, 1, 0, &[2.0]);
-        let mut chol = Cholesky::analyse(&p, u64::MAX).unwrap();
+        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
         let mut rhs = vec![1.0, 1.0];
         assert!(!chol.factor_solve(&p, &values, &mut rhs));
     }

@@ -47,6 +47,9 @@
 //! iterations than ever shorter line-search steps. Damping too acts on the step only.
 
 pub mod linear;
+pub mod ordering;
+
+pub use ordering::Ordering;
 
 use crate::domain::Grid;
 use crate::energy::{Terms, NO_CENTER};
@@ -130,6 +133,9 @@ pub struct SolverOptions {
     pub init: Init,
     /// Relative weight of the step regulariser (see module docs). Default 1e-12.
     pub ridge: f64,
+    /// Fill-reducing ordering of the sparse Cholesky factorisations. Default
+    /// [`Ordering::Auto`].
+    pub ordering: Ordering,
 }
 
 impl Default for SolverOptions {
@@ -140,6 +146,7 @@ impl Default for SolverOptions {
             step: StepModel::Newton,
             init: Init::Auto,
             ridge: 1e-12,
+            ordering: Ordering::Auto,
         }
     }
 }
@@ -321,6 +328,7 @@ impl<'a> Solver<'a> {
         terms: &'a Terms,
         edges: &'a [(usize, usize)],
         data: &'a DataTerm,
+        ordering: Ordering,
     ) -> Result<Self> {
         let m = manifold.dim();
         let available = available_memory();
@@ -349,7 +357,8 @@ impl<'a> Solver<'a> {
             groups.push(vec![a, b]);
         }
         let pattern = BlockPattern::new(nodes, m, groups.into_iter())?;
-        let chol = Cholesky::analyse(&pattern, available)?;
+        let order = ordering.node_order(grid);
+        let chol = Cholesky::analyse(&pattern, available, order.as_deref())?;
         Ok(Solver {
             manifold,
             terms,
