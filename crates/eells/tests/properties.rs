@@ -1,4 +1,5 @@
 //! Property tests over random problems (proptest): whatever the data, the solver returns
+#![allow(clippy::needless_range_loop)]
 //! finite values on N, reports the energy of what it returns, and terminates.
 
 mod common;
