@@ -1,6 +1,6 @@
 //! Property tests over random problems (proptest): whatever the data, the solver returns
-#![allow(clippy::needless_range_loop)]
 //! finite values on N, reports the energy of what it returns, and terminates.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
