@@ -41,8 +41,9 @@
 //! **Line search.** Backtracking (Armijo, factor ½) on the true objective after projecting back
 //! onto N, as in step 6 of Algorithm 1; the iteration stops when the largest change of a grid
 //! value is below the tolerance. When the search has to cut a step below ¼, the next system gets
-//! a Levenberg–Marquardt damping μ·(mean diagonal)·I (μ from 1e-6, ×10 per cut step, ÷10 per full
-//! step): far from the solution (keys nearly half a turn apart, whose projected free solution
+//! a Levenberg–Marquardt damping μ·(mean diagonal)·I (μ from 1e-6, ×10 after a cut step or one
+//! that achieved less than ¼ of the model's predicted decrease, ÷10 after a full step that
+//! achieved more than ¾): far from the solution (keys nearly half a turn apart, whose projected free solution
 //! jumps) the model is trusted only nearby, and damped steps get there in far fewer
 //! iterations than ever shorter line-search steps. Damping too acts on the step only.
 
@@ -409,7 +410,7 @@ impl<'a> Solver<'a> {
         let mut trial = vec![0.0; psi.len()];
         let mut z = vec![0.0; p];
         let mut damping = 0.0;
-        let mut t_start = 1.0;
+        let mut ratio = 1.0;
         while iterations < options.max_iterations {
             let geo = Geometry::compute(man, psi, n_nodes, options.step == StepModel::Newton);
             let models: &[StepModel] = match options.step {
@@ -457,7 +458,6 @@ impl<'a> Solver<'a> {
                 let negligible = -slope <= 1e-13 * f0.abs().max(1e-300);
                 let mut t = 1.0;
                 let mut found = None;
-                let t_first = t;
                 for _ in 0..50 {
                     for j in 0..n_nodes {
                         for i in 0..p {
@@ -472,29 +472,39 @@ impl<'a> Solver<'a> {
                     }
                     t *= 0.5;
                 }
-                t_start = t_first;
                 if let Some((t, f)) = found {
                     let change = psi
                         .iter()
                         .zip(&trial)
                         .map(|(a, b)| (a - b).abs())
                         .fold(0.0, f64::max);
+                    // actual over predicted decrease; along the step the quadratic model is
+                    // f0 + t gᵀδ (1 − t/2), since δᵀHδ = −gᵀδ for the Newton step
+                    let predicted = -t * slope * (1.0 - 0.5 * t);
+                    ratio = if negligible || predicted <= 0.0 {
+                        1.0
+                    } else {
+                        (f0 - f) / predicted
+                    };
                     accepted = Some((t, f, change, model == StepModel::Newton));
                     break;
                 }
             }
             // Levenberg–Marquardt control of the step size: when the line search had to cut the
-            // step, the quadratic model was not trusted that far, so damp the next step; when
-            // the full step was taken, relax the damping.
+            // step, or the objective fell by much less than the quadratic model predicted, the
+            // model is not trusted that far, so damp the next step; when a full step did what
+            // the model said, relax the damping.
             damping = match accepted {
-                Some((t, ..)) if t >= 0.99 * t_start => {
+                Some((t, ..)) if t > 0.0 && (t < 0.25 || ratio < 0.25) => {
+                    (damping * 10.0).max(1e-6)
+                }
+                Some((t, ..)) if t >= 1.0 && ratio > 0.75 => {
                     if damping > 1e-9 {
                         damping * 0.1
                     } else {
                         0.0
                     }
                 }
-                Some((t, ..)) if t > 0.0 && t < 0.25 * t_start => (damping * 10.0).max(1e-6),
                 _ => damping,
             };
             match accepted {
