@@ -16,15 +16,8 @@ use serde::Serialize;
 
 use crate::render::sphere::{SpherePanel, SphereView};
 
-/// The six markers (time, direction) used by the demo and the benchmark.
-pub const MARKERS: [(f64, [f64; 3]); 6] = [
-    (0.1, [0.0, 0.8, 0.6]),
-    (0.25, [-0.6, 0.8, 0.0]),
-    (0.4, [-0.8, 0.0, 0.6]),
-    (0.55, [-0.36, -0.48, 0.8]),
-    (0.7, [0.6, -0.8, 0.0]),
-    (0.9, [0.8, 0.0, -0.6]),
-];
+/// The six markers (time, direction), shared with the library's examples and benchmark.
+pub use eells::datasets::FIGURE2_MARKERS as MARKERS;
 
 const NODES: usize = 201;
 const WEIGHT: f64 = 1e4;

@@ -11,36 +11,28 @@
 //! solve)).
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use eells::datasets::{square_markers, FIGURE2_MARKERS};
 use eells::{manifold::Sphere, Grid, Problem};
 use std::time::Instant;
 
 fn line() -> Problem {
-    let pts: [(f64, [f64; 3]); 6] = [
-        (0.1, [0.0, 0.8, 0.6]),
-        (0.25, [-0.6, 0.8, 0.0]),
-        (0.4, [-0.8, 0.0, 0.6]),
-        (0.55, [-0.36, -0.48, 0.8]),
-        (0.7, [0.6, -0.8, 0.0]),
-        (0.9, [0.8, 0.0, -0.6]),
-    ];
     let mut p = Problem::new(Grid::interval(0.0, 1.0, 105).unwrap(), Sphere::new(2)).weight(1e4);
-    for (t, y) in pts {
+    for (t, y) in FIGURE2_MARKERS {
         p = p.sample([t], y);
     }
     p
 }
 
 fn square(n: usize) -> Problem {
-    let s = 0.5f64.sqrt();
-    Problem::new(
+    let mut p = Problem::new(
         Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
         Sphere::new(2),
     )
-    .weight(1e4)
-    .sample([0.25, 0.25], [s, -s, 0.0])
-    .sample([0.75, 0.25], [s, s, 0.0])
-    .sample([0.25, 0.75], [s, -0.5, 0.5])
-    .sample([0.75, 0.75], [s, 0.5, 0.5])
+    .weight(1e4);
+    for (x, y) in square_markers() {
+        p = p.sample(x, y);
+    }
+    p
 }
 
 /// A smooth hue field with a wrap through red, sampled at 2 % of a 133 × 100 grid.

@@ -1,22 +1,15 @@
 //! A smooth curve on the sphere S² through six directions (Fig. 2 of the paper), compared with
 //! the harmonic (piecewise geodesic) curve. Run: `cargo run --release -p eells --example sphere_curve`.
 
+use eells::datasets::FIGURE2_MARKERS;
 use eells::{manifold::Sphere, Energy, Grid, Problem};
 
 fn main() -> Result<(), eells::Error> {
-    let markers: [(f64, [f64; 3]); 6] = [
-        (0.1, [0.0, 0.8, 0.6]),
-        (0.25, [-0.6, 0.8, 0.0]),
-        (0.4, [-0.8, 0.0, 0.6]),
-        (0.55, [-0.36, -0.48, 0.8]),
-        (0.7, [0.6, -0.8, 0.0]),
-        (0.9, [0.8, 0.0, -0.6]),
-    ];
     for energy in [Energy::Eells, Energy::Harmonic] {
         let mut problem = Problem::new(Grid::interval(0.0, 1.0, 201)?, Sphere::new(2))
             .energy(energy)
             .weight(1e4);
-        for (t, y) in markers {
+        for (t, y) in FIGURE2_MARKERS {
             problem = problem.sample([t], y);
         }
         let spline = problem.fit()?;

@@ -37,6 +37,7 @@
 // Index loops mirror the formulas in the docs (r_i = Σ_j c_j Ψ_ji, …); keep them.
 #![allow(clippy::needless_range_loop)]
 
+pub mod datasets;
 pub mod domain;
 pub mod energy;
 pub mod error;

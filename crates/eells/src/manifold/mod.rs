@@ -112,28 +112,11 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     /// Default: central second differences of π, accurate to about 1e-7 relative.
     fn second_fundamental_form(&self, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
         let p = self.ambient_dim();
-        let scale = norm(u).max(norm(v)).max(1e-300);
-        let eps = 1e-4 / scale;
-        let mut acc = vec![0.0; p];
-        let mut z = vec![0.0; p];
         let mut y = vec![0.0; p];
-        for (ss, tt, sign) in [
-            (1.0, 1.0, 1.0),
-            (1.0, -1.0, -1.0),
-            (-1.0, 1.0, -1.0),
-            (-1.0, -1.0, 1.0),
-        ] {
-            for i in 0..p {
-                z[i] = x[i] + eps * (ss * u[i] + tt * v[i]);
-            }
-            self.project(&z, &mut y);
-            for i in 0..p {
-                acc[i] += sign * y[i];
-            }
-        }
-        for i in 0..p {
-            out[i] = acc[i] / (4.0 * eps * eps);
-        }
+        mixed_second_difference(x, u, v, out, |z, acc, sign| {
+            self.project(z, &mut y);
+            acc.iter_mut().zip(&y).for_each(|(a, b)| *a += sign * b);
+        });
         // Π is normal: remove the (round-off) tangential part.
         remove_tangential(self, x, out);
     }
@@ -166,28 +149,13 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     /// Default: four-point central differences of P along the retraction.
     fn projector_second_derivative(&self, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
         let p = self.ambient_dim();
-        let scale = norm(u).max(norm(v)).max(1e-300);
-        let eps = 1e-4 / scale;
-        out.iter_mut().for_each(|o| *o = 0.0);
-        let mut z = vec![0.0; p];
         let mut y = vec![0.0; p];
         let mut proj = vec![0.0; p * p];
-        for (ss, tt, sign) in [
-            (1.0, 1.0, 1.0),
-            (1.0, -1.0, -1.0),
-            (-1.0, 1.0, -1.0),
-            (-1.0, -1.0, 1.0),
-        ] {
-            for i in 0..p {
-                z[i] = x[i] + eps * (ss * u[i] + tt * v[i]);
-            }
-            self.project(&z, &mut y);
+        mixed_second_difference(x, u, v, out, |z, acc, sign| {
+            self.project(z, &mut y);
             tangent_projector(self, &y, &mut proj);
-            for (o, q) in out.iter_mut().zip(&proj) {
-                *o += sign * q;
-            }
-        }
-        out.iter_mut().for_each(|o| *o /= 4.0 * eps * eps);
+            acc.iter_mut().zip(&proj).for_each(|(a, b)| *a += sign * b);
+        });
     }
 
     /// Jacobian Dπ(z) of the closest-point projection at any z ∈ R^p (p × p row-major),
@@ -242,6 +210,33 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
             .sum::<f64>()
             .sqrt()
     }
+}
+
+/// ∂²/∂s∂t F(x + s u + t v) at 0 by the four-point central difference with step 1e-4 (relative
+/// to |u|, |v|): `add(z, acc, ±1)` accumulates ±F(z) into `acc`, which ends up in `out`.
+fn mixed_second_difference(
+    x: &[f64],
+    u: &[f64],
+    v: &[f64],
+    out: &mut [f64],
+    mut add: impl FnMut(&[f64], &mut [f64], f64),
+) {
+    let scale = norm(u).max(norm(v)).max(1e-300);
+    let eps = 1e-4 / scale;
+    out.iter_mut().for_each(|o| *o = 0.0);
+    let mut z = vec![0.0; x.len()];
+    for (ss, tt, sign) in [
+        (1.0, 1.0, 1.0),
+        (1.0, -1.0, -1.0),
+        (-1.0, 1.0, -1.0),
+        (-1.0, -1.0, 1.0),
+    ] {
+        for i in 0..x.len() {
+            z[i] = x[i] + eps * (ss * u[i] + tt * v[i]);
+        }
+        add(&z, out, sign);
+    }
+    out.iter_mut().for_each(|o| *o /= 4.0 * eps * eps);
 }
 
 /// Euclidean norm of a slice.
