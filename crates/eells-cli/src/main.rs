@@ -6,6 +6,7 @@
 mod commands;
 mod figure2;
 mod problem_file;
+mod progress;
 #[allow(dead_code)]
 mod render;
 mod result_file;

@@ -50,4 +50,4 @@ pub use energy::Energy;
 pub use error::{Error, Result};
 pub use manifold::Manifold;
 pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};
-pub use solver::{Init, SolveReport, SolverOptions, StepModel, StopReason};
+pub use solver::{Init, Progress, SolveReport, SolverOptions, Stage, StepModel, StopReason};

@@ -6,7 +6,10 @@ use crate::domain::Grid;
 use crate::energy::{Energy, Terms};
 use crate::error::{Error, Result};
 use crate::manifold::{check_natural_len, Euclidean, Manifold};
-use crate::solver::{DataTerm, Init, SolveReport, Solver, SolverOptions, AUTO_HOMOTOPY_STRETCH};
+use crate::solver::{
+    DataTerm, Init, Progress, ProgressFn, SolveReport, Solver, SolverOptions, Stage,
+    AUTO_HOMOTOPY_STRETCH,
+};
 
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
@@ -38,7 +41,7 @@ pub struct Sample {
 /// assert!(spline.report().converged);
 /// # Ok::<(), eells::Error>(())
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Problem {
     grid: Grid,
     manifold: Arc<dyn Manifold>,
@@ -46,6 +49,21 @@ pub struct Problem {
     weight: f64,
     samples: Vec<Sample>,
     options: SolverOptions,
+    progress: Option<ProgressFn>,
+}
+
+impl std::fmt::Debug for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Problem")
+            .field("grid", &self.grid)
+            .field("manifold", &self.manifold)
+            .field("energy", &self.energy)
+            .field("weight", &self.weight)
+            .field("samples", &self.samples.len())
+            .field("options", &self.options)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
 }
 
 impl Problem {
@@ -63,7 +81,15 @@ impl Problem {
             weight: DEFAULT_WEIGHT,
             samples: Vec::new(),
             options: SolverOptions::default(),
+            progress: None,
         }
+    }
+
+    /// Call `callback` after every iteration of the solve (free solution, gradual approach,
+    /// Newton), e.g. to drive a progress bar. It runs on the solving thread.
+    pub fn on_progress(mut self, callback: impl Fn(&Progress) + Send + Sync + 'static) -> Self {
+        self.progress = Some(Arc::new(callback));
+        self
     }
 
     /// Choose the energy (default [`Energy::Eells`]).
@@ -248,6 +274,7 @@ impl Problem {
             free_report.clone()
         } else {
             let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
+            solver.set_progress(self.progress.clone(), Stage::Newton);
             // how much the projection magnifies near the free solution (1/|z| on a sphere)
             let n = man.dim() as f64;
             let mut jac = vec![0.0; p * p];
@@ -264,7 +291,15 @@ impl Problem {
                 other => other,
             };
             if let Init::Homotopy { stages, mu0 } = init {
-                crate::solver::homotopy(&self.grid, man, &terms, &data, &mut values, stages, mu0)?;
+                crate::solver::homotopy(
+                    &self.grid,
+                    man,
+                    &terms,
+                    &data,
+                    &mut values,
+                    (stages, mu0),
+                    self.progress.as_ref(),
+                )?;
             }
             // Project onto N.
             let mut q = vec![0.0; p];

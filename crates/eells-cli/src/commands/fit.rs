@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use super::CliError;
 use crate::problem_file;
+use crate::progress::Spinner;
 use crate::result_file::ResultFile;
 
 /// Arguments of `eells fit`.
@@ -27,6 +28,9 @@ pub struct FitArgs {
     /// Convergence tolerance, a positive number (overrides `solver.tolerance`).
     #[arg(long, value_name = "T", value_parser = parse_tolerance, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
+    /// No progress bar (it is shown on a terminal for solves longer than a second).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 fn parse_tolerance(s: &str) -> Result<f64, String> {
@@ -55,10 +59,16 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     if let Some(t) = args.tolerance {
         options.tolerance = t;
     }
-    let problem = file.problem.options(options);
+    let mut problem = file.problem.options(options);
+    let spinner = Spinner::new(args.quiet);
+    if let Some(callback) = spinner.callback() {
+        problem = problem.on_progress(callback);
+    }
 
     let start = Instant::now();
-    let spline = problem.fit()?;
+    let fitted = problem.fit();
+    spinner.finish();
+    let spline = fitted?;
     let seconds = start.elapsed().as_secs_f64();
 
     let eval = file

@@ -20,15 +20,16 @@ use crate::manifold::{tangent_projector, Manifold};
 /// Quadratic steps per penalty stage.
 const STEPS_PER_STAGE: usize = 3;
 
-/// Run the penalty stages on `values` (ambient, p per node) in place.
+/// Run `stages` penalty stages from the relative weight `mu0` on `values` (ambient, p per
+/// node) in place.
 pub fn homotopy(
     grid: &Grid,
     man: &dyn Manifold,
     terms: &Terms,
     data: &DataTerm,
     values: &mut [f64],
-    stages: usize,
-    mu0: f64,
+    (stages, mu0): (usize, f64),
+    progress: Option<&super::ProgressFn>,
 ) -> Result<()> {
     if !(mu0.is_finite() && mu0 > 0.0) {
         return Err(Error::invalid("init.mu0", "must be a positive number"));
@@ -134,7 +135,20 @@ pub fn homotopy(
                     "homotopy stage: system not positive definite".into(),
                 ));
             }
+            let change = values
+                .iter()
+                .zip(&rhs)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             values.copy_from_slice(&rhs);
+            if let Some(callback) = progress {
+                callback(&super::Progress {
+                    stage: super::Stage::Gradual,
+                    iteration: stage + 1,
+                    objective: f64::NAN,
+                    max_change: change,
+                });
+            }
         }
     }
     Ok(())

@@ -175,6 +175,34 @@ impl StopReason {
     }
 }
 
+/// Which part of a solve is running.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// The free (Euclidean) solution, component by component.
+    FreeSolution,
+    /// The gradual approach to N ([`Init::Homotopy`]).
+    Gradual,
+    /// Newton iterations on N.
+    Newton,
+}
+
+/// A progress report, passed to the callback of [`crate::Problem::on_progress`] after every
+/// iteration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// What is running.
+    pub stage: Stage,
+    /// Iterations of this stage done so far.
+    pub iteration: usize,
+    /// Objective after the iteration.
+    pub objective: f64,
+    /// Largest change of a grid value in the iteration.
+    pub max_change: f64,
+}
+
+/// The progress callback type.
+pub type ProgressFn = std::sync::Arc<dyn Fn(&Progress) + Send + Sync>;
+
 /// One Newton iteration's record.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IterationLog {
@@ -285,6 +313,7 @@ pub(crate) struct Solver<'a> {
     nodes: usize,
     pattern: BlockPattern,
     chol: Cholesky,
+    progress: Option<(ProgressFn, Stage)>,
 }
 
 /// Memory the solver may use: MemAvailable from /proc/meminfo, or 8 GiB if unknown.
@@ -368,7 +397,13 @@ impl<'a> Solver<'a> {
             nodes,
             pattern,
             chol,
+            progress: None,
         })
+    }
+
+    /// Report every iteration to `callback` as `stage`.
+    pub fn set_progress(&mut self, callback: Option<ProgressFn>, stage: Stage) {
+        self.progress = callback.map(|c| (c, stage));
     }
 
     /// Use another data term with the same interpolation cells (same pattern), e.g. another
@@ -522,6 +557,14 @@ impl<'a> Solver<'a> {
                         max_change: change,
                         newton,
                     });
+                    if let Some((callback, stage)) = &self.progress {
+                        callback(&Progress {
+                            stage: *stage,
+                            iteration: iterations,
+                            objective: f,
+                            max_change: change,
+                        });
+                    }
                     if change < options.tolerance * scale {
                         stop = StopReason::Tolerance;
                         break;
