@@ -22,6 +22,8 @@ pub struct ResultFile {
     pub stop: &'static str,
     /// Iterations of the free (Euclidean) solve.
     pub free_iterations: usize,
+    /// Newton iterations on coarser grids (the coarse-to-fine start of large problems).
+    pub coarse_iterations: usize,
     /// Norm of the tangent gradient at the end.
     pub gradient_norm: f64,
     /// Wall time of the fit, in seconds.
@@ -51,6 +53,7 @@ impl ResultFile {
             converged: r.converged,
             stop: r.stop.as_str(),
             free_iterations: r.free_iterations,
+            coarse_iterations: r.coarse_iterations,
             gradient_norm: r.gradient_norm,
             seconds,
             grid: with_grid.then(|| GridValues {
@@ -70,6 +73,7 @@ impl ResultFile {
         s += &format!("  \"converged\": {},\n", self.converged);
         s += &format!("  \"stop\": \"{}\",\n", self.stop);
         s += &format!("  \"free_iterations\": {},\n", self.free_iterations);
+        s += &format!("  \"coarse_iterations\": {},\n", self.coarse_iterations);
         s += &format!("  \"gradient_norm\": {},\n", num(self.gradient_norm));
         s += &format!("  \"seconds\": {}", num(self.seconds));
         if let Some(g) = &self.grid {
@@ -118,6 +122,7 @@ mod tests {
             converged: true,
             stop: "tolerance",
             free_iterations: 1,
+            coarse_iterations: 0,
             gradient_norm: 0.0,
             seconds: 0.25,
             grid: Some(GridValues {

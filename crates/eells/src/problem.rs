@@ -11,6 +11,10 @@ use crate::solver::{
     AUTO_HOMOTOPY_STRETCH,
 };
 
+/// Grids with more nodes than this start from the solution on a twice coarser grid
+/// ([`Init::Auto`], curved N only).
+pub const COARSE_TO_FINE_NODES: usize = 10_000;
+
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
 /// noise; use 1e6 and more for practical interpolation. C scales like 1/L³ (intervals) or
@@ -226,6 +230,32 @@ impl Problem {
         let edges = grid_edges(&self.grid);
         let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
 
+        // Coarse-to-fine start (Init::Auto on large curved problems): solve the same problem on
+        // a grid with half the spacing, interpolate onto this grid and project; the Newton
+        // iteration here then needs only a couple of steps, and no free solution is needed.
+        if !man.is_flat() && o.init == Init::Auto && self.grid.len() > COARSE_TO_FINE_NODES {
+            if let Some(coarse_grid) = self.grid.coarsened() {
+                let coarse = Problem {
+                    grid: coarse_grid,
+                    ..self.clone()
+                };
+                let start = coarse.fit()?;
+                let nodes = self.grid.len();
+                let mut values = vec![0.0; nodes * p];
+                for k in 0..nodes {
+                    let y = start.eval_embedded(&self.grid.node(k))?;
+                    values[k * p..(k + 1) * p].copy_from_slice(&y);
+                }
+                let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
+                solver.set_progress(self.progress.clone(), Stage::Newton);
+                let mut report = solver.minimise(&mut values, o, scale)?;
+                let r = start.report();
+                report.free_iterations = r.free_iterations;
+                report.coarse_iterations = r.coarse_iterations + r.iterations;
+                return self.finish(values, report);
+            }
+        }
+
         // Step 1: the free solution, N replaced by R^p. Its energy and data term do not couple
         // the p components (the paper's remark at the end of Sec. 3.2): it is p scalar problems
         // with one matrix, far cheaper than one p-block system (p = 9 for SO(3)).
@@ -310,6 +340,10 @@ impl Problem {
             solver.minimise(&mut values, o, scale)?
         };
         report.free_iterations = free_report.iterations;
+        self.finish(values, report)
+    }
+
+    fn finish(&self, values: Vec<f64>, report: SolveReport) -> Result<Spline> {
         if report.energy.is_nan() || values.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical(
                 "the iteration produced non-finite values".into(),

@@ -331,3 +331,38 @@ fn antipodal_consecutive_markers_still_give_a_valid_spline() {
     assert!(max_distance_from_manifold(&spline) < 1e-12);
     assert!(spline.report().converged, "{:?}", spline.report());
 }
+
+#[test]
+fn coarse_to_fine_start_reaches_the_same_minimiser() {
+    // 105 × 105 nodes > COARSE_TO_FINE_NODES: Init::Auto starts from the 53 × 53 solution
+    let auto = four_markers(105, StepModel::Newton).1;
+    let r = auto.report();
+    assert!(r.coarse_iterations > 0, "no coarse start: {r:?}");
+    assert!(r.iterations <= 3, "{} fine Newton steps", r.iterations);
+    let free = {
+        let s = 0.5f64.sqrt();
+        Problem::new(
+            Grid::rectangle([0.0, 0.0], [1.0, 1.0], [105, 105]).unwrap(),
+            Sphere::new(2),
+        )
+        .weight(1e4)
+        .sample([0.2, 0.2], [1.0, 0.0, 0.0])
+        .sample([0.8, 0.25], [0.0, 1.0, 0.0])
+        .sample([0.15, 0.8], [0.0, 0.0, 1.0])
+        .sample([0.8, 0.8], [-s, 0.0, s])
+        .options(SolverOptions {
+            init: eells::Init::FreeSolution,
+            ..Default::default()
+        })
+        .fit()
+        .unwrap()
+    };
+    assert!((free.report().objective - r.objective).abs() < 1e-10 * r.objective);
+    let worst = free
+        .grid_values()
+        .iter()
+        .zip(auto.grid_values())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-8, "{worst}");
+}

@@ -204,6 +204,25 @@ impl Grid {
         Ok(n)
     }
 
+    /// The same domain with about half the nodes per axis (an interval axis of n nodes gets
+    /// (n + 1)/2, so that every other node is kept; a periodic one n/2), or `None` if an
+    /// axis would fall below 3 nodes.
+    pub fn coarsened(&self) -> Option<Grid> {
+        let axes: Option<Vec<Axis>> = self
+            .axes
+            .iter()
+            .map(|a| {
+                let points = if a.periodic {
+                    a.points / 2
+                } else {
+                    a.points.div_ceil(2)
+                };
+                (points >= 3).then_some(Axis { points, ..*a })
+            })
+            .collect();
+        Some(Grid { axes: axes? })
+    }
+
     /// The axes.
     pub fn axes(&self) -> &[Axis] {
         &self.axes

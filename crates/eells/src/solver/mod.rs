@@ -94,6 +94,9 @@ impl Init {
 /// How the iteration is started.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Init {
+    /// On grids of more than [`crate::problem::COARSE_TO_FINE_NODES`] nodes (curved N): the
+    /// solution of the same problem on a twice coarser grid, interpolated and projected
+    /// (recursively, so the free solution is only ever computed on a small grid). Otherwise
     /// [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
     /// the free solution (RMS singular value of Dπ at most [`AUTO_HOMOTOPY_STRETCH`]),
     /// otherwise [`Init::Homotopy`] with 4 stages from μ₀ = 1e-4 (the default). A free solution
@@ -223,6 +226,8 @@ pub struct SolveReport {
     pub iterations: usize,
     /// Iterations of the free (Euclidean) solve that produced the initial guess.
     pub free_iterations: usize,
+    /// Newton iterations spent on coarser grids (coarse-to-fine start of [`Init::Auto`]).
+    pub coarse_iterations: usize,
     /// Eells or harmonic energy of the result.
     pub energy: f64,
     /// Σ_i d²(y_i, Ψ(x_i)) (without the weight C).
@@ -251,6 +256,7 @@ impl SolveReport {
         SolveReport {
             iterations: reports.iter().map(|r| r.iterations).max().unwrap_or(0),
             free_iterations: 0,
+            coarse_iterations: 0,
             energy: reports.iter().map(|r| r.energy).sum(),
             misfit: reports.iter().map(|r| r.misfit).sum(),
             objective: reports.iter().map(|r| r.objective).sum(),
@@ -587,6 +593,7 @@ impl<'a> Solver<'a> {
         Ok(SolveReport {
             iterations,
             free_iterations: 0,
+            coarse_iterations: 0,
             energy,
             misfit,
             objective: energy + self.data.c * misfit,
