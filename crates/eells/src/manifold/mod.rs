@@ -15,7 +15,7 @@
 //! coordinate conversions are required. Everything else has a default built from them by
 //! finite differences, so that a manifold known only through queries (a triangle mesh) works
 //! out of the box; the built-in manifolds override the defaults with closed forms, and the
-//! shared check suite ([`testing`], feature `testing` or in tests) compares both.
+//! shared check suite (`manifold::testing`, feature `testing` or in tests) compares both.
 //!
 //! Geometric objects used throughout, for x ∈ N and tangent u, v ∈ T_xN:
 //! * the projection retraction R_x(u) = π(x + u), where π is the closest-point projection;
@@ -23,8 +23,8 @@
 //! * the second fundamental form Π_x(u, v) = ∂²/∂s∂t π(x + s u + t v) at 0, a normal vector
 //!   (the projection retraction is second order, so this is also the normal acceleration of
 //!   geodesics: Π_x(u, u) = γ''(0) for γ(0) = x, γ'(0) = u);
-//! * dP_x[u] = d/dt P(π(x + t u)) at 0 = Σ_a Π(u, b_a) b_aᵀ + b_a Π(u, b_a)ᵀ;
-//! * d²P_x[u, v] = ∂²/∂s∂t P(π(x + s u + t v)) at 0 (symmetric in u, v).
+//! * dP_x\[u\] = d/dt P(π(x + t u)) at 0 = Σ_a Π(u, b_a) b_aᵀ + b_a Π(u, b_a)ᵀ;
+//! * d²P_x\[u, v\] = ∂²/∂s∂t P(π(x + s u + t v)) at 0 (symmetric in u, v).
 
 mod circle;
 mod euclidean;
@@ -121,7 +121,7 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         remove_tangential(self, x, out);
     }
 
-    /// Derivative of the tangent projector dP_x[u] (p × p row-major), see the module docs.
+    /// Derivative of the tangent projector dP_x\[u\] (p × p row-major), see the module docs.
     ///
     /// Default: built exactly from [`Manifold::second_fundamental_form`].
     fn projector_derivative(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
@@ -144,7 +144,7 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         }
     }
 
-    /// Second derivative of the tangent projector d²P_x[u, v] (p × p row-major).
+    /// Second derivative of the tangent projector d²P_x\[u, v\] (p × p row-major).
     ///
     /// Default: four-point central differences of P along the retraction.
     fn projector_second_derivative(&self, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {

@@ -12,14 +12,14 @@
 //!
 //! **Why not the paper's step.** Algorithm 1 freezes the tangent projector P within a step. The
 //! energy's true derivative also contains the derivative of P(Ψ_c) with respect to Ψ_c, the
-//! term ⟨r, dP[u] r⟩ = 2⟨r, Π(u, P r)⟩ with the second fundamental form Π (Appendix C). On
+//! term ⟨r, dP\[u\] r⟩ = 2⟨r, Π(u, P r)⟩ with the second fundamental form Π (Appendix C). On
 //! curved, non-geodesic data this term does not vanish, so the frozen scheme's fixed point is
 //! not a stationary point of (4). Here the step is the Newton step of the exact second-order
 //! expansion of f along the retraction. With u_j = B_j ξ_j, ρ = P r, and Ψ_j(ξ) = Ψ_j + u_j +
 //! ½Π_j(u_j, u_j) + O(ξ³), one stencil term expands to
 //!
-//! w|P r|² + w[2 Σ_j c_j ⟨ρ, u_j⟩ + ⟨r, dP[u_c] r⟩]
-//!   + w[|P δr|² + Σ_j c_j ⟨ρ, Π_j(u_j, u_j)⟩ + 2⟨r, dP[u_c] δr⟩ + ½⟨r, d²P[u_c, u_c] r⟩],
+//! w|P r|² + w[2 Σ_j c_j ⟨ρ, u_j⟩ + ⟨r, dP\[u_c\] r⟩]
+//!   + w[|P δr|² + Σ_j c_j ⟨ρ, Π_j(u_j, u_j)⟩ + 2⟨r, dP\[u_c\] δr⟩ + ½⟨r, d²P\[u_c, u_c\] r⟩],
 //!
 //! δr = Σ_j c_j u_j, and the data terms expand with Dπ at the interpolated point, the
 //! Riemannian Hessian of d², and the retraction's Π. Only the second derivative of π at the
@@ -949,7 +949,7 @@ impl Geometry {
     }
 }
 
-/// Projector derivatives at one stencil centre: dP[b_a] and d²P[b_a, b_b], p × p each.
+/// Projector derivatives at one stencil centre: dP\[b_a\] and d²P\[b_a, b_b\], p × p each.
 #[derive(Default)]
 struct CenterGeometry {
     dp: Vec<f64>,
@@ -987,7 +987,7 @@ impl CenterGeometry {
         }
     }
 
-    /// t_a = dP[b_a] r for every a (m × p), into `t`.
+    /// t_a = dP\[b_a\] r for every a (m × p), into `t`.
     fn dp_times(&self, r: &[f64], p: usize, m: usize, t: &mut [f64]) {
         for a in 0..m {
             let d = &self.dp[a * p * p..(a + 1) * p * p];
