@@ -1,0 +1,353 @@
+//! Keyframe interpolation of orientations (SO(3)) and directions (S²), Sec. 4.1 of the paper,
+//! with the usual baselines side by side.
+//!
+//! Keys are (time, value) pairs: [`RotationKeys`] takes nalgebra [`UnitQuaternion`]s or
+//! [`Rotation3`]s (q and −q name the same rotation and give bit-identical results: keys are
+//! stored as rotations, quaternion signs chosen canonically), [`SphereKeys`] unit vectors.
+//! A [`Motion`] is open (an interval of time) or closed (periodic over t ∈ [0, 1), the circle
+//! domain [`Grid::circle`]). A [`Method`] turns keys into a curve:
+//!
+//! | method | what | smoothness |
+//! |---|---|---|
+//! | [`Method::Eells`] | the manifold-valued spline of eq. (3) on N = SO(3) ⊂ R⁹ or S² ⊂ R³ with [`Settings::energy`] (Eells: C², geodesic beyond the end keys; harmonic: piecewise geodesic) | C² |
+//! | [`Method::Slerp`] | piecewise geodesic between consecutive keys (quaternion slerp); holds the end keys | C⁰ |
+//! | [`Method::Squad`] | Shoemake's spherical quadrangle interpolation (rotations only); holds the end keys | C¹ for equally spaced keys, C⁰ otherwise |
+//! | [`Method::Embed`] | the same spline in the flat embedding R⁹ (R³), then the closest-point projection | C² but not intrinsic |
+//!
+//! Curves from the grid-based methods (Eells, Embed) are evaluated by a C² cubic through the
+//! grid values followed by the projection (not by [`crate::Spline::eval`], whose multilinear
+//! interpolation has velocity kinks at the nodes).
+//!
+//! **Time.** An open motion's keys may use any time unit. Internally time is normalised to
+//! s = (t − t_first)/(t_last − t_first) and the spline is solved on s ∈ [−¼, 1¼]
+//! ([`GRID_MARGIN`]), so the weight means the same whatever the unit and the curve is defined
+//! a quarter of the keys' span beyond either end (where the Eells spline continues
+//! geodesically). A closed motion uses t ∈ [0, 1) directly, with period 1.
+//!
+//! **Derivatives** are central differences through the log map (see the `analysis` source):
+//! the angular velocity ω in radians per unit t — in the **world (spatial) frame**, Ṙ = [ω]×R,
+//! by default, or the body frame Ṙ = R[ω]× ([`Frame`]) — and the magnitude of the covariant
+//! acceleration |D_t Ṙ| = |ω̇| (the same in either frame for SO(3)'s bi-invariant metric),
+//! in radians per unit t². All angles here are rotation angles θ, not the √2 θ of
+//! SO(3)'s Frobenius distance (see [`crate::manifold::SO3`]).
+//!
+//! ```
+//! use eells::rotations::{interpolate_rotations, Method, Motion, RotationKeys, Settings};
+//! use nalgebra::{UnitQuaternion, Vector3};
+//! let keys = RotationKeys::new([
+//!     (0.0, UnitQuaternion::identity()),
+//!     (0.3, UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, 1.2))),
+//!     (0.6, UnitQuaternion::from_scaled_axis(Vector3::new(1.0, 0.5, 1.0))),
+//!     (1.0, UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 2.5, 0.0))),
+//! ])?;
+//! let path = interpolate_rotations(&keys, Motion::Open, Method::Eells, &Settings::default())?;
+//! let m = path.metrics();
+//! assert!(m.max_key_error_deg < 0.1 && m.max_velocity_jump < 0.05 * m.mean_speed);
+//! let q: UnitQuaternion<f64> = path.quaternion(0.45);
+//! # let _ = q;
+//! # Ok::<(), eells::Error>(())
+//! ```
+
+mod analysis;
+mod cubic;
+mod so3;
+mod sphere;
+
+use std::sync::Arc;
+
+pub use analysis::{Extrapolation, Metrics, EXTRAPOLATION_MARGIN, INTEGRAL_STEPS};
+pub use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+pub use so3::{
+    canonical_quaternion, interpolate_rotations, RotationKeys, RotationPath, RotationSample,
+};
+pub use sphere::{interpolate_sphere, SphereKeys, SpherePath, SphereSample};
+
+use crate::domain::Grid;
+use crate::error::{Error, Result};
+use crate::manifold::{Euclidean, Manifold};
+use crate::{Energy, Problem, SolveReport, SolverOptions};
+use cubic::CubicGrid;
+
+/// Open motions are solved on s ∈ [−GRID_MARGIN, 1 + GRID_MARGIN] (s = normalised time).
+pub const GRID_MARGIN: f64 = 0.25;
+
+/// Default data weight C: interpolation to a few hundredths of a degree.
+pub const DEFAULT_KEY_WEIGHT: f64 = 1e6;
+
+/// Default number of grid nodes.
+pub const DEFAULT_NODES: usize = 300;
+
+/// An open motion (over an interval of time) or a closed, periodic one (t ∈ [0, 1)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Motion {
+    /// From the first key to the last (and a margin beyond, see the module docs).
+    #[default]
+    Open,
+    /// Periodic with period 1; key times in [0, 1).
+    Closed,
+}
+
+/// How keys become a curve (see the table in the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// The manifold-valued spline (energy from [`Settings::energy`]).
+    #[default]
+    Eells,
+    /// Piecewise slerp (geodesic pieces).
+    Slerp,
+    /// Shoemake's SQUAD (rotations only).
+    Squad,
+    /// Spline in the flat embedding, then projected.
+    Embed,
+}
+
+impl Method {
+    /// All methods, in table order.
+    pub const ALL: [Method; 4] = [Method::Eells, Method::Slerp, Method::Squad, Method::Embed];
+
+    /// Lower-case name (`eells`, `slerp`, `squad`, `embed`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Eells => "eells",
+            Method::Slerp => "slerp",
+            Method::Squad => "squad",
+            Method::Embed => "embed",
+        }
+    }
+}
+
+/// Which frame angular velocities are expressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Frame {
+    /// Spatial / world frame: Ṙ = [ω]× R (for S² curves: ω = x × ẋ).
+    #[default]
+    World,
+    /// Body frame: Ṙ = R [ω]× (ω_world = R ω_body). For S² curves the same as world.
+    Body,
+}
+
+/// Settings of the grid-based methods ([`Method::Eells`], [`Method::Embed`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Energy of the spline (Eells: smooth; harmonic: piecewise geodesic).
+    pub energy: Energy,
+    /// Data weight C of eq. (3), for the normalised time of the module docs.
+    pub weight: f64,
+    /// Grid nodes (over s ∈ [−¼, 1¼] for open motions, over the period for closed ones).
+    pub nodes: usize,
+    /// Solver settings.
+    pub options: SolverOptions,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            energy: Energy::Eells,
+            weight: DEFAULT_KEY_WEIGHT,
+            nodes: DEFAULT_NODES,
+            options: SolverOptions::default(),
+        }
+    }
+}
+
+/// The manifold-specific operations the shared code needs (tangent coordinates are three
+/// numbers: the body rotation vector on SO(3), the ambient tangent vector on S²).
+pub(crate) trait Geometry {
+    /// Embedding dimension.
+    const P: usize;
+    /// log_a(b) in tangent coordinates at a.
+    fn log(a: &[f64], b: &[f64]) -> [f64; 3];
+    /// exp_a(v).
+    fn exp(a: &[f64], v: [f64; 3]) -> Vec<f64>;
+    /// Closest point of N.
+    fn project(z: &[f64]) -> Vec<f64>;
+    /// The manifold for the solver.
+    fn manifold() -> Arc<dyn Manifold>;
+}
+
+/// A curve as a function of the user's time t (embedded values).
+pub(crate) type Eval = Arc<dyn Fn(f64) -> Vec<f64> + Send + Sync>;
+
+/// A fitted curve and what the metrics need.
+#[derive(Clone)]
+pub(crate) struct Curve {
+    pub f: Eval,
+    pub closed: bool,
+    pub times: Vec<f64>,
+    pub keys: Vec<Vec<f64>>,
+    pub report: Option<SolveReport>,
+}
+
+impl std::fmt::Debug for Curve {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Curve")
+            .field("closed", &self.closed)
+            .field("times", &self.times)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Curve {
+    /// Range of t on which the curve is defined (closed: one period).
+    pub fn domain(&self) -> (f64, f64) {
+        if self.closed {
+            return (0.0, 1.0);
+        }
+        let (a, b) = (self.times[0], self.times[self.times.len() - 1]);
+        let m = GRID_MARGIN * (b - a);
+        (a - m, b + m)
+    }
+
+    /// The keys' own range (closed: one period).
+    pub fn key_range(&self) -> (f64, f64) {
+        if self.closed {
+            (0.0, 1.0)
+        } else {
+            (self.times[0], self.times[self.times.len() - 1])
+        }
+    }
+
+    pub fn eval(&self, t: f64) -> Vec<f64> {
+        let (lo, hi) = self.domain();
+        (self.f)(if self.closed { t } else { t.clamp(lo, hi) })
+    }
+
+    pub fn metrics<G: Geometry>(&self) -> Metrics {
+        let f = |t: f64| self.eval(t);
+        analysis::metrics::<G>(&analysis::Subject {
+            f: &f,
+            times: &self.times,
+            keys: &self.keys,
+            closed: self.closed,
+        })
+    }
+
+    /// Uniform samples over [lo, hi] (closed: t_k = lo + k (hi − lo)/n, k < n; open:
+    /// n points including both ends), with central differences at the sample spacing.
+    pub fn sample<G: Geometry>(
+        &self,
+        lo: f64,
+        hi: f64,
+        n: usize,
+    ) -> Vec<(f64, Vec<f64>, [f64; 3], [f64; 3])> {
+        let f = |t: f64| self.eval(t);
+        let h = if self.closed {
+            (hi - lo) / n as f64
+        } else {
+            (hi - lo) / (n.max(2) - 1) as f64
+        };
+        (0..n)
+            .map(|k| {
+                let t = if !self.closed && k + 1 == n && n > 1 {
+                    hi
+                } else {
+                    lo + k as f64 * h
+                };
+                let (x, v, a) = analysis::central::<G>(&f, t, h);
+                (t, x, v, a)
+            })
+            .collect()
+    }
+}
+
+/// Check key times: finite, at least two keys, strictly increasing (repeats of the same value
+/// are dropped by the callers before this), and in [0, 1) for a closed motion.
+pub(crate) fn check_times(times: &[f64], closed: bool) -> Result<()> {
+    if times.len() < 2 {
+        return Err(Error::invalid(
+            "keys",
+            format!("need at least two keys, got {}", times.len()),
+        ));
+    }
+    for (i, &t) in times.iter().enumerate() {
+        if !t.is_finite() {
+            return Err(Error::invalid(
+                format!("keys[{i}].t"),
+                "is not a finite number",
+            ));
+        }
+        if i > 0 && t <= times[i - 1] {
+            return Err(Error::invalid(
+                format!("keys[{i}].t"),
+                format!("times must increase ({t} after {})", times[i - 1]),
+            ));
+        }
+        if closed && !(0.0..1.0).contains(&t) {
+            return Err(Error::invalid(
+                format!("keys[{i}].t"),
+                format!("a closed motion needs times in [0, 1), got {t}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Fit the spline (on N, or on the flat embedding for `flat`) and return its C² evaluator as a
+/// function of the user's time.
+pub(crate) fn fit_grid<G: Geometry>(
+    times: &[f64],
+    keys: &[Vec<f64>],
+    closed: bool,
+    flat: bool,
+    settings: &Settings,
+) -> Result<(Eval, SolveReport)> {
+    let (t0, span) = if closed {
+        (0.0, 1.0)
+    } else {
+        (times[0], times[times.len() - 1] - times[0])
+    };
+    let grid = if closed {
+        Grid::circle(settings.nodes)
+    } else {
+        Grid::interval(-GRID_MARGIN, 1.0 + GRID_MARGIN, settings.nodes)
+    }
+    .map_err(|e| e.within("settings.nodes"))?;
+    let h = grid.axes()[0].spacing();
+    let lo = grid.axes()[0].lo;
+    let manifold: Arc<dyn Manifold> = if flat {
+        Arc::new(Euclidean::new(G::P))
+    } else {
+        G::manifold()
+    };
+    let mut problem = Problem::with_shared(grid, manifold)
+        .energy(settings.energy)
+        .weight(settings.weight)
+        .options(settings.options);
+    for (t, y) in times.iter().zip(keys) {
+        problem = problem.sample([(t - t0) / span], y);
+    }
+    let spline = problem.fit()?;
+    let cubic = CubicGrid::new(spline.grid_values(), G::P, lo, h, closed);
+    let f: Eval = Arc::new(move |t: f64| G::project(&cubic.eval((t - t0) / span)));
+    Ok((f, spline.report().clone()))
+}
+
+/// Index of the segment [t_i, t_{i+1}] containing t and the fraction h ∈ [0, 1] in it.
+/// Open: t is clamped to the keys' range. Closed: the last segment wraps from t_{n−1} to
+/// t_0 + 1, and i + 1 is taken mod n.
+pub(crate) fn segment(times: &[f64], closed: bool, t: f64) -> (usize, f64) {
+    let n = times.len();
+    if closed {
+        let mut t = t.rem_euclid(1.0);
+        if t < times[0] {
+            t += 1.0;
+        }
+        let i = times.partition_point(|&x| x <= t).saturating_sub(1);
+        let end = if i + 1 < n {
+            times[i + 1]
+        } else {
+            times[0] + 1.0
+        };
+        (i, ((t - times[i]) / (end - times[i])).clamp(0.0, 1.0))
+    } else {
+        let t = t.clamp(times[0], times[n - 1]);
+        let i = times
+            .partition_point(|&x| x <= t)
+            .saturating_sub(1)
+            .min(n - 2);
+        (
+            i,
+            ((t - times[i]) / (times[i + 1] - times[i])).clamp(0.0, 1.0),
+        )
+    }
+}

@@ -1,0 +1,389 @@
+//! Rotation keyframes: the Eells spline on SO(3) ⊂ R⁹ and the baselines.
+
+use std::sync::Arc;
+
+use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
+
+use super::{
+    check_times, fit_grid, segment, Curve, Eval, Frame, Geometry, Method, Metrics, Motion, Settings,
+};
+use crate::error::{Error, Result};
+use crate::manifold::{Manifold, SO3};
+use crate::SolveReport;
+
+type Q = [f64; 4]; // (w, x, y, z)
+
+/// The representative of ±q with w > 0 (ties broken by the first non-zero of x, y, z), with
+/// signed zeros cleared: q and −q map to bit-identical quaternions.
+pub fn canonical_quaternion(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let c = [q.w, q.i, q.j, q.k];
+    let negate = c.iter().find(|v| **v != 0.0).is_some_and(|v| *v < 0.0);
+    let s = if negate { -1.0 } else { 1.0 };
+    // + 0.0 turns −0.0 into +0.0
+    UnitQuaternion::new_unchecked(Quaternion::new(
+        s * c[0] + 0.0,
+        s * c[1] + 0.0,
+        s * c[2] + 0.0,
+        s * c[3] + 0.0,
+    ))
+}
+
+fn qarr(q: &UnitQuaternion<f64>) -> Q {
+    [q.w, q.i, q.j, q.k]
+}
+
+fn qmul(a: Q, b: Q) -> Q {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+fn qconj(a: Q) -> Q {
+    [a[0], -a[1], -a[2], -a[3]]
+}
+
+fn qdot(a: Q, b: Q) -> f64 {
+    a.iter().zip(&b).map(|(x, y)| x * y).sum()
+}
+
+fn qneg(a: Q) -> Q {
+    [-a[0], -a[1], -a[2], -a[3]]
+}
+
+/// b or −b, whichever is nearer a (the shortest arc from a).
+fn align(b: Q, a: Q) -> Q {
+    if qdot(a, b) < 0.0 {
+        qneg(b)
+    } else {
+        b
+    }
+}
+
+/// Quaternion log of a unit quaternion: (cos φ, sin φ n) ↦ φ n (φ ∈ [0, π]).
+fn qlog(q: Q) -> [f64; 3] {
+    let s = (q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    if s < 1e-300 {
+        return [0.0; 3];
+    }
+    let f = s.atan2(q[0]) / s;
+    [f * q[1], f * q[2], f * q[3]]
+}
+
+fn qexp(v: [f64; 3]) -> Q {
+    let phi = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let sinc = if phi < 1e-8 {
+        1.0 - phi * phi / 6.0
+    } else {
+        phi.sin() / phi
+    };
+    [phi.cos(), sinc * v[0], sinc * v[1], sinc * v[2]]
+}
+
+/// a (a⁻¹ b)^h without sign flipping (callers align b first where they want the short arc).
+fn slerp_raw(a: Q, b: Q, h: f64) -> Q {
+    let l = qlog(qmul(qconj(a), b));
+    qmul(a, qexp([h * l[0], h * l[1], h * l[2]]))
+}
+
+fn quat_to_embedded(q: Q) -> Vec<f64> {
+    let u = UnitQuaternion::new_normalize(Quaternion::new(q[0], q[1], q[2], q[3]));
+    SO3::from_rotation(&u.to_rotation_matrix()).to_vec()
+}
+
+fn mul9(a: &[f64], b: &[f64]) -> [f64; 9] {
+    let mut out = [0.0; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[3 * i + j] = (0..3).map(|k| a[3 * i + k] * b[3 * k + j]).sum();
+        }
+    }
+    out
+}
+
+fn mul9_tn(a: &[f64], b: &[f64]) -> [f64; 9] {
+    let mut out = [0.0; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[3 * i + j] = (0..3).map(|k| a[3 * k + i] * b[3 * k + j]).sum();
+        }
+    }
+    out
+}
+
+pub(crate) struct So3Geom;
+
+impl Geometry for So3Geom {
+    const P: usize = 9;
+    fn log(a: &[f64], b: &[f64]) -> [f64; 3] {
+        SO3::scaled_axis(&mul9_tn(a, b))
+    }
+    fn exp(a: &[f64], v: [f64; 3]) -> Vec<f64> {
+        mul9(a, &SO3::from_scaled_axis(v)).to_vec()
+    }
+    fn project(z: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; 9];
+        SO3.project(z, &mut out);
+        out
+    }
+    fn manifold() -> Arc<dyn Manifold> {
+        Arc::new(SO3)
+    }
+}
+
+/// Validated rotation keyframes (times strictly increasing; see [`RotationKeys::new`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RotationKeys {
+    times: Vec<f64>,
+    quats: Vec<UnitQuaternion<f64>>,
+}
+
+impl RotationKeys {
+    /// Keys from (time, unit quaternion) pairs, sorted by time. Each quaternion is replaced by
+    /// its [`canonical_quaternion`], so q and −q are the same key. A time given twice with the
+    /// same rotation (within 1e-9 rad) is one key; with different rotations it is an error, as
+    /// are unsorted or non-finite times, fewer than two keys and non-finite quaternions.
+    pub fn new(keys: impl IntoIterator<Item = (f64, UnitQuaternion<f64>)>) -> Result<Self> {
+        let mut times: Vec<f64> = Vec::new();
+        let mut quats: Vec<UnitQuaternion<f64>> = Vec::new();
+        for (i, (t, q)) in keys.into_iter().enumerate() {
+            if qarr(&q).iter().any(|v| !v.is_finite()) {
+                return Err(Error::invalid(format!("keys[{i}].q"), "is not finite"));
+            }
+            let q = canonical_quaternion(&q);
+            if let (Some(&last), Some(prev)) = (times.last(), quats.last()) {
+                if t == last {
+                    let angle = prev.angle_to(&q);
+                    if angle > 1e-9 {
+                        return Err(Error::invalid(
+                            format!("keys[{i}].t"),
+                            format!(
+                                "time {t} repeats with a different rotation ({:.6}° apart)",
+                                angle.to_degrees()
+                            ),
+                        ));
+                    }
+                    continue;
+                }
+            }
+            times.push(t);
+            quats.push(q);
+        }
+        check_times(&times, false)?;
+        Ok(RotationKeys { times, quats })
+    }
+
+    /// Keys from (time, rotation matrix) pairs (see [`RotationKeys::new`]).
+    pub fn from_rotations(keys: impl IntoIterator<Item = (f64, Rotation3<f64>)>) -> Result<Self> {
+        Self::new(
+            keys.into_iter()
+                .map(|(t, r)| (t, UnitQuaternion::from_rotation_matrix(&r))),
+        )
+    }
+
+    /// Key times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Key rotations (canonical quaternions).
+    pub fn quaternions(&self) -> &[UnitQuaternion<f64>] {
+        &self.quats
+    }
+
+    /// Number of keys.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// Never true (at least two keys).
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    fn embedded(&self) -> Vec<Vec<f64>> {
+        self.quats
+            .iter()
+            .map(|q| quat_to_embedded(qarr(q)))
+            .collect()
+    }
+}
+
+fn slerp_curve(times: Vec<f64>, q: Vec<Q>, closed: bool) -> Eval {
+    Arc::new(move |t| {
+        let n = q.len();
+        let (i, h) = segment(&times, closed, t);
+        let a = q[i];
+        let b = align(q[(i + 1) % n], a);
+        quat_to_embedded(slerp_raw(a, b, h))
+    })
+}
+
+/// Shoemake's inner control point s_i = q_i exp(−(log(q_i⁻¹q_{i+1}) + log(q_i⁻¹q_{i−1}))/4),
+/// neighbours aligned to q_i; s_i = q_i at the ends of an open motion.
+fn squad_control(q: &[Q], i: usize, closed: bool) -> Q {
+    let n = q.len();
+    let (prev, next) = if closed {
+        ((i + n - 1) % n, (i + 1) % n)
+    } else if i == 0 || i + 1 == n {
+        return q[i];
+    } else {
+        (i - 1, i + 1)
+    };
+    let a = q[i];
+    let lp = qlog(qmul(qconj(a), align(q[prev], a)));
+    let ln = qlog(qmul(qconj(a), align(q[next], a)));
+    let v = [
+        -(lp[0] + ln[0]) / 4.0,
+        -(lp[1] + ln[1]) / 4.0,
+        -(lp[2] + ln[2]) / 4.0,
+    ];
+    qmul(a, qexp(v))
+}
+
+fn squad_curve(times: Vec<f64>, q: Vec<Q>, closed: bool) -> Eval {
+    let n = q.len();
+    let s: Vec<Q> = (0..n).map(|i| squad_control(&q, i, closed)).collect();
+    Arc::new(move |t| {
+        let (i, h) = segment(&times, closed, t);
+        let j = (i + 1) % n;
+        let a = q[i];
+        // align the far key and carry its control point along (s_j belongs to ±q_j alike)
+        let (b, sb) = if qdot(a, q[j]) < 0.0 {
+            (qneg(q[j]), qneg(s[j]))
+        } else {
+            (q[j], s[j])
+        };
+        let sa = s[i];
+        let outer = slerp_raw(a, b, h);
+        let inner = slerp_raw(sa, align(sb, sa), h);
+        quat_to_embedded(slerp_raw(outer, align(inner, outer), 2.0 * h * (1.0 - h)))
+    })
+}
+
+/// Interpolate rotation keys with `method` (the settings matter only for Eells and Embed).
+pub fn interpolate_rotations(
+    keys: &RotationKeys,
+    motion: Motion,
+    method: Method,
+    settings: &Settings,
+) -> Result<RotationPath> {
+    let closed = motion == Motion::Closed;
+    check_times(&keys.times, closed)?;
+    let embedded = keys.embedded();
+    let q: Vec<Q> = keys.quats.iter().map(qarr).collect();
+    let times = keys.times.clone();
+    let (f, report): (Eval, Option<SolveReport>) = match method {
+        Method::Eells | Method::Embed => {
+            let (f, r) =
+                fit_grid::<So3Geom>(&times, &embedded, closed, method == Method::Embed, settings)?;
+            (f, Some(r))
+        }
+        Method::Slerp => (slerp_curve(times.clone(), q, closed), None),
+        Method::Squad => (squad_curve(times.clone(), q, closed), None),
+    };
+    Ok(RotationPath {
+        curve: Curve {
+            f,
+            closed,
+            times,
+            keys: embedded,
+            report,
+        },
+        method,
+    })
+}
+
+/// One sample of a rotation path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RotationSample {
+    /// Time.
+    pub t: f64,
+    /// Orientation. Signs are continuous along a sampled sequence (each sample's quaternion
+    /// has a non-negative dot product with the previous one; the first is canonical).
+    pub rotation: UnitQuaternion<f64>,
+    /// Angular velocity ω (rad per unit t) in the requested frame.
+    pub angular_velocity: Vector3<f64>,
+    /// Magnitude of the angular (covariant) acceleration |ω̇| (rad per unit t²).
+    pub angular_acceleration: f64,
+}
+
+/// A rotation as a function of time.
+#[derive(Debug, Clone)]
+pub struct RotationPath {
+    curve: Curve,
+    method: Method,
+}
+
+impl RotationPath {
+    /// The rotation at time t (open motions: clamped to [`RotationPath::domain`]; closed:
+    /// any t, periodic).
+    pub fn rotation(&self, t: f64) -> Rotation3<f64> {
+        SO3::to_rotation(&self.curve.eval(t))
+    }
+
+    /// The rotation at time t as a canonical unit quaternion.
+    pub fn quaternion(&self, t: f64) -> UnitQuaternion<f64> {
+        canonical_quaternion(&UnitQuaternion::from_rotation_matrix(&self.rotation(t)))
+    }
+
+    /// Range of t the path is defined on: the keys' range plus [`super::GRID_MARGIN`] times
+    /// its length on either side (open), [0, 1) (closed).
+    pub fn domain(&self) -> (f64, f64) {
+        self.curve.domain()
+    }
+
+    /// The keys' time range (closed: [0, 1)).
+    pub fn key_range(&self) -> (f64, f64) {
+        self.curve.key_range()
+    }
+
+    /// The method that made this path.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The solver's report (grid-based methods only).
+    pub fn solve_report(&self) -> Option<&SolveReport> {
+        self.curve.report.as_ref()
+    }
+
+    /// `n` equally spaced samples over [lo, hi] (open: both ends included; closed:
+    /// t_k = lo + k (hi − lo)/n, k < n), velocities and accelerations by central differences
+    /// at the sample spacing through the log map.
+    pub fn sample(&self, lo: f64, hi: f64, n: usize, frame: Frame) -> Vec<RotationSample> {
+        let mut prev: Option<UnitQuaternion<f64>> = None;
+        self.curve
+            .sample::<So3Geom>(lo, hi, n)
+            .into_iter()
+            .map(|(t, x, v, a)| {
+                let r = SO3::to_rotation(&x);
+                let mut q = canonical_quaternion(&UnitQuaternion::from_rotation_matrix(&r));
+                if let Some(p) = prev {
+                    if q.coords.dot(&p.coords) < 0.0 {
+                        q = UnitQuaternion::new_unchecked(-q.into_inner());
+                    }
+                }
+                prev = Some(q);
+                let body = Vector3::new(v[0], v[1], v[2]);
+                let w = match frame {
+                    Frame::Body => body,
+                    Frame::World => r * body,
+                };
+                RotationSample {
+                    t,
+                    rotation: q,
+                    angular_velocity: w,
+                    angular_acceleration: super::analysis::norm(a),
+                }
+            })
+            .collect()
+    }
+
+    /// The comparison metrics (see [`Metrics`]).
+    pub fn metrics(&self) -> Metrics {
+        self.curve.metrics::<So3Geom>()
+    }
+}

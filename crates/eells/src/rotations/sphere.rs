@@ -1,0 +1,213 @@
+//! Direction keyframes on S² ⊂ R³: the Eells spline and the baselines (slerp, R³ + project).
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+
+use super::{
+    check_times, fit_grid, Curve, Eval, Frame, Geometry, Method, Metrics, Motion, Settings,
+};
+use crate::error::{Error, Result};
+use crate::manifold::{Manifold, Sphere};
+use crate::SolveReport;
+
+pub(crate) struct S2Geom;
+
+impl Geometry for S2Geom {
+    const P: usize = 3;
+    fn log(a: &[f64], b: &[f64]) -> [f64; 3] {
+        let mut v = [0.0; 3];
+        Sphere::new(2).log(a, b, &mut v);
+        v
+    }
+    fn exp(a: &[f64], v: [f64; 3]) -> Vec<f64> {
+        let mut out = vec![0.0; 3];
+        Sphere::new(2).exp(a, &v, &mut out);
+        out
+    }
+    fn project(z: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; 3];
+        Sphere::new(2).project(z, &mut out);
+        out
+    }
+    fn manifold() -> Arc<dyn Manifold> {
+        Arc::new(Sphere::new(2))
+    }
+}
+
+/// Validated direction keyframes (unit vectors; times strictly increasing).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereKeys {
+    times: Vec<f64>,
+    points: Vec<Vector3<f64>>,
+}
+
+/// How far from unit length a key may be before it is rejected (it is normalised otherwise).
+pub const UNIT_TOLERANCE: f64 = 1e-6;
+
+impl SphereKeys {
+    /// Keys from (time, direction) pairs sorted by time. Directions must have length within
+    /// [`UNIT_TOLERANCE`] of 1 (and are then normalised); a time given twice with the same
+    /// direction is one key, with different directions an error; times must increase.
+    pub fn new(keys: impl IntoIterator<Item = (f64, Vector3<f64>)>) -> Result<Self> {
+        let mut times: Vec<f64> = Vec::new();
+        let mut points: Vec<Vector3<f64>> = Vec::new();
+        for (i, (t, p)) in keys.into_iter().enumerate() {
+            let len = p.norm();
+            if !len.is_finite() || (len - 1.0).abs() > UNIT_TOLERANCE {
+                return Err(Error::invalid(
+                    format!("keys[{i}].y"),
+                    format!("is not a unit vector (length {len}, allowed 1 ± {UNIT_TOLERANCE:e})"),
+                ));
+            }
+            let p = p / len;
+            if let (Some(&last), Some(prev)) = (times.last(), points.last()) {
+                if t == last {
+                    let angle = prev.angle(&p);
+                    if angle > 1e-9 {
+                        return Err(Error::invalid(
+                            format!("keys[{i}].t"),
+                            format!(
+                                "time {t} repeats with a different direction ({:.6}° apart)",
+                                angle.to_degrees()
+                            ),
+                        ));
+                    }
+                    continue;
+                }
+            }
+            times.push(t);
+            points.push(p);
+        }
+        check_times(&times, false)?;
+        Ok(SphereKeys { times, points })
+    }
+
+    /// Key times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// Key directions (unit vectors).
+    pub fn points(&self) -> &[Vector3<f64>] {
+        &self.points
+    }
+}
+
+fn slerp_curve(times: Vec<f64>, points: Vec<Vec<f64>>, closed: bool) -> Eval {
+    Arc::new(move |t| {
+        let n = points.len();
+        let (i, h) = super::segment(&times, closed, t);
+        let a = &points[i];
+        let v = S2Geom::log(a, &points[(i + 1) % n]);
+        S2Geom::exp(a, [h * v[0], h * v[1], h * v[2]])
+    })
+}
+
+/// Interpolate direction keys with `method` ([`Method::Squad`] is for rotations only).
+pub fn interpolate_sphere(
+    keys: &SphereKeys,
+    motion: Motion,
+    method: Method,
+    settings: &Settings,
+) -> Result<SpherePath> {
+    let closed = motion == Motion::Closed;
+    check_times(&keys.times, closed)?;
+    let embedded: Vec<Vec<f64>> = keys.points.iter().map(|p| vec![p.x, p.y, p.z]).collect();
+    let times = keys.times.clone();
+    let (f, report): (Eval, Option<SolveReport>) = match method {
+        Method::Eells | Method::Embed => {
+            let (f, r) =
+                fit_grid::<S2Geom>(&times, &embedded, closed, method == Method::Embed, settings)?;
+            (f, Some(r))
+        }
+        Method::Slerp => (slerp_curve(times.clone(), embedded.clone(), closed), None),
+        Method::Squad => {
+            return Err(Error::invalid(
+                "method",
+                "squad interpolates rotations (quaternions); for S² use eells, slerp or embed",
+            ))
+        }
+    };
+    Ok(SpherePath {
+        curve: Curve {
+            f,
+            closed,
+            times,
+            keys: embedded,
+            report,
+        },
+        method,
+    })
+}
+
+/// One sample of a curve on S².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereSample {
+    /// Time.
+    pub t: f64,
+    /// The direction.
+    pub point: Vector3<f64>,
+    /// Angular velocity ω = x × ẋ (rad per unit t; |ω| = |ẋ|).
+    pub angular_velocity: Vector3<f64>,
+    /// Magnitude of the covariant acceleration |D_t ẋ| (rad per unit t²).
+    pub angular_acceleration: f64,
+}
+
+/// A curve on S² as a function of time.
+#[derive(Debug, Clone)]
+pub struct SpherePath {
+    curve: Curve,
+    method: Method,
+}
+
+impl SpherePath {
+    /// The direction at time t (open motions: clamped to the domain; closed: periodic).
+    pub fn point(&self, t: f64) -> Vector3<f64> {
+        let x = self.curve.eval(t);
+        Vector3::new(x[0], x[1], x[2])
+    }
+
+    /// See [`super::RotationPath::domain`].
+    pub fn domain(&self) -> (f64, f64) {
+        self.curve.domain()
+    }
+
+    /// The keys' time range (closed: [0, 1)).
+    pub fn key_range(&self) -> (f64, f64) {
+        self.curve.key_range()
+    }
+
+    /// The method that made this path.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The solver's report (grid-based methods only).
+    pub fn solve_report(&self) -> Option<&SolveReport> {
+        self.curve.report.as_ref()
+    }
+
+    /// Samples as in [`super::RotationPath::sample`]; the frame does not matter on S².
+    pub fn sample(&self, lo: f64, hi: f64, n: usize, _frame: Frame) -> Vec<SphereSample> {
+        self.curve
+            .sample::<S2Geom>(lo, hi, n)
+            .into_iter()
+            .map(|(t, x, v, a)| {
+                let p = Vector3::new(x[0], x[1], x[2]);
+                let w = p.cross(&Vector3::new(v[0], v[1], v[2]));
+                SphereSample {
+                    t,
+                    point: p,
+                    angular_velocity: w,
+                    angular_acceleration: super::analysis::norm(a),
+                }
+            })
+            .collect()
+    }
+
+    /// The comparison metrics (see [`Metrics`]).
+    pub fn metrics(&self) -> Metrics {
+        self.curve.metrics::<S2Geom>()
+    }
+}
