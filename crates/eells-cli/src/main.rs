@@ -31,6 +31,10 @@ struct Cli {
 enum Command {
     /// Fit a spline to the data of PROBLEM.json and write RESULT.json.
     Fit(commands::fit::FitArgs),
+    /// Interpolate rotation keyframes (SO(3)) and write the samples as CSV.
+    Rotations(commands::keyframes::KeyframeArgs),
+    /// Interpolate direction keyframes on the sphere S^2 and write the samples as CSV.
+    SphereCurve(commands::keyframes::KeyframeArgs),
     /// Write the example figures.
     Demo {
         /// Output directory.
@@ -48,6 +52,8 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Fit(args) => commands::fit::run(args),
         Command::Demo { out } => commands::demo::run(out),
+        Command::Rotations(args) => commands::keyframes::run_rotations(args),
+        Command::SphereCurve(args) => commands::keyframes::run_sphere(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -106,7 +112,7 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, demo; see eells --help)".into()
+            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, demo; see eells --help)".into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {
             let value = value.unwrap_or_default();

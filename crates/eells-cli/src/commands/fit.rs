@@ -92,7 +92,7 @@ fn read_input(path: &Path, stdin: bool) -> std::io::Result<Vec<u8>> {
 
 /// Write `text` to a temporary file next to `path` and rename it into place, so that `path`
 /// is either the complete result or untouched.
-fn write_atomically(path: &Path, text: &str) -> Result<(), CliError> {
+pub(crate) fn write_atomically(path: &Path, text: impl AsRef<[u8]>) -> Result<(), CliError> {
     let fail = |e: std::io::Error| CliError::new(path.display(), format!("cannot write: {e}"));
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -103,7 +103,7 @@ fn write_atomically(path: &Path, text: &str) -> Result<(), CliError> {
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(fail)?;
-    tmp.write_all(text.as_bytes()).map_err(fail)?;
+    tmp.write_all(text.as_ref()).map_err(fail)?;
     tmp.as_file().sync_all().map_err(fail)?;
     #[cfg(unix)]
     {

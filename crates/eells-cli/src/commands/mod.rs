@@ -2,6 +2,8 @@
 
 pub mod demo;
 pub mod fit;
+pub mod keyframes;
+mod keys_csv;
 
 use std::fmt;
 

@@ -4,6 +4,8 @@
 //! public-domain 8×8 bitmap glyphs embedded in the `font8x8` crate, so no
 //! system font, fontconfig or freetype is ever needed.
 
+pub mod frames;
+pub mod plot;
 pub mod sphere;
 
 use font8x8::UnicodeFonts;

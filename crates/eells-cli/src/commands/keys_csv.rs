@@ -1,0 +1,233 @@
+//! Keyframe CSV files: `t,w,x,y,z` (unit quaternions), `t,r00,r01,…,r22` (row-major rotation
+//! matrices) or, for S² curves, `t,x,y,z`. Columns may come in any order; blank lines and
+//! lines starting with `#` are ignored. Every problem is reported as `FILE:LINE: message`.
+
+use std::path::Path;
+
+use eells::manifold::{Manifold, SO3};
+use eells::rotations::{Rotation3, UnitQuaternion, Vector3};
+
+use super::CliError;
+
+/// How far a quaternion's length or a direction's length may be from 1 (then normalised).
+pub const UNIT_TOLERANCE: f64 = 1e-6;
+/// Two keys at the same time closer than this (radians) are one key.
+const SAME_KEY: f64 = 1e-6;
+
+const MATRIX: [&str; 9] = [
+    "r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22",
+];
+
+/// A parsed row: its line number and values in the column order asked for.
+struct Row {
+    line: usize,
+    values: Vec<f64>,
+}
+
+/// Read the file and return the rows' values for the first of `layouts` whose columns are
+/// all in the header (plus which layout matched).
+fn read_table(path: &Path, layouts: &[&[&str]]) -> Result<(usize, Vec<Row>), CliError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let Some((hline, header)) = lines.next() else {
+        return Err(CliError::new(&name, "empty file (expected a header line)"));
+    };
+    let cols: Vec<String> = header
+        .split(',')
+        .map(|c| c.trim().to_ascii_lowercase())
+        .collect();
+    let expected = layouts
+        .iter()
+        .map(|l| l.join(","))
+        .collect::<Vec<_>>()
+        .join(" or ");
+    let mut found = None;
+    for (k, layout) in layouts.iter().enumerate() {
+        if layout.iter().all(|c| cols.iter().any(|h| h == c)) {
+            found = Some(k);
+            break;
+        }
+    }
+    let Some(k) = found else {
+        // name the first missing column of the layout that matches best
+        let best = layouts
+            .iter()
+            .max_by_key(|l| l.iter().filter(|c| cols.iter().any(|h| h == *c)).count())
+            .expect("at least one layout");
+        let missing = best
+            .iter()
+            .find(|c| !cols.iter().any(|h| h == *c))
+            .expect("some column is missing");
+        return Err(CliError::new(
+            format!("{name}:{hline}"),
+            format!("missing column \"{missing}\" (expected the header {expected})"),
+        ));
+    };
+    let index: Vec<usize> = layouts[k]
+        .iter()
+        .map(|c| cols.iter().position(|h| h == c).expect("checked"))
+        .collect();
+    let mut rows = Vec::new();
+    for (line, l) in lines {
+        let at = format!("{name}:{line}");
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        if fields.len() != cols.len() {
+            return Err(CliError::new(
+                at,
+                format!(
+                    "expected {} values (as in the header), got {}",
+                    cols.len(),
+                    fields.len()
+                ),
+            ));
+        }
+        let mut values = Vec::with_capacity(index.len());
+        for (&i, col) in index.iter().zip(layouts[k]) {
+            let v: f64 = fields[i]
+                .parse()
+                .map_err(|_| CliError::new(&at, format!("{col}: not a number: {:?}", fields[i])))?;
+            if !v.is_finite() {
+                return Err(CliError::new(
+                    &at,
+                    format!("{col}: not a finite number: {v}"),
+                ));
+            }
+            values.push(v);
+        }
+        rows.push(Row { line, values });
+    }
+    Ok((k, rows))
+}
+
+/// Check the time column: sorted, repeats only with the same value (`same`), closed motions
+/// in [0, 1). Returns the indices of the rows to keep.
+fn check_times<T>(
+    name: &str,
+    rows: &[Row],
+    values: &[T],
+    closed: bool,
+    angle: impl Fn(&T, &T) -> f64,
+) -> Result<Vec<usize>, CliError> {
+    let mut keep: Vec<usize> = Vec::new();
+    for (i, row) in rows.iter().enumerate() {
+        let at = format!("{name}:{}", row.line);
+        let t = row.values[0];
+        if closed && !(0.0..1.0).contains(&t) {
+            return Err(CliError::new(
+                at,
+                format!("t = {t} is outside [0, 1) (a --closed motion has period 1)"),
+            ));
+        }
+        if let Some(&j) = keep.last() {
+            let prev = rows[j].values[0];
+            if t < prev {
+                return Err(CliError::new(
+                    at,
+                    format!(
+                        "t = {t} comes after t = {prev} (line {}): keys must be sorted by time",
+                        rows[j].line
+                    ),
+                ));
+            }
+            if t == prev {
+                let a = angle(&values[j], &values[i]);
+                if a > SAME_KEY {
+                    return Err(CliError::new(
+                        at,
+                        format!(
+                            "t = {t} repeats line {} with a different value ({:.4}° apart)",
+                            rows[j].line,
+                            a.to_degrees()
+                        ),
+                    ));
+                }
+                continue;
+            }
+        }
+        keep.push(i);
+    }
+    if keep.len() < 2 {
+        return Err(CliError::new(
+            name,
+            format!(
+                "needs at least two keys at different times, got {}",
+                keep.len()
+            ),
+        ));
+    }
+    Ok(keep)
+}
+
+/// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22`.
+pub fn read_rotation_keys(
+    path: &Path,
+    closed: bool,
+) -> Result<Vec<(f64, UnitQuaternion<f64>)>, CliError> {
+    let name = path.display().to_string();
+    let mut mat: Vec<&str> = vec!["t"];
+    mat.extend(MATRIX);
+    let (layout, rows) = read_table(path, &[&["t", "w", "x", "y", "z"], &mat])?;
+    let mut quats = Vec::with_capacity(rows.len());
+    for row in &rows {
+        let at = format!("{name}:{}", row.line);
+        let v = &row.values;
+        let q = if layout == 0 {
+            let q = nalgebra::Quaternion::new(v[1], v[2], v[3], v[4]);
+            let len = q.norm();
+            if (len - 1.0).abs() > UNIT_TOLERANCE {
+                return Err(CliError::new(
+                    at,
+                    format!(
+                        "quaternion is not of unit length (|q| = {len}, allowed 1 ± {UNIT_TOLERANCE:e})"
+                    ),
+                ));
+            }
+            UnitQuaternion::new_normalize(q)
+        } else {
+            let mut r = [0.0; 9];
+            SO3.from_natural(&v[1..10], &mut r)
+                .map_err(|msg| CliError::new(&at, format!("rotation matrix {msg}")))?;
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                nalgebra::Matrix3::from_row_slice(&r),
+            ))
+        };
+        quats.push(q);
+    }
+    let keep = check_times(&name, &rows, &quats, closed, |a, b| a.angle_to(b))?;
+    Ok(keep
+        .into_iter()
+        .map(|i| (rows[i].values[0], quats[i]))
+        .collect())
+}
+
+/// Direction keys from `t,x,y,z`.
+pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<(f64, Vector3<f64>)>, CliError> {
+    let name = path.display().to_string();
+    let (_, rows) = read_table(path, &[&["t", "x", "y", "z"]])?;
+    let mut points = Vec::with_capacity(rows.len());
+    for row in &rows {
+        let v = &row.values;
+        let p = Vector3::new(v[1], v[2], v[3]);
+        let len = p.norm();
+        if (len - 1.0).abs() > UNIT_TOLERANCE {
+            return Err(CliError::new(
+                format!("{name}:{}", row.line),
+                format!(
+                    "point is not of unit length (|y| = {len}, allowed 1 ± {UNIT_TOLERANCE:e})"
+                ),
+            ));
+        }
+        points.push(p / len);
+    }
+    let keep = check_times(&name, &rows, &points, closed, |a, b| a.angle(b))?;
+    Ok(keep
+        .into_iter()
+        .map(|i| (rows[i].values[0], points[i]))
+        .collect())
+}
