@@ -46,7 +46,8 @@ pub fn draw_body(img: &mut RgbImage, r: &Rotation3<f64>, c: (f64, f64), s: f64, 
     // the box [-0.25, 0.75] × [-0.2, 0.2] × [-0.08, 0.08]: asymmetric along x
     let (bx, by, bz) = ([-0.25, 0.75], [-0.2, 0.2], [-0.08, 0.08]);
     let corner = |i: usize| Vector3::new(bx[i & 1], by[(i >> 1) & 1], bz[(i >> 2) & 1]);
-    let mut edges: Vec<(f64, (f64, f64), (f64, f64))> = Vec::new();
+    type Edge = (f64, (f64, f64), (f64, f64));
+    let mut edges: Vec<Edge> = Vec::new();
     for i in 0..8 {
         for bit in [1, 2, 4] {
             if i & bit == 0 {

@@ -168,6 +168,9 @@ pub(crate) trait Geometry {
 /// A curve as a function of the user's time t (embedded values).
 pub(crate) type Eval = Arc<dyn Fn(f64) -> Vec<f64> + Send + Sync>;
 
+/// (t, embedded value, velocity, covariant acceleration), tangent coordinates at the value.
+pub(crate) type RawSample = (f64, Vec<f64>, [f64; 3], [f64; 3]);
+
 /// A fitted curve and what the metrics need.
 #[derive(Clone)]
 pub(crate) struct Curve {
@@ -224,12 +227,7 @@ impl Curve {
 
     /// Uniform samples over [lo, hi] (closed: t_k = lo + k (hi − lo)/n, k < n; open:
     /// n points including both ends), with central differences at the sample spacing.
-    pub fn sample<G: Geometry>(
-        &self,
-        lo: f64,
-        hi: f64,
-        n: usize,
-    ) -> Vec<(f64, Vec<f64>, [f64; 3], [f64; 3])> {
+    pub fn sample<G: Geometry>(&self, lo: f64, hi: f64, n: usize) -> Vec<RawSample> {
         let f = |t: f64| self.eval(t);
         let h = if self.closed {
             (hi - lo) / n as f64
