@@ -1,0 +1,589 @@
+"""eells — manifold-valued thin-plate splines with a numpy API.
+
+Smooth interpolation and approximation of data whose values live on a curved manifold —
+directions on a sphere, rotations in SO(3), angles on a circle or torus — following Steinke,
+Hein, Peters and Schölkopf, *Manifold-valued thin-plate splines with applications in computer
+graphics* (Eurographics 2008). The solver is the Rust library ``eells`` (the same code as the
+``eells`` command line tool); this package only converts arrays.
+
+A spline Ψ from a grid domain M into N minimises
+
+    S(Ψ) + C · Σ_i d²(y_i, Ψ(x_i)),
+
+the Eells energy S (squared second derivatives projected onto N's tangent spaces) plus the
+squared geodesic distances to the data, weighted by C (``weight``). For N = R^p this is the
+classical cubic smoothing spline with λ = 1/C (``scipy.interpolate.make_smoothing_spline``).
+
+Example::
+
+    >>> import numpy as np, eells
+    >>> s = np.sqrt(0.5)
+    >>> spline = eells.Spline(eells.Interval(0, 1, 201), eells.Sphere(2),
+    ...                       x=[0.25, 0.5, 0.75],
+    ...                       y=[[1, 0, 0], [s, s, 0], [0, 1, 0]], weight=1e6)
+    >>> spline([0.0, 1.0]).round(3)          # the great circle, continued
+    array([[ 0.707, -0.707,  0.   ],
+           [-0.707,  0.707,  0.   ]])
+
+Domains: :class:`Interval`, :class:`Rectangle`, :class:`Circle` (periodic parameter in
+[0, 1]). Value manifolds: :class:`Euclidean`, :class:`Sphere`, :class:`CircleValues` (angles),
+:class:`Torus`, :class:`SO3`. Errors: invalid input raises ``ValueError`` (or ``TypeError``
+for the wrong kind of object) whose message is the CLI's ``field: message``, e.g.
+``data[3].y: is not a unit vector (norm 1.1, allowed 1 ± 0.000001)``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _eells
+
+__all__ = [
+    "Interval",
+    "Rectangle",
+    "Circle",
+    "Domain",
+    "Euclidean",
+    "Sphere",
+    "CircleValues",
+    "Torus",
+    "SO3",
+    "Manifold",
+    "Spline",
+    "DEFAULT_WEIGHT",
+]
+
+__version__: str = _eells.__version__
+
+#: Default data weight C: with the energy integrated over a unit domain, the spline passes
+#: within a few thousandths of smooth data while still smoothing noise. Use 1e6 and more to
+#: interpolate. C scales like 1/L³ (intervals) or 1/L² (rectangles) when the domain is
+#: stretched by L.
+DEFAULT_WEIGHT: float = _eells.DEFAULT_WEIGHT
+
+
+# ------------------------------------------------------------------------------------------
+# Argument checks with the CLI's messages (`field: expected …, got …`).
+
+
+def _describe(v: Any) -> str:
+    """What a value is, in the words of the CLI's messages ("the string \"a\"", …)."""
+    if v is None:
+        return "None"
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, numbers.Real):
+        return f"the number {v!r}" if not isinstance(v, np.generic) else f"the number {v.item()!r}"
+    if isinstance(v, str):
+        return f'the string "{v}"' if len(v) <= 40 else "a string"
+    if isinstance(v, (list, tuple)):
+        return "an array"
+    return f"an object of type {type(v).__name__}"
+
+
+def _number(v: Any, field: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, numbers.Real):
+        raise TypeError(f"{field}: expected a number, got {_describe(v)}")
+    x = float(v)
+    if not math.isfinite(x):
+        raise ValueError(f"{field}: is not a finite number")
+    return x
+
+
+def _count(v: Any, field: str) -> int:
+    """A non-negative whole number (``201`` or ``201.0``), as the CLI's ``count``."""
+    message = f"{field}: expected a non-negative whole number, got {_describe(v)}"
+    if isinstance(v, bool) or not isinstance(v, numbers.Real):
+        raise TypeError(message)
+    if isinstance(v, numbers.Integral):
+        n = int(v)
+    else:
+        x = float(v)
+        if not math.isfinite(x) or x != math.floor(x):
+            raise ValueError(message)
+        n = int(x)
+    if n < 0:
+        raise ValueError(message)
+    if n >= 2**63:
+        raise ValueError(f"{field}: is too large ({n})")
+    return n
+
+
+def _pair(v: Any, field: str, item) -> list:
+    if isinstance(v, (str, bytes)) or not isinstance(v, (Sequence, np.ndarray)):
+        raise TypeError(f"{field}: expected an array, got {_describe(v)}")
+    values = list(v)
+    if len(values) != 2:
+        raise ValueError(f"{field}: expected 2 numbers, got {len(values)}")
+    return [item(x, f"{field}[{i}]") for i, x in enumerate(values)]
+
+
+def _float_array(v: Any, field: str) -> np.ndarray:
+    """``v`` as a float64 array; ``TypeError`` for anything that is not numbers."""
+    try:
+        a = np.asarray(v)
+    except Exception as e:  # ragged nested lists and the like
+        raise ValueError(f"{field}: is not a rectangular array of numbers ({e})") from None
+    if a.dtype == object or a.dtype.kind not in "biuf":
+        raise TypeError(f"{field}: expected an array of numbers, got dtype {a.dtype}")
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
+def _shape(shape: Tuple[int, ...]) -> str:
+    return "(" + ", ".join(str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+
+
+# ------------------------------------------------------------------------------------------
+# Domains.
+
+
+class Domain:
+    """Base class of the grid domains M. Use :class:`Interval`, :class:`Rectangle`, :class:`Circle`."""
+
+    _kind: str
+    _lo: list
+    _hi: list
+    _points: list
+
+    @property
+    def dim(self) -> int:
+        """Number of axes (1 for intervals and circles, 2 for rectangles)."""
+        return len(self._points)
+
+    @property
+    def shape(self) -> Tuple[int, ...]:
+        """Node counts per axis: the leading shape of :attr:`Spline.grid_values`."""
+        return tuple(self._points)
+
+    @property
+    def axes(self) -> Tuple[np.ndarray, ...]:
+        """The node coordinates of each axis (1-D arrays), in :attr:`shape` order."""
+        out = []
+        for lo, hi, n in zip(self._lo, self._hi, self._points):
+            if self._kind == "circle":
+                out.append(np.arange(n) / n)
+            else:
+                out.append(np.linspace(lo, hi, n))
+        return tuple(out)
+
+    def _spec(self):
+        return (self._kind, list(self._lo), list(self._hi), list(self._points))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Domain) and self._spec() == other._spec()
+
+    def __hash__(self) -> int:
+        return hash(repr(self._spec()))
+
+
+class Interval(Domain):
+    """The interval [lo, hi] sampled at ``points`` equally spaced nodes (both ends included).
+
+    >>> Interval(0, 1, 201).shape
+    (201,)
+    """
+
+    def __init__(self, lo: float, hi: float, points: int) -> None:
+        self._kind = "interval"
+        self._lo = [_number(lo, "domain.lo")]
+        self._hi = [_number(hi, "domain.hi")]
+        self._points = [_count(points, "domain.points")]
+        _eells.check_domain(*self._spec())
+
+    @property
+    def lo(self) -> float:
+        return self._lo[0]
+
+    @property
+    def hi(self) -> float:
+        return self._hi[0]
+
+    @property
+    def points(self) -> int:
+        return self._points[0]
+
+    def __repr__(self) -> str:
+        return f"Interval({self.lo!r}, {self.hi!r}, {self.points!r})"
+
+
+class Rectangle(Domain):
+    """The rectangle [lo[0], hi[0]] × [lo[1], hi[1]] with ``points = (n0, n1)`` nodes per axis.
+
+    ``points`` may be one number for both axes. Grid values have shape ``(n0, n1, ...)``:
+    index ``[i, j]`` is the node ``(axes[0][i], axes[1][j])`` ("ij" indexing, as
+    ``np.meshgrid(*domain.axes, indexing="ij")``). For an image of height H and width W with
+    x to the right and y down, use ``Rectangle((0, 0), (W - 1, H - 1), (W, H))`` and
+    transpose, or swap the roles of the axes.
+    """
+
+    def __init__(
+        self,
+        lo: Sequence[float],
+        hi: Sequence[float],
+        points: Union[int, Sequence[int]],
+    ) -> None:
+        self._kind = "rectangle"
+        self._lo = _pair(lo, "domain.lo", _number)
+        self._hi = _pair(hi, "domain.hi", _number)
+        if isinstance(points, numbers.Real) and not isinstance(points, bool):
+            n = _count(points, "domain.points")
+            self._points = [n, n]
+        else:
+            self._points = _pair(points, "domain.points", _count)
+        _eells.check_domain(*self._spec())
+
+    @property
+    def lo(self) -> Tuple[float, float]:
+        return tuple(self._lo)
+
+    @property
+    def hi(self) -> Tuple[float, float]:
+        return tuple(self._hi)
+
+    @property
+    def points(self) -> Tuple[int, int]:
+        return tuple(self._points)
+
+    def __repr__(self) -> str:
+        return f"Rectangle({self.lo!r}, {self.hi!r}, {self.points!r})"
+
+
+class Circle(Domain):
+    """The circle as a *domain*: a periodic parameter t ∈ [0, 1] (1 is identified with 0)
+    sampled at ``points`` nodes t_k = k / points.
+
+    For circle-*valued* data (angles) use :class:`CircleValues`.
+    """
+
+    def __init__(self, points: int) -> None:
+        self._kind = "circle"
+        self._lo = [0.0]
+        self._hi = [1.0]
+        self._points = [_count(points, "domain.points")]
+        _eells.check_domain(*self._spec())
+
+    @property
+    def points(self) -> int:
+        return self._points[0]
+
+    def __repr__(self) -> str:
+        return f"Circle({self.points!r})"
+
+
+# ------------------------------------------------------------------------------------------
+# Value manifolds.
+
+
+class Manifold:
+    """Base class of the value manifolds N. Values are numpy arrays of :attr:`value_shape`
+    in *natural coordinates* (the same as the CLI's)."""
+
+    _kind: str
+    _dim: int
+    value_shape: Tuple[int, ...]
+    name: str
+
+    def _init(self, kind: str, dim: int, value_shape: Tuple[int, ...]) -> None:
+        self._kind = kind
+        self._dim = dim
+        _natural, self.name = _eells.check_manifold(kind, dim)
+        self.value_shape = value_shape
+
+    def _spec(self):
+        return (self._kind, self._dim)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Manifold) and self._spec() == other._spec()
+
+    def __hash__(self) -> int:
+        return hash(self._spec())
+
+
+class Euclidean(Manifold):
+    """Flat space R^p; values of shape ``(p,)``. The spline is the classical (cubic, thin-plate)
+    smoothing spline."""
+
+    def __init__(self, p: int) -> None:
+        p = _count(p, "manifold.dim")
+        self._init("euclidean", p, (p,))
+
+    def __repr__(self) -> str:
+        return f"Euclidean({self._dim})"
+
+
+class Sphere(Manifold):
+    """The unit sphere S^n ⊂ R^(n+1); values are unit vectors of shape ``(n + 1,)``
+    (accepted within 1e-6 of norm 1, then normalised)."""
+
+    def __init__(self, n: int) -> None:
+        n = _count(n, "manifold.dim")
+        self._init("sphere", n, (n + 1,))
+
+    def __repr__(self) -> str:
+        return f"Sphere({self._dim})"
+
+
+class CircleValues(Manifold):
+    """The circle S¹ as a *value* manifold: each value is one angle in radians, shape ``()``.
+
+    Any finite angle is accepted (7.0 and 7.0 − 2π are the same point); results are in
+    (−π, π]. Geometrically the same as ``Sphere(1)`` with (cos φ, sin φ) values. Named to
+    avoid clashing with the domain :class:`Circle`. Use it for hue, phases, headings.
+    """
+
+    def __init__(self) -> None:
+        self._init("circle", 1, ())
+
+    def __repr__(self) -> str:
+        return "CircleValues()"
+
+
+class Torus(Manifold):
+    """The flat torus T^k = (S¹)^k; values are k angles in radians, shape ``(k,)``."""
+
+    def __init__(self, k: int) -> None:
+        k = _count(k, "manifold.dim")
+        self._init("torus", k, (k,))
+
+    def __repr__(self) -> str:
+        return f"Torus({self._dim})"
+
+
+class SO3(Manifold):
+    """Rotations SO(3); values are 3 × 3 rotation matrices, shape ``(3, 3)``
+    (``scipy.spatial.transform.Rotation.as_matrix()`` in and ``Rotation.from_matrix`` out).
+
+    Inputs must be orthonormal to 1e-6 with determinant +1. The metric is the Frobenius one,
+    so a squared distance is 2 θ² for a rotation angle θ (this scales the data weight).
+    """
+
+    def __init__(self) -> None:
+        self._init("so3", 0, (3, 3))
+
+    def __repr__(self) -> str:
+        return "SO3()"
+
+
+# ------------------------------------------------------------------------------------------
+# The spline.
+
+
+_ENERGIES = ("eells", "harmonic")
+_INITS = ("auto", "free", "homotopy")
+
+
+class Spline:
+    """A manifold-valued thin-plate spline, fitted on construction (like scipy.interpolate).
+
+    Parameters
+    ----------
+    domain : Interval, Rectangle or Circle
+        The grid on which Ψ is solved for (its resolution is the discretisation).
+    manifold : Euclidean, Sphere, CircleValues, Torus or SO3
+        Where the values live.
+    x : array_like, shape (n,) or (n, 1) for 1-D domains, (n, d) otherwise
+        Data sites, inside the domain.
+    y : array_like, shape (n,) + manifold.value_shape
+        Data values in natural coordinates.
+    weight : float, default DEFAULT_WEIGHT (1000)
+        Data weight C (λ = 1/C in scipy's smoothing-spline terms). Larger: closer to the data.
+    energy : {"eells", "harmonic"}, default "eells"
+        Second-order Eells energy (smooth, geodesic extrapolation) or first-order harmonic
+        energy (piecewise geodesic).
+    max_iterations : int, default 100
+        Newton iterations on the manifold before giving up (``converged`` is then False).
+    tolerance : float, default 1e-10
+        Stop when no grid value changes by more than this (relative to max(1, max |y|)).
+    init : {"auto", "free", "homotopy"}, default "auto"
+        Initialisation of the Newton iteration (see the Rust docs of ``eells::Init``).
+
+    Raises
+    ------
+    ValueError
+        Invalid values, with the CLI's message (``data[3].y: is not a unit vector …``).
+    TypeError
+        Arguments of the wrong kind (a list where a domain is expected, strings as data).
+    RuntimeError
+        The solver failed numerically (or an internal error: please report it).
+
+    The fit runs with the GIL released, so several fits can run in threads.
+    """
+
+    def __init__(
+        self,
+        domain: Domain,
+        manifold: Manifold,
+        x: Any,
+        y: Any,
+        *,
+        weight: float = DEFAULT_WEIGHT,
+        energy: str = "eells",
+        max_iterations: int = 100,
+        tolerance: float = 1e-10,
+        init: str = "auto",
+    ) -> None:
+        if not isinstance(domain, Domain):
+            raise TypeError(
+                "domain: expected eells.Interval, eells.Rectangle or eells.Circle, "
+                f"got {_describe(domain)}"
+            )
+        if not isinstance(manifold, Manifold):
+            raise TypeError(
+                "manifold: expected eells.Euclidean, eells.Sphere, eells.CircleValues, "
+                f"eells.Torus or eells.SO3, got {_describe(manifold)}"
+            )
+        weight = _number(weight, "weight")
+        if not isinstance(energy, str):
+            raise TypeError(f"energy: expected a string, got {_describe(energy)}")
+        if not isinstance(init, str):
+            raise TypeError(f"init: expected a string, got {_describe(init)}")
+        max_iterations = _count(max_iterations, "max_iterations")
+        if isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Real):
+            raise TypeError(f"tolerance: expected a number, got {_describe(tolerance)}")
+
+        d = domain.dim
+        xa = _float_array(x, "x")
+        if d == 1 and xa.ndim == 2 and xa.shape[1] == 1:
+            xa = xa[:, 0]
+        if d == 1:
+            if xa.ndim != 1:
+                raise ValueError(f"x: expected shape (n,) for a 1-D domain, got {_shape(xa.shape)}")
+            x2 = xa.reshape(-1, 1)
+        else:
+            if xa.ndim != 2 or xa.shape[1] != d:
+                raise ValueError(f"x: expected shape (n, {d}), got {_shape(xa.shape)}")
+            x2 = xa
+        n = x2.shape[0]
+
+        ya = _float_array(y, "y")
+        vs = manifold.value_shape
+        if ya.ndim == 0 or ya.shape[0] != n:
+            raise ValueError(
+                f"y: expected {n} values (one per point of x), got shape {_shape(ya.shape)}"
+            )
+        if len(vs) == 2 and ya.shape[1:] != vs:
+            raise ValueError(
+                f"y: expected shape {_shape((n,) + vs)} for {manifold.name}, "
+                f"got {_shape(ya.shape)}"
+            )
+        if len(vs) <= 1 and ya.ndim != 1 + len(vs):
+            raise ValueError(
+                f"y: expected shape {_shape((n,) + vs)} for {manifold.name}, "
+                f"got {_shape(ya.shape)}"
+            )
+        # a wrong vector length is left to the library: `data[0].y: expected 3 numbers …`
+        y2 = ya.reshape(n, -1)
+
+        self._domain = domain
+        self._manifold = manifold
+        self._weight = weight
+        self._fitted = _eells.fit(
+            domain._spec(),
+            manifold._spec(),
+            x2,
+            y2,
+            weight,
+            energy,
+            max_iterations,
+            float(tolerance),
+            init,
+        )
+
+    def __call__(self, x: Any) -> np.ndarray:
+        """Evaluate at ``x`` of any leading shape.
+
+        ``x`` has shape ``(...)`` (or ``(..., 1)``) for 1-D domains and ``(..., d)`` otherwise;
+        the result has shape ``(...) + manifold.value_shape``. Points outside the domain
+        raise ``ValueError`` naming the point (``x[2]: 1.5 is outside the domain [0, 1]``).
+        The value between grid nodes is the projection onto N of the (multi)linear
+        interpolant of the grid values.
+        """
+        d = self._domain.dim
+        xa = _float_array(x, "x")
+        if d == 1:
+            lead = xa.shape
+            x2 = xa.reshape(-1, 1)
+        else:
+            if xa.ndim == 0 or xa.shape[-1] != d:
+                raise ValueError(
+                    f"x: expected shape (..., {d}) for a {d}-D domain, got {_shape(xa.shape)}"
+                )
+            lead = xa.shape[:-1]
+            x2 = xa.reshape(-1, d)
+        out = self._fitted.eval(x2, list(lead))
+        return out.reshape(lead + self._manifold.value_shape)
+
+    @property
+    def grid_values(self) -> np.ndarray:
+        """The solution at the grid nodes, shape ``domain.shape + manifold.value_shape``.
+
+        Axis order is "ij": ``grid_values[i, j]`` is the value at
+        ``(domain.axes[0][i], domain.axes[1][j])``. A fresh array on every access.
+        """
+        flat = self._fitted.grid_values()
+        shape = self._domain.shape
+        # the library numbers nodes first axis fastest (Fortran order)
+        a = flat.reshape(tuple(reversed(shape)) + (-1,))
+        a = np.transpose(a, tuple(reversed(range(len(shape)))) + (len(shape),))
+        return np.ascontiguousarray(a).reshape(shape + self._manifold.value_shape)
+
+    @property
+    def domain(self) -> Domain:
+        """The domain the spline was fitted on."""
+        return self._domain
+
+    @property
+    def manifold(self) -> Manifold:
+        """The value manifold."""
+        return self._manifold
+
+    @property
+    def weight(self) -> float:
+        """The data weight C."""
+        return self._weight
+
+    @property
+    def energy(self) -> float:
+        """The smoothness energy S(Ψ) of the result (Eells or harmonic)."""
+        return self._fitted.energy
+
+    @property
+    def misfit(self) -> float:
+        """Σ_i d²(y_i, Ψ(x_i)), without the weight (SO(3): d² = 2 θ²)."""
+        return self._fitted.misfit
+
+    @property
+    def objective(self) -> float:
+        """energy + weight · misfit."""
+        return self._fitted.objective
+
+    @property
+    def iterations(self) -> int:
+        """Newton iterations on the manifold (not counting the free Euclidean solve)."""
+        return self._fitted.iterations
+
+    @property
+    def converged(self) -> bool:
+        """Whether the tolerance was met."""
+        return self._fitted.converged
+
+    @property
+    def stop(self) -> str:
+        """Why the iteration stopped: ``"tolerance"``, ``"max_iterations"`` or ``"line_search"``."""
+        return self._fitted.stop
+
+    @property
+    def gradient_norm(self) -> float:
+        """Max-norm of the tangent gradient at the result."""
+        return self._fitted.gradient_norm
+
+    def __repr__(self) -> str:
+        return (
+            f"Spline({self._domain!r}, {self._manifold!r}, weight={self._weight!r}, "
+            f"energy={self.energy:.6g}, misfit={self.misfit:.3g}, "
+            f"iterations={self.iterations}, converged={self.converged})"
+        )

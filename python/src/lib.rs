@@ -1,0 +1,349 @@
+//! `eells._eells`: the compiled core of the Python package `eells`.
+//!
+//! This module is deliberately thin. The pure-Python package (`python/eells/`) checks the
+//! *types* of the arguments, turns them into contiguous float64 arrays and reshapes results;
+//! everything else — the grid, the manifolds, the data checks, the solver — is the Rust
+//! library `eells`, called exactly as the CLI calls it, so every `ValueError` carries the
+//! library's (and the CLI's) `field: message` text.
+//!
+//! Every entry point runs with the GIL released ([`Python::detach`]) and inside
+//! [`std::panic::catch_unwind`], so that a bug in the library surfaces as a `RuntimeError`
+//! rather than as pyo3's `PanicException` (a `BaseException` that `except Exception` misses).
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Arc;
+
+use eells::manifold::{Circle, Euclidean, Manifold, Sphere, Torus, SO3};
+use eells::{Energy, Error, Grid, Init, Problem, Sample, SolverOptions, Spline};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+/// Largest manifold dimension accepted (the CLI's `MAX_MANIFOLD_DIM`, same message).
+const MAX_MANIFOLD_DIM: usize = 1 << 16;
+
+/// The library's error as a Python exception: invalid input → `ValueError`, everything else
+/// → `RuntimeError`; the text is the library's `Display`, exactly what the CLI prints.
+fn to_py(e: Error) -> PyErr {
+    match e {
+        Error::Invalid { .. } | Error::TooLarge { .. } => PyValueError::new_err(e.to_string()),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+/// Run `f` without the GIL, turning a panic into a `RuntimeError`.
+fn guarded<T: Send>(py: Python<'_>, f: impl FnOnce() -> eells::Result<T> + Send) -> PyResult<T> {
+    let outcome = py.detach(|| catch_unwind(AssertUnwindSafe(f)));
+    match outcome {
+        Ok(result) => result.map_err(to_py),
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in eells (please report): {what}"
+            )))
+        }
+    }
+}
+
+/// The grid of a domain spec (`kind`, per-axis `lo`, `hi`, `points`), with the library's checks.
+fn grid(kind: &str, lo: &[f64], hi: &[f64], points: &[usize]) -> eells::Result<Grid> {
+    let two = |v: &[f64], field: &str| -> eells::Result<[f64; 2]> {
+        <[f64; 2]>::try_from(v).map_err(|_| {
+            Error::invalid(field, format!("expected 2 numbers, got {}", v.len()))
+        })
+    };
+    match kind {
+        "interval" => {
+            if lo.len() != 1 || hi.len() != 1 || points.len() != 1 {
+                return Err(Error::invalid("domain", "an interval has one axis"));
+            }
+            Grid::interval(lo[0], hi[0], points[0])
+        }
+        "rectangle" => {
+            let pts = <[usize; 2]>::try_from(points).map_err(|_| {
+                Error::invalid(
+                    "domain.points",
+                    format!("expected 2 numbers, got {}", points.len()),
+                )
+            })?;
+            Grid::rectangle(two(lo, "domain.lo")?, two(hi, "domain.hi")?, pts)
+        }
+        "circle" => {
+            if points.len() != 1 {
+                return Err(Error::invalid("domain", "a circle has one axis"));
+            }
+            Grid::circle(points[0])
+        }
+        other => Err(Error::invalid(
+            "domain.kind",
+            format!("unknown kind {other:?} (expected one of: interval, rectangle, circle)"),
+        )),
+    }
+}
+
+/// The manifold of a spec (`kind`, `dim`), with the CLI's checks of `dim`.
+fn manifold(kind: &str, dim: usize) -> eells::Result<Arc<dyn Manifold>> {
+    let with_dim = matches!(kind, "euclidean" | "sphere" | "torus");
+    if with_dim {
+        if dim == 0 {
+            return Err(Error::invalid("manifold.dim", "must be at least 1, got 0"));
+        }
+        if dim > MAX_MANIFOLD_DIM {
+            return Err(Error::invalid(
+                "manifold.dim",
+                format!("is too large ({dim}; at most {MAX_MANIFOLD_DIM})"),
+            ));
+        }
+    }
+    Ok(match kind {
+        "euclidean" => Arc::new(Euclidean::new(dim)),
+        "sphere" => Arc::new(Sphere::new(dim)),
+        "circle" => Arc::new(Circle::new()),
+        "torus" => Arc::new(Torus::new(dim)),
+        "so3" => Arc::new(SO3::new()),
+        other => {
+            return Err(Error::invalid(
+                "manifold.kind",
+                format!(
+                    "unknown kind {other:?} (expected one of: euclidean, sphere, circle, torus, so3)"
+                ),
+            ))
+        }
+    })
+}
+
+fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
+    Error::invalid(
+        path,
+        format!(
+            "unknown value {value:?} (expected one of: {})",
+            known.join(", ")
+        ),
+    )
+}
+
+/// Rows of a 2-D array as vectors.
+fn rows(a: &PyReadonlyArray2<'_, f64>) -> Vec<Vec<f64>> {
+    a.as_array().outer_iter().map(|r| r.to_vec()).collect()
+}
+
+/// `x[i, j]` for flat index `k` of an array with leading shape `shape` (`x` if scalar).
+fn indexed(name: &str, shape: &[usize], mut k: usize) -> String {
+    if shape.is_empty() {
+        return name.to_string();
+    }
+    let mut idx = vec![0; shape.len()];
+    for a in (0..shape.len()).rev() {
+        idx[a] = k % shape[a].max(1);
+        k /= shape[a].max(1);
+    }
+    let parts: Vec<String> = idx.iter().map(|i| i.to_string()).collect();
+    format!("{name}[{}]", parts.join(", "))
+}
+
+/// Check a domain spec (used by the Python constructors, so that errors appear early).
+#[pyfunction]
+fn check_domain(
+    py: Python<'_>,
+    kind: String,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    points: Vec<usize>,
+) -> PyResult<()> {
+    guarded(py, move || grid(&kind, &lo, &hi, &points).map(|_| ()))
+}
+
+/// Check a manifold spec and return (natural_dim, name).
+#[pyfunction]
+fn check_manifold(py: Python<'_>, kind: String, dim: usize) -> PyResult<(usize, String)> {
+    guarded(py, move || {
+        let m = manifold(&kind, dim)?;
+        Ok((m.natural_dim(), m.name()))
+    })
+}
+
+/// A fitted spline (the library's [`Spline`]).
+#[pyclass(module = "eells._eells", name = "FittedSpline", frozen)]
+struct FittedSpline {
+    spline: Arc<Spline>,
+}
+
+/// Fit a spline. `x` is (n, d), `y` is (n, k) in natural coordinates.
+#[pyfunction]
+#[pyo3(signature = (domain, manifold_spec, x, y, weight, energy, max_iterations, tolerance, init))]
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    py: Python<'_>,
+    domain: (String, Vec<f64>, Vec<f64>, Vec<usize>),
+    manifold_spec: (String, usize),
+    x: PyReadonlyArray2<'_, f64>,
+    y: PyReadonlyArray2<'_, f64>,
+    weight: f64,
+    energy: String,
+    max_iterations: usize,
+    tolerance: f64,
+    init: String,
+) -> PyResult<FittedSpline> {
+    let xs = rows(&x);
+    let ys = rows(&y);
+    let spline = guarded(py, move || {
+        let (kind, lo, hi, points) = domain;
+        let grid = grid(&kind, &lo, &hi, &points)?;
+        let man = manifold(&manifold_spec.0, manifold_spec.1)?;
+        let energy = match energy.as_str() {
+            "eells" => Energy::Eells,
+            "harmonic" => Energy::Harmonic,
+            other => return Err(unknown_value("energy", other, &["eells", "harmonic"])),
+        };
+        // the CLI's check_tolerance message, under the Python argument's name
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(Error::invalid(
+                "tolerance",
+                format!("must be a positive finite number, got {tolerance}"),
+            ));
+        }
+        let init = match init.as_str() {
+            "auto" => Init::Auto,
+            "free" => Init::FreeSolution,
+            "homotopy" => Init::gradual(),
+            other => return Err(unknown_value("init", other, &["auto", "free", "homotopy"])),
+        };
+        let options = SolverOptions {
+            max_iterations,
+            tolerance,
+            init,
+            ..SolverOptions::default()
+        };
+        let samples = xs.into_iter().zip(ys).map(|(x, y)| Sample { x, y });
+        Problem::with_shared(grid, man)
+            .energy(energy)
+            .weight(weight)
+            .samples(samples)
+            .options(options)
+            .fit()
+    })?;
+    Ok(FittedSpline {
+        spline: Arc::new(spline),
+    })
+}
+
+#[pymethods]
+impl FittedSpline {
+    /// Values at the points `x` ((m, d)), in natural coordinates ((m, k)). `shape` is the
+    /// caller's leading shape, used only to name a bad point (`x[2, 5]`).
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+        shape: Vec<usize>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let xs = rows(&x);
+        let spline = Arc::clone(&self.spline);
+        let k = spline.manifold().natural_dim();
+        let m = xs.len();
+        let flat = guarded(py, move || {
+            let grid = spline.grid();
+            let p = spline.manifold().ambient_dim();
+            let mut out = Vec::with_capacity(m * k);
+            let mut z = vec![0.0; p];
+            let mut q = vec![0.0; p];
+            let mut nat = vec![0.0; k];
+            for (i, x) in xs.iter().enumerate() {
+                let st = grid.locate(x, &indexed("x", &shape, i))?;
+                // π of the multilinear interpolant, as Spline::eval, without its allocations
+                z.iter_mut().for_each(|v| *v = 0.0);
+                let values = spline.grid_values();
+                for (&j, &s) in st.nodes.iter().zip(&st.weights) {
+                    for a in 0..p {
+                        z[a] += s * values[j * p + a];
+                    }
+                }
+                spline.manifold().project(&z, &mut q);
+                spline.manifold().to_natural(&q, &mut nat);
+                out.extend_from_slice(&nat);
+            }
+            Ok(out)
+        })?;
+        let a = Array2::from_shape_vec((m, k), flat)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(a.into_pyarray(py))
+    }
+
+    /// Grid values in natural coordinates, (nodes, k), first grid axis fastest.
+    fn grid_values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let spline = Arc::clone(&self.spline);
+        let k = spline.manifold().natural_dim();
+        let flat = guarded(py, move || {
+            Ok(spline
+                .grid_values_natural()
+                .into_iter()
+                .flatten()
+                .collect::<Vec<f64>>())
+        })?;
+        let n = flat.len() / k.max(1);
+        let a = Array2::from_shape_vec((n, k), flat)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(a.into_pyarray(py))
+    }
+
+    /// Node counts per grid axis.
+    #[getter]
+    fn shape(&self) -> Vec<usize> {
+        self.spline.grid().shape()
+    }
+    #[getter]
+    fn energy(&self) -> f64 {
+        self.spline.report().energy
+    }
+    #[getter]
+    fn misfit(&self) -> f64 {
+        self.spline.report().misfit
+    }
+    #[getter]
+    fn objective(&self) -> f64 {
+        self.spline.report().objective
+    }
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.spline.report().iterations
+    }
+    #[getter]
+    fn free_iterations(&self) -> usize {
+        self.spline.report().free_iterations
+    }
+    #[getter]
+    fn converged(&self) -> bool {
+        self.spline.report().converged
+    }
+    #[getter]
+    fn stop(&self) -> &'static str {
+        self.spline.report().stop.as_str()
+    }
+    #[getter]
+    fn gradient_norm(&self) -> f64 {
+        self.spline.report().gradient_norm
+    }
+}
+
+/// Panics on purpose inside the guard, for the test that no panic reaches Python.
+#[pyfunction]
+fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
+    guarded(py, || -> eells::Result<()> { panic!("deliberate test panic") })
+}
+
+#[pymodule]
+fn _eells(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("DEFAULT_WEIGHT", eells::DEFAULT_WEIGHT)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<FittedSpline>()?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add_function(wrap_pyfunction!(check_domain, m)?)?;
+    m.add_function(wrap_pyfunction!(check_manifold, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    Ok(())
+}
