@@ -130,7 +130,7 @@ def _float_array(v: Any, field: str) -> np.ndarray:
         raise ValueError(f"{field}: is not a rectangular array of numbers ({e})") from None
     if a.dtype == object or a.dtype.kind not in "biuf":
         raise TypeError(f"{field}: expected an array of numbers, got dtype {a.dtype}")
-    return np.ascontiguousarray(a, dtype=np.float64)
+    return np.asarray(a, dtype=np.float64, order="C")  # (ascontiguousarray makes 0-d 1-d)
 
 
 def _shape(shape: Tuple[int, ...]) -> str:
@@ -476,7 +476,7 @@ class Spline:
                 f"got {_shape(ya.shape)}"
             )
         # a wrong vector length is left to the library: `data[0].y: expected 3 numbers …`
-        y2 = ya.reshape(n, -1)
+        y2 = ya.reshape(n, int(np.prod(ya.shape[1:], dtype=np.int64)))
 
         self._domain = domain
         self._manifold = manifold

@@ -1,0 +1,270 @@
+"""Bad inputs: ValueError / TypeError with the CLI's `field: message` text; no panics."""
+
+import json
+import os
+import shutil
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eells
+
+S = np.sqrt(0.5)
+LINE = eells.Interval(0, 1, 11)
+
+
+def fit(domain=LINE, manifold=None, x=(0.2, 0.5), y=((1, 0, 0), (0, 1, 0)), **kw):
+    return eells.Spline(domain, manifold or eells.Sphere(2), x, y, **kw)
+
+
+# (what the Python call does, the exact message, and the CLI problem with the same mistake)
+BASE = {
+    "domain": {"kind": "interval", "lo": 0, "hi": 1, "points": 11},
+    "manifold": {"kind": "sphere", "dim": 2},
+    "data": [{"x": 0.2, "y": [1, 0, 0]}, {"x": 0.5, "y": [0, 1, 0]}],
+}
+
+
+def _with(**changes):
+    p = json.loads(json.dumps(BASE))
+    for k, v in changes.items():
+        p[k] = v
+    return p
+
+
+VALUE_ERRORS = [
+    (
+        lambda: fit(y=[[1, 0, 0], [0, 1.1, 0]]),
+        "data[1].y: is not a unit vector (norm 1.1, allowed 1 ± 0.000001)",
+        _with(data=[{"x": 0.2, "y": [1, 0, 0]}, {"x": 0.5, "y": [0, 1.1, 0]}]),
+    ),
+    (
+        lambda: fit(y=[[1, 0], [0, 1]]),
+        "data[0].y: expected 3 numbers for sphere S^2, got 2",
+        _with(data=[{"x": 0.2, "y": [1, 0]}, {"x": 0.5, "y": [0, 1]}]),
+    ),
+    (
+        lambda: fit(x=[0.2, 1.5]),
+        "data[1].x: 1.5 is outside the domain [0, 1]",
+        _with(data=[{"x": 0.2, "y": [1, 0, 0]}, {"x": 1.5, "y": [0, 1, 0]}]),
+    ),
+    (
+        lambda: fit(y=[[1, 0, 0], [0, 0, 0]]),
+        "data[1].y: is the zero vector, not a point of the sphere",
+        _with(data=[{"x": 0.2, "y": [1, 0, 0]}, {"x": 0.5, "y": [0, 0, 0]}]),
+    ),
+    (
+        lambda: eells.Interval(1, 0, 11),
+        "domain.hi: must be greater than lo (0 <= 1)",
+        _with(domain={"kind": "interval", "lo": 1, "hi": 0, "points": 11}),
+    ),
+    (
+        lambda: eells.Interval(0, 1, 1),
+        "domain.points: needs at least 2 points per axis, got 1",
+        _with(domain={"kind": "interval", "lo": 0, "hi": 1, "points": 1}),
+    ),
+    (
+        lambda: eells.Interval(0, 1, 2.5),
+        "domain.points: expected a non-negative whole number, got the number 2.5",
+        _with(domain={"kind": "interval", "lo": 0, "hi": 1, "points": 2.5}),
+    ),
+    (
+        lambda: eells.Rectangle((0, 0), (1, 1), (4, 1)),
+        "domain.points[1]: needs at least 2 points per axis, got 1",
+        _with(domain={"kind": "rectangle", "lo": [0, 0], "hi": [1, 1], "points": [4, 1]}),
+    ),
+    (
+        lambda: eells.Rectangle((0, 0, 0), (1, 1), 4),
+        "domain.lo: expected 2 numbers, got 3",
+        _with(domain={"kind": "rectangle", "lo": [0, 0, 0], "hi": [1, 1], "points": [4, 4]}),
+    ),
+    (
+        lambda: eells.Circle(2),
+        "domain.points: needs at least 3 points per axis, got 2",
+        _with(domain={"kind": "circle", "points": 2}),
+    ),
+    (
+        lambda: eells.Sphere(0),
+        "manifold.dim: must be at least 1, got 0",
+        _with(manifold={"kind": "sphere", "dim": 0}),
+    ),
+    (
+        lambda: eells.Torus(-1),
+        "manifold.dim: expected a non-negative whole number, got the number -1",
+        _with(manifold={"kind": "torus", "dim": -1}),
+    ),
+    (
+        lambda: fit(weight=-1.0),
+        "weight: must be a positive finite number, got -1",
+        _with(weight=-1.0),
+    ),
+    (
+        lambda: fit(energy="bending"),
+        'energy: unknown value "bending" (expected one of: eells, harmonic)',
+        _with(energy="bending"),
+    ),
+    (
+        lambda: fit(x=[], y=np.zeros((0, 3))),
+        "data: needs at least one data point",
+        _with(data=[]),
+    ),
+    (
+        lambda: fit(
+            manifold=eells.SO3(),
+            x=[0.5],
+            y=[np.diag([1.0, 1.0, -1.0])],
+        ),
+        "data[0].y: has determinant -1: a reflection, not a rotation",
+        _with(
+            manifold={"kind": "so3"},
+            data=[{"x": 0.5, "y": [1, 0, 0, 0, 1, 0, 0, 0, -1]}],
+        ),
+    ),
+    (
+        lambda: fit(
+            domain=eells.Rectangle((0, 0), (1, 1), 5),
+            x=[[0.5, 0.5], [0.5, -0.25]],
+        ),
+        "data[1].x[1]: -0.25 is outside the domain [0, 1]",
+        _with(
+            domain={"kind": "rectangle", "lo": [0, 0], "hi": [1, 1], "points": [5, 5]},
+            data=[{"x": [0.5, 0.5], "y": [1, 0, 0]}, {"x": [0.5, -0.25], "y": [0, 1, 0]}],
+        ),
+    ),
+]
+
+
+@pytest.mark.parametrize("call,message,_problem", VALUE_ERRORS)
+def test_value_errors_carry_the_cli_message(call, message, _problem):
+    with pytest.raises(ValueError) as e:
+        call()
+    assert str(e.value) == message
+
+
+def _cli():
+    """The CLI binary if it has been built (cargo build / cargo test), else None."""
+    if os.environ.get("EELLS_CLI"):
+        return os.environ["EELLS_CLI"]
+    root = Path(__file__).resolve().parents[2] / "target"
+    for profile in ("release", "debug"):
+        exe = root / profile / "eells"
+        if exe.is_file():
+            return str(exe)
+    return shutil.which("eells")
+
+
+@pytest.mark.skipif(_cli() is None, reason="the eells CLI binary is not built")
+@pytest.mark.parametrize("_call,message,problem", VALUE_ERRORS)
+def test_cli_prints_the_same_message(tmp_path, _call, message, problem):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(problem))
+    run = subprocess.run(
+        [_cli(), "fit", str(path), "--out", str(tmp_path / "r.json")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert run.returncode != 0
+    assert run.stderr.strip() == f"error: {message}"
+
+
+def test_tolerance_message_is_the_clis_under_the_argument_name():
+    with pytest.raises(ValueError, match=r"^tolerance: must be a positive finite number, got -1$"):
+        fit(tolerance=-1.0)
+    with pytest.raises(ValueError, match=r"^init: unknown value \"fast\""):
+        fit(init="fast")
+
+
+TYPE_ERRORS = [
+    (lambda: fit(domain=[0, 1]), "domain: expected eells.Interval"),
+    (lambda: fit(manifold="sphere"), "manifold: expected eells.Euclidean"),
+    (lambda: fit(y=[["a", "b", "c"], ["d", "e", "f"]]), "y: expected an array of numbers, got dtype <U1"),
+    (lambda: fit(x=["a", "b"]), "x: expected an array of numbers"),
+    (lambda: fit(weight="big"), 'weight: expected a number, got the string "big"'),
+    (lambda: fit(energy=2), "energy: expected a string, got the number 2"),
+    (lambda: eells.Interval("a", 1, 11), 'domain.lo: expected a number, got the string "a"'),
+    (lambda: eells.Interval(0, 1, "11"), 'domain.points: expected a non-negative whole number, got the string "11"'),
+    (lambda: eells.Sphere(None), "manifold.dim: expected a non-negative whole number, got None"),
+    (lambda: eells.Rectangle(0, 1, 4), "domain.lo: expected an array, got the number 0"),
+]
+
+
+@pytest.mark.parametrize("call,start", TYPE_ERRORS)
+def test_type_errors(call, start):
+    with pytest.raises(TypeError) as e:
+        call()
+    assert str(e.value).startswith(start), str(e.value)
+
+
+def test_shape_errors():
+    with pytest.raises(ValueError, match=r"^y: expected 2 values \(one per point of x\), got shape \(3, 3\)$"):
+        fit(y=np.eye(3))
+    with pytest.raises(ValueError, match=r"^y: expected shape \(1, 3, 3\) for rotations SO\(3\), got \(1, 9\)$"):
+        fit(manifold=eells.SO3(), x=[0.5], y=np.eye(3).reshape(1, 9))
+    with pytest.raises(ValueError, match=r"^x: expected shape \(n, 2\), got \(2,\)$"):
+        fit(domain=eells.Rectangle((0, 0), (1, 1), 5))
+    with pytest.raises(ValueError, match=r"^y: expected shape \(2,\) for circle S\^1, got \(2, 1\)$"):
+        fit(manifold=eells.CircleValues(), y=[[0.1], [0.2]])
+
+
+def test_nan_inputs():
+    with pytest.raises(ValueError, match=r"^data\[1\]\.y: component 2 is not a finite number$"):
+        fit(y=[[1, 0, 0], [0, 1, np.nan]])
+    with pytest.raises(ValueError, match=r"^data\[0\]\.x: is not a finite number$"):
+        fit(x=[np.nan, 0.5])
+    with pytest.raises(ValueError, match=r"^domain\.lo: is not a finite number$"):
+        eells.Interval(np.nan, 1, 11)
+
+
+def test_evaluation_outside_the_domain_names_the_point():
+    spline = fit()
+    with pytest.raises(ValueError, match=r"^x\[1, 0\]: 1\.5 is outside the domain \[0, 1\]$"):
+        spline([[0.1, 0.2], [1.5, 0.3]])
+    with pytest.raises(ValueError, match=r"^x: -1 is outside the domain \[0, 1\]$"):
+        spline(-1.0)
+    square = fit(domain=eells.Rectangle((0, 0), (1, 1), 5), x=[[0.2, 0.2], [0.8, 0.8]])
+    with pytest.raises(ValueError, match=r"^x\[2\]\[1\]: 2 is outside the domain \[0, 1\]$"):
+        square([[0, 0], [1, 1], [0.5, 2]])
+    with pytest.raises(ValueError, match=r"^x: expected shape \(\.\.\., 2\) for a 2-D domain, got \(3,\)$"):
+        square([0.5, 0.5, 0.5])
+
+
+def test_too_large_is_a_value_error():
+    with pytest.raises(ValueError, match=r"^domain\.points: problem too large: needs about \d+ MiB"):
+        fit(domain=eells.Rectangle((0, 0), (1, 1), 40000), x=[[0.5, 0.5]], y=[[1, 0, 0]])
+
+
+def test_no_rust_panic_reaches_python():
+    # the guard every entry point runs in: a panic becomes a RuntimeError (an Exception),
+    # not pyo3's PanicException (a BaseException that `except Exception` would miss)
+    with pytest.raises(RuntimeError, match="internal error in eells .*deliberate test panic"):
+        eells._eells._panic_for_tests()
+
+
+def test_the_gil_is_released_during_a_fit():
+    x = np.linspace(0, 1, 50)
+    y = np.stack([np.cos(3 * x), np.sin(3 * x), 0 * x], -1)
+    done = []
+
+    def work():
+        eells.Spline(eells.Rectangle((0, 0), (1, 1), 120), eells.Sphere(2),
+                     np.stack([x, x], -1), y, weight=1e4)
+        done.append(time.perf_counter())
+
+    start = time.perf_counter()
+    thread = threading.Thread(target=work)
+    thread.start()
+    ticks = []
+    while thread.is_alive():
+        ticks.append(time.perf_counter())
+        time.sleep(0.001)
+    thread.join()
+    duration = done[0] - start
+    gaps = np.diff([start] + ticks)
+    assert duration > 0.2, "the fit was too quick to tell"
+    # with the GIL held for the whole fit, this thread would stall for about `duration`
+    assert gaps.max() < 0.5 * duration, (gaps.max(), duration)
