@@ -413,6 +413,11 @@ class Spline:
     The fit runs with the GIL released, so several fits can run in threads.
     """
 
+    _domain: Domain
+    _manifold: Manifold
+    _weight: float
+    _fitted: _eells.FittedSpline
+
     def __init__(
         self,
         domain: Domain,

@@ -116,3 +116,9 @@ def test_value_shapes_and_names():
     assert eells.Euclidean(4).name == "euclidean R^4"
     assert eells.DEFAULT_WEIGHT == 1000.0
     assert eells.Rectangle((0, 0), (1, 1), 5).points == (5, 5)
+
+
+def test_docstring_examples():
+    import doctest
+
+    assert doctest.testmod(eells).failed == 0

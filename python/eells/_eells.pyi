@@ -1,0 +1,58 @@
+"""Type stubs of the compiled core ``eells._eells`` (use the wrappers in ``eells`` instead)."""
+
+from typing import List, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+DEFAULT_WEIGHT: float
+__version__: str
+
+DomainSpec = Tuple[str, List[float], List[float], List[int]]
+ManifoldSpec = Tuple[str, int]
+
+class FittedSpline:
+    """A fitted spline; values in natural coordinates, one row per point."""
+
+    def eval(self, x: npt.NDArray[np.float64], shape: List[int]) -> npt.NDArray[np.float64]:
+        """Values at the rows of ``x`` ((m, d) → (m, k)); ``shape`` names bad points."""
+    def grid_values(self) -> npt.NDArray[np.float64]:
+        """(nodes, k), first grid axis fastest."""
+    @property
+    def shape(self) -> List[int]: ...
+    @property
+    def energy(self) -> float: ...
+    @property
+    def misfit(self) -> float: ...
+    @property
+    def objective(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def free_iterations(self) -> int: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def stop(self) -> str: ...
+    @property
+    def gradient_norm(self) -> float: ...
+
+def fit(
+    domain: DomainSpec,
+    manifold_spec: ManifoldSpec,
+    x: npt.NDArray[np.float64],
+    y: npt.NDArray[np.float64],
+    weight: float,
+    energy: str,
+    max_iterations: int,
+    tolerance: float,
+    init: str,
+) -> FittedSpline:
+    """Fit (GIL released). Raises ValueError with the library's ``field: message``."""
+
+def check_domain(kind: str, lo: List[float], hi: List[float], points: List[int]) -> None: ...
+def check_manifold(kind: str, dim: int) -> Tuple[int, str]:
+    """(natural_dim, name) of a valid manifold spec."""
+
+def _panic_for_tests() -> None:
+    """Panics inside the guard: raises RuntimeError."""
