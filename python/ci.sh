@@ -22,6 +22,7 @@ step() { printf '\n== %s (%ss)\n' "$1" "$SECONDS"; }
 step "venv $venv"
 "$python" -m venv "$venv"
 py="$venv/bin/python"
+export PATH="$venv/bin:$PATH"  # maturin's build hook runs `maturin` from PATH
 "$py" -m pip install --quiet --disable-pip-version-check "maturin>=1.5,<2" numpy scipy pytest
 
 step "pip install ./python (maturin, release)"

@@ -53,9 +53,8 @@ fn guarded<T: Send>(py: Python<'_>, f: impl FnOnce() -> eells::Result<T> + Send)
 /// The grid of a domain spec (`kind`, per-axis `lo`, `hi`, `points`), with the library's checks.
 fn grid(kind: &str, lo: &[f64], hi: &[f64], points: &[usize]) -> eells::Result<Grid> {
     let two = |v: &[f64], field: &str| -> eells::Result<[f64; 2]> {
-        <[f64; 2]>::try_from(v).map_err(|_| {
-            Error::invalid(field, format!("expected 2 numbers, got {}", v.len()))
-        })
+        <[f64; 2]>::try_from(v)
+            .map_err(|_| Error::invalid(field, format!("expected 2 numbers, got {}", v.len())))
     };
     match kind {
         "interval" => {
@@ -79,10 +78,7 @@ fn grid(kind: &str, lo: &[f64], hi: &[f64], points: &[usize]) -> eells::Result<G
             }
             Grid::circle(points[0])
         }
-        other => Err(Error::invalid(
-            "domain.kind",
-            format!("unknown kind {other:?} (expected one of: interval, rectangle, circle)"),
-        )),
+        other => Err(unknown_kind("domain.kind", other, &DOMAIN_KINDS)),
     }
 }
 
@@ -106,15 +102,22 @@ fn manifold(kind: &str, dim: usize) -> eells::Result<Arc<dyn Manifold>> {
         "circle" => Arc::new(Circle::new()),
         "torus" => Arc::new(Torus::new(dim)),
         "so3" => Arc::new(SO3::new()),
-        other => {
-            return Err(Error::invalid(
-                "manifold.kind",
-                format!(
-                    "unknown kind {other:?} (expected one of: euclidean, sphere, circle, torus, so3)"
-                ),
-            ))
-        }
+        other => return Err(unknown_kind("manifold.kind", other, &MANIFOLD_KINDS)),
     })
+}
+
+/// The CLI's kinds, in the order its messages list them.
+const DOMAIN_KINDS: [&str; 3] = ["interval", "rectangle", "circle"];
+const MANIFOLD_KINDS: [&str; 5] = ["euclidean", "sphere", "circle", "torus", "so3"];
+
+fn unknown_kind(path: &str, kind: &str, kinds: &[&str]) -> Error {
+    Error::invalid(
+        path,
+        format!(
+            "unknown kind {kind:?} (expected one of: {})",
+            kinds.join(", ")
+        ),
+    )
 }
 
 fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
@@ -333,7 +336,9 @@ impl FittedSpline {
 /// Panics on purpose inside the guard, for the test that no panic reaches Python.
 #[pyfunction]
 fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
-    guarded(py, || -> eells::Result<()> { panic!("deliberate test panic") })
+    guarded(py, || -> eells::Result<()> {
+        panic!("deliberate test panic")
+    })
 }
 
 #[pymodule]
