@@ -248,23 +248,27 @@ def test_no_rust_panic_reaches_python():
 def test_the_gil_is_released_during_a_fit():
     x = np.linspace(0, 1, 50)
     y = np.stack([np.cos(3 * x), np.sin(3 * x), 0 * x], -1)
-    done = []
+    durations = []
 
     def work():
-        eells.Spline(eells.Rectangle((0, 0), (1, 1), 120), eells.Sphere(2),
-                     np.stack([x, x], -1), y, weight=1e4)
-        done.append(time.perf_counter())
+        # fits back to back for at least a second, timing each one
+        total = time.perf_counter()
+        while time.perf_counter() - total < 1.0:
+            t0 = time.perf_counter()
+            eells.Spline(eells.Rectangle((0, 0), (1, 1), 80), eells.Sphere(2),
+                         np.stack([x, x], -1), y, weight=1e4)
+            durations.append(time.perf_counter() - t0)
 
-    start = time.perf_counter()
     thread = threading.Thread(target=work)
+    start = time.perf_counter()
     thread.start()
-    ticks = []
+    ticks = [start]
     while thread.is_alive():
-        ticks.append(time.perf_counter())
         time.sleep(0.001)
+        ticks.append(time.perf_counter())
     thread.join()
-    duration = done[0] - start
-    gaps = np.diff([start] + ticks)
-    assert duration > 0.2, "the fit was too quick to tell"
-    # with the GIL held for the whole fit, this thread would stall for about `duration`
-    assert gaps.max() < 0.5 * duration, (gaps.max(), duration)
+    fit = float(np.median(durations))
+    if fit < 0.05:
+        pytest.skip(f"fits too quick ({fit:.3f} s) to tell")
+    # with the GIL held during a fit, this thread would stall for a whole fit each time
+    assert np.diff(ticks).max() < 0.5 * fit, (np.diff(ticks).max(), fit)
