@@ -5,6 +5,7 @@
 
 mod commands;
 mod figure2;
+mod ik_figures;
 mod problem_file;
 #[allow(dead_code)]
 mod render;
@@ -37,6 +38,8 @@ enum Command {
         #[arg(long, default_value = "eells-demo")]
         out: PathBuf,
     },
+    /// Learn postures of a planar arm and track a tip path (Sec. 4.2, Fig. 3).
+    Ik(commands::ik::IkArgs),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Fit(args) => commands::fit::run(args),
         Command::Demo { out } => commands::demo::run(out),
+        Command::Ik(args) => commands::ik::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -106,7 +110,8 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, demo; see eells --help)".into()
+            "command line: missing subcommand (expected one of: fit, demo, ik; see eells --help)"
+                .into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {
             let value = value.unwrap_or_default();

@@ -42,6 +42,7 @@ pub mod energy;
 pub mod error;
 pub mod manifold;
 pub mod problem;
+pub mod robotics;
 pub mod solver;
 
 pub use domain::Grid;

@@ -2,6 +2,7 @@
 
 pub mod demo;
 pub mod fit;
+pub mod ik;
 
 use std::fmt;
 

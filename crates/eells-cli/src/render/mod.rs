@@ -4,6 +4,7 @@
 //! public-domain 8×8 bitmap glyphs embedded in the `font8x8` crate, so no
 //! system font, fontconfig or freetype is ever needed.
 
+pub mod plot2d;
 pub mod sphere;
 
 use font8x8::UnicodeFonts;

@@ -1,0 +1,467 @@
+//! `eells ik --out DIR [--trajectory FILE.csv] [--postures FILE.csv] [--links L1,L2,…]`:
+//! learning task-space tracking, Sec. 4.2 and Fig. 3 of the paper.
+//!
+//! Fits the posture model q_pred (Eells spline into the torus) and, for comparison, a
+//! thin-plate spline on the raw angles; follows the desired tip path with the posture
+//! controller of eq. (8) and with resolved motion rate control; writes `DIR/report.json`
+//! and the figures `fig3d.png`, `fig3e.png`, `fig3fg.png`, `fig3h.png`.
+//!
+//! CSV files: comma-separated numbers, one record per line; empty lines and lines starting
+//! with `#` are skipped, and a first line that is not numeric is taken as a header. Errors
+//! name the file and its 1-based line number: `error: path.csv: row 7: …`.
+//!
+//! Nothing is written unless everything succeeded (all figures are rendered in memory first).
+
+use std::path::{Path, PathBuf};
+
+use eells::robotics::control::{self, Controller, PostureGains, RmrcGains, Run};
+use eells::robotics::posture::{self, AngleSpace, PostureExample, PostureModel, PostureOptions};
+use eells::robotics::{torus_distance, PlanarChain};
+use serde_json::{json, Value};
+
+use super::CliError;
+use crate::ik_figures;
+
+/// Steps of the default path.
+pub const DEFAULT_STEPS: usize = 400;
+
+/// Arguments of `eells ik`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct IkArgs {
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Desired tip path: CSV rows `x,y`, one per time step (default: the 400-step arc of
+    /// Fig. 3e from the right of the base over the top to the left).
+    #[arg(long, value_name = "FILE.csv")]
+    pub trajectory: Option<PathBuf>,
+    /// Training postures: CSV rows `x,y,q1,…,qn` (radians; default: the 15 of Fig. 3c).
+    #[arg(long, value_name = "FILE.csv")]
+    pub postures: Option<PathBuf>,
+    /// Link lengths of your own planar arm, comma separated (default: the planar PA-10,
+    /// 0.45,0.35,0.2 with the elbow limited to ±2.5 rad). A custom arm has no joint limits.
+    #[arg(long, value_name = "L1,L2,...", value_delimiter = ',', num_args = 1..)]
+    pub links: Option<Vec<f64>>,
+    /// Feedback gain κ of both controllers (per step, in (0, 1]).
+    #[arg(long, value_name = "K", allow_negative_numbers = true, default_value_t = PostureGains::default().kappa)]
+    pub kappa: f64,
+    /// λ1 of eq. (7): weight of small steps.
+    #[arg(long, value_name = "L", allow_negative_numbers = true, default_value_t = PostureGains::default().lambda1)]
+    pub lambda1: f64,
+    /// λ2 of eq. (7): weight of the distance to q_pred.
+    #[arg(long, value_name = "L", allow_negative_numbers = true, default_value_t = PostureGains::default().lambda2)]
+    pub lambda2: f64,
+    /// Longest pull towards q_pred per step (radians).
+    #[arg(long, value_name = "RAD", allow_negative_numbers = true, default_value_t = PostureGains::default().max_pull)]
+    pub max_pull: f64,
+}
+
+/// Everything computed by `eells ik`.
+pub struct Outcome {
+    /// The arm.
+    pub arm: PlanarChain,
+    /// q_pred (torus).
+    pub model: PostureModel,
+    /// The raw-angle thin-plate spline.
+    pub raw: PostureModel,
+    /// The posture controller's run.
+    pub posture: Run,
+    /// The RMRC run.
+    pub rmrc: Run,
+    /// The report.
+    pub report: Value,
+}
+
+/// Run `eells ik`.
+pub fn run(args: &IkArgs) -> Result<(), CliError> {
+    let arm = match &args.links {
+        None => PlanarChain::pa10_planar(),
+        Some(l) => PlanarChain::new(l.clone()).map_err(|e| cli_field(e, "--links"))?,
+    };
+    let options = PostureOptions::for_chain(&arm);
+    let examples = match &args.postures {
+        None => posture::training_postures(&arm),
+        Some(p) => read_postures(p, &arm, &options)?,
+    };
+    let (path, source) = match &args.trajectory {
+        None => (
+            control::default_path(&arm, DEFAULT_STEPS),
+            "default".to_string(),
+        ),
+        Some(p) => (read_trajectory(p, &arm, &options)?, p.display().to_string()),
+    };
+    let gains = PostureGains {
+        kappa: args.kappa,
+        lambda1: args.lambda1,
+        lambda2: args.lambda2,
+        max_pull: args.max_pull,
+    };
+    for (flag, v, ok) in [
+        (
+            "--kappa",
+            gains.kappa,
+            gains.kappa > 0.0 && gains.kappa <= 1.0,
+        ),
+        ("--lambda1", gains.lambda1, gains.lambda1 >= 0.0),
+        ("--lambda2", gains.lambda2, gains.lambda2 >= 0.0),
+        ("--max-pull", gains.max_pull, gains.max_pull > 0.0),
+    ] {
+        if !(v.is_finite() && ok) {
+            let want = if flag == "--kappa" {
+                "in (0, 1]"
+            } else if flag == "--max-pull" {
+                "positive"
+            } else {
+                "non-negative"
+            };
+            return Err(CliError::new(flag, format!("must be {want}, got {v}")));
+        }
+    }
+    let outcome = compute(arm, &examples, &options, &path, &source, gains)?;
+
+    // render everything before writing anything
+    let figures = ik_figures::render_all(&outcome).map_err(|e| CliError::new("figures", e))?;
+    let out_name = args.out.display().to_string();
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError::new(&out_name, format!("cannot create directory: {e}")))?;
+    let report = serde_json::to_string_pretty(&outcome.report).expect("report serialises");
+    let json_path = args.out.join("report.json");
+    std::fs::write(&json_path, report + "\n")
+        .map_err(|e| CliError::new(json_path.display(), format!("cannot write: {e}")))?;
+    for (name, png) in &figures {
+        let p = args.out.join(name);
+        std::fs::write(&p, png)
+            .map_err(|e| CliError::new(p.display(), format!("cannot write: {e}")))?;
+    }
+    let r = &outcome.report["controllers"];
+    println!(
+        "posture controller (eq. 8): RMS tracking error {:.2e}, mean distance to q_pred {:.3} rad",
+        r["posture"]["rms_tracking_error"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        r["posture"]["distance_to_q_pred"]["mean"]
+            .as_f64()
+            .unwrap_or(f64::NAN)
+    );
+    println!(
+        "RMRC with null-space pull:  RMS tracking error {:.2e}, mean distance to q_pred {:.3} rad",
+        r["rmrc"]["rms_tracking_error"].as_f64().unwrap_or(f64::NAN),
+        r["rmrc"]["distance_to_q_pred"]["mean"]
+            .as_f64()
+            .unwrap_or(f64::NAN)
+    );
+    println!(
+        "wrote {} and {}",
+        json_path.display(),
+        figures
+            .iter()
+            .map(|(n, _)| n.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(())
+}
+
+fn cli_field(e: eells::Error, flag: &str) -> CliError {
+    match e {
+        eells::Error::Invalid { field, message } => {
+            let field = field.replacen("links", flag, 1);
+            CliError::new(field, message)
+        }
+        other => other.into(),
+    }
+}
+
+/// Fit both splines, run both controllers, measure.
+pub fn compute(
+    arm: PlanarChain,
+    examples: &[PostureExample],
+    options: &PostureOptions,
+    path: &[[f64; 2]],
+    source: &str,
+    gains: PostureGains,
+) -> Result<Outcome, CliError> {
+    let model = PostureModel::fit(&arm, examples, options)?;
+    let raw = PostureModel::fit_in(&arm, examples, options, AngleSpace::Raw)?;
+    let q0 = control::reach(&arm, &model.predict(path[0])?, path[0])?;
+    let rmrc_gains = RmrcGains {
+        kappa: gains.kappa,
+        ..RmrcGains::with_rest(q0.clone())
+    };
+    let posture_run = control::simulate(
+        &arm,
+        &Controller::Posture {
+            model: &model,
+            gains,
+        },
+        path,
+        &q0,
+    )?;
+    let rmrc_run = control::simulate(&arm, &Controller::Rmrc(rmrc_gains.clone()), path, &q0)?;
+
+    let training_error = examples
+        .iter()
+        .map(|e| Ok(torus_distance(&model.predict(e.x)?, &e.q)))
+        .collect::<Result<Vec<_>, eells::Error>>()?
+        .into_iter()
+        .fold(0.0, f64::max);
+    let sr = model.spline().report();
+    let (lo, hi) = model.domain();
+    let first_joint_gap = path
+        .iter()
+        .map(|&x| {
+            let (a, b) = (model.predict(x)?, raw.predict(x)?);
+            Ok(torus_distance(&a[..1], &b[..1]))
+        })
+        .collect::<Result<Vec<_>, eells::Error>>()?
+        .into_iter()
+        .fold(0.0, f64::max);
+    let tip_error = |m: &PostureModel| -> Result<f64, eells::Error> {
+        let mut worst = 0.0f64;
+        for &x in path {
+            let t = arm.forward(&m.predict(x)?);
+            worst = worst.max((t[0] - x[0]).hypot(t[1] - x[1]));
+        }
+        Ok(worst)
+    };
+    let report = json!({
+        "arm": {
+            "links": arm.links(),
+            "joint_limits_rad": arm.limits().iter().map(|l| match l {
+                None => Value::Null,
+                Some((a, b)) => json!([a, b]),
+            }).collect::<Vec<_>>(),
+        },
+        "posture_model": {
+            "manifold": format!("torus (S^1)^{}", arm.joints()),
+            "domain": { "lo": lo, "hi": hi },
+            "nodes": options.nodes,
+            "weight": options.weight,
+            "examples": examples.len(),
+            "max_training_posture_error_rad": training_error,
+            "solver_iterations": sr.iterations,
+            "converged": sr.converged,
+        },
+        "path": { "source": source, "steps": path.len() },
+        "controllers": {
+            "posture": controller_report(&posture_run, &model, &arm, json!({
+                "law": "eq. (8): (J^T J + (lambda1 + lambda2) I) dq = J^T (dx_d + kappa (x_d - x)) + lambda2 D, D = log_q q_pred(x_d) shortened to max_pull",
+                "kappa": gains.kappa, "lambda1": gains.lambda1, "lambda2": gains.lambda2, "max_pull_rad": gains.max_pull,
+            }))?,
+            "rmrc": controller_report(&rmrc_run, &model, &arm, json!({
+                "law": "dq = J+ (dx_d + kappa (x_d - x)) + alpha (I - J+ J) log_q q_rest, J+ = J^T (J J^T + mu2 I)^-1, q_rest = start posture",
+                "kappa": rmrc_gains.kappa, "alpha": rmrc_gains.null_gain, "mu2": rmrc_gains.damping,
+            }))?,
+        },
+        "raw_angle_spline": {
+            "description": "thin-plate spline on raw angles (euclidean R^n), same data, grid and weight",
+            "max_first_joint_gap_to_eells_along_path_rad": first_joint_gap,
+            "max_tip_error_of_q_pred_along_path": {
+                "eells": tip_error(&model)?,
+                "raw_angles": tip_error(&raw)?,
+            },
+        },
+    });
+    Ok(Outcome {
+        arm,
+        model,
+        raw,
+        posture: posture_run,
+        rmrc: rmrc_run,
+        report,
+    })
+}
+
+/// Range [min, max] of joint `j` over the examples on the same side (sign of x) as `x`.
+pub fn training_band(model: &PostureModel, x: [f64; 2], j: usize) -> Option<(f64, f64)> {
+    let side = x[0] > 0.0;
+    model
+        .examples()
+        .iter()
+        .filter(|e| (e.x[0] > 0.0) == side)
+        .map(|e| eells::robotics::wrap(e.q[j]))
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((a, b)) => Some((f64::min(a, v), f64::max(b, v))),
+        })
+}
+
+fn stats(v: &[f64]) -> Value {
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    let max = v.iter().cloned().fold(0.0, f64::max);
+    json!({ "mean": mean, "max": max })
+}
+
+fn controller_report(
+    run: &Run,
+    model: &PostureModel,
+    arm: &PlanarChain,
+    settings: Value,
+) -> Result<Value, CliError> {
+    let errors = run.tracking_errors();
+    // fraction of steps with every joint after the first inside the training band of its side
+    let n = arm.joints();
+    let inside = run
+        .q
+        .iter()
+        .zip(&run.desired)
+        .filter(|(q, &x)| {
+            (1..n).all(|j| {
+                training_band(model, x, j)
+                    .map(|(a, b)| q[j] >= a - 1e-9 && q[j] <= b + 1e-9)
+                    .unwrap_or(false)
+            })
+        })
+        .count() as f64
+        / run.q.len() as f64;
+    let limits = run
+        .limit_violations(arm)
+        .into_iter()
+        .enumerate()
+        .filter(|(j, _)| arm.limits()[*j].is_some())
+        .map(|(j, (steps, excess))| json!({ "joint": j + 1, "steps": steps, "max_excess_rad": excess }))
+        .collect::<Vec<_>>();
+    Ok(json!({
+        "settings": settings,
+        "rms_tracking_error": run.rms_tracking_error(),
+        "max_tracking_error": errors.iter().cloned().fold(0.0, f64::max),
+        "distance_to_q_pred": stats(&run.distances_to_prediction(model)?),
+        "distance_to_nearest_training_posture": stats(&run.distances_to_examples(model)),
+        "fraction_of_steps_inside_training_bands": inside,
+        "joint_limit_violations": limits,
+    }))
+}
+
+/// Records of a CSV file: (line number, fields), header and comments skipped.
+fn read_csv(path: &Path) -> Result<Vec<(usize, Vec<String>)>, CliError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
+    let mut rows = Vec::new();
+    let mut first = true;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
+        let numeric = fields.iter().all(|f| f.parse::<f64>().is_ok());
+        if first && !numeric && fields.iter().all(|f| f.parse::<f64>().is_err()) {
+            first = false;
+            continue; // header
+        }
+        first = false;
+        rows.push((i + 1, fields));
+    }
+    if rows.is_empty() {
+        return Err(CliError::new(&name, "no data rows"));
+    }
+    Ok(rows)
+}
+
+fn parse_row(
+    name: &str,
+    line: usize,
+    fields: &[String],
+    columns: &[String],
+) -> Result<Vec<f64>, CliError> {
+    let at = format!("{name}: row {line}");
+    if fields.len() != columns.len() {
+        return Err(CliError::new(
+            &at,
+            format!(
+                "expected {} columns ({}), got {}",
+                columns.len(),
+                columns.join(", "),
+                fields.len()
+            ),
+        ));
+    }
+    fields
+        .iter()
+        .zip(columns)
+        .map(|(f, c)| match f.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(CliError::new(
+                format!("{at}: column {c}"),
+                format!("{f:?} is not a finite number"),
+            )),
+        })
+        .collect()
+}
+
+fn check_position(
+    at: &str,
+    p: [f64; 2],
+    arm: &PlanarChain,
+    options: &PostureOptions,
+) -> Result<(), CliError> {
+    if p[0] < options.lo[0] || p[0] > options.hi[0] || p[1] < options.lo[1] || p[1] > options.hi[1]
+    {
+        return Err(CliError::new(
+            at,
+            format!(
+                "({}, {}) is outside the task-space rectangle [{}, {}] x [{}, {}]",
+                p[0], p[1], options.lo[0], options.hi[0], options.lo[1], options.hi[1]
+            ),
+        ));
+    }
+    if !arm.reachable(p) {
+        return Err(CliError::new(
+            at,
+            format!(
+                "({}, {}) is out of reach (distance {:.4} from the base, reach {})",
+                p[0],
+                p[1],
+                p[0].hypot(p[1]),
+                arm.reach()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Read a desired path: rows `x,y`, at least two, every point reachable.
+pub fn read_trajectory(
+    path: &Path,
+    arm: &PlanarChain,
+    options: &PostureOptions,
+) -> Result<Vec<[f64; 2]>, CliError> {
+    let name = path.display().to_string();
+    let columns = ["x".to_string(), "y".to_string()];
+    let rows = read_csv(path)?;
+    if rows.len() < 2 {
+        return Err(CliError::new(&name, "needs at least two rows (x, y)"));
+    }
+    rows.iter()
+        .map(|(line, fields)| {
+            let v = parse_row(&name, *line, fields, &columns)?;
+            let p = [v[0], v[1]];
+            check_position(&format!("{name}: row {line}"), p, arm, options)?;
+            Ok(p)
+        })
+        .collect()
+}
+
+/// Read training postures: rows `x,y,q1,…,qn`.
+pub fn read_postures(
+    path: &Path,
+    arm: &PlanarChain,
+    options: &PostureOptions,
+) -> Result<Vec<PostureExample>, CliError> {
+    let name = path.display().to_string();
+    let mut columns = vec!["x".to_string(), "y".to_string()];
+    columns.extend((1..=arm.joints()).map(|j| format!("q{j}")));
+    read_csv(path)?
+        .iter()
+        .map(|(line, fields)| {
+            let v = parse_row(&name, *line, fields, &columns)?;
+            let x = [v[0], v[1]];
+            check_position(&format!("{name}: row {line}"), x, arm, options)?;
+            Ok(PostureExample {
+                x,
+                q: v[2..].to_vec(),
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,90 @@
+//! `eells ik`: invalid CSV input ends in one row-naming `error:` line, exit status 2 and no
+//! output; a valid run writes the report and the four figures.
+
+use std::process::{Command, Output};
+
+fn ik(dir: &std::path::Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_eells"))
+        .arg("ik")
+        .arg("--out")
+        .arg(dir.join("out"))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+/// Write `csv` as traj.csv, run `eells ik --trajectory`, expect failure; the stderr line.
+fn fails(csv: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("traj.csv");
+    std::fs::write(&path, csv).unwrap();
+    let out = ik(dir.path(), &["--trajectory", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    assert!(out.stdout.is_empty(), "partial stdout: {out:?}");
+    assert!(
+        !dir.path().join("out").exists(),
+        "output directory was created"
+    );
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err:?}");
+    err.trim_end()
+        .replace(path.to_str().unwrap(), "traj.csv")
+        .to_string()
+}
+
+#[test]
+fn bad_trajectory_rows_are_named() {
+    assert_eq!(
+        fails("x,y\n0.5,0.2\n0.4,abc\n"),
+        "error: traj.csv: row 3: column y: \"abc\" is not a finite number"
+    );
+    assert_eq!(
+        fails("0.5,0.2\n# comment\n0.4\n"),
+        "error: traj.csv: row 3: expected 2 columns (x, y), got 1"
+    );
+    assert_eq!(
+        fails("x,y\n0.5,0.2\n0.4,0.3\n0.9,0.9\n"),
+        "error: traj.csv: row 4: (0.9, 0.9) is out of reach (distance 1.2728 from the base, reach 1)"
+    );
+    assert_eq!(
+        fails("x,y\n0.5,0.2\n5,0\n"),
+        "error: traj.csv: row 3: (5, 0) is outside the task-space rectangle [-1.1, 1.1] x [-1.1, 1.1]"
+    );
+    assert_eq!(
+        fails("x,y\n0.5,inf\n"),
+        "error: traj.csv: row 2: column y: \"inf\" is not a finite number"
+    );
+    assert_eq!(
+        fails("x,y\n0.5,0.2\n"),
+        "error: traj.csv: needs at least two rows (x, y)"
+    );
+    assert_eq!(fails("x,y\n\n"), "error: traj.csv: no data rows");
+}
+
+#[test]
+fn missing_files_and_bad_links_are_one_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = ik(dir.path(), &["--trajectory", "/nonexistent/t.csv"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.starts_with("error: /nonexistent/t.csv: cannot read:"),
+        "{err}"
+    );
+    let out = ik(dir.path(), &["--links", "0.5,-1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8(out.stderr).unwrap(),
+        "error: --links[1]: must be a positive finite length, got -1\n"
+    );
+    let p = dir.path().join("p.csv");
+    std::fs::write(&p, "x,y,q1,q2,q3\n0.5,0.2,1,2\n").unwrap();
+    let out = ik(dir.path(), &["--postures", p.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.ends_with(": row 2: expected 5 columns (x, y, q1, q2, q3), got 4\n"),
+        "{err}"
+    );
+    assert!(!dir.path().join("out").exists());
+}
