@@ -250,10 +250,9 @@ fn fig3e(o: &Outcome) -> Canvas {
         ax2.left,
         ax2.top + ax2.height + 38.0,
         &format!(
-            "RMS: RMRC {:.2e}, posture {:.2e} (reach {})",
+            "RMS: RMRC {:.1e}, posture {:.1e}",
             o.rmrc.rms_tracking_error(),
             o.posture.rms_tracking_error(),
-            o.arm.reach()
         ),
         1,
         colours::BLACK,
@@ -281,8 +280,11 @@ fn natural(o: &Outcome, q: &[f64], x: [f64; 2]) -> bool {
     })
 }
 
+/// Colour of postures outside the training bands (the paper's red boxes).
+const OUTSIDE: Rgb<u8> = Rgb([150, 40, 170]);
+
 /// Fig. 3f/g: arm postures along the path, RMRC and posture controller; postures whose
-/// middle/outer angles leave the training range of their side are drawn in red.
+/// middle/outer angles leave the training range of their side are drawn in purple.
 fn fig3fg(o: &Outcome) -> Canvas {
     let size = 380.0;
     let mut c = Canvas::new(880, 510);
@@ -326,7 +328,7 @@ fn fig3fg(o: &Outcome) -> Canvas {
             if !ok {
                 unnatural += 1;
             }
-            let colour = if ok { col } else { colours::RED };
+            let colour = if ok { col } else { OUTSIDE };
             let px: Vec<(f64, f64)> = pts.iter().map(|p| ax.px(p[0], p[1])).collect();
             c.polyline(&px, 2.2, colour);
             for p in &px[1..px.len() - 1] {
@@ -340,7 +342,7 @@ fn fig3fg(o: &Outcome) -> Canvas {
             ax.left,
             ax.top + ax.height + 38.0,
             &format!(
-                "{}/{} postures outside training bands (red)",
+                "{}/{} postures outside training bands (purple)",
                 unnatural,
                 ks.len()
             ),

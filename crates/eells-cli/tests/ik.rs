@@ -51,7 +51,7 @@ fn bad_trajectory_rows_are_named() {
         "error: traj.csv: row 3: (5, 0) is outside the task-space rectangle [-1.1, 1.1] x [-1.1, 1.1]"
     );
     assert_eq!(
-        fails("x,y\n0.5,inf\n"),
+        fails("x,y\n0.5,inf\n0.1,0.2\n"),
         "error: traj.csv: row 2: column y: \"inf\" is not a finite number"
     );
     assert_eq!(
