@@ -77,6 +77,12 @@ fn missing_files_and_bad_links_are_one_line_errors() {
         String::from_utf8(out.stderr).unwrap(),
         "error: --links[1]: must be a positive finite length, got -1\n"
     );
+    let out = ik(dir.path(), &["--links", "1,0.05"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8(out.stderr).unwrap(),
+        "error: --links: only 0 of the 15 default training postures exist for this arm; give --postures\n"
+    );
     let p = dir.path().join("p.csv");
     std::fs::write(&p, "x,y,q1,q2,q3\n0.5,0.2,1,2\n").unwrap();
     let out = ik(dir.path(), &["--postures", p.to_str().unwrap()]);

@@ -120,7 +120,7 @@ fn raw_angle_spline_fails_the_pi_transition() {
         "first-joint gap {gap:.3} rad; max tip error of q_pred: eells {e_eells:.3}, raw {e_raw:.3}"
     );
     // measured: gap 3.1 rad (the raw spline points the first link the opposite way where the
-    // data pass through ±π), tip errors 0.40 (Eells) and 1.39 (raw) for reach 1
+    // data pass through ±π), tip errors 0.09 (Eells) and 1.76 (raw) for reach 1
     assert!(gap > 2.5, "raw spline too close to the Eells spline: {gap}");
     assert!(e_raw > 2.0 * e_eells, "raw {e_raw} vs eells {e_eells}");
 }

@@ -80,14 +80,32 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
     };
     let options = PostureOptions::for_chain(&arm);
     let examples = match &args.postures {
-        None => posture::training_postures(&arm),
+        None => {
+            let ex = posture::training_postures(&arm);
+            if ex.len() < 3 {
+                return Err(CliError::new(
+                    "--links",
+                    format!(
+                        "only {} of the 15 default training postures exist for this arm; give --postures",
+                        ex.len()
+                    ),
+                ));
+            }
+            ex
+        }
         Some(p) => read_postures(p, &arm, &options)?,
     };
     let (path, source) = match &args.trajectory {
-        None => (
-            control::default_path(&arm, DEFAULT_STEPS),
-            "default".to_string(),
-        ),
+        None => {
+            let path = control::default_path(&arm, DEFAULT_STEPS);
+            if let Some(k) = path.iter().position(|&p| !arm.reachable(p)) {
+                return Err(CliError::new(
+                    "--links",
+                    format!("the default path leaves this arm's workspace at step {k}; give --trajectory"),
+                ));
+            }
+            (path, "default".to_string())
+        }
         Some(p) => (read_trajectory(p, &arm, &options)?, p.display().to_string()),
     };
     let gains = PostureGains {

@@ -50,7 +50,7 @@ pub struct PostureOptions {
 /// by 1/reach² for other chains, since C scales like 1/L² on rectangles). The examples of
 /// Fig. 3c conflict strongly at x = 0 (bent right next to bent left); with this weight the
 /// fitted spline reproduces every one of the 15 training postures within 0.05 rad (geodesic
-/// distance on (S¹)³; measured 0.02–0.03 rad, see the test
+/// distance on (S¹)³; measured 0.014 rad, see the test
 /// `spline_reproduces_training_postures`), while staying smooth between them.
 pub const POSTURE_WEIGHT: f64 = 1e4;
 
@@ -217,7 +217,8 @@ pub fn bent_posture(chain: &PlanarChain, p: [f64; 2], right: bool) -> Option<Vec
 
 /// The 15 training postures of Fig. 3c: positions on three rings around the base (radii
 /// 0.35, 0.6 and 0.85 of the reach), each posture bent to the right (positive joint angles)
-/// when right of the base (x > 0), to the left (negative) otherwise.
+/// when right of the base (x > 0), to the left (negative) otherwise. For other chains, sites
+/// that [`bent_posture`] cannot reach are left out (all 15 exist for the planar PA-10).
 pub fn training_postures(chain: &PlanarChain) -> Vec<PostureExample> {
     let reach = chain.reach();
     // (radius / reach, polar angle in degrees); no position at x = 0
@@ -240,12 +241,10 @@ pub fn training_postures(chain: &PlanarChain) -> Vec<PostureExample> {
     ];
     sites
         .iter()
-        .map(|&(r, deg)| {
+        .filter_map(|&(r, deg)| {
             let a = deg * PI / 180.0;
             let x = [r * reach * a.cos(), r * reach * a.sin()];
-            let q = bent_posture(chain, x, x[0] > 0.0)
-                .expect("training sites lie inside the bendable workspace");
-            PostureExample { x, q }
+            bent_posture(chain, x, x[0] > 0.0).map(|q| PostureExample { x, q })
         })
         .collect()
 }
