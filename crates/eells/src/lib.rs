@@ -33,7 +33,9 @@
 //!
 //! The pieces: [`domain`] (grids), [`manifold`] (the output manifolds and their three
 //! operations of Sec. 3.3), [`energy`] (the discrete energies), [`solver`] (Algorithm 1 with
-//! an exact Riemannian Newton step), [`problem`] (the user-facing [`Problem`] → [`Spline`]).
+//! an exact Riemannian Newton step), [`problem`] (the user-facing [`Problem`] → [`Spline`]);
+//! [`robotics`] is the application of Sec. 4.2 (posture splines into the torus and the
+//! tracking controller of eq. 8).
 // Index loops mirror the formulas in the docs (r_i = Σ_j c_j Ψ_ji, …); keep them.
 #![allow(clippy::needless_range_loop)]
 
