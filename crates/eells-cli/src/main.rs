@@ -5,6 +5,7 @@
 
 mod commands;
 mod figure2;
+mod ik_figures;
 mod problem_file;
 mod progress;
 #[allow(dead_code)]
@@ -42,6 +43,8 @@ enum Command {
         #[arg(long, default_value = "eells-demo")]
         out: PathBuf,
     },
+    /// Learn postures of a planar arm and track a tip path (Sec. 4.2, Fig. 3).
+    Ik(commands::ik::IkArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +58,7 @@ fn main() -> ExitCode {
         Command::Demo { out } => commands::demo::run(out),
         Command::Rotations(args) => commands::keyframes::run_rotations(args),
         Command::SphereCurve(args) => commands::keyframes::run_sphere(args),
+        Command::Ik(args) => commands::ik::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -113,7 +117,8 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, demo; see eells --help)".into()
+            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, demo; see eells --help)"
+                .into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {
             let value = value.unwrap_or_default();

@@ -2,6 +2,7 @@
 
 pub mod demo;
 pub mod fit;
+pub mod ik;
 pub mod keyframes;
 mod keys_csv;
 
