@@ -8,7 +8,8 @@
 # is pytest's (0: all passed); any failing step before it fails the script.
 #
 # Environment: PYTHON (default python3), EELLS_VENV (default target/python-venv, reused
-# if present), CARGO_TARGET_DIR (as for cargo).
+# if present), CARGO_TARGET_DIR (as for cargo), EELLS_CLI (an already built `eells` binary
+# to use for the cross-check instead of building the release one).
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -29,9 +30,13 @@ step "pip install ./python (maturin, release)"
 # --no-build-isolation: use the maturin just installed instead of fetching it again
 "$py" -m pip install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps "$here"
 
-step "cargo build --release -p eells-cli (for the message cross-check)"
-cargo build --quiet --release -p eells-cli --manifest-path "$root/Cargo.toml"
-export EELLS_CLI="$target/release/eells"
+if [ -n "${EELLS_CLI:-}" ] && [ -x "$EELLS_CLI" ]; then
+  step "using the CLI at $EELLS_CLI for the message cross-check"
+else
+  step "cargo build --release -p eells-cli (for the message cross-check)"
+  cargo build --quiet --release -p eells-cli --manifest-path "$root/Cargo.toml"
+  export EELLS_CLI="$target/release/eells"
+fi
 
 step "pytest"
 # run from tests/ against the installed package (not the source tree's eells/, which has no
