@@ -45,7 +45,7 @@ pub mod problem;
 pub mod solver;
 
 pub use domain::Grid;
-pub use energy::Energy;
+pub use energy::{Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
 pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use crate::domain::Grid;
-use crate::energy::{Energy, Terms};
+use crate::energy::{Energy, Metric, Terms};
 use crate::error::{Error, Result};
 use crate::manifold::{check_natural_len, Euclidean, Manifold};
 use crate::solver::{DataTerm, Init, SolveReport, Solver, SolverOptions, AUTO_HOMOTOPY_STRETCH};
@@ -43,6 +43,7 @@ pub struct Problem {
     grid: Grid,
     manifold: Arc<dyn Manifold>,
     energy: Energy,
+    metric: Option<Arc<Metric>>,
     weight: f64,
     samples: Vec<Sample>,
     options: SolverOptions,
@@ -60,6 +61,7 @@ impl Problem {
             grid,
             manifold,
             energy: Energy::Eells,
+            metric: None,
             weight: DEFAULT_WEIGHT,
             samples: Vec::new(),
             options: SolverOptions::default(),
@@ -69,6 +71,14 @@ impl Problem {
     /// Choose the energy (default [`Energy::Eells`]).
     pub fn energy(mut self, energy: Energy) -> Self {
         self.energy = energy;
+        self
+    }
+
+    /// Use the conformal metric Ω·δ on the domain (Appendix D; default: the Euclidean metric).
+    /// It needs one value per grid node, checked by [`Problem::fit`]. See
+    /// [`crate::energy::metric`] for the derivation and how a constant Ω rescales C.
+    pub fn metric(mut self, metric: Metric) -> Self {
+        self.metric = Some(Arc::new(metric));
         self
     }
 
@@ -107,6 +117,27 @@ impl Problem {
     /// The manifold.
     pub fn manifold(&self) -> &dyn Manifold {
         self.manifold.as_ref()
+    }
+
+    /// The energy's terms, with the metric if one is set (checked against the grid).
+    fn terms(&self) -> Result<Terms> {
+        if let Some(m) = &self.metric {
+            if m.len() != self.grid.len() {
+                return Err(Error::invalid(
+                    "metric",
+                    format!(
+                        "needs one value per grid node ({}), got {}",
+                        self.grid.len(),
+                        m.len()
+                    ),
+                ));
+            }
+        }
+        Ok(Terms::build_with_metric(
+            &self.grid,
+            self.energy,
+            self.metric.as_deref(),
+        ))
     }
 
     /// Check everything and build the data term (targets embedded in R^p).
@@ -157,7 +188,7 @@ impl Problem {
             ));
         }
         let data = self.data_term()?;
-        let terms = Terms::build(&self.grid, self.energy);
+        let terms = self.terms()?;
         Ok((
             terms.energy(self.manifold.as_ref(), values),
             data.misfit(self.manifold.as_ref(), values),
@@ -196,7 +227,7 @@ impl Problem {
         }
         let man = self.manifold.as_ref();
         let p = man.ambient_dim();
-        let terms = Terms::build(&self.grid, self.energy);
+        let terms = self.terms()?;
         let edges = grid_edges(&self.grid);
         let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
 

@@ -26,9 +26,17 @@
 //! equally spaced along geodesics, like the continuous harmonic map (piecewise geodesic,
 //! constant beyond the data).
 //!
+//! **Non-uniform metric** on M (Appendix D): a conformal metric Ω·δ adds Christoffel
+//! first-order parts to the stencils and Ω-powers to the weights; see [`metric`] and
+//! [`Terms::build_with_metric`].
+//!
 //! **Data term** (eq. 3), C Σ_i d²(y_i, Ψ(x_i)) with Ψ(x_i) = π(Σ_j s_ij Ψ_j), the
 //! projection onto N of the multilinear interpolant of the grid values (the issue's
 //! improvement over the paper's weighted k-nearest neighbours).
+
+pub mod metric;
+
+pub use metric::Metric;
 
 use crate::domain::Grid;
 use crate::manifold::Manifold;
@@ -100,12 +108,28 @@ impl Terms {
         self.center.push(center);
     }
 
-    /// Build the terms of `energy` on `grid`.
+    /// Build the terms of `energy` on `grid` (Euclidean metric on M).
     pub fn build(grid: &Grid, energy: Energy) -> Terms {
+        Self::build_with_metric(grid, energy, None)
+    }
+
+    /// Build the terms of `energy` on `grid` with the conformal metric Ω·δ on M (`None`: Ω = 1,
+    /// the same terms as [`Terms::build`]). See [`metric`] for the derivation: Christoffel
+    /// first-order parts added to each second-difference stencil, weights × Ω^{m/2−2}
+    /// (Eells) or Ω^{m/2−1} (harmonic), m = grid dimension.
+    ///
+    /// # Panics
+    /// If the metric does not have one value per grid node ([`crate::Problem::fit`] checks
+    /// this and returns an error instead).
+    pub fn build_with_metric(grid: &Grid, energy: Energy, metric: Option<&Metric>) -> Terms {
         let axes = grid.axes();
         let d = axes.len();
         let strides = grid.strides();
         let vol = grid.cell_volume();
+        if let Some(m) = metric {
+            assert_eq!(m.len(), grid.len(), "metric needs one value per grid node");
+        }
+        let omega = |k: usize| metric.map_or(1.0, |m| m.values()[k]);
         let mut terms = Terms {
             start: vec![0],
             ..Default::default()
@@ -116,6 +140,36 @@ impl Terms {
             let j = (i as isize + delta).rem_euclid(n) as usize;
             k - i * strides[a] + j * strides[a]
         };
+        // first difference along axis a at node k (multi-index i = mi[a]): (node, coefficient)
+        // pairs of the central difference, one-sided on the boundary
+        let first = |k: usize, i: usize, a: usize| -> [(usize, f64); 2] {
+            let h = axes[a].spacing();
+            if fits(i, a) {
+                [(step(k, i, a, -1), -0.5 / h), (step(k, i, a, 1), 0.5 / h)]
+            } else if i == 0 {
+                [(k, -1.0 / h), (step(k, i, a, 1), 1.0 / h)]
+            } else {
+                [(step(k, i, a, -1), -1.0 / h), (k, 1.0 / h)]
+            }
+        };
+        // G_γ = ∂_γΩ / (2Ω) at node k for every axis γ
+        let half_log_grad = |k: usize, mi: &[usize]| -> Vec<f64> {
+            (0..d)
+                .map(|g| match metric {
+                    None => 0.0,
+                    // ½ ∂_γ ln Ω: the same as ∂_γΩ / 2Ω for smooth Ω, and well behaved
+                    // where Ω changes by orders of magnitude between neighbours
+                    Some(_) => {
+                        0.5 * first(k, mi[g], g)
+                            .iter()
+                            .map(|&(n, c)| c * omega(n).ln())
+                            .sum::<f64>()
+                    }
+                })
+                .collect()
+        };
+        let eells_power = d as f64 / 2.0 - 2.0;
+        let harmonic_power = d as f64 / 2.0 - 1.0;
         let trap = |mi: &[usize], skip: &[usize]| -> f64 {
             let mut t = 1.0;
             for (b, axis) in axes.iter().enumerate() {
@@ -128,21 +182,36 @@ impl Terms {
             }
             t
         };
+        let mut nodes: Vec<(usize, f64)> = Vec::with_capacity(16);
         for k in 0..grid.len() {
             let mi = grid.multi_index(k);
             match energy {
                 Energy::Eells => {
+                    let gl = half_log_grad(k, &mi);
+                    let scale = if metric.is_some() {
+                        omega(k).powf(eells_power)
+                    } else {
+                        1.0
+                    };
                     for a in 0..d {
                         if !fits(mi[a], a) {
                             continue;
                         }
                         let h2 = axes[a].spacing().powi(2);
-                        let nodes = [
+                        nodes.clear();
+                        nodes.extend([
                             (step(k, mi[a], a, -1), 1.0 / h2),
                             (k, -2.0 / h2),
                             (step(k, mi[a], a, 1), 1.0 / h2),
-                        ];
-                        terms.push(&nodes, vol * trap(&mi, &[a]), k);
+                        ]);
+                        // − Σ_κ Γ^κ_aa ∂_κΨ with Γ^a_aa = G_a, Γ^κ_aa = −G_κ (κ ≠ a)
+                        for g in 0..d {
+                            let c = if g == a { -gl[g] } else { gl[g] };
+                            if c != 0.0 {
+                                nodes.extend(first(k, mi[g], g).map(|(n, f)| (n, c * f)));
+                            }
+                        }
+                        terms.push(&nodes, scale * vol * trap(&mi, &[a]), k);
                     }
                     for a in 0..d {
                         for b in a + 1..d {
@@ -150,13 +219,20 @@ impl Terms {
                                 continue;
                             }
                             let c = 1.0 / (4.0 * axes[a].spacing() * axes[b].spacing());
-                            let mut nodes = Vec::with_capacity(4);
+                            nodes.clear();
                             for (da, db, s) in [(1, 1, c), (1, -1, -c), (-1, 1, -c), (-1, -1, c)] {
                                 let ka = step(k, mi[a], a, da);
                                 let kab = step(ka, mi[b], b, db);
                                 nodes.push((kab, s));
                             }
-                            terms.push(&nodes, 2.0 * vol * trap(&mi, &[a, b]), k);
+                            // − G_b ∂_aΨ − G_a ∂_bΨ
+                            for (x, y) in [(a, b), (b, a)] {
+                                let c = -gl[y];
+                                if c != 0.0 {
+                                    nodes.extend(first(k, mi[x], x).map(|(n, f)| (n, c * f)));
+                                }
+                            }
+                            terms.push(&nodes, 2.0 * scale * vol * trap(&mi, &[a, b]), k);
                         }
                     }
                 }
@@ -166,8 +242,14 @@ impl Terms {
                             continue;
                         }
                         let h = axes[a].spacing();
-                        let nodes = [(k, -1.0 / h), (step(k, mi[a], a, 1), 1.0 / h)];
-                        terms.push(&nodes, vol * trap(&mi, &[a]), NO_CENTER);
+                        let next = step(k, mi[a], a, 1);
+                        let scale = if metric.is_some() {
+                            (0.5 * (omega(k) + omega(next))).powf(harmonic_power)
+                        } else {
+                            1.0
+                        };
+                        let nodes = [(k, -1.0 / h), (next, 1.0 / h)];
+                        terms.push(&nodes, scale * vol * trap(&mi, &[a]), NO_CENTER);
                     }
                 }
             }
@@ -265,5 +347,40 @@ mod tests {
             })
             .collect();
         assert!(t.energy(&Euclidean::new(1), &psi).abs() < 1e-18);
+    }
+
+    /// Ψ = s(x) = x + x²/2 is linear in the arc length of Ω = (1 + x)² (√Ω = ds/dx), so its
+    /// covariant second derivative Ψ'' − (Ω'/2Ω)Ψ' vanishes: discrete energy O(h²).
+    #[test]
+    fn arc_length_function_has_no_energy_in_its_metric() {
+        let mut prev = f64::INFINITY;
+        for n in [21usize, 41, 81] {
+            let g = Grid::interval(0.0, 1.0, n).unwrap();
+            let omega = (0..n).map(|k| (1.0 + g.node(k)[0]).powi(2)).collect();
+            let m = Metric::from_values(omega).unwrap();
+            let psi: Vec<f64> = (0..n)
+                .map(|k| g.node(k)[0] + 0.5 * g.node(k)[0].powi(2))
+                .collect();
+            let e = Terms::build_with_metric(&g, Energy::Eells, Some(&m))
+                .energy(&Euclidean::new(1), &psi);
+            let uniform = Terms::build(&g, Energy::Eells).energy(&Euclidean::new(1), &psi);
+            assert!(e < 1e-3 * uniform, "n={n}: {e} vs {uniform}");
+            assert!(e < 0.3 * prev, "n={n}: {e} after {prev}");
+            prev = e;
+        }
+    }
+
+    /// A uniform metric of 1 gives the very same terms as `build`.
+    #[test]
+    fn unit_metric_equals_uniform_terms() {
+        let g = Grid::rectangle([0.0, 0.0], [1.0, 2.0], [5, 6]).unwrap();
+        let m = Metric::from_values(vec![1.0; g.len()]).unwrap();
+        for energy in [Energy::Eells, Energy::Harmonic] {
+            let a = Terms::build(&g, energy);
+            let b = Terms::build_with_metric(&g, energy, Some(&m));
+            assert_eq!(a.idx, b.idx);
+            assert_eq!(a.coef, b.coef);
+            assert_eq!(a.weight, b.weight);
+        }
     }
 }
