@@ -4,7 +4,10 @@
 //! exits with status 2 (also a panic, as a last resort); success exits 0.
 
 mod commands;
+mod container;
 mod figure2;
+mod figure6;
+mod hue;
 mod problem_file;
 #[allow(dead_code)]
 mod render;
@@ -31,6 +34,12 @@ struct Cli {
 enum Command {
     /// Fit a spline to the data of PROBLEM.json and write RESULT.json.
     Fit(commands::fit::FitArgs),
+    /// Colour a grey image from a few hue hints (S^1-valued spline, edge metric; Fig. 6).
+    Colorize(commands::colorize::ColorizeArgs),
+    /// Compress an image: full S and V, a few hue samples (Fig. 7); --report compares methods.
+    Compress(commands::compress::CompressArgs),
+    /// Rebuild an image from `eells compress` output.
+    Decompress(commands::compress::DecompressArgs),
     /// Write the example figures.
     Demo {
         /// Output directory.
@@ -47,6 +56,9 @@ fn main() -> ExitCode {
     };
     let result = match &cli.command {
         Command::Fit(args) => commands::fit::run(args),
+        Command::Colorize(args) => commands::colorize::run(args),
+        Command::Compress(args) => commands::compress::run_compress(args),
+        Command::Decompress(args) => commands::compress::run_decompress(args),
         Command::Demo { out } => commands::demo::run(out),
     };
     match result {
@@ -106,7 +118,7 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, demo; see eells --help)".into()
+            "command line: missing subcommand (expected one of: fit, colorize, compress, decompress, demo; see eells --help)".into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {
             let value = value.unwrap_or_default();

@@ -1,8 +1,9 @@
-//! `eells demo`: the main job on embedded data — Figure 2 of the paper.
+//! `eells demo`: the main job on embedded data — Figures 2 and 6 of the paper.
 //!
 //! Writes `OUT/figure2.png` (one curve on S² through six markers, solved four ways) and
 //! `OUT/figure2.json` (per method: misfit, intrinsic Eells energy, spread of equally spaced
-//! samples), and prints the table.
+//! samples), and prints the table; then `OUT/figure6.png` (hue colourisation of a generated
+//! black disc, uniform vs edge metric) with its hue errors.
 
 use std::path::Path;
 
@@ -37,5 +38,19 @@ pub fn run(out: &Path) -> Result<(), CliError> {
         );
     }
     println!("wrote {} and {}", png.display(), json.display());
+
+    let fig6 = crate::figure6::compute()?;
+    let png6 = out.join("figure6.png");
+    super::write_png(&png6, &crate::figure6::draw(&fig6))?;
+    println!("Figure 6: colouring a black disc from 6 hue hints (S^1, Eells energy)");
+    println!(
+        "{:<10} {:>22} {:>23}",
+        "metric", "hue error inside [deg]", "hue error outside [deg]"
+    );
+    for (name, hue) in [("uniform", &fig6.uniform), ("edges", &fig6.edges)] {
+        let (i, o) = crate::figure6::hue_errors(hue);
+        println!("{name:<10} {:>22.1} {:>23.1}", 360.0 * i, 360.0 * o);
+    }
+    println!("wrote {}", png6.display());
     Ok(())
 }

@@ -4,7 +4,7 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::CliError;
+use super::{write_atomically, CliError};
 use crate::problem_file;
 use crate::result_file::ResultFile;
 
@@ -70,7 +70,7 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     let json = ResultFile::new(&spline, eval, seconds, args.grid).to_json();
 
     match &args.out {
-        Some(path) => write_atomically(path, &json),
+        Some(path) => write_atomically(path, json.as_bytes()),
         None => {
             let mut out = std::io::stdout().lock();
             out.write_all(json.as_bytes())
@@ -88,31 +88,4 @@ fn read_input(path: &Path, stdin: bool) -> std::io::Result<Vec<u8>> {
     } else {
         std::fs::read(path)
     }
-}
-
-/// Write `text` to a temporary file next to `path` and rename it into place, so that `path`
-/// is either the complete result or untouched.
-fn write_atomically(path: &Path, text: &str) -> Result<(), CliError> {
-    let fail = |e: std::io::Error| CliError::new(path.display(), format!("cannot write: {e}"));
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".eells-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(fail)?;
-    tmp.write_all(text.as_bytes()).map_err(fail)?;
-    tmp.as_file().sync_all().map_err(fail)?;
-    #[cfg(unix)]
-    {
-        // tempfile creates 0600; a result file is an ordinary file.
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(fail)?;
-    }
-    tmp.persist(path).map_err(|e| fail(e.error))?;
-    Ok(())
 }

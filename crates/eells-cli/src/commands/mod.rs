@@ -1,9 +1,13 @@
 //! The subcommands, and the one error type they return.
 
+pub mod colorize;
+pub mod compress;
 pub mod demo;
 pub mod fit;
 
 use std::fmt;
+use std::io::Write;
+use std::path::Path;
 
 /// A failed command: printed as `error: <message>`, exit status 2. The message is always
 /// `<field path>: <what is wrong>`, one line.
@@ -49,4 +53,57 @@ pub fn one_line(s: &str) -> String {
     } else {
         s.to_string()
     }
+}
+
+/// Write `bytes` to a temporary file next to `path` and rename it into place, so that `path`
+/// is either the complete result or untouched.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    let fail = |e: std::io::Error| CliError::new(path.display(), format!("cannot write: {e}"));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".eells-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(fail)?;
+    tmp.write_all(bytes).map_err(fail)?;
+    tmp.as_file().sync_all().map_err(fail)?;
+    #[cfg(unix)]
+    {
+        // tempfile creates 0600; a result file is an ordinary file.
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(fail)?;
+    }
+    tmp.persist(path).map_err(|e| fail(e.error))?;
+    Ok(())
+}
+
+/// Encode `img` as PNG and write it atomically to `path`.
+pub fn write_png(path: &Path, img: &image::RgbImage) -> Result<(), CliError> {
+    write_atomically(path, &encode_png(img))
+}
+
+/// `img` as PNG bytes.
+pub fn encode_png(img: &image::RgbImage) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .expect("PNG encoding into memory cannot fail");
+    bytes
+}
+
+/// Read an image file, naming the file in the error.
+pub fn read_image(path: &Path) -> Result<image::DynamicImage, CliError> {
+    image::ImageReader::open(path)
+        .map_err(|e| CliError::new(path.display(), format!("cannot read: {e}")))?
+        .with_guessed_format()
+        .map_err(|e| CliError::new(path.display(), format!("cannot read: {e}")))?
+        .decode()
+        .map_err(|e| CliError::new(path.display(), format!("not a readable image: {e}")))
 }

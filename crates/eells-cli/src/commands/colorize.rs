@@ -1,0 +1,282 @@
+//! `eells colorize GRAY.png HINTS.(png|csv) --out OUT.png`: hue colourisation (Fig. 6).
+//!
+//! The hue H of every pixel is an S¹-valued thin-plate spline through the hints. The other
+//! two HSV channels are not interpolated: S = 1 everywhere, and V is the grey value of the
+//! input (`--value gray`, the default, for grey photos: the result has the photo's
+//! brightness) or 1 (`--value one`, as in Fig. 6, where the input is a black-and-white
+//! drawing that only supplies edges).
+//!
+//! With `--metric edges` (default) the domain carries the conformal metric
+//! Ω = 1 + G·(g_σ ∗ |∇I|²) of the grey image I ∈ [0, 1] (`--edge-gain G`, `--edge-blur σ`;
+//! see `eells::energy::metric`), so that the hue can
+//! change across edges but varies slowly inside regions; `--metric uniform` is the
+//! Euclidean metric.
+//!
+//! Hints: a PNG of the same size whose non-transparent pixels carry the hue (for a PNG
+//! without alpha, every pixel with saturation ≥ 0.2 — white, grey and black mean "no
+//! hint"), or a CSV file with lines `x,y,hue`: pixel column and row (0-based, may be
+//! fractional) and the hue in degrees. Lines starting with `#` and a first line that is not
+//! numeric (a header) are skipped.
+
+use std::path::{Path, PathBuf};
+
+use image::{Rgb, RgbImage};
+
+use super::{read_image, write_png, CliError};
+use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueSample, Method};
+use eells::Metric;
+
+/// Which metric the domain carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MetricKind {
+    /// Euclidean metric.
+    Uniform,
+    /// Ω = 1 + G·|∇I|² from the grey image.
+    Edges,
+}
+
+/// What V channel the output gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ValueMode {
+    /// V = grey value of the input.
+    Gray,
+    /// V = 1 (Fig. 6).
+    One,
+}
+
+/// Arguments of `eells colorize`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ColorizeArgs {
+    /// The grey image (any PNG; colour inputs are converted to luma).
+    #[arg(value_name = "GRAY.png")]
+    pub gray: PathBuf,
+    /// The hue hints: PNG (non-transparent pixels) or CSV (x,y,hue in degrees).
+    #[arg(value_name = "HINTS.png|HINTS.csv")]
+    pub hints: PathBuf,
+    /// Output PNG (written atomically).
+    #[arg(long, value_name = "OUT.png")]
+    pub out: PathBuf,
+    /// Metric on the image domain.
+    #[arg(long, value_enum, default_value = "edges")]
+    pub metric: MetricKind,
+    /// Edge gain G of Ω = 1 + G·|∇I|².
+    #[arg(long, value_name = "G", default_value_t = crate::hue::DEFAULT_EDGE_GAIN,
+          value_parser = parse_non_negative, allow_negative_numbers = true)]
+    pub edge_gain: f64,
+    /// Gaussian σ (pixels) smoothing |∇I|² in the edge metric.
+    #[arg(long, value_name = "PIXELS", default_value_t = crate::hue::DEFAULT_EDGE_BLUR,
+          value_parser = parse_non_negative, allow_negative_numbers = true)]
+    pub edge_blur: f64,
+    /// Data weight C of the hints.
+    #[arg(long, value_name = "C", default_value_t = crate::hue::DEFAULT_WEIGHT,
+          value_parser = parse_positive, allow_negative_numbers = true)]
+    pub weight: f64,
+    /// V channel of the output.
+    #[arg(long, value_enum, default_value = "gray")]
+    pub value: ValueMode,
+}
+
+pub fn parse_positive(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err("must be a positive finite number".into())
+    }
+}
+
+pub fn parse_non_negative(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err("must be a non-negative finite number".into())
+    }
+}
+
+/// A grey image as values in [0, 1], row-major.
+#[derive(Debug, Clone)]
+pub struct Gray {
+    pub width: usize,
+    pub height: usize,
+    pub values: Vec<f64>,
+}
+
+/// Colourise: the hue of every pixel from the hints.
+pub fn colorize(
+    gray: &Gray,
+    hints: &[HueSample],
+    metric: MetricKind,
+    edge_gain: f64,
+    edge_blur: f64,
+    weight: f64,
+) -> Result<Vec<f64>, CliError> {
+    let (method, metric) = match metric {
+        MetricKind::Uniform => (Method::S1, None),
+        MetricKind::Edges => (
+            Method::S1Edges,
+            Some(Metric::from_gradients(
+                gray.width,
+                gray.height,
+                &[&gray.values],
+                edge_gain,
+                edge_blur,
+            )?),
+        ),
+    };
+    Ok(fill_hue(
+        gray.width,
+        gray.height,
+        hints,
+        method,
+        metric.as_ref(),
+        weight,
+    )?
+    .0)
+}
+
+/// The colour image of hue `hue`, S = 1 and V from `gray` or 1.
+pub fn render(gray: &Gray, hue: &[f64], value: ValueMode) -> RgbImage {
+    let mut img = RgbImage::new(gray.width as u32, gray.height as u32);
+    for (k, p) in img.pixels_mut().enumerate() {
+        let v = match value {
+            ValueMode::Gray => gray.values[k],
+            ValueMode::One => 1.0,
+        };
+        let (r, g, b) = hsv_to_rgb(hue[k], 1.0, v);
+        *p = Rgb([to_u8(r), to_u8(g), to_u8(b)]);
+    }
+    img
+}
+
+pub fn to_u8(v: f64) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// Run `eells colorize`.
+pub fn run(args: &ColorizeArgs) -> Result<(), CliError> {
+    let img = read_image(&args.gray)?.to_luma8();
+    let gray = Gray {
+        width: img.width() as usize,
+        height: img.height() as usize,
+        values: img.pixels().map(|p| p.0[0] as f64 / 255.0).collect(),
+    };
+    if gray.width < 2 || gray.height < 2 {
+        return Err(CliError::new(
+            args.gray.display(),
+            format!(
+                "needs at least 2×2 pixels, got {}×{}",
+                gray.width, gray.height
+            ),
+        ));
+    }
+    let hints = read_hints(&args.hints, gray.width, gray.height)?;
+    let hue = colorize(
+        &gray,
+        &hints,
+        args.metric,
+        args.edge_gain,
+        args.edge_blur,
+        args.weight,
+    )?;
+    write_png(&args.out, &render(&gray, &hue, args.value))
+}
+
+/// Hints from a PNG or CSV file (by extension; anything but `.csv` is read as an image).
+pub fn read_hints(path: &Path, width: usize, height: usize) -> Result<Vec<HueSample>, CliError> {
+    let name = path.display().to_string();
+    let is_csv = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    let hints = if is_csv {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
+        parse_hints_csv(&text, &name, width, height)?
+    } else {
+        let img = read_image(path)?;
+        let has_alpha = img.color().has_alpha();
+        let rgba = img.to_rgba8();
+        if (rgba.width() as usize, rgba.height() as usize) != (width, height) {
+            return Err(CliError::new(
+                &name,
+                format!(
+                    "is {}×{} pixels, the grey image {width}×{height}",
+                    rgba.width(),
+                    rgba.height()
+                ),
+            ));
+        }
+        let mut hints = Vec::new();
+        for (x, y, p) in rgba.enumerate_pixels() {
+            let [r, g, b, a] = p.0;
+            let (h, s, _) = rgb_to_hsv(r as f64 / 255.0, g as f64 / 255.0, b as f64 / 255.0);
+            let hint = if has_alpha { a > 0 } else { s >= 0.2 };
+            if hint {
+                hints.push(HueSample {
+                    x: x as f64,
+                    y: y as f64,
+                    hue: h,
+                });
+            }
+        }
+        hints
+    };
+    if hints.is_empty() {
+        return Err(CliError::new(&name, "contains no hue hint"));
+    }
+    Ok(hints)
+}
+
+/// Parse `x,y,hue` lines (hue in degrees).
+pub fn parse_hints_csv(
+    text: &str,
+    name: &str,
+    width: usize,
+    height: usize,
+) -> Result<Vec<HueSample>, CliError> {
+    let mut hints = Vec::new();
+    let mut first = true;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let at = format!("{name}:{}", i + 1);
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let numbers: Vec<Option<f64>> = fields.iter().map(|f| f.parse().ok()).collect();
+        if first && numbers.iter().any(Option::is_none) {
+            first = false;
+            continue; // header
+        }
+        first = false;
+        if fields.len() != 3 {
+            return Err(CliError::new(
+                at,
+                format!("expected 3 fields x,y,hue, got {}", fields.len()),
+            ));
+        }
+        let mut v = [0.0; 3];
+        for (j, (n, f)) in numbers.iter().zip(&fields).enumerate() {
+            v[j] = n
+                .filter(|n| n.is_finite())
+                .ok_or_else(|| CliError::new(&at, format!("{f:?} is not a finite number")))?;
+        }
+        let [x, y, deg] = v;
+        if !(0.0..=(width - 1) as f64).contains(&x) || !(0.0..=(height - 1) as f64).contains(&y) {
+            return Err(CliError::new(
+                at,
+                format!(
+                    "pixel ({x}, {y}) is outside the {width}×{height} image (0 ..= {}, 0 ..= {})",
+                    width - 1,
+                    height - 1
+                ),
+            ));
+        }
+        hints.push(HueSample {
+            x,
+            y,
+            hue: (deg / 360.0).rem_euclid(1.0),
+        });
+    }
+    Ok(hints)
+}

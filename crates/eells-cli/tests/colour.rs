@@ -1,0 +1,153 @@
+//! `eells colorize`, `eells compress` and `eells decompress` as a user runs them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn eells() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_eells"))
+}
+
+fn flower() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/flower_133x100.png")
+}
+
+fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "status {:?}, stderr {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Exit status 2 and exactly one `error:` line, returned.
+fn fails(out: &Output) -> String {
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "stdout {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: "), "{err}");
+    err
+}
+
+/// The comparison on the 133×100 flower. This crop's petals are orange (H ≈ 0.07), away from
+/// the wrap at 0, so R is not far behind here (the paper's flower, 0.144 → 0.042, is not this
+/// image); what the test pins is that the edge metric helps the S¹ spline, and the sizes.
+#[test]
+fn report_on_flower_edge_metric_helps() {
+    let out = eells()
+        .args(["compress", "--report", "--keep", "0.025", "--seed", "1"])
+        .arg(flower())
+        .output()
+        .unwrap();
+    let report: serde_json::Value = serde_json::from_str(&ok(&out)).unwrap();
+    let rmse = |m: &str| {
+        report["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["method"] == m)
+            .unwrap()["rmse"]
+            .as_f64()
+            .unwrap()
+    };
+    eprintln!("{report}");
+    assert!(rmse("s1-edges") < 0.9 * rmse("s1"), "{report}");
+    for m in ["real", "cossin", "s1", "s1-edges"] {
+        assert!(rmse(m) < 0.05, "{m}: {report}");
+    }
+    assert_eq!(report["rmse_true_hue"], 0.0);
+    assert!(report["bytes"]["container"].as_u64().unwrap() > 0);
+    assert_eq!(report["samples"], 333);
+}
+
+#[test]
+fn compress_decompress_round_trip_and_corruption() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("f.eells");
+    ok(&eells()
+        .arg("compress")
+        .arg(flower())
+        .arg("--out")
+        .arg(&file)
+        .output()
+        .unwrap());
+    let png = dir.path().join("f.png");
+    ok(&eells()
+        .arg("decompress")
+        .arg(&file)
+        .arg("--out")
+        .arg(&png)
+        .args(["--method", "s1"])
+        .output()
+        .unwrap());
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (133, 100));
+
+    let bytes = std::fs::read(&file).unwrap();
+    let bad = dir.path().join("bad.eells");
+    let out_png = dir.path().join("bad.png");
+    let decompress = |content: &[u8]| {
+        std::fs::write(&bad, content).unwrap();
+        eells()
+            .arg("decompress")
+            .arg(&bad)
+            .arg("--out")
+            .arg(&out_png)
+            .output()
+            .unwrap()
+    };
+    let e = fails(&decompress(&bytes[..bytes.len() / 2]));
+    assert!(e.contains("bad.eells: truncated"), "{e}");
+    let mut flipped = bytes.clone();
+    flipped[200] ^= 0x10;
+    let e = fails(&decompress(&flipped));
+    assert!(e.contains("corrupt S/V section"), "{e}");
+    let e = fails(&decompress(b"hello"));
+    assert!(e.contains("magic"), "{e}");
+    assert!(!out_png.exists(), "no partial output");
+}
+
+#[test]
+fn colorize_csv_hints_and_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let gray = dir.path().join("g.png");
+    let img =
+        image::GrayImage::from_fn(24, 16, |x, _| image::Luma([if x < 12 { 40 } else { 220 }]));
+    img.save(&gray).unwrap();
+    let hints = dir.path().join("h.csv");
+    std::fs::write(&hints, "x,y,hue\n3,8,0\n20,8,240\n").unwrap();
+    let out = dir.path().join("o.png");
+    ok(&eells()
+        .arg("colorize")
+        .arg(&gray)
+        .arg(&hints)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap());
+    let rgb = image::open(&out).unwrap().to_rgb8();
+    let left = rgb.get_pixel(2, 2).0;
+    let right = rgb.get_pixel(22, 2).0;
+    assert!(left[0] > left[2], "left is reddish: {left:?}");
+    assert!(right[2] > right[0], "right is bluish: {right:?}");
+
+    std::fs::write(&hints, "1,2,30\n99,2,30\n").unwrap();
+    let e = fails(
+        &eells()
+            .arg("colorize")
+            .arg(&gray)
+            .arg(&hints)
+            .arg("--out")
+            .arg(dir.path().join("x.png"))
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("h.csv:2: pixel (99, 2) is outside"), "{e}");
+    assert!(!dir.path().join("x.png").exists());
+}
