@@ -136,3 +136,18 @@ fn large_metric_across_a_band_lets_the_spline_jump() {
     assert!(uniform < 0.45, "uniform {uniform}");
     assert!(edged > 0.9, "metric {edged}");
 }
+
+#[test]
+fn metric_of_the_wrong_length_is_an_error() {
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [5, 4]).unwrap();
+    let err = Problem::new(grid, Circle::new())
+        .sample([0.5, 0.5], [1.0])
+        .metric(Metric::from_values(vec![1.0; 19]).unwrap())
+        .fit()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with("metric: needs one value per grid node (20), got 19"),
+        "{err}"
+    );
+}
