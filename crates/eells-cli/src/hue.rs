@@ -74,6 +74,9 @@ pub struct HueSample {
     pub hue: f64,
 }
 
+/// A hue H ∈ [0, 1) in the natural coordinates of the method's manifold.
+type ToNatural = Box<dyn Fn(f64) -> Vec<f64>>;
+
 /// Fill in the hue of every pixel of a `width` × `height` image from `samples`; also returns
 /// the solver's Newton iterations.
 /// `metric` is used by the methods that take the edge metric (ignored by `s1`).
@@ -94,7 +97,7 @@ pub fn fill_hue(
         [width, height],
     )?;
     let tau = std::f64::consts::TAU;
-    let (manifold, natural): (Arc<dyn Manifold>, Box<dyn Fn(f64) -> Vec<f64>>) = match method {
+    let (manifold, natural): (Arc<dyn Manifold>, ToNatural) = match method {
         Method::S1 | Method::S1Edges => (Arc::new(Circle::new()), Box::new(move |h| vec![tau * h])),
         Method::Real => (Arc::new(Euclidean::new(1)), Box::new(|h| vec![h])),
         Method::CosSin => (

@@ -210,8 +210,8 @@ fn to_rgb(c: &Compressed, hue: &[f64]) -> RgbImage {
 fn rmse(a: &Rgbf, b: &RgbImage) -> f64 {
     let mut sum = 0.0;
     for (p, q) in a.rgb.iter().zip(b.pixels()) {
-        for c in 0..3 {
-            let d = p[c] - q.0[c] as f64 / 255.0;
+        for (a, b) in p.iter().zip(q.0) {
+            let d = a - b as f64 / 255.0;
             sum += d * d;
         }
     }
