@@ -4,7 +4,10 @@
 //! exits with status 2 (also a panic, as a last resort); success exits 0.
 
 mod commands;
+mod container;
 mod figure2;
+mod figure6;
+mod hue;
 mod ik_figures;
 mod problem_file;
 mod progress;
@@ -37,6 +40,12 @@ enum Command {
     Rotations(commands::keyframes::KeyframeArgs),
     /// Interpolate direction keyframes on the sphere S^2 and write the samples as CSV.
     SphereCurve(commands::keyframes::KeyframeArgs),
+    /// Colour a grey image from a few hue hints (S^1-valued spline, edge metric; Fig. 6).
+    Colorize(commands::colorize::ColorizeArgs),
+    /// Compress an image: full S and V, a few hue samples (Fig. 7); --report compares methods.
+    Compress(commands::compress::CompressArgs),
+    /// Rebuild an image from `eells compress` output.
+    Decompress(commands::compress::DecompressArgs),
     /// Write the example figures.
     Demo {
         /// Output directory.
@@ -55,6 +64,9 @@ fn main() -> ExitCode {
     };
     let result = match &cli.command {
         Command::Fit(args) => commands::fit::run(args),
+        Command::Colorize(args) => commands::colorize::run(args),
+        Command::Compress(args) => commands::compress::run_compress(args),
+        Command::Decompress(args) => commands::compress::run_decompress(args),
         Command::Demo { out } => commands::demo::run(out),
         Command::Rotations(args) => commands::keyframes::run_rotations(args),
         Command::SphereCurve(args) => commands::keyframes::run_sphere(args),
@@ -117,7 +129,7 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, demo; see eells --help)"
+            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, colorize, compress, decompress, demo; see eells --help)"
                 .into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {

@@ -50,7 +50,7 @@ pub mod rotations;
 pub mod solver;
 
 pub use domain::Grid;
-pub use energy::Energy;
+pub use energy::{Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
 pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};

@@ -22,8 +22,8 @@ use eells::rotations::{
 use eells::Energy;
 use serde_json::{json, Value};
 
-use super::fit::write_atomically;
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
+use super::write_atomically;
 use super::CliError;
 use crate::render;
 
