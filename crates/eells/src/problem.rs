@@ -266,8 +266,28 @@ impl Problem {
         // iteration here then needs only a couple of steps, and no free solution is needed.
         if !man.is_flat() && o.init == Init::Auto && self.grid.len() > COARSE_TO_FINE_NODES {
             if let Some(coarse_grid) = self.grid.coarsened() {
+                // a metric given per fine node is carried over by interpolating Ω
+                let metric = match &self.metric {
+                    Some(m) => {
+                        let omega = m.values();
+                        let mut coarse_omega = Vec::with_capacity(coarse_grid.len());
+                        for k in 0..coarse_grid.len() {
+                            let st = self.grid.locate(&coarse_grid.node(k), "metric")?;
+                            coarse_omega.push(
+                                st.nodes
+                                    .iter()
+                                    .zip(&st.weights)
+                                    .map(|(&j, &w)| w * omega[j])
+                                    .sum(),
+                            );
+                        }
+                        Some(Arc::new(Metric::from_values(coarse_omega)?))
+                    }
+                    None => None,
+                };
                 let coarse = Problem {
                     grid: coarse_grid,
+                    metric,
                     ..self.clone()
                 };
                 let start = coarse.fit()?;
