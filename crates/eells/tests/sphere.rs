@@ -76,6 +76,17 @@ fn markers_on_a_great_circle_off_nodes_stay_on_it_and_extrapolate_geodesically()
 }
 
 fn four_markers(n: usize, step: StepModel) -> (Problem, eells::Spline) {
+    four_markers_with(
+        n,
+        SolverOptions {
+            step,
+            max_iterations: 300,
+            ..Default::default()
+        },
+    )
+}
+
+fn four_markers_with(n: usize, options: SolverOptions) -> (Problem, eells::Spline) {
     let s = 0.5f64.sqrt();
     let problem = Problem::new(
         Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
@@ -86,11 +97,7 @@ fn four_markers(n: usize, step: StepModel) -> (Problem, eells::Spline) {
     .sample([0.8, 0.25], [0.0, 1.0, 0.0])
     .sample([0.15, 0.8], [0.0, 0.0, 1.0])
     .sample([0.8, 0.8], [-s, 0.0, s])
-    .options(SolverOptions {
-        step,
-        max_iterations: 300,
-        ..Default::default()
-    });
+    .options(options);
     let spline = problem.fit().unwrap();
     (problem, spline)
 }
@@ -339,24 +346,14 @@ fn coarse_to_fine_start_reaches_the_same_minimiser() {
     let r = auto.report();
     assert!(r.coarse_iterations > 0, "no coarse start: {r:?}");
     assert!(r.iterations <= 3, "{} fine Newton steps", r.iterations);
-    let free = {
-        let s = 0.5f64.sqrt();
-        Problem::new(
-            Grid::rectangle([0.0, 0.0], [1.0, 1.0], [105, 105]).unwrap(),
-            Sphere::new(2),
-        )
-        .weight(1e4)
-        .sample([0.2, 0.2], [1.0, 0.0, 0.0])
-        .sample([0.8, 0.25], [0.0, 1.0, 0.0])
-        .sample([0.15, 0.8], [0.0, 0.0, 1.0])
-        .sample([0.8, 0.8], [-s, 0.0, s])
-        .options(SolverOptions {
+    let free = four_markers_with(
+        105,
+        SolverOptions {
             init: eells::Init::FreeSolution,
             ..Default::default()
-        })
-        .fit()
-        .unwrap()
-    };
+        },
+    )
+    .1;
     assert!((free.report().objective - r.objective).abs() < 1e-10 * r.objective);
     let worst = free
         .grid_values()
