@@ -121,7 +121,14 @@ pub fn fill_hue(
             problem = problem.metric(m.clone());
         }
     }
-    let spline = problem.fit()?;
+    // progress on a terminal for fits longer than a second (megapixel images take minutes)
+    let spinner = crate::progress::Spinner::new(false);
+    if let Some(callback) = spinner.callback() {
+        problem = problem.on_progress(callback);
+    }
+    let fitted = problem.fit();
+    spinner.finish();
+    let spline = fitted?;
     let values = spline.grid_values();
     let hue = |v: f64| v.rem_euclid(1.0);
     let iterations = spline.report().iterations;
