@@ -47,18 +47,9 @@ pub struct CompressArgs {
     /// With --report: also draw original / samples / reconstructions into this PNG.
     #[arg(long, value_name = "FIG.png", requires = "report")]
     pub figure: Option<PathBuf>,
-    /// With --report: the edge gain G of the decompression.
-    #[arg(long, value_name = "G", default_value_t = crate::hue::DEFAULT_EDGE_GAIN,
-          value_parser = parse_non_negative, allow_negative_numbers = true)]
-    pub edge_gain: f64,
-    /// With --report: the Gaussian σ (pixels) of the edge metric.
-    #[arg(long, value_name = "PIXELS", default_value_t = crate::hue::COMPRESS_EDGE_BLUR,
-          value_parser = parse_non_negative, allow_negative_numbers = true)]
-    pub edge_blur: f64,
-    /// With --report: the data weight C of the decompression.
-    #[arg(long, value_name = "C", default_value_t = crate::hue::DEFAULT_WEIGHT,
-          value_parser = parse_positive, allow_negative_numbers = true)]
-    pub weight: f64,
+    /// How the hue is rebuilt for the report (the same settings as `eells decompress`).
+    #[command(flatten)]
+    pub rebuild: RebuildArgs,
 }
 
 /// Arguments of `eells decompress`.
@@ -73,6 +64,14 @@ pub struct DecompressArgs {
     /// How the hue is rebuilt.
     #[arg(long, value_enum, default_value = "s1-edges")]
     pub method: Method,
+    /// How the hue spline is set up.
+    #[command(flatten)]
+    pub rebuild: RebuildArgs,
+}
+
+/// The hue spline's settings, shared by `eells decompress` and `eells compress --report`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RebuildArgs {
     /// Edge gain G of Ω = 1 + G·g_σ ∗ (|∇S|² + |∇V|²).
     #[arg(long, value_name = "G", default_value_t = crate::hue::DEFAULT_EDGE_GAIN,
           value_parser = parse_non_negative, allow_negative_numbers = true)]
@@ -292,8 +291,13 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
     ));
     for method in Method::ALL {
         let start = Instant::now();
-        let (hue, iterations) =
-            rebuild_hue(&c, method, args.edge_gain, args.edge_blur, args.weight)?;
+        let (hue, iterations) = rebuild_hue(
+            &c,
+            method,
+            args.rebuild.edge_gain,
+            args.rebuild.edge_blur,
+            args.rebuild.weight,
+        )?;
         let out = to_rgb(&c, &hue);
         let seconds = start.elapsed().as_secs_f64();
         let e = rmse(&img, &out);
@@ -318,9 +322,9 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
         keep: args.keep,
         seed: args.seed,
         samples: c.index.len(),
-        edge_gain: args.edge_gain,
-        edge_blur: args.edge_blur,
-        weight: args.weight,
+        edge_gain: args.rebuild.edge_gain,
+        edge_blur: args.rebuild.edge_blur,
+        weight: args.rebuild.weight,
         bytes: Bytes {
             container: bytes.len(),
             input_file,
@@ -352,7 +356,13 @@ pub fn run_decompress(args: &DecompressArgs) -> Result<(), CliError> {
             format!("needs at least 2×2 pixels, got {}×{}", c.width, c.height),
         ));
     }
-    let (hue, _) = rebuild_hue(&c, args.method, args.edge_gain, args.edge_blur, args.weight)?;
+    let (hue, _) = rebuild_hue(
+        &c,
+        args.method,
+        args.rebuild.edge_gain,
+        args.rebuild.edge_blur,
+        args.rebuild.weight,
+    )?;
     write_png(&args.out, &to_rgb(&c, &hue))
 }
 
