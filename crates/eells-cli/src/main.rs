@@ -3,17 +3,7 @@
 //! Every failure prints exactly one line `error: <field path>: <what is wrong>` on stderr and
 //! exits with status 2 (also a panic, as a last resort); success exits 0.
 
-mod commands;
-mod container;
-mod figure2;
-mod figure6;
-mod hue;
-mod ik_figures;
-mod problem_file;
-mod progress;
-#[allow(dead_code)]
-mod render;
-mod result_file;
+use eells_cli::commands;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -262,13 +262,15 @@ pub fn parse_hints_csv(
                 .ok_or_else(|| CliError::new(&at, format!("{f:?} is not a finite number")))?;
         }
         let [x, y, deg] = v;
-        if !(0.0..=(width - 1) as f64).contains(&x) || !(0.0..=(height - 1) as f64).contains(&y) {
+        // an empty image (width or height 0) has no pixel: every hint is outside it
+        let inside = |v: f64, n: usize| n > 0 && (0.0..=(n - 1) as f64).contains(&v);
+        if !inside(x, width) || !inside(y, height) {
             return Err(CliError::new(
                 at,
                 format!(
                     "pixel ({x}, {y}) is outside the {width}×{height} image (0 ..= {}, 0 ..= {})",
-                    width - 1,
-                    height - 1
+                    width as f64 - 1.0,
+                    height as f64 - 1.0
                 ),
             ));
         }

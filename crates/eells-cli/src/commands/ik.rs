@@ -350,11 +350,14 @@ fn controller_report(
     }))
 }
 
-/// Records of a CSV file: (line number, fields), header and comments skipped.
-fn read_csv(path: &Path) -> Result<Vec<(usize, Vec<String>)>, CliError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
+/// The text of `path`, naming the file in the error.
+fn read_text(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| CliError::new(path.display(), format!("cannot read: {e}")))
+}
+
+/// Records of the CSV text of file `name`: (line number, fields), header and comments skipped.
+fn parse_csv(text: &str, name: &str) -> Result<Vec<(usize, Vec<String>)>, CliError> {
     let mut rows = Vec::new();
     let mut first = true;
     for (i, line) in text.lines().enumerate() {
@@ -372,7 +375,7 @@ fn read_csv(path: &Path) -> Result<Vec<(usize, Vec<String>)>, CliError> {
         rows.push((i + 1, fields));
     }
     if rows.is_empty() {
-        return Err(CliError::new(&name, "no data rows"));
+        return Err(CliError::new(name, "no data rows"));
     }
     Ok(rows)
 }
@@ -439,21 +442,39 @@ fn check_position(
     Ok(())
 }
 
-/// Read a desired path: rows `x,y`, at least two, every point reachable.
+/// Read a desired path from the file `path` (see [`parse_trajectory`]).
 pub fn read_trajectory(
     path: &Path,
     arm: &PlanarChain,
     options: &PostureOptions,
 ) -> Result<Vec<[f64; 2]>, CliError> {
-    let name = path.display().to_string();
+    parse_trajectory(&read_text(path)?, &path.display().to_string(), arm, options)
+}
+
+/// Read training postures from the file `path` (see [`parse_postures`]).
+pub fn read_postures(
+    path: &Path,
+    arm: &PlanarChain,
+    options: &PostureOptions,
+) -> Result<Vec<PostureExample>, CliError> {
+    parse_postures(&read_text(path)?, &path.display().to_string(), arm, options)
+}
+
+/// A desired path from CSV text: rows `x,y`, at least two, every point reachable.
+pub fn parse_trajectory(
+    text: &str,
+    name: &str,
+    arm: &PlanarChain,
+    options: &PostureOptions,
+) -> Result<Vec<[f64; 2]>, CliError> {
     let columns = ["x".to_string(), "y".to_string()];
-    let rows = read_csv(path)?;
+    let rows = parse_csv(text, name)?;
     if rows.len() < 2 {
-        return Err(CliError::new(&name, "needs at least two rows (x, y)"));
+        return Err(CliError::new(name, "needs at least two rows (x, y)"));
     }
     rows.iter()
         .map(|(line, fields)| {
-            let v = parse_row(&name, *line, fields, &columns)?;
+            let v = parse_row(name, *line, fields, &columns)?;
             let p = [v[0], v[1]];
             check_position(&format!("{name}: row {line}"), p, arm, options)?;
             Ok(p)
@@ -461,19 +482,19 @@ pub fn read_trajectory(
         .collect()
 }
 
-/// Read training postures: rows `x,y,q1,…,qn`.
-pub fn read_postures(
-    path: &Path,
+/// Training postures from CSV text: rows `x,y,q1,…,qn`.
+pub fn parse_postures(
+    text: &str,
+    name: &str,
     arm: &PlanarChain,
     options: &PostureOptions,
 ) -> Result<Vec<PostureExample>, CliError> {
-    let name = path.display().to_string();
     let mut columns = vec!["x".to_string(), "y".to_string()];
     columns.extend((1..=arm.joints()).map(|j| format!("q{j}")));
-    read_csv(path)?
+    parse_csv(text, name)?
         .iter()
         .map(|(line, fields)| {
-            let v = parse_row(&name, *line, fields, &columns)?;
+            let v = parse_row(name, *line, fields, &columns)?;
             let x = [v[0], v[1]];
             check_position(&format!("{name}: row {line}"), x, arm, options)?;
             Ok(PostureExample {

@@ -24,19 +24,16 @@ struct Row {
     values: Vec<f64>,
 }
 
-/// Read the file and return the rows' values for the first of `layouts` whose columns are
+/// Parse the text of the file `name` and return the rows' values for the first of `layouts` whose columns are
 /// all in the header (plus which layout matched).
-fn read_table(path: &Path, layouts: &[&[&str]]) -> Result<(usize, Vec<Row>), CliError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
+fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Vec<Row>), CliError> {
     let mut lines = text
         .lines()
         .enumerate()
         .map(|(i, l)| (i + 1, l.trim()))
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     let Some((hline, header)) = lines.next() else {
-        return Err(CliError::new(&name, "empty file (expected a header line)"));
+        return Err(CliError::new(name, "empty file (expected a header line)"));
     };
     let cols: Vec<String> = header
         .split(',')
@@ -164,15 +161,34 @@ fn check_times<T>(
     Ok(keep)
 }
 
-/// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22`.
+/// The text of `path`, naming the file in the error.
+fn read_text(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| CliError::new(path.display(), format!("cannot read: {e}")))
+}
+
+/// Rotation keys from the file `path` (see [`parse_rotation_keys`]).
 pub fn read_rotation_keys(
     path: &Path,
     closed: bool,
 ) -> Result<Vec<(f64, UnitQuaternion<f64>)>, CliError> {
-    let name = path.display().to_string();
+    parse_rotation_keys(&read_text(path)?, &path.display().to_string(), closed)
+}
+
+/// Direction keys from the file `path` (see [`parse_sphere_keys`]).
+pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<(f64, Vector3<f64>)>, CliError> {
+    parse_sphere_keys(&read_text(path)?, &path.display().to_string(), closed)
+}
+
+/// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22` text; errors name `name` and the line.
+pub fn parse_rotation_keys(
+    text: &str,
+    name: &str,
+    closed: bool,
+) -> Result<Vec<(f64, UnitQuaternion<f64>)>, CliError> {
     let mut mat: Vec<&str> = vec!["t"];
     mat.extend(MATRIX);
-    let (layout, rows) = read_table(path, &[&["t", "w", "x", "y", "z"], &mat])?;
+    let (layout, rows) = parse_table(text, name, &[&["t", "w", "x", "y", "z"], &mat])?;
     let mut quats = Vec::with_capacity(rows.len());
     for row in &rows {
         let at = format!("{name}:{}", row.line);
@@ -199,17 +215,20 @@ pub fn read_rotation_keys(
         };
         quats.push(q);
     }
-    let keep = check_times(&name, &rows, &quats, closed, |a, b| a.angle_to(b))?;
+    let keep = check_times(name, &rows, &quats, closed, |a, b| a.angle_to(b))?;
     Ok(keep
         .into_iter()
         .map(|i| (rows[i].values[0], quats[i]))
         .collect())
 }
 
-/// Direction keys from `t,x,y,z`.
-pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<(f64, Vector3<f64>)>, CliError> {
-    let name = path.display().to_string();
-    let (_, rows) = read_table(path, &[&["t", "x", "y", "z"]])?;
+/// Direction keys from `t,x,y,z` text; errors name `name` and the line.
+pub fn parse_sphere_keys(
+    text: &str,
+    name: &str,
+    closed: bool,
+) -> Result<Vec<(f64, Vector3<f64>)>, CliError> {
+    let (_, rows) = parse_table(text, name, &[&["t", "x", "y", "z"]])?;
     let mut points = Vec::with_capacity(rows.len());
     for row in &rows {
         let v = &row.values;
@@ -225,7 +244,7 @@ pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<(f64, Vector3<f
         }
         points.push(p / len);
     }
-    let keep = check_times(&name, &rows, &points, closed, |a, b| a.angle(b))?;
+    let keep = check_times(name, &rows, &points, closed, |a, b| a.angle(b))?;
     Ok(keep
         .into_iter()
         .map(|i| (rows[i].values[0], points[i]))

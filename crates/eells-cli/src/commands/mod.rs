@@ -6,7 +6,7 @@ pub mod demo;
 pub mod fit;
 pub mod ik;
 pub mod keyframes;
-mod keys_csv;
+pub mod keys_csv;
 
 use std::fmt;
 use std::io::Write;

@@ -1,0 +1,15 @@
+//! The `eells` command line tool as a library: the subcommands and the parsers of its input
+//! files (problem JSON, keyframe / posture / hint CSV, the `.eells` container), so that the
+//! binary (`src/main.rs`), the integration tests and the fuzz targets (`fuzz/`) share them.
+
+pub mod commands;
+pub mod container;
+pub mod figure2;
+pub mod figure6;
+pub mod hue;
+pub mod ik_figures;
+pub mod problem_file;
+pub mod progress;
+#[allow(dead_code)]
+pub mod render;
+pub mod result_file;
