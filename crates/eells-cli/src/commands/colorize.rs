@@ -193,36 +193,46 @@ pub fn read_hints(path: &Path, width: usize, height: usize) -> Result<Vec<HueSam
             .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
         parse_hints_csv(&text, &name, width, height)?
     } else {
-        let img = read_image(path)?;
-        let has_alpha = img.color().has_alpha();
-        let rgba = img.to_rgba8();
-        if (rgba.width() as usize, rgba.height() as usize) != (width, height) {
-            return Err(CliError::new(
-                &name,
-                format!(
-                    "is {}×{} pixels, the grey image {width}×{height}",
-                    rgba.width(),
-                    rgba.height()
-                ),
-            ));
-        }
-        let mut hints = Vec::new();
-        for (x, y, p) in rgba.enumerate_pixels() {
-            let [r, g, b, a] = p.0;
-            let (h, s, _) = rgb_to_hsv(r as f64 / 255.0, g as f64 / 255.0, b as f64 / 255.0);
-            let hint = if has_alpha { a > 0 } else { s >= 0.2 };
-            if hint {
-                hints.push(HueSample {
-                    x: x as f64,
-                    y: y as f64,
-                    hue: h,
-                });
-            }
-        }
-        hints
+        hints_from_image(&read_image(path)?, &name, width, height)?
     };
     if hints.is_empty() {
         return Err(CliError::new(&name, "contains no hue hint"));
+    }
+    Ok(hints)
+}
+
+/// The hints of a hint image (file `name`): its non-transparent pixels, or for an image
+/// without alpha every pixel with saturation ≥ 0.2. The image must be `width` × `height`.
+pub fn hints_from_image(
+    img: &image::DynamicImage,
+    name: &str,
+    width: usize,
+    height: usize,
+) -> Result<Vec<HueSample>, CliError> {
+    let has_alpha = img.color().has_alpha();
+    let rgba = img.to_rgba8();
+    if (rgba.width() as usize, rgba.height() as usize) != (width, height) {
+        return Err(CliError::new(
+            name,
+            format!(
+                "is {}×{} pixels, the grey image {width}×{height}",
+                rgba.width(),
+                rgba.height()
+            ),
+        ));
+    }
+    let mut hints = Vec::new();
+    for (x, y, p) in rgba.enumerate_pixels() {
+        let [r, g, b, a] = p.0;
+        let (h, s, _) = rgb_to_hsv(r as f64 / 255.0, g as f64 / 255.0, b as f64 / 255.0);
+        let hint = if has_alpha { a > 0 } else { s >= 0.2 };
+        if hint {
+            hints.push(HueSample {
+                x: x as f64,
+                y: y as f64,
+                hue: h,
+            });
+        }
     }
     Ok(hints)
 }

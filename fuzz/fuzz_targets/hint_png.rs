@@ -1,0 +1,8 @@
+//! Hint image loader (`eells colorize`).
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    eells_fuzz::checks::hint_png(data);
+});

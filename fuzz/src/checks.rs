@@ -1,0 +1,348 @@
+//! The invariants the fuzz targets check, one function per parser. Shared by the fuzz targets
+//! (`fuzz/fuzz_targets/*.rs`) and the stable regression tests
+//! (`crates/eells-cli/tests/fuzz_regressions.rs`, which includes this file by path), so this
+//! file uses only what eells-cli's tests can use: `eells`, `eells_cli`, `image`, `serde_json`.
+//!
+//! Beyond "no panic": every error is one non-empty line naming the input; what parses is
+//! what the parser promises (values finite, inside the domain, on the manifold, sorted …);
+//! where a writer exists, write → read gives back the same thing.
+
+use eells_cli::commands::{colorize, ik, keys_csv};
+use eells_cli::container::Compressed;
+use eells_cli::problem_file;
+use eells_cli::result_file::ResultFile;
+
+/// Grids up to this many nodes are also fitted by [`problem_json`] with `fit = true`.
+pub const FIT_NODES: usize = 400;
+/// Newton iterations allowed in those fits (keeps one execution in milliseconds).
+pub const FIT_ITERATIONS: usize = 25;
+
+/// An error message: one line, not empty.
+fn one_line(what: &str, message: &str) {
+    assert!(!message.is_empty(), "{what}: empty error message");
+    assert!(
+        !message.contains(['\n', '\r']),
+        "{what}: error message has a line break: {message:?}"
+    );
+}
+
+/// `eells fit`'s problem parser on arbitrary bytes; with `fit`, small problems are solved
+/// too (with few iterations): the result must be finite and on the manifold, or a typed error.
+pub fn problem_json(data: &[u8], fit: bool) {
+    let file = match problem_file::parse_str(data, "p.json") {
+        Ok(f) => f,
+        Err(e) => return one_line("problem parse error", &e.to_string()),
+    };
+    let grid = file.problem.grid();
+    for (i, x) in file.eval.iter().enumerate() {
+        assert!(
+            grid.locate(x, "eval").is_ok(),
+            "eval[{i}] = {x:?} accepted but outside the domain"
+        );
+    }
+    let samples = serde_json::from_slice::<serde_json::Value>(data)
+        .ok()
+        .and_then(|v| v["data"].as_array().map(Vec::len))
+        .unwrap_or(0);
+    let size = grid.len() * file.problem.manifold().ambient_dim();
+    if !fit || grid.len() > FIT_NODES || size > 4 * FIT_NODES || samples > 64 {
+        return;
+    }
+    let mut options = file.options;
+    options.max_iterations = options.max_iterations.min(FIT_ITERATIONS);
+    let spline = match file.problem.options(options).fit() {
+        Ok(s) => s,
+        Err(e) => return one_line("fit error", &e.to_string()),
+    };
+    let m = spline.manifold();
+    let p = m.ambient_dim();
+    let r = spline.report();
+    // A finished solve reports finite numbers (a NaN would have to be a typed error instead).
+    assert!(
+        r.energy.is_finite() && r.misfit.is_finite(),
+        "energy {} misfit {}",
+        r.energy,
+        r.misfit
+    );
+    for (k, z) in spline.grid_values().chunks(p).enumerate() {
+        assert!(z.iter().all(|v| v.is_finite()), "node {k}: {z:?}");
+        // 1e-8: projection onto N is exact to rounding (≈1e-15 relative); the slack covers
+        // values of size up to ~1e6 on Euclidean factors, which are not projected at all.
+        let d = m.distance_from(z);
+        assert!(d <= 1e-8, "node {k} is {d:e} off {}", m.name());
+    }
+    for (i, x) in file.eval.iter().take(16).enumerate() {
+        let y = spline
+            .eval(x)
+            .unwrap_or_else(|e| panic!("eval[{i}] was accepted by the parser, then: {e}"));
+        assert!(y.iter().all(|v| v.is_finite()), "eval[{i}] = {y:?}");
+    }
+}
+
+/// The keyframe CSV readers: byte 0 picks rotations / S² and open / closed, the rest is the
+/// file's text.
+pub fn keys_csv(data: &[u8]) {
+    let Some((&mode, rest)) = data.split_first() else {
+        return;
+    };
+    let Ok(text) = std::str::from_utf8(rest) else {
+        return; // the CLI reads files with read_to_string: not UTF-8 is an I/O error
+    };
+    let closed = mode & 1 == 1;
+    let times: Vec<f64> = if mode & 2 == 0 {
+        match keys_csv::parse_rotation_keys(text, "k.csv", closed) {
+            Ok(keys) => {
+                for (t, q) in &keys {
+                    let n = q.quaternion().norm();
+                    assert!((n - 1.0).abs() < 1e-12, "t = {t}: |q| = {n}");
+                }
+                keys.iter().map(|k| k.0).collect()
+            }
+            Err(e) => return error_names(&e.to_string(), "k.csv"),
+        }
+    } else {
+        match keys_csv::parse_sphere_keys(text, "k.csv", closed) {
+            Ok(keys) => {
+                for (t, y) in &keys {
+                    assert!((y.norm() - 1.0).abs() < 1e-12, "t = {t}: |y| = {}", y.norm());
+                }
+                keys.iter().map(|k| k.0).collect()
+            }
+            Err(e) => return error_names(&e.to_string(), "k.csv"),
+        }
+    };
+    assert!(times.len() >= 2, "{} keys accepted", times.len());
+    assert!(times.iter().all(|t| t.is_finite()));
+    assert!(
+        times.windows(2).all(|w| w[0] < w[1]),
+        "times not strictly increasing: {times:?}"
+    );
+    if closed {
+        assert!(times.iter().all(|t| (0.0..1.0).contains(t)), "{times:?}");
+    }
+}
+
+/// An error message that is one line and starts with the file name.
+fn error_names(message: &str, name: &str) {
+    one_line(name, message);
+    assert!(
+        message.starts_with(name),
+        "error does not name the file {name}: {message:?}"
+    );
+}
+
+/// `eells ik --trajectory` / `--postures` readers (the default arm): byte 0 picks which.
+pub fn ik_csv(data: &[u8]) {
+    let Some((&mode, rest)) = data.split_first() else {
+        return;
+    };
+    let Ok(text) = std::str::from_utf8(rest) else {
+        return;
+    };
+    let arm = eells::robotics::PlanarChain::pa10_planar();
+    let options = eells::robotics::posture::PostureOptions::for_chain(&arm);
+    let inside = |p: [f64; 2]| {
+        p.iter().all(|v| v.is_finite())
+            && (options.lo[0]..=options.hi[0]).contains(&p[0])
+            && (options.lo[1]..=options.hi[1]).contains(&p[1])
+            && arm.reachable(p)
+    };
+    if mode & 1 == 0 {
+        match ik::parse_trajectory(text, "t.csv", &arm, &options) {
+            Ok(path) => {
+                assert!(path.len() >= 2);
+                assert!(path.iter().all(|&p| inside(p)), "{path:?}");
+            }
+            Err(e) => error_names(&e.to_string(), "t.csv"),
+        }
+    } else {
+        match ik::parse_postures(text, "p.csv", &arm, &options) {
+            Ok(examples) => {
+                assert!(!examples.is_empty());
+                for e in &examples {
+                    assert!(inside(e.x), "{:?}", e.x);
+                    assert_eq!(e.q.len(), arm.joints());
+                    assert!(e.q.iter().all(|v| v.is_finite()));
+                }
+            }
+            Err(e) => error_names(&e.to_string(), "p.csv"),
+        }
+    }
+}
+
+/// A hue hint must lie on the image and have a hue in [0, 1).
+fn check_hint(h: &eells_cli::hue::HueSample, width: usize, height: usize) {
+    assert!(
+        (0.0..=width as f64 - 1.0).contains(&h.x) && (0.0..=height as f64 - 1.0).contains(&h.y),
+        "hint at ({}, {}) outside {width}×{height}",
+        h.x,
+        h.y
+    );
+    assert!((0.0..1.0).contains(&h.hue), "hue {} outside [0, 1)", h.hue);
+}
+
+/// `eells colorize`'s hint CSV: bytes 0 and 1 are the image width and height, the rest is
+/// the text.
+pub fn hints_csv(data: &[u8]) {
+    let [w, h, rest @ ..] = data else {
+        return;
+    };
+    let Ok(text) = std::str::from_utf8(rest) else {
+        return;
+    };
+    let (width, height) = (*w as usize, *h as usize);
+    match colorize::parse_hints_csv(text, "h.csv", width, height) {
+        Ok(hints) => hints.iter().for_each(|h| check_hint(h, width, height)),
+        Err(e) => error_names(&e.to_string(), "h.csv"),
+    }
+}
+
+/// `eells colorize`'s hint image: any bytes the image crate decodes (with its default
+/// memory limits, as `read_image` uses), against a grey image of the same size and of one
+/// pixel more in width.
+pub fn hint_png(data: &[u8]) {
+    let Ok(reader) = image::ImageReader::new(std::io::Cursor::new(data)).with_guessed_format()
+    else {
+        return;
+    };
+    let Ok(img) = reader.decode() else {
+        return;
+    };
+    let (width, height) = (img.width() as usize, img.height() as usize);
+    match colorize::hints_from_image(&img, "h.png", width, height) {
+        Ok(hints) => hints.iter().for_each(|h| check_hint(h, width, height)),
+        Err(e) => error_names(&e.to_string(), "h.png"),
+    }
+    let e = colorize::hints_from_image(&img, "h.png", width + 1, height)
+        .expect_err("a hint image of another size is refused");
+    error_names(&e.to_string(), "h.png");
+}
+
+/// With the checksums (and, if they do not add up, the section lengths) of a container
+/// header made consistent, so that the fuzzer reaches the section decoders.
+pub fn fix_container(bytes: &mut [u8]) {
+    use eells_cli::container::HEADER;
+    if bytes.len() < HEADER || &bytes[..8] != eells_cli::container::MAGIC {
+        return;
+    }
+    let rest = (bytes.len() - HEADER) as u64;
+    let u32_at = |b: &[u8], o: usize| u32::from_le_bytes(b[o..o + 4].try_into().unwrap());
+    let (a, b) = (u32_at(bytes, 32) as u64, u32_at(bytes, 36) as u64);
+    if a + b != rest {
+        let a = a.min(rest);
+        bytes[32..36].copy_from_slice(&(a as u32).to_le_bytes());
+        bytes[36..40].copy_from_slice(&((rest - a) as u32).to_le_bytes());
+    }
+    bytes[8..10].copy_from_slice(&eells_cli::container::VERSION.to_le_bytes());
+    let a = u32_at(bytes, 32) as usize;
+    let sv = crc32(&bytes[HEADER..HEADER + a]);
+    let hue = crc32(&bytes[HEADER + a..]);
+    bytes[40..44].copy_from_slice(&sv.to_le_bytes());
+    bytes[44..48].copy_from_slice(&hue.to_le_bytes());
+    let header = crc32(&bytes[..48]);
+    bytes[48..52].copy_from_slice(&header.to_le_bytes());
+}
+
+/// CRC-32 (IEEE), bitwise: an independent implementation of the container's checksum.
+pub fn crc32(data: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in data {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// The `.eells` container decoder: byte 0 odd means "fix the checksums first" (see
+/// [`fix_container`]). What decodes must be consistent and survive encode → decode.
+pub fn container_decode(data: &[u8]) {
+    let Some((&mode, rest)) = data.split_first() else {
+        return;
+    };
+    let mut bytes = rest.to_vec();
+    if mode & 1 == 1 {
+        fix_container(&mut bytes);
+    }
+    match Compressed::decode(&bytes) {
+        Ok(c) => container_consistent(&c),
+        Err(e) => one_line("container error", &e),
+    }
+}
+
+/// A decoded container is consistent, and encode → decode gives it back.
+pub fn container_consistent(c: &Compressed) {
+    let pixels = c.width * c.height;
+    assert!(pixels > 0);
+    assert_eq!(c.v.len(), pixels);
+    assert_eq!(c.s.len(), pixels);
+    assert_eq!(c.index.len(), c.hue.len());
+    assert!(!c.index.is_empty());
+    assert!(c.index.windows(2).all(|w| w[0] < w[1]), "indices not ascending");
+    assert!(c.index.iter().all(|&k| (k as usize) < pixels));
+    container_round_trip(c);
+}
+
+/// encode → decode is the identity.
+pub fn container_round_trip(c: &Compressed) {
+    let bytes = c.encode();
+    let back = Compressed::decode(&bytes).unwrap_or_else(|e| panic!("own encoding refused: {e}"));
+    assert_eq!(&back, c, "encode → decode changed the content");
+}
+
+/// RESULT.json: the text is JSON and gives back every field exactly (non-finite numbers as
+/// `null`).
+pub fn result_json(r: &ResultFile) {
+    let text = r.to_json();
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .unwrap_or_else(|e| panic!("RESULT.json is not JSON ({e}): {text}"));
+    let same = |json: &serde_json::Value, x: f64, what: &str| {
+        if x.is_finite() {
+            assert_eq!(json.as_f64(), Some(x), "{what}: {json} written for {x:e}");
+        } else {
+            assert!(json.is_null(), "{what}: {json} written for {x}");
+        }
+    };
+    same(&v["energy"], r.energy, "energy");
+    same(&v["misfit"], r.misfit, "misfit");
+    same(&v["gradient_norm"], r.gradient_norm, "gradient_norm");
+    same(&v["seconds"], r.seconds, "seconds");
+    assert_eq!(v["iterations"].as_u64(), Some(r.iterations as u64));
+    assert_eq!(v["free_iterations"].as_u64(), Some(r.free_iterations as u64));
+    assert_eq!(
+        v["coarse_iterations"].as_u64(),
+        Some(r.coarse_iterations as u64)
+    );
+    assert_eq!(v["converged"].as_bool(), Some(r.converged));
+    assert_eq!(v["stop"].as_str(), Some(r.stop));
+    let rows = |json: &serde_json::Value, rows: &[Vec<f64>], what: &str| {
+        let a = json.as_array().expect("a list");
+        assert_eq!(a.len(), rows.len(), "{what}: number of rows");
+        for (i, (j, row)) in a.iter().zip(rows).enumerate() {
+            let j = j.as_array().expect("a row");
+            assert_eq!(j.len(), row.len(), "{what}[{i}]: length");
+            for (x, &y) in j.iter().zip(row) {
+                same(x, y, &format!("{what}[{i}]"));
+            }
+        }
+    };
+    rows(&v["eval"], &r.eval, "eval");
+    match &r.grid {
+        None => assert!(v.get("grid").is_none()),
+        Some(g) => {
+            let shape: Vec<usize> = v["grid"]["shape"]
+                .as_array()
+                .expect("shape")
+                .iter()
+                .map(|n| n.as_u64().expect("a count") as usize)
+                .collect();
+            assert_eq!(shape, g.shape);
+            rows(&v["grid"]["values"], &g.values, "grid.values");
+        }
+    }
+}
