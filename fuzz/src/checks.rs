@@ -104,7 +104,11 @@ pub fn keys_csv(data: &[u8]) {
         match keys_csv::parse_sphere_keys(text, "k.csv", closed) {
             Ok(keys) => {
                 for (t, y) in &keys {
-                    assert!((y.norm() - 1.0).abs() < 1e-12, "t = {t}: |y| = {}", y.norm());
+                    assert!(
+                        (y.norm() - 1.0).abs() < 1e-12,
+                        "t = {t}: |y| = {}",
+                        y.norm()
+                    );
                 }
                 keys.iter().map(|k| k.0).collect()
             }
@@ -283,7 +287,10 @@ pub fn container_consistent(c: &Compressed) {
     assert_eq!(c.s.len(), pixels);
     assert_eq!(c.index.len(), c.hue.len());
     assert!(!c.index.is_empty());
-    assert!(c.index.windows(2).all(|w| w[0] < w[1]), "indices not ascending");
+    assert!(
+        c.index.windows(2).all(|w| w[0] < w[1]),
+        "indices not ascending"
+    );
     assert!(c.index.iter().all(|&k| (k as usize) < pixels));
     container_round_trip(c);
 }
@@ -313,7 +320,10 @@ pub fn result_json(r: &ResultFile) {
     same(&v["gradient_norm"], r.gradient_norm, "gradient_norm");
     same(&v["seconds"], r.seconds, "seconds");
     assert_eq!(v["iterations"].as_u64(), Some(r.iterations as u64));
-    assert_eq!(v["free_iterations"].as_u64(), Some(r.free_iterations as u64));
+    assert_eq!(
+        v["free_iterations"].as_u64(),
+        Some(r.free_iterations as u64)
+    );
     assert_eq!(
         v["coarse_iterations"].as_u64(),
         Some(r.coarse_iterations as u64)

@@ -130,7 +130,7 @@ pub fn fill_hue(
     spinner.finish();
     let spline = fitted?;
     let values = spline.grid_values();
-    let hue = |v: f64| v.rem_euclid(1.0);
+    let hue = wrap_turn;
     let iterations = spline.report().iterations;
     let hue = match method {
         Method::Real => values.iter().map(|&v| hue(v)).collect(),
@@ -180,6 +180,17 @@ pub fn hsv_to_rgb(h: f64, s: f64, v: f64) -> (f64, f64, f64) {
     (r + m, g + m, b + m)
 }
 
+/// `x` modulo 1, in [0, 1). (`rem_euclid` alone returns 1.0 for tiny negative `x`, since
+/// x + 1 rounds to 1.)
+pub fn wrap_turn(x: f64) -> f64 {
+    let r = x.rem_euclid(1.0);
+    if r >= 1.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
 /// Smallest distance between two hues on the circle, in turns (0 ..= 0.5).
 pub fn hue_distance(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(1.0);
@@ -207,5 +218,12 @@ mod tests {
             assert!((r - r2).abs() + (g - g2).abs() + (b - b2).abs() < 1e-12);
         }
         assert!(hue_distance(0.95, 0.05) - 0.1 < 1e-12);
+        assert_eq!(
+            (-1e-20f64).rem_euclid(1.0),
+            1.0,
+            "the case wrap_turn exists for"
+        );
+        assert_eq!(wrap_turn(-1e-20), 0.0);
+        assert_eq!(wrap_turn(-0.25), 0.75);
     }
 }

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use image::{Rgb, RgbImage};
 
 use super::{read_image, write_png, CliError};
-use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueSample, Method};
+use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueSample, Method};
 use eells::Metric;
 
 /// Which metric the domain carries.
@@ -287,7 +287,7 @@ pub fn parse_hints_csv(
         hints.push(HueSample {
             x,
             y,
-            hue: (deg / 360.0).rem_euclid(1.0),
+            hue: wrap_turn(deg / 360.0),
         });
     }
     Ok(hints)
