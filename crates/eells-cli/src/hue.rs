@@ -63,6 +63,40 @@ pub const COMPRESS_EDGE_BLUR: f64 = 2.0;
 /// ≈ 1e-7 turn — far below the 16-bit resolution of stored hues.
 pub const HUE_TOLERANCE: f64 = 1e-6;
 
+/// The solver's stops and the spinner of a hue fill.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HueSolve {
+    /// Newton iterations allowed (default 100).
+    pub max_iterations: usize,
+    /// Largest change of a grid value per iteration at which to stop (default
+    /// [`HUE_TOLERANCE`]).
+    pub tolerance: f64,
+    /// No progress spinner.
+    pub quiet: bool,
+}
+
+impl Default for HueSolve {
+    fn default() -> Self {
+        HueSolve {
+            max_iterations: eells::SolverOptions::default().max_iterations,
+            tolerance: HUE_TOLERANCE,
+            quiet: false,
+        }
+    }
+}
+
+impl HueSolve {
+    /// The defaults with the command line's `--max-iterations`, `--tolerance`, `--quiet`.
+    pub fn from_args(stops: &crate::commands::stop_args::StopArgs, quiet: bool) -> Self {
+        let d = HueSolve::default();
+        HueSolve {
+            max_iterations: stops.max_iterations.unwrap_or(d.max_iterations),
+            tolerance: stops.tolerance.unwrap_or(d.tolerance),
+            quiet,
+        }
+    }
+}
+
 /// One hue sample at pixel (x, y).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HueSample {
@@ -78,7 +112,7 @@ pub struct HueSample {
 type ToNatural = Box<dyn Fn(f64) -> Vec<f64>>;
 
 /// Fill in the hue of every pixel of a `width` × `height` image from `samples`; also returns
-/// the solver's Newton iterations.
+/// the solver's report (iterations, which stop applied).
 /// `metric` is used by the methods that take the edge metric (ignored by `s1`).
 pub fn fill_hue(
     width: usize,
@@ -87,7 +121,8 @@ pub fn fill_hue(
     method: Method,
     metric: Option<&Metric>,
     weight: f64,
-) -> Result<(Vec<f64>, usize), CliError> {
+    solve: &HueSolve,
+) -> Result<(Vec<f64>, eells::SolveReport), CliError> {
     if samples.is_empty() {
         return Err(CliError::new("hints", "no hue samples"));
     }
@@ -106,7 +141,8 @@ pub fn fill_hue(
         ),
     };
     let options = eells::SolverOptions {
-        tolerance: HUE_TOLERANCE,
+        tolerance: solve.tolerance,
+        max_iterations: solve.max_iterations,
         ..Default::default()
     };
     let mut problem = Problem::with_shared(grid, manifold)
@@ -122,7 +158,7 @@ pub fn fill_hue(
         }
     }
     // progress on a terminal for fits longer than a second (megapixel images take minutes)
-    let spinner = crate::progress::Spinner::new(false);
+    let spinner = crate::progress::Spinner::new(solve.quiet);
     if let Some(callback) = spinner.callback() {
         problem = problem.on_progress(callback);
     }
@@ -131,7 +167,7 @@ pub fn fill_hue(
     let spline = fitted?;
     let values = spline.grid_values();
     let hue = wrap_turn;
-    let iterations = spline.report().iterations;
+    let report = spline.report().clone();
     let hue = match method {
         Method::Real => values.iter().map(|&v| hue(v)).collect(),
         // S¹ values are (cos, sin) in the embedding; cos/sin values are normalised by atan2
@@ -140,7 +176,7 @@ pub fn fill_hue(
             .map(|z| hue(z[1].atan2(z[0]) / tau))
             .collect(),
     };
-    Ok((hue, iterations))
+    Ok((hue, report))
 }
 
 /// RGB in [0, 1] → (H ∈ [0, 1), S, V); grey pixels get H = 0.

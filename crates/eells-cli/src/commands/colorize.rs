@@ -22,8 +22,9 @@ use std::path::{Path, PathBuf};
 
 use image::{Rgb, RgbImage};
 
+use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, write_png, CliError};
-use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueSample, Method};
+use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueSample, HueSolve, Method};
 use eells::Metric;
 
 /// Which metric the domain carries.
@@ -74,6 +75,12 @@ pub struct ColorizeArgs {
     /// V channel of the output.
     #[arg(long, value_enum, default_value = "gray")]
     pub value: ValueMode,
+    /// The solver's stops (default tolerance 1e-6, see `hue::HUE_TOLERANCE`).
+    #[command(flatten)]
+    pub stops: StopArgs,
+    /// No progress spinner (it is shown on a terminal for fits longer than a second).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 pub fn parse_positive(s: &str) -> Result<f64, String> {
@@ -102,7 +109,7 @@ pub struct Gray {
     pub values: Vec<f64>,
 }
 
-/// Colourise: the hue of every pixel from the hints.
+/// Colourise: the hue of every pixel from the hints (default solver settings).
 pub fn colorize(
     gray: &Gray,
     hints: &[HueSample],
@@ -111,6 +118,23 @@ pub fn colorize(
     edge_blur: f64,
     weight: f64,
 ) -> Result<Vec<f64>, CliError> {
+    let solve = HueSolve {
+        quiet: true,
+        ..HueSolve::default()
+    };
+    Ok(colorize_with(gray, hints, metric, edge_gain, edge_blur, weight, &solve)?.0)
+}
+
+/// [`colorize`] with the solver's stops; also returns its report.
+pub fn colorize_with(
+    gray: &Gray,
+    hints: &[HueSample],
+    metric: MetricKind,
+    edge_gain: f64,
+    edge_blur: f64,
+    weight: f64,
+    solve: &HueSolve,
+) -> Result<(Vec<f64>, eells::SolveReport), CliError> {
     let (method, metric) = match metric {
         MetricKind::Uniform => (Method::S1, None),
         MetricKind::Edges => (
@@ -124,15 +148,15 @@ pub fn colorize(
             )?),
         ),
     };
-    Ok(fill_hue(
+    fill_hue(
         gray.width,
         gray.height,
         hints,
         method,
         metric.as_ref(),
         weight,
-    )?
-    .0)
+        solve,
+    )
 }
 
 /// The colour image of hue `hue`, S = 1 and V from `gray` or 1.
@@ -171,15 +195,18 @@ pub fn run(args: &ColorizeArgs) -> Result<(), CliError> {
         ));
     }
     let hints = read_hints(&args.hints, gray.width, gray.height)?;
-    let hue = colorize(
+    let (hue, report) = colorize_with(
         &gray,
         &hints,
         args.metric,
         args.edge_gain,
         args.edge_blur,
         args.weight,
+        &HueSolve::from_args(&args.stops, args.quiet),
     )?;
-    write_png(&args.out, &render(&gray, &hue, args.value))
+    write_png(&args.out, &render(&gray, &hue, args.value))?;
+    println!("hue spline: {}", describe_stop(&report));
+    Ok(())
 }
 
 /// Hints from a PNG or CSV file (by extension; anything but `.csv` is read as an image).

@@ -20,9 +20,10 @@ use image::{Rgb, RgbImage};
 use serde::Serialize;
 
 use super::colorize::{parse_non_negative, parse_positive, to_u8};
+use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, write_atomically, write_png, CliError};
 use crate::container::Compressed;
-use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueSample, Method};
+use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueSample, HueSolve, Method};
 use crate::render::draw_text;
 
 /// Arguments of `eells compress`.
@@ -84,6 +85,12 @@ pub struct RebuildArgs {
     #[arg(long, value_name = "C", default_value_t = crate::hue::DEFAULT_WEIGHT,
           value_parser = parse_positive, allow_negative_numbers = true)]
     pub weight: f64,
+    /// The solver's stops (default tolerance 1e-6, see `hue::HUE_TOLERANCE`).
+    #[command(flatten)]
+    pub stops: StopArgs,
+    /// No progress spinner (it is shown on a terminal for fits longer than a second).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 fn parse_fraction(s: &str) -> Result<f64, String> {
@@ -166,10 +173,10 @@ fn compress(img: &Rgbf, keep: f64, seed: u64) -> Compressed {
 fn rebuild_hue(
     c: &Compressed,
     method: Method,
-    edge_gain: f64,
-    edge_blur: f64,
-    weight: f64,
-) -> Result<(Vec<f64>, usize), CliError> {
+    rebuild: &RebuildArgs,
+) -> Result<(Vec<f64>, eells::SolveReport), CliError> {
+    let (edge_gain, edge_blur, weight) = (rebuild.edge_gain, rebuild.edge_blur, rebuild.weight);
+    let solve = HueSolve::from_args(&rebuild.stops, rebuild.quiet);
     let samples: Vec<HueSample> = c
         .index
         .iter()
@@ -193,7 +200,15 @@ fn rebuild_hue(
     } else {
         None
     };
-    fill_hue(c.width, c.height, &samples, method, metric.as_ref(), weight)
+    fill_hue(
+        c.width,
+        c.height,
+        &samples,
+        method,
+        metric.as_ref(),
+        weight,
+        &solve,
+    )
 }
 
 /// RGB image of hue `hue` with the stored S and V.
@@ -225,6 +240,10 @@ pub struct MethodRow {
     pub seconds: f64,
     /// Newton iterations of the spline solver (0 for the Euclidean methods' direct solve).
     pub iterations: usize,
+    /// Which stop applied: `tolerance`, `max_iterations` or `line_search`.
+    pub stop: &'static str,
+    /// Whether the tolerance was reached.
+    pub converged: bool,
 }
 
 /// The JSON report of `eells compress --report`.
@@ -291,13 +310,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
     ));
     for method in Method::ALL {
         let start = Instant::now();
-        let (hue, iterations) = rebuild_hue(
-            &c,
-            method,
-            args.rebuild.edge_gain,
-            args.rebuild.edge_blur,
-            args.rebuild.weight,
-        )?;
+        let (hue, solve) = rebuild_hue(&c, method, &args.rebuild)?;
         let out = to_rgb(&c, &hue);
         let seconds = start.elapsed().as_secs_f64();
         let e = rmse(&img, &out);
@@ -305,7 +318,9 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
             method: method.name().into(),
             rmse: e,
             seconds,
-            iterations,
+            iterations: solve.iterations,
+            stop: solve.stop.as_str(),
+            converged: solve.converged,
         });
         if args.figure.is_some() {
             panels.push((format!("{} {:.3}", method.name(), e), out));
@@ -356,14 +371,10 @@ pub fn run_decompress(args: &DecompressArgs) -> Result<(), CliError> {
             format!("needs at least 2×2 pixels, got {}×{}", c.width, c.height),
         ));
     }
-    let (hue, _) = rebuild_hue(
-        &c,
-        args.method,
-        args.rebuild.edge_gain,
-        args.rebuild.edge_blur,
-        args.rebuild.weight,
-    )?;
-    write_png(&args.out, &to_rgb(&c, &hue))
+    let (hue, report) = rebuild_hue(&c, args.method, &args.rebuild)?;
+    write_png(&args.out, &to_rgb(&c, &hue))?;
+    println!("hue spline: {}", describe_stop(&report));
+    Ok(())
 }
 
 /// Hue at full saturation and value.

@@ -19,6 +19,7 @@ use eells::robotics::posture::{self, AngleSpace, PostureExample, PostureModel, P
 use eells::robotics::{torus_distance, PlanarChain};
 use serde_json::{json, Value};
 
+use super::stop_args::StopArgs;
 use super::CliError;
 use crate::ik_figures;
 
@@ -54,6 +55,9 @@ pub struct IkArgs {
     /// Longest pull towards q_pred per step (radians).
     #[arg(long, value_name = "RAD", allow_negative_numbers = true, default_value_t = PostureGains::default().max_pull)]
     pub max_pull: f64,
+    /// The stops of the posture spline's solver (report: `posture_model.stop`).
+    #[command(flatten)]
+    pub stops: StopArgs,
 }
 
 /// Everything computed by `eells ik`.
@@ -78,7 +82,8 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
         None => PlanarChain::pa10_planar(),
         Some(l) => PlanarChain::new(l.clone()).map_err(|e| cli_field(e, "--links"))?,
     };
-    let options = PostureOptions::for_chain(&arm);
+    let mut options = PostureOptions::for_chain(&arm);
+    options.solver = args.stops.apply(options.solver);
     let examples = match &args.postures {
         None => {
             let ex = posture::training_postures(&arm);
@@ -259,6 +264,9 @@ pub fn compute(
             "max_training_posture_error_rad": training_error,
             "solver_iterations": sr.iterations,
             "converged": sr.converged,
+            "stop": sr.stop.as_str(),
+            "max_iterations": options.solver.max_iterations,
+            "tolerance": options.solver.tolerance,
         },
         "path": { "source": source, "steps": path.len() },
         "controllers": {

@@ -23,6 +23,7 @@ use eells::Energy;
 use serde_json::{json, Value};
 
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
+use super::stop_args::StopArgs;
 use super::write_atomically;
 use super::CliError;
 use crate::render;
@@ -105,6 +106,9 @@ pub struct KeyframeArgs {
     /// Draw the motion (PNG).
     #[arg(long, value_name = "PNG")]
     pub figure: Option<PathBuf>,
+    /// The solver's stops (spline methods; the report's `solver.stop` says which applied).
+    #[command(flatten)]
+    pub stops: StopArgs,
 }
 
 fn parse_weight(s: &str) -> Result<f64, String> {
@@ -122,7 +126,7 @@ impl KeyframeArgs {
             energy,
             weight: self.weight.unwrap_or(eells::rotations::DEFAULT_KEY_WEIGHT),
             nodes: self.nodes,
-            ..Settings::default()
+            options: self.stops.apply(Settings::default().options),
         }
     }
     fn energy(&self) -> Energy {
@@ -231,6 +235,9 @@ fn report_json(
         "solver": solver.map(|r| json!({
             "iterations": r.iterations,
             "converged": r.converged,
+            "stop": r.stop.as_str(),
+            "max_iterations": args.settings(Energy::Eells).options.max_iterations,
+            "tolerance": args.settings(Energy::Eells).options.tolerance,
             "energy": r.energy,
             "misfit": r.misfit,
         })),

@@ -7,6 +7,7 @@ pub mod fit;
 pub mod ik;
 pub mod keyframes;
 pub mod keys_csv;
+pub mod stop_args;
 
 use std::fmt;
 use std::io::Write;

@@ -13,6 +13,7 @@ use crate::error::{Error, Result};
 use crate::manifold::{Euclidean, Torus};
 use crate::problem::{Problem, Spline};
 use crate::robotics::kinematics::{torus_distance, wrap, PlanarChain};
+use crate::solver::SolverOptions;
 use crate::Grid;
 
 /// One example posture: the tip position it was recorded at and its joint angles.
@@ -44,6 +45,8 @@ pub struct PostureOptions {
     pub nodes: [usize; 2],
     /// Data weight C of eq. (3).
     pub weight: f64,
+    /// Solver settings of the fits (stops: `tolerance`, `max_iterations`).
+    pub solver: SolverOptions,
 }
 
 /// Data weight of [`PostureOptions::for_chain`]: C = 1e4 on the square [−1.1, 1.1]² (scaled
@@ -64,6 +67,7 @@ impl PostureOptions {
             hi: [r, r],
             nodes: [41, 41],
             weight: POSTURE_WEIGHT / (chain.reach() * chain.reach()),
+            solver: SolverOptions::default(),
         }
     }
 }
@@ -112,7 +116,8 @@ impl PostureModel {
             AngleSpace::Torus => Problem::new(grid, Torus::new(n)),
             AngleSpace::Raw => Problem::new(grid, Euclidean::new(n)),
         }
-        .weight(options.weight);
+        .weight(options.weight)
+        .options(options.solver);
         for e in examples {
             // raw angles are taken as given in (−π, π], as a recording would store them
             let q: Vec<f64> = e.q.iter().map(|&a| wrap(a)).collect();
