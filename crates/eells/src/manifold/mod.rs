@@ -28,6 +28,7 @@
 
 mod circle;
 mod euclidean;
+mod mesh_surface;
 mod product;
 mod so3;
 mod sphere;
@@ -37,6 +38,7 @@ mod torus;
 
 pub use circle::Circle;
 pub use euclidean::Euclidean;
+pub use mesh_surface::{MeshSurface, SurfacePoint, SNAP_TOLERANCE};
 pub use product::Product;
 pub use so3::SO3;
 pub use sphere::Sphere;

@@ -1,0 +1,385 @@
+//! A surface given by a triangle mesh, N = ∪ triangles ⊂ R³ (Sec. 4.3 of the paper).
+//!
+//! **Two geometries, on purpose.** The *points* of N are the points of the piecewise-flat
+//! triangles: [`Manifold::project`] is the exact closest point on the triangles (through a
+//! bounding-volume hierarchy, parry3d), where the paper takes the nearest vertex. The
+//! *tangent planes* are smoothed: T_xN is the orthogonal complement of the interpolated normal
+//!
+//!   N(x) = (Σ_i λ_i n_i) / |Σ_i λ_i n_i|,
+//!
+//! with λ the barycentric coordinates of x in its triangle and n_i the angle-weighted vertex
+//! normals ([`TriangleMesh::vertex_normals`]). The face planes would make the tangent field —
+//! and with it the Eells energy S = Σ |P(x_k) ∂²Ψ|² of eq. (1), which projects second
+//! derivatives onto T_xN — jump at every edge, so that a spline would feel the triangulation;
+//! N(x) is continuous across edges and vertices, and on a mesh inscribed in a smooth surface
+//! it approximates that surface's normal to O(h). The closest point itself stays exact: a
+//! projection along the smoothed normals would not be a nearest point and has no unique answer
+//! far from the surface.
+//!
+//! **Distances** are polyhedral geodesic distances, see [`geodesic`]: straight lines in the
+//! unfolding of the triangles a shortest path crosses, found by shooting from x (exact, to
+//! round-off, whenever the shortest path crosses no vertex — always inside one triangle or two
+//! adjacent ones), with the paper's Dijkstra path refined by a discrete harmonic map from
+//! [0, 1] as the initial guess and the fallback. [`Manifold::exp`] walks the straightest
+//! geodesic (unfolding across each edge, Polthier & Schmies 1998) and stops at a boundary.
+//!
+//! **Tangent vectors vs. face directions.** A geodesic leaves x along a direction w in the face
+//! plane, a tangent vector lives in T_xN. They are identified by the orthogonal projection
+//! P w onto T_xN and its inverse, the oblique projection v ↦ v − (⟨v, f⟩ / ⟨n, f⟩) n along N
+//! (f the face normal; both planes make the angle θ = ∠(n, f) = O(h)). So log_x(y) = d · P ŵ /
+//! |P ŵ| has length d exactly, exp undoes it exactly, and the gradient ∇_x d² = −2 d ŵ (in the
+//! face plane) and −2 log_x(y) agree on T_xN up to the factor 1/cos θ = 1 + O(h²).
+//!
+//! **Curvature terms.** The projection retraction π(x + u) is affine inside a face, so its
+//! second-order term — the second fundamental form Π of the trait, which the solver uses for
+//! the retraction — is exactly zero there: a polyhedron's curvature sits on its edges and
+//! vertices, where the trait's finite-difference default would return spikes of size
+//! (dihedral angle)/ε. This manifold returns Π = 0. The tangent projector P = I − N Nᵀ is
+//! *not* the one of the face planes, so dP is not built from Π here (the relation of the
+//! module docs holds for smooth submanifolds only): [`Manifold::projector_derivative`] is the
+//! exact derivative of P(π(x + t u)) from the normal field, dN[u] = (I − N Nᵀ) Σ ⟨∇λ_i, u⟩ n_i
+//! / |Σ λ_i n_i|, and d²P is the trait's central-difference default of the same P. Both are
+//! smooth inside faces and only kink at edges (the normal field is continuous, its derivative
+//! is not), which the solver's line search and Gauss–Newton fallback absorb. The Hessian of
+//! ½d² keeps the identity default: in the unfolding d² = |U(y) − x|², whose Hessian along
+//! straight lines is exactly the identity.
+//!
+//! **Boundaries** (holes, open meshes): the closest point of a point beyond a boundary edge is
+//! on that edge, the tangent plane there is still the interpolated one (the boundary vertices'
+//! normals average only the triangles present), geodesics that would leave the surface stop at
+//! the boundary (exp), and shortest paths around a hole, which bend at boundary vertices, come
+//! from the refined Dijkstra path.
+
+mod geodesic;
+
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::PointQueryWithLocation;
+use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+
+use super::{check_finite, Manifold, Sphere};
+use crate::mesh::{cross, dot, norm, normalize, scale, sub, MeshError, TriangleMesh};
+
+/// How far (relative to the bounding-box diagonal) a user value may lie from the surface in
+/// [`Manifold::from_natural`]; accepted values are snapped to their closest point.
+pub const SNAP_TOLERANCE: f64 = 1e-4;
+
+/// A point of a mesh surface: where it is, in which triangle, and the interpolated normal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    /// Position in R³ (on the triangle).
+    pub position: [f64; 3],
+    /// Index of the triangle it lies on.
+    pub triangle: u32,
+    /// Barycentric coordinates in that triangle (non-negative, summing to 1), in the order of
+    /// its corners in [`TriangleMesh::triangles`].
+    pub barycentric: [f64; 3],
+    /// Unit normal there, interpolated from the vertex normals (the smoothed normal of the
+    /// module docs, not the face normal).
+    pub normal: [f64; 3],
+}
+
+/// The triangle-mesh surface as an output manifold (p = 3, n = 2); see the module docs.
+pub struct MeshSurface {
+    mesh: TriangleMesh,
+    bvh: TriMesh,
+    face_normals: Vec<[f64; 3]>,
+    /// Barycentric gradients ∇λ_i of each triangle (vectors in its plane).
+    gradients: Vec<[[f64; 3]; 3]>,
+    /// Triangle across the edge opposite corner i (corners i+1, i+2), or `NONE`.
+    neighbors: Vec<[u32; 3]>,
+    /// Vertex adjacency (compressed rows) for the Dijkstra search.
+    adjacency_start: Vec<u32>,
+    adjacency: Vec<u32>,
+    /// Mean edge length, the mesh's resolution h.
+    mean_edge: f64,
+    /// Bounding-box diagonal, the mesh's size.
+    diagonal: f64,
+}
+
+pub(crate) const NONE: u32 = u32::MAX;
+
+impl std::fmt::Debug for MeshSurface {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MeshSurface")
+            .field("vertices", &self.mesh.vertices().len())
+            .field("triangles", &self.mesh.triangles().len())
+            .field("mean_edge", &self.mean_edge)
+            .finish()
+    }
+}
+
+impl MeshSurface {
+    /// Build the search structures (BVH, adjacency) of a validated mesh.
+    pub fn new(mesh: TriangleMesh) -> Result<Self, MeshError> {
+        let verts: Vec<Vector> = mesh
+            .vertices()
+            .iter()
+            .map(|v| Vector::new(v[0], v[1], v[2]))
+            .collect();
+        let bvh = TriMesh::with_flags(verts, mesh.triangles().to_vec(), TriMeshFlags::empty())
+            .map_err(|e| MeshError::Empty(format!("cannot build the search tree: {e}")))?;
+        let nt = mesh.triangles().len();
+        let mut face_normals = Vec::with_capacity(nt);
+        let mut gradients = Vec::with_capacity(nt);
+        for t in 0..nt {
+            let [a, b, c] = mesh.corners(t);
+            let n = cross(sub(b, a), sub(c, a));
+            let nn = dot(n, n);
+            face_normals.push(normalize(n));
+            // ∇λ_i = N × e_i / |N|², e_i the edge opposite corner i, counter-clockwise
+            gradients.push([
+                scale(cross(n, sub(c, b)), 1.0 / nn),
+                scale(cross(n, sub(a, c)), 1.0 / nn),
+                scale(cross(n, sub(b, a)), 1.0 / nn),
+            ]);
+        }
+        // neighbours across edges
+        let mut by_edge: std::collections::HashMap<(u32, u32), (u32, u8)> =
+            std::collections::HashMap::with_capacity(nt * 3 / 2);
+        let mut neighbors = vec![[NONE; 3]; nt];
+        for (t, tri) in mesh.triangles().iter().enumerate() {
+            for i in 0..3 {
+                let (a, b) = (tri[(i + 1) % 3], tri[(i + 2) % 3]);
+                let key = (a.min(b), a.max(b));
+                if let Some((s, j)) = by_edge.remove(&key) {
+                    neighbors[t][i] = s;
+                    neighbors[s as usize][j as usize] = t as u32;
+                } else {
+                    by_edge.insert(key, (t as u32, i as u8));
+                }
+            }
+        }
+        // vertex adjacency and the mean edge length
+        let nv = mesh.vertices().len();
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); nv];
+        let mut total = 0.0;
+        let mut count = 0usize;
+        for tri in mesh.triangles() {
+            for i in 0..3 {
+                let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                if !lists[a as usize].contains(&b) {
+                    lists[a as usize].push(b);
+                    lists[b as usize].push(a);
+                    total += norm(sub(
+                        mesh.vertices()[a as usize],
+                        mesh.vertices()[b as usize],
+                    ));
+                    count += 1;
+                }
+            }
+        }
+        let mut adjacency_start = Vec::with_capacity(nv + 1);
+        let mut adjacency = Vec::with_capacity(2 * count);
+        for l in &lists {
+            adjacency_start.push(adjacency.len() as u32);
+            adjacency.extend_from_slice(l);
+        }
+        adjacency_start.push(adjacency.len() as u32);
+        let (lo, hi) = mesh.bounding_box();
+        let diagonal = norm(sub(hi, lo));
+        Ok(MeshSurface {
+            mesh,
+            bvh,
+            face_normals,
+            gradients,
+            neighbors,
+            adjacency_start,
+            adjacency,
+            mean_edge: total / count.max(1) as f64,
+            diagonal,
+        })
+    }
+
+    /// The mesh.
+    pub fn mesh(&self) -> &TriangleMesh {
+        &self.mesh
+    }
+
+    /// Mean edge length (the resolution h of the mesh).
+    pub fn mean_edge_length(&self) -> f64 {
+        self.mean_edge
+    }
+
+    /// The exact closest point of the triangles to `p`, with its triangle, barycentric
+    /// coordinates and interpolated normal. Ties (equidistant triangles) go to the one the
+    /// search meets first, deterministically. A non-finite `p` gives the first corner of
+    /// triangle 0.
+    pub fn closest_point(&self, p: [f64; 3]) -> SurfacePoint {
+        if !p.iter().all(|c| c.is_finite()) {
+            return self.surface_point(0, [1.0, 0.0, 0.0]);
+        }
+        let (proj, (tri, loc)) = self
+            .bvh
+            .project_local_point_and_get_location(Vector::new(p[0], p[1], p[2]), false);
+        let bary = loc.barycentric_coordinates().unwrap_or([1.0, 0.0, 0.0]);
+        let mut sp = self.surface_point(tri, bary);
+        sp.position = [proj.point.x, proj.point.y, proj.point.z];
+        sp
+    }
+
+    /// The point of triangle `t` with barycentric coordinates `bary`.
+    fn surface_point(&self, t: u32, bary: [f64; 3]) -> SurfacePoint {
+        let c = self.mesh.corners(t as usize);
+        let position = [0, 1, 2].map(|k| bary[0] * c[0][k] + bary[1] * c[1][k] + bary[2] * c[2][k]);
+        SurfacePoint {
+            position,
+            triangle: t,
+            barycentric: bary,
+            normal: self.interpolated_normal(t, bary).0,
+        }
+    }
+
+    /// N = m / |m| with m = Σ λ_i n_i, and |m|. Falls back to the face normal where m
+    /// (almost) cancels, which validation cannot exclude on a folded mesh.
+    fn interpolated_normal(&self, t: u32, bary: [f64; 3]) -> ([f64; 3], f64) {
+        let tri = self.mesh.triangles()[t as usize];
+        let n = self.mesh.vertex_normals();
+        let mut m = [0.0; 3];
+        for i in 0..3 {
+            for k in 0..3 {
+                m[k] += bary[i] * n[tri[i] as usize][k];
+            }
+        }
+        let r = norm(m);
+        if r > 1e-6 {
+            (scale(m, 1.0 / r), r)
+        } else {
+            (self.face_normals[t as usize], 0.0)
+        }
+    }
+
+    /// Polyhedral geodesic distance between the closest points of `a` and `b` (see the module
+    /// docs and [`geodesic`]).
+    pub fn geodesic_distance(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
+        let sa = self.closest_point(a);
+        let sb = self.closest_point(b);
+        norm(self.geodesic(&sa, &sb).direction)
+    }
+
+    fn locate(&self, x: &[f64]) -> SurfacePoint {
+        self.closest_point([x[0], x[1], x[2]])
+    }
+}
+
+/// Write the orthonormal basis of n^⊥ (the sphere's Householder basis at n) into `basis`.
+fn basis_from_normal(n: [f64; 3], basis: &mut [f64]) {
+    Sphere::new(2).tangent_basis(&n, basis);
+}
+
+impl Manifold for MeshSurface {
+    fn ambient_dim(&self) -> usize {
+        3
+    }
+    fn dim(&self) -> usize {
+        2
+    }
+    fn natural_dim(&self) -> usize {
+        3
+    }
+    fn name(&self) -> String {
+        format!(
+            "triangle mesh ({} vertices, {} triangles)",
+            self.mesh.vertices().len(),
+            self.mesh.triangles().len()
+        )
+    }
+    fn project(&self, x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(&self.locate(x).position);
+    }
+    fn tangent_basis(&self, x: &[f64], basis: &mut [f64]) {
+        basis_from_normal(self.locate(x).normal, basis);
+    }
+    fn log(&self, x: &[f64], y: &[f64], v: &mut [f64]) {
+        let sx = self.locate(x);
+        let sy = self.locate(y);
+        let w = self.geodesic(&sx, &sy).direction;
+        v.copy_from_slice(&self.face_to_tangent(&sx, w));
+    }
+    fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        let sx = self.locate(x);
+        let w = self.tangent_to_face(&sx, [v[0], v[1], v[2]]);
+        out.copy_from_slice(&self.walk(&sx, w).end.position);
+    }
+    fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
+        check_finite(natural)?;
+        let s = self.locate(natural);
+        let d = norm(sub([natural[0], natural[1], natural[2]], s.position));
+        let allowed = SNAP_TOLERANCE * self.diagonal;
+        if d > allowed {
+            return Err(format!(
+                "is not on the mesh surface (distance {d:e} from its closest point, allowed \
+                 {allowed:e} = {SNAP_TOLERANCE} × the bounding-box diagonal)"
+            ));
+        }
+        out.copy_from_slice(&s.position);
+        Ok(())
+    }
+    fn to_natural(&self, x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(x);
+    }
+    fn second_fundamental_form(&self, _x: &[f64], _u: &[f64], _v: &[f64], out: &mut [f64]) {
+        // the projection retraction is affine inside a face (module docs)
+        out.iter_mut().for_each(|o| *o = 0.0);
+    }
+    fn projector_derivative(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        // P = I − N Nᵀ, dP[u] = −(dN Nᵀ + N dNᵀ), dN = (I − N Nᵀ) Σ ⟨∇λ_i, u⟩ n_i / |m|
+        let s = self.locate(x);
+        let (n, m) = self.interpolated_normal(s.triangle, s.barycentric);
+        let mut dn = [0.0; 3];
+        if m > 0.0 {
+            let tri = self.mesh.triangles()[s.triangle as usize];
+            let g = &self.gradients[s.triangle as usize];
+            let vn = self.mesh.vertex_normals();
+            let u3 = [u[0], u[1], u[2]];
+            for i in 0..3 {
+                let c = dot(g[i], u3) / m;
+                for k in 0..3 {
+                    dn[k] += c * vn[tri[i] as usize][k];
+                }
+            }
+            let along = dot(dn, n);
+            for k in 0..3 {
+                dn[k] -= along * n[k];
+            }
+        }
+        for i in 0..3 {
+            for j in 0..3 {
+                out[i * 3 + j] = -(dn[i] * n[j] + n[i] * dn[j]);
+            }
+        }
+    }
+    fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
+        // Inside a face's normal prism π is the orthogonal projection onto the face plane;
+        // in an edge's wedge it projects onto the edge line; in a vertex's cone it is constant.
+        let s = self.locate(z);
+        let tri = self.mesh.triangles()[s.triangle as usize];
+        let on_surface = norm(sub([z[0], z[1], z[2]], s.position)) <= 1e-12 * self.diagonal;
+        let zeros: Vec<usize> = (0..3).filter(|&i| s.barycentric[i] == 0.0).collect();
+        out.iter_mut().for_each(|o| *o = 0.0);
+        // on the surface itself (an edge or vertex included): the face's projector
+        match if on_surface { 0 } else { zeros.len() } {
+            0 => {
+                let f = self.face_normals[s.triangle as usize];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        out[i * 3 + j] = if i == j { 1.0 } else { 0.0 } - f[i] * f[j];
+                    }
+                }
+            }
+            1 => {
+                let i = zeros[0];
+                let v = self.mesh.vertices();
+                let k = normalize(sub(
+                    v[tri[(i + 2) % 3] as usize],
+                    v[tri[(i + 1) % 3] as usize],
+                ));
+                for a in 0..3 {
+                    for b in 0..3 {
+                        out[a * 3 + b] = k[a] * k[b];
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}

@@ -1,0 +1,489 @@
+//! Polyhedral geodesics on a [`MeshSurface`]: the straightest-geodesic walk (exp), shortest
+//! paths by shooting (log, distance), and the paper's refined Dijkstra path.
+//!
+//! * **Walk** (exp_x(v)): a straight line inside a triangle; at an edge the direction is
+//!   rotated about the edge into the next triangle's plane, which keeps its angle with the
+//!   edge — the line stays straight in the *unfolding* (the triangles rotated into the start
+//!   plane). The walk carries that unfolding, a rotation R with R·(direction now) = (direction
+//!   at the start), so any point q of the final triangle has the unfolded position
+//!   U(q) = u_end + R (q − end). It stops at a boundary edge.
+//! * **Shooting** (log_x(y)): w ← U_w(y) − x, where U_w is the unfolding of the walk along w.
+//!   When the walk ends in y's triangle this is the straight line to y in that unfolding, so
+//!   the iteration stops after one step once the strip of triangles is right; otherwise it
+//!   moves w by the unfolded miss, a Newton-like correction. The result is a straight line in an
+//!   unfolding: the exact polyhedral geodesic, |w| = d(x, y) to round-off, and exactly the
+//!   inverse of the walk. Shortest paths that bend at a vertex (around a saddle vertex or a
+//!   hole) are no straight line in any unfolding; there the iteration does not settle and the
+//!   refined Dijkstra path below is the answer.
+//! * **Initial guess and fallback** (the paper, Sec. 4.3): Dijkstra (A*, with the straight
+//!   distance as the admissible heuristic) on the edge graph from x to y, resampled to points
+//!   about 2h apart and relaxed as a discrete harmonic map from [0, 1] with fixed ends,
+//!   p_i ← π((p_{i−1} + p_{i+1}) / 2) (Gauss–Seidel sweeps). The fallback refines it to h/2
+//!   spacing; its length (a chord polygon with vertices on the surface) underestimates the
+//!   geodesic by O(h²) relative on smooth parts.
+//! * Near pairs (|y − x| ≤ 2h) start shooting from the chord direction, without Dijkstra.
+//! * Points on different components have no path: the distance is the straight one, |y − x|.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use super::{MeshSurface, SurfacePoint, NONE};
+use crate::mesh::{add, cross, dot, norm, normalize, scale, sub};
+
+/// Most triangles a walk may cross before it is cut (a safety net, never reached by sane
+/// input: a geodesic of length L crosses about L / h triangles).
+const MAX_STEPS: usize = 1_000_000;
+/// Shooting iterations before giving up on a straight unfolding.
+const MAX_SHOTS: usize = 40;
+/// Gauss–Seidel sweeps per resolution level of the harmonic-map refinement.
+const SWEEPS: usize = 30;
+
+/// A shortest path's start: its direction in x's face plane, of length d(x, y).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Geodesic {
+    pub direction: [f64; 3],
+    /// Whether it is a straight line in an unfolding (the exact polyhedral geodesic).
+    #[allow(dead_code)]
+    pub exact: bool,
+}
+
+/// The result of a walk.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Walk {
+    pub end: SurfacePoint,
+    /// Unfolded position of `end` in the start triangle's plane.
+    unfolded_end: [f64; 3],
+    /// Rotation (row-major) from the end triangle's frame to the start triangle's.
+    rotation: [[f64; 3]; 3],
+    hit_boundary: bool,
+}
+
+fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
+}
+
+/// Rotation matrix about the unit axis k by the angle θ (Rodrigues).
+fn rotation(k: [f64; 3], theta: f64) -> [[f64; 3]; 3] {
+    let (s, c) = theta.sin_cos();
+    let t = 1.0 - c;
+    [
+        [
+            c + t * k[0] * k[0],
+            t * k[0] * k[1] - s * k[2],
+            t * k[0] * k[2] + s * k[1],
+        ],
+        [
+            t * k[1] * k[0] + s * k[2],
+            c + t * k[1] * k[1],
+            t * k[1] * k[2] - s * k[0],
+        ],
+        [
+            t * k[2] * k[0] - s * k[1],
+            t * k[2] * k[1] + s * k[0],
+            c + t * k[2] * k[2],
+        ],
+    ]
+}
+
+/// a · bᵀ for 3 × 3 matrices (so `mul_transpose(r, q)` is R Qᵀ).
+fn mul_transpose(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut out = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[i][j] = dot(a[i], b[j]);
+        }
+    }
+    out
+}
+
+/// Remove the component along the unit vector n.
+fn reject(v: [f64; 3], n: [f64; 3]) -> [f64; 3] {
+    sub(v, scale(n, dot(v, n)))
+}
+
+impl MeshSurface {
+    /// The tangent vector of a face direction w at x: |w| · P ŵ / |P ŵ| (module docs).
+    pub(super) fn face_to_tangent(&self, x: &SurfacePoint, w: [f64; 3]) -> [f64; 3] {
+        let len = norm(w);
+        let pw = reject(w, x.normal);
+        let r = norm(pw);
+        if len == 0.0 || r == 0.0 {
+            return pw;
+        }
+        scale(pw, len / r)
+    }
+
+    /// The face direction of a tangent vector v at x, the inverse of
+    /// [`MeshSurface::face_to_tangent`]: the oblique projection of P v along the normal onto
+    /// the face plane, rescaled to |P v|.
+    pub(super) fn tangent_to_face(&self, x: &SurfacePoint, v: [f64; 3]) -> [f64; 3] {
+        let n = x.normal;
+        let f = self.face_normals[x.triangle as usize];
+        let v = reject(v, n);
+        let len = norm(v);
+        if len == 0.0 {
+            return [0.0; 3];
+        }
+        let nf = dot(n, f);
+        let w = if nf > 0.1 {
+            sub(v, scale(n, dot(v, f) / nf))
+        } else {
+            // normal and face almost perpendicular (a fold): plain projection
+            reject(v, f)
+        };
+        scale(normalize(w), len)
+    }
+
+    /// Walk the straightest geodesic from `start` along the face direction `w` for |w|.
+    pub(super) fn walk(&self, start: &SurfacePoint, w: [f64; 3]) -> Walk {
+        let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut t = start.triangle as usize;
+        let f0 = self.face_normals[t];
+        let w = reject(w, f0);
+        let len = norm(w);
+        let mut result = Walk {
+            end: *start,
+            unfolded_end: start.position,
+            rotation: identity,
+            hit_boundary: false,
+        };
+        if len == 0.0 || !len.is_finite() {
+            return result;
+        }
+        let d0 = scale(w, 1.0 / len);
+        let mut d = d0;
+        let mut bary = start.barycentric;
+        let mut remaining = len;
+        let mut rot = identity;
+        let mut entry = 3usize; // corner opposite the entry edge (3: none)
+        let tris = self.mesh.triangles();
+        let verts = self.mesh.vertices();
+        for _ in 0..MAX_STEPS {
+            let g = &self.gradients[t];
+            let db = [dot(g[0], d), dot(g[1], d), dot(g[2], d)];
+            let mut s_min = f64::INFINITY;
+            let mut j_min = 3;
+            for i in 0..3 {
+                if i != entry && db[i] < 0.0 {
+                    let s = bary[i].max(0.0) / -db[i];
+                    if s < s_min {
+                        s_min = s;
+                        j_min = i;
+                    }
+                }
+            }
+            if j_min == 3 || s_min >= remaining {
+                // ends inside this triangle
+                let mut b = [0.0; 3];
+                for i in 0..3 {
+                    b[i] = (bary[i] + remaining * db[i]).max(0.0);
+                }
+                let sum = b[0] + b[1] + b[2];
+                b = b.map(|c| c / sum);
+                result.end = self.surface_point(t as u32, b);
+                result.unfolded_end = add(start.position, scale(d0, len));
+                result.rotation = rot;
+                return result;
+            }
+            // move to the exit edge (opposite corner j), exactly onto it
+            let j = j_min;
+            let (a, c) = ((j + 1) % 3, (j + 2) % 3);
+            let ba = (bary[a] + s_min * db[a]).max(0.0);
+            let bc = (bary[c] + s_min * db[c]).max(0.0);
+            let tau = if ba + bc > 0.0 { bc / (ba + bc) } else { 0.5 };
+            let (va, vc) = (tris[t][a], tris[t][c]);
+            remaining -= s_min;
+            let nb = self.neighbors[t][j];
+            if nb == NONE {
+                let mut b = [0.0; 3];
+                b[a] = 1.0 - tau;
+                b[c] = tau;
+                result.end = self.surface_point(t as u32, b);
+                result.unfolded_end = add(start.position, scale(d0, len - remaining));
+                result.rotation = rot;
+                result.hit_boundary = true;
+                return result;
+            }
+            let nb = nb as usize;
+            // rotate the direction about the edge into the neighbour's plane
+            let k = normalize(sub(verts[vc as usize], verts[va as usize]));
+            let (n0, n1) = (self.face_normals[t], self.face_normals[nb]);
+            let theta = dot(cross(n0, n1), k).atan2(dot(n0, n1));
+            let q = rotation(k, theta);
+            d = normalize(reject(mat_vec(&q, d), n1));
+            rot = mul_transpose(&rot, &q);
+            // barycentric coordinates of the edge point in the neighbour
+            let tn = tris[nb];
+            let mut b = [0.0; 3];
+            let mut opposite = 3;
+            for i in 0..3 {
+                if tn[i] == va {
+                    b[i] = 1.0 - tau;
+                } else if tn[i] == vc {
+                    b[i] = tau;
+                } else {
+                    opposite = i;
+                }
+            }
+            bary = b;
+            entry = opposite;
+            t = nb;
+        }
+        result.rotation = rot;
+        result.hit_boundary = true;
+        result
+    }
+
+    /// The shortest path from `x` to `y` (module docs).
+    pub(super) fn geodesic(&self, x: &SurfacePoint, y: &SurfacePoint) -> Geodesic {
+        let chord = sub(y.position, x.position);
+        let f = self.face_normals[x.triangle as usize];
+        if x.triangle == y.triangle || norm(chord) == 0.0 {
+            return Geodesic {
+                direction: chord,
+                exact: true,
+            };
+        }
+        let near = norm(chord) <= 2.0 * self.mean_edge;
+        let mut path: Option<(Vec<[f64; 3]>, f64)> = None;
+        let mut w = if near {
+            scale(normalize(reject(chord, f)), norm(chord))
+        } else {
+            match self.harmonic_path(x, y, false) {
+                Some(p) => {
+                    let len = polyline_length(&p);
+                    let w = scale(normalize(reject(sub(p[1], p[0]), f)), len);
+                    path = Some((p, len));
+                    w
+                }
+                None => return self.unreachable(x, chord),
+            }
+        };
+        for _ in 0..MAX_SHOTS {
+            let walk = self.walk(x, w);
+            if walk.hit_boundary {
+                break;
+            }
+            let target = add(
+                walk.unfolded_end,
+                mat_vec(&walk.rotation, sub(y.position, walk.end.position)),
+            );
+            let w_new = reject(sub(target, x.position), f);
+            let change = norm(sub(w_new, w));
+            w = w_new;
+            if walk.end.triangle == y.triangle && change <= 1e-13 * (norm(w) + self.mean_edge) {
+                // a straight line in an unfolding; keep it unless a much shorter path exists
+                let shorter = path
+                    .as_ref()
+                    .is_some_and(|(_, len)| *len < norm(w) * (1.0 - 1e-3));
+                if !shorter {
+                    return Geodesic {
+                        direction: w,
+                        exact: true,
+                    };
+                }
+                break;
+            }
+        }
+        // fallback: the refined discrete harmonic path
+        match self.harmonic_path(x, y, true) {
+            Some(p) => {
+                let len = polyline_length(&p);
+                Geodesic {
+                    direction: scale(normalize(reject(sub(p[1], p[0]), f)), len),
+                    exact: false,
+                }
+            }
+            None => self.unreachable(x, chord),
+        }
+    }
+
+    fn unreachable(&self, x: &SurfacePoint, chord: [f64; 3]) -> Geodesic {
+        let f = self.face_normals[x.triangle as usize];
+        Geodesic {
+            direction: scale(normalize(reject(chord, f)), norm(chord)),
+            exact: false,
+        }
+    }
+
+    /// Dijkstra's path from x to y relaxed as a discrete harmonic map from [0, 1] with fixed
+    /// ends (module docs); `fine` refines it to h/2 spacing. Computed from the
+    /// lexicographically smaller end, so that both directions give the same polygon.
+    /// `None` if y is not reachable from x.
+    pub(super) fn harmonic_path(
+        &self,
+        x: &SurfacePoint,
+        y: &SurfacePoint,
+        fine: bool,
+    ) -> Option<Vec<[f64; 3]>> {
+        let swap = y.position < x.position;
+        let (a, b) = if swap { (y, x) } else { (x, y) };
+        let raw = self.dijkstra(a, b)?;
+        let len = polyline_length(&raw);
+        let h = self.mean_edge;
+        let mut k = ((len / (2.0 * h)).ceil() as usize).clamp(2, 256);
+        let mut p = resample(&raw, k);
+        self.relax(&mut p);
+        if fine {
+            while len / (k as f64) > 0.5 * h && k < 1024 {
+                p = self.refine(&p);
+                k *= 2;
+                self.relax(&mut p);
+            }
+        }
+        if swap {
+            p.reverse();
+        }
+        Some(p)
+    }
+
+    /// Gauss–Seidel sweeps of p_i ← π((p_{i−1} + p_{i+1}) / 2), ends fixed.
+    fn relax(&self, p: &mut [[f64; 3]]) {
+        for _ in 0..SWEEPS {
+            for i in 1..p.len() - 1 {
+                let mid = scale(add(p[i - 1], p[i + 1]), 0.5);
+                p[i] = self.closest_point(mid).position;
+            }
+        }
+    }
+
+    /// Insert the projected midpoint of every segment.
+    fn refine(&self, p: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        let mut out = Vec::with_capacity(2 * p.len());
+        for i in 0..p.len() - 1 {
+            out.push(p[i]);
+            out.push(self.closest_point(scale(add(p[i], p[i + 1]), 0.5)).position);
+        }
+        out.push(p[p.len() - 1]);
+        out
+    }
+
+    /// A* on the edge graph, with x and y joined to their triangles' corners; the polygon
+    /// x, v_1, …, v_k, y.
+    fn dijkstra(&self, x: &SurfacePoint, y: &SurfacePoint) -> Option<Vec<[f64; 3]>> {
+        let verts = self.mesh.vertices();
+        let tris = self.mesh.triangles();
+        let nv = verts.len();
+        let (source, target) = (nv, nv + 1);
+        let pos = |i: usize| -> [f64; 3] {
+            if i == source {
+                x.position
+            } else if i == target {
+                y.position
+            } else {
+                verts[i]
+            }
+        };
+        let heuristic = |i: usize| norm(sub(pos(i), y.position));
+        let target_corners = tris[y.triangle as usize].map(|c| c as usize);
+        let mut dist = vec![f64::INFINITY; nv + 2];
+        let mut prev = vec![usize::MAX; nv + 2];
+        let mut heap = BinaryHeap::new();
+        dist[source] = 0.0;
+        heap.push(State {
+            f: heuristic(source),
+            node: source,
+        });
+        while let Some(State { node, .. }) = heap.pop() {
+            if node == target {
+                break;
+            }
+            let g = dist[node];
+            let mut relax = |next: usize, heap: &mut BinaryHeap<State>| {
+                let cand = g + norm(sub(pos(next), pos(node)));
+                if cand < dist[next] {
+                    dist[next] = cand;
+                    prev[next] = node;
+                    heap.push(State {
+                        f: cand + heuristic(next),
+                        node: next,
+                    });
+                }
+            };
+            if node == source {
+                for c in tris[x.triangle as usize] {
+                    relax(c as usize, &mut heap);
+                }
+                continue;
+            }
+            let (s, e) = (
+                self.adjacency_start[node] as usize,
+                self.adjacency_start[node + 1] as usize,
+            );
+            for &n in &self.adjacency[s..e] {
+                relax(n as usize, &mut heap);
+            }
+            if target_corners.contains(&node) {
+                relax(target, &mut heap);
+            }
+        }
+        if !dist[target].is_finite() {
+            return None;
+        }
+        let mut nodes = vec![target];
+        while let Some(&last) = nodes.last() {
+            if last == source {
+                break;
+            }
+            nodes.push(prev[last]);
+        }
+        nodes.reverse();
+        Some(nodes.into_iter().map(pos).collect())
+    }
+}
+
+/// Heap entry ordered by smallest f = g + heuristic.
+#[derive(Debug, Clone, Copy)]
+struct State {
+    f: f64,
+    node: usize,
+}
+
+impl PartialEq for State {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for State {}
+impl PartialOrd for State {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for State {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .f
+            .total_cmp(&self.f)
+            .then_with(|| other.node.cmp(&self.node))
+    }
+}
+
+pub(super) fn polyline_length(p: &[[f64; 3]]) -> f64 {
+    p.windows(2).map(|w| norm(sub(w[1], w[0]))).sum()
+}
+
+/// `k + 1` points at equal arc length along the polygon (ends kept exactly).
+fn resample(p: &[[f64; 3]], k: usize) -> Vec<[f64; 3]> {
+    let total = polyline_length(p);
+    let mut out = Vec::with_capacity(k + 1);
+    out.push(p[0]);
+    let mut seg = 0;
+    let mut seg_start = 0.0;
+    for i in 1..k {
+        let s = total * i as f64 / k as f64;
+        while seg + 1 < p.len() - 1 && seg_start + norm(sub(p[seg + 1], p[seg])) < s {
+            seg_start += norm(sub(p[seg + 1], p[seg]));
+            seg += 1;
+        }
+        let l = norm(sub(p[seg + 1], p[seg]));
+        let t = if l > 0.0 {
+            ((s - seg_start) / l).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        out.push(add(p[seg], scale(sub(p[seg + 1], p[seg]), t)));
+    }
+    out.push(p[p.len() - 1]);
+    out
+}
