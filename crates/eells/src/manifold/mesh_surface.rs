@@ -383,3 +383,84 @@ impl Manifold for MeshSurface {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::testing::{check_pairs_with, check_points_with, Rng, Tolerances};
+
+    fn longest_edge(mesh: &TriangleMesh) -> f64 {
+        (0..mesh.triangles().len())
+            .flat_map(|t| {
+                let c = mesh.corners(t);
+                [
+                    norm(sub(c[1], c[0])),
+                    norm(sub(c[2], c[1])),
+                    norm(sub(c[0], c[2])),
+                ]
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Largest |2π − Σ corner angles| over the vertices (the mesh's concentrated curvature).
+    fn max_angle_deficit(mesh: &TriangleMesh) -> f64 {
+        let mut sum = vec![0.0; mesh.vertices().len()];
+        for (t, tri) in mesh.triangles().iter().enumerate() {
+            let c = mesh.corners(t);
+            for i in 0..3 {
+                let (e1, e2) = (sub(c[(i + 1) % 3], c[i]), sub(c[(i + 2) % 3], c[i]));
+                sum[tri[i] as usize] += norm(cross(e1, e2)).atan2(dot(e1, e2));
+            }
+        }
+        sum.iter()
+            .map(|s| (2.0 * std::f64::consts::PI - s).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn fine_icosphere_passes_the_shared_suite() {
+        let m = MeshSurface::new(TriangleMesh::icosphere(4)).unwrap();
+        let h_max = longest_edge(m.mesh());
+        let tol = Tolerances {
+            // face plane vs smoothed tangent plane: angle θ ≤ angular circumradius < h_max
+            tangent: Some(h_max),
+            tangents_from_positions: false,
+            // the shortest path back may pass a vertex on the other side: its direction differs
+            // by less than the vertex's angle deficit δ
+            log_of_exp: 2.0 * max_angle_deficit(m.mesh()),
+            // exact polyhedral geodesics: symmetric and exp∘log = id to round-off (strict)
+            geodesic: 1e-10,
+            triangle_inequality: 1e-12,
+            // −2 log = −2d P ŵ/|P ŵ| vs the true −2d ŵ: relative 1/cos θ − 1 ≤ θ²/2, θ ≤ h
+            gradient: h_max * h_max,
+            // d² is exactly quadratic along straight lines of one unfolding (Hessian = I, the
+            // default), but has kinks where two geodesics pass a vertex on either side; a
+            // second difference (step 2e-3) straddling one is off by up to d·δ/2e-3. Measured
+            // worst on these pairs: 1.3e-2.
+            hessian: 0.05,
+            // dP is the exact derivative of P(π(x + tu)) (strict)
+            projector: 1e-7,
+        };
+        let on_mesh = |r: &mut Rng| {
+            let u = r.unit_vector(3);
+            m.closest_point([u[0], u[1], u[2]]).position.to_vec()
+        };
+        check_points_with(&m, &on_mesh, 30, &tol);
+        // Pairs at distance up to 3 h_max, the data term's regime (a fitted point near its
+        // marker). Farther apart, d² has kinks wherever two geodesics pass a vertex on either
+        // side (the shadow of its angle deficit), which second differences cannot straddle;
+        // long pairs are checked for their values in tests/mesh.rs.
+        check_pairs_with(
+            &m,
+            &|r: &mut Rng| {
+                let x = on_mesh(r);
+                let t = r.range(0.0, 3.0 * h_max);
+                let u = r.unit_vector(3);
+                let y = m.closest_point([0, 1, 2].map(|i| x[i] + t * u[i])).position;
+                (x, y.to_vec())
+            },
+            30,
+            &tol,
+        );
+    }
+}

@@ -496,14 +496,82 @@ fn seed_for(m: &dyn Manifold, salt: u64) -> u64 {
 /// [`Manifold::from_natural`]). Panics with a message naming the manifold, the check and the
 /// numbers on the first failure.
 pub fn check_manifold(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cases: usize) {
-    check_points(m, sample, cases);
-    check_pairs(m, &|rng: &mut Rng| (sample(rng), sample(rng)), cases);
+    check_manifold_with(m, sample, cases, &Tolerances::default());
+}
+
+/// [`check_manifold`] with relaxed [`Tolerances`], for discretised manifolds (a mesh).
+pub fn check_manifold_with(
+    m: &dyn Manifold,
+    sample: &dyn Fn(&mut Rng) -> Vec<f64>,
+    cases: usize,
+    tol: &Tolerances,
+) {
+    check_points_with(m, sample, cases, tol);
+    check_pairs_with(m, &|rng: &mut Rng| (sample(rng), sample(rng)), cases, tol);
+}
+
+/// Tolerances of the checks that a *discretised* manifold can only meet up to its resolution.
+///
+/// [`Tolerances::default`] is the strict set of the module docs, which every smooth
+/// manifold meets; the exact identities (BᵀB = I, symmetries, π idempotent and nearest,
+/// |log|² = d², log tangent, …) are never relaxed. A triangle mesh with smoothed tangent
+/// planes (`MeshSurface`) relaxes these, with the reasons in its own tests:
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tolerances {
+    /// The checks that tie π to the tangent basis — z − π(z) normal at π(z), Dπ(x) = P(x),
+    /// (π(x+εb) − π(x−εb))/2ε = b, Dπ(z) maps into T_π(z)N. `None`: the strict defaults
+    /// (EXACT for the first, FD1 for the others).
+    pub tangent: Option<f64>,
+    /// Whether the tangent projector P is the one of the points of N (true for every smooth
+    /// submanifold). Only then are Π compared with second differences of π and of exp and dP
+    /// with Π; a mesh whose tangent planes come from smoothed normals sets it to false.
+    pub tangents_from_positions: bool,
+    /// log(exp(v)) = v, relative to |v|. Default [`ROUND`]. (On a polyhedron the straightest
+    /// geodesic exp(v) need not be the shortest path back: another one may pass a vertex on
+    /// the other side.)
+    pub log_of_exp: f64,
+    /// Relative tolerance of the other geodesic identities: d symmetric, exp(log(y)) = y.
+    /// Default [`ROUND`].
+    pub geodesic: f64,
+    /// The triangle inequality d(x,w) ≤ d(x,y) + d(y,w), relative. Default [`EXACT`].
+    pub triangle_inequality: f64,
+    /// ∇d² = −2 log against central differences. Default [`FD1`].
+    pub gradient: f64,
+    /// The Hessian of ½d² against second differences. Default [`FD2`].
+    pub hessian: f64,
+    /// dP and d²P against central differences of P and dP. Default [`FD1`].
+    pub projector: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            tangent: None,
+            tangents_from_positions: true,
+            log_of_exp: ROUND,
+            geodesic: ROUND,
+            triangle_inequality: EXACT,
+            gradient: FD1,
+            hessian: FD2,
+            projector: FD1,
+        }
+    }
 }
 
 /// The single-point checks: projection, tangent basis, natural coordinates, exp/log near x,
 /// and every curvature method (Π, dP, d²P, Dπ on and off N) against the finite-difference
 /// defaults and direct finite differences.
 pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cases: usize) {
+    check_points_with(m, sample, cases, &Tolerances::default());
+}
+
+/// [`check_points`] with relaxed [`Tolerances`].
+pub fn check_points_with(
+    m: &dyn Manifold,
+    sample: &dyn Fn(&mut Rng) -> Vec<f64>,
+    cases: usize,
+    tol: &Tolerances,
+) {
     let mut rng = Rng::new(seed_for(m, 1));
     let (p, n) = (m.ambient_dim(), m.dim());
     assert!(
@@ -577,7 +645,14 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
         let jx = jacobian(m, &x);
         let px = projector(m, &x);
         // Dπ may be the finite-difference default (accurate to ~1e-9): FD1.
-        expect_close(m, "Dπ(x) = P(x) = BBᵀ on N", &jx, &px, FD1, at);
+        expect_close(
+            m,
+            "Dπ(x) = P(x) = BBᵀ on N",
+            &jx,
+            &px,
+            tol.tangent.unwrap_or(FD1),
+            at,
+        );
         for a in 0..n {
             let ba = column(&b, p, n, a);
             let eps = 1e-5;
@@ -594,7 +669,7 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
                 "basis vector tangent: (π(x+εb) − π(x−εb))/2ε = b",
                 &deriv,
                 &ba,
-                FD1,
+                tol.tangent.unwrap_or(FD1),
                 || format!("{}\n  basis column {a}", at()),
             );
         }
@@ -620,7 +695,7 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
             m,
             "z − π(z) normal at π(z) (first-order optimality)",
             max_abs(&tang),
-            EXACT * sz,
+            tol.tangent.unwrap_or(EXACT) * sz,
             atz,
         );
         let d0 = dot(&r, &r);
@@ -663,7 +738,14 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
             atz,
         );
         let pj = mat_mul(&projector(m, &y), &jz, p);
-        expect_close(m, "Dπ(z) maps into T_π(z)N", &pj, &jz, FD1 * jscale, atz);
+        expect_close(
+            m,
+            "Dπ(z) maps into T_π(z)N",
+            &pj,
+            &jz,
+            tol.tangent.unwrap_or(FD1) * jscale,
+            atz,
+        );
 
         // --- exp / log near x ---------------------------------------------------------------
         expect_close(
@@ -690,7 +772,7 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
                 "log(x, exp(x, v)) = v",
                 &back,
                 &v,
-                ROUND * len + 1e-13 * s,
+                tol.log_of_exp * len + 1e-13 * s,
                 || format!("{}\n  |v| = {len:e}\n  exp = {e:?}", at()),
             );
         }
@@ -721,34 +803,36 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
                 EXACT * uv * s,
                 atuv,
             );
-            let hfd = fd_second_fundamental_form(m, &x, &u, &v);
-            expect_close(
-                m,
-                "Π vs finite-difference default",
-                &h,
-                &hfd,
-                FD2 * uv * s,
-                atuv,
-            );
-            let accel = |w: &[f64]| -> Vec<f64> {
-                let eps = 1e-4 / norm(w);
-                let f = exp(m, &x, &scale(w, eps));
-                let g = exp(m, &x, &scale(w, -eps));
-                (0..p)
-                    .map(|i| (f[i] - 2.0 * x[i] + g[i]) / (eps * eps))
-                    .collect()
-            };
-            let ap = accel(&add(&u, &v, 1.0));
-            let am = accel(&add(&u, &v, -1.0));
-            let hgeo: Vec<f64> = ap.iter().zip(&am).map(|(a, c)| (a - c) / 4.0).collect();
-            expect_close(
-                m,
-                "Π vs geodesic acceleration of exp (polarised)",
-                &h,
-                &hgeo,
-                FD2 * uv * s,
-                atuv,
-            );
+            if tol.tangents_from_positions {
+                let hfd = fd_second_fundamental_form(m, &x, &u, &v);
+                expect_close(
+                    m,
+                    "Π vs finite-difference default",
+                    &h,
+                    &hfd,
+                    FD2 * uv * s,
+                    atuv,
+                );
+                let accel = |w: &[f64]| -> Vec<f64> {
+                    let eps = 1e-4 / norm(w);
+                    let f = exp(m, &x, &scale(w, eps));
+                    let g = exp(m, &x, &scale(w, -eps));
+                    (0..p)
+                        .map(|i| (f[i] - 2.0 * x[i] + g[i]) / (eps * eps))
+                        .collect()
+                };
+                let ap = accel(&add(&u, &v, 1.0));
+                let am = accel(&add(&u, &v, -1.0));
+                let hgeo: Vec<f64> = ap.iter().zip(&am).map(|(a, c)| (a - c) / 4.0).collect();
+                expect_close(
+                    m,
+                    "Π vs geodesic acceleration of exp (polarised)",
+                    &h,
+                    &hgeo,
+                    FD2 * uv * s,
+                    atuv,
+                );
+            }
 
             // dP
             let dpu = dp(m, &x, &u);
@@ -760,32 +844,34 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
                 EXACT * lu,
                 atuv,
             );
-            let mut from_pi = vec![0.0; p * p];
-            for a in 0..n {
-                let ba = column(&b, p, n, a);
-                let ha = sff(m, &x, &u, &ba);
-                for i in 0..p {
-                    for j in 0..p {
-                        from_pi[i * p + j] += ha[i] * ba[j] + ba[i] * ha[j];
+            if tol.tangents_from_positions {
+                let mut from_pi = vec![0.0; p * p];
+                for a in 0..n {
+                    let ba = column(&b, p, n, a);
+                    let ha = sff(m, &x, &u, &ba);
+                    for i in 0..p {
+                        for j in 0..p {
+                            from_pi[i * p + j] += ha[i] * ba[j] + ba[i] * ha[j];
+                        }
                     }
                 }
+                expect_close(
+                    m,
+                    "dP[u] = Σ Π(u,b)bᵀ + bΠ(u,b)ᵀ (closed-form Π)",
+                    &dpu,
+                    &from_pi,
+                    EXACT * lu * s,
+                    atuv,
+                );
+                expect_close(
+                    m,
+                    "dP[u] vs finite-difference default",
+                    &dpu,
+                    &fd_projector_derivative(m, &x, &u),
+                    FD2 * lu * s,
+                    atuv,
+                );
             }
-            expect_close(
-                m,
-                "dP[u] = Σ Π(u,b)bᵀ + bΠ(u,b)ᵀ (closed-form Π)",
-                &dpu,
-                &from_pi,
-                EXACT * lu * s,
-                atuv,
-            );
-            expect_close(
-                m,
-                "dP[u] vs finite-difference default",
-                &dpu,
-                &fd_projector_derivative(m, &x, &u),
-                FD2 * lu * s,
-                atuv,
-            );
             let eps = 1e-5 / lu;
             let pf = projector(m, &project(m, &add(&x, &u, eps)));
             let pb = projector(m, &project(m, &add(&x, &u, -eps)));
@@ -799,7 +885,7 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
                 "dP[u] vs central difference of P(π(x ± εu))",
                 &dpu,
                 &dpd,
-                FD1 * lu,
+                tol.projector * lu,
                 atuv,
             );
 
@@ -847,7 +933,7 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
                 "d²P[u,v] vs central difference of dP along π(x ± εv)",
                 &d2,
                 &d2d,
-                FD1 * uv * s,
+                tol.projector * uv * s,
                 atuv,
             );
         }
@@ -859,6 +945,16 @@ pub fn check_points(m: &dyn Manifold, sample: &dyn Fn(&mut Rng) -> Vec<f64>, cas
 /// y' = exp_x(0.8 log_x y): the gradient −2 log and the Hessian of ½d² against finite
 /// differences, the Hessian's symmetry and basis independence, and its value I at y = x.
 pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usize) {
+    check_pairs_with(m, pair, cases, &Tolerances::default());
+}
+
+/// [`check_pairs`] with relaxed [`Tolerances`].
+pub fn check_pairs_with(
+    m: &dyn Manifold,
+    pair: &dyn Fn(&mut Rng) -> Pair,
+    cases: usize,
+    tol: &Tolerances,
+) {
     let mut rng = Rng::new(seed_for(m, 2));
     let (p, n) = (m.ambient_dim(), m.dim());
     let mut previous: Option<Vec<f64>> = None;
@@ -876,9 +972,13 @@ pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usi
         let dxy = m.dist2(&x, &y);
         let dyx = m.dist2(&y, &x);
         let big = dxy.max(1.0);
-        expect(m, "dist2 symmetric", (dxy - dyx).abs(), ROUND * big, || {
-            format!("{}\n  d²(x,y) = {dxy:e}, d²(y,x) = {dyx:e}", at())
-        });
+        expect(
+            m,
+            "dist2 symmetric",
+            (dxy - dyx).abs(),
+            tol.geodesic * big,
+            || format!("{}\n  d²(x,y) = {dxy:e}, d²(y,x) = {dyx:e}", at()),
+        );
         let l = log(m, &x, &y);
         let ll = dot(&l, &l);
         expect(
@@ -903,7 +1003,7 @@ pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usi
             "exp(x, log(x, y)) = y",
             &exp(m, &x, &l),
             &y,
-            ROUND * s,
+            tol.geodesic * s,
             at,
         );
         if let Some(w) = &previous {
@@ -912,7 +1012,7 @@ pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usi
                 m,
                 "triangle inequality d(x,w) ≤ d(x,y) + d(y,w)",
                 a - c - d,
-                EXACT * s,
+                tol.triangle_inequality * s,
                 || {
                     format!(
                         "{}\n  w = {w:?}\n  d(x,w) = {a}, d(x,y) = {c}, d(y,w) = {d}",
@@ -944,7 +1044,7 @@ pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usi
                 m,
                 "∇_x d²(x,y) = −2 log_x(y) vs finite differences along π(x ± h b)",
                 (fd - exact).abs(),
-                FD1 * d1,
+                tol.gradient * d1,
                 || {
                     format!(
                         "{}\n  direction {dir:?}\n  finite difference {fd}, −2⟨log, b⟩ = {exact}",
@@ -970,7 +1070,7 @@ pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usi
             "Hessian of ½d²(·,y) vs second differences along exp",
             &hx,
             &hfd,
-            FD2 * hscale,
+            tol.hessian * hscale,
             at1,
         );
         // Basis independence: in the basis B Q the Hessian is Qᵀ H Q.

@@ -37,6 +37,8 @@ const MAX_STEPS: usize = 1_000_000;
 const MAX_SHOTS: usize = 40;
 /// Gauss–Seidel sweeps per resolution level of the harmonic-map refinement.
 const SWEEPS: usize = 30;
+/// How much shorter (relative) the Dijkstra path must be to overrule a shot geodesic.
+const SHORTER: f64 = 1e-2;
 
 /// A shortest path's start: its direction in x's face plane, of length d(x, y).
 #[derive(Debug, Clone, Copy)]
@@ -259,6 +261,7 @@ impl MeshSurface {
                 None => return self.unreachable(x, chord),
             }
         };
+        let mut previous = f64::INFINITY;
         for _ in 0..MAX_SHOTS {
             let walk = self.walk(x, w);
             if walk.hit_boundary {
@@ -270,12 +273,15 @@ impl MeshSurface {
             );
             let w_new = reject(sub(target, x.position), f);
             let change = norm(sub(w_new, w));
-            w = w_new;
             if walk.end.triangle == y.triangle && change <= 1e-13 * (norm(w) + self.mean_edge) {
-                // a straight line in an unfolding; keep it unless a much shorter path exists
+                w = w_new;
+                // A straight line in an unfolding: a geodesic, kept unless the Dijkstra path
+                // is clearly shorter (it went another way, e.g. around a hole). The coarse
+                // chord polygon itself is up to ~(2h)²/24 ≈ 1e-3 (relative, at h = R/12)
+                // short of the geodesic it follows, hence the 1 % margin.
                 let shorter = path
                     .as_ref()
-                    .is_some_and(|(_, len)| *len < norm(w) * (1.0 - 1e-3));
+                    .is_some_and(|(_, len)| *len < norm(w) * (1.0 - SHORTER));
                 if !shorter {
                     return Geodesic {
                         direction: w,
@@ -284,6 +290,11 @@ impl MeshSurface {
                 }
                 break;
             }
+            // Near a vertex the strip flips from side to side; halve the step when the
+            // correction stops shrinking.
+            let step = if change > 0.5 * previous { 0.5 } else { 1.0 };
+            previous = change;
+            w = add(w, scale(sub(w_new, w), step));
         }
         // fallback: the refined discrete harmonic path
         match self.harmonic_path(x, y, true) {
