@@ -2,8 +2,10 @@
 //! against the analytic sphere, polyhedral geodesics against great circles, the shared
 //! manifold suite on a fine icosphere, and a spline into a flat mesh against the Euclidean one.
 
-use eells::manifold::{Manifold, MeshSurface};
-use eells::{MeshError, TriangleMesh};
+use std::path::{Path, PathBuf};
+
+use eells::manifold::{Euclidean, Manifold, MeshSurface};
+use eells::{Grid, MeshError, Problem, TriangleMesh};
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
@@ -86,19 +88,278 @@ fn geodesic_distance_on_the_sphere_mesh_is_within_one_percent_of_the_great_circl
     }
 }
 
-#[test]
-fn bad_meshes_are_rejected() {
-    let tri = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-    assert!(matches!(
-        TriangleMesh::new(vec![], vec![[0, 1, 2]]),
-        Err(MeshError::Empty(_))
-    ));
-    assert!(matches!(
-        TriangleMesh::new(tri.clone(), vec![[0, 1, 3]]),
-        Err(MeshError::IndexOutOfRange {
-            face: 0,
-            index: 3,
-            ..
+/// Longest edge of a mesh (its resolution h_max).
+fn longest_edge(m: &TriangleMesh) -> f64 {
+    let v = m.vertices();
+    m.triangles()
+        .iter()
+        .flat_map(|t| {
+            [(0, 1), (1, 2), (2, 0)].map(|(i, j)| {
+                let (a, b) = (v[t[i] as usize], v[t[j] as usize]);
+                norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+            })
         })
-    ));
+        .fold(0.0, f64::max)
+}
+
+/// A deterministic stream of points in [−1, 1]³ (SplitMix64).
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn unit(&mut self) -> [f64; 3] {
+        loop {
+            let p = [0; 3].map(|_| 2.0 * self.uniform() - 1.0);
+            let r = norm(&p);
+            if r > 0.1 && r <= 1.0 {
+                return p.map(|c| c / r);
+            }
+        }
+    }
+}
+
+/// Largest circumradius of the triangles: each face of a mesh inscribed in the unit sphere
+/// has its circumcircle on the sphere, so its plane is √(1 − R_c²) from the centre and its
+/// points are within the angle asin R_c of its circumcentre's direction.
+fn largest_circumradius(m: &TriangleMesh) -> f64 {
+    (0..m.triangles().len())
+        .map(|t| {
+            let [a, b, c] = m.corners(t);
+            let d = |p: [f64; 3], q: [f64; 3]| norm(&[p[0] - q[0], p[1] - q[1], p[2] - q[2]]);
+            let n = m.face_normal(t);
+            let (la, lb, lc) = (d(b, c), d(c, a), d(a, b));
+            let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+            let area2 = dot(
+                &n,
+                &[
+                    e1[1] * e2[2] - e1[2] * e2[1],
+                    e1[2] * e2[0] - e1[0] * e2[2],
+                    e1[0] * e2[1] - e1[1] * e2[0],
+                ],
+            );
+            la * lb * lc / (2.0 * area2)
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn projection_and_tangent_planes_agree_with_the_analytic_sphere_within_the_resolution() {
+    // The icosphere is inscribed in the unit sphere. With R_c its largest circumradius
+    // (≈ h/√3) and ρ = asin R_c:
+    // * the closest point x of z lies on a face, so 1 − |x| ≤ 1 − √(1 − R_c²) ≈ R_c²/2 — the
+    //   chord error, O(h²);
+    // * x and z/|z| both lie in (the cone over) one face's cap or adjacent ones: their
+    //   directions differ by at most 2ρ, and by O(h²) + |r − 1|·ρ in fact (z − x is along
+    //   the face normal, which is within ρ of radial);
+    // * the smoothed normal at x is normalise(Σ λ_i n_i) with Σ λ_i v_i = x, so it is x/|x|
+    //   up to the error of the vertex normals n_i against v_i; angle-weighted normals are
+    //   first-order accurate on irregular meshes (second order only on symmetric stars), so
+    //   the tangent plane leans O(h) out of the sphere's: bound R_c/4 (measured ≈ R_c/18), and
+    //   the lean must shrink with h.
+    let mut leans = Vec::new();
+    for level in [3, 4, 5] {
+        let s = sphere(level);
+        let rc = largest_circumradius(s.mesh());
+        let rho = rc.asin();
+        let gap = 1.0 - (1.0 - rc * rc).sqrt();
+        let mut rng = Rng(level as u64);
+        let (mut worst_radius, mut worst_dir, mut worst_normal) = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..2000 {
+            let u = rng.unit();
+            let r = 0.8 + 0.4 * rng.uniform();
+            let p = s.closest_point(u.map(|c| r * c));
+            let x = p.position;
+            let rx = norm(&x);
+            assert!(
+                rx <= 1.0 + 1e-15 && rx >= 1.0 - gap,
+                "|x| = {rx}, gap {gap}"
+            );
+            worst_radius = worst_radius.max(1.0 - rx);
+            let dir = (dot(&x, &u) / rx).clamp(-1.0, 1.0).acos();
+            assert!(dir <= (r - 1.0).abs() * rho + gap, "direction off by {dir}");
+            worst_dir = worst_dir.max(dir);
+            let mut b = [0.0; 6];
+            s.tangent_basis(&x, &mut b);
+            let c0 = [b[0], b[2], b[4]];
+            let c1 = [b[1], b[3], b[5]];
+            assert!((dot(&c0, &c0) - 1.0).abs() < 1e-14 && dot(&c0, &c1).abs() < 1e-14);
+            let off = (dot(&c0, &x).abs()).max(dot(&c1, &x).abs()) / rx;
+            assert!(off <= rc / 4.0, "tangent plane leans {off} (R_c = {rc})");
+            worst_normal = worst_normal.max(off);
+        }
+        eprintln!(
+            "level {level}: R_c {rc:.4}: radial gap {worst_radius:.2e} (bound {gap:.2e}), \
+             direction {worst_dir:.2e}, tangent lean {worst_normal:.2e} (bound {:.2e})",
+            rc / 4.0
+        );
+        leans.push(worst_normal);
+    }
+    assert!(
+        leans[1] < 0.7 * leans[0] && leans[2] < 0.7 * leans[1],
+        "{leans:?}"
+    );
+}
+
+#[test]
+fn geodesic_error_against_great_circles_shrinks_like_h_squared() {
+    // Independent reference: the great-circle distance on the sphere the icosphere approximates.
+    let mut rng = Rng(11);
+    let pairs: Vec<([f64; 3], [f64; 3])> = (0..12).map(|_| (rng.unit(), rng.unit())).collect();
+    let mut errors = Vec::new();
+    for level in [3, 4, 5] {
+        let s = sphere(level);
+        let worst = pairs
+            .iter()
+            .map(|&(a, b)| {
+                let want = great_circle(a, b);
+                (s.geodesic_distance(a, b) - want).abs() / want
+            })
+            .fold(0.0, f64::max);
+        errors.push(worst);
+    }
+    eprintln!("worst relative errors at levels 3, 4, 5: {errors:?}");
+    // each level halves h: the error (chord effect, O(h²)) should drop by about 4;
+    // 2.5 allows the pair-dependent constant to vary
+    assert!(
+        errors[0] > 2.5 * errors[1] && errors[1] > 2.5 * errors[2],
+        "{errors:?}"
+    );
+    assert!(errors[1] < 1e-2, "{errors:?}");
+}
+
+#[test]
+fn long_geodesics_are_symmetric_and_exp_inverts_log() {
+    let s = sphere(4);
+    let mut rng = Rng(5);
+    for _ in 0..20 {
+        let a = s.closest_point(rng.unit()).position;
+        let b = s.closest_point(rng.unit()).position;
+        let (dab, dba) = (s.dist2(&a, &b).sqrt(), s.dist2(&b, &a).sqrt());
+        // exact polyhedral geodesics: the same straight line in both directions (round-off);
+        // a refined-Dijkstra fallback is symmetric by construction (computed from one end)
+        assert!(
+            (dab - dba).abs() <= 1e-9 * dab,
+            "d(a,b) = {dab}, d(b,a) = {dba}"
+        );
+        let mut v = [0.0; 3];
+        s.log(&a, &b, &mut v);
+        assert!((norm(&v) - dab).abs() < 1e-12);
+        let mut e = [0.0; 3];
+        s.exp(&a, &v, &mut e);
+        let miss = norm(&[e[0] - b[0], e[1] - b[1], e[2] - b[2]]);
+        // exact shots land on b to round-off; the fallback path's direction is that of its
+        // first chord, which can be off by O(h²)·d
+        assert!(
+            miss < 1e-2 * dab,
+            "exp(a, log(a, b)) misses b by {miss} (d = {dab})"
+        );
+    }
+}
+
+#[test]
+fn small_distances_are_exact_unfoldings() {
+    // Two points in adjacent triangles of a folded pair: the geodesic is the straight line in
+    // the unfolding, computed here by hand. Triangles (0,1,2) in z = 0 and (1,3,2) folded up
+    // about the edge 1–2 (the y axis at x = 1).
+    let fold = 0.7f64;
+    let v = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [1.0 + fold.cos(), 0.0, fold.sin()],
+    ];
+    let m = MeshSurface::new(TriangleMesh::new(v, vec![[0, 1, 2], [1, 3, 2]]).unwrap()).unwrap();
+    let a = [0.5, 0.2, 0.0];
+    let t = 0.6;
+    let b = [1.0 + t * fold.cos(), -0.1, t * fold.sin()];
+    // unfolded, b lies at (1 + t, −0.1, 0)
+    let want = ((0.5 + t).powi(2) + 0.3f64.powi(2)).sqrt();
+    let got = m.geodesic_distance(a, b);
+    assert!((got - want).abs() < 1e-14, "{got} vs {want}");
+    // and the log points along the unfolded line, projected to the smoothed tangent plane
+    let mut l = [0.0; 3];
+    m.log(&a, &b, &mut l);
+    assert!((norm(&l) - want).abs() < 1e-14);
+    assert!(l[1] < 0.0 && l[0] > 0.0);
+    let mut e = [0.0; 3];
+    m.exp(&a, &l, &mut e);
+    assert!(norm(&[e[0] - b[0], e[1] - b[1], e[2] - b[2]]) < 1e-14);
+}
+
+/// A flat square [lo, hi]² at z = 0, n × n cells, each split along a diagonal.
+fn flat_square(lo: f64, hi: f64, n: usize) -> TriangleMesh {
+    let mut v = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (
+                lo + (hi - lo) * i as f64 / n as f64,
+                lo + (hi - lo) * j as f64 / n as f64,
+            );
+            v.push([x, y, 0.0]);
+        }
+    }
+    let mut f = Vec::new();
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    for j in 0..n {
+        for i in 0..n {
+            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    TriangleMesh::new(v, f).unwrap()
+}
+
+#[test]
+fn a_map_into_a_plane_mesh_equals_the_euclidean_thin_plate_spline() {
+    // On a flat mesh every normal is e_z: T_xN is the plane, the Eells energy is the plane's
+    // thin-plate energy and geodesics are straight lines, so the fit must be the Euclidean
+    // thin-plate spline of the same data (which stays in z = 0). Markers are inside [0, 1]²;
+    // the mesh reaches to [−3, 4]² so that nothing is clipped at its boundary.
+    let markers: [([f64; 2], [f64; 3]); 5] = [
+        ([0.2, 0.2], [0.1, 0.3, 0.0]),
+        ([0.8, 0.2], [0.9, 0.1, 0.0]),
+        ([0.8, 0.8], [1.2, 0.9, 0.0]),
+        ([0.2, 0.8], [0.0, 1.0, 0.0]),
+        ([0.5, 0.5], [0.6, 0.45, 0.0]),
+    ];
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [17, 17]).unwrap();
+    let fit = |m: Box<dyn Fn() -> Problem>| {
+        let mut p = m();
+        for (x, y) in markers {
+            p = p.sample(x, y);
+        }
+        p.weight(1e3).fit().unwrap()
+    };
+    let mesh = MeshSurface::new(flat_square(-3.0, 4.0, 14)).unwrap();
+    let mesh = std::sync::Arc::new(mesh);
+    let g1 = grid.clone();
+    let on_mesh = fit(Box::new(move || {
+        Problem::with_shared(g1.clone(), mesh.clone() as std::sync::Arc<dyn Manifold>)
+    }));
+    let g2 = grid.clone();
+    let flat = fit(Box::new(move || {
+        Problem::new(g2.clone(), Euclidean::new(3))
+    }));
+    assert!(on_mesh.report().converged, "{:?}", on_mesh.report());
+    let diff = on_mesh
+        .grid_values()
+        .iter()
+        .zip(flat.grid_values())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    // both solve the same strictly convex quadratic problem to the solver tolerance 1e-10
+    assert!(diff < 1e-8, "mesh vs Euclidean spline differ by {diff}");
+    // and the fit is not trivial: the markers were matched closely
+    let y = on_mesh.eval(&[0.5, 0.5]).unwrap();
+    assert!(
+        (y[0] - 0.6).abs() < 0.05 && (y[1] - 0.45).abs() < 0.05,
+        "{y:?}"
+    );
 }

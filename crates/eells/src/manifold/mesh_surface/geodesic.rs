@@ -53,6 +53,8 @@ pub(super) struct Geodesic {
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Walk {
     pub end: SurfacePoint,
+    /// Unit direction of the line on arrival, in the end triangle's plane.
+    direction: [f64; 3],
     /// Unfolded position of `end` in the start triangle's plane.
     unfolded_end: [f64; 3],
     /// Rotation (row-major) from the end triangle's frame to the start triangle's.
@@ -148,6 +150,7 @@ impl MeshSurface {
             unfolded_end: start.position,
             rotation: identity,
             hit_boundary: false,
+            direction: [0.0; 3],
         };
         if len == 0.0 || !len.is_finite() {
             return result;
@@ -185,6 +188,7 @@ impl MeshSurface {
                 result.end = self.surface_point(t as u32, b);
                 result.unfolded_end = add(start.position, scale(d0, len));
                 result.rotation = rot;
+                result.direction = d;
                 return result;
             }
             // move to the exit edge (opposite corner j), exactly onto it
@@ -203,6 +207,7 @@ impl MeshSurface {
                 result.end = self.surface_point(t as u32, b);
                 result.unfolded_end = add(start.position, scale(d0, len - remaining));
                 result.rotation = rot;
+                result.direction = d;
                 result.hit_boundary = true;
                 return result;
             }
@@ -232,40 +237,111 @@ impl MeshSurface {
             t = nb;
         }
         result.rotation = rot;
+        result.direction = d;
         result.hit_boundary = true;
         result
     }
 
     /// The shortest path from `x` to `y` (module docs).
+    /// The shortest path from `x` to `y`, always computed from the lexicographically smaller
+    /// end and reversed if needed, so that d(x, y) = d(y, x) exactly even where two geodesics
+    /// of almost equal length pass a vertex on either side and shooting could find either.
     pub(super) fn geodesic(&self, x: &SurfacePoint, y: &SurfacePoint) -> Geodesic {
+        if x.position <= y.position {
+            return self.forward(x, y).0;
+        }
+        let (g, far) = self.forward(y, x);
+        if g.exact {
+            // walk the line from y and take its arrival direction at x, reversed
+            let walk = self.walk(y, g.direction);
+            if walk.end.triangle == x.triangle && !walk.hit_boundary {
+                return Geodesic {
+                    direction: scale(walk.direction, -norm(g.direction)),
+                    exact: true,
+                };
+            }
+            // x on an edge, reached through the other triangle: solve from x instead
+            return self.forward(x, y).0;
+        }
+        Geodesic {
+            direction: far,
+            exact: false,
+        }
+    }
+
+    /// The geodesic from x to y, and (for the refined-Dijkstra fallback) the direction of the
+    /// same path at y towards x.
+    fn forward(&self, x: &SurfacePoint, y: &SurfacePoint) -> (Geodesic, [f64; 3]) {
         let chord = sub(y.position, x.position);
         let f = self.face_normals[x.triangle as usize];
+        let fy = self.face_normals[y.triangle as usize];
         if x.triangle == y.triangle || norm(chord) == 0.0 {
-            return Geodesic {
+            let g = Geodesic {
                 direction: chord,
                 exact: true,
             };
+            return (g, scale(chord, -1.0));
         }
-        let near = norm(chord) <= 2.0 * self.mean_edge;
-        let mut path: Option<(Vec<[f64; 3]>, f64)> = None;
-        let mut w = if near {
-            scale(normalize(reject(chord, f)), norm(chord))
-        } else {
-            match self.harmonic_path(x, y, false) {
-                Some(p) => {
-                    let len = polyline_length(&p);
-                    let w = scale(normalize(reject(sub(p[1], p[0]), f)), len);
-                    path = Some((p, len));
-                    w
-                }
-                None => return self.unreachable(x, chord),
-            }
+        let exact = |direction| {
+            (
+                Geodesic {
+                    direction,
+                    exact: true,
+                },
+                [0.0; 3],
+            )
         };
+        if norm(chord) <= 2.0 * self.mean_edge {
+            if let Some(w) = self.shoot(x, y, scale(normalize(reject(chord, f)), norm(chord))) {
+                return exact(w);
+            }
+        }
+        // Start from the path's first chord; a shot geodesic is kept unless the path is
+        // clearly shorter (it went another way, e.g. around a hole). A chord polygon with
+        // spacing s is up to ~s²/24 (relative, at unit curvature) short of the curve it
+        // follows: ≈ 2e-4 at s = 2h = R/6, hence the margin.
+        let start =
+            |p: &[[f64; 3]]| scale(normalize(reject(sub(p[1], p[0]), f)), polyline_length(p));
+        let Some(coarse) = self.harmonic_path(x, y, false) else {
+            return (
+                self.unreachable(x, chord),
+                self.unreachable(y, scale(chord, -1.0)).direction,
+            );
+        };
+        let coarse_len = polyline_length(&coarse);
+        if let Some(w) = self.shoot(x, y, start(&coarse)) {
+            if coarse_len >= norm(w) * (1.0 - SHORTER) {
+                return exact(w);
+            }
+        }
+        let fine = self.harmonic_path(x, y, true).unwrap_or(coarse);
+        let fine_len = polyline_length(&fine);
+        if let Some(w) = self.shoot(x, y, start(&fine)) {
+            if fine_len >= norm(w) * (1.0 - SHORTER) {
+                return exact(w);
+            }
+        }
+        let n = fine.len();
+        let back = scale(
+            normalize(reject(sub(fine[n - 2], fine[n - 1]), fy)),
+            fine_len,
+        );
+        let g = Geodesic {
+            direction: start(&fine),
+            exact: false,
+        };
+        (g, back)
+    }
+
+    /// Shooting from the face direction `w` (module docs): the direction of the straight line
+    /// to y in an unfolding, or `None` if the iteration does not settle (or hits a boundary).
+    fn shoot(&self, x: &SurfacePoint, y: &SurfacePoint, mut w: [f64; 3]) -> Option<[f64; 3]> {
+        let f = self.face_normals[x.triangle as usize];
         let mut previous = f64::INFINITY;
         for _ in 0..MAX_SHOTS {
             let walk = self.walk(x, w);
             if walk.hit_boundary {
-                break;
+                return None;
             }
             let target = add(
                 walk.unfolded_end,
@@ -274,21 +350,7 @@ impl MeshSurface {
             let w_new = reject(sub(target, x.position), f);
             let change = norm(sub(w_new, w));
             if walk.end.triangle == y.triangle && change <= 1e-13 * (norm(w) + self.mean_edge) {
-                w = w_new;
-                // A straight line in an unfolding: a geodesic, kept unless the Dijkstra path
-                // is clearly shorter (it went another way, e.g. around a hole). The coarse
-                // chord polygon itself is up to ~(2h)²/24 ≈ 1e-3 (relative, at h = R/12)
-                // short of the geodesic it follows, hence the 1 % margin.
-                let shorter = path
-                    .as_ref()
-                    .is_some_and(|(_, len)| *len < norm(w) * (1.0 - SHORTER));
-                if !shorter {
-                    return Geodesic {
-                        direction: w,
-                        exact: true,
-                    };
-                }
-                break;
+                return Some(w_new);
             }
             // Near a vertex the strip flips from side to side; halve the step when the
             // correction stops shrinking.
@@ -296,17 +358,7 @@ impl MeshSurface {
             previous = change;
             w = add(w, scale(sub(w_new, w), step));
         }
-        // fallback: the refined discrete harmonic path
-        match self.harmonic_path(x, y, true) {
-            Some(p) => {
-                let len = polyline_length(&p);
-                Geodesic {
-                    direction: scale(normalize(reject(sub(p[1], p[0]), f)), len),
-                    exact: false,
-                }
-            }
-            None => self.unreachable(x, chord),
-        }
+        None
     }
 
     fn unreachable(&self, x: &SurfacePoint, chord: [f64; 3]) -> Geodesic {
@@ -332,15 +384,17 @@ impl MeshSurface {
         let raw = self.dijkstra(a, b)?;
         let len = polyline_length(&raw);
         let h = self.mean_edge;
-        let mut k = ((len / (2.0 * h)).ceil() as usize).clamp(2, 256);
+        // coarse to fine: relax at spacing ≈ 8h (or 4 points), then halve the spacing down to
+        // 2h (initial guess) or h/2 (fallback), relaxing at each level, so that every level
+        // only has to remove the wiggles of its own scale
+        let target = if fine { 0.5 * h } else { 2.0 * h };
+        let mut k = ((len / (8.0 * h)).ceil() as usize).clamp(4, 256);
         let mut p = resample(&raw, k);
         self.relax(&mut p);
-        if fine {
-            while len / (k as f64) > 0.5 * h && k < 1024 {
-                p = self.refine(&p);
-                k *= 2;
-                self.relax(&mut p);
-            }
+        while len / (k as f64) > target && k < 2048 {
+            p = self.refine(&p);
+            k *= 2;
+            self.relax(&mut p);
         }
         if swap {
             p.reverse();
