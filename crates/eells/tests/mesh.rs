@@ -2,10 +2,8 @@
 //! against the analytic sphere, polyhedral geodesics against great circles, the shared
 //! manifold suite on a fine icosphere, and a spline into a flat mesh against the Euclidean one.
 
-use std::path::{Path, PathBuf};
-
 use eells::manifold::{Euclidean, Manifold, MeshSurface};
-use eells::{Grid, MeshError, Problem, TriangleMesh};
+use eells::{Grid, Problem, TriangleMesh};
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
@@ -86,20 +84,6 @@ fn geodesic_distance_on_the_sphere_mesh_is_within_one_percent_of_the_great_circl
             "d({a:?}, {b:?}) = {got}, great circle {want}"
         );
     }
-}
-
-/// Longest edge of a mesh (its resolution h_max).
-fn longest_edge(m: &TriangleMesh) -> f64 {
-    let v = m.vertices();
-    m.triangles()
-        .iter()
-        .flat_map(|t| {
-            [(0, 1), (1, 2), (2, 0)].map(|(i, j)| {
-                let (a, b) = (v[t[i] as usize], v[t[j] as usize]);
-                norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])
-            })
-        })
-        .fold(0.0, f64::max)
 }
 
 /// A deterministic stream of points in [−1, 1]³ (SplitMix64).
