@@ -356,3 +356,76 @@ pub fn result_json(r: &ResultFile) {
         }
     }
 }
+
+/// A validated mesh is what [`eells::mesh::TriangleMesh::new`] promises, cleaning it again
+/// changes nothing, and writing it as OBJ and reading that back gives the same mesh.
+fn mesh_consistent(m: &eells::mesh::TriangleMesh) {
+    let (v, t) = (m.vertices(), m.triangles());
+    assert!(!v.is_empty() && !t.is_empty());
+    assert!(v.iter().flatten().all(|c| c.is_finite()));
+    let mut used = vec![false; v.len()];
+    for (f, tri) in t.iter().enumerate() {
+        assert!(
+            tri.iter().all(|&i| (i as usize) < v.len()),
+            "face {f}: {tri:?}"
+        );
+        assert!(
+            tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2],
+            "face {f} repeats a corner: {tri:?}"
+        );
+        tri.iter().for_each(|&i| used[i as usize] = true);
+    }
+    assert!(used.iter().all(|&u| u), "an unreferenced vertex was kept");
+    for (i, n) in m.vertex_normals().iter().enumerate() {
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        // normals are normalised sums of face normals; 1e-9 is far above rounding
+        assert!(
+            n.iter().all(|c| c.is_finite()) && (len - 1.0).abs() < 1e-9,
+            "vertex {i}: normal {n:?}"
+        );
+    }
+    let again = eells::mesh::TriangleMesh::new(v.to_vec(), t.to_vec())
+        .unwrap_or_else(|e| panic!("a cleaned mesh is refused when cleaned again: {e}"));
+    assert_eq!(again.vertices(), v, "cleaning twice moved vertices");
+    assert_eq!(again.triangles(), t, "cleaning twice changed triangles");
+    let c = again.cleanup();
+    assert_eq!(
+        (
+            c.welded_vertices,
+            c.degenerate_triangles,
+            c.unreferenced_vertices,
+            c.flipped_triangles
+        ),
+        (0, 0, 0, 0),
+        "cleaning twice repaired again: {c:?}"
+    );
+    // {:?} prints the shortest decimal that parses back to the same f64
+    let mut obj = String::new();
+    for p in v {
+        obj += &format!("v {:?} {:?} {:?}\n", p[0], p[1], p[2]);
+    }
+    for tri in t {
+        obj += &format!("f {} {} {}\n", tri[0] + 1, tri[1] + 1, tri[2] + 1);
+    }
+    let back = eells::mesh::TriangleMesh::parse_obj(&obj)
+        .unwrap_or_else(|e| panic!("own OBJ refused: {e}"));
+    assert_eq!(back.vertices(), v, "OBJ round trip moved vertices");
+    assert_eq!(back.triangles(), t, "OBJ round trip changed triangles");
+}
+
+/// The OBJ reader on arbitrary text (invalid UTF-8 is replaced, as `TriangleMesh::read` does).
+pub fn mesh_obj(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    match eells::mesh::TriangleMesh::parse_obj(&text) {
+        Ok(m) => mesh_consistent(&m),
+        Err(e) => one_line("OBJ error", &e.to_string()),
+    }
+}
+
+/// The PLY reader (ASCII and binary little-endian) on arbitrary bytes.
+pub fn mesh_ply(data: &[u8]) {
+    match eells::mesh::TriangleMesh::parse_ply(data) {
+        Ok(m) => mesh_consistent(&m),
+        Err(e) => one_line("PLY error", &e.to_string()),
+    }
+}

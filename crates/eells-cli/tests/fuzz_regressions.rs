@@ -23,6 +23,8 @@ fn check(target: &str, data: &[u8]) {
         "hints_csv" => checks::hints_csv(data),
         "hint_png" => checks::hint_png(data),
         "container_decode" => checks::container_decode(data),
+        "mesh_obj" => checks::mesh_obj(data),
+        "mesh_ply" => checks::mesh_ply(data),
         "container_roundtrip" => {
             let c = eells_cli::container::Compressed::decode(data)
                 .unwrap_or_else(|e| panic!("stored container does not decode: {e}"));
