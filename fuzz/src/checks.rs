@@ -17,9 +17,19 @@ pub const FIT_NODES: usize = 400;
 /// Newton iterations allowed in those fits (keeps one execution in milliseconds).
 pub const FIT_ITERATIONS: usize = 25;
 
-/// An error message: one line, not empty.
+/// Longest error message accepted: a field path, a short explanation and a few short
+/// numbers or quoted pieces of input (the CLI cuts echoed input to 40 characters and prints
+/// extreme numbers in exponent form).
+pub const MAX_ERROR_CHARS: usize = 300;
+
+/// An error message: one short line, not empty.
 fn one_line(what: &str, message: &str) {
     assert!(!message.is_empty(), "{what}: empty error message");
+    assert!(
+        message.chars().count() <= MAX_ERROR_CHARS,
+        "{what}: error message of {} characters: {message:?}",
+        message.chars().count()
+    );
     assert!(
         !message.contains(['\n', '\r']),
         "{what}: error message has a line break: {message:?}"

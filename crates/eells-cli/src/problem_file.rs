@@ -13,6 +13,8 @@ use eells::manifold::{Circle, Euclidean, Manifold, Sphere, Torus, SO3};
 use eells::{Energy, Error, Grid, Init, Problem, Sample, SolverOptions};
 use serde_json::{Map, Value};
 
+use crate::commands::quote;
+
 /// Largest manifold dimension accepted before the memory check (anything near it is far too
 /// large for memory anyway; the cap only keeps the arithmetic below from overflowing).
 const MAX_MANIFOLD_DIM: usize = 1 << 16;
@@ -398,7 +400,7 @@ fn required<'a>(obj: &'a Map<String, Value>, path: &str, key: &str) -> Result<&'
 /// Reject fields other than `allowed`; the message names the first unknown one.
 fn check_fields(obj: &Map<String, Value>, path: &str, allowed: &[&str]) -> Result<()> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-        Some(k) => Err(Error::invalid(path, format!("unknown field {k:?}"))),
+        Some(k) => Err(Error::invalid(path, format!("unknown field {}", quote(k)))),
         None => Ok(()),
     }
 }
@@ -414,7 +416,11 @@ fn kind<'a>(obj: &Map<String, Value>, path: &str, kinds: &[&'a str]) -> Result<&
         .ok_or_else(|| {
             Error::invalid(
                 &p,
-                format!("unknown kind {k:?} (expected one of: {})", kinds.join(", ")),
+                format!(
+                    "unknown kind {} (expected one of: {})",
+                    quote(k),
+                    kinds.join(", ")
+                ),
             )
         })
 }
@@ -423,7 +429,8 @@ fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
     Error::invalid(
         path,
         format!(
-            "unknown value {value:?} (expected one of: {})",
+            "unknown value {} (expected one of: {})",
+            quote(value),
             known.join(", ")
         ),
     )

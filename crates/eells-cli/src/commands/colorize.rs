@@ -294,9 +294,9 @@ pub fn parse_hints_csv(
         }
         let mut v = [0.0; 3];
         for (j, (n, f)) in numbers.iter().zip(&fields).enumerate() {
-            v[j] = n
-                .filter(|n| n.is_finite())
-                .ok_or_else(|| CliError::new(&at, format!("{f:?} is not a finite number")))?;
+            v[j] = n.filter(|n| n.is_finite()).ok_or_else(|| {
+                CliError::new(&at, format!("{} is not a finite number", super::quote(f)))
+            })?;
         }
         let [x, y, deg] = v;
         // an empty image (width or height 0) has no pixel: every hint is outside it
@@ -305,7 +305,9 @@ pub fn parse_hints_csv(
             return Err(CliError::new(
                 at,
                 format!(
-                    "pixel ({x}, {y}) is outside the {width}×{height} image (0 ..= {}, 0 ..= {})",
+                    "pixel ({}, {}) is outside the {width}×{height} image (0 ..= {}, 0 ..= {})",
+                    super::show(x),
+                    super::show(y),
                     width as f64 - 1.0,
                     height as f64 - 1.0
                 ),

@@ -413,7 +413,7 @@ fn parse_row(
             Ok(v) if v.is_finite() => Ok(v),
             _ => Err(CliError::new(
                 format!("{at}: column {c}"),
-                format!("{f:?} is not a finite number"),
+                format!("{} is not a finite number", super::quote(f)),
             )),
         })
         .collect()
@@ -431,7 +431,12 @@ fn check_position(
             at,
             format!(
                 "({}, {}) is outside the task-space rectangle [{}, {}] x [{}, {}]",
-                p[0], p[1], options.lo[0], options.hi[0], options.lo[1], options.hi[1]
+                super::show(p[0]),
+                super::show(p[1]),
+                options.lo[0],
+                options.hi[0],
+                options.lo[1],
+                options.hi[1]
             ),
         ));
     }
@@ -440,8 +445,8 @@ fn check_position(
             at,
             format!(
                 "({}, {}) is out of reach (distance {:.4} from the base, reach {})",
-                p[0],
-                p[1],
+                super::show(p[0]),
+                super::show(p[1]),
                 p[0].hypot(p[1]),
                 arm.reach()
             ),

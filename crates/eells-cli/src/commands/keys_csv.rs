@@ -7,7 +7,7 @@ use std::path::Path;
 use eells::manifold::{Manifold, SO3};
 use eells::rotations::{Rotation3, UnitQuaternion, Vector3};
 
-use super::CliError;
+use super::{show, CliError};
 
 /// How far a quaternion's length or a direction's length may be from 1 (then normalised).
 pub const UNIT_TOLERANCE: f64 = 1e-6;
@@ -86,9 +86,12 @@ fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Ve
         }
         let mut values = Vec::with_capacity(index.len());
         for (&i, col) in index.iter().zip(layouts[k]) {
-            let v: f64 = fields[i]
-                .parse()
-                .map_err(|_| CliError::new(&at, format!("{col}: not a number: {:?}", fields[i])))?;
+            let v: f64 = fields[i].parse().map_err(|_| {
+                CliError::new(
+                    &at,
+                    format!("{col}: not a number: {}", super::quote(fields[i])),
+                )
+            })?;
             if !v.is_finite() {
                 return Err(CliError::new(
                     &at,
@@ -118,7 +121,10 @@ fn check_times<T>(
         if closed && !(0.0..1.0).contains(&t) {
             return Err(CliError::new(
                 at,
-                format!("t = {t} is outside [0, 1) (a --closed motion has period 1)"),
+                format!(
+                    "t = {} is outside [0, 1) (a --closed motion has period 1)",
+                    show(t)
+                ),
             ));
         }
         if let Some(&j) = keep.last() {
@@ -127,7 +133,9 @@ fn check_times<T>(
                 return Err(CliError::new(
                     at,
                     format!(
-                        "t = {t} comes after t = {prev} (line {}): keys must be sorted by time",
+                        "t = {} comes after t = {} (line {}): keys must be sorted by time",
+                        show(t),
+                        show(prev),
                         rows[j].line
                     ),
                 ));
@@ -138,7 +146,8 @@ fn check_times<T>(
                     return Err(CliError::new(
                         at,
                         format!(
-                            "t = {t} repeats line {} with a different value ({:.4}° apart)",
+                            "t = {} repeats line {} with a different value ({:.4}° apart)",
+                            show(t),
                             rows[j].line,
                             a.to_degrees()
                         ),
@@ -200,7 +209,8 @@ pub fn parse_rotation_keys(
                 return Err(CliError::new(
                     at,
                     format!(
-                        "quaternion is not of unit length (|q| = {len}, allowed 1 ± {UNIT_TOLERANCE:e})"
+                        "quaternion is not of unit length (|q| = {}, allowed 1 ± {UNIT_TOLERANCE:e})",
+                        show(len)
                     ),
                 ));
             }
@@ -238,7 +248,8 @@ pub fn parse_sphere_keys(
             return Err(CliError::new(
                 format!("{name}:{}", row.line),
                 format!(
-                    "point is not of unit length (|y| = {len}, allowed 1 ± {UNIT_TOLERANCE:e})"
+                    "point is not of unit length (|y| = {}, allowed 1 ± {UNIT_TOLERANCE:e})",
+                    show(len)
                 ),
             ));
         }

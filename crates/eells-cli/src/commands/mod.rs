@@ -46,6 +46,30 @@ impl From<eells::Error> for CliError {
     }
 }
 
+/// Longest piece of user input echoed in an error message, in characters.
+pub const QUOTE_LIMIT: usize = 40;
+
+/// `s` quoted for an error message (`"abc"`), cut to [`QUOTE_LIMIT`] characters (`"abc…"`),
+/// so that an error stays one short line whatever the input.
+pub fn quote(s: &str) -> String {
+    if s.chars().count() <= QUOTE_LIMIT {
+        format!("{s:?}")
+    } else {
+        let head: String = s.chars().take(QUOTE_LIMIT - 1).collect();
+        format!("{:?}", head + "…")
+    }
+}
+
+/// A number for an error message: plain when of ordinary size, else in exponent form (so
+/// that `1e300` is not echoed as 301 digits).
+pub fn show(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && (x.abs() >= 1e15 || x.abs() < 1e-5) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Collapse line breaks so that an error is always exactly one line on stderr.
 pub fn one_line(s: &str) -> String {
     if s.contains(['\n', '\r']) {

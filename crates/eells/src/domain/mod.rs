@@ -61,14 +61,18 @@ impl Axis {
         if self.hi <= self.lo {
             return Err(Error::invalid(
                 format!("{field}.hi"),
-                format!("must be greater than lo ({} <= {})", self.hi, self.lo),
+                format!(
+                    "must be greater than lo ({} <= {})",
+                    show(self.hi),
+                    show(self.lo)
+                ),
             ));
         }
         if !(self.hi - self.lo).is_finite() {
             return Err(Error::invalid(
                 format!("{field}.hi"),
                 format!(
-                    "the domain's width hi − lo = {} − ({}) overflows",
+                    "the domain's width hi − lo = {:e} − ({:e}) overflows",
                     self.hi, self.lo
                 ),
             ));
@@ -100,6 +104,16 @@ impl Axis {
             let k = (s.floor() as usize).min(self.points - 2);
             Some((k, (s - k as f64).clamp(0.0, 1.0)))
         }
+    }
+}
+
+/// A number for an error message: exponent form when very large or small, so that a message
+/// stays short (`1e300`, not 301 digits).
+fn show(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && (x.abs() >= 1e15 || x.abs() < 1e-5) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -311,7 +325,12 @@ impl Grid {
             let cell = axis.locate(xa).ok_or_else(|| {
                 Error::invalid(
                     name,
-                    format!("{xa} is outside the domain [{}, {}]", axis.lo, axis.hi),
+                    format!(
+                        "{} is outside the domain [{}, {}]",
+                        show(xa),
+                        show(axis.lo),
+                        show(axis.hi)
+                    ),
                 )
             })?;
             cells.push(cell);
