@@ -54,6 +54,8 @@ enum Command {
     },
     /// Learn postures of a planar arm and track a tip path (Sec. 4.2, Fig. 3).
     Ik(commands::ik::IkArgs),
+    /// Time the paper's problems and the megapixel grids; print the performance table.
+    Bench(commands::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -71,6 +73,7 @@ fn main() -> ExitCode {
         Command::Rotations(args) => commands::keyframes::run_rotations(args),
         Command::SphereCurve(args) => commands::keyframes::run_sphere(args),
         Command::Ik(args) => commands::ik::run(args),
+        Command::Bench(args) => commands::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -129,7 +132,7 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, colorize, compress, decompress, demo; see eells --help)"
+            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, colorize, compress, decompress, demo, bench; see eells --help)"
                 .into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {

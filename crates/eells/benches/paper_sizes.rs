@@ -11,60 +11,17 @@
 //! solve)).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use eells::datasets::{square_markers, FIGURE2_MARKERS};
-use eells::{manifold::Sphere, Grid, Problem};
+use eells::datasets::problems::{hue, line, square};
+use eells::Problem;
 use std::time::Instant;
-
-fn line() -> Problem {
-    let mut p = Problem::new(Grid::interval(0.0, 1.0, 105).unwrap(), Sphere::new(2)).weight(1e4);
-    for (t, y) in FIGURE2_MARKERS {
-        p = p.sample([t], y);
-    }
-    p
-}
-
-fn square(n: usize) -> Problem {
-    let mut p = Problem::new(
-        Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
-        Sphere::new(2),
-    )
-    .weight(1e4);
-    for (x, y) in square_markers() {
-        p = p.sample(x, y);
-    }
-    p
-}
-
-/// A smooth hue field with a wrap through red, sampled at 2 % of a 133 × 100 grid.
-fn hue() -> Problem {
-    let (w, h) = (133usize, 100usize);
-    let mut p = Problem::new(
-        Grid::rectangle([0.0, 0.0], [1.0, 0.75], [w, h]).unwrap(),
-        Sphere::new(1),
-    )
-    .weight(1e3);
-    let mut state = 12345u64;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    for _ in 0..(w * h) / 50 {
-        let (x, y) = (next(), 0.75 * next());
-        let angle = 6.0 * x + 2.0 * (3.0 * y).sin();
-        p = p.sample([x, y], [angle.cos(), angle.sin()]);
-    }
-    p
-}
 
 fn bench(c: &mut Criterion) {
     let cases: Vec<(&str, Problem)> = vec![
-        ("line_105_S2", line()),
+        ("line_105_S2", line(105)),
         ("square_118_S2", square(11)),
         ("square_726_S2", square(27)),
         ("square_2.7k_S2", square(52)),
-        ("hue_14k_S1", hue()),
+        ("hue_14k_S1", hue(133, 100, 266)),
     ];
     let mut group = c.benchmark_group("paper_sizes");
     group.sample_size(10);

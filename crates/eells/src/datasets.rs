@@ -23,3 +23,69 @@ pub fn square_markers() -> [([f64; 2], [f64; 3]); 4] {
         ([0.75, 0.75], [s, 0.5, 0.5]),
     ]
 }
+
+/// The benchmark problems of the paper's Sec. 4.5 table and of the performance targets, built
+/// through the public API so that `eells bench` and `cargo bench` time exactly the same fits.
+pub mod problems {
+    use crate::manifold::Sphere;
+    use crate::{Grid, Problem};
+
+    /// [0, 1] → S², `nodes` nodes, the six markers of [`super::FIGURE2_MARKERS`], C = 1e4
+    /// (the paper's 105-point line).
+    pub fn line(nodes: usize) -> Problem {
+        let mut p = Problem::new(
+            Grid::interval(0.0, 1.0, nodes).expect("at least 2 nodes"),
+            Sphere::new(2),
+        )
+        .weight(1e4);
+        for (t, y) in super::FIGURE2_MARKERS {
+            p = p.sample([t], y);
+        }
+        p
+    }
+
+    /// [0, 1]² → S² on an n × n grid with the four markers of [`super::square_markers`],
+    /// C = 1e4 (the paper's "Lena" squares: n = 11, 27, 52 for 118, 726, 2.7k points).
+    pub fn square(n: usize) -> Problem {
+        let mut p = Problem::new(
+            Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).expect("at least 2 nodes per axis"),
+            Sphere::new(2),
+        )
+        .weight(1e4);
+        for (x, y) in super::square_markers() {
+            p = p.sample(x, y);
+        }
+        p
+    }
+
+    /// A hue image → S¹: a w × h grid on [0, 1] × [0, h/w] with `data` samples at
+    /// pseudo-random positions (fixed seed) of a smooth hue field that wraps through red
+    /// several times, hue = 6x + 2 sin(3y) radians, C = 1e3. The paper's "flower 14k" is
+    /// w = 133, h = 100 with 2 % of the pixels (266) as data.
+    pub fn hue(w: usize, h: usize, data: usize) -> Problem {
+        let aspect = h as f64 / w as f64;
+        let p = Problem::new(
+            Grid::rectangle([0.0, 0.0], [1.0, aspect], [w, h]).expect("at least 2 nodes per axis"),
+            Sphere::new(1),
+        )
+        .weight(1e3);
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let samples: Vec<crate::Sample> = (0..data)
+            .map(|_| {
+                let (x, y) = (next(), aspect * next());
+                let angle = 6.0 * x + 2.0 * (3.0 * y).sin();
+                crate::Sample {
+                    x: vec![x, y],
+                    y: vec![angle.cos(), angle.sin()],
+                }
+            })
+            .collect();
+        p.samples(samples)
+    }
+}

@@ -13,7 +13,7 @@ use crate::solver::{
 
 /// Grids with more nodes than this start from the solution on a twice coarser grid
 /// ([`Init::Auto`], curved N only).
-pub const COARSE_TO_FINE_NODES: usize = 10_000;
+pub const COARSE_TO_FINE_NODES: usize = 500;
 
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
@@ -260,6 +260,7 @@ impl Problem {
         let terms = self.terms()?;
         let edges = grid_edges(&self.grid);
         let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let clock = std::time::Instant::now();
 
         // Coarse-to-fine start (Init::Auto on large curved problems): solve the same problem on
         // a grid with half the spacing, interpolate onto this grid and project; the Newton
@@ -297,9 +298,11 @@ impl Problem {
                     let y = start.eval_embedded(&self.grid.node(k))?;
                     values[k * p..(k + 1) * p].copy_from_slice(&y);
                 }
+                let coarse_seconds = clock.elapsed().as_secs_f64();
                 let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
                 solver.set_progress(self.progress.clone(), Stage::Newton);
                 let mut report = solver.minimise(&mut values, o, scale)?;
+                report.timings.coarse_seconds = coarse_seconds;
                 let r = start.report();
                 report.free_iterations = r.free_iterations;
                 report.coarse_iterations = r.coarse_iterations + r.iterations;
@@ -354,6 +357,7 @@ impl Problem {
         let mut report = if man.is_flat() {
             free_report.clone()
         } else {
+            let free_seconds = clock.elapsed().as_secs_f64();
             let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
             solver.set_progress(self.progress.clone(), Stage::Newton);
             // how much the projection magnifies near the free solution (1/|z| on a sphere)
@@ -388,7 +392,9 @@ impl Problem {
                 man.project(&values[k * p..(k + 1) * p], &mut q);
                 values[k * p..(k + 1) * p].copy_from_slice(&q);
             }
-            solver.minimise(&mut values, o, scale)?
+            let mut report = solver.minimise(&mut values, o, scale)?;
+            report.timings.coarse_seconds = free_seconds;
+            report
         };
         report.free_iterations = free_report.iterations;
         self.finish(values, report)

@@ -1,5 +1,6 @@
 //! The subcommands, and the one error type they return.
 
+pub mod bench;
 pub mod colorize;
 pub mod compress;
 pub mod demo;

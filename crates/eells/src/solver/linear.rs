@@ -11,7 +11,8 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
@@ -75,6 +76,11 @@ impl BlockPattern {
         })
     }
 
+    /// The scalar CSC layout of the lower triangle.
+    pub fn symbolic(&self) -> &SymbolicSparseColMat<usize> {
+        &self.symbolic
+    }
+
     /// Block size.
     pub fn block(&self) -> usize {
         self.m
@@ -135,6 +141,10 @@ pub struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     buffer: MemBuffer,
+    /// Whether `l_values` holds a successful factorisation.
+    valid: bool,
+    /// Seconds of the last numeric factorisation and of the last triangular solves.
+    pub(crate) last_seconds: (f64, f64),
 }
 
 impl std::fmt::Debug for Cholesky {
@@ -204,6 +214,8 @@ impl Cholesky {
             symbolic,
             l_values,
             buffer,
+            valid: false,
+            last_seconds: (0.0, 0.0),
         })
     }
 
@@ -220,24 +232,153 @@ impl Cholesky {
         values: &[f64],
         rhs: &mut [f64],
     ) -> bool {
+        self.last_seconds = (0.0, 0.0);
+        if !self.factor(pattern, values) {
+            return false;
+        }
+        self.solve(rhs);
+        rhs.iter().all(|v| v.is_finite())
+    }
+
+    /// Numeric factorisation of the matrix with the pattern's layout and `values`; `false` (and
+    /// no usable factor) if it is not numerically positive definite.
+    pub fn factor(&mut self, pattern: &BlockPattern, values: &[f64]) -> bool {
         let a = SparseColMatRef::new(pattern.symbolic.as_ref(), values);
+        let clock = std::time::Instant::now();
         let stack = MemStack::new(&mut self.buffer);
-        let llt = match self.symbolic.factorize_numeric_llt(
-            &mut self.l_values,
-            a,
-            Side::Lower,
-            LltRegularization::default(),
-            Par::Seq,
-            stack,
-            Default::default(),
-        ) {
-            Ok(llt) => llt,
-            Err(_) => return false,
-        };
+        let ok = self
+            .symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                a,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                stack,
+                Default::default(),
+            )
+            .is_ok();
+        self.valid = ok;
+        self.last_seconds.0 = clock.elapsed().as_secs_f64();
+        ok
+    }
+
+    /// Whether the last factorisation succeeded (so that [`Cholesky::solve`] may be used).
+    pub fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// Solve L Lᵀ x = rhs in place with the last successful factorisation; adds the time to
+    /// `last_seconds.1`.
+    pub fn solve(&mut self, rhs: &mut [f64]) {
+        debug_assert!(self.valid);
+        let clock = std::time::Instant::now();
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
         let n = rhs.len();
         let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
         llt.solve_in_place_with_conj(Conj::No, rhs_mat, Par::Seq, MemStack::new(&mut self.buffer));
-        rhs.iter().all(|v| v.is_finite())
+        self.last_seconds.1 += clock.elapsed().as_secs_f64();
+    }
+}
+
+/// y = A x for the symmetric matrix stored as its lower triangle in `pattern`'s layout.
+pub fn sym_matvec(pattern: &BlockPattern, values: &[f64], x: &[f64], y: &mut [f64]) {
+    let (cp, ri) = (pattern.symbolic.col_ptr(), pattern.symbolic.row_idx());
+    y.iter_mut().for_each(|v| *v = 0.0);
+    for j in 0..x.len() {
+        let xj = x[j];
+        let mut acc = 0.0;
+        for k in cp[j]..cp[j + 1] {
+            let (i, v) = (ri[k], values[k]);
+            y[i] += v * xj;
+            if i != j {
+                acc += v * x[i];
+            }
+        }
+        y[j] += acc;
+    }
+}
+
+/// Outcome of [`pcg`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CgOutcome {
+    /// Iterations (each: one product with A, one preconditioner solve).
+    pub iterations: usize,
+    /// ‖b − A x‖ / ‖b‖ reached.
+    pub relative_residual: f64,
+    /// Whether it reached the requested tolerance.
+    pub converged: bool,
+}
+
+/// Conjugate gradients for A x = b (A: lower triangle in `pattern`'s layout), preconditioned
+/// by an earlier Cholesky factorisation `chol` of a nearby matrix (Newton matrices of
+/// successive steps differ by O(step), so the preconditioned operator is I + O(step) and every
+/// iteration gains about that factor). Starts from x = 0; `b` is overwritten by x. Stops at
+/// ‖r‖ ≤ `tol` ‖b‖ or after `max_iterations`.
+pub fn pcg(
+    pattern: &BlockPattern,
+    values: &[f64],
+    chol: &mut Cholesky,
+    b: &mut [f64],
+    tol: f64,
+    max_iterations: usize,
+) -> CgOutcome {
+    let n = b.len();
+    let dot = |a: &[f64], c: &[f64]| a.iter().zip(c).map(|(x, y)| x * y).sum::<f64>();
+    let bnorm = dot(b, b).sqrt();
+    let mut r = b.to_vec();
+    let x = b;
+    x.iter_mut().for_each(|v| *v = 0.0);
+    if bnorm == 0.0 || !bnorm.is_finite() {
+        return CgOutcome {
+            iterations: 0,
+            relative_residual: 0.0,
+            converged: bnorm == 0.0,
+        };
+    }
+    let mut z = r.clone();
+    chol.solve(&mut z);
+    let mut p = z.clone();
+    let mut rz = dot(&r, &z);
+    let mut ap = vec![0.0; n];
+    let mut rel = 1.0;
+    for it in 1..=max_iterations {
+        sym_matvec(pattern, values, &p, &mut ap);
+        let pap = dot(&p, &ap);
+        if pap.is_nan() || pap <= 0.0 {
+            // not positive definite along p (or NaN): give up, the caller factors afresh
+            return CgOutcome {
+                iterations: it,
+                relative_residual: rel,
+                converged: false,
+            };
+        }
+        let alpha = rz / pap;
+        for k in 0..n {
+            x[k] += alpha * p[k];
+            r[k] -= alpha * ap[k];
+        }
+        rel = dot(&r, &r).sqrt() / bnorm;
+        if rel <= tol {
+            return CgOutcome {
+                iterations: it,
+                relative_residual: rel,
+                converged: true,
+            };
+        }
+        z.copy_from_slice(&r);
+        chol.solve(&mut z);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for k in 0..n {
+            p[k] = z[k] + beta * p[k];
+        }
+    }
+    CgOutcome {
+        iterations: max_iterations,
+        relative_residual: rel,
+        converged: false,
     }
 }
 

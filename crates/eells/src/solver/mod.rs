@@ -47,6 +47,7 @@
 //! jumps) the model is trusted only nearby, and damped steps get there in far fewer
 //! iterations than ever shorter line-search steps. Damping too acts on the step only.
 
+pub mod export;
 pub mod linear;
 pub mod ordering;
 
@@ -57,6 +58,7 @@ use crate::energy::{Terms, NO_CENTER};
 use crate::error::{Error, Result};
 use crate::manifold::Manifold;
 use linear::{BlockPattern, Cholesky};
+use rayon::prelude::*;
 
 /// Regulariser of the first step: with λ/|A| = 1e-8 a direction the objective leaves free is
 /// resolved to about 1e-16 · 1e8 = 1e-8, while the bias it puts on the determined directions is
@@ -66,6 +68,27 @@ const FIRST_STEP_RIDGE: f64 = 1e-8;
 /// Magnification of the projection (RMS singular value of Dπ; 1/|z| on a sphere) beyond which
 /// [`Init::Auto`] approaches N gradually.
 pub const AUTO_HOMOTOPY_STRETCH: f64 = 2.0;
+
+/// Energy terms below which assembly runs on one thread (about 3 000 grid nodes in 2-D).
+const PARALLEL_ASSEMBLY_TERMS: usize = 10_000;
+
+/// Most conjugate-gradient iterations of an inexact step preconditioned by the previous
+/// factorisation before the matrix is factored afresh. One iteration costs a product with A
+/// and two triangular solves, about 1/15 of a factorisation on the 1000² grids (measured, see
+/// the README's performance section), so even the worst case stays cheaper than a factorisation.
+pub const REUSE_MAX_CG: usize = 8;
+
+/// Forcing term of an inexact Newton step (Eisenstat & Walker 1996, choice 2, γ = 0.9, α = 2):
+/// η = 0.9 (‖g_k‖ / ‖g_{k−1}‖)², capped at 1e-3 so that the step stays close to the exact one
+/// and floored at 1e-12 (round-off of the residual). η ~ ‖g_k‖ keeps the convergence quadratic.
+fn forcing_term(gnorm: f64, last_gnorm: f64) -> f64 {
+    let r = gnorm / last_gnorm;
+    if r.is_finite() {
+        (0.9 * r * r).clamp(1e-12, 1e-3)
+    } else {
+        1e-3
+    }
+}
 
 /// How the Newton systems are built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -140,6 +163,11 @@ pub struct SolverOptions {
     /// Fill-reducing ordering of the sparse Cholesky factorisations. Default
     /// [`Ordering::Auto`].
     pub ordering: Ordering,
+    /// After a full undamped Newton step, solve the next system inexactly by conjugate
+    /// gradients preconditioned with the previous Cholesky factor (Eisenstat–Walker forcing
+    /// terms), factoring afresh only if that does not converge quickly. Same fixed point, same
+    /// stop test; false factors every system. Default true.
+    pub reuse_factorisation: bool,
 }
 
 impl Default for SolverOptions {
@@ -151,6 +179,7 @@ impl Default for SolverOptions {
             init: Init::Auto,
             ridge: 1e-12,
             ordering: Ordering::Auto,
+            reuse_factorisation: true,
         }
     }
 }
@@ -219,6 +248,38 @@ pub struct IterationLog {
     pub newton: bool,
 }
 
+/// Where the time of the Newton iteration on the finest grid went (wall-clock seconds), and the
+/// size of its linear systems. Coarser grids of the coarse-to-fine start are summarised in
+/// [`Timings::coarse_seconds`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Timings {
+    /// Block pattern and symbolic Cholesky analysis (once per problem).
+    pub setup: f64,
+    /// Gradient and Hessian assembly, step regulariser included, all steps.
+    pub assembly: f64,
+    /// Numeric Cholesky factorisations, all steps.
+    pub factorisation: f64,
+    /// Triangular solves, all steps.
+    pub solve: f64,
+    /// Line searches (objective evaluations along the step), all steps.
+    pub line_search: f64,
+    /// Everything before this grid's Newton iteration: coarser grids (coarse-to-fine start),
+    /// the free solution and the gradual approach.
+    pub coarse_seconds: f64,
+    /// Scalar unknowns of one Newton system (tangent dimension × grid nodes).
+    pub unknowns: usize,
+    /// Stored values of its lower triangle.
+    pub nnz: usize,
+    /// Values of its Cholesky factor.
+    pub factor_nnz: usize,
+    /// Linear systems factored (Newton and Gauss–Newton attempts).
+    pub factorisations: usize,
+    /// Steps solved inexactly by conjugate gradients preconditioned with an earlier factor.
+    pub inexact_steps: usize,
+    /// Conjugate-gradient iterations, all steps.
+    pub cg_iterations: usize,
+}
+
 /// What the solver reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolveReport {
@@ -242,6 +303,8 @@ pub struct SolveReport {
     pub gradient_norm: f64,
     /// Per-iteration history.
     pub history: Vec<IterationLog>,
+    /// Where the time went.
+    pub timings: Timings,
 }
 
 impl SolveReport {
@@ -264,6 +327,18 @@ impl SolveReport {
             stop: worst.stop,
             gradient_norm: reports.iter().map(|r| r.gradient_norm).fold(0.0, f64::max),
             history: worst.history.clone(),
+            timings: Timings {
+                setup: reports.iter().map(|r| r.timings.setup).sum(),
+                assembly: reports.iter().map(|r| r.timings.assembly).sum(),
+                factorisation: reports.iter().map(|r| r.timings.factorisation).sum(),
+                solve: reports.iter().map(|r| r.timings.solve).sum(),
+                line_search: reports.iter().map(|r| r.timings.line_search).sum(),
+                coarse_seconds: reports.iter().map(|r| r.timings.coarse_seconds).sum(),
+                factorisations: reports.iter().map(|r| r.timings.factorisations).sum(),
+                inexact_steps: reports.iter().map(|r| r.timings.inexact_steps).sum(),
+                cg_iterations: reports.iter().map(|r| r.timings.cg_iterations).sum(),
+                ..worst.timings.clone()
+            },
         }
     }
 }
@@ -320,6 +395,11 @@ pub(crate) struct Solver<'a> {
     pattern: BlockPattern,
     chol: Cholesky,
     progress: Option<(ProgressFn, Stage)>,
+    setup_seconds: f64,
+    /// Whether the first system was exported already (see [`export`]).
+    exported: bool,
+    /// Measured seconds of the last fresh factorisation and of its solve.
+    costs: (f64, f64),
 }
 
 /// Memory the solver may use: MemAvailable from /proc/meminfo, or 8 GiB if unknown.
@@ -376,6 +456,7 @@ impl<'a> Solver<'a> {
                 available_mib: available >> 20,
             });
         }
+        let clock = std::time::Instant::now();
         let nodes = grid.len();
         let mut groups: Vec<Vec<usize>> = Vec::with_capacity(terms.len() + data.len());
         for t in 0..terms.len() {
@@ -404,6 +485,9 @@ impl<'a> Solver<'a> {
             pattern,
             chol,
             progress: None,
+            setup_seconds: clock.elapsed().as_secs_f64(),
+            exported: false,
+            costs: (0.0, 1.0),
         })
     }
 
@@ -452,8 +536,22 @@ impl<'a> Solver<'a> {
         let mut z = vec![0.0; p];
         let mut damping = 0.0;
         let mut ratio = 1.0;
+        // whether the last accepted step was a full undamped Newton step, and the gradient
+        // norm at its start (for the forcing term of an inexact step)
+        let mut last_full = false;
+        let mut last_gnorm = f64::INFINITY;
+        let mut last_change = f64::INFINITY;
+        let mut timings = Timings {
+            setup: self.setup_seconds,
+            unknowns: self.pattern.dim(),
+            nnz: self.pattern.nnz(),
+            factor_nnz: self.chol.factor_len(),
+            ..Timings::default()
+        };
         while iterations < options.max_iterations {
+            let clock = std::time::Instant::now();
             let geo = Geometry::compute(man, psi, n_nodes, options.step == StepModel::Newton);
+            timings.assembly += clock.elapsed().as_secs_f64();
             let models: &[StepModel] = match options.step {
                 StepModel::Newton => &[StepModel::Newton, StepModel::GaussNewton],
                 s => std::slice::from_ref(match s {
@@ -463,9 +561,10 @@ impl<'a> Solver<'a> {
             };
             let mut accepted = None;
             for &model in models {
+                let clock = std::time::Instant::now();
                 values.iter_mut().for_each(|v| *v = 0.0);
                 grad.iter_mut().for_each(|v| *v = 0.0);
-                self.assemble(psi, &geo, model, &mut values, &mut grad);
+                self.assemble(psi, &geo, model, &mut values, &mut grad, true);
                 let mut delta: Vec<f64> = grad.iter().map(|g| -g).collect();
                 // The very first step decides the directions the objective leaves free (see
                 // the module docs): a stronger regulariser there keeps round-off out of them.
@@ -474,7 +573,27 @@ impl<'a> Solver<'a> {
                 } else {
                     options.ridge
                 };
-                if !self.regularise_and_solve(&geo, &mut values, &mut delta, ridge, damping)? {
+                // Inexact step with the previous factor as preconditioner (see `REUSE_*`): only
+                // after a full undamped step, where the matrix moved by O(step) only.
+                let gnorm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+                let reuse =
+                    (options.reuse_factorisation && iterations > 0 && damping == 0.0 && last_full)
+                        .then(|| forcing_term(gnorm, last_gnorm));
+                let solved = self.regularise_and_solve(
+                    &geo,
+                    &mut values,
+                    &mut delta,
+                    ridge,
+                    damping,
+                    reuse,
+                    &mut timings,
+                )?;
+                last_gnorm = gnorm;
+                let (factor_s, solve_s) = self.chol.last_seconds;
+                timings.assembly += clock.elapsed().as_secs_f64() - factor_s - solve_s;
+                timings.factorisation += factor_s;
+                timings.solve += solve_s;
+                if !solved {
                     continue;
                 }
                 let slope: f64 = grad.iter().zip(&delta).map(|(g, d)| g * d).sum();
@@ -496,6 +615,7 @@ impl<'a> Solver<'a> {
                     break;
                 }
                 // line search
+                let clock = std::time::Instant::now();
                 let negligible = -slope <= 1e-13 * f0.abs().max(1e-300);
                 let mut t = 1.0;
                 let mut found = None;
@@ -513,6 +633,7 @@ impl<'a> Solver<'a> {
                     }
                     t *= 0.5;
                 }
+                timings.line_search += clock.elapsed().as_secs_f64();
                 if let Some((t, f)) = found {
                     let change = psi
                         .iter()
@@ -575,6 +696,22 @@ impl<'a> Solver<'a> {
                         stop = StopReason::Tolerance;
                         break;
                     }
+                    // Quadratic convergence observed over two full Newton steps: the next change
+                    // is about K·change² with K = change / last_change². Stop when that
+                    // prediction is below the tolerance (with a margin of 10) instead of
+                    // spending one more step to measure it: the step just taken already reached
+                    // the accuracy the tolerance asks for. Requires a clear contraction
+                    // (change ≤ 1e-2 · last), so linear convergence never triggers it.
+                    let full = t >= 1.0 && newton && damping == 0.0;
+                    if full && last_full && change <= 1e-2 * last_change {
+                        let predicted = change * (change / (last_change * last_change));
+                        if predicted < 0.1 * options.tolerance * scale {
+                            stop = StopReason::Tolerance;
+                            break;
+                        }
+                    }
+                    last_full = full;
+                    last_change = change;
                 }
                 None => {
                     // No descent possible: converged if the gradient is at round-off level.
@@ -601,6 +738,7 @@ impl<'a> Solver<'a> {
             stop,
             gradient_norm,
             history,
+            timings,
         })
     }
 
@@ -613,13 +751,16 @@ impl<'a> Solver<'a> {
     pub fn gradient(&self, psi: &[f64]) -> Vec<f64> {
         let m = self.manifold.dim();
         let geo = Geometry::compute(self.manifold, psi, self.nodes, false);
-        let mut values = vec![0.0; self.pattern.nnz()];
         let mut grad = vec![0.0; self.nodes * m];
-        self.assemble(psi, &geo, StepModel::GaussNewton, &mut values, &mut grad);
+        self.assemble(psi, &geo, StepModel::GaussNewton, &mut [], &mut grad, false);
         grad
     }
 
     /// Add the step regulariser and solve; false if the matrix is not positive definite.
+    /// With `reuse = Some(η)` the system is first solved inexactly, to relative residual η, by
+    /// conjugate gradients preconditioned with the previous factorisation; only if that does
+    /// not converge within [`REUSE_MAX_CG`] iterations is the matrix factored afresh.
+    #[allow(clippy::too_many_arguments)]
     fn regularise_and_solve(
         &mut self,
         geo: &Geometry,
@@ -627,6 +768,8 @@ impl<'a> Solver<'a> {
         rhs: &mut [f64],
         ridge: f64,
         damping: f64,
+        reuse: Option<f64>,
+        timings: &mut Timings,
     ) -> Result<bool> {
         let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
         let diag = self.pattern.diagonal(values);
@@ -654,10 +797,47 @@ impl<'a> Solver<'a> {
             self.pattern
                 .add_diagonal(values, &vec![damping * mean; diag.len()]);
         }
-        Ok(self.chol.factor_solve(&self.pattern, values, rhs))
+        if !self.exported {
+            self.exported = true;
+            if let Some(dir) = export::export_dir() {
+                let _ = export::write_system(&dir, self.pattern.symbolic(), values, rhs);
+            }
+        }
+        self.chol.last_seconds = (0.0, 0.0);
+        // CG iterations affordable for less than ~60 % of a factorisation (one iteration ≈
+        // one pair of triangular solves): on small grids faer's solves cost 1/6 of a
+        // factorisation and reuse does not pay, on the 500²–1000² grids 1/10–1/20 and it does.
+        let (factor_cost, solve_cost) = self.costs;
+        let affordable = ((0.6 * factor_cost / solve_cost.max(1e-9)) as usize).min(REUSE_MAX_CG);
+        if let Some(eta) = reuse.filter(|_| self.chol.is_valid() && affordable >= 3) {
+            let b = rhs.to_vec();
+            let out = linear::pcg(&self.pattern, values, &mut self.chol, rhs, eta, affordable);
+            timings.cg_iterations += out.iterations;
+            if out.converged && rhs.iter().all(|v| v.is_finite()) {
+                timings.inexact_steps += 1;
+                return Ok(true);
+            }
+            rhs.copy_from_slice(&b);
+        }
+        timings.factorisations += 1;
+        let solve_before = self.chol.last_seconds.1;
+        let ok = self.chol.factor_solve(&self.pattern, values, rhs);
+        if ok {
+            self.costs = self.chol.last_seconds;
+        }
+        self.chol.last_seconds.1 += solve_before;
+        Ok(ok)
     }
 
     /// Assemble the gradient and the Hessian model at `psi` (see the module docs).
+    ///
+    /// Terms and data are split into contiguous ranges assembled on rayon's threads, each into
+    /// its own value and gradient arrays, which are then added: the system's pattern is fixed,
+    /// so every thread scatters straight into the CSC value layout (no triplets, no sort).
+    /// Measured on 2 cores (500² hue → S¹): 0.39 s → ~0.2 s per assembly; problems below
+    /// [`PARALLEL_ASSEMBLY_TERMS`] terms stay sequential (thread start-up and the extra
+    /// reduction cost more than they save there). With `hessian` false only the gradient is
+    /// computed (`values` untouched).
     fn assemble(
         &self,
         psi: &[f64],
@@ -665,6 +845,63 @@ impl<'a> Solver<'a> {
         model: StepModel,
         values: &mut [f64],
         grad: &mut [f64],
+        hessian: bool,
+    ) {
+        let (nt, nd) = (self.terms.len(), self.data.len());
+        let threads = rayon::current_num_threads().max(1);
+        if threads == 1 || nt < PARALLEL_ASSEMBLY_TERMS {
+            self.assemble_range(psi, geo, model, 0..nt, 0..nd, values, grad, hessian);
+            return;
+        }
+        let chunk = |k: usize, n: usize| k * n / threads..(k + 1) * n / threads;
+        let parts: Vec<(Vec<f64>, Vec<f64>)> = (1..threads)
+            .into_par_iter()
+            .map(|k| {
+                let mut v = vec![0.0; if hessian { values.len() } else { 0 }];
+                let mut g = vec![0.0; grad.len()];
+                self.assemble_range(
+                    psi,
+                    geo,
+                    model,
+                    chunk(k, nt),
+                    chunk(k, nd),
+                    &mut v,
+                    &mut g,
+                    hessian,
+                );
+                (v, g)
+            })
+            .collect();
+        // (the first chunk on this thread while the others run would be better still; rayon's
+        // join does that, but the collect above keeps the reduction order deterministic)
+        self.assemble_range(
+            psi,
+            geo,
+            model,
+            chunk(0, nt),
+            chunk(0, nd),
+            values,
+            grad,
+            hessian,
+        );
+        for (v, g) in parts {
+            values.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
+            grad.iter_mut().zip(&g).for_each(|(a, b)| *a += b);
+        }
+    }
+
+    /// [`Solver::assemble`] of the energy terms `terms` and the data `data` only.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble_range(
+        &self,
+        psi: &[f64],
+        geo: &Geometry,
+        model: StepModel,
+        terms: std::ops::Range<usize>,
+        data_range: std::ops::Range<usize>,
+        values: &mut [f64],
+        grad: &mut [f64],
+        hessian: bool,
     ) {
         let man = self.manifold;
         let (p, m) = (man.ambient_dim(), man.dim());
@@ -678,8 +915,9 @@ impl<'a> Solver<'a> {
         let mut frames: Vec<f64> = Vec::new();
         let mut rho_f: Vec<f64> = Vec::new();
         let mut tv: Vec<f64> = vec![0.0; m * p];
+        local.hessian = hessian;
         // energy terms
-        for t in 0..self.terms.len() {
+        for t in terms {
             let (idx, coef) = self.terms.stencil(t);
             let w = self.terms.weight[t];
             let center = self.terms.center[t];
@@ -742,7 +980,7 @@ impl<'a> Solver<'a> {
                     local.g[la * m + a] +=
                         2.0 * w * coef[al] * (0..q).map(|i| fa[i * m + a] * rho_f[i]).sum::<f64>();
                 }
-                for be in 0..s {
+                for be in 0..if local.hessian { s } else { 0 } {
                     let fb = &frames[be * q * m..(be + 1) * q * m];
                     let lb = local.slot(idx[be]);
                     let cc = 2.0 * w * coef[al] * coef[be];
@@ -812,7 +1050,7 @@ impl<'a> Solver<'a> {
         let mut bq = vec![0.0; p * m];
         let mut v = vec![0.0; p];
         let mut hq = vec![0.0; m * m];
-        for i in 0..data.len() {
+        for i in data_range {
             let nodes = &data.nodes[i * data.corners..(i + 1) * data.corners];
             let ws = &data.weights[i * data.corners..(i + 1) * data.corners];
             let y = &data.y[i * p..(i + 1) * p];
@@ -855,7 +1093,7 @@ impl<'a> Solver<'a> {
                     }
                 }
             }
-            for al in 0..nodes.len() {
+            for al in 0..if local.hessian { nodes.len() } else { 0 } {
                 let la = local.slot(nodes[al]);
                 for be in 0..nodes.len() {
                     let lb = local.slot(nodes[be]);
@@ -1006,6 +1244,8 @@ impl CenterGeometry {
 /// Dense local gradient and Hessian over one stencil's nodes, scattered into the global system.
 #[derive(Default)]
 struct LocalSystem {
+    /// Whether the Hessian is wanted (false: gradient only, `add` and the block scatter skip).
+    hessian: bool,
     nodes: Vec<usize>,
     g: Vec<f64>,
     h: Vec<f64>,
@@ -1023,7 +1263,9 @@ impl LocalSystem {
         self.g.clear();
         self.g.resize(s, 0.0);
         self.h.clear();
-        self.h.resize(s * s, 0.0);
+        if self.hessian {
+            self.h.resize(s * s, 0.0);
+        }
     }
 
     fn slot(&self, node: usize) -> usize {
@@ -1034,6 +1276,9 @@ impl LocalSystem {
     }
 
     fn add(&mut self, la: usize, lb: usize, a: usize, b: usize, v: f64) {
+        if !self.hessian {
+            return;
+        }
         let s = self.g.len();
         let m = s / self.nodes.len();
         self.h[(la * m + a) * s + lb * m + b] += v;
@@ -1046,6 +1291,9 @@ impl LocalSystem {
         for (la, &i) in self.nodes.iter().enumerate() {
             for a in 0..m {
                 grad[i * m + a] += self.g[la * m + a];
+            }
+            if !self.hessian {
+                continue;
             }
             for (lb, &j) in self.nodes.iter().enumerate() {
                 if i < j {

@@ -1,0 +1,371 @@
+//! `eells bench [--quick]`: the performance table of the paper's Sec. 4.5 problems and of the
+//! megapixel targets, end to end through the public API.
+//!
+//! Every case runs in a child process (`eells bench --case NAME`, the same executable), so
+//! that its peak memory (VmHWM of /proc/self/status, read by the child after the fits) belongs
+//! to that case alone. The child prints one JSON line; the parent prints the table, the growth
+//! exponent of time against grid points over the hue series (least squares of log t on log N),
+//! and optionally writes all rows as JSON (`--json FILE`, atomically).
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+use eells::datasets::problems;
+use eells::Problem;
+use serde::{Deserialize, Serialize};
+
+use super::{write_atomically, CliError};
+
+/// Arguments of `eells bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchArgs {
+    /// Small sizes only (under a minute even in a debug build), for CI.
+    #[arg(long)]
+    pub quick: bool,
+    /// Runs per case; the table shows the median (default 5 for cases under a second, else 1).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub runs: Option<u32>,
+    /// Only the cases whose name contains this text.
+    #[arg(long, value_name = "TEXT")]
+    pub only: Option<String>,
+    /// Also write the rows as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub json: Option<PathBuf>,
+    /// Write the first Newton system of every grid level of every case to this directory in
+    /// MatrixMarket format (for `scripts/cholmod_compare.py`).
+    #[arg(long, value_name = "DIR")]
+    pub export_matrix: Option<PathBuf>,
+    /// Run one case in this process and print its JSON row (used by the parent run).
+    #[arg(long, value_name = "NAME", hide = true)]
+    pub case: Option<String>,
+}
+
+/// One benchmark problem.
+struct Case {
+    name: &'static str,
+    /// In the growth-exponent series.
+    series: bool,
+    build: fn() -> Problem,
+}
+
+fn cases(quick: bool) -> Vec<Case> {
+    let mut v = vec![
+        Case {
+            name: "line_105_S2",
+            series: false,
+            build: || problems::line(105),
+        },
+        Case {
+            name: "square_118_S2",
+            series: false,
+            build: || problems::square(11),
+        },
+        Case {
+            name: "square_726_S2",
+            series: false,
+            build: || problems::square(27),
+        },
+        Case {
+            name: "square_2.7k_S2",
+            series: false,
+            build: || problems::square(52),
+        },
+        Case {
+            name: "hue_14k_S1",
+            series: false,
+            build: || problems::hue(133, 100, 266),
+        },
+    ];
+    // hue images with 2 % of the pixels as data (1000²: 20 000 data, the target problem)
+    if quick {
+        v.extend([
+            Case {
+                name: "hue_50x50_S1",
+                series: true,
+                build: || problems::hue(50, 50, 50),
+            },
+            Case {
+                name: "hue_100x100_S1",
+                series: true,
+                build: || problems::hue(100, 100, 200),
+            },
+            Case {
+                name: "hue_150x150_S1",
+                series: true,
+                build: || problems::hue(150, 150, 450),
+            },
+        ]);
+    } else {
+        v.extend([
+            Case {
+                name: "hue_100x100_S1",
+                series: true,
+                build: || problems::hue(100, 100, 200),
+            },
+            Case {
+                name: "hue_200x200_S1",
+                series: true,
+                build: || problems::hue(200, 200, 800),
+            },
+            Case {
+                name: "hue_500x500_S1",
+                series: true,
+                build: || problems::hue(500, 500, 5000),
+            },
+            Case {
+                name: "hue_1000x1000_S1",
+                series: true,
+                build: || problems::hue(1000, 1000, 20_000),
+            },
+            Case {
+                name: "square_300x300_S2",
+                series: false,
+                build: || problems::square(300),
+            },
+            Case {
+                name: "square_1000x1000_S2",
+                series: false,
+                build: || problems::square(1000),
+            },
+        ]);
+    }
+    v
+}
+
+/// One row of the table (one case, median over the runs).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Row {
+    name: String,
+    points: usize,
+    unknowns: usize,
+    nnz: usize,
+    factor_nnz: usize,
+    steps: usize,
+    coarse_steps: usize,
+    converged: bool,
+    runs: usize,
+    /// Median wall-clock seconds of a whole fit.
+    seconds: f64,
+    /// Finest grid only (of the median run): setup, assembly, factorisation, solve, line search.
+    setup: f64,
+    assembly: f64,
+    factorisation: f64,
+    solve: f64,
+    line_search: f64,
+    /// Everything before the finest grid's Newton iteration.
+    coarse_seconds: f64,
+    factorisations: usize,
+    peak_mib: f64,
+}
+
+/// Run `eells bench`.
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    let all = cases(args.quick);
+    if let Some(name) = &args.case {
+        let case = cases(false)
+            .into_iter()
+            .chain(cases(true))
+            .find(|c| c.name == name)
+            .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
+        let row = run_case(&case, args.runs.map(|r| r as usize))?;
+        println!(
+            "{}",
+            serde_json::to_string(&row).expect("rows serialise to JSON")
+        );
+        return Ok(());
+    }
+    let exe = std::env::current_exe()
+        .map_err(|e| CliError::new("bench", format!("cannot find the eells executable: {e}")))?;
+    let mut rows = Vec::new();
+    let selected: Vec<&Case> = all
+        .iter()
+        .filter(|c| {
+            args.only
+                .as_ref()
+                .is_none_or(|s| c.name.contains(s.as_str()))
+        })
+        .collect();
+    if selected.is_empty() {
+        return Err(CliError::new("--only", "matches no case"));
+    }
+    println!("{}", header());
+    for case in selected {
+        let mut cmd = Command::new(&exe);
+        cmd.args(["bench", "--case", case.name]);
+        if let Some(r) = args.runs {
+            cmd.args(["--runs", &r.to_string()]);
+        }
+        if let Some(dir) = &args.export_matrix {
+            let dir = dir.join(case.name);
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| CliError::new(dir.display(), format!("cannot create: {e}")))?;
+            cmd.env("EELLS_EXPORT_SYSTEM", &dir);
+        }
+        let out = cmd
+            .output()
+            .map_err(|e| CliError::new(case.name, format!("cannot run the case: {e}")))?;
+        if !out.status.success() {
+            let msg = String::from_utf8_lossy(&out.stderr);
+            return Err(CliError::new(
+                case.name,
+                msg.trim().trim_start_matches("error: "),
+            ));
+        }
+        let text = String::from_utf8_lossy(&out.stdout);
+        let row: Row = serde_json::from_str(text.trim())
+            .map_err(|e| CliError::new(case.name, format!("unreadable result: {e}")))?;
+        println!("{}", format_row(&row));
+        rows.push((case.series, row));
+    }
+    let series: Vec<&Row> = rows.iter().filter(|(s, _)| *s).map(|(_, r)| r).collect();
+    if series.len() >= 2 {
+        let pts: Vec<(f64, f64)> = series
+            .iter()
+            .map(|r| (r.points as f64, r.seconds))
+            .collect();
+        println!(
+            "growth exponent (time ~ points^k, hue series {}..{} points): k = {:.2}",
+            series[0].points,
+            series[series.len() - 1].points,
+            growth_exponent(&pts)
+        );
+        let mem: Vec<(f64, f64)> = series
+            .iter()
+            .map(|r| (r.points as f64, r.peak_mib))
+            .collect();
+        println!(
+            "peak memory growth (MiB ~ points^k): k = {:.2}",
+            growth_exponent(&mem)
+        );
+    }
+    if let Some(path) = &args.json {
+        let rows: Vec<&Row> = rows.iter().map(|(_, r)| r).collect();
+        let text = serde_json::to_string_pretty(&rows).expect("rows serialise to JSON");
+        write_atomically(path, text.as_bytes())?;
+    }
+    Ok(())
+}
+
+fn header() -> String {
+    format!(
+        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "case",
+        "points",
+        "unknowns",
+        "nnz",
+        "steps",
+        "seconds",
+        "coarse",
+        "setup",
+        "assembly",
+        "factor",
+        "solve",
+        "search",
+        "peak MiB"
+    )
+}
+
+fn format_row(r: &Row) -> String {
+    format!(
+        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
+        r.name,
+        r.points,
+        r.unknowns,
+        r.nnz,
+        format!(
+            "{}{}",
+            r.steps,
+            if r.converged { "" } else { "!" }
+        ),
+        r.seconds,
+        r.coarse_seconds,
+        r.setup,
+        r.assembly,
+        r.factorisation,
+        r.solve,
+        r.line_search,
+        r.peak_mib
+    )
+}
+
+/// Least-squares slope of log y against log x.
+fn growth_exponent(points: &[(f64, f64)]) -> f64 {
+    let logs: Vec<(f64, f64)> = points.iter().map(|(x, y)| (x.ln(), y.ln())).collect();
+    let n = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|p| p.0).sum::<f64>() / n,
+        logs.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = logs.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+/// Fit the case `runs` times (default: 5 if the first fit took under a second, else 1) and
+/// report the median run.
+fn run_case(case: &Case, runs: Option<usize>) -> Result<Row, CliError> {
+    let problem = (case.build)();
+    let mut fits = Vec::new();
+    loop {
+        let start = Instant::now();
+        let spline = problem.fit()?;
+        let seconds = start.elapsed().as_secs_f64();
+        fits.push((seconds, spline.report().clone()));
+        let wanted = runs.unwrap_or(if fits[0].0 < 1.0 { 5 } else { 1 });
+        if fits.len() >= wanted {
+            break;
+        }
+    }
+    fits.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (seconds, report) = fits[fits.len() / 2].clone();
+    let t = &report.timings;
+    Ok(Row {
+        name: case.name.to_string(),
+        points: problem.grid().len(),
+        unknowns: t.unknowns,
+        nnz: t.nnz,
+        factor_nnz: t.factor_nnz,
+        steps: report.iterations,
+        coarse_steps: report.coarse_iterations,
+        converged: report.converged,
+        runs: fits.len(),
+        seconds,
+        setup: t.setup,
+        assembly: t.assembly,
+        factorisation: t.factorisation,
+        solve: t.solve,
+        line_search: t.line_search,
+        coarse_seconds: t.coarse_seconds,
+        factorisations: t.factorisations,
+        peak_mib: peak_memory_mib(),
+    })
+}
+
+/// VmHWM (peak resident set size) of this process in MiB, 0 where /proc is not available.
+fn peak_memory_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<f64>().ok())
+        })
+        .map(|kb| kb / 1024.0)
+        .unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn growth_exponent_of_a_power_law() {
+        let pts: Vec<(f64, f64)> = [1e4, 4e4, 2.5e5, 1e6]
+            .iter()
+            .map(|&x: &f64| (x, 3e-6 * x.powf(1.1)))
+            .collect();
+        assert!((growth_exponent(&pts) - 1.1).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,36 @@
+//! Print the solver report (history, timings) of one benchmark problem:
+//! `cargo run --release -p eells --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
+use eells::datasets::problems;
+use std::time::Instant;
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let num = |i: usize| a[i].parse::<usize>().expect("a number");
+    let mut p = match a[0].as_str() {
+        "line" => problems::line(num(1)),
+        "square" => problems::square(num(1)),
+        "hue" => problems::hue(num(1), num(2), num(3)),
+        other => panic!("unknown problem {other}"),
+    };
+    if std::env::var_os("DIRECT").is_some() {
+        p = p.options(eells::SolverOptions {
+            reuse_factorisation: false,
+            ..Default::default()
+        });
+    }
+    let t = Instant::now();
+    let s = p.fit().unwrap();
+    let dt = t.elapsed().as_secs_f64();
+    let r = s.report();
+    println!(
+        "{dt:.4} s, {} steps (+{} coarse, +{} free), stop {:?}, objective {:.12e}, |g| {:.3e}",
+        r.iterations, r.coarse_iterations, r.free_iterations, r.stop, r.objective, r.gradient_norm
+    );
+    for h in &r.history {
+        println!(
+            "  t {:.3} change {:.3e} objective {:.12e} newton {}",
+            h.step_length, h.max_change, h.objective, h.newton
+        );
+    }
+    println!("{:#?}", r.timings);
+}
