@@ -14,7 +14,7 @@ fn main() {
     };
     if std::env::var_os("DIRECT").is_some() {
         p = p.options(eells::SolverOptions {
-            reuse_factorisation: false,
+            reuse_factorisation: eells::FactorReuse::Never,
             ..Default::default()
         });
     }

@@ -54,4 +54,6 @@ pub use energy::{Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
 pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};
-pub use solver::{Init, Progress, SolveReport, SolverOptions, Stage, StepModel, StopReason};
+pub use solver::{
+    FactorReuse, Init, Progress, SolveReport, SolverOptions, Stage, StepModel, StopReason,
+};

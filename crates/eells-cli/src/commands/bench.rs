@@ -23,7 +23,8 @@ pub struct BenchArgs {
     /// Small sizes only (under a minute even in a debug build), for CI.
     #[arg(long)]
     pub quick: bool,
-    /// Runs per case; the table shows the median (default 5 for cases under a second, else 1).
+    /// Runs per case; the table shows the median (default 5 for cases under a second, else 1;
+    /// 1 with --quick).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=100))]
     pub runs: Option<u32>,
     /// Only the cases whose name contains this text.
@@ -147,6 +148,9 @@ struct Row {
     runs: usize,
     /// Median wall-clock seconds of a whole fit.
     seconds: f64,
+    /// CPU seconds (user + system, all threads) of that run: on a machine shared with other
+    /// work the wall-clock time overstates the solver's cost, this does not (resolution 10 ms).
+    cpu_seconds: f64,
     /// Finest grid only (of the median run): setup, assembly, factorisation, solve, line search.
     setup: f64,
     assembly: f64,
@@ -168,7 +172,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             .chain(cases(true))
             .find(|c| c.name == name)
             .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
-        let row = run_case(&case, args.runs.map(|r| r as usize))?;
+        let runs = args.runs.map(|r| r as usize).or(args.quick.then_some(1));
+        let row = run_case(&case, runs)?;
         println!(
             "{}",
             serde_json::to_string(&row).expect("rows serialise to JSON")
@@ -193,6 +198,9 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     for case in selected {
         let mut cmd = Command::new(&exe);
         cmd.args(["bench", "--case", case.name]);
+        if args.quick {
+            cmd.arg("--quick");
+        }
         if let Some(r) = args.runs {
             cmd.args(["--runs", &r.to_string()]);
         }
@@ -249,13 +257,14 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
 
 fn header() -> String {
     format!(
-        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
         "case",
         "points",
         "unknowns",
         "nnz",
         "steps",
         "seconds",
+        "cpu",
         "coarse",
         "setup",
         "assembly",
@@ -268,7 +277,7 @@ fn header() -> String {
 
 fn format_row(r: &Row) -> String {
     format!(
-        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9.4} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
+        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9.4} {:>8.2} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
         r.name,
         r.points,
         r.unknowns,
@@ -279,6 +288,7 @@ fn format_row(r: &Row) -> String {
             if r.converged { "" } else { "!" }
         ),
         r.seconds,
+        r.cpu_seconds,
         r.coarse_seconds,
         r.setup,
         r.assembly,
@@ -308,17 +318,17 @@ fn run_case(case: &Case, runs: Option<usize>) -> Result<Row, CliError> {
     let problem = (case.build)();
     let mut fits = Vec::new();
     loop {
-        let start = Instant::now();
+        let (start, cpu) = (Instant::now(), cpu_seconds());
         let spline = problem.fit()?;
         let seconds = start.elapsed().as_secs_f64();
-        fits.push((seconds, spline.report().clone()));
+        fits.push((seconds, cpu_seconds() - cpu, spline.report().clone()));
         let wanted = runs.unwrap_or(if fits[0].0 < 1.0 { 5 } else { 1 });
         if fits.len() >= wanted {
             break;
         }
     }
     fits.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (seconds, report) = fits[fits.len() / 2].clone();
+    let (seconds, cpu_seconds, report) = fits[fits.len() / 2].clone();
     let t = &report.timings;
     Ok(Row {
         name: case.name.to_string(),
@@ -331,6 +341,7 @@ fn run_case(case: &Case, runs: Option<usize>) -> Result<Row, CliError> {
         converged: report.converged,
         runs: fits.len(),
         seconds,
+        cpu_seconds,
         setup: t.setup,
         assembly: t.assembly,
         factorisation: t.factorisation,
@@ -340,6 +351,21 @@ fn run_case(case: &Case, runs: Option<usize>) -> Result<Row, CliError> {
         factorisations: t.factorisations,
         peak_mib: peak_memory_mib(),
     })
+}
+
+/// User + system CPU time of this process (all threads) from /proc/self/stat, in seconds
+/// (clock ticks of 1/100 s, Linux's USER_HZ); 0 where /proc is not available.
+fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // fields after the parenthesised command name; utime, stime are fields 14, 15
+            let rest = s.rsplit_once(')')?.1;
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+            Some(ticks / 100.0)
+        })
+        .unwrap_or(0.0)
 }
 
 /// VmHWM (peak resident set size) of this process in MiB, 0 where /proc is not available.

@@ -32,20 +32,72 @@ pub struct BlockPattern {
 impl BlockPattern {
     /// Build from groups of nodes that couple (every pair within a group gets a block).
     pub fn new(nodes: usize, m: usize, groups: impl Iterator<Item = Vec<usize>>) -> Result<Self> {
-        let mut col_nodes: Vec<Vec<usize>> = (0..nodes).map(|j| vec![j]).collect();
-        for g in groups {
-            for &a in &g {
-                for &b in &g {
+        let groups: Vec<Vec<usize>> = groups.collect();
+        Self::from_groups(nodes, m, |visit| groups.iter().for_each(|g| visit(g)))
+    }
+
+    /// Build from the groups `for_each_group` passes to its visitor, without a vector per
+    /// group: one pass counts the pairs per column, a second fills one flat array, and each
+    /// column is then sorted and deduplicated in place (the grid-scale setup went from
+    /// millions of small allocations to three large ones).
+    pub fn from_groups(
+        nodes: usize,
+        m: usize,
+        for_each_group: impl Fn(&mut dyn FnMut(&[usize])),
+    ) -> Result<Self> {
+        let oom = || Error::Numerical("out of memory building the matrix pattern".into());
+        // counts[b] = number of (a > b) pairs, duplicates included, plus the diagonal
+        let mut counts = vec![1usize; nodes + 1];
+        for_each_group(&mut |g: &[usize]| {
+            for &a in g {
+                for &b in g {
                     if a > b {
-                        col_nodes[b].push(a);
+                        counts[b] += 1;
                     }
                 }
             }
+        });
+        let mut start = Vec::with_capacity(nodes + 1);
+        let mut acc = 0usize;
+        for c in counts.iter().take(nodes) {
+            start.push(acc);
+            acc += c;
         }
-        for c in &mut col_nodes {
-            c.sort_unstable();
-            c.dedup();
+        start.push(acc);
+        let mut flat: Vec<u32> = Vec::new();
+        flat.try_reserve_exact(acc).map_err(|_| oom())?;
+        flat.resize(acc, 0);
+        let mut fill: Vec<usize> = start[..nodes].to_vec();
+        for (j, f) in fill.iter_mut().enumerate() {
+            flat[*f] = j as u32;
+            *f += 1;
         }
+        for_each_group(&mut |g: &[usize]| {
+            for &a in g {
+                for &b in g {
+                    if a > b {
+                        flat[fill[b]] = a as u32;
+                        fill[b] += 1;
+                    }
+                }
+            }
+        });
+        drop(fill);
+        drop(counts);
+        let col_nodes: Vec<Vec<usize>> = (0..nodes)
+            .map(|j| {
+                let c = &mut flat[start[j]..start[j + 1]];
+                c.sort_unstable();
+                let mut v: Vec<usize> = Vec::with_capacity(16);
+                for &x in c.iter() {
+                    if v.last() != Some(&(x as usize)) {
+                        v.push(x as usize);
+                    }
+                }
+                v
+            })
+            .collect();
+        drop(flat);
         let n = nodes * m;
         let nnz: usize = col_nodes
             .iter()
@@ -435,5 +487,79 @@ mod tests {
         let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
         let mut rhs = vec![1.0, 1.0];
         assert!(!chol.factor_solve(&p, &values, &mut rhs));
+    }
+
+    /// A 1-D chain bi-Laplacian-like SPD matrix (pentadiagonal) plus `shift` on the diagonal.
+    fn chain(n: usize, shift: f64) -> (BlockPattern, Vec<f64>, Vec<Vec<f64>>) {
+        let groups = (0..n - 2).map(|k| vec![k, k + 1, k + 2]);
+        let p = BlockPattern::new(n, 1, groups).unwrap();
+        let mut dense = vec![vec![0.0; n]; n];
+        let mut values = vec![0.0; p.nnz()];
+        for k in 0..n - 2 {
+            let c = [1.0, -2.0, 1.0];
+            for a in 0..3 {
+                for b in 0..=a {
+                    let v = c[a] * c[b];
+                    p.add_block(&mut values, k + a, k + b, &[v]);
+                    dense[k + a][k + b] += v;
+                    if a != b {
+                        dense[k + b][k + a] += v;
+                    }
+                }
+            }
+        }
+        for (k, row) in dense.iter_mut().enumerate() {
+            let d = shift * (1.0 + 0.1 * (k % 7) as f64);
+            p.add_block(&mut values, k, k, &[d]);
+            row[k] += d;
+        }
+        (p, values, dense)
+    }
+
+    #[test]
+    fn symmetric_product_matches_the_dense_matrix() {
+        let (p, values, dense) = chain(9, 0.5);
+        let x: Vec<f64> = (0..9).map(|k| (k as f64 * 0.7).sin()).collect();
+        let mut y = vec![0.0; 9];
+        sym_matvec(&p, &values, &x, &mut y);
+        for (r, row) in dense.iter().enumerate() {
+            let want: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
+            assert!((y[r] - want).abs() < 1e-14, "row {r}: {} vs {want}", y[r]);
+        }
+    }
+
+    #[test]
+    fn pcg_with_a_nearby_factor_converges_fast_to_the_exact_solution() {
+        // Preconditioner: the factor of A0; system: A1 = A0 + 1 % diagonal change. The
+        // preconditioned operator is I + O(1e-2), so each iteration gains about 1e-2: a
+        // residual of 1e-10 needs at most ~5 iterations, and the result must agree with a
+        // direct solve of A1 to the same relative accuracy (condition number here < 1e4).
+        let n = 200;
+        let (p, a0, _) = chain(n, 1e-2);
+        let (_, a1, _) = chain(n, 1.01e-2);
+        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+        let b: Vec<f64> = (0..n).map(|k| ((k * 37 % 11) as f64) - 5.0).collect();
+        let mut exact = b.clone();
+        assert!(chol.factor_solve(&p, &a1, &mut exact));
+        let mut pre = vec![0.0; n];
+        assert!(chol.factor_solve(&p, &a0, &mut pre));
+        let mut x = b.clone();
+        let out = pcg(&p, &a1, &mut chol, &mut x, 1e-10, 20);
+        assert!(out.converged && out.iterations <= 6, "{out:?}");
+        let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, e) in x.iter().zip(&exact) {
+            assert!((a - e).abs() < 1e-6 * scale, "{a} vs {e}");
+        }
+        // plain residual check against A1
+        let mut ax = vec![0.0; n];
+        sym_matvec(&p, &a1, &x, &mut ax);
+        let r: f64 = ax
+            .iter()
+            .zip(&b)
+            .map(|(a, c)| (a - c).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let bn: f64 = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!(r <= 1e-10 * bn * 1.0001, "{r} vs {bn}");
     }
 }

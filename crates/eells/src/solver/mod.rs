@@ -73,10 +73,19 @@ pub const AUTO_HOMOTOPY_STRETCH: f64 = 2.0;
 const PARALLEL_ASSEMBLY_TERMS: usize = 10_000;
 
 /// Most conjugate-gradient iterations of an inexact step preconditioned by the previous
-/// factorisation before the matrix is factored afresh. One iteration costs a product with A
-/// and two triangular solves, about 1/15 of a factorisation on the 1000² grids (measured, see
-/// the README's performance section), so even the worst case stays cheaper than a factorisation.
+/// factorisation before the matrix is factored afresh ([`FactorReuse::Always`]).
 pub const REUSE_MAX_CG: usize = 8;
+
+/// The same for [`FactorReuse::Auto`]. One iteration costs a product with A and a pair of
+/// triangular solves; measured on this machine a pair of solves costs 1/6 (2.7k nodes) to 1/9
+/// (1000², 220M factor values) of a numeric factorisation, so 4 iterations stay below one
+/// factorisation. After a coarse-to-fine start 1–3 iterations reach the forcing term.
+pub const REUSE_AUTO_CG: usize = 4;
+
+/// [`FactorReuse::Auto`] reuses factorisations on systems of at least this many unknowns: below
+/// it the early Newton steps are large, the previous factor is a poor preconditioner (2.7k-node
+/// square: 9 iterations per step) and a factorisation costs milliseconds.
+pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
 
 /// Forcing term of an inexact Newton step (Eisenstat & Walker 1996, choice 2, γ = 0.9, α = 2):
 /// η = 0.9 (‖g_k‖ / ‖g_{k−1}‖)², capped at 1e-3 so that the step stays close to the exact one
@@ -163,11 +172,25 @@ pub struct SolverOptions {
     /// Fill-reducing ordering of the sparse Cholesky factorisations. Default
     /// [`Ordering::Auto`].
     pub ordering: Ordering,
-    /// After a full undamped Newton step, solve the next system inexactly by conjugate
-    /// gradients preconditioned with the previous Cholesky factor (Eisenstat–Walker forcing
-    /// terms), factoring afresh only if that does not converge quickly. Same fixed point, same
-    /// stop test; false factors every system. Default true.
-    pub reuse_factorisation: bool,
+    /// Whether a Newton system may be solved inexactly with the previous factorisation as
+    /// preconditioner. Default [`FactorReuse::Auto`].
+    pub reuse_factorisation: FactorReuse,
+}
+
+/// Inexact Newton steps: after a full undamped Newton step, the next system is solved by
+/// conjugate gradients preconditioned with the previous Cholesky factor (Eisenstat–Walker
+/// forcing terms), and factored afresh only if that does not converge within a few
+/// iterations. Same fixed point and the same stop test as exact steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FactorReuse {
+    /// On systems of at least [`REUSE_MIN_UNKNOWNS`] unknowns, with at most [`REUSE_AUTO_CG`]
+    /// iterations.
+    #[default]
+    Auto,
+    /// Factor every system.
+    Never,
+    /// Whenever the previous step allows it, whatever the cost (for tests and comparisons).
+    Always,
 }
 
 impl Default for SolverOptions {
@@ -179,7 +202,7 @@ impl Default for SolverOptions {
             init: Init::Auto,
             ridge: 1e-12,
             ordering: Ordering::Auto,
-            reuse_factorisation: true,
+            reuse_factorisation: FactorReuse::Auto,
         }
     }
 }
@@ -398,8 +421,6 @@ pub(crate) struct Solver<'a> {
     setup_seconds: f64,
     /// Whether the first system was exported already (see [`export`]).
     exported: bool,
-    /// Measured seconds of the last fresh factorisation and of its solve.
-    costs: (f64, f64),
 }
 
 /// Memory the solver may use: MemAvailable from /proc/meminfo, or 8 GiB if unknown.
@@ -458,22 +479,23 @@ impl<'a> Solver<'a> {
         }
         let clock = std::time::Instant::now();
         let nodes = grid.len();
-        let mut groups: Vec<Vec<usize>> = Vec::with_capacity(terms.len() + data.len());
-        for t in 0..terms.len() {
-            let (idx, _) = terms.stencil(t);
-            let mut g = idx.to_vec();
-            if terms.center[t] != NO_CENTER && !g.contains(&terms.center[t]) {
-                g.push(terms.center[t]);
+        let pattern = BlockPattern::from_groups(nodes, m, |visit| {
+            let mut g = Vec::with_capacity(16);
+            for t in 0..terms.len() {
+                g.clear();
+                g.extend_from_slice(terms.stencil(t).0);
+                if terms.center[t] != NO_CENTER && !g.contains(&terms.center[t]) {
+                    g.push(terms.center[t]);
+                }
+                visit(&g);
             }
-            groups.push(g);
-        }
-        for i in 0..data.len() {
-            groups.push(data.nodes[i * data.corners..(i + 1) * data.corners].to_vec());
-        }
-        for &(a, b) in edges {
-            groups.push(vec![a, b]);
-        }
-        let pattern = BlockPattern::new(nodes, m, groups.into_iter())?;
+            for i in 0..data.len() {
+                visit(&data.nodes[i * data.corners..(i + 1) * data.corners]);
+            }
+            for &(a, b) in edges {
+                visit(&[a, b]);
+            }
+        })?;
         let order = ordering.node_order(grid);
         let chol = Cholesky::analyse(&pattern, available, order.as_deref())?;
         Ok(Solver {
@@ -487,7 +509,6 @@ impl<'a> Solver<'a> {
             progress: None,
             setup_seconds: clock.elapsed().as_secs_f64(),
             exported: false,
-            costs: (0.0, 1.0),
         })
     }
 
@@ -576,16 +597,18 @@ impl<'a> Solver<'a> {
                 // Inexact step with the previous factor as preconditioner (see `REUSE_*`): only
                 // after a full undamped step, where the matrix moved by O(step) only.
                 let gnorm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
-                let reuse =
-                    (options.reuse_factorisation && iterations > 0 && damping == 0.0 && last_full)
-                        .then(|| forcing_term(gnorm, last_gnorm));
+                let reuse = (options.reuse_factorisation != FactorReuse::Never
+                    && iterations > 0
+                    && damping == 0.0
+                    && last_full)
+                    .then(|| forcing_term(gnorm, last_gnorm));
                 let solved = self.regularise_and_solve(
                     &geo,
                     &mut values,
                     &mut delta,
                     ridge,
                     damping,
-                    reuse,
+                    reuse.map(|eta| (eta, options.reuse_factorisation == FactorReuse::Always)),
                     &mut timings,
                 )?;
                 last_gnorm = gnorm;
@@ -768,7 +791,7 @@ impl<'a> Solver<'a> {
         rhs: &mut [f64],
         ridge: f64,
         damping: f64,
-        reuse: Option<f64>,
+        reuse: Option<(f64, bool)>,
         timings: &mut Timings,
     ) -> Result<bool> {
         let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
@@ -804,12 +827,21 @@ impl<'a> Solver<'a> {
             }
         }
         self.chol.last_seconds = (0.0, 0.0);
-        // CG iterations affordable for less than ~60 % of a factorisation (one iteration ≈
-        // one pair of triangular solves): on small grids faer's solves cost 1/6 of a
-        // factorisation and reuse does not pay, on the 500²–1000² grids 1/10–1/20 and it does.
-        let (factor_cost, solve_cost) = self.costs;
-        let affordable = ((0.6 * factor_cost / solve_cost.max(1e-9)) as usize).min(REUSE_MAX_CG);
-        if let Some(eta) = reuse.filter(|_| self.chol.is_valid() && affordable >= 3) {
+        // Auto: grids of at least REUSE_MIN_UNKNOWNS unknowns, at most REUSE_AUTO_CG
+        // iterations (decided by size, not by measured times, so that results do not depend on
+        // the machine's load).
+        let unknowns = rhs.len();
+        let reuse = reuse.and_then(|(eta, always)| {
+            let cap = if always {
+                REUSE_MAX_CG
+            } else if unknowns >= REUSE_MIN_UNKNOWNS {
+                REUSE_AUTO_CG
+            } else {
+                0
+            };
+            (self.chol.is_valid() && cap > 0).then_some((eta, cap))
+        });
+        if let Some((eta, affordable)) = reuse {
             let b = rhs.to_vec();
             let out = linear::pcg(&self.pattern, values, &mut self.chol, rhs, eta, affordable);
             timings.cg_iterations += out.iterations;
@@ -822,9 +854,6 @@ impl<'a> Solver<'a> {
         timings.factorisations += 1;
         let solve_before = self.chol.last_seconds.1;
         let ok = self.chol.factor_solve(&self.pattern, values, rhs);
-        if ok {
-            self.costs = self.chol.last_seconds;
-        }
         self.chol.last_seconds.1 += solve_before;
         Ok(ok)
     }

@@ -1,0 +1,124 @@
+//! `eells bench`: the table's shape, the JSON rows, the matrix export, and its errors.
+
+use std::process::Command;
+
+fn eells() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_eells"))
+}
+
+#[test]
+fn quick_bench_prints_the_table_and_the_growth_exponent() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("rows.json");
+    let out = eells()
+        .args(["bench", "--quick", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<&str> = stdout.lines().collect();
+    let header: Vec<&str> = lines[0].split_whitespace().collect();
+    assert_eq!(
+        header,
+        [
+            "case", "points", "unknowns", "nnz", "steps", "seconds", "cpu", "coarse", "setup",
+            "assembly", "factor", "solve", "search", "peak", "MiB"
+        ]
+    );
+    let rows: Vec<Vec<&str>> = lines[1..]
+        .iter()
+        .take_while(|l| !l.starts_with("growth"))
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    let names: Vec<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(
+        names,
+        [
+            "line_105_S2",
+            "square_118_S2",
+            "square_726_S2",
+            "square_2.7k_S2",
+            "hue_14k_S1",
+            "hue_50x50_S1",
+            "hue_100x100_S1",
+            "hue_150x150_S1"
+        ]
+    );
+    for r in &rows {
+        assert_eq!(r.len(), 14, "{r:?}");
+        let points: usize = r[1].parse().unwrap();
+        let unknowns: usize = r[2].parse().unwrap();
+        assert!(unknowns == points || unknowns == 2 * points, "{r:?}");
+        // converged (no "!") within the paper's budget of steps
+        let steps: usize = r[4]
+            .parse()
+            .unwrap_or_else(|_| panic!("not converged: {r:?}"));
+        assert!(steps <= 4, "{r:?}");
+        for v in &r[5..] {
+            let x: f64 = v.parse().unwrap();
+            assert!(x.is_finite() && x >= 0.0, "{r:?}");
+        }
+        assert!(
+            r[13].parse::<f64>().unwrap() > 0.0,
+            "peak memory read: {r:?}"
+        );
+    }
+    assert_eq!(rows[0][1], "105");
+    assert_eq!(rows[4][1], "13300");
+    assert!(
+        stdout.contains("growth exponent (time ~ points^k, hue series 2500..22500 points): k = ")
+    );
+    assert!(stdout.contains("peak memory growth (MiB ~ points^k): k = "));
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(rows.as_array().unwrap().len(), 8);
+    assert_eq!(rows[1]["unknowns"], 242);
+}
+
+#[test]
+fn export_matrix_writes_matrix_market_systems() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = eells()
+        .args(["bench", "--quick", "--only", "line_105", "--export-matrix"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // the free solution's scalar system (105 unknowns) and the Newton system on S² (210)
+    let case = dir.path().join("line_105_S2");
+    let text = std::fs::read_to_string(case.join("system_210.mtx")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("%%MatrixMarket matrix coordinate real symmetric")
+    );
+    let size = lines.find(|l| !l.starts_with('%')).unwrap();
+    let dims: Vec<usize> = size.split(' ').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(&dims[..2], [210, 210]);
+    assert_eq!(text.lines().count(), 3 + dims[2]);
+    assert!(case.join("system_210_rhs.mtx").exists());
+    assert!(case.join("system_105.mtx").exists());
+}
+
+#[test]
+fn unknown_case_is_one_line_error() {
+    let out = eells()
+        .args(["bench", "--only", "no-such-case"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "error: --only: matches no case\n"
+    );
+}

@@ -1,0 +1,108 @@
+//! The performance paths of the solver reach the same minimiser as the plain one: inexact
+//! Newton steps preconditioned by an earlier factorisation, the coarse-to-fine start, and the
+//! predicted-convergence stop. References are independent of those paths: a run that factors
+//! every system (`FactorReuse::Never`), and the finite-difference stationarity measure of
+//! `common::relative_tangent_gradient`.
+
+mod common;
+
+use eells::datasets::problems;
+use eells::{FactorReuse, Problem, SolverOptions};
+
+fn with_reuse(p: Problem, reuse: FactorReuse) -> eells::Spline {
+    p.options(SolverOptions {
+        reuse_factorisation: reuse,
+        ..Default::default()
+    })
+    .fit()
+    .unwrap()
+}
+
+fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Both runs converge to the tolerance 1e-10 (largest change of a grid value), so their grids
+/// agree to a few 1e-10; 1e-8 leaves a margin of 10–100 and still fails on any step that
+/// converges elsewhere. Objectives agree to second order in that difference (≪ 1e-8).
+fn same_minimiser(problem: Problem, weight: f64) {
+    let exact = with_reuse(problem.clone(), FactorReuse::Never);
+    let inexact = with_reuse(problem, FactorReuse::Always);
+    let (re, ri) = (exact.report(), inexact.report());
+    assert!(re.converged && ri.converged, "{re:?}\n{ri:?}");
+    assert_eq!(re.timings.inexact_steps, 0);
+    assert!(
+        ri.timings.inexact_steps > 0,
+        "the inexact path was not exercised: {:?}",
+        ri.timings
+    );
+    let rel = (re.objective - ri.objective).abs() / re.objective;
+    assert!(
+        rel < 1e-8,
+        "objectives {} vs {}",
+        re.objective,
+        ri.objective
+    );
+    let d = max_rel_diff(exact.grid_values(), inexact.grid_values());
+    assert!(d < 1e-8, "grids differ by {d}");
+    // and it is a stationary point (the module's stationarity bound)
+    let g = common::relative_tangent_gradient(&inexact, weight, 7);
+    assert!(g < 1e-6, "relative directional derivative {g}");
+}
+
+#[test]
+fn inexact_steps_reach_the_direct_minimiser_on_a_sphere_square() {
+    // 40² → S², four markers: coarse-to-fine start from 20², 10²
+    same_minimiser(problems::square(40), 1e4);
+}
+
+#[test]
+fn inexact_steps_reach_the_direct_minimiser_on_a_hue_image() {
+    // 120 × 90 → S¹, 2 % of the pixels as data (216 scattered large-C terms)
+    same_minimiser(problems::hue(120, 90, 216), 1e3);
+}
+
+#[test]
+fn paper_problems_need_at_most_four_newton_steps() {
+    // The paper's Sec. 4.5 sizes (it averaged 3.5 steps). Counted on the problem's own grid;
+    // the coarse-to-fine start's steps on coarser grids are reported separately.
+    for (name, p) in [
+        ("line 105", problems::line(105)),
+        ("square 11²", problems::square(11)),
+        ("square 27²", problems::square(27)),
+        ("square 52²", problems::square(52)),
+        ("hue 133×100", problems::hue(133, 100, 266)),
+    ] {
+        let s = p.fit().unwrap();
+        let r = s.report();
+        assert!(r.converged, "{name}: {r:?}");
+        assert!(r.iterations <= 4, "{name}: {} steps", r.iterations);
+    }
+}
+
+#[test]
+fn predicted_stop_leaves_the_gradient_at_the_tolerance_level() {
+    // The stop after two full Newton steps with quadratic contraction (predicted next change
+    // below 1e-11) must return the point a run to a 1000× tighter tolerance reaches, to about
+    // the tolerance 1e-10 (bound 1e-9: a margin of 10 over the tolerance, far below the last
+    // measured change of ~1e-5 that the prediction extrapolates from).
+    let p = problems::square(52);
+    let s = p.fit().unwrap();
+    let g = common::relative_tangent_gradient(&s, 1e4, 3);
+    assert!(g < 1e-6, "relative directional derivative {g}");
+    let tight = p
+        .options(SolverOptions {
+            tolerance: 1e-13,
+            ..Default::default()
+        })
+        .fit()
+        .unwrap();
+    let d = max_rel_diff(s.grid_values(), tight.grid_values());
+    assert!(
+        d < 1e-9,
+        "tolerance 1e-10 result is {d} away from the 1e-13 one"
+    );
+}
