@@ -17,7 +17,8 @@ case as DIR/CASE/system_<n>.mtx (lower triangle, declared symmetric) plus the ri
 system_<n>_rhs.mtx. For each matrix this prints n, nnz, CHOLMOD's symbolic analysis, numeric
 factorisation (median of --repeat runs of `cholesky_inplace` on the analysed pattern, i.e. the
 per-Newton-step cost with the analysis reused, as eells does) and solve time, and the residual
-of the solve as a sanity check. Compare with the `factor` + `solve` columns of `eells bench`
+of the solve as a sanity check; `min` is the fastest factorisation and `cpu` its median CPU
+time (process_time, all threads), which is what to compare on a machine shared with other work. Compare with the `factor` + `solve` columns of `eells bench`
 divided by its factorisations.
 """
 
@@ -53,7 +54,7 @@ def main():
     except ImportError:
         sys.exit("error: scikit-sparse is not installed (see the setup at the top of this script)")
 
-    print(f"{'matrix':<48} {'n':>9} {'nnz(A)':>10} {'nnz(L)':>11} {'analyse':>8} {'factor':>8} {'solve':>8} {'residual':>9}")
+    print(f"{'matrix':<48} {'n':>9} {'nnz(A)':>10} {'nnz(L)':>11} {'analyse':>8} {'factor':>8} {'solve':>8} {'residual':>9} {'min':>8} {'cpu':>8}")
     for path in args.matrices:
         if path.endswith("_rhs.mtx"):
             continue
@@ -61,11 +62,12 @@ def main():
         t = time.perf_counter()
         factor = analyze(a, ordering_method=args.ordering)
         t_analyse = time.perf_counter() - t
-        times = []
+        times, cpu = [], []
         for _ in range(args.repeat):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             factor.cholesky_inplace(a)
             times.append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c)
         t = time.perf_counter()
         x = factor(b)
         t_solve = time.perf_counter() - t
@@ -76,7 +78,7 @@ def main():
             nnz_l = -1
         print(
             f"{path:<48} {a.shape[0]:>9} {(a.nnz + a.shape[0]) // 2:>10} {nnz_l:>11} "
-            f"{t_analyse:>8.3f} {statistics.median(times):>8.3f} {t_solve:>8.3f} {res:>9.1e}"
+            f"{t_analyse:>8.3f} {statistics.median(times):>8.3f} {t_solve:>8.3f} {res:>9.1e} {min(times):>8.3f} {statistics.median(cpu):>8.3f}"
         )
 
 
