@@ -7,8 +7,9 @@
 //! | flower 14k | 133 × 100 image grid → S¹ (hue), 2 % of the pixels as data (Fig. 7) |
 //!
 //! Run: `cargo bench -p eells --bench paper_sizes`. Besides criterion's timings it prints the
-//! Newton iterations of each case and the time per iteration (median / (iterations + 1 free
-//! solve)).
+//! Newton iterations of each case (on its grid, on the coarser grids of the coarse-to-fine
+//! start, and of the free solution) and the time per iteration. The same problems, with the
+//! solver's time split and peak memory, and the megapixel grids: `eells bench`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use eells::datasets::problems::{hue, line, square};
@@ -31,13 +32,14 @@ fn bench(c: &mut Criterion) {
         let dt = t.elapsed().as_secs_f64();
         let r = s.report();
         println!(
-            "{name}: {} nodes, {} Newton iterations (+{} free), converged {}, one run {:.4} s, {:.4} s per iteration",
+            "{name}: {} nodes, {} Newton iterations (+{} on coarser grids, +{} free), converged {}, one run {:.4} s, {:.4} s per iteration",
             problem.grid().len(),
             r.iterations,
+            r.coarse_iterations,
             r.free_iterations,
             r.converged,
             dt,
-            dt / (r.iterations + r.free_iterations) as f64
+            dt / (r.iterations + r.coarse_iterations + r.free_iterations) as f64
         );
         group.bench_function(*name, |b| b.iter(|| problem.fit().unwrap()));
     }

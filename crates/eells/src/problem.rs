@@ -15,6 +15,9 @@ use crate::solver::{
 /// ([`Init::Auto`], curved N only).
 pub const COARSE_TO_FINE_NODES: usize = 500;
 
+/// Tolerance of the coarser grids of the coarse-to-fine start (see [`Problem::fit`]).
+pub const COARSE_TOLERANCE: f64 = 1e-6;
+
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
 /// noise; use 1e6 and more for practical interpolation. C scales like 1/L³ (intervals) or
@@ -286,9 +289,17 @@ impl Problem {
                     }
                     None => None,
                 };
+                // The coarse solution only starts this grid's iteration, and differs from this
+                // grid's minimiser by the discretisation error O(h²) anyway: solving it to
+                // COARSE_TOLERANCE instead of 1e-10 saves 1–2 steps per level and leaves this
+                // grid's step count unchanged (measured: 2 steps on the 500² hue grid either way).
                 let coarse = Problem {
                     grid: coarse_grid,
                     metric,
+                    options: SolverOptions {
+                        tolerance: o.tolerance.max(COARSE_TOLERANCE),
+                        ..*o
+                    },
                     ..self.clone()
                 };
                 let start = coarse.fit()?;
