@@ -12,8 +12,24 @@ use crate::solver::{
 };
 
 /// Grids with more nodes than this start from the solution on a twice coarser grid
-/// ([`Init::Auto`], curved N only).
+/// ([`Init::Auto`], curved N only). From 500 nodes this leaves 2–3 Newton steps on the
+/// problem's grid instead of 5 (the paper's 726- and 2.7k-point squares), and is cheaper.
 pub const COARSE_TO_FINE_NODES: usize = 500;
+
+/// A coarser grid is used only if it keeps at least this many nodes per datum: on a grid
+/// that does not resolve the data the coarse spline aliases them (on S¹: winds differently
+/// between nearby hints) and starts the fine iteration in a worse basin. Measured on the
+/// 133 × 100 flower with 333 hints (`eells compress --report`): 13 300 → 3 350 nodes
+/// (10 per datum) is harmless; going on to 850 (2.6 per datum) took the S¹ fit from 29
+/// iterations and RGB error 0.047 to the 100-iteration cap and 0.054.
+pub const COARSE_NODES_PER_DATUM: usize = 4;
+
+/// The same threshold for problems with a metric on M (Appendix D): an edge metric resampled
+/// on a twice coarser grid blurs the edges it encodes, and from a coarse solution that bled
+/// across them the fine iteration can end in another local minimum (Fig. 6's disc: 18° instead
+/// of 4° hue error inside with the edge metric), so such problems start coarse only where a
+/// free solution would be too expensive.
+pub const COARSE_TO_FINE_NODES_WITH_METRIC: usize = 10_000;
 
 /// Tolerance of the coarser grids of the coarse-to-fine start (see [`Problem::fit`]).
 pub const COARSE_TOLERANCE: f64 = 1e-6;
@@ -268,8 +284,17 @@ impl Problem {
         // Coarse-to-fine start (Init::Auto on large curved problems): solve the same problem on
         // a grid with half the spacing, interpolate onto this grid and project; the Newton
         // iteration here then needs only a couple of steps, and no free solution is needed.
-        if !man.is_flat() && o.init == Init::Auto && self.grid.len() > COARSE_TO_FINE_NODES {
-            if let Some(coarse_grid) = self.grid.coarsened() {
+        let threshold = if self.metric.is_some() {
+            COARSE_TO_FINE_NODES_WITH_METRIC
+        } else {
+            COARSE_TO_FINE_NODES
+        };
+        if !man.is_flat() && o.init == Init::Auto && self.grid.len() > threshold {
+            if let Some(coarse_grid) = self
+                .grid
+                .coarsened()
+                .filter(|g| g.len() >= COARSE_NODES_PER_DATUM * self.samples.len())
+            {
                 // a metric given per fine node is carried over by interpolating Ω
                 let metric = match &self.metric {
                     Some(m) => {

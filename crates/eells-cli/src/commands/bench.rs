@@ -238,6 +238,14 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             series[series.len() - 1].points,
             growth_exponent(&pts)
         );
+        let cpu: Vec<(f64, f64)> = series
+            .iter()
+            .map(|r| (r.points as f64, r.cpu_seconds.max(0.01)))
+            .collect();
+        println!(
+            "growth exponent of CPU time (CPU s ~ points^k): k = {:.2}",
+            growth_exponent(&cpu)
+        );
         let mem: Vec<(f64, f64)> = series
             .iter()
             .map(|r| (r.points as f64, r.peak_mib))

@@ -126,7 +126,8 @@ impl Init {
 /// How the iteration is started.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum Init {
-    /// On grids of more than [`crate::problem::COARSE_TO_FINE_NODES`] nodes (curved N): the
+    /// On grids of more than [`crate::problem::COARSE_TO_FINE_NODES`] nodes (curved N; 10 000
+    /// with a metric, [`crate::problem::COARSE_TO_FINE_NODES_WITH_METRIC`]): the
     /// solution of the same problem on a twice coarser grid, interpolated and projected
     /// (recursively, so the free solution is only ever computed on a small grid). Otherwise
     /// [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
