@@ -1,5 +1,7 @@
 //! Print the solver report (history, timings) of one benchmark problem:
 //! `cargo run --release -p eells --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
+//! Environment: RUNS=N (prints the fastest), ALWAYS=1 (`FactorReuse::Always`), DIRECT=1
+//! (`FactorReuse::Never`).
 use eells::datasets::problems;
 use std::time::Instant;
 
@@ -12,15 +14,32 @@ fn main() {
         "hue" => problems::hue(num(1), num(2), num(3)),
         other => panic!("unknown problem {other}"),
     };
+    if std::env::var_os("ALWAYS").is_some() {
+        p = p.options(eells::SolverOptions {
+            reuse_factorisation: eells::FactorReuse::Always,
+            ..Default::default()
+        });
+    }
     if std::env::var_os("DIRECT").is_some() {
         p = p.options(eells::SolverOptions {
             reuse_factorisation: eells::FactorReuse::Never,
             ..Default::default()
         });
     }
-    let t = Instant::now();
-    let s = p.fit().unwrap();
-    let dt = t.elapsed().as_secs_f64();
+    let runs: usize = std::env::var("RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(1);
+    let mut times = Vec::new();
+    let mut s = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        s = Some(p.fit().unwrap());
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let dt = times[0];
+    let s = s.unwrap();
     let r = s.report();
     println!(
         "{dt:.4} s, {} steps (+{} coarse, +{} free), stop {:?}, objective {:.12e}, |g| {:.3e}",
