@@ -38,8 +38,8 @@ impl BlockPattern {
 
     /// Build from the groups `for_each_group` passes to its visitor, without a vector per
     /// group: one pass counts the pairs per column, a second fills one flat array, and each
-    /// column is then sorted and deduplicated in place (the grid-scale setup went from
-    /// millions of small allocations to three large ones).
+    /// column is then sorted and deduplicated in place (one vector per node instead of one
+    /// per stencil and per node, which grew by pushes).
     pub fn from_groups(
         nodes: usize,
         m: usize,

@@ -40,7 +40,9 @@
 //!
 //! **Line search.** Backtracking (Armijo, factor ½) on the true objective after projecting back
 //! onto N, as in step 6 of Algorithm 1; the iteration stops when the largest change of a grid
-//! value is below the tolerance. When the search has to cut a step below ¼, the next system gets
+//! value is below the tolerance, or when, after two full Newton steps whose changes fell by at
+//! least 100×, the quadratic model predicts the next change (K·change², K measured from the two
+//! steps) below a tenth of it. When the search has to cut a step below ¼, the next system gets
 //! a Levenberg–Marquardt damping μ·(mean diagonal)·I (μ from 1e-6, ×10 after a cut step or one
 //! that achieved less than ¼ of the model's predicted decrease, ÷10 after a full step that
 //! achieved more than ¾): far from the solution (keys nearly half a turn apart, whose projected free solution
@@ -77,8 +79,8 @@ const PARALLEL_ASSEMBLY_TERMS: usize = 10_000;
 pub const REUSE_MAX_CG: usize = 8;
 
 /// The same for [`FactorReuse::Auto`]. One iteration costs a product with A and a pair of
-/// triangular solves; measured on this machine a pair of solves costs 1/6 (2.7k nodes) to 1/9
-/// (1000², 220M factor values) of a numeric factorisation, so 4 iterations stay below one
+/// triangular solves; measured on this machine a pair of solves costs about 1/6 (2.7k nodes) to
+/// 1/10 (1000², 221 M factor values) of a numeric factorisation, so 4 iterations stay below one
 /// factorisation. After a coarse-to-fine start 1–3 iterations reach the forcing term.
 pub const REUSE_AUTO_CG: usize = 4;
 
@@ -160,7 +162,8 @@ pub enum Init {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolverOptions {
     /// Stop when the largest change of a grid value (in the embedding, relative to
-    /// max(1, largest |y| entry)) in one iteration is below this. Default 1e-10.
+    /// max(1, largest |y| entry)) in one iteration is below this, or is predicted to be in the
+    /// next one under observed quadratic convergence (see the module docs). Default 1e-10.
     pub tolerance: f64,
     /// Stop after this many Newton iterations (reported as not converged). Default 100.
     pub max_iterations: usize,
@@ -864,10 +867,12 @@ impl<'a> Solver<'a> {
     /// Terms and data are split into contiguous ranges assembled on rayon's threads, each into
     /// its own value and gradient arrays, which are then added: the system's pattern is fixed,
     /// so every thread scatters straight into the CSC value layout (no triplets, no sort).
-    /// Measured on 2 cores (500² hue → S¹): 0.39 s → ~0.2 s per assembly; problems below
-    /// [`PARALLEL_ASSEMBLY_TERMS`] terms stay sequential (thread start-up and the extra
-    /// reduction cost more than they save there). With `hessian` false only the gradient is
-    /// computed (`values` untouched).
+    /// Assembly is a third of the CPU time on the large grids (perf profile of the 500² hue
+    /// problem), so splitting it over the 2 cores is the one parallel part; its wall-clock gain
+    /// could not be measured cleanly on the shared machine (load 7–9 during the session).
+    /// Problems below [`PARALLEL_ASSEMBLY_TERMS`] terms stay sequential (thread start-up and
+    /// the extra reduction would cost more than they save). With `hessian` false only the
+    /// gradient is computed (`values` untouched).
     fn assemble(
         &self,
         psi: &[f64],
