@@ -1,6 +1,6 @@
 //! Print the solver report (history, timings) of one benchmark problem:
 //! `cargo run --release -p eells --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
-//! Environment: RUNS=N (prints the fastest), ALWAYS=1 (`FactorReuse::Always`), DIRECT=1
+//! Environment: RUNS=N (prints the fastest), FREE=1 (`Init::FreeSolution`), ALWAYS=1 (`FactorReuse::Always`), DIRECT=1
 //! (`FactorReuse::Never`).
 use eells::datasets::problems;
 use std::time::Instant;
@@ -17,6 +17,14 @@ fn main() {
     if std::env::var_os("ALWAYS").is_some() {
         p = p.options(eells::SolverOptions {
             reuse_factorisation: eells::FactorReuse::Always,
+            ..Default::default()
+        });
+    }
+    if std::env::var_os("FREE").is_some() {
+        // the start the solver used below 10 000 nodes before the coarse-to-fine threshold
+        // was lowered to 500 (no gradual approach is needed on these problems)
+        p = p.options(eells::SolverOptions {
+            init: eells::Init::FreeSolution,
             ..Default::default()
         });
     }
