@@ -347,3 +347,44 @@ fn a_map_into_a_plane_mesh_equals_the_euclidean_thin_plate_spline() {
         "{y:?}"
     );
 }
+
+#[test]
+fn a_map_onto_the_sphere_mesh_approaches_the_map_onto_the_sphere_as_the_mesh_is_refined() {
+    // Fig. 4's problem (square → S², 4 markers 90° apart) on icospheres of levels 3, 4, 5 and
+    // on the analytic sphere: the mesh's geometry differs from the sphere's by O(h) in the
+    // tangent planes and O(h²) in positions, so the splines must approach the sphere's one.
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [13, 13]).unwrap();
+    let fit = |m: std::sync::Arc<dyn Manifold>| {
+        let mut p = Problem::with_shared(grid.clone(), m.clone()).weight(1e4);
+        for (x, y) in eells::datasets::square_markers() {
+            let mut q = [0.0; 3];
+            m.project(&y, &mut q);
+            p = p.sample(x, q);
+        }
+        p.fit().unwrap()
+    };
+    let exact = fit(std::sync::Arc::new(eells::manifold::Sphere::new(2)));
+    let mut errors = Vec::new();
+    for level in [3, 4, 5] {
+        let spline = fit(std::sync::Arc::new(sphere(level)));
+        assert!(
+            spline.report().converged,
+            "level {level}: {:?}",
+            spline.report().stop
+        );
+        let err = spline
+            .grid_values()
+            .chunks(3)
+            .zip(exact.grid_values().chunks(3))
+            .map(|(a, b)| great_circle([a[0], a[1], a[2]], [b[0], b[1], b[2]]))
+            .fold(0.0, f64::max);
+        errors.push(err);
+    }
+    eprintln!("max angle to the sphere's spline at levels 3, 4, 5: {errors:?}");
+    assert!(
+        errors[0] > 1.5 * errors[1] && errors[1] > 1.5 * errors[2],
+        "{errors:?}"
+    );
+    // measured 7.6e-4, 3.8e-4, 1.9e-4 rad: first order, as the tangent planes are
+    assert!(errors[2] < 1e-3, "{errors:?}");
+}

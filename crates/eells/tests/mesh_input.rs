@@ -455,3 +455,50 @@ fn the_real_meshes_load_with_their_documented_sizes_and_topology() {
         assert!(p.position.iter().all(|c| c.is_finite()));
     }
 }
+
+mod never_panics {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Replace a few bytes of a valid file (the fuzz engineer's harness goes further).
+    fn mutate(mut bytes: Vec<u8>, edits: &[(usize, u8)]) -> Vec<u8> {
+        for &(at, b) in edits {
+            if !bytes.is_empty() {
+                let i = at % bytes.len();
+                bytes[i] = b;
+            }
+        }
+        bytes
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        #[test]
+        fn parsers_return_errors_instead_of_panicking(
+            raw in proptest::collection::vec(any::<u8>(), 0..300),
+            edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 0..6),
+        ) {
+            let _ = TriangleMesh::parse_obj(&String::from_utf8_lossy(&raw));
+            let _ = TriangleMesh::parse_ply(&raw);
+            let mut ply = b"ply\nformat binary_little_endian 1.0\n".to_vec();
+            ply.extend(&raw);
+            let _ = TriangleMesh::parse_ply(&ply);
+            for binary in [false, true] {
+                if let Ok(m) = TriangleMesh::parse_ply(&mutate(tetra_ply(binary), &edits)) {
+                    let s = MeshSurface::new(m).unwrap();
+                    let p = s.closest_point([0.3, 0.2, 0.1]);
+                    prop_assert!(p.position.iter().all(|c| c.is_finite()));
+                }
+            }
+            if let Ok(m) = TriangleMesh::parse_obj(&String::from_utf8_lossy(
+                &mutate(TETRA_OBJ.as_bytes().to_vec(), &edits),
+            )) {
+                let s = MeshSurface::new(m).unwrap();
+                let a = s.closest_point([0.3, 0.2, 0.1]).position;
+                let b = s.closest_point([-1.0, 2.0, 0.5]).position;
+                prop_assert!(s.geodesic_distance(a, b).is_finite());
+            }
+        }
+    }
+}

@@ -184,7 +184,7 @@ impl MeshSurface {
                     b[i] = (bary[i] + remaining * db[i]).max(0.0);
                 }
                 let sum = b[0] + b[1] + b[2];
-                b = b.map(|c| c / sum);
+                b = if sum > 0.0 { b.map(|c| c / sum) } else { bary };
                 result.end = self.surface_point(t as u32, b);
                 result.unfolded_end = add(start.position, scale(d0, len));
                 result.rotation = rot;
