@@ -502,3 +502,39 @@ mod never_panics {
         }
     }
 }
+
+#[test]
+fn user_values_are_snapped_within_the_tolerance_and_rejected_beyond() {
+    // bounding-box diagonal √3 of the tetrahedron; allowed distance 1e-4 · √3
+    let s = MeshSurface::new(TriangleMesh::parse_obj(TETRA_OBJ).unwrap()).unwrap();
+    let mut out = [0.0; 3];
+    s.from_natural(&[0.2, 0.2, -1e-5], &mut out).unwrap();
+    assert_eq!(out, [0.2, 0.2, 0.0]);
+    let e = s.from_natural(&[0.2, 0.2, -0.01], &mut out).unwrap_err();
+    assert!(
+        e.starts_with("is not on the mesh surface (distance 1e-2"),
+        "{e}"
+    );
+    let e = s.from_natural(&[0.2, f64::NAN, 0.0], &mut out).unwrap_err();
+    assert_eq!(e, "component 1 is not a finite number");
+}
+
+#[test]
+fn two_fans_touching_at_one_vertex_are_accepted_and_walkable() {
+    // a bow tie: two triangles sharing only vertex 0 (a non-manifold vertex)
+    let v = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.5, 0.0],
+        [1.0, -0.5, 0.0],
+        [-1.0, -0.5, 0.0],
+        [-1.0, 0.5, 0.0],
+    ];
+    let m = TriangleMesh::new(v, vec![[0, 2, 1], [0, 4, 3]]).unwrap();
+    assert_eq!(m.cleanup().components, 2); // edge-connected components
+    let s = MeshSurface::new(m).unwrap();
+    let d = s.geodesic_distance([0.8, 0.1, 0.0], [-0.8, 0.1, 0.0]);
+    assert!(d.is_finite() && d >= 1.6 - 1e-12, "{d}");
+    let mut e = [0.0; 3];
+    s.exp(&[0.8, 0.0, 0.0], &[-2.0, 0.0, 0.0], &mut e);
+    assert!(e.iter().all(|c| c.is_finite()), "{e:?}");
+}
