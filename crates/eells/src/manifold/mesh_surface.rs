@@ -542,3 +542,64 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod spot_tests {
+    use super::geodesic::polyline_length;
+    use super::*;
+    use crate::manifold::testing::Rng;
+
+    #[test]
+    fn shot_geodesics_agree_with_the_refined_dijkstra_path_on_spot() {
+        // Two independent constructions of the distance on a real mesh (Spot, 5856 triangles,
+        // saddles included): the unfolded straight line (shooting) and the paper's Dijkstra path
+        // relaxed as a discrete harmonic map at h/2 spacing. The chord polygon is shorter than
+        // the curve it follows by O(spacing²·κ²) ≈ 1e-4 and longer where it is not yet
+        // straight; 1 % separates agreement from a path that went another way.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/spot.obj");
+        let m = MeshSurface::new(TriangleMesh::read(std::path::Path::new(path)).unwrap()).unwrap();
+        let (lo, hi) = m.mesh().bounding_box();
+        let mut rng = Rng::new(3);
+        let h = m.mean_edge_length();
+        let mut exact = [0usize; 2];
+        let mut worst = 0.0f64;
+        let cases = 40;
+        for case in 0..2 * cases {
+            let a = m.closest_point([0, 1, 2].map(|k| rng.range(lo[k], hi[k])));
+            // first long pairs (random), then short ones (1–3 h, the data term's regime)
+            let short = case >= cases;
+            let b = if short {
+                let u = rng.unit_vector(3);
+                let t = rng.range(h, 3.0 * h);
+                m.closest_point([0, 1, 2].map(|k| a.position[k] + t * u[k]))
+            } else {
+                m.closest_point([0, 1, 2].map(|k| rng.range(lo[k], hi[k])))
+            };
+            let g = m.geodesic(&a, &b);
+            let d = norm(g.direction);
+            let fine = polyline_length(&m.harmonic_path(&a, &b, true).unwrap());
+            if g.exact {
+                exact[short as usize] += 1;
+                worst = worst.max((d - fine).abs() / d.max(1e-300));
+            } else {
+                assert!(
+                    (d - fine).abs() < 1e-12 * d,
+                    "the fallback is the refined path"
+                );
+            }
+            // a shortest path is never longer than the polygon through the surface
+            assert!(d <= fine * (1.0 + 1e-2), "shot {d} vs path {fine}");
+        }
+        eprintln!(
+            "spot: exact shots {}/{cases} long, {}/{cases} short; worst |shot − path|/d {worst:.2e}",
+            exact[0], exact[1]
+        );
+        assert!(worst < 1e-2, "{worst}");
+        // long shortest paths on a real mesh often bend at saddle vertices (no straight line
+        // in any unfolding): measured 16/40; short ones rarely do
+        assert!(
+            exact[0] >= cases / 4 && exact[1] >= cases * 9 / 10,
+            "{exact:?}"
+        );
+    }
+}

@@ -21,7 +21,9 @@
 //!   p_i ← π((p_{i−1} + p_{i+1}) / 2) (Gauss–Seidel sweeps). The fallback refines it to h/2
 //!   spacing; its length (a chord polygon with vertices on the surface) underestimates the
 //!   geodesic by O(h²) relative on smooth parts.
-//! * Near pairs (|y − x| ≤ 2h) start shooting from the chord direction, without Dijkstra.
+//! * Near pairs (|y − x| ≤ 2h) start shooting from the chord direction. Every shot is checked
+//!   against the Dijkstra path: near a saddle vertex the straight line found can be longer than
+//!   the shortest path, which bends at the vertex; then the refined path is the answer.
 //! * Points on different components have no path: the distance is the straight one, |y − x|.
 
 use std::cmp::Ordering;
@@ -291,11 +293,12 @@ impl MeshSurface {
                 [0.0; 3],
             )
         };
-        if norm(chord) <= 2.0 * self.mean_edge {
-            if let Some(w) = self.shoot(x, y, scale(normalize(reject(chord, f)), norm(chord))) {
-                return exact(w);
-            }
-        }
+        // near pairs start from the chord (cheaper and closer than the path's first chord)
+        let near = if norm(chord) <= 2.0 * self.mean_edge {
+            self.shoot(x, y, scale(normalize(reject(chord, f)), norm(chord)))
+        } else {
+            None
+        };
         // Start from the path's first chord; a shot geodesic is kept unless the path is
         // clearly shorter (it went another way, e.g. around a hole). A chord polygon with
         // spacing s is up to ~s²/24 (relative, at unit curvature) short of the curve it
@@ -309,7 +312,7 @@ impl MeshSurface {
             );
         };
         let coarse_len = polyline_length(&coarse);
-        if let Some(w) = self.shoot(x, y, start(&coarse)) {
+        if let Some(w) = near.or_else(|| self.shoot(x, y, start(&coarse))) {
             if coarse_len >= norm(w) * (1.0 - SHORTER) {
                 return exact(w);
             }
