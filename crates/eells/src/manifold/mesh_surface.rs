@@ -545,7 +545,6 @@ mod tests {
 
 #[cfg(test)]
 mod spot_tests {
-    use super::geodesic::polyline_length;
     use super::*;
     use crate::manifold::testing::Rng;
 
@@ -553,9 +552,9 @@ mod spot_tests {
     fn shot_geodesics_agree_with_the_refined_dijkstra_path_on_spot() {
         // Two independent constructions of the distance on a real mesh (Spot, 5856 triangles,
         // saddles included): the unfolded straight line (shooting) and the paper's Dijkstra path
-        // relaxed as a discrete harmonic map at h/2 spacing. The chord polygon is shorter than
-        // the curve it follows by O(spacing²·κ²) ≈ 1e-4 and longer where it is not yet
-        // straight; 1 % separates agreement from a path that went another way.
+        // relaxed as a discrete harmonic map at h/2 spacing, measured on the surface. The
+        // relaxed path is longer where it is not yet straight; 1 % separates agreement from a
+        // path that went another way.
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/spot.obj");
         let m = MeshSurface::new(TriangleMesh::read(std::path::Path::new(path)).unwrap()).unwrap();
         let (lo, hi) = m.mesh().bounding_box();
@@ -577,18 +576,20 @@ mod spot_tests {
             };
             let g = m.geodesic(&a, &b);
             let d = norm(g.direction);
-            let fine = polyline_length(&m.harmonic_path(&a, &b, true).unwrap());
+            let fine = m.surface_length(&m.harmonic_path(&a, &b, true).unwrap());
             if g.exact {
                 exact[short as usize] += 1;
                 worst = worst.max((d - fine).abs() / d.max(1e-300));
             } else {
                 assert!(
                     (d - fine).abs() < 1e-12 * d,
-                    "the fallback is the refined path"
+                    "the fallback is the refined path: {d} vs {fine}, reversed {}",
+                    m.surface_length(&m.harmonic_path(&b, &a, true).unwrap())
                 );
             }
-            // a shortest path is never longer than the polygon through the surface
-            assert!(d <= fine * (1.0 + 1e-2), "shot {d} vs path {fine}");
+            // a shortest path is never longer than a path on the surface (up to the chords of
+            // segments that skip a triangle)
+            assert!(d <= fine * (1.0 + 3e-3), "shot {d} vs path {fine}");
         }
         eprintln!(
             "spot: exact shots {}/{cases} long, {}/{cases} short; worst |shot − path|/d {worst:.2e}",

@@ -39,8 +39,10 @@ const MAX_STEPS: usize = 1_000_000;
 const MAX_SHOTS: usize = 40;
 /// Gauss–Seidel sweeps per resolution level of the harmonic-map refinement.
 const SWEEPS: usize = 30;
-/// How much shorter (relative) the Dijkstra path must be to overrule a shot geodesic.
-const SHORTER: f64 = 1e-2;
+/// How much shorter (relative) the Dijkstra path, measured on the surface, must be to
+/// overrule a shot geodesic: its segments that skip a triangle are chords, shorter than the
+/// surface by O(spacing² κ²) ≈ 1e-4 of the length on smooth parts.
+const SHORTER: f64 = 3e-3;
 
 /// A shortest path's start: its direction in x's face plane, of length d(x, y).
 #[derive(Debug, Clone, Copy)]
@@ -299,10 +301,9 @@ impl MeshSurface {
         } else {
             None
         };
-        // Start from the path's first chord; a shot geodesic is kept unless the path is
-        // clearly shorter (it went another way, e.g. around a hole). A chord polygon with
-        // spacing s is up to ~s²/24 (relative, at unit curvature) short of the curve it
-        // follows: ≈ 2e-4 at s = 2h = R/6, hence the margin.
+        // Start from the path's first chord; a shot geodesic is kept unless the path, measured
+        // on the surface, is shorter (it went another way: around a hole, or through a saddle
+        // vertex that a straight line can only pass on one side).
         let start =
             |p: &[[f64; 3]]| scale(normalize(reject(sub(p[1], p[0]), f)), polyline_length(p));
         let Some(coarse) = self.harmonic_path(x, y, false) else {
@@ -311,14 +312,14 @@ impl MeshSurface {
                 self.unreachable(y, scale(chord, -1.0)).direction,
             );
         };
-        let coarse_len = polyline_length(&coarse);
+        let coarse_len = self.surface_length(&coarse);
         if let Some(w) = near.or_else(|| self.shoot(x, y, start(&coarse))) {
             if coarse_len >= norm(w) * (1.0 - SHORTER) {
                 return exact(w);
             }
         }
         let fine = self.harmonic_path(x, y, true).unwrap_or(coarse);
-        let fine_len = polyline_length(&fine);
+        let fine_len = self.surface_length(&fine);
         if let Some(w) = self.shoot(x, y, start(&fine)) {
             if fine_len >= norm(w) * (1.0 - SHORTER) {
                 return exact(w);
@@ -330,7 +331,7 @@ impl MeshSurface {
             fine_len,
         );
         let g = Geodesic {
-            direction: start(&fine),
+            direction: scale(normalize(reject(sub(fine[1], fine[0]), f)), fine_len),
             exact: false,
         };
         (g, back)
@@ -403,6 +404,66 @@ impl MeshSurface {
             p.reverse();
         }
         Some(p)
+    }
+
+    /// Length of a polygon with vertices on the surface, measured *on* the surface where
+    /// consecutive vertices lie in adjacent triangles and the segment crosses their shared edge
+    /// (straight in the unfolding of the pair), as the chord elsewhere (same triangle: exact;
+    /// around a corner: slightly short). A chord across a crease is shorter than any path on the
+    /// surface by up to |segment|·(1 − cos(φ/2)) for dihedral angle φ, which would let a coarse
+    /// path on a creased mesh look shorter than the true geodesic.
+    ///
+    /// Measured from the lexicographically smaller end, so that a polygon and its reverse have
+    /// the same length (the pair rule can differ by direction where a vertex lies on an edge).
+    pub(super) fn surface_length(&self, p: &[[f64; 3]]) -> f64 {
+        let mut located: Vec<SurfacePoint> = p.iter().map(|q| self.closest_point(*q)).collect();
+        if p[p.len() - 1] < p[0] {
+            located.reverse();
+        }
+        located
+            .windows(2)
+            .map(|w| self.pair_length(&w[0], &w[1]))
+            .sum()
+    }
+
+    /// Surface distance of two points in adjacent triangles whose straight line crosses the
+    /// shared edge (see [`MeshSurface::surface_length`]); the chord otherwise.
+    fn pair_length(&self, a: &SurfacePoint, b: &SurfacePoint) -> f64 {
+        let chord = norm(sub(b.position, a.position));
+        let (ta, tb) = (a.triangle as usize, b.triangle as usize);
+        if ta == tb {
+            return chord;
+        }
+        let Some(j) = (0..3).find(|&j| self.neighbors[ta][j] == tb as u32) else {
+            return chord;
+        };
+        let tris = self.mesh.triangles();
+        let verts = self.mesh.vertices();
+        let (va, vc) = (
+            verts[tris[ta][(j + 1) % 3] as usize],
+            verts[tris[ta][(j + 2) % 3] as usize],
+        );
+        let k = normalize(sub(vc, va));
+        let (n0, n1) = (self.face_normals[ta], self.face_normals[tb]);
+        let theta = dot(cross(n0, n1), k).atan2(dot(n0, n1));
+        // rotate b about the shared edge into a's plane (the inverse of a → b's rotation)
+        let q = rotation(k, -theta);
+        let ub = add(va, mat_vec(&q, sub(b.position, va)));
+        // where the straight line a → ub meets the edge line, as a fraction of the edge
+        let d = sub(ub, a.position);
+        let e = sub(vc, va);
+        let nrm = n0;
+        let denom = dot(cross(d, e), nrm);
+        let straight = norm(d);
+        if denom.abs() > 1e-300 {
+            let s = dot(cross(sub(va, a.position), e), nrm) / denom; // along a → ub
+            let t = dot(cross(sub(va, a.position), d), nrm) / denom; // along the edge
+            if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) {
+                return straight;
+            }
+        }
+        // the line passes the shared edge beyond an end, through a third triangle: chord
+        chord
     }
 
     /// Gauss–Seidel sweeps of p_i ← π((p_{i−1} + p_{i+1}) / 2), ends fixed.
