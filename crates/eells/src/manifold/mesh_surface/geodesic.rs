@@ -27,7 +27,7 @@
 //! * Points on different components have no path: the distance is the straight one, |y − x|.
 
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, HashMap};
 
 use super::{MeshSurface, SurfacePoint, NONE};
 use crate::mesh::{add, cross, dot, norm, normalize, scale, sub};
@@ -505,10 +505,11 @@ impl MeshSurface {
         };
         let heuristic = |i: usize| norm(sub(pos(i), y.position));
         let target_corners = tris[y.triangle as usize].map(|c| c as usize);
-        let mut dist = vec![f64::INFINITY; nv + 2];
-        let mut prev = vec![usize::MAX; nv + 2];
+        // sparse labels: a search between near points touches a few dozen vertices, and
+        // clearing arrays the size of the mesh would dominate it
+        let mut label: HashMap<usize, (f64, usize)> = HashMap::new();
         let mut heap = BinaryHeap::new();
-        dist[source] = 0.0;
+        label.insert(source, (0.0, usize::MAX));
         heap.push(State {
             f: heuristic(source),
             node: source,
@@ -517,12 +518,12 @@ impl MeshSurface {
             if node == target {
                 break;
             }
-            let g = dist[node];
+            let g = label[&node].0;
             let mut relax = |next: usize, heap: &mut BinaryHeap<State>| {
                 let cand = g + norm(sub(pos(next), pos(node)));
-                if cand < dist[next] {
-                    dist[next] = cand;
-                    prev[next] = node;
+                let known = label.get(&next).map_or(f64::INFINITY, |l| l.0);
+                if cand < known {
+                    label.insert(next, (cand, node));
                     heap.push(State {
                         f: cand + heuristic(next),
                         node: next,
@@ -546,7 +547,7 @@ impl MeshSurface {
                 relax(target, &mut heap);
             }
         }
-        if !dist[target].is_finite() {
+        if !label.contains_key(&target) {
             return None;
         }
         let mut nodes = vec![target];
@@ -554,7 +555,7 @@ impl MeshSurface {
             if last == source {
                 break;
             }
-            nodes.push(prev[last]);
+            nodes.push(label[&last].1);
         }
         nodes.reverse();
         Some(nodes.into_iter().map(pos).collect())
