@@ -241,7 +241,8 @@ impl TriangleMesh {
 
     /// The icosphere: the regular icosahedron inscribed in the unit sphere, each triangle
     /// split into four `subdivisions` times, new vertices pushed onto the sphere.
-    /// 20·4^s triangles, 10·4^s + 2 vertices; the longest edge is about 1.1 / 2^s.
+    /// 20·4^s triangles, 10·4^s + 2 vertices; the longest edge is about 1.1 / 2^s. `s` is
+    /// capped at 8 (1.3 million triangles).
     pub fn icosphere(subdivisions: u32) -> TriangleMesh {
         let (v, f) = icosphere(subdivisions.min(8));
         TriangleMesh::new(v, f).expect("the icosphere is a valid mesh")

@@ -49,7 +49,6 @@ const SHORTER: f64 = 3e-3;
 pub(super) struct Geodesic {
     pub direction: [f64; 3],
     /// Whether it is a straight line in an unfolding (the exact polyhedral geodesic).
-    #[allow(dead_code)]
     pub exact: bool,
 }
 
