@@ -44,6 +44,7 @@ pub mod domain;
 pub mod energy;
 pub mod error;
 pub mod manifold;
+pub mod mesh;
 pub mod problem;
 pub mod robotics;
 pub mod rotations;
@@ -53,6 +54,7 @@ pub use domain::Grid;
 pub use energy::{Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
+pub use mesh::{MeshError, TriangleMesh};
 pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};
 pub use solver::{
     FactorReuse, Init, Progress, SolveReport, SolverOptions, Stage, StepModel, StopReason,
