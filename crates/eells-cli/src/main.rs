@@ -9,11 +9,14 @@ mod figure2;
 mod figure6;
 mod hue;
 mod ik_figures;
+mod output_dir;
 mod problem_file;
 mod progress;
 #[allow(dead_code)]
 mod render;
 mod result_file;
+mod surface_report;
+mod surface_target;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -54,6 +57,8 @@ enum Command {
     },
     /// Learn postures of a planar arm and track a tip path (Sec. 4.2, Fig. 3).
     Ik(commands::ik::IkArgs),
+    /// Map the unit square onto a surface (mesh or sphere) through markers (Sec. 4.3, Figs. 1, 4, 5).
+    MapSurface(commands::map_surface::MapSurfaceArgs),
 }
 
 fn main() -> ExitCode {
@@ -71,6 +76,7 @@ fn main() -> ExitCode {
         Command::Rotations(args) => commands::keyframes::run_rotations(args),
         Command::SphereCurve(args) => commands::keyframes::run_sphere(args),
         Command::Ik(args) => commands::ik::run(args),
+        Command::MapSurface(args) => commands::map_surface::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -129,7 +135,7 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, colorize, compress, decompress, demo; see eells --help)"
+            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, map-surface, colorize, compress, decompress, demo; see eells --help)"
                 .into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {

@@ -7,6 +7,8 @@ pub mod fit;
 pub mod ik;
 pub mod keyframes;
 mod keys_csv;
+pub mod map_surface;
+mod markers_csv;
 
 use std::fmt;
 use std::io::Write;

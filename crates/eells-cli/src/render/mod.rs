@@ -7,6 +7,7 @@
 pub mod frames;
 pub mod plot;
 pub mod plot2d;
+pub mod raster;
 pub mod sphere;
 
 use font8x8::UnicodeFonts;

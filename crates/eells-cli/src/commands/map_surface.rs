@@ -1,0 +1,669 @@
+//! `eells map-surface --mesh MESH --markers MARKERS.csv --out DIR`: map the unit square onto
+//! a surface N ⊂ R³ through a few markers (Sec. 4.3 of the paper, Figs. 1, 4, 5).
+//!
+//! Ψ: [0, 1]² → N is one of
+//! * `eells` — the manifold-valued thin-plate spline, S_Eells + C Σ d²(yᵢ, Ψ(xᵢ)) (eqs. 1, 3);
+//! * `harmonic` — the same with the harmonic energy ∫ |dΨ|² (eq. 9);
+//! * `project` — the thin-plate spline in R³ (eq. 3 with N = R³), projected onto N pointwise
+//!   (the paper's Fig. 4b).
+//!
+//! Between grid nodes the map is π(bilinear interpolant of the node values), π the closest
+//! point projection onto N. `--mesh sphere` is the analytic unit sphere. The marker targets
+//! are snapped to N (closest point) and the snap distances reported.
+//!
+//! Output (written into a temporary directory renamed to DIR at the end, so a failure leaves
+//! no partial output): `map.obj` + `map.mtl` + `texture.png` (the mapped grid as a triangle
+//! mesh with (u, v) texture coordinates), `render.png` (the textured map over the grey
+//! surface), `report.json` (energies, marker errors, distortion — see
+//! [`crate::surface_report`]) and, with `--compare`, `compare.png` (project | harmonic |
+//! Eells side by side, the paper's Fig. 4 b–d) with all three methods in the report.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use eells::manifold::{Euclidean, Manifold};
+use eells::{Energy, Grid, Problem, Sample, SolveReport, SolverOptions};
+use image::{Rgb, RgbImage};
+use serde_json::{json, Value};
+
+use super::markers_csv::{read_markers, Marker};
+use super::{encode_png, read_image, CliError};
+use crate::output_dir::OutputDir;
+use crate::progress::Spinner;
+use crate::render::raster::{Camera, Paint, Raster, Vertex};
+use crate::render::{draw_text_halo, plot};
+use crate::surface_report::{convex_hull, polygon_area, target_hull_area, Cells};
+use crate::surface_target::{add, norm, normalize_or, scale, sub, Target};
+
+/// Written into every report; an existing DIR whose report.json contains it is replaced.
+const REPORT_TAG: &str = "\"command\": \"eells map-surface\"";
+/// Default data weight: near-interpolation of the markers on the unit square.
+pub const DEFAULT_MAP_WEIGHT: f64 = 1e4;
+/// Mapped-grid subdivision for drawing: about this many sub-cells per side.
+const DRAW_CELLS: usize = 160;
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MapMethod {
+    /// Manifold-valued thin-plate spline (Eells energy, eq. 1).
+    Eells,
+    /// Harmonic energy (eq. 9): piecewise geodesic, contracts.
+    Harmonic,
+    /// Thin-plate spline in R^3, then projected onto the surface (Fig. 4b).
+    Project,
+}
+
+impl MapMethod {
+    fn name(self) -> &'static str {
+        match self {
+            MapMethod::Eells => "eells",
+            MapMethod::Harmonic => "harmonic",
+            MapMethod::Project => "project",
+        }
+    }
+    fn title(self) -> &'static str {
+        match self {
+            MapMethod::Eells => "(d) Eells",
+            MapMethod::Harmonic => "(c) harmonic",
+            MapMethod::Project => "(b) R^3 spline, projected",
+        }
+    }
+}
+
+/// Arguments of `eells map-surface`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct MapSurfaceArgs {
+    /// Target surface: an OBJ or PLY triangle mesh, or `sphere` for the analytic unit sphere
+    /// (a file named "sphere" is `./sphere`).
+    #[arg(long, value_name = "MESH")]
+    pub mesh: PathBuf,
+    /// Markers: CSV lines u,v,x,y,z[,name] ((u, v) in [0, 1]^2, target in R^3; header optional).
+    #[arg(long, value_name = "MARKERS.csv")]
+    pub markers: PathBuf,
+    /// Grid nodes per side of the unit square (3 to 1001).
+    #[arg(long, value_name = "N", default_value_t = 41)]
+    pub grid: usize,
+    /// Texture image (PNG or JPEG), v upwards; default: a coloured checkerboard.
+    #[arg(long, value_name = "IMG.png")]
+    pub texture: Option<PathBuf>,
+    /// The map.
+    #[arg(long, value_enum, default_value = "eells")]
+    pub method: MapMethod,
+    /// Data weight C (positive).
+    #[arg(long, value_name = "C", default_value_t = DEFAULT_MAP_WEIGHT, value_parser = parse_positive, allow_negative_numbers = true)]
+    pub weight: f64,
+    /// View direction towards the viewer, `auto` (mean normal at the markers) or DX,DY,DZ.
+    #[arg(long, value_name = "auto|DX,DY,DZ", default_value = "auto")]
+    pub view: String,
+    /// Screen "up" direction UX,UY,UZ (default +z for the sphere, +y for meshes).
+    #[arg(long, value_name = "UX,UY,UZ")]
+    pub up: Option<String>,
+    /// Picture size in pixels (64 to 4096; compare.png is three of these side by side).
+    #[arg(long, value_name = "PX", default_value_t = 800)]
+    pub size: u32,
+    /// Also fit the other two methods: compare.png and a "comparison" in the report.
+    #[arg(long)]
+    pub compare: bool,
+    /// Maximum Newton iterations.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub max_iterations: usize,
+    /// Convergence tolerance (largest change of a grid value, relative).
+    #[arg(long, value_name = "T", default_value_t = 1e-10, value_parser = parse_positive, allow_negative_numbers = true)]
+    pub tolerance: f64,
+    /// No progress spinner.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Output directory (must not exist, be empty, or hold an earlier map-surface output).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    let c: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    if c.is_finite() && c > 0.0 {
+        Ok(c)
+    } else {
+        Err("must be a positive finite number".into())
+    }
+}
+
+fn parse_vector(s: &str, flag: &str) -> Result<[f64; 3], CliError> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || CliError::new(flag, format!("expected three numbers DX,DY,DZ, got {s:?}"));
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let mut v = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        v[k] = p.parse::<f64>().map_err(|_| bad())?;
+        if !v[k].is_finite() {
+            return Err(bad());
+        }
+    }
+    if norm(v) < 1e-12 {
+        return Err(CliError::new(flag, "must not be the zero vector"));
+    }
+    Ok(v)
+}
+
+/// A snapped marker.
+struct Snap {
+    marker: Marker,
+    target: [f64; 3],
+    distance: f64,
+}
+
+/// One fitted map: node values z_k ∈ R³ (on N except for `project`, where they are the
+/// R³ spline's values) and their projections onto N.
+struct Fitted {
+    method: MapMethod,
+    z: Vec<f64>,
+    nodes: Vec<[f64; 3]>,
+    solver: Option<SolveReport>,
+    free_solver: Option<SolveReport>,
+    seconds: f64,
+}
+
+impl Fitted {
+    /// Ψ(u, v) = π(bilinear interpolant of z).
+    fn eval(&self, grid: &Grid, target: &Target, uv: [f64; 2]) -> [f64; 3] {
+        let st = grid
+            .locate(&uv, "x")
+            .expect("(u, v) inside the unit square");
+        let mut z = [0.0; 3];
+        for (&j, &w) in st.nodes.iter().zip(&st.weights) {
+            for (za, ya) in z.iter_mut().zip(&self.z[3 * j..3 * j + 3]) {
+                *za += w * ya;
+            }
+        }
+        target.project(z)
+    }
+}
+
+/// Run `eells map-surface`.
+pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
+    if !(3..=1001).contains(&args.grid) {
+        return Err(CliError::new(
+            "--grid",
+            format!("must be between 3 and 1001, got {}", args.grid),
+        ));
+    }
+    if !(64..=4096).contains(&args.size) {
+        return Err(CliError::new(
+            "--size",
+            format!("must be between 64 and 4096, got {}", args.size),
+        ));
+    }
+    let view = match args.view.trim() {
+        "auto" => None,
+        s => Some(parse_vector(s, "--view")?),
+    };
+    let up = args
+        .up
+        .as_deref()
+        .map(|s| parse_vector(s, "--up"))
+        .transpose()?;
+    let markers = read_markers(&args.markers)?;
+    let target = read_target(&args.mesh)?;
+    let (texture, texture_name) = match &args.texture {
+        Some(p) => (read_image(p)?.to_rgb8(), p.display().to_string()),
+        None => (checkerboard(512), "checkerboard (built in)".to_string()),
+    };
+    let out = OutputDir::check(&args.out, "--out", REPORT_TAG)?;
+    let name = args.markers.display().to_string();
+    let snaps = markers
+        .into_iter()
+        .map(|m| {
+            let s = target.snap(m.target).ok_or_else(|| {
+                CliError::new(
+                    format!("{name}:{}", m.line),
+                    "the target is the centre of the sphere, which has no closest point on it",
+                )
+            })?;
+            Ok(Snap {
+                target: s.position,
+                distance: s.distance,
+                marker: m,
+            })
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
+
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [args.grid, args.grid])?;
+    let samples: Vec<Sample> = snaps
+        .iter()
+        .map(|s| Sample {
+            x: s.marker.uv.to_vec(),
+            y: s.target.to_vec(),
+        })
+        .collect();
+    let options = SolverOptions {
+        max_iterations: args.max_iterations,
+        tolerance: args.tolerance,
+        ..SolverOptions::default()
+    };
+    let manifold = target.manifold();
+    let spinner = Spinner::new(args.quiet);
+    let methods: Vec<MapMethod> = if args.compare {
+        let mut m = vec![args.method];
+        m.extend(
+            [MapMethod::Project, MapMethod::Harmonic, MapMethod::Eells]
+                .into_iter()
+                .filter(|&x| x != args.method),
+        );
+        m
+    } else {
+        vec![args.method]
+    };
+    let mut fits = Vec::new();
+    for &method in &methods {
+        let fit = fit(
+            method,
+            &grid,
+            &target,
+            &manifold,
+            &samples,
+            args.weight,
+            options,
+            &spinner,
+        )?;
+        fits.push(fit);
+    }
+    spinner.finish();
+
+    // everything below is computation on the results; files are written at the very end
+    let (centre, radius) = scene_sphere(&target);
+    let toward = match view {
+        Some(v) => v,
+        None => auto_view(&target, &snaps, centre),
+    };
+    let up = up.unwrap_or_else(|| target.default_up());
+    let camera = Camera::looking_at(centre, radius, toward, up, args.size);
+    let draw = target.draw_mesh();
+    let picture = |f: &Fitted, title: &str| {
+        render_map(
+            &target, &draw, &grid, f, &snaps, &texture, &camera, radius, args.size, title,
+        )
+    };
+    let main = &fits[0];
+    let render_png = picture(main, main.method.title());
+
+    let summaries: Vec<Value> = fits
+        .iter()
+        .map(|f| summary(f, &grid, &target, &manifold, &samples, &snaps, args.weight))
+        .collect::<Result<_, CliError>>()?;
+    let mut report = json!({
+        "command": "eells map-surface",
+        "surface": target.describe(),
+        "mesh": args.mesh.display().to_string(),
+        "markers_file": name,
+        "texture": texture_name,
+        "grid": args.grid,
+        "weight": args.weight,
+        "view": { "toward_viewer": toward, "up": up },
+        "units": "lengths in the surface's units; areas per unit (u, v) area; distortion dimensionless",
+    });
+    let obj = report.as_object_mut().expect("object");
+    for (k, v) in summaries[0].as_object().expect("object") {
+        obj.insert(k.clone(), v.clone());
+    }
+    obj.insert(
+        "markers".into(),
+        Value::Array(
+            snaps
+                .iter()
+                .map(|s| {
+                    let psi = main.eval(&grid, &target, s.marker.uv);
+                    json!({
+                        "line": s.marker.line,
+                        "name": s.marker.name,
+                        "uv": s.marker.uv,
+                        "given": s.marker.target,
+                        "snapped": s.target,
+                        "snap_distance": s.distance,
+                        "mapped": psi,
+                        "geodesic_error": target.geodesic_distance(s.target, psi),
+                        "euclidean_error": norm(sub(s.target, psi)),
+                    })
+                })
+                .collect(),
+        ),
+    );
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    if args.compare {
+        obj.insert("comparison".into(), Value::Array(summaries.clone()));
+        let order = [MapMethod::Project, MapMethod::Harmonic, MapMethod::Eells];
+        let panels: Vec<RgbImage> = order
+            .iter()
+            .map(|m| {
+                let f = fits
+                    .iter()
+                    .find(|f| f.method == *m)
+                    .expect("all three fitted");
+                picture(f, m.title())
+            })
+            .collect();
+        files.push(("compare.png".into(), encode_png(&side_by_side(&panels))));
+    }
+    let report_text = serde_json::to_string_pretty(&report).expect("serialises") + "\n";
+    debug_assert!(report_text.contains(REPORT_TAG));
+    files.push(("map.obj".into(), map_obj(&grid, main, &target).into_bytes()));
+    files.push(("map.mtl".into(), MAP_MTL.as_bytes().to_vec()));
+    files.push(("texture.png".into(), encode_png(&texture)));
+    files.push(("render.png".into(), encode_png(&render_png)));
+    files.push(("report.json".into(), report_text.into_bytes()));
+    out.write(&files)
+}
+
+/// The target surface named by `--mesh`.
+fn read_target(path: &Path) -> Result<Target, CliError> {
+    if path.as_os_str() == "sphere" {
+        return Ok(Target::Sphere);
+    }
+    Err(CliError::new(
+        path.display(),
+        "triangle meshes are not supported yet (use --mesh sphere)",
+    ))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fit(
+    method: MapMethod,
+    grid: &Grid,
+    target: &Target,
+    manifold: &Arc<dyn Manifold>,
+    samples: &[Sample],
+    weight: f64,
+    options: SolverOptions,
+    spinner: &Spinner,
+) -> Result<Fitted, CliError> {
+    let start = Instant::now();
+    let problem = match method {
+        MapMethod::Project => Problem::new(grid.clone(), Euclidean::new(3)),
+        MapMethod::Eells => Problem::with_shared(grid.clone(), manifold.clone()),
+        MapMethod::Harmonic => {
+            Problem::with_shared(grid.clone(), manifold.clone()).energy(Energy::Harmonic)
+        }
+    };
+    let mut problem = problem
+        .weight(weight)
+        .samples(samples.iter().cloned())
+        .options(options);
+    if let Some(cb) = spinner.callback() {
+        problem = problem.on_progress(cb);
+    }
+    let spline = problem.fit()?;
+    let z = spline.grid_values().to_vec();
+    let nodes = z
+        .chunks(3)
+        .map(|c| target.project([c[0], c[1], c[2]]))
+        .collect();
+    let report = spline.report().clone();
+    let (solver, free_solver) = match method {
+        MapMethod::Project => (None, Some(report)),
+        _ => (Some(report), None),
+    };
+    Ok(Fitted {
+        method,
+        z,
+        nodes,
+        solver,
+        free_solver,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The numbers of one method: energies, marker errors, distortion, hull, solver.
+fn summary(
+    f: &Fitted,
+    grid: &Grid,
+    target: &Target,
+    manifold: &Arc<dyn Manifold>,
+    samples: &[Sample],
+    snaps: &[Snap],
+    weight: f64,
+) -> Result<Value, CliError> {
+    let flat: Vec<f64> = f.nodes.iter().flatten().copied().collect();
+    let energy = |e: Energy| -> Result<(f64, f64), CliError> {
+        Ok(Problem::with_shared(grid.clone(), manifold.clone())
+            .energy(e)
+            .weight(weight)
+            .samples(samples.iter().cloned())
+            .objective(&flat)?)
+    };
+    let (eells, misfit) = energy(Energy::Eells)?;
+    let (harmonic, _) = energy(Energy::Harmonic)?;
+    let (mut geo, mut euc) = (Vec::new(), Vec::new());
+    for s in snaps {
+        let psi = f.eval(grid, target, s.marker.uv);
+        geo.push(target.geodesic_distance(s.target, psi));
+        euc.push(norm(sub(s.target, psi)));
+    }
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let n = grid.shape()[0];
+    let cells = Cells::new(n, &f.nodes);
+    let uvs: Vec<[f64; 2]> = snaps.iter().map(|s| s.marker.uv).collect();
+    let hull_idx = convex_hull(&uvs);
+    let hull: Vec<[f64; 2]> = hull_idx.iter().map(|&i| uvs[i]).collect();
+    let hull_json = if hull.len() >= 3 {
+        let mapped = cells.mapped_hull_area(&hull);
+        let targets: Vec<[f64; 3]> = hull_idx.iter().map(|&i| snaps[i].target).collect();
+        let target_area = target_hull_area(target, &targets);
+        json!({
+            "marker_lines": hull_idx.iter().map(|&i| snaps[i].marker.line).collect::<Vec<_>>(),
+            "domain_area": polygon_area(&hull),
+            "mapped_area": mapped,
+            "target_area": target_area,
+            "hull_area_ratio": target_area.map(|t| mapped / t),
+        })
+    } else {
+        Value::Null
+    };
+    let solver = |r: &SolveReport| {
+        json!({
+            "iterations": r.iterations,
+            "free_iterations": r.free_iterations,
+            "coarse_iterations": r.coarse_iterations,
+            "converged": r.converged,
+            "stop": r.stop.as_str(),
+            "gradient_norm": r.gradient_norm,
+            "objective": r.objective,
+        })
+    };
+    Ok(json!({
+        "method": f.method.name(),
+        "energies": { "eells": eells, "harmonic": harmonic, "misfit": misfit },
+        "marker_errors": {
+            "max_geodesic": max(&geo), "rms_geodesic": rms(&geo),
+            "max_euclidean": max(&euc), "rms_euclidean": rms(&euc),
+            "max_snap_distance": snaps.iter().map(|s| s.distance).fold(0.0, f64::max),
+        },
+        "distortion": cells.report(&hull),
+        "hull": hull_json,
+        "solver": f.solver.as_ref().map(solver),
+        "r3_solver": f.free_solver.as_ref().map(solver),
+        "seconds": f.seconds,
+    }))
+}
+
+/// Centre and radius of a sphere around the surface.
+fn scene_sphere(target: &Target) -> ([f64; 3], f64) {
+    let (lo, hi) = target.bounding_box();
+    let centre = scale(add(lo, hi), 0.5);
+    let radius = target
+        .draw_mesh()
+        .vertices
+        .iter()
+        .map(|v| norm(sub(*v, centre)))
+        .fold(0.0, f64::max);
+    (centre, radius)
+}
+
+/// Default view: from the side of the mean surface normal at the markers (for the sphere,
+/// the mean marker direction), or along +z if that mean vanishes.
+fn auto_view(target: &Target, snaps: &[Snap], _centre: [f64; 3]) -> [f64; 3] {
+    let mut n = [0.0; 3];
+    for s in snaps {
+        n = add(n, target.project_with_normal(s.target).1);
+    }
+    normalize_or(n, [0.0, 0.0, 1.0])
+}
+
+const MAP_MTL: &str =
+    "# eells map-surface\nnewmtl map\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd texture.png\n";
+
+/// The mapped grid as an OBJ mesh: one vertex, texture coordinate (u, v) and normal per grid
+/// node, two triangles per cell.
+fn map_obj(grid: &Grid, f: &Fitted, target: &Target) -> String {
+    use std::fmt::Write;
+    let n = grid.shape()[0];
+    let mut s = String::from(
+        "# eells map-surface: the unit square mapped onto the surface\nmtllib map.mtl\n",
+    );
+    let _ = writeln!(s, "# method {}, {n} x {n} grid nodes", f.method.name());
+    for p in &f.nodes {
+        let _ = writeln!(s, "v {} {} {}", p[0], p[1], p[2]);
+    }
+    for k in 0..n * n {
+        let x = grid.node(k);
+        let _ = writeln!(s, "vt {} {}", x[0], x[1]);
+    }
+    for p in &f.nodes {
+        let nrm = target.project_with_normal(*p).1;
+        let _ = writeln!(s, "vn {} {} {}", nrm[0], nrm[1], nrm[2]);
+    }
+    s += "usemtl map\n";
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let a = i + n * j + 1;
+            let (b, c, d) = (a + 1, a + n, a + n + 1);
+            let _ = writeln!(s, "f {a}/{a}/{a} {b}/{b}/{b} {d}/{d}/{d}");
+            let _ = writeln!(s, "f {a}/{a}/{a} {d}/{d}/{d} {c}/{c}/{c}");
+        }
+    }
+    s
+}
+
+/// A 512-pixel checkerboard of 8 × 8 squares tinted by (u, v): red grows to the right, green
+/// upwards, so that orientation and distortion are both visible.
+pub fn checkerboard(size: u32) -> RgbImage {
+    RgbImage::from_fn(size, size, |x, y| {
+        let u = (f64::from(x) + 0.5) / f64::from(size);
+        let v = 1.0 - (f64::from(y) + 0.5) / f64::from(size);
+        let dark = ((u * 8.0) as u32 + (v * 8.0) as u32) % 2 == 1;
+        let k = if dark { 0.55 } else { 1.0 };
+        let c = [0.25 + 0.75 * u, 0.25 + 0.75 * v, 0.55];
+        Rgb(c.map(|c| (c * k * 255.0).round() as u8))
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn render_map(
+    target: &Target,
+    draw: &crate::surface_target::DrawMesh,
+    grid: &Grid,
+    f: &Fitted,
+    snaps: &[Snap],
+    texture: &RgbImage,
+    camera: &Camera,
+    radius: f64,
+    size: u32,
+    title: &str,
+) -> RgbImage {
+    let mut r = Raster::new(size, [1.0, 1.0, 1.0]);
+    let grey = Paint::Flat([0.72, 0.72, 0.72]);
+    for t in &draw.triangles {
+        let v = t.map(|i| Vertex {
+            position: draw.vertices[i as usize],
+            normal: draw.normals[i as usize],
+            uv: [0.0, 0.0],
+        });
+        r.triangle(camera, &v, grey, 0.0);
+    }
+    // the map, subdivided so that its chords stay close to the surface
+    let n = grid.shape()[0];
+    let k = DRAW_CELLS.div_ceil(n - 1).max(1);
+    let m = (n - 1) * k + 1;
+    let mut verts = Vec::with_capacity(m * m);
+    for j in 0..m {
+        for i in 0..m {
+            let uv = [i as f64 / (m - 1) as f64, j as f64 / (m - 1) as f64];
+            let p = f.eval(grid, target, uv);
+            let (_, nrm) = target.project_with_normal(p);
+            verts.push(Vertex {
+                position: p,
+                normal: nrm,
+                uv,
+            });
+        }
+    }
+    let bias = 4e-3 * radius;
+    for j in 0..m - 1 {
+        for i in 0..m - 1 {
+            let a = i + m * j;
+            let (b, c, d) = (a + 1, a + m, a + m + 1);
+            r.triangle(
+                camera,
+                &[verts[a], verts[b], verts[d]],
+                Paint::Texture(texture),
+                bias,
+            );
+            r.triangle(
+                camera,
+                &[verts[a], verts[d], verts[c]],
+                Paint::Texture(texture),
+                bias,
+            );
+        }
+    }
+    let tol = 2e-2 * radius;
+    let dots: Vec<[Option<Pixel>; 2]> = snaps
+        .iter()
+        .map(|s| {
+            let psi = f.eval(grid, target, s.marker.uv);
+            [
+                r.visible(camera, s.target, tol),
+                r.visible(camera, psi, tol),
+            ]
+        })
+        .collect();
+    let mut img = r.into_image();
+    let px = f64::from(size) / 800.0;
+    for [given, mapped] in dots {
+        if let Some(c) = given {
+            plot::disc(&mut img, c, 6.5 * px, Rgb([20, 20, 20]));
+            plot::disc(&mut img, c, 5.0 * px, Rgb([40, 200, 40]));
+        }
+        if let Some(c) = mapped {
+            plot::disc(&mut img, c, 2.8 * px, Rgb([230, 30, 30]));
+        }
+    }
+    let scale = (size / 400).max(1);
+    draw_text_halo(
+        &mut img,
+        8,
+        8,
+        title,
+        scale,
+        Rgb([0, 0, 0]),
+        Rgb([255, 255, 255]),
+    );
+    img
+}
+
+/// A point in picture coordinates.
+type Pixel = (f64, f64);
+
+/// Pictures of equal height side by side.
+fn side_by_side(panels: &[RgbImage]) -> RgbImage {
+    let w: u32 = panels.iter().map(|p| p.width()).sum();
+    let h = panels.iter().map(|p| p.height()).max().unwrap_or(1);
+    let mut out = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    let mut x0 = 0;
+    for p in panels {
+        image::imageops::replace(&mut out, p, i64::from(x0), 0);
+        x0 += p.width();
+    }
+    out
+}

@@ -1,0 +1,155 @@
+//! Marker files of `eells map-surface`: one marker per line, `u,v,x,y,z[,name]` — a point
+//! (u, v) of the unit square and its target (x, y, z) on the surface, optionally a name
+//! (any text without commas, e.g. `nose_tip`).
+//!
+//! The first line may be the header `u,v,x,y,z` or `u,v,x,y,z,name` (case-insensitive); a
+//! first line whose first field is not a number is taken as a header and must be exactly
+//! that. Blank lines and lines starting with `#` are ignored. Every problem is reported as
+//! `FILE:LINE: message`.
+
+use std::path::Path;
+
+use super::CliError;
+
+/// One marker: a point of [0, 1]² and its target in R³ (not yet snapped to the surface).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Line of the file it came from (1-based).
+    pub line: usize,
+    /// Domain point (u, v) ∈ [0, 1]².
+    pub uv: [f64; 2],
+    /// Target, as given.
+    pub target: [f64; 3],
+    /// Optional name (empty if none).
+    pub name: String,
+}
+
+const COLUMNS: [&str; 5] = ["u", "v", "x", "y", "z"];
+
+/// Read and check a marker file: at least one marker, (u, v) inside [0, 1]², finite numbers,
+/// no two markers at the same (u, v).
+pub fn read_markers(path: &Path) -> Result<Vec<Marker>, CliError> {
+    let name = path.display().to_string();
+    let bytes =
+        std::fs::read(path).map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| CliError::new(&name, "not a text file (invalid UTF-8)"))?;
+    parse_markers(&text, &name)
+}
+
+/// Parse the text of a marker file named `name` (used in messages).
+pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
+    let mut markers: Vec<Marker> = Vec::new();
+    let mut first = true;
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let l = raw.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let at = format!("{name}:{line}");
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        if first {
+            first = false;
+            if fields[0].parse::<f64>().is_err() {
+                let header: Vec<String> = fields.iter().map(|f| f.to_ascii_lowercase()).collect();
+                let ok = header.len() >= 5
+                    && header.len() <= 6
+                    && header[..5].iter().zip(COLUMNS).all(|(h, c)| h == c)
+                    && (header.len() == 5 || header[5] == "name");
+                if !ok {
+                    return Err(CliError::new(
+                        at,
+                        format!("expected the header u,v,x,y,z (or u,v,x,y,z,name) or a marker u,v,x,y,z, got {l:?}"),
+                    ));
+                }
+                continue;
+            }
+        }
+        if fields.len() != 5 && fields.len() != 6 {
+            return Err(CliError::new(
+                at,
+                format!(
+                    "expected 5 values u,v,x,y,z (and optionally a name), got {}",
+                    fields.len()
+                ),
+            ));
+        }
+        let mut v = [0.0; 5];
+        for (k, col) in COLUMNS.iter().enumerate() {
+            let x: f64 = fields[k]
+                .parse()
+                .map_err(|_| CliError::new(&at, format!("{col}: not a number: {:?}", fields[k])))?;
+            if !x.is_finite() {
+                return Err(CliError::new(
+                    &at,
+                    format!("{col}: not a finite number: {x}"),
+                ));
+            }
+            v[k] = x;
+        }
+        for (k, col) in ["u", "v"].iter().enumerate() {
+            if !(0.0..=1.0).contains(&v[k]) {
+                return Err(CliError::new(
+                    &at,
+                    format!("{col} = {} is outside [0, 1]", v[k]),
+                ));
+            }
+        }
+        let uv = [v[0], v[1]];
+        if let Some(m) = markers.iter().find(|m| m.uv == uv) {
+            return Err(CliError::new(
+                &at,
+                format!(
+                    "(u, v) = ({}, {}) repeats the marker of line {}",
+                    uv[0], uv[1], m.line
+                ),
+            ));
+        }
+        markers.push(Marker {
+            line,
+            uv,
+            target: [v[2], v[3], v[4]],
+            name: fields.get(5).map(|s| s.to_string()).unwrap_or_default(),
+        });
+    }
+    if markers.is_empty() {
+        return Err(CliError::new(name, "no markers (expected lines u,v,x,y,z)"));
+    }
+    Ok(markers)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_is_optional_and_names_are_kept() {
+        let a = parse_markers("u,v,x,y,z\n0.1,0.2,1,0,0\n", "m").unwrap();
+        let b = parse_markers("# c\n\n0.1,0.2,1,0,0\n", "m").unwrap();
+        assert_eq!(a[0].uv, b[0].uv);
+        assert_eq!(b[0].line, 3);
+        let c = parse_markers("U,V,X,Y,Z,name\n0.5,0.5,0,0,1,nose\n", "m").unwrap();
+        assert_eq!(c[0].name, "nose");
+    }
+
+    #[test]
+    fn errors_name_file_and_line() {
+        let e = |t: &str| parse_markers(t, "m.csv").unwrap_err().to_string();
+        assert_eq!(
+            e("u,v,x,y,z\n0.1,0.2,1,0\n"),
+            "m.csv:2: expected 5 values u,v,x,y,z (and optionally a name), got 4"
+        );
+        assert_eq!(e("1.5,0.2,1,0,0\n"), "m.csv:1: u = 1.5 is outside [0, 1]");
+        assert_eq!(
+            e("0.5,0.2,NaN,0,0\n"),
+            "m.csv:1: x: not a finite number: NaN"
+        );
+        assert!(e("a,b,c\n").starts_with("m.csv:1: expected the header"));
+        assert_eq!(
+            e("\n# only\n"),
+            "m.csv: no markers (expected lines u,v,x,y,z)"
+        );
+        assert!(e("0.5,0.5,1,0,0\n0.5,0.5,0,1,0\n").contains("repeats the marker of line 1"));
+    }
+}

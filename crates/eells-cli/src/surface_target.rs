@@ -1,0 +1,186 @@
+//! The target surface of `eells map-surface`: the analytic unit sphere S² or a triangle mesh,
+//! behind the few operations the command needs besides the solver's [`Manifold`] trait —
+//! snapping a marker, the unit normal, the geodesic distance, and triangles to draw.
+
+use std::sync::Arc;
+
+use eells::manifold::{Manifold, Sphere};
+
+/// The surface N ⊂ R³ a square is mapped onto.
+#[derive(Debug, Clone)]
+pub enum Target {
+    /// The unit sphere (`--mesh sphere`), exact.
+    Sphere,
+}
+
+/// A point snapped onto the surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Snapped {
+    /// The closest point of the surface.
+    pub position: [f64; 3],
+    /// Its distance from the given point.
+    pub distance: f64,
+}
+
+/// Triangles to draw the surface with, and a unit normal per vertex.
+pub struct DrawMesh {
+    pub vertices: Vec<[f64; 3]>,
+    pub normals: Vec<[f64; 3]>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Target {
+    /// The manifold for the solver.
+    pub fn manifold(&self) -> Arc<dyn Manifold> {
+        match self {
+            Target::Sphere => Arc::new(Sphere::new(2)),
+        }
+    }
+
+    /// Short description for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            Target::Sphere => "unit sphere S^2 (analytic)".into(),
+        }
+    }
+
+    /// Snap a marker target onto the surface; `None` where the closest point is not defined
+    /// (the centre of the sphere).
+    pub fn snap(&self, p: [f64; 3]) -> Option<Snapped> {
+        match self {
+            Target::Sphere => {
+                let r = norm(p);
+                (r > 1e-9).then(|| Snapped {
+                    position: scale(p, 1.0 / r),
+                    distance: (r - 1.0).abs(),
+                })
+            }
+        }
+    }
+
+    /// Closest point of the surface to any point of R³ (total: the solver's projection π).
+    pub fn project(&self, p: [f64; 3]) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        self.manifold_ref(|m| m.project(&p, &mut out));
+        out
+    }
+
+    /// Closest point and the unit normal there (outward for closed surfaces).
+    pub fn project_with_normal(&self, p: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        match self {
+            Target::Sphere => {
+                let q = self.project(p);
+                (q, q)
+            }
+        }
+    }
+
+    /// Geodesic distance between two points of the surface.
+    pub fn geodesic_distance(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
+        match self {
+            Target::Sphere => {
+                // atan2 form: accurate for tiny and for near-antipodal angles
+                let c = cross(a, b);
+                norm(c).atan2(dot(a, b))
+            }
+        }
+    }
+
+    /// Axis-aligned bounding box (min, max).
+    pub fn bounding_box(&self) -> ([f64; 3], [f64; 3]) {
+        match self {
+            Target::Sphere => ([-1.0; 3], [1.0; 3]),
+        }
+    }
+
+    /// The default "up" direction of pictures: +z for the sphere, +y for meshes (the usual
+    /// OBJ convention, true for the bunny and the head scans).
+    pub fn default_up(&self) -> [f64; 3] {
+        match self {
+            Target::Sphere => [0.0, 0.0, 1.0],
+        }
+    }
+
+    /// Triangles for drawing the surface.
+    pub fn draw_mesh(&self) -> DrawMesh {
+        match self {
+            Target::Sphere => uv_sphere(96, 48),
+        }
+    }
+
+    fn manifold_ref<R>(&self, f: impl FnOnce(&dyn Manifold) -> R) -> R {
+        match self {
+            Target::Sphere => f(&Sphere::new(2)),
+        }
+    }
+}
+
+/// A latitude–longitude triangulation of the unit sphere (`slices` around, `stacks` from pole
+/// to pole), normals equal to the positions.
+fn uv_sphere(slices: u32, stacks: u32) -> DrawMesh {
+    let mut vertices = Vec::new();
+    for j in 0..=stacks {
+        let theta = std::f64::consts::PI * f64::from(j) / f64::from(stacks);
+        for i in 0..=slices {
+            let phi = 2.0 * std::f64::consts::PI * f64::from(i) / f64::from(slices);
+            vertices.push([
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ]);
+        }
+    }
+    let row = slices + 1;
+    let mut triangles = Vec::new();
+    for j in 0..stacks {
+        for i in 0..slices {
+            let a = j * row + i;
+            let (b, c, d) = (a + 1, a + row, a + row + 1);
+            triangles.push([a, c, b]);
+            triangles.push([b, c, d]);
+        }
+    }
+    DrawMesh {
+        normals: vertices.clone(),
+        vertices,
+        triangles,
+    }
+}
+
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+pub fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+/// `a / |a|`, or `fallback` for a (near-)zero vector.
+pub fn normalize_or(a: [f64; 3], fallback: [f64; 3]) -> [f64; 3] {
+    let n = norm(a);
+    if n > 1e-300 && n.is_finite() {
+        scale(a, 1.0 / n)
+    } else {
+        fallback
+    }
+}
