@@ -24,8 +24,9 @@
 //! between neighbouring hull markers is a height field over their triangle. The report's
 //! `hull_area_ratio` = area(Ψ(H)) / area(T): 1 when the image of the hull fills the target
 //! hull, below 1 for a contracted image (the harmonic map of the paper's Fig. 4c). If the
-//! projected triangulation folds over (sub-triangles of both orientations), T is not a
-//! meaningful region and the ratio is reported as null.
+//! projected triangulation folds over (more than 2 % of its area in sub-triangles oriented
+//! against the surface normal), T is not a meaningful region and the ratio is reported as
+//! null.
 
 use serde_json::{json, Value};
 
@@ -33,6 +34,9 @@ use crate::surface_target::{cross, dot, norm, scale, sub, Target};
 
 /// A degenerate cell: σ₂ below this fraction of σ₁.
 const DEGENERATE: f64 = 1e-12;
+/// The target hull counts as folded if more than this fraction of its area has the wrong
+/// orientation.
+const FOLDED: f64 = 0.02;
 /// Subdivisions per edge of a target hull triangle (relative area error on the unit sphere's
 /// octant triangle: 3.7e-4, see the tests).
 const HULL_SUBDIVISIONS: usize = 48;
@@ -328,7 +332,10 @@ fn target_hull_area_with(target: &Target, targets: &[[f64; 3]], s: usize) -> Opt
         }
     }
     let total: f64 = positive + negative;
-    let folded = positive.min(negative) > 1e-3 * total;
+    // closest points on a polyhedron flip a few small sub-triangles in concave creases
+    // (0.4 % of the area on the bunny's flank); a fan triangle cutting through the body
+    // flips a large part
+    let folded = positive.min(negative) > FOLDED * total;
     (!folded && total > 0.0).then_some(total)
 }
 

@@ -4,13 +4,15 @@
 
 use std::sync::Arc;
 
-use eells::manifold::{Manifold, Sphere};
+use eells::manifold::{Manifold, MeshSurface, Sphere};
 
 /// The surface N ⊂ R³ a square is mapped onto.
 #[derive(Debug, Clone)]
 pub enum Target {
     /// The unit sphere (`--mesh sphere`), exact.
     Sphere,
+    /// A triangle mesh read from a file (its name kept for reports).
+    Mesh(Arc<MeshSurface>, String),
 }
 
 /// A point snapped onto the surface.
@@ -34,6 +36,7 @@ impl Target {
     pub fn manifold(&self) -> Arc<dyn Manifold> {
         match self {
             Target::Sphere => Arc::new(Sphere::new(2)),
+            Target::Mesh(m, _) => m.clone(),
         }
     }
 
@@ -41,6 +44,7 @@ impl Target {
     pub fn describe(&self) -> String {
         match self {
             Target::Sphere => "unit sphere S^2 (analytic)".into(),
+            Target::Mesh(m, name) => format!("{name}: {}", m.name()),
         }
     }
 
@@ -53,6 +57,13 @@ impl Target {
                 (r > 1e-9).then(|| Snapped {
                     position: scale(p, 1.0 / r),
                     distance: (r - 1.0).abs(),
+                })
+            }
+            Target::Mesh(m, _) => {
+                let q = m.closest_point(p).position;
+                Some(Snapped {
+                    position: q,
+                    distance: norm(sub(p, q)),
                 })
             }
         }
@@ -72,6 +83,10 @@ impl Target {
                 let q = self.project(p);
                 (q, q)
             }
+            Target::Mesh(m, _) => {
+                let s = m.closest_point(p);
+                (s.position, s.normal)
+            }
         }
     }
 
@@ -83,6 +98,7 @@ impl Target {
                 let c = cross(a, b);
                 norm(c).atan2(dot(a, b))
             }
+            Target::Mesh(m, _) => m.geodesic_distance(a, b),
         }
     }
 
@@ -90,6 +106,7 @@ impl Target {
     pub fn bounding_box(&self) -> ([f64; 3], [f64; 3]) {
         match self {
             Target::Sphere => ([-1.0; 3], [1.0; 3]),
+            Target::Mesh(m, _) => m.mesh().bounding_box(),
         }
     }
 
@@ -98,6 +115,7 @@ impl Target {
     pub fn default_up(&self) -> [f64; 3] {
         match self {
             Target::Sphere => [0.0, 0.0, 1.0],
+            Target::Mesh(..) => [0.0, 1.0, 0.0],
         }
     }
 
@@ -105,12 +123,18 @@ impl Target {
     pub fn draw_mesh(&self) -> DrawMesh {
         match self {
             Target::Sphere => uv_sphere(96, 48),
+            Target::Mesh(m, _) => DrawMesh {
+                vertices: m.mesh().vertices().to_vec(),
+                normals: m.mesh().vertex_normals().to_vec(),
+                triangles: m.mesh().triangles().to_vec(),
+            },
         }
     }
 
     fn manifold_ref<R>(&self, f: impl FnOnce(&dyn Manifold) -> R) -> R {
         match self {
             Target::Sphere => f(&Sphere::new(2)),
+            Target::Mesh(m, _) => f(m.as_ref()),
         }
     }
 }

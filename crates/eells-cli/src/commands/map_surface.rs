@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use eells::manifold::{Euclidean, Manifold};
+use eells::manifold::{Euclidean, Manifold, MeshSurface};
 use eells::{Energy, Grid, Problem, Sample, SolveReport, SolverOptions};
 use image::{Rgb, RgbImage};
 use serde_json::{json, Value};
@@ -360,10 +360,10 @@ fn read_target(path: &Path) -> Result<Target, CliError> {
     if path.as_os_str() == "sphere" {
         return Ok(Target::Sphere);
     }
-    Err(CliError::new(
-        path.display(),
-        "triangle meshes are not supported yet (use --mesh sphere)",
-    ))
+    let mesh = eells::TriangleMesh::read(path).map_err(|e| CliError::new("--mesh", e))?;
+    let surface = MeshSurface::new(mesh)
+        .map_err(|e| CliError::new("--mesh", format!("{}: {e}", path.display())))?;
+    Ok(Target::Mesh(Arc::new(surface), path.display().to_string()))
 }
 
 #[allow(clippy::too_many_arguments)]
