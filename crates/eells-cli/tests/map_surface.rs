@@ -358,3 +358,118 @@ fn bad_flags_are_named() {
         "error: --weight: invalid value \"-1\": must be a positive finite number"
     );
 }
+
+/// A 9 × 9-vertex triangulated square [-2, 2]² in the plane z = 0, as OBJ text.
+fn plane_obj() -> String {
+    let mut s = String::new();
+    for j in 0..9 {
+        for i in 0..9 {
+            s += &format!("v {} {} 0\n", -2.0 + 0.5 * i as f64, -2.0 + 0.5 * j as f64);
+        }
+    }
+    for j in 0..8 {
+        for i in 0..8 {
+            let a = 1 + i + 9 * j;
+            s += &format!(
+                "f {} {} {}\nf {} {} {}\n",
+                a,
+                a + 1,
+                a + 10,
+                a,
+                a + 10,
+                a + 9
+            );
+        }
+    }
+    s
+}
+
+fn obj_vertices(path: &Path) -> Vec<[f64; 3]> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .map(|l| {
+            let v: Vec<f64> = l[2..]
+                .split_whitespace()
+                .map(|x| x.parse().unwrap())
+                .collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}
+
+#[test]
+fn on_a_plane_mesh_the_eells_map_is_the_thin_plate_spline() {
+    // In a plane the Eells energy is the thin-plate energy and the projection is the identity
+    // on the plane, so `eells` (Newton on the mesh manifold: closest points, tangent planes and
+    // geodesics of the mesh) and `project` (the linear R³ spline) must agree — an independent
+    // check of the mesh path end to end.
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("plane.obj");
+    std::fs::write(&mesh, plane_obj()).unwrap();
+    let markers = dir.path().join("m.csv");
+    // the last target lies 0.2 above the plane: snapped to (0.05, 0, 0)
+    std::fs::write(
+        &markers,
+        "0.2,0.2,-0.3,-0.3,0\n0.8,0.2,0.3,-0.3,0\n0.2,0.8,-0.3,0.3,0\n0.8,0.8,0.3,0.35,0\n0.5,0.5,0.05,0,0.2\n",
+    )
+    .unwrap();
+    let run = |method: &str| {
+        let out = dir.path().join(method);
+        run_ok(&[
+            "--mesh",
+            mesh.to_str().unwrap(),
+            "--markers",
+            markers.to_str().unwrap(),
+            "--grid",
+            "9",
+            "--method",
+            method,
+            "--size",
+            "64",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        out
+    };
+    let (a, b) = (run("eells"), run("project"));
+    let (va, vb) = (
+        obj_vertices(&a.join("map.obj")),
+        obj_vertices(&b.join("map.obj")),
+    );
+    assert_eq!(va.len(), 81);
+    let diff = va
+        .iter()
+        .zip(&vb)
+        .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0, f64::max);
+    // both solve the same quadratic problem, Newton to a relative step of 1e-10
+    assert!(diff < 1e-7, "eells and project differ by {diff}");
+    assert!(va.iter().all(|p| p[2].abs() < 1e-12));
+    let r = report(&a);
+    assert!(r["solver"]["converged"].as_bool().unwrap());
+    assert!((num(&r, "marker_errors.max_snap_distance") - 0.2).abs() < 1e-12);
+    let snapped = &r["markers"][4]["snapped"];
+    assert!((snapped[0].as_f64().unwrap() - 0.05).abs() < 1e-12 && snapped[2] == 0.0);
+    // the plane is flat: the target hull is the flat polygon, its image nearly fills it
+    let ratio = num(&r, "hull.hull_area_ratio");
+    assert!((ratio - 1.0).abs() < 0.05, "{ratio}");
+}
+
+#[test]
+fn a_broken_mesh_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("broken.obj");
+    std::fs::write(&mesh, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n").unwrap();
+    let e = fails(None, &["--mesh", mesh.to_str().unwrap()]);
+    assert!(
+        e.starts_with(&format!("error: --mesh: {}: ", mesh.display()))
+            && e.contains("out of range"),
+        "{e}"
+    );
+    let e = fails(None, &["--mesh", "/nonexistent/m.obj"]);
+    assert!(e.starts_with("error: --mesh: /nonexistent/m.obj: "), "{e}");
+    let e = fails(None, &["--mesh", "surface.stl"]);
+    assert!(e.contains("unknown mesh format"), "{e}");
+}

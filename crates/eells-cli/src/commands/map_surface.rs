@@ -639,7 +639,7 @@ fn render_map(
             plot::disc(&mut img, c, 2.8 * px, Rgb([230, 30, 30]));
         }
     }
-    let scale = (size / 400).max(1);
+    let scale = (size / 300).max(1);
     draw_text_halo(
         &mut img,
         8,
