@@ -62,6 +62,7 @@ impl MapMethod {
             MapMethod::Project => "project",
         }
     }
+    /// "(b) name" etc.: the panel letter of Fig. 4, a space, then the name.
     fn title(self) -> &'static str {
         match self {
             MapMethod::Eells => "(d) Eells",
@@ -286,7 +287,7 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
         )
     };
     let main = &fits[0];
-    let render_png = picture(main, main.method.title());
+    let render_png = picture(main, &main.method.title()[4..]);
 
     let summaries: Vec<Value> = fits
         .iter()
