@@ -16,8 +16,9 @@
 //!
 //! The markers' hull: H is the convex hull of the markers' (u, v). Its image area is
 //! area(Ψ(H)) = Σ_cells σ₁σ₂ · |cell ∩ H| (cells clipped exactly against H). The target hull T
-//! is H's fan triangulation from its first vertex (lowest u, then lowest v) with every vertex
-//! replaced by its marker's snapped target; each flat target triangle is subdivided 24 × 24
+//! is a fan triangulation of H — from the interior marker nearest to the mean of H's vertices
+//! if there is one (triangles apex, hₖ, hₖ₊₁ all around), else from H's first vertex (lowest
+//! u, then lowest v) — with every vertex replaced by its marker's snapped target; each flat target triangle is subdivided 24 × 24
 //! times and every sub-vertex projected onto N. On the sphere this is exactly the spherical
 //! polygon with geodesic edges (closest-point projection onto S² is central projection, which
 //! maps chords to great-circle arcs); on a mesh it is a good approximation where the surface
@@ -291,17 +292,35 @@ pub fn clip_convex(mut poly: Vec<[f64; 2]>, clip: &[[f64; 2]]) -> Vec<[f64; 2]> 
 
 /// Area of the target hull T (module docs) spanned by `targets` (points on N, in hull order);
 /// `None` if the projected triangulation folds over.
-pub fn target_hull_area(target: &Target, targets: &[[f64; 3]]) -> Option<f64> {
-    target_hull_area_with(target, targets, HULL_SUBDIVISIONS)
+/// `apex`: the target of an interior marker to fan from (see the module docs), if any.
+pub fn target_hull_area(
+    target: &Target,
+    targets: &[[f64; 3]],
+    apex: Option<[f64; 3]>,
+) -> Option<f64> {
+    target_hull_area_with(target, targets, apex, HULL_SUBDIVISIONS)
 }
 
-fn target_hull_area_with(target: &Target, targets: &[[f64; 3]], s: usize) -> Option<f64> {
+fn target_hull_area_with(
+    target: &Target,
+    targets: &[[f64; 3]],
+    apex: Option<[f64; 3]>,
+    s: usize,
+) -> Option<f64> {
     if targets.len() < 3 {
         return None;
     }
+    let n = targets.len();
+    let fan: Vec<[[f64; 3]; 3]> = match apex {
+        Some(o) => (0..n)
+            .map(|k| [o, targets[k], targets[(k + 1) % n]])
+            .collect(),
+        None => (1..n - 1)
+            .map(|k| [targets[0], targets[k], targets[k + 1]])
+            .collect(),
+    };
     let (mut positive, mut negative) = (0.0, 0.0);
-    for k in 1..targets.len() - 1 {
-        let (a, b, c) = (targets[0], targets[k], targets[k + 1]);
+    for [a, b, c] in fan {
         let point = |i: usize, j: usize| {
             let (x, y) = (i as f64 / s as f64, j as f64 / s as f64);
             let p = add3(a, add3(scale(sub(b, a), x), scale(sub(c, a), y)));
@@ -407,7 +426,7 @@ mod tests {
         // the octant triangle: area 4π/8 = π/2 (Girard: three right angles, excess π/2)
         let t = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         let rel = |s: usize| {
-            let a = target_hull_area_with(&Target::Sphere, &t, s).unwrap();
+            let a = target_hull_area_with(&Target::Sphere, &t, None, s).unwrap();
             (std::f64::consts::FRAC_PI_2 - a) / std::f64::consts::FRAC_PI_2
         };
         // inscribed (chordal) sub-triangles underestimate the area by O(h²): the error must be

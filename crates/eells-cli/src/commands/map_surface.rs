@@ -450,7 +450,16 @@ fn summary(
     let hull_json = if hull.len() >= 3 {
         let mapped = cells.mapped_hull_area(&hull);
         let targets: Vec<[f64; 3]> = hull_idx.iter().map(|&i| snaps[i].target).collect();
-        let target_area = target_hull_area(target, &targets);
+        let mean = hull
+            .iter()
+            .fold([0.0, 0.0], |m, p| [m[0] + p[0], m[1] + p[1]]);
+        let mean = [mean[0] / hull.len() as f64, mean[1] / hull.len() as f64];
+        let d2 = |p: [f64; 2]| (p[0] - mean[0]).powi(2) + (p[1] - mean[1]).powi(2);
+        let apex = (0..snaps.len())
+            .filter(|i| !hull_idx.contains(i))
+            .min_by(|&a, &b| d2(uvs[a]).total_cmp(&d2(uvs[b])))
+            .map(|i| snaps[i].target);
+        let target_area = target_hull_area(target, &targets, apex);
         json!({
             "marker_lines": hull_idx.iter().map(|&i| snaps[i].marker.line).collect::<Vec<_>>(),
             "domain_area": polygon_area(&hull),
