@@ -473,3 +473,41 @@ fn a_broken_mesh_is_refused() {
     let e = fails(None, &["--mesh", "surface.stl"]);
     assert!(e.contains("unknown mesh format"), "{e}");
 }
+
+#[test]
+fn on_the_bunny_each_method_minimises_its_own_energy() {
+    // Fig. 1's markers on the real 10 000-triangle bunny, a coarse 11 × 11 grid
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run_ok(&[
+        "--mesh",
+        &repo("examples/data/bunny_5k.obj"),
+        "--markers",
+        &repo("examples/data/bunny_markers.csv"),
+        "--grid",
+        "11",
+        "--compare",
+        "--size",
+        "64",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let r = report(&out);
+    let obj = std::fs::read_to_string(out.join("map.obj")).unwrap();
+    assert_eq!(obj.lines().filter(|l| l.starts_with("f ")).count(), 200);
+    let energy = |m: &str, e: &str| num(method(&r, m), &format!("energies.{e}"));
+    assert!(energy("eells", "eells") < energy("project", "eells"));
+    assert!(energy("eells", "eells") < energy("harmonic", "eells"));
+    assert!(energy("harmonic", "harmonic") < energy("eells", "harmonic"));
+    // the bunny is 0.16 m long; at C = 1e4 the markers are met to 0.1 mm (measured 9e-5 m
+    // on 21 × 21); 1 mm leaves room for the coarse grid
+    for m in ["eells", "harmonic", "project"] {
+        let e = num(method(&r, m), "marker_errors.max_geodesic");
+        assert!(e < 1e-3, "{m}: {e}");
+    }
+    // the marker targets were picked among the mesh's vertices: snapped by (almost) nothing
+    assert!(num(&r, "marker_errors.max_snap_distance") < 1e-5);
+    // contraction of the harmonic map (0.31 vs 0.92 on 21 × 21)
+    assert!(num(method(&r, "harmonic"), "hull.hull_area_ratio") < 0.6);
+    assert!(num(method(&r, "eells"), "hull.hull_area_ratio") > 0.8);
+}
