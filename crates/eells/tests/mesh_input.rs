@@ -455,3 +455,86 @@ fn the_real_meshes_load_with_their_documented_sizes_and_topology() {
         assert!(p.position.iter().all(|c| c.is_finite()));
     }
 }
+
+mod never_panics {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Replace a few bytes of a valid file (the fuzz engineer's harness goes further).
+    fn mutate(mut bytes: Vec<u8>, edits: &[(usize, u8)]) -> Vec<u8> {
+        for &(at, b) in edits {
+            if !bytes.is_empty() {
+                let i = at % bytes.len();
+                bytes[i] = b;
+            }
+        }
+        bytes
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+        #[test]
+        fn parsers_return_errors_instead_of_panicking(
+            raw in proptest::collection::vec(any::<u8>(), 0..300),
+            edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 0..6),
+        ) {
+            let _ = TriangleMesh::parse_obj(&String::from_utf8_lossy(&raw));
+            let _ = TriangleMesh::parse_ply(&raw);
+            let mut ply = b"ply\nformat binary_little_endian 1.0\n".to_vec();
+            ply.extend(&raw);
+            let _ = TriangleMesh::parse_ply(&ply);
+            for binary in [false, true] {
+                if let Ok(m) = TriangleMesh::parse_ply(&mutate(tetra_ply(binary), &edits)) {
+                    let s = MeshSurface::new(m).unwrap();
+                    let p = s.closest_point([0.3, 0.2, 0.1]);
+                    prop_assert!(p.position.iter().all(|c| c.is_finite()));
+                }
+            }
+            if let Ok(m) = TriangleMesh::parse_obj(&String::from_utf8_lossy(
+                &mutate(TETRA_OBJ.as_bytes().to_vec(), &edits),
+            )) {
+                let s = MeshSurface::new(m).unwrap();
+                let a = s.closest_point([0.3, 0.2, 0.1]).position;
+                let b = s.closest_point([-1.0, 2.0, 0.5]).position;
+                prop_assert!(s.geodesic_distance(a, b).is_finite());
+            }
+        }
+    }
+}
+
+#[test]
+fn user_values_are_snapped_within_the_tolerance_and_rejected_beyond() {
+    // bounding-box diagonal √3 of the tetrahedron; allowed distance 1e-4 · √3
+    let s = MeshSurface::new(TriangleMesh::parse_obj(TETRA_OBJ).unwrap()).unwrap();
+    let mut out = [0.0; 3];
+    s.from_natural(&[0.2, 0.2, -1e-5], &mut out).unwrap();
+    assert_eq!(out, [0.2, 0.2, 0.0]);
+    let e = s.from_natural(&[0.2, 0.2, -0.01], &mut out).unwrap_err();
+    assert!(
+        e.starts_with("is not on the mesh surface (distance 1e-2"),
+        "{e}"
+    );
+    let e = s.from_natural(&[0.2, f64::NAN, 0.0], &mut out).unwrap_err();
+    assert_eq!(e, "component 1 is not a finite number");
+}
+
+#[test]
+fn two_fans_touching_at_one_vertex_are_accepted_and_walkable() {
+    // a bow tie: two triangles sharing only vertex 0 (a non-manifold vertex)
+    let v = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.5, 0.0],
+        [1.0, -0.5, 0.0],
+        [-1.0, -0.5, 0.0],
+        [-1.0, 0.5, 0.0],
+    ];
+    let m = TriangleMesh::new(v, vec![[0, 2, 1], [0, 4, 3]]).unwrap();
+    assert_eq!(m.cleanup().components, 2); // edge-connected components
+    let s = MeshSurface::new(m).unwrap();
+    let d = s.geodesic_distance([0.8, 0.1, 0.0], [-0.8, 0.1, 0.0]);
+    assert!(d.is_finite() && d >= 1.6 - 1e-12, "{d}");
+    let mut e = [0.0; 3];
+    s.exp(&[0.8, 0.0, 0.0], &[-2.0, 0.0, 0.0], &mut e);
+    assert!(e.iter().all(|c| c.is_finite()), "{e:?}");
+}
