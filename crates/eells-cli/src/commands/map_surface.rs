@@ -109,9 +109,11 @@ pub struct MapSurfaceArgs {
     /// Maximum Newton iterations.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub max_iterations: usize,
-    /// Convergence tolerance (largest change of a grid value, relative).
-    #[arg(long, value_name = "T", default_value_t = 1e-10, value_parser = parse_positive, allow_negative_numbers = true)]
-    pub tolerance: f64,
+    /// Convergence tolerance: largest change of a grid value in one step, relative to
+    /// max(1, largest |coordinate| of the targets) (default 1e-10 on the sphere; on a mesh,
+    /// 1e-5 of its bounding-box diagonal, as the mesh objective is only piecewise smooth).
+    #[arg(long, value_name = "T", value_parser = parse_positive, allow_negative_numbers = true)]
+    pub tolerance: Option<f64>,
     /// No progress spinner.
     #[arg(long, short)]
     pub quiet: bool,
@@ -240,7 +242,9 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
         .collect();
     let options = SolverOptions {
         max_iterations: args.max_iterations,
-        tolerance: args.tolerance,
+        tolerance: args
+            .tolerance
+            .unwrap_or_else(|| default_tolerance(&target, &snaps)),
         ..SolverOptions::default()
     };
     let manifold = target.manifold();
@@ -301,6 +305,8 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
         "texture": texture_name,
         "grid": args.grid,
         "weight": args.weight,
+        "tolerance": options.tolerance,
+        "max_iterations": options.max_iterations,
         "view": { "toward_viewer": toward, "up": up },
         "units": "lengths in the surface's units; areas per unit (u, v) area; distortion dimensionless",
     });
@@ -354,6 +360,24 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
     files.push(("render.png".into(), encode_png(&render_png)));
     files.push(("report.json".into(), report_text.into_bytes()));
     out.write(&files)
+}
+
+/// Default `--tolerance`: 1e-10 on the sphere; on a mesh 1e-5 of its bounding-box diagonal
+/// (docs/mesh.md: near the minimiser nodes oscillate across edges by up to ~1e-6 of the
+/// mesh's size, so a smaller tolerance only runs into the iteration cap), expressed relative
+/// to the solver's scale max(1, largest |target coordinate|).
+fn default_tolerance(target: &Target, snaps: &[Snap]) -> f64 {
+    match target {
+        Target::Sphere => 1e-10,
+        Target::Mesh(..) => {
+            let (lo, hi) = target.bounding_box();
+            let scale = snaps
+                .iter()
+                .flat_map(|s| s.target)
+                .fold(1.0f64, |a, v| a.max(v.abs()));
+            1e-5 * norm(sub(hi, lo)) / scale
+        }
+    }
 }
 
 /// The target surface named by `--mesh`.
