@@ -116,8 +116,19 @@ fn sphere_run_writes_a_complete_textured_mesh_and_pictures() {
     assert!(mtl.contains("newmtl map") && mtl.contains("map_Kd texture.png"));
     let tex = image::open(out.join("texture.png")).unwrap();
     assert_eq!((tex.width(), tex.height()), (512, 512));
-    let render = image::open(out.join("render.png")).unwrap();
+    let render = image::open(out.join("render.png")).unwrap().to_rgb8();
     assert_eq!((render.width(), render.height()), (96, 96));
+    // the default view looks at the sphere from the markers' mean direction, inside the
+    // mapped patch: the centre shows the (coloured) checkerboard, not the grey sphere (r = g =
+    // b), and the corners the white background
+    let c = render.get_pixel(48, 48).0;
+    assert!(c[0] != c[1] || c[1] != c[2], "centre pixel {c:?} is grey");
+    assert_eq!(render.get_pixel(0, 95).0, [255, 255, 255]);
+    let grey = render.get_pixel(48, 90).0;
+    assert!(
+        grey[0] == grey[1] && grey[1] == grey[2] && grey[0] < 250,
+        "{grey:?}"
+    );
     let compare = image::open(out.join("compare.png")).unwrap();
     assert_eq!((compare.width(), compare.height()), (3 * 96, 96));
 
