@@ -9,11 +9,14 @@ mod figure2;
 mod figure6;
 mod hue;
 mod ik_figures;
+mod output_dir;
 mod problem_file;
 mod progress;
 #[allow(dead_code)]
 mod render;
 mod result_file;
+mod surface_report;
+mod surface_target;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,6 +59,8 @@ enum Command {
     Ik(commands::ik::IkArgs),
     /// Time the paper's problems and the megapixel grids; print the performance table.
     Bench(commands::bench::BenchArgs),
+    /// Map the unit square onto a surface (mesh or sphere) through markers (Sec. 4.3, Figs. 1, 4, 5).
+    MapSurface(commands::map_surface::MapSurfaceArgs),
 }
 
 fn main() -> ExitCode {
@@ -74,6 +79,7 @@ fn main() -> ExitCode {
         Command::SphereCurve(args) => commands::keyframes::run_sphere(args),
         Command::Ik(args) => commands::ik::run(args),
         Command::Bench(args) => commands::bench::run(args),
+        Command::MapSurface(args) => commands::map_surface::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -132,7 +138,7 @@ fn clap_message(e: &clap::Error) -> String {
     match (e.kind(), arg) {
         (ErrorKind::MissingRequiredArgument, Some(arg)) => format!("{arg}: missing"),
         (ErrorKind::MissingSubcommand | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand, _) => {
-            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, colorize, compress, decompress, demo, bench; see eells --help)"
+            "command line: missing subcommand (expected one of: fit, rotations, sphere-curve, ik, map-surface, colorize, compress, decompress, demo, bench; see eells --help)"
                 .into()
         }
         (ErrorKind::ValueValidation | ErrorKind::InvalidValue, Some(arg)) => {
