@@ -8,8 +8,11 @@ pub mod figure2;
 pub mod figure6;
 pub mod hue;
 pub mod ik_figures;
+pub mod output_dir;
 pub mod problem_file;
 pub mod progress;
 #[allow(dead_code)]
 pub mod render;
 pub mod result_file;
+pub mod surface_report;
+pub mod surface_target;

@@ -12,8 +12,27 @@ use crate::solver::{
 };
 
 /// Grids with more nodes than this start from the solution on a twice coarser grid
-/// ([`Init::Auto`], curved N only).
-pub const COARSE_TO_FINE_NODES: usize = 10_000;
+/// ([`Init::Auto`], curved N only). From 500 nodes this leaves 2–3 Newton steps on the
+/// problem's grid instead of 5 (the paper's 726- and 2.7k-point squares), and is cheaper.
+pub const COARSE_TO_FINE_NODES: usize = 500;
+
+/// A coarser grid is used only if it keeps at least this many nodes per datum: on a grid
+/// that does not resolve the data the coarse spline aliases them (on S¹: winds differently
+/// between nearby hints) and starts the fine iteration in a worse basin. Measured on the
+/// 133 × 100 flower with 333 hints (`eells compress --report`): 13 300 → 3 350 nodes
+/// (10 per datum) is harmless; going on to 850 (2.6 per datum) took the S¹ fit from 29
+/// iterations and RGB error 0.047 to the 100-iteration cap and 0.054.
+pub const COARSE_NODES_PER_DATUM: usize = 4;
+
+/// The same threshold for problems with a metric on M (Appendix D): an edge metric resampled
+/// on a twice coarser grid blurs the edges it encodes, and from a coarse solution that bled
+/// across them the fine iteration can end in another local minimum (Fig. 6's disc: 18° instead
+/// of 4° hue error inside with the edge metric), so such problems start coarse only where a
+/// free solution would be too expensive.
+pub const COARSE_TO_FINE_NODES_WITH_METRIC: usize = 10_000;
+
+/// Tolerance of the coarser grids of the coarse-to-fine start (see [`Problem::fit`]).
+pub const COARSE_TOLERANCE: f64 = 1e-6;
 
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
@@ -260,12 +279,22 @@ impl Problem {
         let terms = self.terms()?;
         let edges = grid_edges(&self.grid);
         let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let clock = std::time::Instant::now();
 
         // Coarse-to-fine start (Init::Auto on large curved problems): solve the same problem on
         // a grid with half the spacing, interpolate onto this grid and project; the Newton
         // iteration here then needs only a couple of steps, and no free solution is needed.
-        if !man.is_flat() && o.init == Init::Auto && self.grid.len() > COARSE_TO_FINE_NODES {
-            if let Some(coarse_grid) = self.grid.coarsened() {
+        let threshold = if self.metric.is_some() {
+            COARSE_TO_FINE_NODES_WITH_METRIC
+        } else {
+            COARSE_TO_FINE_NODES
+        };
+        if !man.is_flat() && o.init == Init::Auto && self.grid.len() > threshold {
+            if let Some(coarse_grid) = self
+                .grid
+                .coarsened()
+                .filter(|g| g.len() >= COARSE_NODES_PER_DATUM * self.samples.len())
+            {
                 // a metric given per fine node is carried over by interpolating Ω
                 let metric = match &self.metric {
                     Some(m) => {
@@ -285,9 +314,17 @@ impl Problem {
                     }
                     None => None,
                 };
+                // The coarse solution only starts this grid's iteration, and differs from this
+                // grid's minimiser by the discretisation error O(h²) anyway: solving it to
+                // COARSE_TOLERANCE instead of 1e-10 saves 1–2 steps per level and leaves this
+                // grid's step count unchanged (measured: 2 steps on the 500² hue grid either way).
                 let coarse = Problem {
                     grid: coarse_grid,
                     metric,
+                    options: SolverOptions {
+                        tolerance: o.tolerance.max(COARSE_TOLERANCE),
+                        ..*o
+                    },
                     ..self.clone()
                 };
                 let start = coarse.fit()?;
@@ -297,9 +334,11 @@ impl Problem {
                     let y = start.eval_embedded(&self.grid.node(k))?;
                     values[k * p..(k + 1) * p].copy_from_slice(&y);
                 }
+                let coarse_seconds = clock.elapsed().as_secs_f64();
                 let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
                 solver.set_progress(self.progress.clone(), Stage::Newton);
                 let mut report = solver.minimise(&mut values, o, scale)?;
+                report.timings.coarse_seconds = coarse_seconds;
                 let r = start.report();
                 report.free_iterations = r.free_iterations;
                 report.coarse_iterations = r.coarse_iterations + r.iterations;
@@ -354,6 +393,7 @@ impl Problem {
         let mut report = if man.is_flat() {
             free_report.clone()
         } else {
+            let free_seconds = clock.elapsed().as_secs_f64();
             let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
             solver.set_progress(self.progress.clone(), Stage::Newton);
             // how much the projection magnifies near the free solution (1/|z| on a sphere)
@@ -388,7 +428,9 @@ impl Problem {
                 man.project(&values[k * p..(k + 1) * p], &mut q);
                 values[k * p..(k + 1) * p].copy_from_slice(&q);
             }
-            solver.minimise(&mut values, o, scale)?
+            let mut report = solver.minimise(&mut values, o, scale)?;
+            report.timings.coarse_seconds = free_seconds;
+            report
         };
         report.free_iterations = free_report.iterations;
         self.finish(values, report)

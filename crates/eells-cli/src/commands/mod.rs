@@ -1,5 +1,6 @@
 //! The subcommands, and the one error type they return.
 
+pub mod bench;
 pub mod colorize;
 pub mod compress;
 pub mod demo;
@@ -7,6 +8,8 @@ pub mod fit;
 pub mod ik;
 pub mod keyframes;
 pub mod keys_csv;
+pub mod map_surface;
+mod markers_csv;
 pub mod stop_args;
 
 use std::fmt;

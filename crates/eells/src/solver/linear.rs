@@ -11,7 +11,8 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
@@ -31,20 +32,72 @@ pub struct BlockPattern {
 impl BlockPattern {
     /// Build from groups of nodes that couple (every pair within a group gets a block).
     pub fn new(nodes: usize, m: usize, groups: impl Iterator<Item = Vec<usize>>) -> Result<Self> {
-        let mut col_nodes: Vec<Vec<usize>> = (0..nodes).map(|j| vec![j]).collect();
-        for g in groups {
-            for &a in &g {
-                for &b in &g {
+        let groups: Vec<Vec<usize>> = groups.collect();
+        Self::from_groups(nodes, m, |visit| groups.iter().for_each(|g| visit(g)))
+    }
+
+    /// Build from the groups `for_each_group` passes to its visitor, without a vector per
+    /// group: one pass counts the pairs per column, a second fills one flat array, and each
+    /// column is then sorted and deduplicated in place (one vector per node instead of one
+    /// per stencil and per node, which grew by pushes).
+    pub fn from_groups(
+        nodes: usize,
+        m: usize,
+        for_each_group: impl Fn(&mut dyn FnMut(&[usize])),
+    ) -> Result<Self> {
+        let oom = || Error::Numerical("out of memory building the matrix pattern".into());
+        // counts[b] = number of (a > b) pairs, duplicates included, plus the diagonal
+        let mut counts = vec![1usize; nodes + 1];
+        for_each_group(&mut |g: &[usize]| {
+            for &a in g {
+                for &b in g {
                     if a > b {
-                        col_nodes[b].push(a);
+                        counts[b] += 1;
                     }
                 }
             }
+        });
+        let mut start = Vec::with_capacity(nodes + 1);
+        let mut acc = 0usize;
+        for c in counts.iter().take(nodes) {
+            start.push(acc);
+            acc += c;
         }
-        for c in &mut col_nodes {
-            c.sort_unstable();
-            c.dedup();
+        start.push(acc);
+        let mut flat: Vec<u32> = Vec::new();
+        flat.try_reserve_exact(acc).map_err(|_| oom())?;
+        flat.resize(acc, 0);
+        let mut fill: Vec<usize> = start[..nodes].to_vec();
+        for (j, f) in fill.iter_mut().enumerate() {
+            flat[*f] = j as u32;
+            *f += 1;
         }
+        for_each_group(&mut |g: &[usize]| {
+            for &a in g {
+                for &b in g {
+                    if a > b {
+                        flat[fill[b]] = a as u32;
+                        fill[b] += 1;
+                    }
+                }
+            }
+        });
+        drop(fill);
+        drop(counts);
+        let col_nodes: Vec<Vec<usize>> = (0..nodes)
+            .map(|j| {
+                let c = &mut flat[start[j]..start[j + 1]];
+                c.sort_unstable();
+                let mut v: Vec<usize> = Vec::with_capacity(16);
+                for &x in c.iter() {
+                    if v.last() != Some(&(x as usize)) {
+                        v.push(x as usize);
+                    }
+                }
+                v
+            })
+            .collect();
+        drop(flat);
         let n = nodes * m;
         let nnz: usize = col_nodes
             .iter()
@@ -73,6 +126,11 @@ impl BlockPattern {
             col_nodes,
             symbolic,
         })
+    }
+
+    /// The scalar CSC layout of the lower triangle.
+    pub fn symbolic(&self) -> &SymbolicSparseColMat<usize> {
+        &self.symbolic
     }
 
     /// Block size.
@@ -135,6 +193,10 @@ pub struct Cholesky {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     buffer: MemBuffer,
+    /// Whether `l_values` holds a successful factorisation.
+    valid: bool,
+    /// Seconds of the last numeric factorisation and of the last triangular solves.
+    pub(crate) last_seconds: (f64, f64),
 }
 
 impl std::fmt::Debug for Cholesky {
@@ -204,6 +266,8 @@ impl Cholesky {
             symbolic,
             l_values,
             buffer,
+            valid: false,
+            last_seconds: (0.0, 0.0),
         })
     }
 
@@ -220,24 +284,153 @@ impl Cholesky {
         values: &[f64],
         rhs: &mut [f64],
     ) -> bool {
+        self.last_seconds = (0.0, 0.0);
+        if !self.factor(pattern, values) {
+            return false;
+        }
+        self.solve(rhs);
+        rhs.iter().all(|v| v.is_finite())
+    }
+
+    /// Numeric factorisation of the matrix with the pattern's layout and `values`; `false` (and
+    /// no usable factor) if it is not numerically positive definite.
+    pub fn factor(&mut self, pattern: &BlockPattern, values: &[f64]) -> bool {
         let a = SparseColMatRef::new(pattern.symbolic.as_ref(), values);
+        let clock = std::time::Instant::now();
         let stack = MemStack::new(&mut self.buffer);
-        let llt = match self.symbolic.factorize_numeric_llt(
-            &mut self.l_values,
-            a,
-            Side::Lower,
-            LltRegularization::default(),
-            Par::Seq,
-            stack,
-            Default::default(),
-        ) {
-            Ok(llt) => llt,
-            Err(_) => return false,
-        };
+        let ok = self
+            .symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                a,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                stack,
+                Default::default(),
+            )
+            .is_ok();
+        self.valid = ok;
+        self.last_seconds.0 = clock.elapsed().as_secs_f64();
+        ok
+    }
+
+    /// Whether the last factorisation succeeded (so that [`Cholesky::solve`] may be used).
+    pub fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// Solve L Lᵀ x = rhs in place with the last successful factorisation; adds the time to
+    /// `last_seconds.1`.
+    pub fn solve(&mut self, rhs: &mut [f64]) {
+        debug_assert!(self.valid);
+        let clock = std::time::Instant::now();
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
         let n = rhs.len();
         let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
         llt.solve_in_place_with_conj(Conj::No, rhs_mat, Par::Seq, MemStack::new(&mut self.buffer));
-        rhs.iter().all(|v| v.is_finite())
+        self.last_seconds.1 += clock.elapsed().as_secs_f64();
+    }
+}
+
+/// y = A x for the symmetric matrix stored as its lower triangle in `pattern`'s layout.
+pub fn sym_matvec(pattern: &BlockPattern, values: &[f64], x: &[f64], y: &mut [f64]) {
+    let (cp, ri) = (pattern.symbolic.col_ptr(), pattern.symbolic.row_idx());
+    y.iter_mut().for_each(|v| *v = 0.0);
+    for j in 0..x.len() {
+        let xj = x[j];
+        let mut acc = 0.0;
+        for k in cp[j]..cp[j + 1] {
+            let (i, v) = (ri[k], values[k]);
+            y[i] += v * xj;
+            if i != j {
+                acc += v * x[i];
+            }
+        }
+        y[j] += acc;
+    }
+}
+
+/// Outcome of [`pcg`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CgOutcome {
+    /// Iterations (each: one product with A, one preconditioner solve).
+    pub iterations: usize,
+    /// ‖b − A x‖ / ‖b‖ reached.
+    pub relative_residual: f64,
+    /// Whether it reached the requested tolerance.
+    pub converged: bool,
+}
+
+/// Conjugate gradients for A x = b (A: lower triangle in `pattern`'s layout), preconditioned
+/// by an earlier Cholesky factorisation `chol` of a nearby matrix (Newton matrices of
+/// successive steps differ by O(step), so the preconditioned operator is I + O(step) and every
+/// iteration gains about that factor). Starts from x = 0; `b` is overwritten by x. Stops at
+/// ‖r‖ ≤ `tol` ‖b‖ or after `max_iterations`.
+pub fn pcg(
+    pattern: &BlockPattern,
+    values: &[f64],
+    chol: &mut Cholesky,
+    b: &mut [f64],
+    tol: f64,
+    max_iterations: usize,
+) -> CgOutcome {
+    let n = b.len();
+    let dot = |a: &[f64], c: &[f64]| a.iter().zip(c).map(|(x, y)| x * y).sum::<f64>();
+    let bnorm = dot(b, b).sqrt();
+    let mut r = b.to_vec();
+    let x = b;
+    x.iter_mut().for_each(|v| *v = 0.0);
+    if bnorm == 0.0 || !bnorm.is_finite() {
+        return CgOutcome {
+            iterations: 0,
+            relative_residual: 0.0,
+            converged: bnorm == 0.0,
+        };
+    }
+    let mut z = r.clone();
+    chol.solve(&mut z);
+    let mut p = z.clone();
+    let mut rz = dot(&r, &z);
+    let mut ap = vec![0.0; n];
+    let mut rel = 1.0;
+    for it in 1..=max_iterations {
+        sym_matvec(pattern, values, &p, &mut ap);
+        let pap = dot(&p, &ap);
+        if pap.is_nan() || pap <= 0.0 {
+            // not positive definite along p (or NaN): give up, the caller factors afresh
+            return CgOutcome {
+                iterations: it,
+                relative_residual: rel,
+                converged: false,
+            };
+        }
+        let alpha = rz / pap;
+        for k in 0..n {
+            x[k] += alpha * p[k];
+            r[k] -= alpha * ap[k];
+        }
+        rel = dot(&r, &r).sqrt() / bnorm;
+        if rel <= tol {
+            return CgOutcome {
+                iterations: it,
+                relative_residual: rel,
+                converged: true,
+            };
+        }
+        z.copy_from_slice(&r);
+        chol.solve(&mut z);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        for k in 0..n {
+            p[k] = z[k] + beta * p[k];
+        }
+    }
+    CgOutcome {
+        iterations: max_iterations,
+        relative_residual: rel,
+        converged: false,
     }
 }
 
@@ -294,5 +487,79 @@ mod tests {
         let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
         let mut rhs = vec![1.0, 1.0];
         assert!(!chol.factor_solve(&p, &values, &mut rhs));
+    }
+
+    /// A 1-D chain bi-Laplacian-like SPD matrix (pentadiagonal) plus `shift` on the diagonal.
+    fn chain(n: usize, shift: f64) -> (BlockPattern, Vec<f64>, Vec<Vec<f64>>) {
+        let groups = (0..n - 2).map(|k| vec![k, k + 1, k + 2]);
+        let p = BlockPattern::new(n, 1, groups).unwrap();
+        let mut dense = vec![vec![0.0; n]; n];
+        let mut values = vec![0.0; p.nnz()];
+        for k in 0..n - 2 {
+            let c = [1.0, -2.0, 1.0];
+            for a in 0..3 {
+                for b in 0..=a {
+                    let v = c[a] * c[b];
+                    p.add_block(&mut values, k + a, k + b, &[v]);
+                    dense[k + a][k + b] += v;
+                    if a != b {
+                        dense[k + b][k + a] += v;
+                    }
+                }
+            }
+        }
+        for (k, row) in dense.iter_mut().enumerate() {
+            let d = shift * (1.0 + 0.1 * (k % 7) as f64);
+            p.add_block(&mut values, k, k, &[d]);
+            row[k] += d;
+        }
+        (p, values, dense)
+    }
+
+    #[test]
+    fn symmetric_product_matches_the_dense_matrix() {
+        let (p, values, dense) = chain(9, 0.5);
+        let x: Vec<f64> = (0..9).map(|k| (k as f64 * 0.7).sin()).collect();
+        let mut y = vec![0.0; 9];
+        sym_matvec(&p, &values, &x, &mut y);
+        for (r, row) in dense.iter().enumerate() {
+            let want: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
+            assert!((y[r] - want).abs() < 1e-14, "row {r}: {} vs {want}", y[r]);
+        }
+    }
+
+    #[test]
+    fn pcg_with_a_nearby_factor_converges_fast_to_the_exact_solution() {
+        // Preconditioner: the factor of A0; system: A1 = A0 + 1 % diagonal change. The
+        // preconditioned operator is I + O(1e-2), so each iteration gains about 1e-2: a
+        // residual of 1e-10 needs at most ~5 iterations, and the result must agree with a
+        // direct solve of A1 to the same relative accuracy (condition number here < 1e4).
+        let n = 200;
+        let (p, a0, _) = chain(n, 1e-2);
+        let (_, a1, _) = chain(n, 1.01e-2);
+        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+        let b: Vec<f64> = (0..n).map(|k| ((k * 37 % 11) as f64) - 5.0).collect();
+        let mut exact = b.clone();
+        assert!(chol.factor_solve(&p, &a1, &mut exact));
+        let mut pre = vec![0.0; n];
+        assert!(chol.factor_solve(&p, &a0, &mut pre));
+        let mut x = b.clone();
+        let out = pcg(&p, &a1, &mut chol, &mut x, 1e-10, 20);
+        assert!(out.converged && out.iterations <= 6, "{out:?}");
+        let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, e) in x.iter().zip(&exact) {
+            assert!((a - e).abs() < 1e-6 * scale, "{a} vs {e}");
+        }
+        // plain residual check against A1
+        let mut ax = vec![0.0; n];
+        sym_matvec(&p, &a1, &x, &mut ax);
+        let r: f64 = ax
+            .iter()
+            .zip(&b)
+            .map(|(a, c)| (a - c).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let bn: f64 = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!(r <= 1e-10 * bn * 1.0001, "{r} vs {bn}");
     }
 }

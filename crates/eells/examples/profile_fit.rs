@@ -1,0 +1,63 @@
+//! Print the solver report (history, timings) of one benchmark problem:
+//! `cargo run --release -p eells --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
+//! Environment: RUNS=N (prints the fastest), FREE=1 (`Init::FreeSolution`), ALWAYS=1 (`FactorReuse::Always`), DIRECT=1
+//! (`FactorReuse::Never`).
+use eells::datasets::problems;
+use std::time::Instant;
+
+fn main() {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let num = |i: usize| a[i].parse::<usize>().expect("a number");
+    let mut p = match a[0].as_str() {
+        "line" => problems::line(num(1)),
+        "square" => problems::square(num(1)),
+        "hue" => problems::hue(num(1), num(2), num(3)),
+        other => panic!("unknown problem {other}"),
+    };
+    if std::env::var_os("ALWAYS").is_some() {
+        p = p.options(eells::SolverOptions {
+            reuse_factorisation: eells::FactorReuse::Always,
+            ..Default::default()
+        });
+    }
+    if std::env::var_os("FREE").is_some() {
+        // the start the solver used below 10 000 nodes before the coarse-to-fine threshold
+        // was lowered to 500 (no gradual approach is needed on these problems)
+        p = p.options(eells::SolverOptions {
+            init: eells::Init::FreeSolution,
+            ..Default::default()
+        });
+    }
+    if std::env::var_os("DIRECT").is_some() {
+        p = p.options(eells::SolverOptions {
+            reuse_factorisation: eells::FactorReuse::Never,
+            ..Default::default()
+        });
+    }
+    let runs: usize = std::env::var("RUNS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(1);
+    let mut times = Vec::new();
+    let mut s = None;
+    for _ in 0..runs {
+        let t = Instant::now();
+        s = Some(p.fit().unwrap());
+        times.push(t.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let dt = times[0];
+    let s = s.unwrap();
+    let r = s.report();
+    println!(
+        "{dt:.4} s, {} steps (+{} coarse, +{} free), stop {:?}, objective {:.12e}, |g| {:.3e}",
+        r.iterations, r.coarse_iterations, r.free_iterations, r.stop, r.objective, r.gradient_norm
+    );
+    for h in &r.history {
+        println!(
+            "  t {:.3} change {:.3e} objective {:.12e} newton {}",
+            h.step_length, h.max_change, h.objective, h.newton
+        );
+    }
+    println!("{:#?}", r.timings);
+}
