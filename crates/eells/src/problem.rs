@@ -194,7 +194,10 @@ impl Problem {
         if !(self.weight.is_finite() && self.weight > 0.0) {
             return Err(Error::invalid(
                 "weight",
-                format!("must be a positive finite number, got {}", self.weight),
+                format!(
+                    "must be a positive finite number, got {}",
+                    crate::domain::show(self.weight)
+                ),
             ));
         }
         if self.samples.is_empty() {
