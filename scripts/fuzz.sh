@@ -14,7 +14,7 @@ cd "$(dirname "$0")/../fuzz"
 seconds=${1:-180}
 shift || true
 all=(problem_json problem_structured keys_csv ik_csv hints_csv hint_png container_decode
-     container_roundtrip result_json mesh_obj mesh_ply)
+     container_roundtrip result_json mesh_obj mesh_ply markers_csv)
 [[ $# -gt 0 ]] && targets=("$@") || targets=("${all[@]}")
 
 # -O: optimised; debug assertions on, so that integer overflow and the like panic.

@@ -7,7 +7,7 @@
 //! what the parser promises (values finite, inside the domain, on the manifold, sorted …);
 //! where a writer exists, write → read gives back the same thing.
 
-use eells_cli::commands::{colorize, ik, keys_csv};
+use eells_cli::commands::{colorize, ik, keys_csv, markers_csv};
 use eells_cli::container::Compressed;
 use eells_cli::problem_file;
 use eells_cli::result_file::ResultFile;
@@ -437,5 +437,32 @@ pub fn mesh_ply(data: &[u8]) {
     match eells::mesh::TriangleMesh::parse_ply(data) {
         Ok(m) => mesh_consistent(&m),
         Err(e) => one_line("PLY error", &e.to_string()),
+    }
+}
+
+/// `eells map-surface`'s marker CSV reader: what parses is at least one marker, (u, v) in
+/// [0, 1]², finite targets, distinct (u, v), names without commas, lines increasing.
+pub fn markers_csv(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return; // the CLI rejects non-UTF-8 before parsing
+    };
+    match markers_csv::parse_markers(text, "m.csv") {
+        Ok(markers) => {
+            assert!(!markers.is_empty(), "no markers accepted");
+            for (i, m) in markers.iter().enumerate() {
+                for c in m.uv {
+                    assert!((0.0..=1.0).contains(&c), "line {}: uv {:?}", m.line, m.uv);
+                }
+                assert!(m.target.iter().all(|c| c.is_finite()), "line {}", m.line);
+                assert!(!m.name.contains(','), "line {}: name {:?}", m.line, m.name);
+                if i > 0 {
+                    assert!(m.line > markers[i - 1].line, "line order");
+                }
+                for n in &markers[..i] {
+                    assert!(n.uv != m.uv, "lines {} and {}: same (u, v)", n.line, m.line);
+                }
+            }
+        }
+        Err(e) => error_names(&e.to_string(), "m.csv"),
     }
 }

@@ -25,6 +25,7 @@ fn check(target: &str, data: &[u8]) {
         "container_decode" => checks::container_decode(data),
         "mesh_obj" => checks::mesh_obj(data),
         "mesh_ply" => checks::mesh_ply(data),
+        "markers_csv" => checks::markers_csv(data),
         "container_roundtrip" => {
             let c = eells_cli::container::Compressed::decode(data)
                 .unwrap_or_else(|e| panic!("stored container does not decode: {e}"));

@@ -60,7 +60,7 @@ pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
                 if !ok {
                     return Err(CliError::new(
                         at,
-                        format!("expected the header u,v,x,y,z (or u,v,x,y,z,name) or a marker u,v,x,y,z, got {l:?}"),
+                        format!("expected the header u,v,x,y,z (or u,v,x,y,z,name) or a marker u,v,x,y,z, got {}", super::quote(l)),
                     ));
                 }
                 continue;
@@ -77,9 +77,12 @@ pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
         }
         let mut v = [0.0; 5];
         for (k, col) in COLUMNS.iter().enumerate() {
-            let x: f64 = fields[k]
-                .parse()
-                .map_err(|_| CliError::new(&at, format!("{col}: not a number: {:?}", fields[k])))?;
+            let x: f64 = fields[k].parse().map_err(|_| {
+                CliError::new(
+                    &at,
+                    format!("{col}: not a number: {}", super::quote(fields[k])),
+                )
+            })?;
             if !x.is_finite() {
                 return Err(CliError::new(
                     &at,
@@ -92,7 +95,7 @@ pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
             if !(0.0..=1.0).contains(&v[k]) {
                 return Err(CliError::new(
                     &at,
-                    format!("{col} = {} is outside [0, 1]", v[k]),
+                    format!("{col} = {} is outside [0, 1]", super::show(v[k])),
                 ));
             }
         }
@@ -102,7 +105,9 @@ pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
                 &at,
                 format!(
                     "(u, v) = ({}, {}) repeats the marker of line {}",
-                    uv[0], uv[1], m.line
+                    super::show(uv[0]),
+                    super::show(uv[1]),
+                    m.line
                 ),
             ));
         }

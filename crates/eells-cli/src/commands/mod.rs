@@ -9,7 +9,7 @@ pub mod ik;
 pub mod keyframes;
 pub mod keys_csv;
 pub mod map_surface;
-mod markers_csv;
+pub mod markers_csv;
 pub mod stop_args;
 
 use std::fmt;
@@ -55,12 +55,26 @@ pub const QUOTE_LIMIT: usize = 40;
 /// `s` quoted for an error message (`"abc"`), cut to [`QUOTE_LIMIT`] characters (`"abc…"`),
 /// so that an error stays one short line whatever the input.
 pub fn quote(s: &str) -> String {
-    if s.chars().count() <= QUOTE_LIMIT {
-        format!("{s:?}")
-    } else {
-        let head: String = s.chars().take(QUOTE_LIMIT - 1).collect();
-        format!("{:?}", head + "…")
+    // Count the *escaped* characters: a control character prints as `\u{18}`, eight of them,
+    // so a limit on input characters alone let 40 of them make a 320-character message
+    // (found by the markers_csv fuzz target). Cut between whole escapes.
+    let escaped: String = s.chars().flat_map(char::escape_debug).collect();
+    if escaped.chars().count() <= QUOTE_LIMIT {
+        return format!("\"{escaped}\"");
     }
+    let mut out = String::from("\"");
+    let mut shown = 0;
+    for c in s.chars() {
+        let e: String = c.escape_debug().collect();
+        let n = e.chars().count();
+        if shown + n > QUOTE_LIMIT - 1 {
+            break;
+        }
+        shown += n;
+        out.push_str(&e);
+    }
+    out.push_str("…\"");
+    out
 }
 
 /// A number for an error message: plain when of ordinary size, else in exponent form (so
