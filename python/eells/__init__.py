@@ -578,7 +578,7 @@ class Spline:
 
     @property
     def stop(self) -> str:
-        """Why the iteration stopped: ``"tolerance"``, ``"max_iterations"`` or ``"line_search"``."""
+        """Why the iteration stopped: ``"tolerance"``, ``"max_iterations"``, ``"line_search"`` or ``"stalled"``."""
         return self._fitted.stop
 
     @property

@@ -388,3 +388,88 @@ fn a_map_onto_the_sphere_mesh_approaches_the_map_onto_the_sphere_as_the_mesh_is_
     // measured 7.6e-4, 3.8e-4, 1.9e-4 rad: first order, as the tangent planes are
     assert!(errors[2] < 1e-3, "{errors:?}");
 }
+
+#[test]
+fn a_map_pushed_over_the_boundary_of_an_open_mesh_is_the_constrained_minimiser() {
+    // The mesh is the flat patch [0, 1]² (an open mesh); the markers' affine extrapolation,
+    // u ↦ 0.5 + 1.8 (u − 0.5), leaves it by 0.4 on every side, so the projection clamps the
+    // outer grid nodes onto the boundary. On a flat convex patch the problem is a convex
+    // quadratic with bound constraints 0 ≤ x, y ≤ 1 (thin-plate energy of the plane, straight
+    // geodesics), so the fit must be its unique minimiser: no feasible point may have a lower
+    // objective. Without the bound-constraint handling the clamped nodes kept an outward
+    // gradient no move could reduce and the line search failed at a far higher objective.
+    let mesh = std::sync::Arc::new(MeshSurface::new(flat_square(0.0, 1.0, 8)).unwrap());
+    assert!(mesh.has_boundary());
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [13, 13]).unwrap();
+    let target = |u: f64| 0.5 + 1.8 * (u - 0.5);
+    let mut p = Problem::with_shared(grid.clone(), mesh.clone() as std::sync::Arc<dyn Manifold>)
+        .weight(1e3);
+    for (u, v) in [(0.3, 0.3), (0.7, 0.3), (0.7, 0.7), (0.3, 0.7)] {
+        p = p.sample([u, v], [target(u), target(v), 0.0]);
+    }
+    let spline = p.fit().unwrap();
+    let report = spline.report();
+    assert!(report.converged, "{report:?}");
+    let values = spline.grid_values().to_vec();
+    // feasible and non-trivial: on the patch, with nodes held on its boundary
+    let on_boundary = values
+        .chunks(3)
+        .filter(|q| q[..2].iter().any(|&c| !(1e-9..=1.0 - 1e-9).contains(&c)))
+        .count();
+    assert!(
+        values
+            .chunks(3)
+            .all(|q| q[2].abs() < 1e-12
+                && q[..2].iter().all(|&c| (-1e-12..=1.0 + 1e-12).contains(&c)))
+    );
+    assert!(on_boundary >= 12, "{on_boundary} nodes on the boundary");
+    let f = |v: &[f64]| {
+        let (e, m) = p.objective(v).unwrap();
+        e + 1e3 * m
+    };
+    let best = f(&values);
+    // the KKT gradient (the outward part at held nodes removed) vanishes
+    assert!(
+        report.gradient_norm < 1e-6 * best,
+        "gradient {} at objective {best}",
+        report.gradient_norm
+    );
+    // feasible perturbations: every node moved in the plane by up to ε and clamped onto the
+    // patch, for ε from 1e-4 to 1e-1, and the clamped affine map itself
+    let clamp = |c: f64| c.clamp(0.0, 1.0);
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut trials = Vec::new();
+    for eps in [1e-4, 1e-3, 1e-2, 1e-1] {
+        for _ in 0..50 {
+            let t: Vec<f64> = values
+                .chunks(3)
+                .flat_map(|q| {
+                    [
+                        clamp(q[0] + eps * uniform()),
+                        clamp(q[1] + eps * uniform()),
+                        0.0,
+                    ]
+                })
+                .collect();
+            trials.push(t);
+        }
+    }
+    trials.push(
+        (0..grid.len())
+            .flat_map(|k| {
+                let x = grid.node(k);
+                [clamp(target(x[0])), clamp(target(x[1])), 0.0]
+            })
+            .collect(),
+    );
+    for t in &trials {
+        // round-off of an objective of ~1e1 summed over ~1e3 terms: 1e-12 relative
+        assert!(f(t) >= best * (1.0 - 1e-12), "{} < {best}", f(t));
+    }
+}

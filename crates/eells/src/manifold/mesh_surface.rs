@@ -58,7 +58,9 @@
 //! on that edge, the tangent plane there is still the interpolated one (the boundary vertices'
 //! normals average only the triangles present), geodesics that would leave the surface stop at
 //! the boundary (exp), and shortest paths around a hole, which bend at boundary vertices, come
-//! from the refined Dijkstra path.
+//! from the refined Dijkstra path. A node that the projection has clamped onto a boundary edge
+//! or vertex reports its outward conormal ([`Manifold::boundary_conormal`]), and the solver
+//! keeps it from being pushed outwards again (projected Newton; see the trait method).
 
 mod geodesic;
 
@@ -105,6 +107,11 @@ pub struct MeshSurface {
     /// Vertex adjacency (compressed rows) for the Dijkstra search.
     adjacency_start: Vec<u32>,
     adjacency: Vec<u32>,
+    /// Outward unit conormal of every boundary vertex (the normalised sum over its boundary
+    /// edges of their faces' in-plane outward normals), `None` for interior vertices.
+    vertex_conormals: Vec<Option<[f64; 3]>>,
+    /// Whether any edge lies on the boundary.
+    open: bool,
     /// Mean edge length, the mesh's resolution h.
     mean_edge: f64,
     /// Bounding-box diagonal, the mesh's size.
@@ -114,6 +121,11 @@ pub struct MeshSurface {
 }
 
 pub(crate) const NONE: u32 = u32::MAX;
+
+/// Barycentric coordinate below which a point counts as on the opposite edge (and above
+/// 1 − ON_EDGE as on the vertex) for [`Manifold::boundary_conormal`]: points clamped onto a
+/// boundary edge by the projection have exactly 0 or round-off.
+const ON_EDGE: f64 = 1e-9;
 
 /// Source of [`MeshSurface`] identities for the per-thread cache of [`MeshSurface::locate`].
 static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -176,6 +188,27 @@ impl MeshSurface {
                 }
             }
         }
+        // boundary edges: the outward conormal in the face plane is −∇λ_i / |∇λ_i| (∇λ_i points
+        // from the edge opposite corner i towards that corner)
+        let mut sums = vec![[0.0f64; 3]; mesh.vertices().len()];
+        let mut on_boundary = vec![false; mesh.vertices().len()];
+        for (t, tri) in mesh.triangles().iter().enumerate() {
+            for i in 0..3 {
+                if neighbors[t][i] == NONE {
+                    let c = scale(normalize(gradients[t][i]), -1.0);
+                    for v in [tri[(i + 1) % 3], tri[(i + 2) % 3]] {
+                        sums[v as usize] = [0, 1, 2].map(|k| sums[v as usize][k] + c[k]);
+                        on_boundary[v as usize] = true;
+                    }
+                }
+            }
+        }
+        let open = on_boundary.iter().any(|&b| b);
+        let vertex_conormals = sums
+            .iter()
+            .zip(&on_boundary)
+            .map(|(s, &b)| (b && norm(*s) > 1e-12).then(|| normalize(*s)))
+            .collect();
         // vertex adjacency and the mean edge length
         let nv = mesh.vertices().len();
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); nv];
@@ -212,6 +245,8 @@ impl MeshSurface {
             neighbors,
             adjacency_start,
             adjacency,
+            vertex_conormals,
+            open,
             mean_edge: total / count.max(1) as f64,
             diagonal,
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
@@ -425,6 +460,31 @@ impl Manifold for MeshSurface {
                 out[i * 3 + j] = -(nuv[i] * n[j] + nu[i] * nv[j] + nv[i] * nu[j] + n[i] * nuv[j]);
             }
         }
+    }
+    fn has_boundary(&self) -> bool {
+        self.open
+    }
+    fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool {
+        // On a boundary vertex: its conormal; on a boundary edge (barycentric coordinate of
+        // the opposite corner 0, up to ON_EDGE): the face's outward in-plane normal. Either
+        // is then made tangent to the smoothed plane T_xN.
+        let s = self.locate(x);
+        let t = s.triangle as usize;
+        let tri = self.mesh.triangles()[t];
+        let at_vertex = (0..3).find(|&k| s.barycentric[k] >= 1.0 - ON_EDGE);
+        let nu = match at_vertex {
+            Some(k) => self.vertex_conormals[tri[k] as usize],
+            None => (0..3)
+                .find(|&i| s.barycentric[i] <= ON_EDGE && self.neighbors[t][i] == NONE)
+                .map(|i| scale(normalize(self.gradients[t][i]), -1.0)),
+        };
+        let Some(nu) = nu else { return false };
+        let tangent = reject(nu, s.normal);
+        if norm(tangent) < 1e-6 {
+            return false;
+        }
+        out.copy_from_slice(&normalize(tangent));
+        true
     }
     fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
         // Inside a face's normal prism π is the orthogonal projection onto the face plane;

@@ -202,6 +202,26 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         false
     }
 
+    /// Whether N has a boundary ∂N (an open mesh, a mesh with holes), so that
+    /// [`Manifold::boundary_conormal`] can return `true`. Default: false (every closed manifold).
+    fn has_boundary(&self) -> bool {
+        false
+    }
+
+    /// On a manifold with boundary: if x lies on ∂N, write the outward unit conormal ν into
+    /// `out` (length p; ν ∈ T_xN, normal to ∂N, pointing out of N) and return true.
+    ///
+    /// The projection clamps points beyond ∂N onto it, so a grid node pushed outwards sticks
+    /// there and its gradient keeps an outward part that no move can reduce. The solver treats
+    /// such nodes as bound-constrained (projected Newton, Bertsekas 1982): when the descent
+    /// direction −g of a node on ∂N points outwards (⟨g, ν⟩ < 0) its move is restricted to
+    /// ⟨ν, v⟩ = 0 and the outward part of g, which a Lagrange multiplier balances, is left out
+    /// of the step and of the reported gradient norm. Default: false.
+    fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool {
+        let _ = (x, out);
+        false
+    }
+
     /// Distance of any z ∈ R^p from N, |z − π(z)|.
     fn distance_from(&self, z: &[f64]) -> f64 {
         let mut y = vec![0.0; self.ambient_dim()];

@@ -40,9 +40,12 @@
 //!
 //! **Line search.** Backtracking (Armijo, factor ½) on the true objective after projecting back
 //! onto N, as in step 6 of Algorithm 1; the iteration stops when the largest change of a grid
-//! value is below the tolerance, or when, after two full Newton steps whose changes fell by at
-//! least 100×, the quadratic model predicts the next change (K·change², K measured from the two
-//! steps) below a tenth of it. When the search has to cut a step below ¼, the next system gets
+//! value in a full, undamped step is below the tolerance, or when, after two full Newton steps
+//! whose changes fell by at least 100×, the quadratic model predicts the next change (K·change²,
+//! K measured from the two steps) below a tenth of it. A small change from a step that the line
+//! search or the damping cut says nothing about convergence: after [`STALL_STEPS`] of them in a
+//! row the iteration stops as [`StopReason::Stalled`] (meshes, at kinks of the polyhedral
+//! surface). When the search has to cut a step below ¼, the next system gets
 //! a Levenberg–Marquardt damping μ·(mean diagonal)·I (μ from 1e-6, ×10 after a cut step or one
 //! that achieved less than ¼ of the model's predicted decrease, ÷10 after a full step that
 //! achieved more than ¾): far from the solution (keys nearly half a turn apart, whose projected free solution
@@ -88,6 +91,12 @@ pub const REUSE_AUTO_CG: usize = 4;
 /// it the early Newton steps are large, the previous factor is a poor preconditioner (2.7k-node
 /// square: 9 iterations per step) and a factorisation costs milliseconds.
 pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
+
+/// Consecutive cut (or damped) steps with a change below the tolerance after which the
+/// iteration stops as [`StopReason::Stalled`]. Each such step still lowered the objective;
+/// 5 gives a model that the damping has shrunk five times over (×10 each) the chance to
+/// recover before the fit is reported as not converged.
+pub const STALL_STEPS: usize = 5;
 
 /// Forcing term of an inexact Newton step (Eisenstat & Walker 1996, choice 2, γ = 0.9, α = 2):
 /// η = 0.9 (‖g_k‖ / ‖g_{k−1}‖)², capped at 1e-3 so that the step stays close to the exact one
@@ -221,15 +230,20 @@ pub enum StopReason {
     /// No step along the Newton or Gauss–Newton direction lowered the objective, and the
     /// gradient was not yet negligible.
     LineSearchFailed,
+    /// [`STALL_STEPS`] steps in a row were cut by the line search or damped and changed the
+    /// grid values by less than the tolerance, while the gradient was not negligible: the
+    /// iteration stalled (on a mesh: at kinks of the polyhedral surface), it did not converge.
+    Stalled,
 }
 
 impl StopReason {
-    /// Short name for reports: `tolerance`, `max_iterations`, `line_search`.
+    /// Short name for reports: `tolerance`, `max_iterations`, `line_search`, `stalled`.
     pub fn as_str(&self) -> &'static str {
         match self {
             StopReason::Tolerance => "tolerance",
             StopReason::MaxIterations => "max_iterations",
             StopReason::LineSearchFailed => "line_search",
+            StopReason::Stalled => "stalled",
         }
     }
 }
@@ -552,6 +566,7 @@ impl<'a> Solver<'a> {
         let (p, m) = (man.ambient_dim(), man.dim());
         let n_nodes = self.nodes;
         let mut f0 = self.objective(psi);
+        let f_start = f0;
         let mut history = Vec::new();
         let mut stop = StopReason::MaxIterations;
         let mut iterations = 0;
@@ -560,6 +575,9 @@ impl<'a> Solver<'a> {
         let mut trial = vec![0.0; psi.len()];
         let mut z = vec![0.0; p];
         let mut damping = 0.0;
+        let mut small_cut_steps = 0;
+        // objective before the first step of the current run of small cut steps
+        let mut streak_start = f64::INFINITY;
         let mut ratio = 1.0;
         // whether the last accepted step was a full undamped Newton step, and the gradient
         // norm at its start (for the forcing term of an inexact step)
@@ -590,6 +608,7 @@ impl<'a> Solver<'a> {
                 values.iter_mut().for_each(|v| *v = 0.0);
                 grad.iter_mut().for_each(|v| *v = 0.0);
                 self.assemble(psi, &geo, model, &mut values, &mut grad, true);
+                self.constrain_boundary(&geo, &mut grad, Some(&mut values));
                 let mut delta: Vec<f64> = grad.iter().map(|g| -g).collect();
                 // The very first step decides the directions the objective leaves free (see
                 // the module docs): a stronger regulariser there keeps round-off out of them.
@@ -683,6 +702,7 @@ impl<'a> Solver<'a> {
             // step, or the objective fell by much less than the quadratic model predicted, the
             // model is not trusted that far, so damp the next step; when a full step did what
             // the model said, relax the damping.
+            let step_damping = damping;
             damping = match accepted {
                 Some((t, ..)) if t > 0.0 && (t < 0.25 || ratio < 0.25) => {
                     (damping * 10.0).max(1e-6)
@@ -703,6 +723,7 @@ impl<'a> Solver<'a> {
                         break;
                     }
                     psi.copy_from_slice(&trial);
+                    let previous_f = f0;
                     f0 = f;
                     iterations += 1;
                     history.push(IterationLog {
@@ -719,9 +740,27 @@ impl<'a> Solver<'a> {
                             max_change: change,
                         });
                     }
+                    // A change below the tolerance is convergence only from a full, undamped
+                    // step: the step the model asked for was itself that small. After a step
+                    // the line search or the damping cut, it only says that the step was cut
+                    // (issue 5: on an open face mesh cut steps stopped fits as `converged`
+                    // with gradient norms of 300), so the iteration goes on; after
+                    // STALL_STEPS such steps in a row it stops as `Stalled`.
                     if change < options.tolerance * scale {
-                        stop = StopReason::Tolerance;
-                        break;
+                        if t >= 1.0 && step_damping == 0.0 {
+                            stop = StopReason::Tolerance;
+                            break;
+                        }
+                        if small_cut_steps == 0 {
+                            streak_start = previous_f;
+                        }
+                        small_cut_steps += 1;
+                        if small_cut_steps >= STALL_STEPS {
+                            stop = StopReason::Stalled;
+                            break;
+                        }
+                    } else {
+                        small_cut_steps = 0;
                     }
                     // Quadratic convergence observed over two full Newton steps: the next change
                     // is about K·change² with K = change / last_change². Stop when that
@@ -749,8 +788,17 @@ impl<'a> Solver<'a> {
         }
         let (energy, misfit) = self.evaluate(psi);
         let gradient_norm = self.gradient_norm(psi);
-        if stop == StopReason::LineSearchFailed
-            && gradient_norm <= 1e-9 * (energy + self.data.c * misfit).max(1e-300)
+        // No progress possible, but converged all the same: the gradient at round-off level,
+        // or the run of cut steps that ended the iteration lowered the objective by at most
+        // 1e-12 of its value at the start (the scale of its round-off): an exact interpolant
+        // whose objective is 1e-29, or on a piecewise smooth N (a mesh) a kink, where the
+        // gradient need not vanish and the objective has stopped changing along every step
+        // the model proposes (icospheres of levels 3 and 4 in the mesh refinement test; the
+        // face mesh's stalls change it by 1e-7 relative and stay `Stalled`).
+        let objective = (energy + self.data.c * misfit).max(1e-300);
+        if matches!(stop, StopReason::LineSearchFailed | StopReason::Stalled)
+            && (gradient_norm <= 1e-9 * objective
+                || (small_cut_steps > 0 && streak_start - f0 <= 1e-12 * f_start.max(objective)))
         {
             stop = StopReason::Tolerance;
         }
@@ -780,7 +828,45 @@ impl<'a> Solver<'a> {
         let geo = Geometry::compute(self.manifold, psi, self.nodes, false);
         let mut grad = vec![0.0; self.nodes * m];
         self.assemble(psi, &geo, StepModel::GaussNewton, &mut [], &mut grad, false);
+        self.constrain_boundary(&geo, &mut grad, None);
         grad
+    }
+
+    /// Bound constraints at ∂N (projected Newton, see [`Manifold::boundary_conormal`]): for
+    /// every node on the boundary whose descent direction points outwards, ⟨g_j, a_j⟩ < 0
+    /// with a_j = B_jᵀν_j its outward conormal in tangent coordinates, the outward part of the
+    /// gradient is removed (it is the constraint's multiplier, not a residual) and, with
+    /// `values`, a stiff spring K a_j a_jᵀ (K = 1e6 × the mean diagonal) on the node's block
+    /// keeps the step's outward part at 1e-6 of the rest: δ_j ⟂ a_j, the node slides along ∂N.
+    /// Nodes whose descent points inwards stay free, so the active set follows the iterate.
+    fn constrain_boundary(&self, geo: &Geometry, grad: &mut [f64], values: Option<&mut [f64]>) {
+        if geo.boundary.is_empty() {
+            return;
+        }
+        let m = self.manifold.dim();
+        let mut active = Vec::new();
+        for (j, a) in &geo.boundary {
+            let g = &mut grad[j * m..(j + 1) * m];
+            let ga: f64 = g.iter().zip(a).map(|(g, a)| g * a).sum();
+            if ga < 0.0 {
+                g.iter_mut().zip(a).for_each(|(g, a)| *g -= ga * a);
+                active.push((*j, a));
+            }
+        }
+        if let Some(values) = values {
+            let diag = self.pattern.diagonal(values);
+            let mean = diag.iter().map(|d| d.abs()).sum::<f64>() / diag.len().max(1) as f64;
+            let k = 1e6 * mean.max(1e-300);
+            let mut blk = vec![0.0; m * m];
+            for (j, a) in active {
+                for r in 0..m {
+                    for c in 0..m {
+                        blk[r * m + c] = k * a[r] * a[c];
+                    }
+                }
+                self.pattern.add_block(values, j, j, &blk);
+            }
+        }
     }
 
     /// Add the step regulariser and solve; false if the matrix is not positive definite.
@@ -1173,6 +1259,9 @@ impl<'a> Solver<'a> {
 struct Geometry {
     basis: Vec<f64>,
     sff: Vec<f64>,
+    /// Nodes on ∂N with their outward unit conormal in tangent coordinates, a = Bᵀν / |Bᵀν|
+    /// (empty unless [`Manifold::has_boundary`]).
+    boundary: Vec<(usize, Vec<f64>)>,
 }
 
 impl Geometry {
@@ -1210,7 +1299,28 @@ impl Geometry {
                 }
             }
         }
-        Geometry { basis, sff }
+        let mut boundary = Vec::new();
+        if man.has_boundary() {
+            let mut nu = vec![0.0; p];
+            for j in 0..nodes {
+                if man.boundary_conormal(&psi[j * p..(j + 1) * p], &mut nu) {
+                    let b = &basis[j * p * m..(j + 1) * p * m];
+                    let mut a: Vec<f64> = (0..m)
+                        .map(|c| (0..p).map(|i| b[i * m + c] * nu[i]).sum())
+                        .collect();
+                    let len = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    if len > 1e-6 {
+                        a.iter_mut().for_each(|v| *v /= len);
+                        boundary.push((j, a));
+                    }
+                }
+            }
+        }
+        Geometry {
+            basis,
+            sff,
+            boundary,
+        }
     }
 
     fn basis(&self, j: usize, p: usize, m: usize) -> &[f64] {
