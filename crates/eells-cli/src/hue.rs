@@ -63,6 +63,39 @@ pub const COMPRESS_EDGE_BLUR: f64 = 2.0;
 /// ≈ 1e-7 turn — far below the 16-bit resolution of stored hues.
 pub const HUE_TOLERANCE: f64 = 1e-6;
 
+/// How the S¹ spline's stencils combine hues (`--differences`), see
+/// [`eells::Differences`]: `log-map` sums wrapped angle differences, Σ_j c_j wrap(θ_j − θ_k),
+/// a quadratic in the lifted angle; `embedded` is the paper's P(Ψ_k) Σ_j c_j Ψ_j, whose
+/// tangent part Σ_j c_j sin(θ_j − θ_k) makes near-antipodal jumps almost free.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum HueDifferences {
+    /// Wrapped angle differences (default: few Newton steps).
+    #[default]
+    #[value(name = "log-map")]
+    LogMap,
+    /// Embedded second differences projected onto the tangent (the paper's).
+    #[value(name = "embedded")]
+    Embedded,
+}
+
+impl HueDifferences {
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            HueDifferences::LogMap => "log-map",
+            HueDifferences::Embedded => "embedded",
+        }
+    }
+
+    /// The library's setting.
+    pub fn library(self) -> eells::Differences {
+        match self {
+            HueDifferences::LogMap => eells::Differences::LogMap,
+            HueDifferences::Embedded => eells::Differences::Embedded,
+        }
+    }
+}
+
 /// The solver's stops and the spinner of a hue fill.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HueSolve {
@@ -73,6 +106,10 @@ pub struct HueSolve {
     pub tolerance: f64,
     /// No progress spinner.
     pub quiet: bool,
+    /// Stencils of the S¹ methods (ignored by `real` and `cossin`, which are Euclidean).
+    pub differences: HueDifferences,
+    /// Print the Newton iteration trace of the finest grid to stderr.
+    pub trace: bool,
 }
 
 impl Default for HueSolve {
@@ -81,6 +118,8 @@ impl Default for HueSolve {
             max_iterations: eells::SolverOptions::default().max_iterations,
             tolerance: HUE_TOLERANCE,
             quiet: false,
+            differences: HueDifferences::default(),
+            trace: false,
         }
     }
 }
@@ -93,6 +132,7 @@ impl HueSolve {
             max_iterations: stops.max_iterations.unwrap_or(d.max_iterations),
             tolerance: stops.tolerance.unwrap_or(d.tolerance),
             quiet,
+            ..d
         }
     }
 }
@@ -146,6 +186,7 @@ pub fn fill_hue(
         ..Default::default()
     };
     let mut problem = Problem::with_shared(grid, manifold)
+        .differences(solve.differences.library())
         .weight(weight)
         .options(options)
         .samples(samples.iter().map(|s| Sample {
@@ -159,7 +200,15 @@ pub fn fill_hue(
     }
     // progress on a terminal for fits longer than a second (megapixel images take minutes)
     let spinner = crate::progress::Spinner::new(solve.quiet);
-    if let Some(callback) = spinner.callback() {
+    if solve.trace {
+        // every iteration of every stage and grid (the coarse-to-fine levels too)
+        problem = problem.on_progress(|p: &eells::Progress| {
+            eprintln!(
+                "  {:?} iteration {}: objective {:.9e}, largest change {:.3e}",
+                p.stage, p.iteration, p.objective, p.max_change
+            )
+        });
+    } else if let Some(callback) = spinner.callback() {
         problem = problem.on_progress(callback);
     }
     let fitted = problem.fit();
@@ -168,6 +217,9 @@ pub fn fill_hue(
     let values = spline.grid_values();
     let hue = wrap_turn;
     let report = spline.report().clone();
+    if solve.trace {
+        print_trace(method, &report);
+    }
     let hue = match method {
         Method::Real => values.iter().map(|&v| hue(v)).collect(),
         // S¹ values are (cos, sin) in the embedding; cos/sin values are normalised by atan2
@@ -177,6 +229,50 @@ pub fn fill_hue(
             .collect(),
     };
     Ok((hue, report))
+}
+
+/// The iteration trace of a fill on stderr: one line per Newton step of the finest grid.
+fn print_trace(method: Method, report: &eells::SolveReport) {
+    eprintln!(
+        "{}: {} coarse iterations; finest grid: step objective |grad|_max length ratio \
+         max_change model",
+        method.name(),
+        report.coarse_iterations
+    );
+    for (k, h) in report.history.iter().enumerate() {
+        eprintln!(
+            "{} {:3} {:.9e} {:.3e} {:.4} {:8.3} {:.3e} {}",
+            method.name(),
+            k + 1,
+            h.objective,
+            h.gradient_norm,
+            h.step_length,
+            h.ratio,
+            h.max_change,
+            if h.newton { "newton" } else { "gauss-newton" }
+        );
+    }
+    eprintln!(
+        "{}: stop {}, final |grad|_max {:.3e}",
+        method.name(),
+        report.stop.as_str(),
+        report.gradient_norm
+    );
+    let t = &report.timings;
+    eprintln!(
+        "{}: seconds: before the finest Newton iteration {:.2}, setup {:.2}, assembly {:.2}, \
+         factorisation {:.2} ({}), solve {:.2}, line search {:.2}; {} unknowns, factor {} values",
+        method.name(),
+        t.coarse_seconds,
+        t.setup,
+        t.assembly,
+        t.factorisation,
+        t.factorisations,
+        t.solve,
+        t.line_search,
+        t.unknowns,
+        t.factor_nnz
+    );
 }
 
 /// RGB in [0, 1] → (H ∈ [0, 1), S, V); grey pixels get H = 0.

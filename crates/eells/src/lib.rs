@@ -51,7 +51,7 @@ pub mod rotations;
 pub mod solver;
 
 pub use domain::Grid;
-pub use energy::{Energy, Metric};
+pub use energy::{Differences, Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
 pub use mesh::{MeshError, TriangleMesh};

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use crate::domain::Grid;
-use crate::energy::{Energy, Metric, Terms};
+use crate::energy::{Differences, Energy, Metric, Terms};
 use crate::error::{Error, Result};
 use crate::manifold::{check_natural_len, Euclidean, Manifold};
 use crate::solver::{
@@ -33,6 +33,17 @@ pub const COARSE_TO_FINE_NODES_WITH_METRIC: usize = 10_000;
 
 /// Tolerance of the coarser grids of the coarse-to-fine start (see [`Problem::fit`]).
 pub const COARSE_TOLERANCE: f64 = 1e-6;
+
+/// With [`Differences::LogMap`]: at most this many Newton iterations on each coarser grid of
+/// the coarse-to-fine start (fewer if [`SolverOptions::max_iterations`] is smaller); the
+/// coarse solution only starts the fine iteration. A coarse grid that resolves neither the
+/// hue's jumps nor the resampled edge metric can converge slowly (the 133 × 100 astronaut's S¹
+/// hue with the edge metric: 67 × 50 nodes, the cap of 100 iterations, the last 86 lowering
+/// the objective by 0.06 % in all) while the fine grid, started from the 20th iterate, still
+/// needs 4 steps (1.1 s instead of 3.0 s, same RGB error). Not applied with the default
+/// embedded differences: there the fine grid's iteration depends more on its start (the
+/// torus posture model of `tests/robotics.rs` ends in another minimum from a capped start).
+pub const COARSE_MAX_ITERATIONS: usize = 20;
 
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
@@ -70,6 +81,7 @@ pub struct Problem {
     manifold: Arc<dyn Manifold>,
     energy: Energy,
     metric: Option<Arc<Metric>>,
+    differences: Differences,
     weight: f64,
     samples: Vec<Sample>,
     options: SolverOptions,
@@ -103,6 +115,7 @@ impl Problem {
             manifold,
             energy: Energy::Eells,
             metric: None,
+            differences: Differences::Embedded,
             weight: DEFAULT_WEIGHT,
             samples: Vec::new(),
             options: SolverOptions::default(),
@@ -128,6 +141,15 @@ impl Problem {
     /// [`crate::energy::metric`] for the derivation and how a constant Ω rescales C.
     pub fn metric(mut self, metric: Metric) -> Self {
         self.metric = Some(Arc::new(metric));
+        self
+    }
+
+    /// How stencils combine values on N (default [`Differences::Embedded`], the paper's).
+    /// [`Differences::LogMap`] is for flat N (circle, tori; see [`crate::energy`]): there the
+    /// energy is quadratic in the lifted values and Newton needs a few steps; [`Problem::fit`]
+    /// refuses it on curved N.
+    pub fn differences(mut self, differences: Differences) -> Self {
+        self.differences = differences;
         self
     }
 
@@ -182,11 +204,27 @@ impl Problem {
                 ));
             }
         }
-        Ok(Terms::build_with_metric(
-            &self.grid,
-            self.energy,
-            self.metric.as_deref(),
-        ))
+        if self.differences == Differences::LogMap && !self.manifold.is_flat() {
+            let man = self.manifold.as_ref();
+            let p = man.ambient_dim();
+            let mut x = vec![0.0; p];
+            man.project(&vec![1.0; p], &mut x);
+            let mut out = vec![0.0; p];
+            if !man.parallel_transport(&x, &x, &vec![0.0; p], &mut out) {
+                return Err(Error::invalid(
+                    "differences",
+                    format!(
+                        "log-map differences need a flat manifold (circle, torus, products \
+                         with R^n); {} is curved",
+                        man.name()
+                    ),
+                ));
+            }
+        }
+        Ok(
+            Terms::build_with_metric(&self.grid, self.energy, self.metric.as_deref())
+                .with_differences(self.differences),
+        )
     }
 
     /// Check everything and build the data term (targets embedded in R^p).
@@ -326,6 +364,11 @@ impl Problem {
                     metric,
                     options: SolverOptions {
                         tolerance: o.tolerance.max(COARSE_TOLERANCE),
+                        max_iterations: if self.differences == Differences::LogMap {
+                            o.max_iterations.min(COARSE_MAX_ITERATIONS)
+                        } else {
+                            o.max_iterations
+                        },
                         ..*o
                     },
                     ..self.clone()

@@ -24,7 +24,9 @@ use image::{Rgb, RgbImage};
 
 use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, write_png, CliError};
-use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueSample, HueSolve, Method};
+use crate::hue::{
+    fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueDifferences, HueSample, HueSolve, Method,
+};
 use eells::Metric;
 
 /// Which metric the domain carries.
@@ -81,6 +83,13 @@ pub struct ColorizeArgs {
     /// No progress spinner (it is shown on a terminal for fits longer than a second).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Stencils of the S¹ spline: wrapped angle differences (`log-map`) or the paper's
+    /// embedded ones.
+    #[arg(long, value_enum, default_value = "log-map")]
+    pub differences: HueDifferences,
+    /// Print the Newton iteration trace to stderr.
+    #[arg(long)]
+    pub trace: bool,
 }
 
 pub fn parse_positive(s: &str) -> Result<f64, String> {
@@ -202,7 +211,11 @@ pub fn run(args: &ColorizeArgs) -> Result<(), CliError> {
         args.edge_gain,
         args.edge_blur,
         args.weight,
-        &HueSolve::from_args(&args.stops, args.quiet),
+        &HueSolve {
+            differences: args.differences,
+            trace: args.trace,
+            ..HueSolve::from_args(&args.stops, args.quiet)
+        },
     )?;
     write_png(&args.out, &render(&gray, &hue, args.value))?;
     println!("hue spline: {}", describe_stop(&report));

@@ -23,7 +23,7 @@ use super::colorize::{parse_non_negative, parse_positive, to_u8};
 use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, write_atomically, write_png, CliError};
 use crate::container::Compressed;
-use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueSample, HueSolve, Method};
+use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueDifferences, HueSample, HueSolve, Method};
 use crate::render::draw_text;
 
 /// Arguments of `eells compress`.
@@ -91,6 +91,13 @@ pub struct RebuildArgs {
     /// No progress spinner (it is shown on a terminal for fits longer than a second).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Stencils of the S¹ methods: wrapped angle differences (`log-map`) or the paper's
+    /// embedded ones.
+    #[arg(long, value_enum, default_value = "log-map")]
+    pub differences: HueDifferences,
+    /// Print each spline's Newton iteration trace to stderr.
+    #[arg(long)]
+    pub trace: bool,
 }
 
 fn parse_fraction(s: &str) -> Result<f64, String> {
@@ -176,7 +183,11 @@ fn rebuild_hue(
     rebuild: &RebuildArgs,
 ) -> Result<(Vec<f64>, eells::SolveReport), CliError> {
     let (edge_gain, edge_blur, weight) = (rebuild.edge_gain, rebuild.edge_blur, rebuild.weight);
-    let solve = HueSolve::from_args(&rebuild.stops, rebuild.quiet);
+    let solve = HueSolve {
+        differences: rebuild.differences,
+        trace: rebuild.trace,
+        ..HueSolve::from_args(&rebuild.stops, rebuild.quiet)
+    };
     let samples: Vec<HueSample> = c
         .index
         .iter()
@@ -238,8 +249,11 @@ pub struct MethodRow {
     pub method: String,
     pub rmse: f64,
     pub seconds: f64,
-    /// Newton iterations of the spline solver (0 for the Euclidean methods' direct solve).
+    /// Newton iterations of the spline solver on the image's grid (0 for the Euclidean
+    /// methods' direct solve).
     pub iterations: usize,
+    /// Newton iterations on the coarser grids of the coarse-to-fine start (large images).
+    pub coarse_iterations: usize,
     /// Which stop applied: `tolerance`, `max_iterations` or `line_search`.
     pub stop: &'static str,
     /// Whether the tolerance was reached.
@@ -258,6 +272,8 @@ pub struct Report {
     pub edge_gain: f64,
     pub edge_blur: f64,
     pub weight: f64,
+    /// Stencils of the S¹ methods (`log-map` or `embedded`, `--differences`).
+    pub differences: &'static str,
     pub bytes: Bytes,
     /// Error with the true hue everywhere: the floor set by 8-bit S and V.
     pub rmse_true_hue: f64,
@@ -319,6 +335,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
             rmse: e,
             seconds,
             iterations: solve.iterations,
+            coarse_iterations: solve.coarse_iterations,
             stop: solve.stop.as_str(),
             converged: solve.converged,
         });
@@ -340,6 +357,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
         edge_gain: args.rebuild.edge_gain,
         edge_blur: args.rebuild.edge_blur,
         weight: args.rebuild.weight,
+        differences: args.rebuild.differences.name(),
         bytes: Bytes {
             container: bytes.len(),
             input_file,

@@ -30,6 +30,33 @@
 //! first-order parts to the stencils and Ω-powers to the weights; see [`metric`] and
 //! [`Terms::build_with_metric`].
 //!
+//! **Log-map second differences** ([`Differences::LogMap`], an option for flat N: the circle,
+//! tori, products with R^p). The embedded stencil P(Ψ_k) Σ_j c_j Ψ_j measures a turn between
+//! neighbours by the chord: on S¹ with Ψ_j = (cos θ_j, sin θ_j) its tangent coordinate is
+//! Σ_j c_j sin(θ_j − θ_k), which *falls* again beyond a quarter turn, so a jump of nearly π
+//! between two neighbours costs almost nothing, and an energy that is a sum of such terms has
+//! many nearly flat valleys. The intrinsic stencil replaces each Ψ_j by its logarithm at the
+//! centre,
+//!
+//! r_k = Σ_j c_j log_{Ψ_k}(Ψ_j)  (on S¹: Σ_j c_j wrap(θ_j − θ_k), wrap into (−π, π]),
+//!
+//! the finite-difference stencil applied in normal coordinates at Ψ_k. *Consistency*: the
+//! coefficients of every stencil sum to zero (they annihilate constants; the Christoffel first
+//! differences of the metric too), so on a flat N, where normal coordinates at Ψ_k are an
+//! affine chart φ (the lifted angle on S¹), r_k = Σ_j c_j (φ_j − φ_k) = Σ_j c_j φ_j: exactly
+//! the Euclidean stencil of the chart φ ∘ Ψ, whose Taylor expansion is the covariant second
+//! derivative ∇dΨ (eq. 1, Appendix D: with the metric's Christoffel parts) with the same
+//! O(h²) error as the Euclidean stencil. The embedded stencil differs from it by
+//! O(h²) as well (on S¹, Σ_j c_j (sin Δ_j − Δ_j) = −Σ_j c_j Δ_j³/6 + … with Δ_j = O(h),
+//! c_j = O(h⁻²), and the odd part of Δ_j³ cancels in a symmetric stencil), so both are
+//! consistent discretisations of the same energy and converge to the same spline. The
+//! difference is in the landscape: with a fixed lift the log-map energy is a **quadratic** in
+//! φ — the Gauss–Newton model of it is exact, and the Newton iteration on the (then only
+//! mildly nonlinear, through the data term) objective converges in a few steps. It is
+//! discontinuous only where a neighbour is exactly antipodal (the cut locus of log), which
+//! a minimiser avoids. On curved N (S², SO(3)) the log map's derivative needs Jacobi fields;
+//! the option is refused there ([`Manifold::parallel_transport`] returns false).
+//!
 //! **Data term** (eq. 3), C Σ_i d²(y_i, Ψ(x_i)) with Ψ(x_i) = π(Σ_j s_ij Ψ_j), the
 //! projection onto N of the multilinear interpolant of the grid values (the issue's
 //! improvement over the paper's weighted k-nearest neighbours).
@@ -51,6 +78,18 @@ pub enum Energy {
     Harmonic,
 }
 
+/// How a stencil's values are combined on a curved N (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Differences {
+    /// P(Ψ_k) Σ_j c_j Ψ_j in the embedding, the paper's discretisation (the default).
+    #[default]
+    Embedded,
+    /// Σ_j c_j log_{Ψ_k}(Ψ_j), the stencil in normal coordinates at the centre: quadratic in
+    /// the lifted values on flat N (circle, tori); only for manifolds with a path-independent
+    /// [`Manifold::parallel_transport`].
+    LogMap,
+}
+
 /// The energy's stencil terms, stored flat: term t uses nodes `idx[start[t]..start[t+1]]`
 /// with coefficients `coef[..]`, weight `weight[t]`, and is projected at `center[t]`
 /// (`NO_CENTER` for unprojected, harmonic terms).
@@ -66,6 +105,8 @@ pub struct Terms {
     pub weight: Vec<f64>,
     /// Node whose tangent projector applies, or `NO_CENTER`.
     pub center: Vec<usize>,
+    /// How projected terms combine their values ([`Differences::Embedded`] by default).
+    pub differences: Differences,
 }
 
 /// Marker for an unprojected term.
@@ -106,6 +147,19 @@ impl Terms {
         self.start.push(self.idx.len());
         self.weight.push(weight);
         self.center.push(center);
+    }
+
+    /// The same terms with log-map (intrinsic) or embedded differences.
+    pub fn with_differences(mut self, differences: Differences) -> Terms {
+        self.differences = differences;
+        self
+    }
+
+    /// Whether term t is evaluated with log-map differences on `manifold`.
+    pub fn log_map(&self, t: usize, manifold: &dyn Manifold) -> bool {
+        self.differences == Differences::LogMap
+            && self.center[t] != NO_CENTER
+            && !manifold.is_flat()
     }
 
     /// Build the terms of `energy` on `grid` (Euclidean metric on M).
@@ -266,9 +320,23 @@ impl Terms {
         let mut r = vec![0.0; p];
         let mut last_center = NO_CENTER;
         let mut total = 0.0;
+        let mut v = vec![0.0; p];
         for t in 0..self.len() {
             let (nodes, coefs) = self.stencil(t);
             r.iter_mut().for_each(|v| *v = 0.0);
+            if self.log_map(t, manifold) {
+                // |Σ_j c_j log_{Ψ_k}(Ψ_j)|², already tangent at Ψ_k
+                let k = self.center[t];
+                let pk = &psi[k * p..(k + 1) * p];
+                for (&j, &c) in nodes.iter().zip(coefs) {
+                    if j != k {
+                        manifold.log(pk, &psi[j * p..(j + 1) * p], &mut v);
+                        r.iter_mut().zip(&v).for_each(|(a, b)| *a += c * b);
+                    }
+                }
+                total += self.weight[t] * r.iter().map(|v| v * v).sum::<f64>();
+                continue;
+            }
             for (&j, &c) in nodes.iter().zip(coefs) {
                 for i in 0..p {
                     r[i] += c * psi[j * p + i];

@@ -79,6 +79,15 @@ impl Manifold for Circle {
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         self.sphere.dist2(x, y)
     }
+    /// The rotation taking y to x (the circle's tangent basis is ±(−x₁, x₀), locally
+    /// constant in sign, so it is parallel).
+    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        // rotation by the angle φ from y to x: cos φ = y·x, sin φ = y₀x₁ − y₁x₀
+        let (c, s) = (y[0] * x[0] + y[1] * x[1], y[0] * x[1] - y[1] * x[0]);
+        out[0] = c * v[0] - s * v[1];
+        out[1] = s * v[0] + c * v[1];
+        true
+    }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
         check_finite(natural)?;
         out.copy_from_slice(&Circle::point(natural[0]));
@@ -180,6 +189,29 @@ mod tests {
             v[0] * (-x[1]) + v[1] * x[0] > 0.0,
             "log goes the long way: {v:?}"
         );
+    }
+
+    /// The transport maps the tangent (−y₁, y₀) at y to (−x₁, x₀) at x, so it is the
+    /// derivative of log_x(y) in y wherever y is not antipodal to x (checked by differences).
+    #[test]
+    fn parallel_transport_is_the_derivative_of_log() {
+        let m = Circle::new();
+        for (a, b) in [(0.3, 2.9), (3.0, -3.0), (-2.0, 0.5), (1.0, 1.0)] {
+            let (x, y) = (point(&m, a), point(&m, b));
+            let mut out = [0.0; 2];
+            assert!(m.parallel_transport(&x, &y, &[-y[1], y[0]], &mut out));
+            assert!((out[0] + x[1]).abs() < 1e-15 && (out[1] - x[0]).abs() < 1e-15);
+            let h = 1e-6;
+            let (mut lp, mut lm) = ([0.0; 2], [0.0; 2]);
+            m.log(&x, &point(&m, b + h), &mut lp);
+            m.log(&x, &point(&m, b - h), &mut lm);
+            for i in 0..2 {
+                assert!(
+                    ((lp[i] - lm[i]) / (2.0 * h) - out[i]).abs() < 1e-8,
+                    "{a} {b}"
+                );
+            }
+        }
     }
 
     #[test]

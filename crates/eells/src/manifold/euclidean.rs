@@ -31,6 +31,10 @@ impl Manifold for Euclidean {
     fn is_flat(&self) -> bool {
         true
     }
+    fn parallel_transport(&self, _x: &[f64], _y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        out.copy_from_slice(v);
+        true
+    }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
     }

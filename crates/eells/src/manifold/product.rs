@@ -164,6 +164,18 @@ impl Manifold for Product {
             f.log(&x[r.clone()], &y[r.clone()], &mut v[r]);
         }
     }
+    /// Factor by factor; true only if every factor has a path-independent transport.
+    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        let mut tmp = vec![0.0; out.len()];
+        for (i, f) in self.factors.iter().enumerate() {
+            let r = self.ambient_range(i);
+            if !f.parallel_transport(&x[r.clone()], &y[r.clone()], &v[r.clone()], &mut tmp[r]) {
+                return false;
+            }
+        }
+        out.copy_from_slice(&tmp);
+        true
+    }
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         for (i, f) in self.factors.iter().enumerate() {
             let r = self.ambient_range(i);

@@ -81,6 +81,9 @@ impl Manifold for Torus {
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         self.product.exp(x, v, out)
     }
+    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        self.product.parallel_transport(x, y, v, out)
+    }
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         self.product.dist2(x, y)
     }

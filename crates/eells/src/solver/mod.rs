@@ -273,6 +273,10 @@ pub struct IterationLog {
     pub max_change: f64,
     /// Whether the exact Newton model was used (false: Gauss–Newton fallback).
     pub newton: bool,
+    /// Max-norm of the tangent gradient at the start of the step.
+    pub gradient_norm: f64,
+    /// Achieved over predicted decrease of the step (1 where the decrease is negligible).
+    pub ratio: f64,
 }
 
 /// Where the time of the Newton iteration on the finest grid went (wall-clock seconds), and the
@@ -585,6 +589,7 @@ impl<'a> Solver<'a> {
                 }),
             };
             let mut accepted = None;
+            let mut step_gradient = 0.0;
             for &model in models {
                 let clock = std::time::Instant::now();
                 values.iter_mut().for_each(|v| *v = 0.0);
@@ -601,6 +606,7 @@ impl<'a> Solver<'a> {
                 // Inexact step with the previous factor as preconditioner (see `REUSE_*`): only
                 // after a full undamped step, where the matrix moved by O(step) only.
                 let gnorm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+                step_gradient = grad.iter().fold(0.0f64, |a, g| a.max(g.abs()));
                 let reuse = (options.reuse_factorisation != FactorReuse::Never
                     && iterations > 0
                     && damping == 0.0
@@ -710,6 +716,8 @@ impl<'a> Solver<'a> {
                         step_length: t,
                         max_change: change,
                         newton,
+                        gradient_norm: step_gradient,
+                        ratio,
                     });
                     if let Some((callback, stage)) = &self.progress {
                         callback(&Progress {
@@ -950,6 +958,8 @@ impl<'a> Solver<'a> {
         let mut frames: Vec<f64> = Vec::new();
         let mut rho_f: Vec<f64> = Vec::new();
         let mut tv: Vec<f64> = vec![0.0; m * p];
+        let mut lv = vec![0.0; p];
+        let mut lt = vec![0.0; p];
         local.hessian = hessian;
         // energy terms
         for t in terms {
@@ -958,13 +968,25 @@ impl<'a> Solver<'a> {
             let center = self.terms.center[t];
             local.reset(idx, center, m);
             r.iter_mut().for_each(|v| *v = 0.0);
-            for (&j, &c) in idx.iter().zip(coef) {
-                for i in 0..p {
-                    r[i] += c * psi[j * p + i];
+            let log_map = self.terms.log_map(t, man);
+            if log_map {
+                // r = Σ_j c_j log_{Ψ_k}(Ψ_j), tangent at the centre k
+                let pk = &psi[center * p..(center + 1) * p];
+                for (&j, &c) in idx.iter().zip(coef) {
+                    if j != center {
+                        man.log(pk, &psi[j * p..(j + 1) * p], &mut lv);
+                        r.iter_mut().zip(&lv).for_each(|(a, b)| *a += c * b);
+                    }
+                }
+            } else {
+                for (&j, &c) in idx.iter().zip(coef) {
+                    for i in 0..p {
+                        r[i] += c * psi[j * p + i];
+                    }
                 }
             }
             let projected = center != NO_CENTER && !man.is_flat();
-            if projected && center != last_center {
+            if projected && !log_map && center != last_center {
                 center_geo.compute(
                     man,
                     &psi[center * p..(center + 1) * p],
@@ -994,6 +1016,25 @@ impl<'a> Solver<'a> {
                 for (al, &j) in idx.iter().enumerate() {
                     let bj = geo.basis(j, p, m);
                     let f = &mut frames[al * q * m..(al + 1) * q * m];
+                    if log_map {
+                        // F_α = B_kᵀ T_{α→k} B_α (flat N: the derivative of log_{Ψ_k}(Ψ_α) in
+                        // the tangent coordinates), F_k = I (the coefficients sum to zero, so
+                        // the centre's derivative −Σ_{j≠k} c_j is its own coefficient)
+                        let pk = &psi[center * p..(center + 1) * p];
+                        let pj = &psi[j * p..(j + 1) * p];
+                        for b in 0..m {
+                            for i in 0..p {
+                                lv[i] = bj[i * m + b];
+                            }
+                            if j == center || !man.parallel_transport(pk, pj, &lv, &mut lt) {
+                                lt.copy_from_slice(&lv);
+                            }
+                            for a in 0..m {
+                                f[a * m + b] = (0..p).map(|i| bk[i * m + a] * lt[i]).sum();
+                            }
+                        }
+                        continue;
+                    }
                     for a in 0..m {
                         for b in 0..m {
                             f[a * m + b] = (0..p).map(|i| bk[i * m + a] * bj[i * m + b]).sum();
@@ -1027,7 +1068,9 @@ impl<'a> Solver<'a> {
                     }
                 }
             }
-            if projected && !frozen {
+            // log-map terms on flat N: the Gauss–Newton blocks are their exact Hessian (no
+            // projector, and the retraction's second-order part is normal to the chart)
+            if projected && !frozen && !log_map {
                 // gradient of the projector: w ⟨r, dP[b_a] r⟩ at the centre
                 let lk = local.slot(center);
                 center_geo.dp_times(&r, p, m, &mut tv);
@@ -1062,7 +1105,7 @@ impl<'a> Solver<'a> {
                     }
                 }
             }
-            if newton {
+            if newton && !log_map {
                 // retraction: 2w c_α W_α(ρ)
                 for (al, &j) in idx.iter().enumerate() {
                     let la = local.slot(j);
@@ -1357,4 +1400,6 @@ impl LocalSystem {
 }
 
 mod homotopy;
+#[cfg(test)]
+mod log_map_check;
 pub(crate) use homotopy::homotopy;

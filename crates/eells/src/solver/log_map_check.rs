@@ -1,0 +1,171 @@
+//! Finite-difference check of the assembly of log-map terms ([`Differences::LogMap`]): the
+//! tangent gradient and the Newton matrix that [`Solver::assemble`] builds (through
+//! [`Manifold::parallel_transport`] for the frames F_α) against central differences of the
+//! objective along the solver's own retraction, u ↦ f(π(Ψ_k + B_k u_k)).
+//!
+//! On the circle (and tori) the projection retraction moves the angle by atan(u) = u + O(u³),
+//! so the second derivatives along it are the Hessian in the lifted angles, which the assembled
+//! Gauss–Newton blocks of a log-map term must reproduce exactly (the energy is quadratic there).
+
+use super::linear::sym_matvec;
+use super::{DataTerm, Geometry, Ordering, Solver, StepModel};
+use crate::energy::{Differences, Energy, Metric, Terms};
+use crate::manifold::{Circle, Manifold, Torus};
+use crate::Grid;
+
+/// Grid values: angles that cross ±π (so the wrap of log is exercised), neighbours well
+/// inside half a turn of each other (away from the cut locus of log).
+fn values(grid: &Grid, man: &dyn Manifold, factors: usize) -> Vec<f64> {
+    let p = man.ambient_dim();
+    let mut psi = vec![0.0; grid.len() * p];
+    for k in 0..grid.len() {
+        let x = grid.node(k);
+        let angles: Vec<f64> = (0..factors)
+            .map(|f| {
+                let s = 1.0 + f as f64;
+                2.6 + 1.6 * x[0] * s - 0.9 * x[1] * x[1] + 0.15 * (7.0 * k as f64 + s).sin()
+            })
+            .collect();
+        man.from_natural(&angles, &mut psi[k * p..(k + 1) * p])
+            .unwrap();
+    }
+    psi
+}
+
+/// The data term of a few scattered samples (bilinear corners).
+fn data(grid: &Grid, man: &dyn Manifold, factors: usize) -> DataTerm {
+    let p = man.ambient_dim();
+    let xs = [[0.13, 0.21], [0.77, 0.4], [0.5, 0.93], [0.31, 0.66]];
+    let mut d = DataTerm {
+        corners: 4,
+        nodes: Vec::new(),
+        weights: Vec::new(),
+        y: vec![0.0; xs.len() * p],
+        c: 7.0,
+    };
+    for (i, x) in xs.iter().enumerate() {
+        let st = grid.locate(x, "x").unwrap();
+        d.nodes.extend_from_slice(&st.nodes);
+        d.weights.extend_from_slice(&st.weights);
+        let y: Vec<f64> = (0..factors).map(|f| -2.9 + 0.4 * (i + f) as f64).collect();
+        man.from_natural(&y, &mut d.y[i * p..(i + 1) * p]).unwrap();
+    }
+    d
+}
+
+/// `psi` moved by the tangent coordinates `u` (m per node) with the projection retraction.
+fn retract(man: &dyn Manifold, psi: &[f64], u: &[f64]) -> Vec<f64> {
+    let (p, m) = (man.ambient_dim(), man.dim());
+    let mut out = psi.to_vec();
+    let mut b = vec![0.0; p * m];
+    let mut z = vec![0.0; p];
+    for k in 0..psi.len() / p {
+        let x = &psi[k * p..(k + 1) * p];
+        man.tangent_basis(x, &mut b);
+        for i in 0..p {
+            z[i] = x[i] + (0..m).map(|a| b[i * m + a] * u[k * m + a]).sum::<f64>();
+        }
+        man.project(&z, &mut out[k * p..(k + 1) * p]);
+    }
+    out
+}
+
+/// Largest deviations (gradient, Hessian) of the assembly from central differences, each
+/// relative to the largest entry of the assembled quantity.
+fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64) -> (f64, f64) {
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [6, 5]).unwrap();
+    let metric = with_metric.then(|| {
+        let omega = (0..grid.len())
+            .map(|k| {
+                let x = grid.node(k);
+                1.0 + 3.0 * (-((x[0] - 0.5) / 0.25).powi(2)).exp() + x[1]
+            })
+            .collect();
+        Metric::from_values(omega).unwrap()
+    });
+    let terms = Terms::build_with_metric(&grid, Energy::Eells, metric.as_ref())
+        .with_differences(Differences::LogMap);
+    let mut data = data(&grid, man, factors);
+    data.c = c;
+    let solver = Solver::new(&grid, man, &terms, &[], &data, Ordering::Auto).unwrap();
+    let psi = values(&grid, man, factors);
+    let n = grid.len() * man.dim();
+    let geo = Geometry::compute(man, &psi, grid.len(), true);
+    let mut matrix = vec![0.0; solver.pattern.nnz()];
+    let mut grad = vec![0.0; n];
+    solver.assemble(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad, true);
+    let f = |u: &[f64]| solver.objective(&retract(man, &psi, u));
+
+    // gradient: (f(h e_a) − f(−h e_a)) / 2h, truncation O(h²)
+    let h = 1e-5;
+    let mut u = vec![0.0; n];
+    let gmax = grad.iter().fold(0.0f64, |a, g| a.max(g.abs()));
+    let mut gerr = 0.0f64;
+    for a in 0..n {
+        u[a] = h;
+        let fp = f(&u);
+        u[a] = -h;
+        let fm = f(&u);
+        u[a] = 0.0;
+        gerr = gerr.max(((fp - fm) / (2.0 * h) - grad[a]).abs());
+    }
+
+    // Hessian column by column from the assembled (symmetric, lower-stored) matrix, against
+    // the four-point mixed difference with step h (truncation O(h²), round-off ε f / h²)
+    let h = 1e-4;
+    let mut e = vec![0.0; n];
+    let mut col = vec![0.0; n];
+    let mut herr = 0.0f64;
+    let mut hmax = 0.0f64;
+    for a in 0..n {
+        e[a] = 1.0;
+        sym_matvec(&solver.pattern, &matrix, &e, &mut col);
+        e[a] = 0.0;
+        for b in 0..=a {
+            let mut at = |sa: f64, sb: f64| {
+                u[a] += sa * h;
+                u[b] += sb * h;
+                let v = f(&u);
+                u.iter_mut().for_each(|x| *x = 0.0);
+                v
+            };
+            let fd =
+                (at(1.0, 1.0) - at(1.0, -1.0) - at(-1.0, 1.0) + at(-1.0, -1.0)) / (4.0 * h * h);
+            herr = herr.max((fd - col[b]).abs());
+            hmax = hmax.max(col[b].abs());
+        }
+    }
+    (gerr / gmax, herr / hmax)
+}
+
+/// The circle with and without a metric (Christoffel first differences in the stencils), and
+/// the 2-torus (two tangent directions per node, block frames): the assembled gradient (with
+/// the data term, C = 7, and without it) and the assembled Newton matrix of the energy terms
+/// (C = 0) match central differences of the objective. (The data term's Newton blocks leave
+/// out the second derivative of π at the interpolated point z_i, a Gauss–Newton part of the
+/// existing data model that does not depend on the differences: with C = 7 the matrix differs
+/// from the differences by 2.5e-3 relative on this problem. It is not checked here.)
+///
+/// Tolerances: the gradient's central difference has truncation error h²/6 f''' ≈ 1e-10
+/// relative at h = 1e-5 (measured 4e-11); the Hessian's four-point difference has round-off
+/// about ε |f| / h² at h = 1e-4, ≈ 1e-8 relative to the largest entry (measured 3e-8).
+/// 1e-6 leaves a margin of 30 over both; a wrong frame (a missing transport sign, F_k ≠ I)
+/// is an O(1) error.
+#[test]
+fn log_map_assembly_matches_finite_differences() {
+    for (man, factors, with_metric) in [
+        (&Circle::new() as &dyn Manifold, 1, false),
+        (&Circle::new(), 1, true),
+        (&Torus::new(2), 2, true),
+    ] {
+        let (g, _) = check(man, factors, with_metric, 7.0);
+        let (g0, h) = check(man, factors, with_metric, 0.0);
+        eprintln!(
+            "{} metric {with_metric}: relative gradient error {g:.2e} (energy only {g0:.2e}), \
+             energy Hessian {h:.2e}",
+            man.name()
+        );
+        assert!(g < 1e-6 && g0 < 1e-6, "{}: gradient {g}, {g0}", man.name());
+        assert!(h < 1e-6, "{}: Hessian {h}", man.name());
+    }
+}
