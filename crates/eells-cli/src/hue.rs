@@ -69,11 +69,12 @@ pub const HUE_TOLERANCE: f64 = 1e-6;
 /// tangent part Σ_j c_j sin(θ_j − θ_k) makes near-antipodal jumps almost free.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum HueDifferences {
-    /// Wrapped angle differences (default: few Newton steps).
+    /// Wrapped angle differences (few Newton steps; the default of `compress`/`decompress`).
     #[default]
     #[value(name = "log-map")]
     LogMap,
-    /// Embedded second differences projected onto the tangent (the paper's).
+    /// Embedded second differences projected onto the tangent (the paper's; the default of
+    /// `colorize`).
     #[value(name = "embedded")]
     Embedded,
 }

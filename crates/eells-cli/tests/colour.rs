@@ -64,6 +64,67 @@ fn report_on_flower_edge_metric_helps() {
     assert_eq!(report["rmse_true_hue"], 0.0);
     assert!(report["bytes"]["container"].as_u64().unwrap() > 0);
     assert_eq!(report["samples"], 333);
+    // log-map differences (the default): the S¹ fits converge in a few Newton steps (measured
+    // 4 and 5; with the embedded stencils 29 and 77, other photos at the 100-step cap)
+    assert_eq!(report["differences"], "log-map");
+    for r in report["methods"].as_array().unwrap() {
+        assert_eq!(r["stop"], "tolerance", "{r}");
+        assert!(r["iterations"].as_u64().unwrap() <= 8, "{r}");
+    }
+}
+
+/// `--differences embedded` still gives the paper's discretisation, and `decompress` and
+/// `colorize` take the flag.
+#[test]
+fn differences_flag_selects_the_stencils() {
+    let out = eells()
+        .args([
+            "compress",
+            "--report",
+            "--differences",
+            "embedded",
+            "--quiet",
+        ])
+        .arg(flower())
+        .output()
+        .unwrap();
+    let report: serde_json::Value = serde_json::from_str(&ok(&out)).unwrap();
+    assert_eq!(report["differences"], "embedded");
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let file = dir.join("f.eells");
+    ok(&eells()
+        .args(["compress", "--out"])
+        .arg(&file)
+        .arg(flower())
+        .output()
+        .unwrap());
+    for d in ["log-map", "embedded"] {
+        let out = eells()
+            .args([
+                "decompress",
+                "--method",
+                "s1",
+                "--quiet",
+                "--differences",
+                d,
+                "--out",
+            ])
+            .arg(dir.join(format!("{d}.png")))
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert!(ok(&out).contains("converged"), "{d}");
+    }
+    let err = fails(
+        &eells()
+            .args(["decompress", "--differences", "chord", "--out"])
+            .arg(dir.join("x.png"))
+            .arg(&file)
+            .output()
+            .unwrap(),
+    );
+    assert!(err.contains("chord"), "{err}");
 }
 
 #[test]

@@ -83,9 +83,10 @@ pub struct ColorizeArgs {
     /// No progress spinner (it is shown on a terminal for fits longer than a second).
     #[arg(long, short)]
     pub quiet: bool,
-    /// Stencils of the S¹ spline: wrapped angle differences (`log-map`) or the paper's
-    /// embedded ones.
-    #[arg(long, value_enum, default_value = "log-map")]
+    /// Stencils of the S¹ spline: the paper's embedded ones (default here: on Fig. 6 they
+    /// converge in 5 steps and bleed 0.5° less than `log-map`, see docs/colour.md) or wrapped
+    /// angle differences (`log-map`, the default of `decompress`: a few Newton steps).
+    #[arg(long, value_enum, default_value = "embedded")]
     pub differences: HueDifferences,
     /// Print the Newton iteration trace to stderr.
     #[arg(long)]
@@ -129,6 +130,7 @@ pub fn colorize(
 ) -> Result<Vec<f64>, CliError> {
     let solve = HueSolve {
         quiet: true,
+        differences: HueDifferences::Embedded,
         ..HueSolve::default()
     };
     Ok(colorize_with(gray, hints, metric, edge_gain, edge_blur, weight, &solve)?.0)
