@@ -57,5 +57,6 @@ pub use manifold::Manifold;
 pub use mesh::{MeshError, TriangleMesh};
 pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};
 pub use solver::{
-    FactorReuse, Init, Progress, SolveReport, SolverOptions, Stage, StepModel, StopReason,
+    FactorReuse, Init, LinearSolver, MultigridOptions, Progress, SolveReport, SolverOptions, Stage,
+    StepModel, StopReason,
 };

@@ -338,7 +338,15 @@ impl Problem {
                     values[k * p..(k + 1) * p].copy_from_slice(&y);
                 }
                 let coarse_seconds = clock.elapsed().as_secs_f64();
-                let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
+                let mut solver = Solver::new(
+                    &self.grid,
+                    man,
+                    &terms,
+                    &edges,
+                    &data,
+                    o.ordering,
+                    o.linear_solver,
+                )?;
                 solver.set_progress(self.progress.clone(), Stage::Newton);
                 let mut report = solver.minimise(&mut values, o, scale)?;
                 report.timings.coarse_seconds = coarse_seconds;
@@ -380,6 +388,7 @@ impl Problem {
                 &edges,
                 &components[0],
                 o.ordering,
+                o.linear_solver,
             )?;
             let mut column = vec![0.0; nodes];
             let mut reports = Vec::with_capacity(p);
@@ -397,7 +406,15 @@ impl Problem {
             free_report.clone()
         } else {
             let free_seconds = clock.elapsed().as_secs_f64();
-            let mut solver = Solver::new(&self.grid, man, &terms, &edges, &data, o.ordering)?;
+            let mut solver = Solver::new(
+                &self.grid,
+                man,
+                &terms,
+                &edges,
+                &data,
+                o.ordering,
+                o.linear_solver,
+            )?;
             solver.set_progress(self.progress.clone(), Stage::Newton);
             // how much the projection magnifies near the free solution (1/|z| on a sphere)
             let n = man.dim() as f64;

@@ -37,6 +37,11 @@ pub struct BenchArgs {
     /// MatrixMarket format (for `scripts/cholmod_compare.py`).
     #[arg(long, value_name = "DIR")]
     pub export_matrix: Option<PathBuf>,
+    /// Linear solver of the Newton systems: `auto` (multigrid from 300 000 unknowns), `direct`
+    /// (sparse Cholesky) or `multigrid` (conjugate gradients preconditioned by a multigrid
+    /// V-cycle, on grids that can be coarsened), to compare them on the same cases.
+    #[arg(long, value_name = "SOLVER", default_value = "auto", value_parser = ["auto", "direct", "multigrid"])]
+    pub linear_solver: String,
     /// Run one case in this process and print its JSON row (used by the parent run).
     #[arg(long, value_name = "NAME", hide = true)]
     pub case: Option<String>,
@@ -160,6 +165,12 @@ struct Row {
     /// Everything before the finest grid's Newton iteration.
     coarse_seconds: f64,
     factorisations: usize,
+    /// `direct` or `multigrid` (finest grid).
+    #[serde(default)]
+    linear_solver: String,
+    /// Conjugate-gradient iterations on the finest grid, all steps.
+    #[serde(default)]
+    cg_iterations: usize,
     peak_mib: f64,
 }
 
@@ -173,7 +184,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             .find(|c| c.name == name)
             .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
         let runs = args.runs.map(|r| r as usize).or(args.quick.then_some(1));
-        let row = run_case(&case, runs)?;
+        let row = run_case(&case, runs, linear_solver(&args.linear_solver))?;
         println!(
             "{}",
             serde_json::to_string(&row).expect("rows serialise to JSON")
@@ -204,6 +215,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         if let Some(r) = args.runs {
             cmd.args(["--runs", &r.to_string()]);
         }
+        cmd.args(["--linear-solver", &args.linear_solver]);
         if let Some(dir) = &args.export_matrix {
             let dir = dir.join(case.name);
             std::fs::create_dir_all(&dir)
@@ -265,7 +277,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
 
 fn header() -> String {
     format!(
-        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}",
+        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6} {:>4}",
         "case",
         "points",
         "unknowns",
@@ -279,13 +291,15 @@ fn header() -> String {
         "factor",
         "solve",
         "search",
-        "peak MiB"
+        "peak MiB",
+        "linear",
+        "cg"
     )
 }
 
 fn format_row(r: &Row) -> String {
     format!(
-        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9.4} {:>8.2} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1}",
+        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9.4} {:>8.2} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1} {:>6} {:>4}",
         r.name,
         r.points,
         r.unknowns,
@@ -303,8 +317,24 @@ fn format_row(r: &Row) -> String {
         r.factorisation,
         r.solve,
         r.line_search,
-        r.peak_mib
+        r.peak_mib,
+        if r.linear_solver == "multigrid" {
+            "mg"
+        } else {
+            "direct"
+        },
+        r.cg_iterations
     )
+}
+
+/// The solver named by `--linear-solver` (validated by clap).
+fn linear_solver(name: &str) -> eells::solver::LinearSolver {
+    use eells::solver::LinearSolver;
+    match name {
+        "direct" => LinearSolver::Direct,
+        "multigrid" => LinearSolver::Multigrid(Default::default()),
+        _ => LinearSolver::Auto,
+    }
 }
 
 /// Least-squares slope of log y against log x.
@@ -322,8 +352,15 @@ fn growth_exponent(points: &[(f64, f64)]) -> f64 {
 
 /// Fit the case `runs` times (default: 5 if the first fit took under a second, else 1) and
 /// report the median run.
-fn run_case(case: &Case, runs: Option<usize>) -> Result<Row, CliError> {
-    let problem = (case.build)();
+fn run_case(
+    case: &Case,
+    runs: Option<usize>,
+    linear_solver: eells::solver::LinearSolver,
+) -> Result<Row, CliError> {
+    let problem = (case.build)().options(eells::SolverOptions {
+        linear_solver,
+        ..Default::default()
+    });
     let mut fits = Vec::new();
     loop {
         let (start, cpu) = (Instant::now(), cpu_seconds());
@@ -357,6 +394,8 @@ fn run_case(case: &Case, runs: Option<usize>) -> Result<Row, CliError> {
         line_search: t.line_search,
         coarse_seconds: t.coarse_seconds,
         factorisations: t.factorisations,
+        linear_solver: t.linear_solver().to_string(),
+        cg_iterations: t.cg_iterations,
         peak_mib: peak_memory_mib(),
     })
 }

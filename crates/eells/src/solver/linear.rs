@@ -98,6 +98,16 @@ impl BlockPattern {
             })
             .collect();
         drop(flat);
+        Self::from_columns(m, col_nodes)
+    }
+
+    /// Build from the sorted node rows i ≥ j of every node column j (each starting with j).
+    pub(crate) fn from_columns(m: usize, col_nodes: Vec<Vec<usize>>) -> Result<Self> {
+        debug_assert!(col_nodes
+            .iter()
+            .enumerate()
+            .all(|(j, c)| c.first() == Some(&j)));
+        let nodes = col_nodes.len();
         let n = nodes * m;
         let nnz: usize = col_nodes
             .iter()
@@ -126,6 +136,11 @@ impl BlockPattern {
             col_nodes,
             symbolic,
         })
+    }
+
+    /// For node column j: the sorted node rows i ≥ j with a stored block (the first is j).
+    pub(crate) fn col_nodes(&self) -> &[Vec<usize>] {
+        &self.col_nodes
     }
 
     /// The scalar CSC layout of the lower triangle.
@@ -375,6 +390,26 @@ pub fn pcg(
     tol: f64,
     max_iterations: usize,
 ) -> CgOutcome {
+    pcg_with(
+        |x, y| sym_matvec(pattern, values, x, y),
+        |z| chol.solve(z),
+        b,
+        tol,
+        max_iterations,
+    )
+}
+
+/// Preconditioned conjugate gradients for A x = b with the product `matvec(x, y)`: y = A x and
+/// the symmetric positive definite preconditioner `precondition(z)`: z ← M⁻¹ z, in place.
+/// Starts from x = 0; `b` is overwritten by x. Stops at ‖r‖ ≤ `tol` ‖b‖, after
+/// `max_iterations`, or (not converged) where pᵀAp ≤ 0: A is not positive definite.
+pub fn pcg_with(
+    mut matvec: impl FnMut(&[f64], &mut [f64]),
+    mut precondition: impl FnMut(&mut [f64]),
+    b: &mut [f64],
+    tol: f64,
+    max_iterations: usize,
+) -> CgOutcome {
     let n = b.len();
     let dot = |a: &[f64], c: &[f64]| a.iter().zip(c).map(|(x, y)| x * y).sum::<f64>();
     let bnorm = dot(b, b).sqrt();
@@ -389,13 +424,13 @@ pub fn pcg(
         };
     }
     let mut z = r.clone();
-    chol.solve(&mut z);
+    precondition(&mut z);
     let mut p = z.clone();
     let mut rz = dot(&r, &z);
     let mut ap = vec![0.0; n];
     let mut rel = 1.0;
     for it in 1..=max_iterations {
-        sym_matvec(pattern, values, &p, &mut ap);
+        matvec(&p, &mut ap);
         let pap = dot(&p, &ap);
         if pap.is_nan() || pap <= 0.0 {
             // not positive definite along p (or NaN): give up, the caller factors afresh
@@ -419,7 +454,7 @@ pub fn pcg(
             };
         }
         z.copy_from_slice(&r);
-        chol.solve(&mut z);
+        precondition(&mut z);
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;

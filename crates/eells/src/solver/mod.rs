@@ -49,8 +49,10 @@
 //! jumps) the model is trusted only nearby, and damped steps get there in far fewer
 //! iterations than ever shorter line-search steps. Damping too acts on the step only.
 
+pub mod block_sparse;
 pub mod export;
 pub mod linear;
+pub mod multigrid;
 pub mod ordering;
 
 pub use ordering::Ordering;
@@ -60,6 +62,7 @@ use crate::energy::{Terms, NO_CENTER};
 use crate::error::{Error, Result};
 use crate::manifold::Manifold;
 use linear::{BlockPattern, Cholesky};
+pub use multigrid::{Interpolation, MultigridOptions};
 use rayon::prelude::*;
 
 /// Regulariser of the first step: with λ/|A| = 1e-8 a direction the objective leaves free is
@@ -88,6 +91,35 @@ pub const REUSE_AUTO_CG: usize = 4;
 /// it the early Newton steps are large, the previous factor is a poor preconditioner (2.7k-node
 /// square: 9 iterations per step) and a factorisation costs milliseconds.
 pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
+
+/// [`LinearSolver::Auto`] uses multigrid-preconditioned conjugate gradients on systems of at
+/// least this many unknowns (where a hierarchy exists), a direct factorisation below.
+/// Measured with `eells bench` (see the README's Performance section): on the 500² hue grid
+/// (250k unknowns) both take about the same time, at 1000² multigrid is far ahead.
+pub const MULTIGRID_MIN_UNKNOWNS: usize = 300_000;
+
+/// Most conjugate-gradient iterations of a multigrid-preconditioned Newton step. If the
+/// forcing term is not met by then, the iterate is used anyway: every conjugate-gradient
+/// iterate from zero is a descent direction (bᵀx_k = x_kᵀAx_k > 0), the line search decides.
+pub const MULTIGRID_MAX_CG: usize = 60;
+
+/// Relative residual of a multigrid-preconditioned step where no forcing term is available
+/// yet (the first step on a grid, or after a damped one): the cap of [`forcing_term`].
+const MULTIGRID_FIRST_FORCING: f64 = 1e-3;
+
+/// How the Newton systems are solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearSolver {
+    /// Multigrid from [`MULTIGRID_MIN_UNKNOWNS`] unknowns, direct below (default).
+    #[default]
+    Auto,
+    /// Sparse Cholesky factorisation (with [`FactorReuse`]).
+    Direct,
+    /// Conjugate gradients preconditioned by a geometric multigrid cycle
+    /// ([`multigrid`]), inexact steps with Eisenstat–Walker forcing terms; falls back to the
+    /// direct factorisation on grids that cannot be coarsened.
+    Multigrid(MultigridOptions),
+}
 
 /// Forcing term of an inexact Newton step (Eisenstat & Walker 1996, choice 2, γ = 0.9, α = 2):
 /// η = 0.9 (‖g_k‖ / ‖g_{k−1}‖)², capped at 1e-3 so that the step stays close to the exact one
@@ -179,6 +211,9 @@ pub struct SolverOptions {
     /// Whether a Newton system may be solved inexactly with the previous factorisation as
     /// preconditioner. Default [`FactorReuse::Auto`].
     pub reuse_factorisation: FactorReuse,
+    /// Direct factorisation or multigrid-preconditioned conjugate gradients. Default
+    /// [`LinearSolver::Auto`].
+    pub linear_solver: LinearSolver,
 }
 
 /// Inexact Newton steps: after a full undamped Newton step, the next system is solved by
@@ -207,6 +242,7 @@ impl Default for SolverOptions {
             ridge: 1e-12,
             ordering: Ordering::Auto,
             reuse_factorisation: FactorReuse::Auto,
+            linear_solver: LinearSolver::Auto,
         }
     }
 }
@@ -305,6 +341,26 @@ pub struct Timings {
     pub inexact_steps: usize,
     /// Conjugate-gradient iterations, all steps.
     pub cg_iterations: usize,
+    /// Coarse levels of the multigrid hierarchy (0: the direct solver was used).
+    pub multigrid_levels: usize,
+    /// Unknowns of the multigrid's coarsest level (solved by Cholesky).
+    pub multigrid_coarsest: usize,
+    /// Multigrid setup (fine operator in rows, Galerkin products, smoother, coarsest
+    /// factorisation), all steps; included in `factorisation`.
+    pub multigrid_setup: f64,
+    /// Conjugate-gradient iterations of every multigrid-preconditioned system, in order.
+    pub cg_per_step: Vec<usize>,
+}
+
+impl Timings {
+    /// `"multigrid"` or `"direct"`: how this grid's Newton systems were solved.
+    pub fn linear_solver(&self) -> &'static str {
+        if self.multigrid_levels > 0 {
+            "multigrid"
+        } else {
+            "direct"
+        }
+    }
 }
 
 /// What the solver reports.
@@ -364,6 +420,7 @@ impl SolveReport {
                 factorisations: reports.iter().map(|r| r.timings.factorisations).sum(),
                 inexact_steps: reports.iter().map(|r| r.timings.inexact_steps).sum(),
                 cg_iterations: reports.iter().map(|r| r.timings.cg_iterations).sum(),
+                multigrid_setup: reports.iter().map(|r| r.timings.multigrid_setup).sum(),
                 ..worst.timings.clone()
             },
         }
@@ -420,7 +477,14 @@ pub(crate) struct Solver<'a> {
     data: &'a DataTerm,
     nodes: usize,
     pattern: BlockPattern,
-    chol: Cholesky,
+    /// The direct solver (analysed on first use; not at all on the multigrid path).
+    chol: Option<Cholesky>,
+    /// Node elimination order for its analysis (`None`: AMD).
+    order: Option<Vec<usize>>,
+    /// The multigrid path: the grid hierarchy and the preconditioner of the current system.
+    multigrid: Option<(multigrid::Shape, multigrid::Multigrid)>,
+    /// Seconds of the last system's factorisation (or multigrid setup) and solve.
+    last_seconds: (f64, f64),
     progress: Option<(ProgressFn, Stage)>,
     setup_seconds: f64,
     /// Whether the first system was exported already (see [`export`]).
@@ -470,6 +534,7 @@ impl<'a> Solver<'a> {
         edges: &'a [(usize, usize)],
         data: &'a DataTerm,
         ordering: Ordering,
+        linear_solver: LinearSolver,
     ) -> Result<Self> {
         let m = manifold.dim();
         let available = available_memory();
@@ -501,7 +566,26 @@ impl<'a> Solver<'a> {
             }
         })?;
         let order = ordering.node_order(grid);
-        let chol = Cholesky::analyse(&pattern, available, order.as_deref())?;
+        let mg_options = match linear_solver {
+            LinearSolver::Direct => None,
+            LinearSolver::Multigrid(o) => Some(o),
+            LinearSolver::Auto => {
+                (nodes * m >= MULTIGRID_MIN_UNKNOWNS).then(MultigridOptions::default)
+            }
+        };
+        let multigrid = mg_options
+            .map(|o| {
+                (
+                    multigrid::Shape::new(grid, m, &o),
+                    multigrid::Multigrid::new(o),
+                )
+            })
+            .filter(|(shape, _)| shape.coarse_levels() > 0);
+        let chol = if multigrid.is_none() {
+            Some(Cholesky::analyse(&pattern, available, order.as_deref())?)
+        } else {
+            None
+        };
         Ok(Solver {
             manifold,
             terms,
@@ -510,6 +594,9 @@ impl<'a> Solver<'a> {
             nodes,
             pattern,
             chol,
+            order,
+            multigrid,
+            last_seconds: (0.0, 0.0),
             progress: None,
             setup_seconds: clock.elapsed().as_secs_f64(),
             exported: false,
@@ -570,7 +657,7 @@ impl<'a> Solver<'a> {
             setup: self.setup_seconds,
             unknowns: self.pattern.dim(),
             nnz: self.pattern.nnz(),
-            factor_nnz: self.chol.factor_len(),
+            factor_nnz: self.chol.as_ref().map_or(0, Cholesky::factor_len),
             ..Timings::default()
         };
         while iterations < options.max_iterations {
@@ -606,17 +693,22 @@ impl<'a> Solver<'a> {
                     && damping == 0.0
                     && last_full)
                     .then(|| forcing_term(gnorm, last_gnorm));
+                let forcing = if iterations > 0 && damping == 0.0 {
+                    forcing_term(gnorm, last_gnorm)
+                } else {
+                    MULTIGRID_FIRST_FORCING
+                };
                 let solved = self.regularise_and_solve(
                     &geo,
                     &mut values,
                     &mut delta,
-                    ridge,
-                    damping,
+                    (ridge, damping),
                     reuse.map(|eta| (eta, options.reuse_factorisation == FactorReuse::Always)),
+                    forcing,
                     &mut timings,
                 )?;
                 last_gnorm = gnorm;
-                let (factor_s, solve_s) = self.chol.last_seconds;
+                let (factor_s, solve_s) = self.last_seconds;
                 timings.assembly += clock.elapsed().as_secs_f64() - factor_s - solve_s;
                 timings.factorisation += factor_s;
                 timings.solve += solve_s;
@@ -787,15 +879,17 @@ impl<'a> Solver<'a> {
     /// With `reuse = Some(η)` the system is first solved inexactly, to relative residual η, by
     /// conjugate gradients preconditioned with the previous factorisation; only if that does
     /// not converge within [`REUSE_MAX_CG`] iterations is the matrix factored afresh.
+    /// On the multigrid path the system is always solved inexactly, to relative residual
+    /// `forcing`, by conjugate gradients preconditioned with one multigrid cycle.
     #[allow(clippy::too_many_arguments)]
     fn regularise_and_solve(
         &mut self,
         geo: &Geometry,
         values: &mut [f64],
         rhs: &mut [f64],
-        ridge: f64,
-        damping: f64,
+        (ridge, damping): (f64, f64),
         reuse: Option<(f64, bool)>,
+        forcing: f64,
         timings: &mut Timings,
     ) -> Result<bool> {
         let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
@@ -830,7 +924,19 @@ impl<'a> Solver<'a> {
                 let _ = export::write_system(&dir, self.pattern.symbolic(), values, rhs);
             }
         }
-        self.chol.last_seconds = (0.0, 0.0);
+        self.last_seconds = (0.0, 0.0);
+        if self.multigrid.is_some() {
+            return self.multigrid_solve(geo, values, rhs, forcing, timings);
+        }
+        let chol = match &mut self.chol {
+            Some(c) => c,
+            slot => slot.insert(Cholesky::analyse(
+                &self.pattern,
+                available_memory(),
+                self.order.as_deref(),
+            )?),
+        };
+        chol.last_seconds = (0.0, 0.0);
         // Auto: grids of at least REUSE_MIN_UNKNOWNS unknowns, at most REUSE_AUTO_CG
         // iterations (decided by size, not by measured times, so that results do not depend on
         // the machine's load).
@@ -843,23 +949,73 @@ impl<'a> Solver<'a> {
             } else {
                 0
             };
-            (self.chol.is_valid() && cap > 0).then_some((eta, cap))
+            (chol.is_valid() && cap > 0).then_some((eta, cap))
         });
         if let Some((eta, affordable)) = reuse {
             let b = rhs.to_vec();
-            let out = linear::pcg(&self.pattern, values, &mut self.chol, rhs, eta, affordable);
+            let out = linear::pcg(&self.pattern, values, chol, rhs, eta, affordable);
             timings.cg_iterations += out.iterations;
             if out.converged && rhs.iter().all(|v| v.is_finite()) {
                 timings.inexact_steps += 1;
+                self.last_seconds = chol.last_seconds;
                 return Ok(true);
             }
             rhs.copy_from_slice(&b);
         }
         timings.factorisations += 1;
-        let solve_before = self.chol.last_seconds.1;
-        let ok = self.chol.factor_solve(&self.pattern, values, rhs);
-        self.chol.last_seconds.1 += solve_before;
+        let solve_before = chol.last_seconds.1;
+        let ok = chol.factor_solve(&self.pattern, values, rhs);
+        chol.last_seconds.1 += solve_before;
+        self.last_seconds = chol.last_seconds;
         Ok(ok)
+    }
+
+    /// The multigrid path of [`Solver::regularise_and_solve`]: build the hierarchy for this
+    /// matrix (tangent bases of the current iterate for the prolongation) and solve by
+    /// preconditioned conjugate gradients to relative residual `forcing`. `Ok(false)` if the
+    /// matrix is not positive definite (a level's diagonal block or coarsest factorisation,
+    /// or a conjugate-gradient curvature pᵀAp ≤ 0).
+    fn multigrid_solve(
+        &mut self,
+        geo: &Geometry,
+        values: &[f64],
+        rhs: &mut [f64],
+        forcing: f64,
+        timings: &mut Timings,
+    ) -> Result<bool> {
+        let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
+        let (shape, mg) = self.multigrid.as_mut().expect("multigrid path");
+        let clock = std::time::Instant::now();
+        let fine = block_sparse::BlockCsr::from_lower(&self.pattern, values);
+        let ok = mg.setup(shape, fine, p, |k| geo.basis(k, p, m))?;
+        let setup = clock.elapsed().as_secs_f64();
+        timings.multigrid_setup += setup;
+        timings.multigrid_levels = shape.coarse_levels();
+        timings.multigrid_coarsest = mg.coarsest_unknowns();
+        timings.factorisations += 1;
+        if !ok {
+            self.last_seconds = (setup, 0.0);
+            return Ok(false);
+        }
+        let clock = std::time::Instant::now();
+        let mg = &*mg;
+        let out = linear::pcg_with(
+            |x, y| mg.fine().matvec(x, y),
+            |z| mg.precondition(z),
+            rhs,
+            forcing,
+            MULTIGRID_MAX_CG,
+        );
+        self.last_seconds = (setup, clock.elapsed().as_secs_f64());
+        timings.cg_iterations += out.iterations;
+        timings.cg_per_step.push(out.iterations);
+        timings.inexact_steps += 1;
+        // not converged: a positive-curvature failure (pᵀAp ≤ 0) leaves a residual ≥ the
+        // last one; the cap leaves a descent direction that the line search can use
+        let usable = rhs.iter().all(|v| v.is_finite())
+            && (out.converged
+                || (out.iterations == MULTIGRID_MAX_CG && out.relative_residual < 1.0));
+        Ok(usable)
     }
 
     /// Assemble the gradient and the Hessian model at `psi` (see the module docs).

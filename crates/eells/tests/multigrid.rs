@@ -1,0 +1,171 @@
+//! The multigrid path (conjugate gradients preconditioned by a geometric multigrid cycle, no
+//! factorisation of the finest grid) reaches the same minimiser as the direct path (a sparse
+//! Cholesky factorisation of every Newton system, `LinearSolver::Direct` with
+//! `FactorReuse::Never`): on S¹ with scattered data, S² with four markers, periodic domains,
+//! a 1-D domain and a hue problem with an Appendix-D edge metric. The hierarchies here are
+//! forced down to 200 unknowns so that these mid-size problems get 2–4 coarse levels.
+
+mod common;
+
+use eells::datasets::problems;
+use eells::domain::Axis;
+use eells::manifold::Sphere;
+use eells::{
+    FactorReuse, Grid, LinearSolver, Metric, MultigridOptions, Problem, Sample, SolverOptions,
+};
+
+fn fit(p: Problem, linear_solver: LinearSolver) -> eells::Spline {
+    p.options(SolverOptions {
+        linear_solver,
+        reuse_factorisation: FactorReuse::Never,
+        ..Default::default()
+    })
+    .fit()
+    .unwrap()
+}
+
+fn multigrid() -> LinearSolver {
+    LinearSolver::Multigrid(MultigridOptions {
+        coarsest_unknowns: 200,
+        ..Default::default()
+    })
+}
+
+/// Both runs converge to the tolerance 1e-10 (largest change of a grid value), the multigrid
+/// one with inexact steps whose forcing terms shrink like the gradient (Eisenstat–Walker), so
+/// the grids agree to a few 1e-10; 1e-8 leaves a margin and still fails on a run that stops
+/// elsewhere or early. Objectives agree to second order in that difference (bound 1e-8).
+fn same_minimiser(problem: Problem, weight: f64) -> eells::SolveReport {
+    let direct = fit(problem.clone(), LinearSolver::Direct);
+    let mg = fit(problem, multigrid());
+    let (rd, rm) = (direct.report(), mg.report());
+    assert!(rd.converged && rm.converged, "{rd:?}\n{rm:?}");
+    assert_eq!(rd.timings.linear_solver(), "direct");
+    assert_eq!(rm.timings.linear_solver(), "multigrid", "{:?}", rm.timings);
+    assert!(rm.timings.multigrid_levels >= 2, "{:?}", rm.timings);
+    assert_eq!(
+        rm.timings.factor_nnz, 0,
+        "the fine grid must not be factored"
+    );
+    let rel = (rd.objective - rm.objective).abs() / rd.objective;
+    assert!(
+        rel < 1e-8,
+        "objectives {} vs {}",
+        rd.objective,
+        rm.objective
+    );
+    let d = direct
+        .grid_values()
+        .iter()
+        .zip(mg.grid_values())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(d < 1e-8, "grids differ by {d}");
+    // independent check of stationarity: finite-difference directional derivatives
+    let g = common::relative_tangent_gradient(&mg, weight, 5);
+    assert!(g < 1e-5, "relative directional derivative {g}");
+    eprintln!(
+        "steps {} vs {}, cg per step {:?}, levels {}, coarsest {}, grids differ {d:.1e}",
+        rd.iterations,
+        rm.iterations,
+        rm.timings.cg_per_step,
+        rm.timings.multigrid_levels,
+        rm.timings.multigrid_coarsest
+    );
+    rm.clone()
+}
+
+#[test]
+fn multigrid_reaches_the_direct_minimiser_on_a_hue_image() {
+    // 90 × 70 → S¹ with 150 scattered data (large C at the data's cells)
+    same_minimiser(problems::hue(90, 70, 150), 1e3);
+}
+
+#[test]
+fn multigrid_reaches_the_direct_minimiser_on_a_sphere_square() {
+    // 45² → S² with four markers (tangent dimension 2: 2 × 2 blocks in P and A_c)
+    let r = same_minimiser(problems::square(45), 1e4);
+    // few iterations per step: the cycle is a good preconditioner
+    let worst = r.timings.cg_per_step.iter().max().copied().unwrap_or(0);
+    assert!(worst <= 30, "{:?}", r.timings.cg_per_step);
+}
+
+/// Samples of a smooth map into S² on a domain with one periodic axis t ∈ [0, 1).
+fn periodic_samples(n: usize) -> Vec<Sample> {
+    (0..n)
+        .map(|k| {
+            let t = (k as f64 * 0.618_033_988_7).fract();
+            let s = (k as f64 * 0.414_213_562_4).fract();
+            let a = 2.0 * std::f64::consts::PI * t;
+            let (z, r) = ((0.6 * s - 0.3).sin(), (0.6 * s - 0.3).cos());
+            Sample {
+                x: vec![t, s],
+                y: vec![r * a.cos(), r * a.sin(), z],
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn multigrid_reaches_the_direct_minimiser_on_a_periodic_domain() {
+    // cylinder: periodic axis of 49 nodes (odd: one short wrap-around gap on every level)
+    // times an interval of 30 nodes (even: the last node kept), into S²
+    let grid = Grid::new(vec![
+        Axis {
+            lo: 0.0,
+            hi: 1.0,
+            points: 49,
+            periodic: true,
+        },
+        Axis {
+            lo: 0.0,
+            hi: 1.0,
+            points: 30,
+            periodic: false,
+        },
+    ])
+    .unwrap();
+    let p = Problem::new(grid, Sphere::new(2))
+        .weight(1e3)
+        .samples(periodic_samples(60));
+    same_minimiser(p, 1e3);
+}
+
+#[test]
+fn multigrid_reaches_the_direct_minimiser_on_a_circle_and_an_interval() {
+    // 1-D domains: the circle (periodic, 400 nodes) and an interval (301 nodes) into S²
+    let samples: Vec<Sample> = periodic_samples(12)
+        .into_iter()
+        .map(|s| Sample {
+            x: vec![s.x[0]],
+            y: s.y,
+        })
+        .collect();
+    let circle = Problem::new(Grid::circle(400).unwrap(), Sphere::new(2))
+        .weight(1e4)
+        .samples(samples.clone());
+    same_minimiser(circle, 1e4);
+    let line = Problem::new(Grid::interval(0.0, 1.0, 301).unwrap(), Sphere::new(2))
+        .weight(1e4)
+        .samples(samples);
+    same_minimiser(line, 1e4);
+}
+
+#[test]
+fn multigrid_reaches_the_direct_minimiser_with_an_edge_metric() {
+    // hue image with the Appendix-D metric: Ω = 1 except a vertical band of Ω = 1e5 (an
+    // "edge" the spline may bend across cheaply... the coefficients jump by 1e5 across it)
+    let (w, h) = (80, 60);
+    let omega: Vec<f64> = (0..w * h)
+        .map(|k| {
+            let i = k % w;
+            if (38..41).contains(&i) {
+                1e5
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let p = problems::hue(w, h, 120).metric(Metric::from_values(omega).unwrap());
+    same_minimiser(p, 1e3);
+}
