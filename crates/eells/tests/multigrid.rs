@@ -10,6 +10,7 @@ mod common;
 use eells::datasets::problems;
 use eells::domain::Axis;
 use eells::manifold::Sphere;
+use eells::solver::Interpolation;
 use eells::{
     FactorReuse, Grid, LinearSolver, Metric, MultigridOptions, Problem, Sample, SolverOptions,
 };
@@ -24,10 +25,14 @@ fn fit(p: Problem, linear_solver: LinearSolver) -> eells::Spline {
     .unwrap()
 }
 
-fn multigrid() -> LinearSolver {
-    LinearSolver::Multigrid(MultigridOptions {
-        coarsest_unknowns: 200,
-        ..Default::default()
+/// Both interpolations (linear: the default; cubic), hierarchies down to 200 unknowns.
+fn multigrids() -> [LinearSolver; 2] {
+    [Interpolation::Linear, Interpolation::Cubic].map(|interpolation| {
+        LinearSolver::Multigrid(MultigridOptions {
+            coarsest_unknowns: 200,
+            interpolation,
+            ..Default::default()
+        })
     })
 }
 
@@ -35,44 +40,47 @@ fn multigrid() -> LinearSolver {
 /// one with inexact steps whose forcing terms shrink like the gradient (Eisenstat–Walker), so
 /// the grids agree to a few 1e-10; 1e-8 leaves a margin and still fails on a run that stops
 /// elsewhere or early. Objectives agree to second order in that difference (bound 1e-8).
-fn same_minimiser(problem: Problem, weight: f64) -> eells::SolveReport {
+fn same_minimiser(problem: Problem, weight: f64) -> Vec<eells::SolveReport> {
     let direct = fit(problem.clone(), LinearSolver::Direct);
-    let mg = fit(problem, multigrid());
-    let (rd, rm) = (direct.report(), mg.report());
-    assert!(rd.converged && rm.converged, "{rd:?}\n{rm:?}");
+    let rd = direct.report();
     assert_eq!(rd.timings.linear_solver(), "direct");
-    assert_eq!(rm.timings.linear_solver(), "multigrid", "{:?}", rm.timings);
-    assert!(rm.timings.multigrid_levels >= 2, "{:?}", rm.timings);
-    assert_eq!(
-        rm.timings.factor_nnz, 0,
-        "the fine grid must not be factored"
-    );
-    let rel = (rd.objective - rm.objective).abs() / rd.objective;
-    assert!(
-        rel < 1e-8,
-        "objectives {} vs {}",
-        rd.objective,
-        rm.objective
-    );
-    let d = direct
-        .grid_values()
-        .iter()
-        .zip(mg.grid_values())
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(d < 1e-8, "grids differ by {d}");
-    // independent check of stationarity: finite-difference directional derivatives
-    let g = common::relative_tangent_gradient(&mg, weight, 5);
-    assert!(g < 1e-5, "relative directional derivative {g}");
-    eprintln!(
-        "steps {} vs {}, cg per step {:?}, levels {}, coarsest {}, grids differ {d:.1e}",
-        rd.iterations,
-        rm.iterations,
-        rm.timings.cg_per_step,
-        rm.timings.multigrid_levels,
-        rm.timings.multigrid_coarsest
-    );
-    rm.clone()
+    multigrids()
+        .into_iter()
+        .map(|solver| {
+            let mg = fit(problem.clone(), solver);
+            let rm = mg.report();
+            assert!(rd.converged && rm.converged, "{rd:?}\n{rm:?}");
+            assert_eq!(rm.timings.linear_solver(), "multigrid", "{:?}", rm.timings);
+            assert!(rm.timings.multigrid_levels >= 2, "{:?}", rm.timings);
+            assert_eq!(rm.timings.factor_nnz, 0, "the fine grid must not be factored");
+            let rel = (rd.objective - rm.objective).abs() / rd.objective;
+            assert!(
+                rel < 1e-8,
+                "objectives {} vs {}",
+                rd.objective,
+                rm.objective
+            );
+            let d = direct
+                .grid_values()
+                .iter()
+                .zip(mg.grid_values())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(d < 1e-8, "grids differ by {d}");
+            // independent check of stationarity: finite-difference directional derivatives
+            let g = common::relative_tangent_gradient(&mg, weight, 5);
+            assert!(g < 1e-5, "relative directional derivative {g}");
+            eprintln!(
+                "{solver:?}: steps {} vs {}, cg per step {:?}, levels {}, coarsest {}, grids differ {d:.1e}",
+                rd.iterations,
+                rm.iterations,
+                rm.timings.cg_per_step,
+                rm.timings.multigrid_levels,
+                rm.timings.multigrid_coarsest
+            );
+            rm.clone()
+        })
+        .collect()
 }
 
 #[test]
@@ -84,10 +92,11 @@ fn multigrid_reaches_the_direct_minimiser_on_a_hue_image() {
 #[test]
 fn multigrid_reaches_the_direct_minimiser_on_a_sphere_square() {
     // 45² → S² with four markers (tangent dimension 2: 2 × 2 blocks in P and A_c)
-    let r = same_minimiser(problems::square(45), 1e4);
     // few iterations per step: the cycle is a good preconditioner
-    let worst = r.timings.cg_per_step.iter().max().copied().unwrap_or(0);
-    assert!(worst <= 30, "{:?}", r.timings.cg_per_step);
+    for r in same_minimiser(problems::square(45), 1e4) {
+        let worst = r.timings.cg_per_step.iter().max().copied().unwrap_or(0);
+        assert!(worst <= 40, "{:?}", r.timings.cg_per_step);
+    }
 }
 
 /// Samples of a smooth map into S² on a domain with one periodic axis t ∈ [0, 1).

@@ -37,11 +37,25 @@ pub struct BenchArgs {
     /// MatrixMarket format (for `scripts/cholmod_compare.py`).
     #[arg(long, value_name = "DIR")]
     pub export_matrix: Option<PathBuf>,
-    /// Linear solver of the Newton systems: `auto` (multigrid from 300 000 unknowns), `direct`
-    /// (sparse Cholesky) or `multigrid` (conjugate gradients preconditioned by a multigrid
-    /// V-cycle, on grids that can be coarsened), to compare them on the same cases.
+    /// Linear solver of the Newton systems: `auto` (the library's choice, at present always
+    /// direct), `direct` (sparse Cholesky) or `multigrid` (conjugate gradients preconditioned by
+    /// a multigrid cycle, on every grid that can be coarsened), to compare them on the same
+    /// cases.
     #[arg(long, value_name = "SOLVER", default_value = "auto", value_parser = ["auto", "direct", "multigrid"])]
     pub linear_solver: String,
+    /// Multigrid settings (with `--linear-solver multigrid` only): interpolation of the
+    /// prolongation, `linear` or `cubic` (default: the library's).
+    #[arg(long, value_name = "KIND", value_parser = ["linear", "cubic"])]
+    pub multigrid_interpolation: Option<String>,
+    /// Multigrid: Gauss–Seidel sweeps before and after each coarse correction.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=10))]
+    pub multigrid_sweeps: Option<u32>,
+    /// Multigrid: coarsen until at most this many unknowns (solved by Cholesky).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(100..))]
+    pub multigrid_coarsest: Option<u64>,
+    /// Multigrid: coarse corrections per level (1: V-cycle, 2: W-cycle).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3))]
+    pub multigrid_cycle_index: Option<u32>,
     /// Run one case in this process and print its JSON row (used by the parent run).
     #[arg(long, value_name = "NAME", hide = true)]
     pub case: Option<String>,
@@ -171,6 +185,18 @@ struct Row {
     /// Conjugate-gradient iterations on the finest grid, all steps.
     #[serde(default)]
     cg_iterations: usize,
+    /// Conjugate-gradient iterations of every multigrid-preconditioned system (finest grid).
+    #[serde(default)]
+    cg_per_step: Vec<usize>,
+    /// Coarse levels of the multigrid hierarchy and unknowns of its coarsest level.
+    #[serde(default)]
+    multigrid_levels: usize,
+    #[serde(default)]
+    multigrid_coarsest: usize,
+    /// Seconds of multigrid setup (Galerkin products, smoother, coarsest factorisation), all
+    /// steps; part of `factorisation`.
+    #[serde(default)]
+    multigrid_setup: f64,
     peak_mib: f64,
 }
 
@@ -184,7 +210,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             .find(|c| c.name == name)
             .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
         let runs = args.runs.map(|r| r as usize).or(args.quick.then_some(1));
-        let row = run_case(&case, runs, linear_solver(&args.linear_solver))?;
+        let row = run_case(&case, runs, linear_solver(args))?;
         println!(
             "{}",
             serde_json::to_string(&row).expect("rows serialise to JSON")
@@ -216,6 +242,18 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             cmd.args(["--runs", &r.to_string()]);
         }
         cmd.args(["--linear-solver", &args.linear_solver]);
+        if let Some(k) = &args.multigrid_interpolation {
+            cmd.args(["--multigrid-interpolation", k]);
+        }
+        if let Some(n) = args.multigrid_sweeps {
+            cmd.args(["--multigrid-sweeps", &n.to_string()]);
+        }
+        if let Some(n) = args.multigrid_cycle_index {
+            cmd.args(["--multigrid-cycle-index", &n.to_string()]);
+        }
+        if let Some(n) = args.multigrid_coarsest {
+            cmd.args(["--multigrid-coarsest", &n.to_string()]);
+        }
         if let Some(dir) = &args.export_matrix {
             let dir = dir.join(case.name);
             std::fs::create_dir_all(&dir)
@@ -236,6 +274,12 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         let row: Row = serde_json::from_str(text.trim())
             .map_err(|e| CliError::new(case.name, format!("unreadable result: {e}")))?;
         println!("{}", format_row(&row));
+        if row.multigrid_levels > 0 {
+            println!(
+                "  multigrid: {} coarse levels, coarsest {} unknowns, setup {:.3} s, CG iterations per system {:?}",
+                row.multigrid_levels, row.multigrid_coarsest, row.multigrid_setup, row.cg_per_step
+            );
+        }
         rows.push((case.series, row));
     }
     let series: Vec<&Row> = rows.iter().filter(|(s, _)| *s).map(|(_, r)| r).collect();
@@ -327,12 +371,27 @@ fn format_row(r: &Row) -> String {
     )
 }
 
-/// The solver named by `--linear-solver` (validated by clap).
-fn linear_solver(name: &str) -> eells::solver::LinearSolver {
-    use eells::solver::LinearSolver;
-    match name {
+/// The solver named by `--linear-solver` (validated by clap) with the `--multigrid-*` settings.
+fn linear_solver(args: &BenchArgs) -> eells::solver::LinearSolver {
+    use eells::solver::{Interpolation, LinearSolver, MultigridOptions};
+    let mut o = MultigridOptions::default();
+    match args.multigrid_interpolation.as_deref() {
+        Some("linear") => o.interpolation = Interpolation::Linear,
+        Some(_) => o.interpolation = Interpolation::Cubic,
+        None => {}
+    }
+    if let Some(n) = args.multigrid_sweeps {
+        o.sweeps = n as usize;
+    }
+    if let Some(n) = args.multigrid_coarsest {
+        o.coarsest_unknowns = n as usize;
+    }
+    if let Some(n) = args.multigrid_cycle_index {
+        o.cycle_index = n as usize;
+    }
+    match args.linear_solver.as_str() {
         "direct" => LinearSolver::Direct,
-        "multigrid" => LinearSolver::Multigrid(Default::default()),
+        "multigrid" => LinearSolver::Multigrid(o),
         _ => LinearSolver::Auto,
     }
 }
@@ -396,6 +455,10 @@ fn run_case(
         factorisations: t.factorisations,
         linear_solver: t.linear_solver().to_string(),
         cg_iterations: t.cg_iterations,
+        cg_per_step: t.cg_per_step.clone(),
+        multigrid_levels: t.multigrid_levels,
+        multigrid_coarsest: t.multigrid_coarsest,
+        multigrid_setup: t.multigrid_setup,
         peak_mib: peak_memory_mib(),
     })
 }

@@ -30,7 +30,7 @@ pub struct BlockCsr {
 }
 
 /// c += a · b for m × m row-major blocks (unrolled for the common m = 1, 2).
-#[inline]
+#[inline(always)]
 fn gemm_acc(m: usize, a: &[f64], b: &[f64], c: &mut [f64]) {
     match m {
         1 => c[0] += a[0] * b[0],
@@ -54,7 +54,7 @@ fn gemm_acc(m: usize, a: &[f64], b: &[f64], c: &mut [f64]) {
 }
 
 /// y += a · x for an m × m row-major block.
-#[inline]
+#[inline(always)]
 pub(crate) fn gemv_acc(m: usize, a: &[f64], x: &[f64], y: &mut [f64]) {
     match m {
         1 => y[0] += a[0] * x[0],

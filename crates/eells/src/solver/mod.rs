@@ -92,11 +92,15 @@ pub const REUSE_AUTO_CG: usize = 4;
 /// square: 9 iterations per step) and a factorisation costs milliseconds.
 pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
 
-/// [`LinearSolver::Auto`] uses multigrid-preconditioned conjugate gradients on systems of at
-/// least this many unknowns (where a hierarchy exists), a direct factorisation below.
-/// Measured with `eells bench` (see the README's Performance section): on the 500² hue grid
-/// (250k unknowns) both take about the same time, at 1000² multigrid is far ahead.
-pub const MULTIGRID_MIN_UNKNOWNS: usize = 300_000;
+/// [`LinearSolver::Auto`] would use multigrid-preconditioned conjugate gradients on systems of
+/// at least this many unknowns (where a hierarchy exists), a direct factorisation below. Set by
+/// measurement (`eells bench --linear-solver direct|multigrid`, README Performance section):
+/// multigrid was slower than the direct path at every measured size, so `Auto` never selects
+/// it. Fine-grid linear algebra (setup/factorisation + solves) in CPU seconds, direct vs the
+/// fastest multigrid setting (linear interpolation, two grids): 500² → S¹ 1.2 vs 2.8, 1000² → S¹
+/// 6.1 vs 16.4, 300² → S² 2.6 vs 4.2. `LinearSolver::Multigrid` remains available (it needs
+/// less memory: 2.2 vs 2.6 GiB peak at 1000² → S¹).
+pub const MULTIGRID_MIN_UNKNOWNS: usize = usize::MAX;
 
 /// Most conjugate-gradient iterations of a multigrid-preconditioned Newton step. If the
 /// forcing term is not met by then, the iterate is used anyway: every conjugate-gradient
@@ -110,14 +114,17 @@ const MULTIGRID_FIRST_FORCING: f64 = 1e-3;
 /// How the Newton systems are solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearSolver {
-    /// Multigrid from [`MULTIGRID_MIN_UNKNOWNS`] unknowns, direct below (default).
+    /// Multigrid from [`MULTIGRID_MIN_UNKNOWNS`] unknowns, direct below (default): at present
+    /// always direct, see [`MULTIGRID_MIN_UNKNOWNS`].
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (with [`FactorReuse`]).
     Direct,
     /// Conjugate gradients preconditioned by a geometric multigrid cycle
     /// ([`multigrid`]), inexact steps with Eisenstat–Walker forcing terms; falls back to the
-    /// direct factorisation on grids that cannot be coarsened.
+    /// direct factorisation on grids that cannot be coarsened or have at most
+    /// [`MultigridOptions::coarsest_unknowns`] unknowns. Applies to every grid of a
+    /// coarse-to-fine solve.
     Multigrid(MultigridOptions),
 }
 

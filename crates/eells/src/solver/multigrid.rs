@@ -27,8 +27,12 @@
 //! Cubic interpolation here is Lagrange on the four nearest coarse nodes along an axis (three,
 //! quadratic, on an interval of 5 nodes),
 //! shifted one-sided at interval ends (it reproduces cubics up to the boundary). Both are
-//! offered ([`Interpolation`]); the choice is by the measured convergence factors of the
-//! tests (`multigrid_convergence` in this module's tests).
+//! offered ([`Interpolation`]). Per cycle cubic is the better method (model bi-Laplacian
+//! below: convergence factor 0.32–0.35 against 0.56–0.59), but with Galerkin coarse operators
+//! it widens the stencils: on the 500² hue grid the fine operator has 17 blocks per row, the
+//! coarse levels 80 and 116 with cubic, 25 with linear interpolation. Setup and cycles cost
+//! 2–3× as much, and on the real problems the iteration counts of the cubic V-cycle grew with
+//! the grid (below), so the default is linear interpolation with a large coarsest level.
 //!
 //! **Coarse operators.** Galerkin, A_c = Pᵀ A P (two sparse products): the data term (large C
 //! at scattered nodes), natural boundary conditions, the regulariser and shifts, and the
@@ -50,10 +54,10 @@ use crate::error::Result;
 /// Interpolation of the prolongation along each axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Interpolation {
-    /// Linear between the two neighbouring coarse nodes (order 2).
-    Linear,
-    /// Cubic Lagrange on the four nearest coarse nodes (order 4; default).
+    /// Linear between the two neighbouring coarse nodes (order 2; default).
     #[default]
+    Linear,
+    /// Cubic Lagrange on the four nearest coarse nodes (order 4).
     Cubic,
 }
 
@@ -70,8 +74,10 @@ pub struct MultigridOptions {
     pub interpolation: Interpolation,
 }
 
-/// Default coarsest level size (see [`MultigridOptions::coarsest_unknowns`]).
-pub const COARSEST_UNKNOWNS: usize = 20_000;
+/// Default coarsest level size (see [`MultigridOptions::coarsest_unknowns`]): the megapixel
+/// grids get two levels (1000² → S¹: 250 000 coarse unknowns; → S²: 500 000), the fastest
+/// setting measured (module docs); a grid with at most this many unknowns is solved directly.
+pub const COARSEST_UNKNOWNS: usize = 500_000;
 
 impl Default for MultigridOptions {
     fn default() -> Self {
@@ -79,7 +85,7 @@ impl Default for MultigridOptions {
             coarsest_unknowns: COARSEST_UNKNOWNS,
             sweeps: 2,
             cycle_index: 1,
-            interpolation: Interpolation::Cubic,
+            interpolation: Interpolation::Linear,
         }
     }
 }
@@ -476,6 +482,55 @@ fn block_inverses(a: &BlockCsr) -> Option<Vec<f64>> {
 
 /// One block Gauss–Seidel sweep for A x = b, in natural node order or backwards.
 fn gauss_seidel(a: &BlockCsr, dinv: &[f64], b: &[f64], x: &mut [f64], forward: bool) {
+    match a.m {
+        1 => gauss_seidel_m::<1>(a, dinv, b, x, forward),
+        2 => gauss_seidel_m::<2>(a, dinv, b, x, forward),
+        3 => gauss_seidel_m::<3>(a, dinv, b, x, forward),
+        _ => gauss_seidel_any(a, dinv, b, x, forward),
+    }
+}
+
+/// [`gauss_seidel`] for blocks of a size known at compile time (the sweeps are most of a
+/// cycle's time; fixed-size blocks let the compiler unroll and drop bounds checks).
+fn gauss_seidel_m<const M: usize>(
+    a: &BlockCsr,
+    dinv: &[f64],
+    b: &[f64],
+    x: &mut [f64],
+    forward: bool,
+) {
+    let step = |r: usize, x: &mut [f64]| {
+        let mut s = [0.0; M];
+        s.copy_from_slice(&b[r * M..(r + 1) * M]);
+        let (lo, hi) = (a.row_ptr[r], a.row_ptr[r + 1]);
+        for (&c, blk) in a.col_idx[lo..hi]
+            .iter()
+            .zip(a.vals[lo * M * M..hi * M * M].chunks_exact(M * M))
+        {
+            let c = c as usize;
+            if c != r {
+                let xc = &x[c * M..(c + 1) * M];
+                for i in 0..M {
+                    for k in 0..M {
+                        s[i] -= blk[i * M + k] * xc[k];
+                    }
+                }
+            }
+        }
+        let d = &dinv[r * M * M..(r + 1) * M * M];
+        for i in 0..M {
+            x[r * M + i] = (0..M).map(|k| d[i * M + k] * s[k]).sum();
+        }
+    };
+    if forward {
+        (0..a.rows).for_each(|r| step(r, x));
+    } else {
+        (0..a.rows).rev().for_each(|r| step(r, x));
+    }
+}
+
+/// [`gauss_seidel`] for any block size.
+fn gauss_seidel_any(a: &BlockCsr, dinv: &[f64], b: &[f64], x: &mut [f64], forward: bool) {
     let (m, mm) = (a.m, a.m * a.m);
     let mut s = vec![0.0; m];
     let mut t = vec![0.0; m];
@@ -688,6 +743,7 @@ mod tests {
         // on high frequencies); the bound 0.5 could fail if the transfer were too weak.
         let options = MultigridOptions {
             coarsest_unknowns: 300,
+            interpolation: Interpolation::Cubic,
             ..MultigridOptions::default()
         };
         let small = convergence_factor(65, options);
