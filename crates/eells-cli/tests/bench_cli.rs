@@ -27,12 +27,13 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
         header,
         [
             "case", "points", "unknowns", "nnz", "steps", "seconds", "cpu", "coarse", "setup",
-            "assembly", "factor", "solve", "search", "peak", "MiB"
+            "assembly", "factor", "solve", "search", "peak", "MiB", "linear", "cg"
         ]
     );
     let rows: Vec<Vec<&str>> = lines[1..]
         .iter()
         .take_while(|l| !l.starts_with("growth"))
+        .filter(|l| !l.starts_with("  multigrid:"))
         .map(|l| l.split_whitespace().collect())
         .collect();
     let names: Vec<&str> = rows.iter().map(|r| r[0]).collect();
@@ -50,7 +51,9 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
         ]
     );
     for r in &rows {
-        assert_eq!(r.len(), 14, "{r:?}");
+        assert_eq!(r.len(), 16, "{r:?}");
+        // the default linear solver is the direct one at these sizes (and at every size)
+        assert_eq!(r[14], "direct", "{r:?}");
         let points: usize = r[1].parse().unwrap();
         let unknowns: usize = r[2].parse().unwrap();
         assert!(unknowns == points || unknowns == 2 * points, "{r:?}");

@@ -15,33 +15,42 @@ use eells::{
     FactorReuse, Grid, LinearSolver, Metric, MultigridOptions, Problem, Sample, SolverOptions,
 };
 
-fn fit(p: Problem, linear_solver: LinearSolver) -> eells::Spline {
+fn fit(p: Problem, (linear_solver, reuse): (LinearSolver, FactorReuse)) -> eells::Spline {
     p.options(SolverOptions {
         linear_solver,
-        reuse_factorisation: FactorReuse::Never,
+        reuse_factorisation: reuse,
         ..Default::default()
     })
     .fit()
     .unwrap()
 }
 
-/// Both interpolations (linear: the default; cubic), hierarchies down to 200 unknowns.
-fn multigrids() -> [LinearSolver; 2] {
-    [Interpolation::Linear, Interpolation::Cubic].map(|interpolation| {
+/// Both interpolations (linear: the default; cubic), hierarchies down to 200 unknowns, a new
+/// hierarchy for every system; and linear with the hierarchy kept across Newton steps
+/// (`FactorReuse::Auto`: only the finest level is updated after a full step; S¹ only).
+fn multigrids() -> [(LinearSolver, FactorReuse); 3] {
+    let mg = |interpolation| {
         LinearSolver::Multigrid(MultigridOptions {
             coarsest_unknowns: 200,
             interpolation,
             ..Default::default()
         })
-    })
+    };
+    [
+        (mg(Interpolation::Linear), FactorReuse::Never),
+        (mg(Interpolation::Cubic), FactorReuse::Never),
+        (mg(Interpolation::Linear), FactorReuse::Auto),
+    ]
 }
 
 /// Both runs converge to the tolerance 1e-10 (largest change of a grid value), the multigrid
-/// one with inexact steps whose forcing terms shrink like the gradient (Eisenstat–Walker), so
+/// one with inexact steps whose forcing terms shrink like the gradient (Eisenstat–Walker,
+/// floored at 1e-6: each step still gains six digits, so the last step leaves ~1e-6 of a change
+/// that is itself below ~1e-6), so
 /// the grids agree to a few 1e-10; 1e-8 leaves a margin and still fails on a run that stops
 /// elsewhere or early. Objectives agree to second order in that difference (bound 1e-8).
 fn same_minimiser(problem: Problem, weight: f64) -> Vec<eells::SolveReport> {
-    let direct = fit(problem.clone(), LinearSolver::Direct);
+    let direct = fit(problem.clone(), (LinearSolver::Direct, FactorReuse::Never));
     let rd = direct.report();
     assert_eq!(rd.timings.linear_solver(), "direct");
     multigrids()
@@ -92,7 +101,8 @@ fn multigrid_reaches_the_direct_minimiser_on_a_hue_image() {
 #[test]
 fn multigrid_reaches_the_direct_minimiser_on_a_sphere_square() {
     // 45² → S² with four markers (tangent dimension 2: 2 × 2 blocks in P and A_c)
-    // few iterations per step: the cycle is a good preconditioner
+    // few iterations per step: the cycle is a good preconditioner (on S² the hierarchy is
+    // built afresh for every system even with FactorReuse::Auto)
     for r in same_minimiser(problems::square(45), 1e4) {
         let worst = r.timings.cg_per_step.iter().max().copied().unwrap_or(0);
         assert!(worst <= 40, "{:?}", r.timings.cg_per_step);

@@ -92,20 +92,27 @@ pub const REUSE_AUTO_CG: usize = 4;
 /// square: 9 iterations per step) and a factorisation costs milliseconds.
 pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
 
-/// [`LinearSolver::Auto`] would use multigrid-preconditioned conjugate gradients on systems of
-/// at least this many unknowns (where a hierarchy exists), a direct factorisation below. Set by
-/// measurement (`eells bench --linear-solver direct|multigrid`, README Performance section):
-/// multigrid was slower than the direct path at every measured size, so `Auto` never selects
-/// it. Fine-grid linear algebra (setup/factorisation + solves) in CPU seconds, direct vs the
-/// fastest multigrid setting (linear interpolation, two grids): 500² → S¹ 1.2 vs 2.8, 1000² → S¹
-/// 6.1 vs 16.4, 300² → S² 2.6 vs 4.2. `LinearSolver::Multigrid` remains available (it needs
-/// less memory: 2.2 vs 2.6 GiB peak at 1000² → S¹).
-pub const MULTIGRID_MIN_UNKNOWNS: usize = usize::MAX;
+/// [`LinearSolver::Auto`] uses multigrid-preconditioned conjugate gradients on systems of at
+/// least this many unknowns (where a hierarchy exists), a direct factorisation below; `None`:
+/// always direct. Set by measurement (`eells bench --linear-solver direct|multigrid`, README
+/// Performance section): multigrid was slower than the direct path at every measured size, so
+/// `Auto` never selects it. Finest grid's setup/factorisation + solve seconds, direct vs the
+/// fastest multigrid setting (linear interpolation, two grids): 500² → S¹ 1.2 vs 2.8, 1000² →
+/// S¹ 6.1 vs 16.4, 300² → S² 2.6 vs 4.2; whole 1000² → S¹ fit 14.5 vs 19.5 s CPU.
+/// [`LinearSolver::Multigrid`] remains available: it needs less memory (1000² → S¹ 2.2 vs
+/// 2.6 GiB peak, 1000² → S² 4.5 vs 8.5 GiB).
+pub const MULTIGRID_MIN_UNKNOWNS: Option<usize> = None;
 
 /// Most conjugate-gradient iterations of a multigrid-preconditioned Newton step. If the
 /// forcing term is not met by then, the iterate is used anyway: every conjugate-gradient
 /// iterate from zero is a descent direction (bᵀx_k = x_kᵀAx_k > 0), the line search decides.
 pub const MULTIGRID_MAX_CG: usize = 60;
+
+/// Smallest relative residual asked of a multigrid-preconditioned step. Near the minimiser
+/// [`forcing_term`] falls like the gradient squared (to 1e-9 and below on the last systems,
+/// whose step is only compared with the tolerance); inexact Newton with η ≤ 1e-6 still gains
+/// six digits per step, so the floor costs no extra step where two or three are needed.
+pub const MULTIGRID_MIN_FORCING: f64 = 1e-6;
 
 /// Relative residual of a multigrid-preconditioned step where no forcing term is available
 /// yet (the first step on a grid, or after a damped one): the cap of [`forcing_term`].
@@ -576,9 +583,9 @@ impl<'a> Solver<'a> {
         let mg_options = match linear_solver {
             LinearSolver::Direct => None,
             LinearSolver::Multigrid(o) => Some(o),
-            LinearSolver::Auto => {
-                (nodes * m >= MULTIGRID_MIN_UNKNOWNS).then(MultigridOptions::default)
-            }
+            LinearSolver::Auto => MULTIGRID_MIN_UNKNOWNS
+                .is_some_and(|min| nodes * m >= min)
+                .then(MultigridOptions::default),
         };
         let multigrid = mg_options
             .map(|o| {
@@ -933,7 +940,11 @@ impl<'a> Solver<'a> {
         }
         self.last_seconds = (0.0, 0.0);
         if self.multigrid.is_some() {
-            return self.multigrid_solve(geo, values, rhs, forcing, timings);
+            // keep the hierarchy only on one-dimensional tangent spaces (S¹): on S² the kept
+            // transfers hold frames of an earlier iterate and CG needed 60 iterations where a
+            // fresh hierarchy needed 11–19 (300² and 1000² squares, see `multigrid_solve`)
+            let reuse = reuse.is_some() && self.manifold.dim() == 1;
+            return self.multigrid_solve(geo, values, rhs, forcing, reuse, timings);
         }
         let chol = match &mut self.chol {
             Some(c) => c,
@@ -979,7 +990,11 @@ impl<'a> Solver<'a> {
 
     /// The multigrid path of [`Solver::regularise_and_solve`]: build the hierarchy for this
     /// matrix (tangent bases of the current iterate for the prolongation) and solve by
-    /// preconditioned conjugate gradients to relative residual `forcing`. `Ok(false)` if the
+    /// preconditioned conjugate gradients to relative residual `forcing` (at least
+    /// [`MULTIGRID_MIN_FORCING`]). With `reuse` (after a full undamped step, as for
+    /// [`FactorReuse`]) the previous hierarchy's transfers and coarse levels are kept and only
+    /// the finest level (operator and smoother) is updated; if that does not reach the forcing
+    /// term, the hierarchy is built afresh and the system solved again. `Ok(false)` if the
     /// matrix is not positive definite (a level's diagonal block or coarsest factorisation,
     /// or a conjugate-gradient curvature pᵀAp ≤ 0).
     fn multigrid_solve(
@@ -988,40 +1003,70 @@ impl<'a> Solver<'a> {
         values: &[f64],
         rhs: &mut [f64],
         forcing: f64,
+        reuse: bool,
         timings: &mut Timings,
     ) -> Result<bool> {
         let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
+        let forcing = forcing.max(MULTIGRID_MIN_FORCING);
         let (shape, mg) = self.multigrid.as_mut().expect("multigrid path");
+        let (mut setup, mut solve) = (0.0, 0.0);
         let clock = std::time::Instant::now();
         let fine = block_sparse::BlockCsr::from_lower(&self.pattern, values);
-        let ok = mg.setup(shape, fine, p, |k| geo.basis(k, p, m))?;
-        let setup = clock.elapsed().as_secs_f64();
+        let (mut fine, b) = if reuse && mg.is_set_up() {
+            match mg.update_fine(fine) {
+                Ok(()) => (None, Some(rhs.to_vec())),
+                Err(fine) => (Some(fine), None),
+            }
+        } else {
+            (Some(fine), None)
+        };
+        setup += clock.elapsed().as_secs_f64();
+        let mut usable = false;
+        for attempt in 0..2 {
+            if let Some(a) = fine.take() {
+                let clock = std::time::Instant::now();
+                let ok = mg.setup(shape, a, p, |k| geo.basis(k, p, m))?;
+                setup += clock.elapsed().as_secs_f64();
+                timings.factorisations += 1;
+                if !ok {
+                    break;
+                }
+            }
+            let clock = std::time::Instant::now();
+            let mgr = &*mg;
+            let out = linear::pcg_with(
+                |x, y| mgr.fine().matvec(x, y),
+                |z| mgr.precondition(z),
+                rhs,
+                forcing,
+                MULTIGRID_MAX_CG,
+            );
+            solve += clock.elapsed().as_secs_f64();
+            timings.cg_iterations += out.iterations;
+            timings.cg_per_step.push(out.iterations);
+            let finite = rhs.iter().all(|v| v.is_finite());
+            if attempt == 0 && b.is_some() {
+                if out.converged && finite {
+                    usable = true;
+                    break;
+                }
+                // the kept hierarchy is not good enough: build it for this matrix
+                rhs.copy_from_slice(b.as_deref().expect("kept right-hand side"));
+                fine = Some(mgr.fine().clone());
+                continue;
+            }
+            // not converged: a positive-curvature failure (pᵀAp ≤ 0) leaves a residual ≥ the
+            // last one; the cap leaves a descent direction that the line search can use
+            usable = finite
+                && (out.converged
+                    || (out.iterations == MULTIGRID_MAX_CG && out.relative_residual < 1.0));
+            break;
+        }
         timings.multigrid_setup += setup;
         timings.multigrid_levels = shape.coarse_levels();
         timings.multigrid_coarsest = mg.coarsest_unknowns();
-        timings.factorisations += 1;
-        if !ok {
-            self.last_seconds = (setup, 0.0);
-            return Ok(false);
-        }
-        let clock = std::time::Instant::now();
-        let mg = &*mg;
-        let out = linear::pcg_with(
-            |x, y| mg.fine().matvec(x, y),
-            |z| mg.precondition(z),
-            rhs,
-            forcing,
-            MULTIGRID_MAX_CG,
-        );
-        self.last_seconds = (setup, clock.elapsed().as_secs_f64());
-        timings.cg_iterations += out.iterations;
-        timings.cg_per_step.push(out.iterations);
         timings.inexact_steps += 1;
-        // not converged: a positive-curvature failure (pᵀAp ≤ 0) leaves a residual ≥ the
-        // last one; the cap leaves a descent direction that the line search can use
-        let usable = rhs.iter().all(|v| v.is_finite())
-            && (out.converged
-                || (out.iterations == MULTIGRID_MAX_CG && out.relative_residual < 1.0));
+        self.last_seconds = (setup, solve);
         Ok(usable)
     }
 

@@ -42,7 +42,33 @@
 //!
 //! **Smoother.** Symmetric block Gauss–Seidel (forward sweeps before the coarse correction,
 //! backward sweeps after, m × m node blocks solved exactly), so that a cycle is a symmetric
-//! positive definite preconditioner for conjugate gradients.
+//! positive definite preconditioner for conjugate gradients. The sweeps are sequential (one
+//! thread); the products with A, P and Pᵀ run on rayon's threads.
+//!
+//! **Measured convergence.** As a stationary iteration on the model bi-Laplacian with 20
+//! anchors and a 1e-10 ridge (`multigrid_convergence` below, V(2,2), down to 300 unknowns),
+//! the energy-norm convergence factor per cycle is 0.32 (65²) / 0.35 (129²) with cubic and
+//! 0.56 / 0.59 with linear interpolation. On the solver's problems the preconditioned
+//! conjugate gradients need, per Newton system (`eells bench --case NAME --runs 1
+//! --linear-solver multigrid [--multigrid-*]`, release build, 2-core machine at load 4–6):
+//!
+//! | problem | hierarchy | CG iterations per system | fine setup + solve s | direct: factor + solve s |
+//! |---|---|---|---|---|
+//! | hue 500² → S¹ | linear, 250k → 63k (Cholesky) | 1, 9, 16 | 1.12 + 1.70 | 0.63 + 0.58 |
+//! | hue 500² → S¹ | cubic, 250k → 63k (Cholesky) | 1, 6, 10 | 3.15 + 1.42 | |
+//! | hue 500² → S¹ | cubic V(2,2), 250k → 63k → 16k | 1, 12, 23 | 2.91 + 4.12 | |
+//! | hue 500² → S¹ | linear W(2,2), 250k → 63k → 16k | 1, 18, 34 | 0.87 + 4.26 | |
+//! | hue 1000² → S¹ | linear, 1M → 250k (Cholesky) | 1, 9, 16 | 6.87 + 9.50 | 4.03 + 2.03 |
+//! | hue 1000² → S¹ | cubic V(2,2), 1M → 250k → 63k → 16k | 1, 21, 38 | 18.3 + 44.8 | |
+//! | square 300² → S² | linear, 180k → 45k (Cholesky) | 2, 11, 19, 4 | 1.60 + 2.62 | 1.78 + 0.82 |
+//! | square 1000² → S² | linear, 2M → 500k (Cholesky) | 1, 60 (cap), 60 (cap), 12 | 18.3 + 125.8 | |
+//!
+//! The cubic V-cycle's counts grow with the grid (12/23 at 500², 21/38 at 1000²), and the
+//! two-grid counts are flat on S¹ but not on the weakly anchored S² square (4 markers), as
+//! expected for linear interpolation on a fourth-order operator. Multigrid is therefore not
+//! the default ([`super::MULTIGRID_MIN_UNKNOWNS`]): the direct path with one factorisation
+//! reused as the preconditioner of later steps is faster at every measured size; multigrid
+//! needs less memory (1000² → S¹ 2.2 vs 2.6 GiB, 1000² → S² 4.5 vs 8.5 GiB peak).
 
 use std::sync::Mutex;
 
@@ -364,6 +390,28 @@ impl Multigrid {
         &self.levels[0].a
     }
 
+    /// Whether a hierarchy has been built (by [`Multigrid::setup`]).
+    pub fn is_set_up(&self) -> bool {
+        self.levels.len() >= 2
+    }
+
+    /// Replace the finest level's operator by `a` (same pattern, e.g. the next Newton
+    /// matrix) and recompute its smoother, keeping the transfers and coarse levels: the cycle
+    /// stays a symmetric positive definite preconditioner (Gauss–Seidel on `a`, an SPD
+    /// coarse correction), only a less exact one. `Err(a)` if a diagonal block of `a` is not
+    /// positive definite or there is no hierarchy (nothing is changed then).
+    pub fn update_fine(&mut self, a: BlockCsr) -> std::result::Result<(), BlockCsr> {
+        if !self.is_set_up() || a.rows != self.levels[0].a.rows {
+            return Err(a);
+        }
+        let Some(dinv) = block_inverses(&a) else {
+            return Err(a);
+        };
+        self.levels[0].a = a;
+        self.levels[0].dinv = dinv;
+        Ok(())
+    }
+
     /// Unknowns of the coarsest level of the last setup.
     pub fn coarsest_unknowns(&self) -> usize {
         self.levels.last().map_or(0, |l| l.a.rows * l.a.m)
@@ -417,7 +465,8 @@ impl Multigrid {
             p: BlockCsr::default(),
             pt: BlockCsr::default(),
         });
-        self.levels = levels;
+        // a failed coarsest factorisation leaves no usable hierarchy (see `is_set_up`)
+        self.levels = if ok { levels } else { Vec::new() };
         Ok(ok)
     }
 
