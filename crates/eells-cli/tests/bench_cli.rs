@@ -62,10 +62,13 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
             .parse()
             .unwrap_or_else(|_| panic!("not converged: {r:?}"));
         assert!(steps <= 4, "{r:?}");
-        for v in &r[5..] {
+        for v in &r[5..14] {
             let x: f64 = v.parse().unwrap();
             assert!(x.is_finite() && x >= 0.0, "{r:?}");
         }
+        r[15]
+            .parse::<usize>()
+            .unwrap_or_else(|_| panic!("CG iterations: {r:?}"));
         assert!(
             r[13].parse::<f64>().unwrap() > 0.0,
             "peak memory read: {r:?}"

@@ -95,12 +95,11 @@ pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
 /// [`LinearSolver::Auto`] uses multigrid-preconditioned conjugate gradients on systems of at
 /// least this many unknowns (where a hierarchy exists), a direct factorisation below; `None`:
 /// always direct. Set by measurement (`eells bench --linear-solver direct|multigrid`, README
-/// Performance section): multigrid was slower than the direct path at every measured size, so
-/// `Auto` never selects it. Finest grid's setup/factorisation + solve seconds, direct vs the
-/// fastest multigrid setting (linear interpolation, two grids): 500² → S¹ 1.2 vs 2.8, 1000² →
-/// S¹ 6.1 vs 16.4, 300² → S² 2.6 vs 4.2; whole 1000² → S¹ fit 14.5 vs 19.5 s CPU.
-/// [`LinearSolver::Multigrid`] remains available: it needs less memory (1000² → S¹ 2.2 vs
-/// 2.6 GiB peak, 1000² → S² 4.5 vs 8.5 GiB).
+/// Performance section): multigrid was not faster at any measured size, so `Auto` never
+/// selects it. Whole fit, CPU seconds, direct vs multigrid (default options): 1000² → S¹
+/// 13.3–14.5 vs 14.0–14.2 (a tie), 1000² → S² 99 vs 104; two grids at 500² → S¹ 2.9 vs 3.2,
+/// 300² → S² 3.1 vs 3.8. [`LinearSolver::Multigrid`] needs less memory (1000² → S¹ 1.8 vs
+/// 2.6 GiB peak, 1000² → S² 4.4 vs 8.5 GiB).
 pub const MULTIGRID_MIN_UNKNOWNS: Option<usize> = None;
 
 /// Most conjugate-gradient iterations of a multigrid-preconditioned Newton step. If the

@@ -49,26 +49,32 @@
 //! anchors and a 1e-10 ridge (`multigrid_convergence` below, V(2,2), down to 300 unknowns),
 //! the energy-norm convergence factor per cycle is 0.32 (65²) / 0.35 (129²) with cubic and
 //! 0.56 / 0.59 with linear interpolation. On the solver's problems the preconditioned
-//! conjugate gradients need, per Newton system (`eells bench --case NAME --runs 1
-//! --linear-solver multigrid [--multigrid-*]`, release build, 2-core machine at load 4–6):
+//! conjugate gradients need, per Newton system of the finest grid (`eells bench --case NAME
+//! --runs 1 --linear-solver multigrid [--multigrid-*]`, release build, 2-core machine at
+//! load 4–6; "kept": the hierarchy kept across Newton steps, S¹ only, with the forcing floor
+//! [`super::MULTIGRID_MIN_FORCING`]; "fresh": rebuilt for every system, no floor):
 //!
-//! | problem | hierarchy | CG iterations per system | fine setup + solve s | direct: factor + solve s |
+//! | problem | hierarchy | CG iterations per system | setup + solve s | direct: factor + solve s |
 //! |---|---|---|---|---|
-//! | hue 500² → S¹ | linear, 250k → 63k (Cholesky) | 1, 9, 16 | 1.12 + 1.70 | 0.63 + 0.58 |
-//! | hue 500² → S¹ | cubic, 250k → 63k (Cholesky) | 1, 6, 10 | 3.15 + 1.42 | |
-//! | hue 500² → S¹ | cubic V(2,2), 250k → 63k → 16k | 1, 12, 23 | 2.91 + 4.12 | |
-//! | hue 500² → S¹ | linear W(2,2), 250k → 63k → 16k | 1, 18, 34 | 0.87 + 4.26 | |
-//! | hue 1000² → S¹ | linear, 1M → 250k (Cholesky) | 1, 9, 16 | 6.87 + 9.50 | 4.03 + 2.03 |
-//! | hue 1000² → S¹ | cubic V(2,2), 1M → 250k → 63k → 16k | 1, 21, 38 | 18.3 + 44.8 | |
-//! | square 300² → S² | linear, 180k → 45k (Cholesky) | 2, 11, 19, 4 | 1.60 + 2.62 | 1.78 + 0.82 |
-//! | square 1000² → S² | linear, 2M → 500k (Cholesky) | 1, 60 (cap), 60 (cap), 12 | 18.3 + 125.8 | |
+//! | hue 500² → S¹ | linear, 250k → 63k, kept | 1, 8, 9 | 0.49 + 1.01 | 0.63 + 0.58 |
+//! | hue 500² → S¹ | linear, 250k → 63k, fresh | 1, 9, 16 | 1.12 + 1.70 | |
+//! | hue 500² → S¹ | cubic, 250k → 63k, fresh | 1, 6, 10 | 3.15 + 1.42 | |
+//! | hue 500² → S¹ | cubic V(2,2), 250k → 63k → 16k, fresh | 1, 12, 23 | 2.91 + 4.12 | |
+//! | hue 500² → S¹ | linear W(2,2), 250k → 63k → 16k, fresh | 1, 18, 34 | 0.87 + 4.26 | |
+//! | hue 1000² → S¹ | linear, 1M → 250k, kept (default) | 1, 8, 9 | 2.37 + 3.21 | 3.02–4.03 + 1.71–2.03 |
+//! | hue 1000² → S¹ | linear, 1M → 250k, fresh | 1, 9, 16 | 6.87 + 9.50 | |
+//! | hue 1000² → S¹ | cubic V(2,2), 1M → 250k → 63k → 16k, fresh | 1, 21, 38 | 18.3 + 44.8 | |
+//! | square 300² → S² | linear, 180k → 45k | 2, 10, 11, 4 | 1.38 + 2.20 | 1.78 + 0.82 |
+//! | square 1000² → S² | linear, 2M → 500k (default) | 1, 60 (cap), 60 (cap), 12 | 12.5 + 107.3 | |
 //!
-//! The cubic V-cycle's counts grow with the grid (12/23 at 500², 21/38 at 1000²), and the
-//! two-grid counts are flat on S¹ but not on the weakly anchored S² square (4 markers), as
-//! expected for linear interpolation on a fourth-order operator. Multigrid is therefore not
-//! the default ([`super::MULTIGRID_MIN_UNKNOWNS`]): the direct path with one factorisation
-//! reused as the preconditioner of later steps is faster at every measured size; multigrid
-//! needs less memory (1000² → S¹ 2.2 vs 2.6 GiB, 1000² → S² 4.5 vs 8.5 GiB peak).
+//! The cubic V-cycle's counts grow with the grid (12/23 at 500², 21/38 at 1000²); the linear
+//! two-grid counts are flat on S¹ (1, 8, 9 at both sizes) but not on the weakly anchored S²
+//! square (4 markers), as expected for linear interpolation on a fourth-order operator. On S²
+//! a kept hierarchy needed 60 iterations where a fresh one needed 10–19 (its transfers hold
+//! the tangent frames of an earlier iterate), so it is kept on S¹ only. Multigrid is not the
+//! default ([`super::MULTIGRID_MIN_UNKNOWNS`]): the direct path with one factorisation reused
+//! as the preconditioner of later steps is as fast on S¹ and faster on S²; multigrid needs
+//! less memory (1000² → S¹ 1.8 vs 2.6 GiB, 1000² → S² 4.4 vs 8.5 GiB peak).
 
 use std::sync::Mutex;
 
