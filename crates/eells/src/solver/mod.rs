@@ -97,7 +97,7 @@ pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
 /// always direct. Set by measurement (`eells bench --linear-solver direct|multigrid`, README
 /// Performance section): multigrid was not faster at any measured size, so `Auto` never
 /// selects it. Whole fit, CPU seconds, direct vs multigrid (default options): 1000² → S¹
-/// 13.3–14.5 vs 14.0–14.2 (a tie), 1000² → S² 99 vs 104; two grids at 500² → S¹ 2.9 vs 3.2,
+/// 12.9–14.5 vs 13.9–14.3 (a tie), 1000² → S² 99 vs 104; two grids at 500² → S¹ 2.9 vs 3.2,
 /// 300² → S² 3.1 vs 3.8. [`LinearSolver::Multigrid`] needs less memory (1000² → S¹ 1.8 vs
 /// 2.6 GiB peak, 1000² → S² 4.4 vs 8.5 GiB).
 pub const MULTIGRID_MIN_UNKNOWNS: Option<usize> = None;
