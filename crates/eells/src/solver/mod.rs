@@ -108,9 +108,11 @@ pub const MULTIGRID_MIN_UNKNOWNS: Option<usize> = None;
 pub const MULTIGRID_MAX_CG: usize = 60;
 
 /// Smallest relative residual asked of a multigrid-preconditioned step. Near the minimiser
-/// [`forcing_term`] falls like the gradient squared (to 1e-9 and below on the last systems,
-/// whose step is only compared with the tolerance); inexact Newton with η ≤ 1e-6 still gains
-/// six digits per step, so the floor costs no extra step where two or three are needed.
+/// the Eisenstat–Walker forcing term falls like the squared ratio of successive gradient
+/// norms, tightest on the last system, whose step is only compared with the tolerance; inexact
+/// Newton with η ≤ 1e-6 still gains six digits per step. Measured: the same Newton step
+/// counts with and without the floor (hue 500², 1000²; square 300²), and 9 instead of 16 CG
+/// iterations on the last 1000² hue system.
 pub const MULTIGRID_MIN_FORCING: f64 = 1e-6;
 
 /// Relative residual of a multigrid-preconditioned step where no forcing term is available
