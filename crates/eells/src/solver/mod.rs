@@ -110,9 +110,9 @@ pub const MULTIGRID_MAX_CG: usize = 60;
 /// Smallest relative residual asked of a multigrid-preconditioned step. Near the minimiser
 /// the Eisenstat–Walker forcing term falls like the squared ratio of successive gradient
 /// norms, tightest on the last system, whose step is only compared with the tolerance; inexact
-/// Newton with η ≤ 1e-6 still gains six digits per step. Measured: the same Newton step
-/// counts with and without the floor (hue 500², 1000²; square 300²), and 9 instead of 16 CG
-/// iterations on the last 1000² hue system.
+/// Newton with η ≤ 1e-6 still gains six digits per step. Measured on the 300² → S² square
+/// (two grids, hierarchy rebuilt per system): CG iterations per system 2, 10, 11, 4 with the
+/// floor against 2, 11, 19, 4 without, the same 3 Newton steps.
 pub const MULTIGRID_MIN_FORCING: f64 = 1e-6;
 
 /// Relative residual of a multigrid-preconditioned step where no forcing term is available
