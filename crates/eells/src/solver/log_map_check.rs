@@ -8,7 +8,7 @@
 //! Gauss–Newton blocks of a log-map term must reproduce exactly (the energy is quadratic there).
 
 use super::linear::sym_matvec;
-use super::{DataTerm, Geometry, Ordering, Solver, StepModel};
+use super::{DataTerm, Geometry, LinearSolver, Ordering, Solver, StepModel};
 use crate::energy::{Differences, Energy, Metric, Terms};
 use crate::manifold::{Circle, Manifold, Torus};
 use crate::Grid;
@@ -87,7 +87,7 @@ fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64) -> (f64,
         .with_differences(Differences::LogMap);
     let mut data = data(&grid, man, factors);
     data.c = c;
-    let solver = Solver::new(&grid, man, &terms, &[], &data, Ordering::Auto).unwrap();
+    let solver = Solver::new(&grid, man, &terms, &[], &data, Ordering::Auto, LinearSolver::Direct).unwrap();
     let psi = values(&grid, man, factors);
     let n = grid.len() * man.dim();
     let geo = Geometry::compute(man, &psi, grid.len(), true);
