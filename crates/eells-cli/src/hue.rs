@@ -203,10 +203,16 @@ pub fn fill_hue(
     let spinner = crate::progress::Spinner::new(solve.quiet);
     if solve.trace {
         // every iteration of every stage and grid (the coarse-to-fine levels too)
+        // (the gradual stages of the homotopy report no objective: NaN, printed as "–")
         problem = problem.on_progress(|p: &eells::Progress| {
+            let objective = if p.objective.is_nan() {
+                "–".to_string()
+            } else {
+                format!("{:.9e}", p.objective)
+            };
             eprintln!(
-                "  {:?} iteration {}: objective {:.9e}, largest change {:.3e}",
-                p.stage, p.iteration, p.objective, p.max_change
+                "  {:?} iteration {}: objective {objective}, largest change {:.3e}",
+                p.stage, p.iteration, p.max_change
             )
         });
     } else if let Some(callback) = spinner.callback() {

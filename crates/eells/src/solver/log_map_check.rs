@@ -87,7 +87,16 @@ fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64) -> (f64,
         .with_differences(Differences::LogMap);
     let mut data = data(&grid, man, factors);
     data.c = c;
-    let solver = Solver::new(&grid, man, &terms, &[], &data, Ordering::Auto, LinearSolver::Direct).unwrap();
+    let solver = Solver::new(
+        &grid,
+        man,
+        &terms,
+        &[],
+        &data,
+        Ordering::Auto,
+        LinearSolver::Direct,
+    )
+    .unwrap();
     let psi = values(&grid, man, factors);
     let n = grid.len() * man.dim();
     let geo = Geometry::compute(man, &psi, grid.len(), true);

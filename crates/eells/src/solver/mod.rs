@@ -318,7 +318,8 @@ pub struct Progress {
     pub stage: Stage,
     /// Iterations of this stage done so far.
     pub iteration: usize,
-    /// Objective after the iteration.
+    /// Objective after the iteration (NaN in [`Stage::Gradual`], whose stages solve a
+    /// changing quadratic problem and do not evaluate the objective).
     pub objective: f64,
     /// Largest change of a grid value in the iteration.
     pub max_change: f64,
