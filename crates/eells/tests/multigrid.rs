@@ -2,17 +2,19 @@
 //! factorisation of the finest grid) reaches the same minimiser as the direct path (a sparse
 //! Cholesky factorisation of every Newton system, `LinearSolver::Direct` with
 //! `FactorReuse::Never`): on S¹ with scattered data, S² with four markers, periodic domains,
-//! a 1-D domain and a hue problem with an Appendix-D edge metric. The hierarchies here are
+//! a 1-D domain, a hue problem with an Appendix-D edge metric, and the same with log-map
+//! second differences on the circle (the CLI's default for `decompress`). The hierarchies here are
 //! forced down to 200 unknowns so that these mid-size problems get 2–4 coarse levels.
 
 mod common;
 
 use eells::datasets::problems;
 use eells::domain::Axis;
-use eells::manifold::Sphere;
+use eells::manifold::{Circle, Sphere};
 use eells::solver::Interpolation;
 use eells::{
-    FactorReuse, Grid, LinearSolver, Metric, MultigridOptions, Problem, Sample, SolverOptions,
+    Differences, FactorReuse, Grid, LinearSolver, Metric, MultigridOptions, Problem, Sample,
+    SolverOptions,
 };
 
 fn fit(p: Problem, (linear_solver, reuse): (LinearSolver, FactorReuse)) -> eells::Spline {
@@ -186,5 +188,40 @@ fn multigrid_reaches_the_direct_minimiser_with_an_edge_metric() {
         })
         .collect();
     let p = problems::hue(w, h, 120).metric(Metric::from_values(omega).unwrap());
+    same_minimiser(p, 1e3);
+}
+
+#[test]
+fn multigrid_reaches_the_direct_minimiser_with_log_map_differences_and_an_edge_metric() {
+    // what `eells decompress --method s1-edges` solves: the circle with log-map stencils
+    // (Differences::LogMap, whose Newton matrix differs from the embedded one) and a band of
+    // Ω = 1e4 across the image; angles 6x + 2 sin 3y handed over wrapped into (−π, π]
+    let (w, h) = (80, 60);
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 0.75], [w, h]).unwrap();
+    let omega: Vec<f64> = (0..w * h)
+        .map(|k| if (38..41).contains(&(k % w)) { 1e4 } else { 1.0 })
+        .collect();
+    let mut state = 7u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let samples: Vec<Sample> = (0..150)
+        .map(|_| {
+            let (x, y) = (next(), 0.75 * next());
+            let a = 6.0 * x + 2.0 * (3.0 * y).sin();
+            Sample {
+                x: vec![x, y],
+                y: vec![a.sin().atan2(a.cos())],
+            }
+        })
+        .collect();
+    let p = Problem::new(grid, Circle::new())
+        .differences(Differences::LogMap)
+        .metric(Metric::from_values(omega).unwrap())
+        .weight(1e3)
+        .samples(samples);
     same_minimiser(p, 1e3);
 }
