@@ -199,7 +199,13 @@ fn multigrid_reaches_the_direct_minimiser_with_log_map_differences_and_an_edge_m
     let (w, h) = (80, 60);
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 0.75], [w, h]).unwrap();
     let omega: Vec<f64> = (0..w * h)
-        .map(|k| if (38..41).contains(&(k % w)) { 1e4 } else { 1.0 })
+        .map(|k| {
+            if (38..41).contains(&(k % w)) {
+                1e4
+            } else {
+                1.0
+            }
+        })
         .collect();
     let mut state = 7u64;
     let mut next = || {
