@@ -400,6 +400,11 @@ class Spline:
         Stop when no grid value changes by more than this (relative to max(1, max |y|)).
     init : {"auto", "free", "homotopy"}, default "auto"
         Initialisation of the Newton iteration (see the Rust docs of ``eells::Init``).
+    differences : {"embedded", "log-map"}, default "embedded"
+        Second differences of the energy: the paper's embedded stencils, or log-map stencils
+        Σ c_j log_{Ψ_k}(Ψ_j) for flat manifolds (``CircleValues``, ``Torus``), under which the
+        energy is quadratic in the lifted angles and Newton needs a few steps (the CLI's
+        default for hue decompression). Refused on curved manifolds (ValueError).
 
     Raises
     ------
@@ -430,6 +435,7 @@ class Spline:
         max_iterations: int = 100,
         tolerance: float = 1e-10,
         init: str = "auto",
+        differences: str = "embedded",
     ) -> None:
         if not isinstance(domain, Domain):
             raise TypeError(
@@ -446,6 +452,8 @@ class Spline:
             raise TypeError(f"energy: expected a string, got {_describe(energy)}")
         if not isinstance(init, str):
             raise TypeError(f"init: expected a string, got {_describe(init)}")
+        if not isinstance(differences, str):
+            raise TypeError(f"differences: expected a string, got {_describe(differences)}")
         max_iterations = _count(max_iterations, "max_iterations")
         if isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Real):
             raise TypeError(f"tolerance: expected a number, got {_describe(tolerance)}")
@@ -496,6 +504,7 @@ class Spline:
             max_iterations,
             float(tolerance),
             init,
+            differences,
         )
 
     def __call__(self, x: Any) -> np.ndarray:

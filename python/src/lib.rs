@@ -14,7 +14,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
 use eells::manifold::{Circle, Euclidean, Manifold, Sphere, Torus, SO3};
-use eells::{Energy, Error, Grid, Init, Problem, Sample, SolverOptions, Spline};
+use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions, Spline};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -178,7 +178,7 @@ struct FittedSpline {
 
 /// Fit a spline. `x` is (n, d), `y` is (n, k) in natural coordinates.
 #[pyfunction]
-#[pyo3(signature = (domain, manifold_spec, x, y, weight, energy, max_iterations, tolerance, init))]
+#[pyo3(signature = (domain, manifold_spec, x, y, weight, energy, max_iterations, tolerance, init, differences))]
 #[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
@@ -191,6 +191,7 @@ fn fit(
     max_iterations: usize,
     tolerance: f64,
     init: String,
+    differences: String,
 ) -> PyResult<FittedSpline> {
     let xs = rows(&x);
     let ys = rows(&y);
@@ -202,6 +203,17 @@ fn fit(
             "eells" => Energy::Eells,
             "harmonic" => Energy::Harmonic,
             other => return Err(unknown_value("energy", other, &["eells", "harmonic"])),
+        };
+        let differences = match differences.as_str() {
+            "embedded" => Differences::Embedded,
+            "log-map" => Differences::LogMap,
+            other => {
+                return Err(unknown_value(
+                    "differences",
+                    other,
+                    &["embedded", "log-map"],
+                ))
+            }
         };
         // the CLI's check_tolerance message, under the Python argument's name
         if !(tolerance.is_finite() && tolerance > 0.0) {
@@ -225,6 +237,7 @@ fn fit(
         let samples = xs.into_iter().zip(ys).map(|(x, y)| Sample { x, y });
         Problem::with_shared(grid, man)
             .energy(energy)
+            .differences(differences)
             .weight(weight)
             .samples(samples)
             .options(options)

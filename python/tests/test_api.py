@@ -102,6 +102,24 @@ def test_harmonic_energy_and_options():
     assert not capped.converged and capped.stop == "max_iterations"
 
 
+def test_log_map_differences_on_circle_values():
+    # hue-like angles through the wrap at ±π on a rectangle: log-map and embedded stencils
+    # discretise the same energy (they differ by O(h²)), log-map converges in a few steps
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, 1, size=(30, 2))
+    y = np.angle(np.exp(1j * (2.6 + 1.2 * x[:, 0] + 0.5 * x[:, 1] ** 2)))
+    kw = dict(weight=1e3)
+    dom = eells.Rectangle((0, 0), (1, 1), (33, 33))
+    log_map = eells.Spline(dom, eells.CircleValues(), x, y, differences="log-map", **kw)
+    embedded = eells.Spline(dom, eells.CircleValues(), x, y, **kw)
+    assert log_map.converged and embedded.converged
+    assert log_map.iterations <= 6
+    d = np.angle(np.exp(1j * (log_map.grid_values - embedded.grid_values)))
+    # measured 1.2e-5 rad (the O(h²) discretisation difference at 33², cf. tests/log_map.rs);
+    # 1e-3 fails on a wrong lift (a jump of 2π somewhere shows as up to π)
+    assert np.abs(d).max() < 1e-3
+
+
 def test_values_are_fresh_arrays(curve):
     g = curve.grid_values
     g[:] = 0

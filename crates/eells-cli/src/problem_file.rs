@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use eells::manifold::{Circle, Euclidean, Manifold, Sphere, Torus, SO3};
-use eells::{Energy, Error, Grid, Init, Problem, Sample, SolverOptions};
+use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions};
 use serde_json::{Map, Value};
 
 use crate::commands::quote;
@@ -57,7 +57,14 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
         top,
         root,
         &[
-            "domain", "manifold", "energy", "weight", "data", "eval", "solver",
+            "domain",
+            "manifold",
+            "energy",
+            "differences",
+            "weight",
+            "data",
+            "eval",
+            "solver",
         ],
     )?;
 
@@ -68,6 +75,9 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
     let mut problem = Problem::with_shared(grid, manifold);
     if let Some(v) = top.get("energy") {
         problem = problem.energy(energy(v, "energy")?);
+    }
+    if let Some(v) = top.get("differences") {
+        problem = problem.differences(differences(v, "differences")?);
     }
     if let Some(v) = top.get("weight") {
         problem = problem.weight(number(v, "weight")?);
@@ -180,6 +190,16 @@ fn energy(v: &Value, path: &str) -> Result<Energy> {
         "eells" => Ok(Energy::Eells),
         "harmonic" => Ok(Energy::Harmonic),
         other => Err(unknown_value(path, other, &["eells", "harmonic"])),
+    }
+}
+
+/// `"differences"`: `"embedded"` (the paper's stencils, default) or `"log-map"` (intrinsic
+/// stencils for flat N: circle, torus; refused by the library on curved N).
+fn differences(v: &Value, path: &str) -> Result<Differences> {
+    match string(v, path)? {
+        "embedded" => Ok(Differences::Embedded),
+        "log-map" => Ok(Differences::LogMap),
+        other => Err(unknown_value(path, other, &["embedded", "log-map"])),
     }
 }
 

@@ -401,6 +401,48 @@ fn unknown_kind() {
     invalid(|p| p["domain"]["kind"] = json!("box"), "domain.kind");
     invalid(|p| p["energy"] = json!("bending"), "energy");
     invalid(|p| p["solver"] = json!({"init": "random"}), "solver.init");
+    let line = invalid(|p| p["differences"] = json!("intrinsic"), "differences");
+    assert_eq!(
+        line,
+        "error: differences: unknown value \"intrinsic\" (expected one of: embedded, log-map)"
+    );
+    // log-map stencils need a flat manifold: the sphere problem is refused by the library
+    let line = invalid(|p| p["differences"] = json!("log-map"), "differences");
+    assert!(line.contains("flat manifold"), "{line}");
+}
+
+#[test]
+fn log_map_differences_give_the_same_circle_spline() {
+    // angles rising 1 rad per unit through ±π (the wrap): with log-map stencils the spline is
+    // the Euclidean spline of the lifted angle, linear here, so both discretisations, which
+    // agree on a geodesic, give the same values; log-map converges in a few steps
+    let problem = |differences: &str| {
+        json!({
+            "domain": {"kind": "interval", "lo": 0, "hi": 1, "points": 41},
+            "manifold": {"kind": "circle"},
+            "differences": differences,
+            "weight": 1e6,
+            "data": [{"x": 0.25, "y": 2.9}, {"x": 0.5, "y": 3.15}, {"x": 0.75, "y": -2.883185307179586}],
+            "eval": [0.0, 1.0]
+        })
+    };
+    let log_map = stdout_json(&Case::json(&problem("log-map")).fit(&[]));
+    let embedded = stdout_json(&Case::json(&problem("embedded")).fit(&[]));
+    assert_eq!(log_map["converged"], true, "{log_map}");
+    assert_eq!(embedded["converged"], true, "{embedded}");
+    assert!(log_map["iterations"].as_u64().unwrap() <= 5, "{log_map}");
+    for i in 0..2 {
+        let (a, b) = (
+            log_map["eval"][i][0].as_f64().unwrap(),
+            embedded["eval"][i][0].as_f64().unwrap(),
+        );
+        // the geodesic continued: 2.65 at 0 and 3.65 − 2π at 1
+        let want = [2.65, 3.65 - std::f64::consts::TAU][i];
+        assert!(
+            (a - want).abs() < 1e-3 && (b - want).abs() < 1e-3,
+            "{a} {b} vs {want}"
+        );
+    }
 }
 
 #[test]
