@@ -47,6 +47,7 @@ def fit(
     max_iterations: int,
     tolerance: float,
     init: str,
+    differences: str,
 ) -> FittedSpline:
     """Fit (GIL released). Raises ValueError with the library's ``field: message``."""
 
