@@ -110,8 +110,6 @@ pub struct MeshSurface {
     /// Outward unit conormal of every boundary vertex (the normalised sum over its boundary
     /// edges of their faces' in-plane outward normals), `None` for interior vertices.
     vertex_conormals: Vec<Option<[f64; 3]>>,
-    /// Whether any edge lies on the boundary.
-    open: bool,
     /// Mean edge length, the mesh's resolution h.
     mean_edge: f64,
     /// Bounding-box diagonal, the mesh's size.
@@ -203,7 +201,6 @@ impl MeshSurface {
                 }
             }
         }
-        let open = on_boundary.iter().any(|&b| b);
         let vertex_conormals = sums
             .iter()
             .zip(&on_boundary)
@@ -246,7 +243,6 @@ impl MeshSurface {
             adjacency_start,
             adjacency,
             vertex_conormals,
-            open,
             mean_edge: total / count.max(1) as f64,
             diagonal,
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
@@ -462,7 +458,8 @@ impl Manifold for MeshSurface {
         }
     }
     fn has_boundary(&self) -> bool {
-        self.open
+        // counted by the validation on the same (kept) triangles as `neighbors`
+        self.mesh.cleanup().boundary_edges > 0
     }
     fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool {
         // On a boundary vertex: its conormal; on a boundary edge (barycentric coordinate of
