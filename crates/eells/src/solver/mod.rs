@@ -1521,11 +1521,25 @@ impl Geometry {
     fn compute(man: &dyn Manifold, psi: &[f64], nodes: usize, with_sff: bool) -> Self {
         let (p, m) = (man.ambient_dim(), man.dim());
         let mut basis = vec![0.0; nodes * p * m];
+        // The conormal is asked right after the basis of the same point, so that a mesh's
+        // closest-point cache answers it instead of a second BVH query per node.
+        let with_boundary = man.has_boundary();
+        let mut boundary = Vec::new();
+        let mut nu = vec![0.0; p];
         for j in 0..nodes {
-            man.tangent_basis(
-                &psi[j * p..(j + 1) * p],
-                &mut basis[j * p * m..(j + 1) * p * m],
-            );
+            let x = &psi[j * p..(j + 1) * p];
+            let b = &mut basis[j * p * m..(j + 1) * p * m];
+            man.tangent_basis(x, b);
+            if with_boundary && man.boundary_conormal(x, &mut nu) {
+                let mut a: Vec<f64> = (0..m)
+                    .map(|c| (0..p).map(|i| b[i * m + c] * nu[i]).sum())
+                    .collect();
+                let len = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+                if len > 1e-6 {
+                    a.iter_mut().for_each(|v| *v /= len);
+                    boundary.push((j, a));
+                }
+            }
         }
         let mut sff = Vec::new();
         if with_sff && !man.is_flat() {
@@ -1548,23 +1562,6 @@ impl Geometry {
                             .copy_from_slice(&tmp);
                         sff[base + (c * m + a) * p..base + (c * m + a + 1) * p]
                             .copy_from_slice(&tmp);
-                    }
-                }
-            }
-        }
-        let mut boundary = Vec::new();
-        if man.has_boundary() {
-            let mut nu = vec![0.0; p];
-            for j in 0..nodes {
-                if man.boundary_conormal(&psi[j * p..(j + 1) * p], &mut nu) {
-                    let b = &basis[j * p * m..(j + 1) * p * m];
-                    let mut a: Vec<f64> = (0..m)
-                        .map(|c| (0..p).map(|i| b[i * m + c] * nu[i]).sum())
-                        .collect();
-                    let len = a.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    if len > 1e-6 {
-                        a.iter_mut().for_each(|v| *v /= len);
-                        boundary.push((j, a));
                     }
                 }
             }
