@@ -469,7 +469,16 @@ impl Problem {
                     (jac.iter().map(|v| v * v).sum::<f64>() / n).sqrt()
                 })
                 .fold(0.0, f64::max);
-            let far = stretch > AUTO_HOMOTOPY_STRETCH;
+            // Not with log-map differences: their energy is quadratic in the lifted angles, and
+            // the Newton iteration from the projected free solution reached as good a minimum
+            // in half the time. Measured on the seven photos at full size (`eells compress
+            // --keep 0.025 --seed 1`, then `eells decompress --method s1-edges`, release):
+            // 4–53 s → 4–17 s per image (astronaut 512²: 53 s and `stalled` → 17 s,
+            // converged), RGB RMSE within −0.3 % … +0.8 % per image (mean 0.01981 → 0.01987);
+            // on the 1000² astronaut 104 → 78 s, RMSE 0.01084 → 0.01080, final objective
+            // 97.0 → 69.1. The homotopy's p-block systems at every stage cost more than the
+            // Newton steps they save.
+            let far = stretch > AUTO_HOMOTOPY_STRETCH && self.differences != Differences::LogMap;
             let init = match o.init {
                 Init::Auto if far => Init::gradual(),
                 other => other,

@@ -2,7 +2,7 @@
 //!
 //! Geometrically this is exactly [`Sphere::new(1)`](Sphere) (every method delegates to it):
 //! the point with angle φ is (cos φ, sin φ), the projection is z / |z| (the centre maps to
-//! angle 0), the tangent space at x is spanned by (−x₁, x₀) up to sign, d(x, y) is the
+//! angle 0), the tangent space at x has the basis (−x₁, x₀) (one frame for the whole circle), d(x, y) is the
 //! angle between x and y in [0, π], and the curvature is that of the unit circle:
 //! Π(u, v) = −(u·v) x.
 //!
@@ -79,8 +79,7 @@ impl Manifold for Circle {
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         self.sphere.dist2(x, y)
     }
-    /// The rotation taking y to x (the circle's tangent basis is ±(−x₁, x₀), locally
-    /// constant in sign, so it is parallel).
+    /// The rotation taking y to x (the circle's tangent basis (−x₁, x₀) is parallel).
     fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         // rotation by the angle φ from y to x: cos φ = y·x, sin φ = y₀x₁ − y₁x₀
         let (c, s) = (y[0] * x[0] + y[1] * x[1], y[0] * x[1] - y[1] * x[0]);

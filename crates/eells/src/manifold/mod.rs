@@ -225,13 +225,14 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     /// Parallel transport of the tangent vector `v` at `y` to `x` (both on N) along the
     /// minimising geodesic, written to `out` (ambient, length p), for manifolds on which it is
     /// **path independent and keeps the tangent basis**: zero curvature, trivial holonomy and
-    /// a [`Manifold::tangent_basis`] that is parallel wherever it is continuous (the circle,
-    /// tori, R^p and products of them). Returns false (`out` untouched) on every other
-    /// manifold: the default.
+    /// a [`Manifold::tangent_basis`] that is a global parallel frame, T B_y = B_x for all x, y
+    /// (the circle, tori, R^p and products of them; checked by the shared test suite).
+    /// Returns false (`out` untouched) on every other manifold: the default.
     ///
     /// It is what the log-map second differences ([`crate::energy::Differences::LogMap`])
     /// need: on such N, log_x(y) in the basis at x is the difference of parallel (chart)
-    /// coordinates, so its derivative in y is this transport.
+    /// coordinates, so its derivative in y is the identity in tangent coordinates, and the
+    /// energy's Newton matrix does not depend on the iterate (the solver assembles it once).
     fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         let _ = (x, y, v, out);
         false

@@ -66,8 +66,22 @@ impl Manifold for Sphere {
             out[0] = 1.0;
         }
     }
+    /// On S¹ the global frame (−x₁, x₀): the circle is parallelizable, and a frame that is a
+    /// continuous function of the point keeps the Newton matrix in tangent coordinates a
+    /// continuous function of the iterate. The Householder frame below flips its sign where
+    /// the largest coordinate changes, which on a hue image flipped the rows of thousands of
+    /// nodes per Newton step, so the previous factorisation was no preconditioner for the next
+    /// system (the full-size rocket's fine grid: conjugate gradients with it left 2–67 % of the
+    /// residual after 4 iterations, 5 factorisations in 5 steps). On S^n, n ≥ 2, no
+    /// continuous frame exists (hairy ball theorem); there the Householder reflection of the
+    /// largest coordinate axis keeps the basis well conditioned.
     fn tangent_basis(&self, x: &[f64], basis: &mut [f64]) {
         let (p, n) = (self.n + 1, self.n);
+        if n == 1 {
+            basis[0] = -x[1];
+            basis[1] = x[0];
+            return;
+        }
         // Householder H = I − 2 w wᵀ / wᵀw, w = x + s e_k, s = sign(x_k): H e_k = −s x.
         let k = (0..p)
             .max_by(|&a, &b| x[a].abs().total_cmp(&x[b].abs()))

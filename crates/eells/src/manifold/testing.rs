@@ -965,6 +965,23 @@ pub fn check_pairs_with(
         let s = norm(&x).max(norm(&y)).max(1.0);
         let at = || format!("  pair {case}\n  x = {x:?}\n  y = {y:?}");
 
+        // --- parallel transport, where offered: the tangent basis is a parallel frame -------
+        // (T B_y = B_x, column by column), which the log-map assembly relies on
+        let (mut bx, mut by) = (vec![0.0; p * n], vec![0.0; p * n]);
+        m.tangent_basis(&x, &mut bx);
+        m.tangent_basis(&y, &mut by);
+        let (mut col, mut moved) = (vec![0.0; p], vec![0.0; p]);
+        for a in 0..n {
+            (0..p).for_each(|i| col[i] = by[i * n + a]);
+            if !m.parallel_transport(&x, &y, &col, &mut moved) {
+                break;
+            }
+            let err = (0..p)
+                .map(|i| (moved[i] - bx[i * n + a]).abs())
+                .fold(0.0, f64::max);
+            expect(m, "parallel transport maps B_y to B_x", err, ROUND, at);
+        }
+
         // --- the distance ------------------------------------------------------------------
         let dxx = m.dist2(&x, &x).max(0.0).sqrt();
         expect(m, "d(x, x) = 0", dxx, EXACT * s, at);

@@ -71,8 +71,10 @@ fn retract(man: &dyn Manifold, psi: &[f64], u: &[f64]) -> Vec<f64> {
 }
 
 /// Largest deviations (gradient, Hessian) of the assembly from central differences, each
-/// relative to the largest entry of the assembled quantity.
-fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64) -> (f64, f64) {
+/// relative to the largest entry of the assembled quantity. With `warm`, the solver first
+/// assembles the system at another iterate (every angle moved by up to 0.9 rad), so the
+/// energy blocks checked are the ones it kept from there (`Solver::assemble_system`).
+fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64, warm: bool) -> (f64, f64) {
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [6, 5]).unwrap();
     let metric = with_metric.then(|| {
         let omega = (0..grid.len())
@@ -87,7 +89,7 @@ fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64) -> (f64,
         .with_differences(Differences::LogMap);
     let mut data = data(&grid, man, factors);
     data.c = c;
-    let solver = Solver::new(
+    let mut solver = Solver::new(
         &grid,
         man,
         &terms,
@@ -97,12 +99,22 @@ fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64) -> (f64,
         LinearSolver::Direct,
     )
     .unwrap();
+    assert!(solver.constant_energy_hessian, "{}", man.name());
     let psi = values(&grid, man, factors);
     let n = grid.len() * man.dim();
-    let geo = Geometry::compute(man, &psi, grid.len(), true);
     let mut matrix = vec![0.0; solver.pattern.nnz()];
     let mut grad = vec![0.0; n];
-    solver.assemble(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad, true);
+    if warm {
+        let u: Vec<f64> = (0..n).map(|a| 0.9 * (1.7 * a as f64 + 0.3).sin()).collect();
+        let other = retract(man, &psi, &u);
+        let geo = Geometry::compute(man, &other, grid.len(), true);
+        solver.assemble_system(&other, &geo, StepModel::Newton, &mut matrix, &mut grad);
+        assert!(solver.energy_hessian.is_some());
+        matrix.iter_mut().for_each(|v| *v = 0.0);
+        grad.iter_mut().for_each(|v| *v = 0.0);
+    }
+    let geo = Geometry::compute(man, &psi, grid.len(), true);
+    solver.assemble_system(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad);
     let f = |u: &[f64]| solver.objective(&retract(man, &psi, u));
 
     // gradient: (f(h e_a) − f(−h e_a)) / 2h, truncation O(h²)
@@ -159,19 +171,23 @@ fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64) -> (f64,
 /// relative at h = 1e-5 (measured 4e-11); the Hessian's four-point difference has round-off
 /// about ε |f| / h² at h = 1e-4, ≈ 1e-8 relative to the largest entry (measured 3e-8).
 /// 1e-6 leaves a margin of 30 over both; a wrong frame (a missing transport sign, F_k ≠ I)
-/// is an O(1) error.
+/// is an O(1) error. The warm runs check the energy blocks that the solver kept from another
+/// iterate: they are the Hessian here too (they would not be with a frame that is not
+/// parallel, e.g. the Householder frame of S¹, whose sign flips between the two iterates).
 #[test]
 fn log_map_assembly_matches_finite_differences() {
-    for (man, factors, with_metric) in [
-        (&Circle::new() as &dyn Manifold, 1, false),
-        (&Circle::new(), 1, true),
-        (&Torus::new(2), 2, true),
+    for (man, factors, with_metric, warm) in [
+        (&Circle::new() as &dyn Manifold, 1, false, false),
+        (&Circle::new(), 1, true, false),
+        (&Circle::new(), 1, true, true),
+        (&Torus::new(2), 2, true, false),
+        (&Torus::new(2), 2, true, true),
     ] {
-        let (g, _) = check(man, factors, with_metric, 7.0);
-        let (g0, h) = check(man, factors, with_metric, 0.0);
+        let (g, _) = check(man, factors, with_metric, 7.0, warm);
+        let (g0, h) = check(man, factors, with_metric, 0.0, warm);
         eprintln!(
-            "{} metric {with_metric}: relative gradient error {g:.2e} (energy only {g0:.2e}), \
-             energy Hessian {h:.2e}",
+            "{} metric {with_metric} warm {warm}: relative gradient error {g:.2e} (energy only \
+             {g0:.2e}), energy Hessian {h:.2e}",
             man.name()
         );
         assert!(g < 1e-6 && g0 < 1e-6, "{}: gradient {g}, {g0}", man.name());

@@ -523,6 +523,24 @@ pub(crate) struct Solver<'a> {
     setup_seconds: f64,
     /// Whether the first system was exported already (see [`export`]).
     exported: bool,
+    /// Whether the energy terms' Newton blocks do not depend on the iterate: every term is a
+    /// log-map term ([`Differences::LogMap`](crate::energy::Differences::LogMap)) on N with a
+    /// parallel frame ([`Manifold::parallel_transport`]), where the blocks are 2w c_α c_β I.
+    constant_energy_hessian: bool,
+    /// Those blocks (the pattern's values of the energy terms alone), assembled on the first
+    /// Newton system and added to every later one instead of being assembled again.
+    energy_hessian: Option<Vec<f64>>,
+}
+
+/// Which part of the local systems [`Solver::assemble`] computes for a set of terms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Part {
+    /// Nothing.
+    Skip,
+    /// The gradient only.
+    Gradient,
+    /// The gradient and the Newton blocks.
+    Full,
 }
 
 /// Memory the solver may use: MemAvailable from /proc/meminfo, or 8 GiB if unknown.
@@ -620,6 +638,16 @@ impl<'a> Solver<'a> {
         } else {
             None
         };
+        // all terms log-map terms, on N whose parallel_transport exists (its contract, a
+        // parallel frame, is what makes their blocks constant)
+        let constant_energy_hessian =
+            !terms.is_empty() && (0..terms.len()).all(|t| terms.log_map(t, manifold)) && {
+                let p = manifold.ambient_dim();
+                let (mut x, mut q, mut out) = (vec![0.0; p], vec![0.0; p], vec![0.0; p]);
+                x[0] = 1.0;
+                manifold.project(&x, &mut q);
+                manifold.parallel_transport(&q, &q, &vec![0.0; p], &mut out)
+            };
         Ok(Solver {
             manifold,
             terms,
@@ -634,6 +662,8 @@ impl<'a> Solver<'a> {
             progress: None,
             setup_seconds: clock.elapsed().as_secs_f64(),
             exported: false,
+            constant_energy_hessian,
+            energy_hessian: None,
         })
     }
 
@@ -715,7 +745,7 @@ impl<'a> Solver<'a> {
                 let clock = std::time::Instant::now();
                 values.iter_mut().for_each(|v| *v = 0.0);
                 grad.iter_mut().for_each(|v| *v = 0.0);
-                self.assemble(psi, &geo, model, &mut values, &mut grad, true);
+                self.assemble_system(psi, &geo, model, &mut values, &mut grad);
                 self.constrain_boundary(&geo, &mut grad, Some(&mut values));
                 let mut delta: Vec<f64> = grad.iter().map(|g| -g).collect();
                 // The very first step decides the directions the objective leaves free (see
@@ -943,7 +973,14 @@ impl<'a> Solver<'a> {
         let m = self.manifold.dim();
         let geo = Geometry::compute(self.manifold, psi, self.nodes, false);
         let mut grad = vec![0.0; self.nodes * m];
-        self.assemble(psi, &geo, StepModel::GaussNewton, &mut [], &mut grad, false);
+        self.assemble(
+            psi,
+            &geo,
+            StepModel::GaussNewton,
+            &mut [],
+            &mut grad,
+            (Part::Gradient, Part::Gradient),
+        );
         self.constrain_boundary(&geo, &mut grad, None);
         grad
     }
@@ -1175,8 +1212,9 @@ impl<'a> Solver<'a> {
     /// problem), so splitting it over the 2 cores is the one parallel part; its wall-clock gain
     /// could not be measured cleanly on the shared machine (load 7–9 during the session).
     /// Problems below [`PARALLEL_ASSEMBLY_TERMS`] terms stay sequential (thread start-up and
-    /// the extra reduction would cost more than they save). With `hessian` false only the
-    /// gradient is computed (`values` untouched).
+    /// the extra reduction would cost more than they save). `parts` says what to compute for
+    /// the energy terms and for the data terms ([`Part`]); `values` is touched only by parts
+    /// that are [`Part::Full`].
     fn assemble(
         &self,
         psi: &[f64],
@@ -1184,19 +1222,31 @@ impl<'a> Solver<'a> {
         model: StepModel,
         values: &mut [f64],
         grad: &mut [f64],
-        hessian: bool,
+        parts: (Part, Part),
     ) {
-        let (nt, nd) = (self.terms.len(), self.data.len());
+        let count = |part: Part, n: usize| if part == Part::Skip { 0 } else { n };
+        let (nt, nd) = (
+            count(parts.0, self.terms.len()),
+            count(parts.1, self.data.len()),
+        );
+        let hessian = (parts.0 == Part::Full, parts.1 == Part::Full);
         let threads = rayon::current_num_threads().max(1);
         if threads == 1 || nt < PARALLEL_ASSEMBLY_TERMS {
             self.assemble_range(psi, geo, model, 0..nt, 0..nd, values, grad, hessian);
             return;
         }
         let chunk = |k: usize, n: usize| k * n / threads..(k + 1) * n / threads;
-        let parts: Vec<(Vec<f64>, Vec<f64>)> = (1..threads)
+        let chunks: Vec<(Vec<f64>, Vec<f64>)> = (1..threads)
             .into_par_iter()
             .map(|k| {
-                let mut v = vec![0.0; if hessian { values.len() } else { 0 }];
+                let mut v = vec![
+                    0.0;
+                    if hessian.0 || hessian.1 {
+                        values.len()
+                    } else {
+                        0
+                    }
+                ];
                 let mut g = vec![0.0; grad.len()];
                 self.assemble_range(
                     psi,
@@ -1223,9 +1273,42 @@ impl<'a> Solver<'a> {
             grad,
             hessian,
         );
-        for (v, g) in parts {
+        for (v, g) in chunks {
             values.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
             grad.iter_mut().zip(&g).for_each(|(a, b)| *a += b);
+        }
+    }
+
+    /// The gradient and the Newton matrix at `psi` (`values` and `grad` zero on entry). Where
+    /// the energy terms' blocks do not depend on the iterate (`constant_energy_hessian`: the
+    /// log-map terms on a circle, torus or product with R^p, blocks 2w c_α c_β I), they are
+    /// assembled on the first call and copied on every later one; only their gradient and the
+    /// data terms are assembled again. This halves the assembly of a megapixel hue fit, and
+    /// the matrices of successive steps then differ only by the data terms' blocks (identical
+    /// for data at grid nodes), so the previous factorisation solves the next system in one
+    /// conjugate-gradient iteration ([`FactorReuse`]).
+    fn assemble_system(
+        &mut self,
+        psi: &[f64],
+        geo: &Geometry,
+        model: StepModel,
+        values: &mut [f64],
+        grad: &mut [f64],
+    ) {
+        if !self.constant_energy_hessian {
+            self.assemble(psi, geo, model, values, grad, (Part::Full, Part::Full));
+            return;
+        }
+        match &self.energy_hessian {
+            Some(energy) => {
+                values.copy_from_slice(energy);
+                self.assemble(psi, geo, model, values, grad, (Part::Gradient, Part::Full));
+            }
+            None => {
+                self.assemble(psi, geo, model, values, grad, (Part::Full, Part::Skip));
+                self.energy_hessian = Some(values.to_vec());
+                self.assemble(psi, geo, model, values, grad, (Part::Skip, Part::Full));
+            }
         }
     }
 
@@ -1240,7 +1323,7 @@ impl<'a> Solver<'a> {
         data_range: std::ops::Range<usize>,
         values: &mut [f64],
         grad: &mut [f64],
-        hessian: bool,
+        (hessian_terms, hessian_data): (bool, bool),
     ) {
         let man = self.manifold;
         let (p, m) = (man.ambient_dim(), man.dim());
@@ -1255,8 +1338,7 @@ impl<'a> Solver<'a> {
         let mut rho_f: Vec<f64> = Vec::new();
         let mut tv: Vec<f64> = vec![0.0; m * p];
         let mut lv = vec![0.0; p];
-        let mut lt = vec![0.0; p];
-        local.hessian = hessian;
+        local.hessian = hessian_terms;
         // energy terms
         for t in terms {
             let (idx, coef) = self.terms.stencil(t);
@@ -1314,19 +1396,13 @@ impl<'a> Solver<'a> {
                     let f = &mut frames[al * q * m..(al + 1) * q * m];
                     if log_map {
                         // F_α = B_kᵀ T_{α→k} B_α (flat N: the derivative of log_{Ψ_k}(Ψ_α) in
-                        // the tangent coordinates), F_k = I (the coefficients sum to zero, so
-                        // the centre's derivative −Σ_{j≠k} c_j is its own coefficient)
-                        let pk = &psi[center * p..(center + 1) * p];
-                        let pj = &psi[j * p..(j + 1) * p];
-                        for b in 0..m {
-                            for i in 0..p {
-                                lv[i] = bj[i * m + b];
-                            }
-                            if j == center || !man.parallel_transport(pk, pj, &lv, &mut lt) {
-                                lt.copy_from_slice(&lv);
-                            }
-                            for a in 0..m {
-                                f[a * m + b] = (0..p).map(|i| bk[i * m + a] * lt[i]).sum();
+                        // the tangent coordinates) = I, since the tangent basis of a manifold
+                        // with a parallel transport is a parallel frame (its contract, checked
+                        // by the shared manifold tests); F_k = I too (the coefficients sum to
+                        // zero, so the centre's derivative −Σ_{j≠k} c_j is its own coefficient)
+                        for a in 0..m {
+                            for b in 0..m {
+                                f[a * m + b] = if a == b { 1.0 } else { 0.0 };
                             }
                         }
                         continue;
@@ -1417,6 +1493,7 @@ impl<'a> Solver<'a> {
             local.scatter(&self.pattern, values, grad, m);
         }
         // data terms
+        local.hessian = hessian_data;
         let data = self.data;
         let mut zq = vec![0.0; p];
         let mut q = vec![0.0; p];
