@@ -40,10 +40,13 @@ pub const COARSE_TOLERANCE: f64 = 1e-6;
 /// hue's jumps nor the resampled edge metric can converge slowly (the 133 × 100 astronaut's S¹
 /// hue with the edge metric: 67 × 50 nodes, the cap of 100 iterations, the last 86 lowering
 /// the objective by 0.06 % in all) while the fine grid, started from the 20th iterate, still
-/// needs 4 steps (1.1 s instead of 3.0 s, same RGB error). Not applied with the default
+/// needs 4 steps (1.1 s instead of 3.0 s, same RGB error). Lowered from 20 to 10 once the
+/// start no longer ran the homotopy (docs/colour.md, "Megapixel decompression"): on the 21
+/// runs of the compression table the RGB error is the same to 4 digits, the S¹ fits take
+/// 10–13 % less time, the 1000² astronaut 41 s instead of 48 s. Not applied with the default
 /// embedded differences: there the fine grid's iteration depends more on its start (the
 /// torus posture model of `tests/robotics.rs` ends in another minimum from a capped start).
-pub const COARSE_MAX_ITERATIONS: usize = 20;
+pub const COARSE_MAX_ITERATIONS: usize = 10;
 
 /// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
 /// makes the spline pass within a few thousandths of smooth data while still smoothing
