@@ -112,6 +112,57 @@ pub struct Terms {
 /// Marker for an unprojected term.
 pub const NO_CENTER: usize = usize::MAX;
 
+/// `d` wrapped into [−P/2, P/2] by the period P (P = 0: unchanged): a difference of
+/// [`Manifold::chart`] coordinates made a logarithm.
+#[inline]
+pub fn wrap(d: f64, period: f64) -> f64 {
+    if period <= 0.0 {
+        return d;
+    }
+    // chart values lie in one period, so their differences need at most one correction (a
+    // compare instead of a call of libm's round, which was 4 % of a megapixel fit)
+    let half = 0.5 * period;
+    if d > half {
+        if d <= 3.0 * half {
+            return d - period;
+        }
+    } else if d >= -half {
+        return d;
+    } else if d >= -3.0 * half {
+        return d + period;
+    }
+    d - period * (d / period).round()
+}
+
+/// Chart coordinates φ of every node of `psi` (m per node) and the chart's periods, where N
+/// offers a chart ([`Manifold::chart`]); for the log-map terms, whose r_k is then
+/// Σ_j c_j wrap(φ_j − φ_k) in the frame at Ψ_k. The same to round-off as Σ_j c_j log_{Ψ_k}(Ψ_j)
+/// (both differences of angles carry an absolute error of a few 1e-16), at one atan2 per node
+/// instead of one per stencil entry.
+pub(crate) fn node_charts(manifold: &dyn Manifold, psi: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+    use rayon::prelude::*;
+    const CHUNK: usize = 4096;
+    let (p, m) = (manifold.ambient_dim(), manifold.dim());
+    let nodes = psi.len() / p.max(1);
+    let mut phi = vec![0.0; nodes * m];
+    if nodes == 0 || m == 0 || !manifold.chart(&psi[..p], &mut phi[..m]) {
+        return None;
+    }
+    phi.par_chunks_mut(m * CHUNK)
+        .enumerate()
+        .for_each(|(c, out)| {
+            for (k, o) in out.chunks_mut(m).enumerate() {
+                let node = c * CHUNK + k;
+                manifold.chart(&psi[node * p..(node + 1) * p], o);
+            }
+        });
+    Some((phi, (0..m).map(|a| manifold.chart_period(a)).collect()))
+}
+
+/// Terms per chunk of a parallel [`Terms::energy`] (about 5 000 grid nodes in 2-D): below it
+/// the sum runs on one thread, where thread start-up would cost more than it saves.
+pub const ENERGY_CHUNK: usize = 16_384;
+
 impl Terms {
     /// Number of terms.
     pub fn len(&self) -> usize {
@@ -313,7 +364,39 @@ impl Terms {
 
     /// Energy of grid values `psi` (node-major, p values per node, all on N):
     /// Σ_t w_t |P(Ψ_center) Σ_j c_j Ψ_j|².
+    ///
+    /// Large sums run on rayon's threads in fixed chunks of [`ENERGY_CHUNK`] terms whose partial
+    /// sums are added in order, so the value does not depend on the number of threads.
     pub fn energy(&self, manifold: &dyn Manifold, psi: &[f64]) -> f64 {
+        use rayon::prelude::*;
+        let charts = if self.differences == Differences::LogMap && !manifold.is_flat() {
+            node_charts(manifold, psi)
+        } else {
+            None
+        };
+        let charts = charts.as_ref();
+        let chunks = self.len().div_ceil(ENERGY_CHUNK);
+        if chunks <= 1 {
+            return self.energy_range(manifold, psi, 0..self.len(), charts);
+        }
+        let parts: Vec<f64> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                let range = c * ENERGY_CHUNK..((c + 1) * ENERGY_CHUNK).min(self.len());
+                self.energy_range(manifold, psi, range, charts)
+            })
+            .collect();
+        parts.iter().sum()
+    }
+
+    /// [`Terms::energy`] of the terms `range` only.
+    fn energy_range(
+        &self,
+        manifold: &dyn Manifold,
+        psi: &[f64],
+        range: std::ops::Range<usize>,
+        charts: Option<&(Vec<f64>, Vec<f64>)>,
+    ) -> f64 {
         let (p, m) = (manifold.ambient_dim(), manifold.dim());
         let flat = manifold.is_flat();
         let mut basis = vec![0.0; p * m];
@@ -321,12 +404,27 @@ impl Terms {
         let mut last_center = NO_CENTER;
         let mut total = 0.0;
         let mut v = vec![0.0; p];
-        for t in 0..self.len() {
+        for t in range {
             let (nodes, coefs) = self.stencil(t);
             r.iter_mut().for_each(|v| *v = 0.0);
             if self.log_map(t, manifold) {
                 // |Σ_j c_j log_{Ψ_k}(Ψ_j)|², already tangent at Ψ_k
                 let k = self.center[t];
+                if let Some((phi, period)) = charts {
+                    // in the frame at Ψ_k: Σ_j c_j wrap(φ_j − φ_k)
+                    let mut sq = 0.0;
+                    for (a, &per) in period.iter().enumerate() {
+                        let pk = phi[k * m + a];
+                        let ra: f64 = nodes
+                            .iter()
+                            .zip(coefs)
+                            .map(|(&j, &c)| c * wrap(phi[j * m + a] - pk, per))
+                            .sum();
+                        sq += ra * ra;
+                    }
+                    total += self.weight[t] * sq;
+                    continue;
+                }
                 let pk = &psi[k * p..(k + 1) * p];
                 for (&j, &c) in nodes.iter().zip(coefs) {
                     if j != k {
@@ -368,6 +466,28 @@ impl Terms {
 mod tests {
     use super::*;
     use crate::manifold::Euclidean;
+
+    /// `wrap` lands in [−P/2, P/2] and differs from its argument by a multiple of P, on either
+    /// side of every branch of its fast path (±P/2, ±3P/2) and far outside them.
+    #[test]
+    fn wrap_reduces_by_whole_periods() {
+        let period = std::f64::consts::TAU;
+        let mut d = -10.0 * period;
+        while d <= 10.0 * period {
+            let w = wrap(d, period);
+            assert!(w.abs() <= 0.5 * period, "{d} -> {w}");
+            let k = (d - w) / period;
+            assert!((k - k.round()).abs() < 1e-12, "{d} -> {w}");
+            d += 0.0137;
+        }
+        for d in [0.5, 1.5, -0.5, -1.5].map(|f| f * period) {
+            for e in [-1e-12, 0.0, 1e-12] {
+                let w = wrap(d + e, period);
+                assert!(w.abs() <= 0.5 * period + 1e-12, "{} -> {w}", d + e);
+            }
+        }
+        assert_eq!(wrap(7.5, 0.0), 7.5);
+    }
 
     /// The discrete Eells energy of a smooth function converges to the integral.
     #[test]

@@ -87,6 +87,14 @@ impl Manifold for Circle {
         out[1] = s * v[0] + c * v[1];
         true
     }
+    /// The angle atan2(x₁, x₀), period 2π: the frame (−x₁, x₀) points along it.
+    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
+        out[0] = x[1].atan2(x[0]);
+        true
+    }
+    fn chart_period(&self, _a: usize) -> f64 {
+        std::f64::consts::TAU
+    }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
         check_finite(natural)?;
         out.copy_from_slice(&Circle::point(natural[0]));

@@ -38,6 +38,10 @@ impl Manifold for Euclidean {
     fn project(&self, x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
     }
+    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
+        out.copy_from_slice(x);
+        true
+    }
     fn tangent_basis(&self, _x: &[f64], basis: &mut [f64]) {
         let p = self.dim;
         basis.iter_mut().for_each(|b| *b = 0.0);

@@ -238,6 +238,25 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         false
     }
 
+    /// A periodic chart in which the log map is a difference, on manifolds with a parallel
+    /// frame ([`Manifold::parallel_transport`]): write φ(x) (length m = [`Manifold::dim`]) such
+    /// that log_x(y) in the tangent basis at x is wrap(φ(y) − φ(x)), coordinate a wrapped
+    /// into [−P_a/2, P_a/2] by its period P_a = [`Manifold::chart_period`] (0: not periodic),
+    /// wherever y is not in the cut locus of x. Returns false (the default, `out` untouched)
+    /// where there is no such chart. The circle's is its angle, R^p's the identity, a
+    /// product's the factors' charts side by side. With it, the log-map terms cost one chart
+    /// evaluation per node instead of one logarithm (an atan2 on S¹) per stencil entry.
+    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
+        let _ = (x, out);
+        false
+    }
+
+    /// Period of chart coordinate `a` of [`Manifold::chart`] (0: not periodic).
+    fn chart_period(&self, a: usize) -> f64 {
+        let _ = a;
+        0.0
+    }
+
     /// Distance of any z ∈ R^p from N, |z − π(z)|.
     fn distance_from(&self, z: &[f64]) -> f64 {
         let mut y = vec![0.0; self.ambient_dim()];

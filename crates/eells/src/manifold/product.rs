@@ -176,6 +176,20 @@ impl Manifold for Product {
         out.copy_from_slice(&tmp);
         true
     }
+    /// The factors' charts side by side (false if a factor has none).
+    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
+        self.factors.iter().enumerate().all(|(i, f)| {
+            let (r, c) = (self.ambient_range(i), self.tangent_range(i));
+            f.chart(&x[r], &mut out[c])
+        })
+    }
+    fn chart_period(&self, a: usize) -> f64 {
+        (0..self.factors.len())
+            .find(|&i| self.tangent_range(i).contains(&a))
+            .map_or(0.0, |i| {
+                self.factors[i].chart_period(a - self.tangent_range(i).start)
+            })
+    }
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         for (i, f) in self.factors.iter().enumerate() {
             let r = self.ambient_range(i);

@@ -982,6 +982,28 @@ pub fn check_pairs_with(
             expect(m, "parallel transport maps B_y to B_x", err, ROUND, at);
         }
 
+        // --- the chart of the log-map differences, where offered: log in the frame at x is
+        // the wrapped chart difference (away from the cut locus)
+        let (mut cx, mut cy) = (vec![0.0; n], vec![0.0; n]);
+        if m.chart(&x, &mut cx) && m.chart(&y, &mut cy) {
+            let l = log(m, &x, &y);
+            for a in 0..n {
+                let period = m.chart_period(a);
+                let d = crate::energy::wrap(cy[a] - cx[a], period);
+                if period > 0.0 && d.abs() > 0.5 * period - 1e-6 {
+                    continue;
+                }
+                let la: f64 = (0..p).map(|i| bx[i * n + a] * l[i]).sum();
+                expect(
+                    m,
+                    "log in the frame = wrapped chart difference",
+                    (la - d).abs(),
+                    ROUND * s,
+                    at,
+                );
+            }
+        }
+
         // --- the distance ------------------------------------------------------------------
         let dxx = m.dist2(&x, &x).max(0.0).sqrt();
         expect(m, "d(x, x) = 0", dxx, EXACT * s, at);

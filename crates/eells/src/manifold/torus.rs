@@ -84,6 +84,12 @@ impl Manifold for Torus {
     fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         self.product.parallel_transport(x, y, v, out)
     }
+    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
+        self.product.chart(x, out)
+    }
+    fn chart_period(&self, a: usize) -> f64 {
+        self.product.chart_period(a)
+    }
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         self.product.dist2(x, y)
     }

@@ -721,6 +721,7 @@ impl<'a> Solver<'a> {
         let mut last_full = false;
         let mut last_gnorm = f64::INFINITY;
         let mut last_change = f64::INFINITY;
+        let mut gauss_newton_first = false;
         let mut timings = Timings {
             setup: self.setup_seconds,
             unknowns: self.pattern.dim(),
@@ -732,7 +733,17 @@ impl<'a> Solver<'a> {
             let clock = std::time::Instant::now();
             let geo = Geometry::compute(man, psi, n_nodes, options.step == StepModel::Newton);
             timings.assembly += clock.elapsed().as_secs_f64();
+            // After a step on which the exact Newton matrix was not positive definite (or gave
+            // no descent), Gauss–Newton is tried first until it makes a full step that did what
+            // its model said: the Newton matrix fails on consecutive steps far from a minimiser
+            // (data between nodes whose values differ by a large angle: the curvature of π at
+            // the interpolated point), and each failed attempt cost an assembly and a
+            // factorisation (the 500² start grid of the 1000² hue decompression: 19
+            // factorisations in 10 steps, 9 of them failed).
             let models: &[StepModel] = match options.step {
+                StepModel::Newton if gauss_newton_first => {
+                    &[StepModel::GaussNewton, StepModel::Newton]
+                }
                 StepModel::Newton => &[StepModel::Newton, StepModel::GaussNewton],
                 s => std::slice::from_ref(match s {
                     StepModel::GaussNewton => &StepModel::GaussNewton,
@@ -784,10 +795,12 @@ impl<'a> Solver<'a> {
                 timings.factorisation += factor_s;
                 timings.solve += solve_s;
                 if !solved {
+                    gauss_newton_first |= model == StepModel::Newton;
                     continue;
                 }
                 let slope: f64 = grad.iter().zip(&delta).map(|(g, d)| g * d).sum();
                 if slope.is_nan() || slope >= 0.0 {
+                    gauss_newton_first |= model == StepModel::Newton;
                     continue;
                 }
                 // ambient step u_j = B_j ξ_j
@@ -847,6 +860,13 @@ impl<'a> Solver<'a> {
             // model is not trusted that far, so damp the next step; when a full step did what
             // the model said, relax the damping.
             let step_damping = damping;
+            if let Some((t, _, _, newton)) = accepted {
+                // back to Newton first after a Newton step, or a full Gauss–Newton step whose
+                // decrease matched its model
+                if newton || (t >= 1.0 && ratio > 0.75) {
+                    gauss_newton_first = false;
+                }
+            }
             damping = match accepted {
                 Some((t, ..)) if t > 0.0 && (t < 0.25 || ratio < 0.25) => {
                     (damping * 10.0).max(1e-6)
@@ -1230,9 +1250,16 @@ impl<'a> Solver<'a> {
             count(parts.1, self.data.len()),
         );
         let hessian = (parts.0 == Part::Full, parts.1 == Part::Full);
+        // chart coordinates of the nodes for log-map terms (one atan2 per node on S¹)
+        let charts = if nt > 0 && self.constant_energy_hessian {
+            crate::energy::node_charts(self.manifold, psi)
+        } else {
+            None
+        };
+        let charts = charts.as_ref();
         let threads = rayon::current_num_threads().max(1);
         if threads == 1 || nt < PARALLEL_ASSEMBLY_TERMS {
-            self.assemble_range(psi, geo, model, 0..nt, 0..nd, values, grad, hessian);
+            self.assemble_range(psi, geo, model, 0..nt, 0..nd, values, grad, hessian, charts);
             return;
         }
         let chunk = |k: usize, n: usize| k * n / threads..(k + 1) * n / threads;
@@ -1257,6 +1284,7 @@ impl<'a> Solver<'a> {
                     &mut v,
                     &mut g,
                     hessian,
+                    charts,
                 );
                 (v, g)
             })
@@ -1272,6 +1300,7 @@ impl<'a> Solver<'a> {
             values,
             grad,
             hessian,
+            charts,
         );
         for (v, g) in chunks {
             values.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
@@ -1324,6 +1353,7 @@ impl<'a> Solver<'a> {
         values: &mut [f64],
         grad: &mut [f64],
         (hessian_terms, hessian_data): (bool, bool),
+        charts: Option<&(Vec<f64>, Vec<f64>)>,
     ) {
         let man = self.manifold;
         let (p, m) = (man.ambient_dim(), man.dim());
@@ -1340,21 +1370,47 @@ impl<'a> Solver<'a> {
         let mut lv = vec![0.0; p];
         local.hessian = hessian_terms;
         // energy terms
+        let mut rf = vec![0.0; m];
+        let mut blk = vec![0.0; m * m];
         for t in terms {
             let (idx, coef) = self.terms.stencil(t);
             let w = self.terms.weight[t];
             let center = self.terms.center[t];
+            if self.terms.log_map(t, man) {
+                // a log-map term straight into `grad` and `values`: with F_α = I (see the
+                // frames below) its gradient is 2w c_α ρ_f, ρ_f = B_kᵀ Σ_j c_j log_{Ψ_k}(Ψ_j),
+                // and its Newton blocks are 2w c_α c_β I
+                log_map_residual(man, psi, geo, center, idx, coef, charts, &mut lv, &mut rf);
+                for (&j, &c) in idx.iter().zip(coef) {
+                    for (a, v) in rf.iter().enumerate() {
+                        grad[j * m + a] += 2.0 * w * c * v;
+                    }
+                }
+                if hessian_terms {
+                    for (&i, &ci) in idx.iter().zip(coef) {
+                        for (&j, &cj) in idx.iter().zip(coef) {
+                            if i < j {
+                                continue;
+                            }
+                            let v = 2.0 * w * ci * cj;
+                            for (e, b) in blk.iter_mut().enumerate() {
+                                *b = if e % (m + 1) == 0 { v } else { 0.0 };
+                            }
+                            self.pattern.add_block(values, i, j, &blk);
+                        }
+                    }
+                }
+                continue;
+            }
             local.reset(idx, center, m);
             r.iter_mut().for_each(|v| *v = 0.0);
             let log_map = self.terms.log_map(t, man);
             if log_map {
-                // r = Σ_j c_j log_{Ψ_k}(Ψ_j), tangent at the centre k
-                let pk = &psi[center * p..(center + 1) * p];
-                for (&j, &c) in idx.iter().zip(coef) {
-                    if j != center {
-                        man.log(pk, &psi[j * p..(j + 1) * p], &mut lv);
-                        r.iter_mut().zip(&lv).for_each(|(a, b)| *a += c * b);
-                    }
+                // r = Σ_j c_j log_{Ψ_k}(Ψ_j), tangent at the centre k: B_k ρ_f
+                log_map_residual(man, psi, geo, center, idx, coef, charts, &mut lv, &mut rf);
+                let bk = geo.basis(center, p, m);
+                for (i, v) in r.iter_mut().enumerate() {
+                    *v = (0..m).map(|a| bk[i * m + a] * rf[a]).sum();
                 }
             } else {
                 for (&j, &c) in idx.iter().zip(coef) {
@@ -1710,6 +1766,46 @@ impl CenterGeometry {
     fn d2p(&self, a: usize, b: usize, p: usize, m: usize) -> &[f64] {
         let off = (a * m + b) * p * p;
         &self.d2p[off..off + p * p]
+    }
+}
+
+/// ρ_f = B_kᵀ Σ_j c_j log_{Ψ_k}(Ψ_j) of a log-map term centred at k, in the frame at Ψ_k:
+/// from the nodes' chart coordinates where N has a chart (Σ_j c_j wrap(φ_j − φ_k)), else from
+/// the logarithms. `lv`: scratch of length p.
+#[allow(clippy::too_many_arguments)]
+fn log_map_residual(
+    man: &dyn Manifold,
+    psi: &[f64],
+    geo: &Geometry,
+    center: usize,
+    idx: &[usize],
+    coef: &[f64],
+    charts: Option<&(Vec<f64>, Vec<f64>)>,
+    lv: &mut [f64],
+    rf: &mut [f64],
+) {
+    let (p, m) = (man.ambient_dim(), man.dim());
+    rf.iter_mut().for_each(|v| *v = 0.0);
+    if let Some((phi, period)) = charts {
+        for (a, v) in rf.iter_mut().enumerate() {
+            let pk = phi[center * m + a];
+            *v = idx
+                .iter()
+                .zip(coef)
+                .map(|(&j, &c)| c * crate::energy::wrap(phi[j * m + a] - pk, period[a]))
+                .sum();
+        }
+        return;
+    }
+    let pk = &psi[center * p..(center + 1) * p];
+    let bk = geo.basis(center, p, m);
+    for (&j, &c) in idx.iter().zip(coef) {
+        if j != center {
+            man.log(pk, &psi[j * p..(j + 1) * p], lv);
+            for (a, v) in rf.iter_mut().enumerate() {
+                *v += c * (0..p).map(|i| bk[i * m + a] * lv[i]).sum::<f64>();
+            }
+        }
     }
 }
 
