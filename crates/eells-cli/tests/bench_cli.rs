@@ -45,6 +45,7 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
             "square_726_S2",
             "square_2.7k_S2",
             "hue_14k_S1",
+            "hue_14k_S1_logmap",
             "hue_50x50_S1",
             "hue_100x100_S1",
             "hue_150x150_S1"
@@ -82,7 +83,7 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
     assert!(stdout.contains("peak memory growth (MiB ~ points^k): k = "));
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    assert_eq!(rows.as_array().unwrap().len(), 8);
+    assert_eq!(rows.as_array().unwrap().len(), 9);
     assert_eq!(rows[1]["unknowns"], 242);
 }
 

@@ -152,3 +152,33 @@ fn log_map_differences_are_refused_on_the_sphere() {
         "{err}"
     );
 }
+
+/// S¹ written as `Sphere::new(1)` (natural coordinates (cos θ, sin θ)) is the circle: it takes
+/// log-map differences too, with the same parallel frame and chart, and gives the circle's
+/// spline (same iterates up to round-off; 1e-10 leaves room for a different order of sums).
+#[test]
+fn log_map_on_the_one_sphere_is_the_circle() {
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [17, 17]).unwrap();
+    let circle = circle_fit(&grid, Differences::LogMap, Some(edge_metric(&grid)));
+    let mut problem = Problem::new(grid.clone(), Sphere::new(1))
+        .differences(Differences::LogMap)
+        .weight(1e3)
+        .metric(edge_metric(&grid));
+    for p in sample_points() {
+        let a = angle(p[0], p[1]);
+        problem = problem.sample(p, [a.cos(), a.sin()]);
+    }
+    let spline = problem.fit().unwrap();
+    assert!(spline.report().converged, "{:?}", spline.report().stop);
+    let sphere: Vec<f64> = spline
+        .grid_values()
+        .chunks(2)
+        .map(|z| z[1].atan2(z[0]))
+        .collect();
+    let worst = circle
+        .iter()
+        .zip(&sphere)
+        .map(|(a, b)| wrap(a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-10, "largest difference {worst:e}");
+}

@@ -12,7 +12,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use eells::datasets::problems;
-use eells::Problem;
+use eells::{Differences, Problem};
 use serde::{Deserialize, Serialize};
 
 use super::{write_atomically, CliError};
@@ -96,6 +96,13 @@ fn cases(quick: bool) -> Vec<Case> {
             series: false,
             build: || problems::hue(133, 100, 266),
         },
+        // the same with log-map differences (the CLI's choice for hue; quadratic in the lifted
+        // angle, energy blocks assembled once per grid)
+        Case {
+            name: "hue_14k_S1_logmap",
+            series: false,
+            build: || problems::hue(133, 100, 266).differences(Differences::LogMap),
+        },
     ];
     // hue images with 2 % of the pixels as data (1000²: 20 000 data, the target problem)
     if quick {
@@ -137,6 +144,11 @@ fn cases(quick: bool) -> Vec<Case> {
                 name: "hue_1000x1000_S1",
                 series: true,
                 build: || problems::hue(1000, 1000, 20_000),
+            },
+            Case {
+                name: "hue_1000x1000_S1_logmap",
+                series: false,
+                build: || problems::hue(1000, 1000, 20_000).differences(Differences::LogMap),
             },
             Case {
                 name: "square_300x300_S2",

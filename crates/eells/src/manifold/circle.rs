@@ -81,19 +81,14 @@ impl Manifold for Circle {
     }
     /// The rotation taking y to x (the circle's tangent basis (−x₁, x₀) is parallel).
     fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
-        // rotation by the angle φ from y to x: cos φ = y·x, sin φ = y₀x₁ − y₁x₀
-        let (c, s) = (y[0] * x[0] + y[1] * x[1], y[0] * x[1] - y[1] * x[0]);
-        out[0] = c * v[0] - s * v[1];
-        out[1] = s * v[0] + c * v[1];
-        true
+        self.sphere.parallel_transport(x, y, v, out)
     }
     /// The angle atan2(x₁, x₀), period 2π: the frame (−x₁, x₀) points along it.
     fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
-        out[0] = x[1].atan2(x[0]);
-        true
+        self.sphere.chart(x, out)
     }
-    fn chart_period(&self, _a: usize) -> f64 {
-        std::f64::consts::TAU
+    fn chart_period(&self, a: usize) -> f64 {
+        self.sphere.chart_period(a)
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
         check_finite(natural)?;

@@ -3,7 +3,9 @@
 //! * projection π(x) = x / |x| (Sec. 3.3); the centre x = 0, the one point with no closest
 //!   point, maps to e₀ = (1, 0, …, 0);
 //! * tangent space T_xS^n = x^⊥, projector P = I − x xᵀ; the basis is the last n columns of
-//!   the Householder reflection that maps e_k to ±x (k = argmax |x_k|, for stability);
+//!   the Householder reflection that maps e_k to ±x (k = argmax |x_k|, for stability); on S¹
+//!   the global frame (−x₁, x₀), which is parallel, so S¹ also offers the parallel transport
+//!   and the angle chart that the log-map differences need;
 //! * distance d(x, y) = θ = atan2(|y − (x·y) x|, x·y) (stable near 0 and π, unlike acos);
 //!   log_x(y) = θ (y − (x·y) x) / |y − (x·y) x|. For antipodal y = −x every direction is a
 //!   minimising geodesic: log returns π times the first tangent basis vector;
@@ -100,6 +102,34 @@ impl Manifold for Sphere {
                 basis[i * n + col] = h;
             }
             col += 1;
+        }
+    }
+    /// On S¹ only, which is flat: the rotation by the angle from y to x, under which the
+    /// frame (−x₁, x₀) is parallel. False on S^n, n ≥ 2 (curved: no path-independent
+    /// transport).
+    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        if self.n != 1 {
+            return false;
+        }
+        // rotation by the angle φ from y to x: cos φ = y·x, sin φ = y₀x₁ − y₁x₀
+        let (c, s) = (y[0] * x[0] + y[1] * x[1], y[0] * x[1] - y[1] * x[0]);
+        out[0] = c * v[0] - s * v[1];
+        out[1] = s * v[0] + c * v[1];
+        true
+    }
+    /// On S¹ only: the angle atan2(x₁, x₀), period 2π (the frame (−x₁, x₀) points along it).
+    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
+        if self.n != 1 {
+            return false;
+        }
+        out[0] = x[1].atan2(x[0]);
+        true
+    }
+    fn chart_period(&self, _a: usize) -> f64 {
+        if self.n == 1 {
+            std::f64::consts::TAU
+        } else {
+            0.0
         }
     }
     fn log(&self, x: &[f64], y: &[f64], v: &mut [f64]) {
