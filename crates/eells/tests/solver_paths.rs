@@ -113,3 +113,21 @@ fn predicted_stop_leaves_the_gradient_at_the_tolerance_level() {
         "tolerance 1e-10 result is {d} away from the 1e-13 one"
     );
 }
+
+/// After a full Newton step the next system of a sphere square is solved with the previous
+/// factorisation (`FactorReuse::Auto`), so the image grid is factored once. This needs tangent
+/// bases that turn continuously with the iterate: the sphere's own (Householder) bases switch
+/// where the largest coordinate of a point changes, which turned those nodes' rows of the
+/// matrix and made the old factor useless (2 factorisations for 2 steps before the solver
+/// aligned each basis with the previous iterate's).
+#[test]
+fn a_sphere_square_reuses_its_factorisation_across_newton_steps() {
+    for n in [110, 160] {
+        let spline = with_reuse(problems::square(n), FactorReuse::Auto);
+        let r = spline.report();
+        assert!(r.converged, "{n}: {:?}", r.stop);
+        assert!(r.iterations >= 2, "{n}: {} steps", r.iterations);
+        assert_eq!(r.timings.factorisations, 1, "{n}: {:?}", r.timings);
+        assert!(r.timings.inexact_steps >= 1, "{n}: {:?}", r.timings);
+    }
+}

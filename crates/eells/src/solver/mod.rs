@@ -116,6 +116,13 @@ pub const MULTIGRID_MIN_UNKNOWNS: Option<usize> = None;
 /// iterate from zero is a descent direction (bᵀx_k = x_kᵀAx_k > 0), the line search decides.
 pub const MULTIGRID_MAX_CG: usize = 60;
 
+/// Smallest relative residual asked of an inexact Newton step. The step then carries a relative
+/// error of about 1e-9, below the default tolerance (1e-10 on changes) for any step shorter
+/// than 0.1, so the iteration still ends at the tolerance. It was 1e-12: on the 1000² → S²
+/// square the second image-grid step reached 3.2e-10 in the 4 conjugate-gradient iterations
+/// it may spend with the previous factorisation and was factored afresh (19 s of 67).
+pub const MIN_FORCING: f64 = 1e-9;
+
 /// Smallest relative residual asked of a multigrid-preconditioned step. Near the minimiser
 /// the Eisenstat–Walker forcing term falls like the squared ratio of successive gradient
 /// norms, tightest on the last system, whose step is only compared with the tolerance; inexact
@@ -147,11 +154,11 @@ pub enum LinearSolver {
 
 /// Forcing term of an inexact Newton step (Eisenstat & Walker 1996, choice 2, γ = 0.9, α = 2):
 /// η = 0.9 (‖g_k‖ / ‖g_{k−1}‖)², capped at 1e-3 so that the step stays close to the exact one
-/// and floored at 1e-12 (round-off of the residual). η ~ ‖g_k‖ keeps the convergence quadratic.
+/// and floored at [`MIN_FORCING`]. η ~ ‖g_k‖ keeps the convergence quadratic.
 fn forcing_term(gnorm: f64, last_gnorm: f64) -> f64 {
     let r = gnorm / last_gnorm;
     if r.is_finite() {
-        (0.9 * r * r).clamp(1e-12, 1e-3)
+        (0.9 * r * r).clamp(MIN_FORCING, 1e-3)
     } else {
         1e-3
     }
@@ -722,6 +729,8 @@ impl<'a> Solver<'a> {
         let mut last_gnorm = f64::INFINITY;
         let mut last_change = f64::INFINITY;
         let mut gauss_newton_first = false;
+        // the last iterate's tangent bases, which the next ones are turned towards
+        let mut previous_basis: Option<Vec<f64>> = None;
         let mut timings = Timings {
             setup: self.setup_seconds,
             unknowns: self.pattern.dim(),
@@ -731,7 +740,13 @@ impl<'a> Solver<'a> {
         };
         while iterations < options.max_iterations {
             let clock = std::time::Instant::now();
-            let geo = Geometry::compute(man, psi, n_nodes, options.step == StepModel::Newton);
+            let geo = Geometry::compute_aligned(
+                man,
+                psi,
+                n_nodes,
+                options.step == StepModel::Newton,
+                previous_basis.as_deref(),
+            );
             timings.assembly += clock.elapsed().as_secs_f64();
             // After a step on which the exact Newton matrix was not positive definite (or gave
             // no descent), Gauss–Newton is tried first until it makes a full step that did what
@@ -951,6 +966,7 @@ impl<'a> Solver<'a> {
                     break;
                 }
             }
+            previous_basis = Some(geo.basis);
         }
         let (energy, misfit) = self.evaluate(psi);
         let gradient_norm = self.gradient_norm(psi);
@@ -1652,8 +1668,29 @@ struct Geometry {
 
 impl Geometry {
     fn compute(man: &dyn Manifold, psi: &[f64], nodes: usize, with_sff: bool) -> Self {
+        Self::compute_aligned(man, psi, nodes, with_sff, None)
+    }
+
+    /// [`Geometry::compute`] with every two-dimensional tangent basis turned towards the one
+    /// in `previous` (the last iterate's, same layout): B ← B R with R the orthogonal polar
+    /// factor of Bᵀ B_prev, the orthonormal basis of the new tangent plane closest to the old
+    /// one. Any orthonormal basis gives the same Newton step, but the manifolds' own bases are
+    /// not continuous functions of the point (the sphere's Householder basis switches with the
+    /// largest coordinate; no continuous frame exists on S²), and a node whose basis switched
+    /// between steps turns its rows of the Newton matrix, so that the previous factorisation is
+    /// no preconditioner for the next system ([`FactorReuse`]). Only for m = 2 (S², surfaces):
+    /// S¹, tori and products of them have parallel frames already, which the log-map
+    /// assembly relies on, and SO(3)'s basis is continuous.
+    fn compute_aligned(
+        man: &dyn Manifold,
+        psi: &[f64],
+        nodes: usize,
+        with_sff: bool,
+        previous: Option<&[f64]>,
+    ) -> Self {
         let (p, m) = (man.ambient_dim(), man.dim());
         let mut basis = vec![0.0; nodes * p * m];
+        let previous = previous.filter(|b| m == 2 && b.len() == basis.len());
         // The conormal is asked right after the basis of the same point, so that a mesh's
         // closest-point cache answers it instead of a second BVH query per node.
         let with_boundary = man.has_boundary();
@@ -1663,6 +1700,9 @@ impl Geometry {
             let x = &psi[j * p..(j + 1) * p];
             let b = &mut basis[j * p * m..(j + 1) * p * m];
             man.tangent_basis(x, b);
+            if let Some(prev) = previous {
+                align_plane_basis(b, &prev[j * p * m..(j + 1) * p * m], p);
+            }
             if with_boundary && man.boundary_conormal(x, &mut nu) {
                 let mut a: Vec<f64> = (0..m)
                     .map(|c| (0..p).map(|i| b[i * m + c] * nu[i]).sum())
@@ -1712,6 +1752,42 @@ impl Geometry {
 
     fn sff(&self, j: usize, p: usize, m: usize) -> &[f64] {
         &self.sff[j * m * m * p..(j + 1) * m * m * p]
+    }
+}
+
+/// Turn the orthonormal basis `b` (p × 2, row-major) of a plane by the orthogonal 2 × 2 matrix
+/// R closest to M = bᵀ `prev` (its polar factor), in place: b ← b R. For 2 × 2 matrices the
+/// polar factor is (M + s·cof M) / √|det(M + s·cof M)| with s = sign(det M) (a rotation for
+/// det M > 0, a reflection for det M < 0); if M is singular (the planes are perpendicular) `b`
+/// is left as it is.
+fn align_plane_basis(b: &mut [f64], prev: &[f64], p: usize) {
+    let mut mm = [0.0; 4];
+    for a in 0..2 {
+        for c in 0..2 {
+            mm[a * 2 + c] = (0..p).map(|i| b[i * 2 + a] * prev[i * 2 + c]).sum();
+        }
+    }
+    let det = mm[0] * mm[3] - mm[1] * mm[2];
+    if det.abs() < 1e-12 {
+        return;
+    }
+    let s = det.signum();
+    // cofactor matrix of [[a, b], [c, d]] is [[d, −c], [−b, a]]
+    let r = [
+        mm[0] + s * mm[3],
+        mm[1] - s * mm[2],
+        mm[2] - s * mm[1],
+        mm[3] + s * mm[0],
+    ];
+    let norm = (r[0] * r[3] - r[1] * r[2]).abs().sqrt();
+    if !(norm > 0.0 && norm.is_finite()) {
+        return;
+    }
+    let r = r.map(|v| v / norm);
+    for i in 0..p {
+        let (u, v) = (b[i * 2], b[i * 2 + 1]);
+        b[i * 2] = u * r[0] + v * r[2];
+        b[i * 2 + 1] = u * r[1] + v * r[3];
     }
 }
 
@@ -1893,3 +1969,64 @@ mod homotopy;
 #[cfg(test)]
 mod log_map_check;
 pub(crate) use homotopy::homotopy;
+
+#[cfg(test)]
+mod align_tests {
+    use super::align_plane_basis;
+
+    fn columns(b: &[f64]) -> ([f64; 3], [f64; 3]) {
+        ([b[0], b[2], b[4]], [b[1], b[3], b[5]])
+    }
+
+    fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+        a.iter().zip(b).map(|(x, y)| x * y).sum()
+    }
+
+    /// The aligned basis spans the same plane, stays orthonormal, and equals the previous basis
+    /// when that spans the same plane, whether the two differ by a rotation or a reflection; a
+    /// tilted plane gets the basis closest to the previous one (compared with 3600 rotations
+    /// of the fresh basis, the polar factor is at least as close as the best of them).
+    #[test]
+    fn plane_basis_turns_towards_the_previous_one() {
+        // an orthonormal basis of the plane x + 2y + 2z = 0 (rows = coordinates, 2 columns)
+        let u = [2.0 / 3.0, -2.0 / 3.0, 1.0 / 3.0];
+        let v = [2.0 / 3.0, 1.0 / 3.0, -2.0 / 3.0];
+        for (angle, flip) in [(0.3, false), (2.5, false), (-1.9, true), (3.1, true)] {
+            let (c, s) = (f64::cos(angle), f64::sin(angle));
+            let sign = if flip { -1.0 } else { 1.0 };
+            let prev: Vec<f64> = (0..3)
+                .flat_map(|i| [c * u[i] + s * v[i], sign * (-s * u[i] + c * v[i])])
+                .collect();
+            let mut b: Vec<f64> = (0..3).flat_map(|i| [u[i], v[i]]).collect();
+            align_plane_basis(&mut b, &prev, 3);
+            let err = b
+                .iter()
+                .zip(&prev)
+                .map(|(a, p)| (a - p).abs())
+                .fold(0.0, f64::max);
+            assert!(err < 1e-14, "angle {angle} flip {flip}: {err:e}");
+        }
+        // previous basis of a tilted plane: the result is orthonormal, in the fresh plane, and
+        // no rotation of the fresh basis is closer to the previous one
+        let prev = [0.9, 0.1, -0.3, 0.8, 0.3, 0.55];
+        let (p0, p1) = columns(&prev);
+        let mut b: Vec<f64> = (0..3).flat_map(|i| [u[i], v[i]]).collect();
+        align_plane_basis(&mut b, &prev, 3);
+        let (b0, b1) = columns(&b);
+        let normal = [1.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0];
+        assert!((dot(&b0, &b0) - 1.0).abs() < 1e-14 && (dot(&b1, &b1) - 1.0).abs() < 1e-14);
+        assert!(dot(&b0, &b1).abs() < 1e-14);
+        assert!(dot(&b0, &normal).abs() < 1e-14 && dot(&b1, &normal).abs() < 1e-14);
+        let fit = |x: &[f64; 3], y: &[f64; 3]| dot(x, &p0) + dot(y, &p1);
+        let best = (0..3600)
+            .map(|k| {
+                let t = k as f64 * std::f64::consts::TAU / 3600.0;
+                let (c, s) = (t.cos(), t.sin());
+                let x = [0, 1, 2].map(|i| c * u[i] + s * v[i]);
+                let y = [0, 1, 2].map(|i| -s * u[i] + c * v[i]);
+                fit(&x, &y).max(fit(&x, &y.map(|e| -e)))
+            })
+            .fold(f64::MIN, f64::max);
+        assert!(fit(&b0, &b1) >= best - 1e-12, "{} < {best}", fit(&b0, &b1));
+    }
+}
