@@ -159,6 +159,27 @@ pub(crate) fn node_charts(manifold: &dyn Manifold, psi: &[f64]) -> Option<(Vec<f
     Some((phi, (0..m).map(|a| manifold.chart_period(a)).collect()))
 }
 
+/// ρ_f = Σ_j c_j wrap(φ_j − φ_k) of the stencil (`idx`, `coef`) centred at node k, from the
+/// nodes' chart coordinates `phi` (m per node) and the chart's periods: a log-map term's
+/// residual in the frame at Ψ_k (see [`node_charts`]).
+pub(crate) fn chart_residual(
+    (phi, period): (&[f64], &[f64]),
+    center: usize,
+    idx: &[usize],
+    coef: &[f64],
+    out: &mut [f64],
+) {
+    let m = period.len();
+    for (a, (o, &per)) in out.iter_mut().zip(period).enumerate() {
+        let pk = phi[center * m + a];
+        *o = idx
+            .iter()
+            .zip(coef)
+            .map(|(&j, &c)| c * wrap(phi[j * m + a] - pk, per))
+            .sum();
+    }
+}
+
 /// Terms per chunk of a parallel [`Terms::energy`] (about 5 000 grid nodes in 2-D): below it
 /// the sum runs on one thread, where thread start-up would cost more than it saves.
 pub const ENERGY_CHUNK: usize = 16_384;
@@ -404,6 +425,7 @@ impl Terms {
         let mut last_center = NO_CENTER;
         let mut total = 0.0;
         let mut v = vec![0.0; p];
+        let mut rf = vec![0.0; m];
         for t in range {
             let (nodes, coefs) = self.stencil(t);
             r.iter_mut().for_each(|v| *v = 0.0);
@@ -412,17 +434,8 @@ impl Terms {
                 let k = self.center[t];
                 if let Some((phi, period)) = charts {
                     // in the frame at Ψ_k: Σ_j c_j wrap(φ_j − φ_k)
-                    let mut sq = 0.0;
-                    for (a, &per) in period.iter().enumerate() {
-                        let pk = phi[k * m + a];
-                        let ra: f64 = nodes
-                            .iter()
-                            .zip(coefs)
-                            .map(|(&j, &c)| c * wrap(phi[j * m + a] - pk, per))
-                            .sum();
-                        sq += ra * ra;
-                    }
-                    total += self.weight[t] * sq;
+                    chart_residual((phi, period), k, nodes, coefs, &mut rf);
+                    total += self.weight[t] * rf.iter().map(|v| v * v).sum::<f64>();
                     continue;
                 }
                 let pk = &psi[k * p..(k + 1) * p];

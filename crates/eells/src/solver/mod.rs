@@ -1863,14 +1863,7 @@ fn log_map_residual(
     let (p, m) = (man.ambient_dim(), man.dim());
     rf.iter_mut().for_each(|v| *v = 0.0);
     if let Some((phi, period)) = charts {
-        for (a, v) in rf.iter_mut().enumerate() {
-            let pk = phi[center * m + a];
-            *v = idx
-                .iter()
-                .zip(coef)
-                .map(|(&j, &c)| c * crate::energy::wrap(phi[j * m + a] - pk, period[a]))
-                .sum();
-        }
+        crate::energy::chart_residual((phi, period), center, idx, coef, rf);
         return;
     }
     let pk = &psi[center * p..(center + 1) * p];
