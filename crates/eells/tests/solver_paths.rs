@@ -131,3 +131,39 @@ fn a_sphere_square_reuses_its_factorisation_across_newton_steps() {
         assert!(r.timings.inexact_steps >= 1, "{n}: {:?}", r.timings);
     }
 }
+
+/// The p components of a problem into R^p share one matrix: the first system of every
+/// component after the first is solved with the first one's factorisation (`Solver::set_data`),
+/// and gives the same values as factoring it again (the same factor, so to round-off of the
+/// solve: 1e-12 relative).
+#[test]
+fn the_components_of_a_euclidean_problem_share_one_factorisation() {
+    use eells::manifold::Euclidean;
+    use eells::Grid;
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [30, 25]).unwrap();
+    let mut problem = Problem::new(grid, Euclidean::new(3)).weight(1e3);
+    for k in 0..40 {
+        let (x, y) = ((k as f64 * 0.37).fract(), (k as f64 * 0.61).fract());
+        problem = problem.sample([x, y], [x.sin(), y * y, (x + y).cos()]);
+    }
+    let fit = |reuse: FactorReuse| {
+        problem
+            .clone()
+            .options(SolverOptions {
+                reuse_factorisation: reuse,
+                max_iterations: 1,
+                ..Default::default()
+            })
+            .fit()
+            .unwrap()
+    };
+    let (shared, separate) = (fit(FactorReuse::Auto), fit(FactorReuse::Never));
+    assert_eq!(shared.report().timings.factorisations, 1);
+    assert_eq!(separate.report().timings.factorisations, 3);
+    let scale = separate
+        .grid_values()
+        .iter()
+        .fold(0.0f64, |a, v| a.max(v.abs()));
+    let d = max_rel_diff(shared.grid_values(), separate.grid_values());
+    assert!(d <= 1e-12 * scale, "grids differ by {d:e}");
+}

@@ -537,6 +537,12 @@ pub(crate) struct Solver<'a> {
     /// Those blocks (the pattern's values of the energy terms alone), assembled on the first
     /// Newton system and added to every later one instead of being assembled again.
     energy_hessian: Option<Vec<f64>>,
+    /// Whether the current factorisation is that of a first system (iteration 0: the first
+    /// step's ridge, no damping).
+    first_system_factored: bool,
+    /// Whether the next first system may be solved with the current factorisation without
+    /// factoring it (set by [`Solver::set_data`] on flat N, see there).
+    first_system_reusable: bool,
 }
 
 /// Which part of the local systems [`Solver::assemble`] computes for a set of terms.
@@ -671,6 +677,8 @@ impl<'a> Solver<'a> {
             exported: false,
             constant_energy_hessian,
             energy_hessian: None,
+            first_system_factored: false,
+            first_system_reusable: false,
         })
     }
 
@@ -681,8 +689,18 @@ impl<'a> Solver<'a> {
 
     /// Use another data term with the same interpolation cells (same pattern), e.g. another
     /// component of a Euclidean problem.
+    ///
+    /// On flat N (R^p) the Newton matrix depends neither on the iterate nor on the data values,
+    /// only on the terms, the data's cells and weights, C and the step regulariser: the first
+    /// system for the new data is then the one already factored if that was a first system too,
+    /// and it is solved without factoring it again. This is what makes the free solution of a
+    /// p-dimensional embedding cost one factorisation instead of p (SO(3): 1 instead of 9).
     pub fn set_data(&mut self, data: &'a DataTerm) {
         debug_assert_eq!(data.nodes, self.data.nodes);
+        self.first_system_reusable = self.manifold.is_flat()
+            && data.c == self.data.c
+            && data.weights == self.data.weights
+            && self.first_system_factored;
         self.data = data;
     }
 
@@ -795,6 +813,10 @@ impl<'a> Solver<'a> {
                 } else {
                     MULTIGRID_FIRST_FORCING
                 };
+                let factorisations = timings.factorisations;
+                if iterations > 0 || options.reuse_factorisation == FactorReuse::Never {
+                    self.first_system_reusable = false;
+                }
                 let solved = self.regularise_and_solve(
                     &geo,
                     &mut values,
@@ -804,6 +826,9 @@ impl<'a> Solver<'a> {
                     forcing,
                     &mut timings,
                 )?;
+                if timings.factorisations > factorisations {
+                    self.first_system_factored = iterations == 0 && damping == 0.0;
+                }
                 last_gnorm = gnorm;
                 let (factor_s, solve_s) = self.last_seconds;
                 timings.assembly += clock.elapsed().as_secs_f64() - factor_s - solve_s;
@@ -1124,6 +1149,12 @@ impl<'a> Solver<'a> {
             )?),
         };
         chol.last_seconds = (0.0, 0.0);
+        if std::mem::take(&mut self.first_system_reusable) && chol.is_valid() {
+            // flat N, new data, same matrix (see `set_data`)
+            chol.solve(rhs);
+            self.last_seconds = chol.last_seconds;
+            return Ok(rhs.iter().all(|v| v.is_finite()));
+        }
         // Auto: grids of at least REUSE_MIN_UNKNOWNS unknowns, at most REUSE_AUTO_CG
         // iterations (decided by size, not by measured times, so that results do not depend on
         // the machine's load).
