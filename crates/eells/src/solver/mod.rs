@@ -746,8 +746,17 @@ impl<'a> Solver<'a> {
         let mut last_full = false;
         let mut last_gnorm = f64::INFINITY;
         let mut last_change = f64::INFINITY;
-        let mut gauss_newton_first = false;
-        // the last iterate's tangent bases, which the next ones are turned towards
+        // the last iterate's tangent bases, which the next ones are turned towards where a
+        // factorisation may be reused (see `Geometry::compute_aligned`; on smaller systems
+        // nothing is reused, and the fits stay those of the manifold's own bases: on the
+        // polyhedral face of Fig. 5, whose fits stall at kinks, the stall point depends on
+        // round-off, 195 vs 230 in Eells energy at 21²)
+        let align = m == 2
+            && match options.reuse_factorisation {
+                FactorReuse::Never => false,
+                FactorReuse::Always => true,
+                FactorReuse::Auto => self.pattern.dim() >= REUSE_MIN_UNKNOWNS,
+            };
         let mut previous_basis: Option<Vec<f64>> = None;
         let mut timings = Timings {
             setup: self.setup_seconds,
@@ -766,17 +775,7 @@ impl<'a> Solver<'a> {
                 previous_basis.as_deref(),
             );
             timings.assembly += clock.elapsed().as_secs_f64();
-            // After a step on which the exact Newton matrix was not positive definite (or gave
-            // no descent), Gauss–Newton is tried first until it makes a full step that did what
-            // its model said: the Newton matrix fails on consecutive steps far from a minimiser
-            // (data between nodes whose values differ by a large angle: the curvature of π at
-            // the interpolated point), and each failed attempt cost an assembly and a
-            // factorisation (the 500² start grid of the 1000² hue decompression: 19
-            // factorisations in 10 steps, 9 of them failed).
             let models: &[StepModel] = match options.step {
-                StepModel::Newton if gauss_newton_first => {
-                    &[StepModel::GaussNewton, StepModel::Newton]
-                }
                 StepModel::Newton => &[StepModel::Newton, StepModel::GaussNewton],
                 s => std::slice::from_ref(match s {
                     StepModel::GaussNewton => &StepModel::GaussNewton,
@@ -835,12 +834,10 @@ impl<'a> Solver<'a> {
                 timings.factorisation += factor_s;
                 timings.solve += solve_s;
                 if !solved {
-                    gauss_newton_first |= model == StepModel::Newton;
                     continue;
                 }
                 let slope: f64 = grad.iter().zip(&delta).map(|(g, d)| g * d).sum();
                 if slope.is_nan() || slope >= 0.0 {
-                    gauss_newton_first |= model == StepModel::Newton;
                     continue;
                 }
                 // ambient step u_j = B_j ξ_j
@@ -900,13 +897,6 @@ impl<'a> Solver<'a> {
             // model is not trusted that far, so damp the next step; when a full step did what
             // the model said, relax the damping.
             let step_damping = damping;
-            if let Some((t, _, _, newton)) = accepted {
-                // back to Newton first after a Newton step, or a full Gauss–Newton step whose
-                // decrease matched its model
-                if newton || (t >= 1.0 && ratio > 0.75) {
-                    gauss_newton_first = false;
-                }
-            }
             damping = match accepted {
                 Some((t, ..)) if t > 0.0 && (t < 0.25 || ratio < 0.25) => {
                     (damping * 10.0).max(1e-6)
@@ -991,7 +981,9 @@ impl<'a> Solver<'a> {
                     break;
                 }
             }
-            previous_basis = Some(geo.basis);
+            if align {
+                previous_basis = Some(geo.basis);
+            }
         }
         let (energy, misfit) = self.evaluate(psi);
         let gradient_norm = self.gradient_norm(psi);
