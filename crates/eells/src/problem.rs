@@ -209,11 +209,7 @@ impl Problem {
         }
         if self.differences == Differences::LogMap && !self.manifold.is_flat() {
             let man = self.manifold.as_ref();
-            let p = man.ambient_dim();
-            let mut x = vec![0.0; p];
-            man.project(&vec![1.0; p], &mut x);
-            let mut out = vec![0.0; p];
-            if !man.parallel_transport(&x, &x, &vec![0.0; p], &mut out) {
+            if !crate::manifold::offers_parallel_transport(man) {
                 return Err(Error::invalid(
                     "differences",
                     format!(

@@ -327,6 +327,15 @@ fn remove_tangential<M: Manifold + ?Sized>(m: &M, x: &[f64], v: &mut [f64]) {
 }
 
 /// Check that every entry of a user value is finite; the message names the first offender.
+/// Whether N offers [`Manifold::parallel_transport`] (with its contract, a global parallel
+/// frame), asked at one point, π(1, …, 1): what log-map differences need.
+pub(crate) fn offers_parallel_transport<M: Manifold + ?Sized>(m: &M) -> bool {
+    let p = m.ambient_dim();
+    let (mut x, mut out) = (vec![0.0; p], vec![0.0; p]);
+    m.project(&vec![1.0; p], &mut x);
+    m.parallel_transport(&x, &x, &vec![0.0; p], &mut out)
+}
+
 pub(crate) fn check_finite(values: &[f64]) -> Result<(), String> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(format!("component {i} is not a finite number")),

@@ -653,14 +653,9 @@ impl<'a> Solver<'a> {
         };
         // all terms log-map terms, on N whose parallel_transport exists (its contract, a
         // parallel frame, is what makes their blocks constant)
-        let constant_energy_hessian =
-            !terms.is_empty() && (0..terms.len()).all(|t| terms.log_map(t, manifold)) && {
-                let p = manifold.ambient_dim();
-                let (mut x, mut q, mut out) = (vec![0.0; p], vec![0.0; p], vec![0.0; p]);
-                x[0] = 1.0;
-                manifold.project(&x, &mut q);
-                manifold.parallel_transport(&q, &q, &vec![0.0; p], &mut out)
-            };
+        let constant_energy_hessian = !terms.is_empty()
+            && (0..terms.len()).all(|t| terms.log_map(t, manifold))
+            && crate::manifold::offers_parallel_transport(manifold);
         Ok(Solver {
             manifold,
             terms,
@@ -1416,9 +1411,15 @@ impl<'a> Solver<'a> {
             let w = self.terms.weight[t];
             let center = self.terms.center[t];
             if self.terms.log_map(t, man) {
-                // a log-map term straight into `grad` and `values`: with F_α = I (see the
-                // frames below) its gradient is 2w c_α ρ_f, ρ_f = B_kᵀ Σ_j c_j log_{Ψ_k}(Ψ_j),
-                // and its Newton blocks are 2w c_α c_β I
+                // a log-map term straight into `grad` and `values`. Its frames F_α =
+                // B_kᵀ T_{α→k} B_α (flat N: the derivative of log_{Ψ_k}(Ψ_α) in the tangent
+                // coordinates) are I, since the tangent basis of a manifold with a parallel
+                // transport is a parallel frame (its contract, checked by the shared manifold
+                // tests); F_k = I too (the coefficients sum to zero, so the centre's
+                // derivative −Σ_{j≠k} c_j is its own coefficient). So its gradient is
+                // 2w c_α ρ_f, ρ_f = B_kᵀ Σ_j c_j log_{Ψ_k}(Ψ_j), and its Newton blocks are
+                // 2w c_α c_β I: exact (no projector, and the retraction's second-order part is
+                // normal to the chart)
                 log_map_residual(man, psi, geo, center, idx, coef, charts, &mut lv, &mut rf);
                 for (&j, &c) in idx.iter().zip(coef) {
                     for (a, v) in rf.iter().enumerate() {
@@ -1441,25 +1442,16 @@ impl<'a> Solver<'a> {
                 }
                 continue;
             }
+            // embedded terms: r = Σ_j c_j Ψ_j (log-map terms took the branch above)
             local.reset(idx, center, m);
             r.iter_mut().for_each(|v| *v = 0.0);
-            let log_map = self.terms.log_map(t, man);
-            if log_map {
-                // r = Σ_j c_j log_{Ψ_k}(Ψ_j), tangent at the centre k: B_k ρ_f
-                log_map_residual(man, psi, geo, center, idx, coef, charts, &mut lv, &mut rf);
-                let bk = geo.basis(center, p, m);
-                for (i, v) in r.iter_mut().enumerate() {
-                    *v = (0..m).map(|a| bk[i * m + a] * rf[a]).sum();
-                }
-            } else {
-                for (&j, &c) in idx.iter().zip(coef) {
-                    for i in 0..p {
-                        r[i] += c * psi[j * p + i];
-                    }
+            for (&j, &c) in idx.iter().zip(coef) {
+                for i in 0..p {
+                    r[i] += c * psi[j * p + i];
                 }
             }
             let projected = center != NO_CENTER && !man.is_flat();
-            if projected && !log_map && center != last_center {
+            if projected && center != last_center {
                 center_geo.compute(
                     man,
                     &psi[center * p..(center + 1) * p],
@@ -1489,19 +1481,6 @@ impl<'a> Solver<'a> {
                 for (al, &j) in idx.iter().enumerate() {
                     let bj = geo.basis(j, p, m);
                     let f = &mut frames[al * q * m..(al + 1) * q * m];
-                    if log_map {
-                        // F_α = B_kᵀ T_{α→k} B_α (flat N: the derivative of log_{Ψ_k}(Ψ_α) in
-                        // the tangent coordinates) = I, since the tangent basis of a manifold
-                        // with a parallel transport is a parallel frame (its contract, checked
-                        // by the shared manifold tests); F_k = I too (the coefficients sum to
-                        // zero, so the centre's derivative −Σ_{j≠k} c_j is its own coefficient)
-                        for a in 0..m {
-                            for b in 0..m {
-                                f[a * m + b] = if a == b { 1.0 } else { 0.0 };
-                            }
-                        }
-                        continue;
-                    }
                     for a in 0..m {
                         for b in 0..m {
                             f[a * m + b] = (0..p).map(|i| bk[i * m + a] * bj[i * m + b]).sum();
@@ -1535,9 +1514,7 @@ impl<'a> Solver<'a> {
                     }
                 }
             }
-            // log-map terms on flat N: the Gauss–Newton blocks are their exact Hessian (no
-            // projector, and the retraction's second-order part is normal to the chart)
-            if projected && !frozen && !log_map {
+            if projected && !frozen {
                 // gradient of the projector: w ⟨r, dP[b_a] r⟩ at the centre
                 let lk = local.slot(center);
                 center_geo.dp_times(&r, p, m, &mut tv);
@@ -1572,7 +1549,7 @@ impl<'a> Solver<'a> {
                     }
                 }
             }
-            if newton && !log_map {
+            if newton {
                 // retraction: 2w c_α W_α(ρ)
                 for (al, &j) in idx.iter().enumerate() {
                     let la = local.slot(j);
