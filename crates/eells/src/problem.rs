@@ -7,8 +7,8 @@ use crate::energy::{Differences, Energy, Metric, Terms};
 use crate::error::{Error, Result};
 use crate::manifold::{check_natural_len, Euclidean, Manifold};
 use crate::solver::{
-    DataTerm, Init, Progress, ProgressFn, SolveReport, Solver, SolverOptions, Stage,
-    AUTO_HOMOTOPY_STRETCH,
+    DataTerm, FactorReuse, Init, LinearSolver, Progress, ProgressFn, SolveReport, Solver,
+    SolverOptions, Stage, AUTO_HOMOTOPY_STRETCH,
 };
 
 /// Grids with more nodes than this start from the solution on a twice coarser grid
@@ -329,7 +329,23 @@ impl Problem {
         } else {
             COARSE_TO_FINE_NODES
         };
-        if !man.is_flat() && o.init == Init::Auto && self.grid.len() > threshold {
+        // Not where the free solution's factorisation serves the Newton iteration too (one
+        // tangent dimension, log-map differences on a parallel frame, the direct solver: see
+        // `Solver::adopt`): every fine-grid step then costs a solve, not a factorisation, and
+        // the coarse start no longer pays. Measured on the photos at full size (`eells
+        // decompress --method s1-edges|s1` of `eells compress --keep 0.025 --seed 1`, release):
+        // 1.7–6.4 s → 1.0–3.7 s per image, RGB RMSE within −0.8 … +0.6 % per image; the 1000²
+        // astronaut 22.3 → 13.1 s, RMSE 0.01080 either way, final objective 69.03 → 59.79.
+        let one_factorisation = man.dim() == 1
+            && self.differences == Differences::LogMap
+            && crate::manifold::offers_parallel_transport(man)
+            && o.reuse_factorisation != FactorReuse::Never
+            && !matches!(o.linear_solver, LinearSolver::Multigrid(_));
+        if !man.is_flat()
+            && o.init == Init::Auto
+            && self.grid.len() > threshold
+            && !one_factorisation
+        {
             if let Some(coarse_grid) = self
                 .grid
                 .coarsened()
@@ -422,7 +438,7 @@ impl Problem {
                 ..data.clone()
             })
             .collect();
-        let free_report = {
+        let (free_report, free) = {
             let mut free = Solver::new(
                 &self.grid,
                 &scalar,
@@ -442,21 +458,31 @@ impl Problem {
                     values[k * p + c] = *v;
                 }
             }
-            SolveReport::combine(&reports)
+            (SolveReport::combine(&reports), free)
         };
         let mut report = if man.is_flat() {
             free_report.clone()
         } else {
             let free_seconds = clock.elapsed().as_secs_f64();
-            let mut solver = Solver::new(
-                &self.grid,
-                man,
-                &terms,
-                &edges,
-                &data,
-                o.ordering,
-                o.linear_solver,
-            )?;
+            // on S¹ (one tangent dimension) the free solution's pattern, analysis and
+            // factorisation serve the Newton iteration too (see `Solver::adopt`)
+            let adopted = if o.reuse_factorisation == FactorReuse::Never {
+                None
+            } else {
+                free.adopt(man, &data)
+            };
+            let mut solver = match adopted {
+                Some(s) => s,
+                None => Solver::new(
+                    &self.grid,
+                    man,
+                    &terms,
+                    &edges,
+                    &data,
+                    o.ordering,
+                    o.linear_solver,
+                )?,
+            };
             solver.set_progress(self.progress.clone(), Stage::Newton);
             // how much the projection magnifies near the free solution (1/|z| on a sphere)
             let n = man.dim() as f64;

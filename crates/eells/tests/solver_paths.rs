@@ -167,3 +167,71 @@ fn the_components_of_a_euclidean_problem_share_one_factorisation() {
     let d = max_rel_diff(shared.grid_values(), separate.grid_values());
     assert!(d <= 1e-12 * scale, "grids differ by {d:e}");
 }
+
+/// On S¹ with log-map differences the Newton matrix is the free solution's (energy blocks
+/// 2w c_α c_β, on-node data 2C), so the Newton iteration takes the free solution's
+/// factorisation over (`Solver::adopt`) and the whole fit factors one matrix: the coarse start
+/// is skipped and every step is a conjugate-gradient solve preconditioned by that factor. The
+/// reference factors every system (`FactorReuse::Never`, which also restores the
+/// coarse-to-fine start): the same minimiser to the tolerance, as in `same_minimiser`.
+#[test]
+fn an_s1_log_map_fit_factors_one_matrix() {
+    use eells::Differences;
+    // 160 × 140 = 22 400 unknowns ≥ REUSE_MIN_UNKNOWNS, 1.5 % of the nodes as data (off-node)
+    let problem = problems::hue(160, 140, 340).differences(Differences::LogMap);
+    let once = with_reuse(problem.clone(), FactorReuse::Auto);
+    let every = with_reuse(problem, FactorReuse::Never);
+    let (r1, rn) = (once.report(), every.report());
+    assert!(r1.converged && rn.converged, "{r1:?}\n{rn:?}");
+    assert_eq!(r1.timings.factorisations, 1, "{:?}", r1.timings);
+    assert_eq!(r1.coarse_iterations, 0, "no coarse start");
+    assert!(rn.coarse_iterations > 0, "the reference starts coarse");
+    assert!(rn.timings.factorisations >= 2, "{:?}", rn.timings);
+    let rel = (r1.objective - rn.objective).abs() / rn.objective;
+    assert!(
+        rel < 1e-8,
+        "objectives {} vs {}",
+        r1.objective,
+        rn.objective
+    );
+    let d = max_rel_diff(once.grid_values(), every.grid_values());
+    assert!(d < 1e-8, "grids differ by {d}");
+}
+
+/// With log-map differences on S¹ the objective is quadratic in the angles while no
+/// difference in a stencil crosses ±π and the data sit on grid nodes. A Newton step along the
+/// exponential map (the angle moves by exactly the tangent coordinate) then lands on the
+/// minimiser up to the bias of the first step's regulariser (λ = 1e-8 relative; the second
+/// step moves 3e-8). Along the projection retraction the angle moves by atan of the step, and
+/// the second step still moved 4e-4: the bound 1e-6 separates the two by a factor of 30 on
+/// either side.
+#[test]
+fn a_quadratic_s1_log_map_fit_converges_in_one_newton_step() {
+    use eells::manifold::Circle;
+    use eells::{Differences, Grid};
+    let (nx, ny) = (41, 31);
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 0.75], [nx, ny]).unwrap();
+    let mut problem = Problem::new(grid, Circle::new())
+        .weight(1e3)
+        .differences(Differences::LogMap);
+    // a smooth angle field that winds 1.5 times across the square, sampled at every 5th node
+    for i in (0..nx).step_by(5) {
+        for j in (0..ny).step_by(5) {
+            let (x, y) = (
+                i as f64 / (nx - 1) as f64,
+                0.75 * j as f64 / (ny - 1) as f64,
+            );
+            let angle = 3.0 * std::f64::consts::PI * x + (2.0 * y).sin();
+            problem = problem.sample([x, y], [angle]);
+        }
+    }
+    let fit = problem.fit().unwrap();
+    let r = fit.report();
+    assert!(r.converged, "{r:?}");
+    assert!(r.iterations <= 2, "{} steps: {:?}", r.iterations, r.history);
+    assert!(
+        r.history.iter().skip(1).all(|h| h.max_change < 1e-6),
+        "{:?}",
+        r.history
+    );
+}

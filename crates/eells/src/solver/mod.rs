@@ -131,9 +131,9 @@ pub const MIN_FORCING: f64 = 1e-9;
 /// floor against 2, 11, 19, 4 without, the same 3 Newton steps.
 pub const MULTIGRID_MIN_FORCING: f64 = 1e-6;
 
-/// Relative residual of a multigrid-preconditioned step where no forcing term is available
-/// yet (the first step on a grid, or after a damped one): the cap of [`forcing_term`].
-const MULTIGRID_FIRST_FORCING: f64 = 1e-3;
+/// Relative residual of an inexact step where no forcing term is available yet (the first step
+/// on a grid, or a multigrid step after a damped one): the cap of [`forcing_term`].
+const FIRST_FORCING: f64 = 1e-3;
 
 /// How the Newton systems are solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -158,9 +158,9 @@ pub enum LinearSolver {
 fn forcing_term(gnorm: f64, last_gnorm: f64) -> f64 {
     let r = gnorm / last_gnorm;
     if r.is_finite() {
-        (0.9 * r * r).clamp(MIN_FORCING, 1e-3)
+        (0.9 * r * r).clamp(MIN_FORCING, FIRST_FORCING)
     } else {
-        1e-3
+        FIRST_FORCING
     }
 }
 
@@ -194,8 +194,10 @@ pub enum Init {
     /// On grids of more than [`crate::problem::COARSE_TO_FINE_NODES`] nodes (curved N; 10 000
     /// with a metric, [`crate::problem::COARSE_TO_FINE_NODES_WITH_METRIC`]): the
     /// solution of the same problem on a twice coarser grid, interpolated and projected
-    /// (recursively, so the free solution is only ever computed on a small grid). Otherwise
-    /// [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
+    /// (recursively, so the free solution is only ever computed on a small grid). Not on S¹
+    /// with log-map differences and the direct solver, where the free solution's
+    /// factorisation serves every Newton step as well (see `problem.rs` for the measurements).
+    /// Otherwise [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
     /// the free solution (RMS singular value of Dπ at most [`AUTO_HOMOTOPY_STRETCH`]),
     /// otherwise [`Init::Homotopy`] with 4 stages from μ₀ = 1e-4 (the default). A free solution
     /// near the medial axis of N (the centre of a sphere, a nearly singular matrix for SO(3) —
@@ -361,7 +363,7 @@ pub struct Timings {
     pub setup: f64,
     /// Gradient and Hessian assembly, step regulariser included, all steps.
     pub assembly: f64,
-    /// Numeric Cholesky factorisations, all steps.
+    /// Numeric Cholesky factorisations, all steps (see `factorisations`).
     pub factorisation: f64,
     /// Triangular solves, all steps.
     pub solve: f64,
@@ -376,7 +378,9 @@ pub struct Timings {
     pub nnz: usize,
     /// Values of its Cholesky factor.
     pub factor_nnz: usize,
-    /// Linear systems factored (Newton and Gauss–Newton attempts).
+    /// Linear systems factored (Newton and Gauss–Newton attempts), including a factorisation
+    /// of the free solution that the Newton iteration took over (S¹, see
+    /// [`Init::Auto`]); its seconds are in `factorisation` and in `coarse_seconds` both.
     pub factorisations: usize,
     /// Steps solved inexactly by conjugate gradients preconditioned with an earlier factor.
     pub inexact_steps: usize,
@@ -543,6 +547,13 @@ pub(crate) struct Solver<'a> {
     /// Whether the next first system may be solved with the current factorisation without
     /// factoring it (set by [`Solver::set_data`] on flat N, see there).
     first_system_reusable: bool,
+    /// Whether the factorisation was taken over from another solver ([`Solver::adopt`]): the
+    /// first system is then solved with it as preconditioner before it is factored.
+    kept_factor: bool,
+    /// Seconds of that factorisation, counted in the next [`Solver::minimise`]'s timings.
+    inherited_factorisation: Option<f64>,
+    /// Seconds of the numeric factorisation currently held.
+    factor_seconds: f64,
 }
 
 /// Which part of the local systems [`Solver::assemble`] computes for a set of terms.
@@ -651,11 +662,13 @@ impl<'a> Solver<'a> {
         } else {
             None
         };
-        // all terms log-map terms, on N whose parallel_transport exists (its contract, a
-        // parallel frame, is what makes their blocks constant)
+        // flat N (the energy is quadratic), or all terms log-map terms on N whose
+        // parallel_transport exists (its contract, a parallel frame, is what makes their blocks
+        // constant)
         let constant_energy_hessian = !terms.is_empty()
-            && (0..terms.len()).all(|t| terms.log_map(t, manifold))
-            && crate::manifold::offers_parallel_transport(manifold);
+            && (manifold.is_flat()
+                || ((0..terms.len()).all(|t| terms.log_map(t, manifold))
+                    && crate::manifold::offers_parallel_transport(manifold)));
         Ok(Solver {
             manifold,
             terms,
@@ -674,6 +687,55 @@ impl<'a> Solver<'a> {
             energy_hessian: None,
             first_system_factored: false,
             first_system_reusable: false,
+            kept_factor: false,
+            inherited_factorisation: None,
+            factor_seconds: 0.0,
+        })
+    }
+
+    /// This solver's pattern, symbolic analysis, factorisation and energy blocks, for the same
+    /// terms on another N with the same tangent dimension and the same data cells: the Newton
+    /// solver on S¹ taking over the scalar solver of the free solution.
+    ///
+    /// With one tangent dimension the free solution's scalar system and the S¹ Newton system
+    /// have the same pattern, and with log-map differences the same matrix wherever the data
+    /// sit on grid nodes: the energy blocks are 2w c_α c_β in both, an on-node datum's block
+    /// is 2C in both (the retraction's curvature is normal to N, the log's Hessian on S¹ is 1).
+    /// The first Newton system is then solved by conjugate gradients preconditioned with the
+    /// free solution's factorisation ([`FactorReuse`]; one iteration where the matrices agree,
+    /// a few where off-node data make them differ), and the megapixel fit needs one symbolic
+    /// analysis and one numeric factorisation in all. `None` (nothing kept) if the dimensions
+    /// or the data cells differ.
+    pub fn adopt(self, manifold: &'a dyn Manifold, data: &'a DataTerm) -> Option<Solver<'a>> {
+        if manifold.dim() != self.manifold.dim()
+            || data.nodes != self.data.nodes
+            || data.corners != self.data.corners
+        {
+            return None;
+        }
+        let constant_energy_hessian = !self.terms.is_empty()
+            && (manifold.is_flat()
+                || ((0..self.terms.len()).all(|t| self.terms.log_map(t, manifold))
+                    && crate::manifold::offers_parallel_transport(manifold)));
+        // the energy blocks carry over where they are constant on both: for log-map terms
+        // 2w c_α c_β I, for the embedded terms on flat N 2w c_α c_β I as well
+        let energy_hessian = if constant_energy_hessian && self.constant_energy_hessian {
+            self.energy_hessian
+        } else {
+            None
+        };
+        let kept_factor = self.chol.as_ref().is_some_and(Cholesky::is_valid);
+        let inherited_factorisation = kept_factor.then_some(self.factor_seconds);
+        Some(Solver {
+            manifold,
+            data,
+            constant_energy_hessian,
+            energy_hessian,
+            first_system_factored: false,
+            first_system_reusable: false,
+            kept_factor,
+            inherited_factorisation,
+            ..self
         })
     }
 
@@ -760,6 +822,11 @@ impl<'a> Solver<'a> {
             factor_nnz: self.chol.as_ref().map_or(0, Cholesky::factor_len),
             ..Timings::default()
         };
+        // a factorisation taken over from the free solution is this iteration's (`adopt`)
+        if let Some(seconds) = self.inherited_factorisation.take() {
+            timings.factorisations += 1;
+            timings.factorisation += seconds;
+        }
         while iterations < options.max_iterations {
             let clock = std::time::Instant::now();
             let geo = Geometry::compute_aligned(
@@ -798,14 +865,19 @@ impl<'a> Solver<'a> {
                 let gnorm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
                 step_gradient = grad.iter().fold(0.0f64, |a, g| a.max(g.abs()));
                 let reuse = (options.reuse_factorisation != FactorReuse::Never
-                    && iterations > 0
                     && damping == 0.0
-                    && last_full)
-                    .then(|| forcing_term(gnorm, last_gnorm));
+                    && ((iterations > 0 && last_full) || (iterations == 0 && self.kept_factor)))
+                    .then(|| {
+                        if iterations == 0 {
+                            FIRST_FORCING
+                        } else {
+                            forcing_term(gnorm, last_gnorm)
+                        }
+                    });
                 let forcing = if iterations > 0 && damping == 0.0 {
                     forcing_term(gnorm, last_gnorm)
                 } else {
-                    MULTIGRID_FIRST_FORCING
+                    FIRST_FORCING
                 };
                 let factorisations = timings.factorisations;
                 if iterations > 0 || options.reuse_factorisation == FactorReuse::Never {
@@ -820,6 +892,7 @@ impl<'a> Solver<'a> {
                     forcing,
                     &mut timings,
                 )?;
+                self.kept_factor = false;
                 if timings.factorisations > factorisations {
                     self.first_system_factored = iterations == 0 && damping == 0.0;
                 }
@@ -857,9 +930,16 @@ impl<'a> Solver<'a> {
                 for _ in 0..50 {
                     for j in 0..n_nodes {
                         for i in 0..p {
-                            z[i] = psi[j * p + i] + t * step[j * p + i];
+                            z[i] = t * step[j * p + i];
                         }
-                        man.project(&z, &mut trial[j * p..(j + 1) * p]);
+                        if self.constant_energy_hessian {
+                            man.exp(&psi[j * p..(j + 1) * p], &z, &mut trial[j * p..(j + 1) * p]);
+                        } else {
+                            for i in 0..p {
+                                z[i] += psi[j * p + i];
+                            }
+                            man.project(&z, &mut trial[j * p..(j + 1) * p]);
+                        }
                     }
                     let f = self.objective(&trial);
                     if f.is_finite() && (negligible || f <= f0 + 1e-4 * t * slope) {
@@ -1172,6 +1252,7 @@ impl<'a> Solver<'a> {
         let ok = chol.factor_solve(&self.pattern, values, rhs);
         chol.last_seconds.1 += solve_before;
         self.last_seconds = chol.last_seconds;
+        self.factor_seconds = chol.last_seconds.0;
         Ok(ok)
     }
 
@@ -1285,7 +1366,7 @@ impl<'a> Solver<'a> {
         );
         let hessian = (parts.0 == Part::Full, parts.1 == Part::Full);
         // chart coordinates of the nodes for log-map terms (one atan2 per node on S¹)
-        let charts = if nt > 0 && self.constant_energy_hessian {
+        let charts = if nt > 0 && self.constant_energy_hessian && !self.manifold.is_flat() {
             crate::energy::node_charts(self.manifold, psi)
         } else {
             None
@@ -1349,7 +1430,11 @@ impl<'a> Solver<'a> {
     /// data terms are assembled again. This halves the assembly of a megapixel hue fit, and
     /// the matrices of successive steps then differ only by the data terms' blocks (identical
     /// for data at grid nodes), so the previous factorisation solves the next system in one
-    /// conjugate-gradient iteration ([`FactorReuse`]).
+    /// conjugate-gradient iteration ([`FactorReuse`]). On flat N the same holds for every term.
+    /// The energy's gradient is still assembled term by term, not as the kept matrix times the
+    /// values: a residual r = Σ_j c_j Ψ_j cancels before it is scaled, the product after (on a
+    /// 401-node line that left 4e-7 of round-off in the gradient, steps of 1e-9, and the
+    /// iteration never reached the tolerance 1e-10).
     fn assemble_system(
         &mut self,
         psi: &[f64],
@@ -1410,8 +1495,10 @@ impl<'a> Solver<'a> {
             let (idx, coef) = self.terms.stencil(t);
             let w = self.terms.weight[t];
             let center = self.terms.center[t];
-            if self.terms.log_map(t, man) {
-                // a log-map term straight into `grad` and `values`. Its frames F_α =
+            if man.is_flat() || self.terms.log_map(t, man) {
+                // a term on R^p, or a log-map term, straight into `grad` and `values`. On R^p
+                // the tangent coordinates are the embedding's, r = Σ_j c_j Ψ_j and the blocks
+                // are 2w c_α c_β I. A log-map term's frames F_α =
                 // B_kᵀ T_{α→k} B_α (flat N: the derivative of log_{Ψ_k}(Ψ_α) in the tangent
                 // coordinates) are I, since the tangent basis of a manifold with a parallel
                 // transport is a parallel frame (its contract, checked by the shared manifold
@@ -1420,7 +1507,16 @@ impl<'a> Solver<'a> {
                 // 2w c_α ρ_f, ρ_f = B_kᵀ Σ_j c_j log_{Ψ_k}(Ψ_j), and its Newton blocks are
                 // 2w c_α c_β I: exact (no projector, and the retraction's second-order part is
                 // normal to the chart)
-                log_map_residual(man, psi, geo, center, idx, coef, charts, &mut lv, &mut rf);
+                if man.is_flat() {
+                    rf.iter_mut().for_each(|v| *v = 0.0);
+                    for (&j, &c) in idx.iter().zip(coef) {
+                        for (a, v) in rf.iter_mut().enumerate() {
+                            *v += c * psi[j * m + a];
+                        }
+                    }
+                } else {
+                    log_map_residual(man, psi, geo, center, idx, coef, charts, &mut lv, &mut rf);
+                }
                 for (&j, &c) in idx.iter().zip(coef) {
                     for (a, v) in rf.iter().enumerate() {
                         grad[j * m + a] += 2.0 * w * c * v;
@@ -1442,7 +1538,7 @@ impl<'a> Solver<'a> {
                 }
                 continue;
             }
-            // embedded terms: r = Σ_j c_j Ψ_j (log-map terms took the branch above)
+            // embedded terms on curved N: r = Σ_j c_j Ψ_j (the others took the branch above)
             local.reset(idx, center, m);
             r.iter_mut().for_each(|v| *v = 0.0);
             for (&j, &c) in idx.iter().zip(coef) {
