@@ -18,6 +18,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::error::{Error, Result};
+use rayon::prelude::*;
 
 /// Lower-triangular block pattern over grid nodes, with the scalar CSC layout for block size m.
 #[derive(Debug)]
@@ -84,16 +85,20 @@ impl BlockPattern {
         });
         drop(fill);
         drop(counts);
+        // columns sorted and deduplicated on all threads (a third of the pattern's time at 1M
+        // nodes when sequential)
         let col_nodes: Vec<Vec<usize>> = (0..nodes)
+            .into_par_iter()
             .map(|j| {
-                let c = &mut flat[start[j]..start[j + 1]];
+                let mut c = flat[start[j]..start[j + 1]].to_vec();
                 c.sort_unstable();
-                let mut v: Vec<usize> = Vec::with_capacity(16);
+                let mut v: Vec<usize> = Vec::with_capacity(c.len());
                 for &x in c.iter() {
                     if v.last() != Some(&(x as usize)) {
                         v.push(x as usize);
                     }
                 }
+                v.shrink_to_fit();
                 v
             })
             .collect();

@@ -195,8 +195,9 @@ pub enum Init {
     /// with a metric, [`crate::problem::COARSE_TO_FINE_NODES_WITH_METRIC`]): the
     /// solution of the same problem on a twice coarser grid, interpolated and projected
     /// (recursively, so the free solution is only ever computed on a small grid). Not on S¹
-    /// with log-map differences and the direct solver, where the free solution's
-    /// factorisation serves every Newton step as well (see `problem.rs` for the measurements).
+    /// with log-map differences and the direct solver from [`REUSE_MIN_UNKNOWNS`] nodes, where
+    /// the free solution's factorisation serves every Newton step as well (see `problem.rs`
+    /// for the measurements).
     /// Otherwise [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
     /// the free solution (RMS singular value of Dπ at most [`AUTO_HOMOTOPY_STRETCH`]),
     /// otherwise [`Init::Homotopy`] with 4 stages from μ₀ = 1e-4 (the default). A free solution
