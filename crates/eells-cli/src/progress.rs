@@ -3,8 +3,8 @@
 //! second, and never with `--quiet`.
 
 use std::io::IsTerminal;
-use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 use eells::{Progress, Stage};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -14,11 +14,14 @@ const SHOW_AFTER: Duration = Duration::from_secs(1);
 
 /// A spinner, or nothing (quiet or not a terminal).
 pub struct Spinner {
-    bar: Option<(ProgressBar, Instant)>,
+    bar: Option<(ProgressBar, Arc<Mutex<bool>>)>,
 }
 
 impl Spinner {
-    /// A spinner for a solve, hidden if `quiet` or if standard error is not a terminal.
+    /// A spinner for a solve, hidden if `quiet` or if standard error is not a terminal. It
+    /// appears after [`SHOW_AFTER`] whether or not an iteration has been reported by then (the
+    /// first report of a megapixel fit comes after its free solution: symbolic analysis and
+    /// factorisation, several seconds), saying what runs and for how long.
     pub fn new(quiet: bool) -> Self {
         if quiet || !std::io::stderr().is_terminal() {
             return Spinner { bar: None };
@@ -27,36 +30,51 @@ impl Spinner {
         bar.set_style(
             ProgressStyle::with_template("{spinner} {elapsed} {msg}").expect("valid template"),
         );
+        bar.set_message("setting up the solve");
+        // `finished` is set by `finish` under the lock, and the timer shows the bar under the
+        // same lock only if it is not set, so a fit that ends within the second leaves nothing
+        // on the terminal
+        let finished = Arc::new(Mutex::new(false));
+        let (timer_bar, timer_finished) = (bar.clone(), finished.clone());
+        std::thread::spawn(move || {
+            std::thread::sleep(SHOW_AFTER);
+            let done = timer_finished.lock().unwrap_or_else(|e| e.into_inner());
+            if !*done {
+                timer_bar.set_draw_target(ProgressDrawTarget::stderr());
+                timer_bar.enable_steady_tick(Duration::from_millis(120));
+            }
+        });
         Spinner {
-            bar: Some((bar, Instant::now())),
+            bar: Some((bar, finished)),
         }
     }
 
     /// The callback to give `Problem::on_progress`, if any.
     pub fn callback(&self) -> Option<impl Fn(&Progress) + Send + Sync + 'static> {
-        let (bar, start) = self.bar.clone()?;
-        let shown = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let (bar, _) = self.bar.clone()?;
         Some(move |p: &Progress| {
-            if !shown.load(std::sync::atomic::Ordering::Relaxed) && start.elapsed() >= SHOW_AFTER {
-                bar.set_draw_target(ProgressDrawTarget::stderr());
-                bar.enable_steady_tick(Duration::from_millis(120));
-                shown.store(true, std::sync::atomic::Ordering::Relaxed);
-            }
             let stage = match p.stage {
                 Stage::FreeSolution => "free solution",
                 Stage::Gradual => "approaching N",
                 Stage::Newton => "Newton",
             };
-            bar.set_message(format!(
-                "{stage}: iteration {}, objective {:.6e}, largest change {:.2e}",
-                p.iteration, p.objective, p.max_change
-            ));
+            let message = if p.stage == Stage::FreeSolution {
+                format!("{stage}: component {} done", p.iteration)
+            } else {
+                format!(
+                    "{stage}: iteration {}, objective {:.6e}, largest change {:.2e}",
+                    p.iteration, p.objective, p.max_change
+                )
+            };
+            bar.set_message(message);
         })
     }
 
     /// Remove the spinner.
     pub fn finish(self) {
-        if let Some((bar, _)) = self.bar {
+        if let Some((bar, finished)) = self.bar {
+            let mut done = finished.lock().unwrap_or_else(|e| e.into_inner());
+            *done = true;
             bar.finish_and_clear();
         }
     }

@@ -460,10 +460,19 @@ impl Problem {
             for (c, comp) in components.iter().enumerate() {
                 free.set_data(comp);
                 column.iter_mut().for_each(|v| *v = 0.0);
-                reports.push(free.minimise(&mut column, &free_options, scale)?);
+                let r = free.minimise(&mut column, &free_options, scale)?;
                 for (k, v) in column.iter().enumerate() {
                     values[k * p + c] = *v;
                 }
+                if let Some(callback) = &self.progress {
+                    callback(&Progress {
+                        stage: Stage::FreeSolution,
+                        iteration: c + 1,
+                        objective: r.objective,
+                        max_change: r.history.last().map_or(0.0, |h| h.max_change),
+                    });
+                }
+                reports.push(r);
             }
             (SolveReport::combine(&reports), free)
         };

@@ -326,10 +326,12 @@ pub enum Stage {
 pub struct Progress {
     /// What is running.
     pub stage: Stage,
-    /// Iterations of this stage done so far.
+    /// Iterations of this stage done so far ([`Stage::FreeSolution`]: components done, one
+    /// report per component of the embedding).
     pub iteration: usize,
     /// Objective after the iteration (NaN in [`Stage::Gradual`], whose stages solve a
-    /// changing quadratic problem and do not evaluate the objective).
+    /// changing quadratic problem and do not evaluate the objective; [`Stage::FreeSolution`]:
+    /// that component's objective).
     pub objective: f64,
     /// Largest change of a grid value in the iteration.
     pub max_change: f64,
