@@ -39,7 +39,11 @@
 //! so the iteration still converges to an exact stationary point.
 //!
 //! **Line search.** Backtracking (Armijo, factor ½) on the true objective after projecting back
-//! onto N, as in step 6 of Algorithm 1; the iteration stops when the largest change of a grid
+//! onto N, as in step 6 of Algorithm 1 — or, for log-map terms on N with a parallel frame, along
+//! the exponential map Ψ_j ← exp_{Ψ_j}(t B_j ξ_j): their objective is quadratic in chart
+//! coordinates (the angle on S¹) away from wraps, so the Newton step lands where its model
+//! says, while along the projection the angle moves by atan of the step, at most π/2 (both
+//! retractions agree to second order, so the Newton matrix is the same). The iteration stops when the largest change of a grid
 //! value in a full, undamped step is below the tolerance, or when, after two full Newton steps
 //! whose changes fell by at least 100×, the quadratic model predicts the next change (K·change²,
 //! K measured from the two steps) below a tenth of it. A small change from a step that the line
@@ -935,6 +939,8 @@ impl<'a> Solver<'a> {
                         for i in 0..p {
                             z[i] = t * step[j * p + i];
                         }
+                        // along the exponential map where the energy is quadratic in the
+                        // chart (log-map terms; on flat N the two coincide), see the module docs
                         if self.constant_energy_hessian {
                             man.exp(&psi[j * p..(j + 1) * p], &z, &mut trial[j * p..(j + 1) * p]);
                         } else {
