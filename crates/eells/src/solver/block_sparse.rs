@@ -110,26 +110,26 @@ impl BlockCsr {
     pub fn from_lower(pattern: &BlockPattern, values: &[f64]) -> Self {
         let m = pattern.block();
         let mm = m * m;
-        let cols = pattern.col_nodes();
-        let nodes = cols.len();
+        let nodes = pattern.nodes();
         let cp = pattern.symbolic().col_ptr();
-        // row r holds the columns j < r with r ∈ cols[j] (strictly lower), then cols[r]
+        // row r holds the columns j < r with r in column j (strictly lower), then column r
         let mut lower = vec![0usize; nodes];
-        for c in cols {
-            for &i in &c[1..] {
-                lower[i] += 1;
+        for j in 0..nodes {
+            for &i in &pattern.col(j)[1..] {
+                lower[i as usize] += 1;
             }
         }
         let mut row_ptr = Vec::with_capacity(nodes + 1);
         row_ptr.push(0);
         for r in 0..nodes {
-            row_ptr.push(row_ptr[r] + lower[r] + cols[r].len());
+            row_ptr.push(row_ptr[r] + lower[r] + pattern.col(r).len());
         }
         let nnz = row_ptr[nodes];
         let mut col_idx = vec![0u32; nnz];
         let mut vals = vec![0.0; nnz * mm];
         let mut fill: Vec<usize> = row_ptr[..nodes].to_vec();
-        for (j, c) in cols.iter().enumerate() {
+        for j in 0..nodes {
+            let c = pattern.col(j);
             // diagonal block (both triangles from the stored lower one) and the blocks below it
             let at = row_ptr[j] + lower[j];
             col_idx[at] = j as u32;
@@ -141,6 +141,7 @@ impl BlockCsr {
                 }
             }
             for (k, &i) in c.iter().enumerate().skip(1) {
+                let i = i as usize;
                 // A[i, j] (row i, strictly lower) and A[j, i] = A[i, j]ᵀ (row j, upper)
                 let lo = fill[i];
                 fill[i] += 1;

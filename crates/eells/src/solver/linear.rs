@@ -24,8 +24,13 @@ use rayon::prelude::*;
 #[derive(Debug)]
 pub struct BlockPattern {
     m: usize,
-    /// For node column j: the sorted node rows i ≥ j with a nonzero block (first is j).
-    col_nodes: Vec<Vec<usize>>,
+    /// For node column j: the sorted node rows i ≥ j with a nonzero block (first is j), at
+    /// `col_rows[col_start[j]..col_start[j + 1]]`. One flat array rather than a vector per
+    /// column: `add_block` searches it for every block of every term (8–10 % of a fit's
+    /// profile), and at a million nodes the per-column vectors cost 128 MB against 60 MB
+    /// (peak of the megapixel decompression 3032 → 2954 MB, same output).
+    col_start: Vec<usize>,
+    col_rows: Vec<u32>,
     /// Scalar CSC: column pointers and row indices of the lower triangle.
     symbolic: SymbolicSparseColMat<usize>,
 }
@@ -39,13 +44,19 @@ impl BlockPattern {
 
     /// Build from the groups `for_each_group` passes to its visitor, without a vector per
     /// group: one pass counts the pairs per column, a second fills one flat array, and each
-    /// column is then sorted and deduplicated in place (one vector per node instead of one
-    /// per stencil and per node, which grew by pushes).
+    /// column is then sorted and deduplicated in place and the array compacted into the
+    /// pattern's columns (no vector per stencil or per node).
     pub fn from_groups(
         nodes: usize,
         m: usize,
         for_each_group: impl Fn(&mut dyn FnMut(&[usize])),
     ) -> Result<Self> {
+        if u32::try_from(nodes).is_err() {
+            return Err(Error::invalid(
+                "domain.points",
+                format!("{nodes} grid nodes: at most {} are supported", u32::MAX),
+            ));
+        }
         let oom = || Error::Numerical("out of memory building the matrix pattern".into());
         // counts[b] = number of (a > b) pairs, duplicates included, plus the diagonal
         let mut counts = vec![1usize; nodes + 1];
@@ -85,38 +96,72 @@ impl BlockPattern {
         });
         drop(fill);
         drop(counts);
-        // columns sorted and deduplicated on all threads (a third of the pattern's time at 1M
-        // nodes when sequential)
-        let col_nodes: Vec<Vec<usize>> = (0..nodes)
-            .into_par_iter()
-            .map(|j| {
-                let mut c = flat[start[j]..start[j + 1]].to_vec();
-                c.sort_unstable();
-                let mut v: Vec<usize> = Vec::with_capacity(c.len());
-                for &x in c.iter() {
-                    if v.last() != Some(&(x as usize)) {
-                        v.push(x as usize);
+        // columns sorted and deduplicated in place on all threads (a third of the pattern's
+        // time at 1M nodes when sequential), then compacted
+        let mut lens = vec![0usize; nodes];
+        {
+            let mut slices: Vec<&mut [u32]> = Vec::with_capacity(nodes);
+            let mut rest = &mut flat[..];
+            for j in 0..nodes {
+                let (column, tail) = rest.split_at_mut(start[j + 1] - start[j]);
+                slices.push(column);
+                rest = tail;
+            }
+            slices
+                .into_par_iter()
+                .zip(lens.par_iter_mut())
+                .for_each(|(c, len)| {
+                    c.sort_unstable();
+                    let mut w = 0;
+                    for r in 0..c.len() {
+                        if w == 0 || c[r] != c[w - 1] {
+                            c[w] = c[r];
+                            w += 1;
+                        }
                     }
-                }
-                v.shrink_to_fit();
-                v
-            })
-            .collect();
-        drop(flat);
-        Self::from_columns(m, col_nodes)
+                    *len = w;
+                });
+        }
+        let mut col_start = Vec::with_capacity(nodes + 1);
+        col_start.push(0);
+        let mut w = 0;
+        for j in 0..nodes {
+            flat.copy_within(start[j]..start[j] + lens[j], w);
+            w += lens[j];
+            col_start.push(w);
+        }
+        flat.truncate(w);
+        flat.shrink_to_fit();
+        Self::from_flat(m, col_start, flat)
     }
 
     /// Build from the sorted node rows i ≥ j of every node column j (each starting with j).
     pub(crate) fn from_columns(m: usize, col_nodes: Vec<Vec<usize>>) -> Result<Self> {
-        debug_assert!(col_nodes
-            .iter()
-            .enumerate()
-            .all(|(j, c)| c.first() == Some(&j)));
         let nodes = col_nodes.len();
+        if u32::try_from(nodes).is_err() {
+            return Err(Error::invalid(
+                "domain.points",
+                format!("{nodes} grid nodes: at most {} are supported", u32::MAX),
+            ));
+        }
+        let mut col_start = Vec::with_capacity(nodes + 1);
+        col_start.push(0);
+        let mut col_rows = Vec::with_capacity(col_nodes.iter().map(Vec::len).sum());
+        for c in &col_nodes {
+            col_rows.extend(c.iter().map(|&i| i as u32));
+            col_start.push(col_rows.len());
+        }
+        Self::from_flat(m, col_start, col_rows)
+    }
+
+    /// Build from the flat columns (see the fields).
+    fn from_flat(m: usize, col_start: Vec<usize>, col_rows: Vec<u32>) -> Result<Self> {
+        let nodes = col_start.len() - 1;
+        let column = |j: usize| &col_rows[col_start[j]..col_start[j + 1]];
+        debug_assert!((0..nodes).all(|j| column(j).first() == Some(&(j as u32))));
         let n = nodes * m;
-        let nnz: usize = col_nodes
-            .iter()
-            .map(|c| m * (m + 1) / 2 + (c.len() - 1) * m * m)
+        let nnz: usize = (0..nodes)
+            .map(|j| m * (m + 1) / 2 + (column(j).len() - 1) * m * m)
             .sum();
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::new();
@@ -124,9 +169,10 @@ impl BlockPattern {
             .try_reserve_exact(nnz)
             .map_err(|_| Error::Numerical("out of memory building the matrix pattern".into()))?;
         col_ptr.push(0);
-        for (j, c) in col_nodes.iter().enumerate() {
+        for j in 0..nodes {
             for b in 0..m {
-                for &i in c {
+                for &i in column(j) {
+                    let i = i as usize;
                     let a0 = if i == j { b } else { 0 };
                     for a in a0..m {
                         row_idx.push(i * m + a);
@@ -138,14 +184,25 @@ impl BlockPattern {
         let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         Ok(BlockPattern {
             m,
-            col_nodes,
+            col_start,
+            col_rows,
             symbolic,
         })
     }
 
+    /// Number of node columns (grid nodes).
+    pub(crate) fn nodes(&self) -> usize {
+        self.col_start.len() - 1
+    }
+
     /// For node column j: the sorted node rows i ≥ j with a stored block (the first is j).
-    pub(crate) fn col_nodes(&self) -> &[Vec<usize>] {
-        &self.col_nodes
+    pub(crate) fn col(&self, j: usize) -> &[u32] {
+        &self.col_rows[self.col_start[j]..self.col_start[j + 1]]
+    }
+
+    /// Whether both patterns store the same blocks.
+    pub(crate) fn same_blocks(&self, other: &BlockPattern) -> bool {
+        self.m == other.m && self.col_start == other.col_start && self.col_rows == other.col_rows
     }
 
     /// The scalar CSC layout of the lower triangle.
@@ -160,7 +217,7 @@ impl BlockPattern {
 
     /// Number of scalar unknowns.
     pub fn dim(&self) -> usize {
-        self.col_nodes.len() * self.m
+        self.nodes() * self.m
     }
 
     /// Number of stored (lower-triangle) values.
@@ -181,8 +238,9 @@ impl BlockPattern {
                 }
             }
         } else {
-            let k = self.col_nodes[j]
-                .binary_search(&i)
+            let k = self
+                .col(j)
+                .binary_search(&(i as u32))
                 .expect("block outside the pattern");
             for b in 0..m {
                 let base = cp[j * m + b] + (m - b) + (k - 1) * m;

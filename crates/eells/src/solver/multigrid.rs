@@ -457,7 +457,7 @@ impl Multigrid {
         // pattern stays the same (it does across Newton steps: P's pattern is fixed)
         let (pattern, values) = current.to_lower()?;
         let mut slot = self.coarsest.lock().unwrap_or_else(|e| e.into_inner());
-        let reuse = matches!(&*slot, Some((old, _)) if old.col_nodes() == pattern.col_nodes());
+        let reuse = matches!(&*slot, Some((old, _)) if old.same_blocks(&pattern));
         if !reuse {
             let chol = Cholesky::analyse(&pattern, super::available_memory(), None)?;
             *slot = Some((pattern, chol));
