@@ -2063,9 +2063,9 @@ impl LocalSystem {
     }
 }
 
-mod homotopy;
 #[cfg(test)]
-mod log_map_check;
+mod assembly_check;
+mod homotopy;
 pub(crate) use homotopy::homotopy;
 
 #[cfg(test)]

@@ -1,11 +1,17 @@
-//! Finite-difference check of the assembly of log-map terms ([`Differences::LogMap`]): the
-//! tangent gradient and the Newton matrix that [`Solver::assemble`] builds (through
-//! [`Manifold::parallel_transport`] for the frames F_α) against central differences of the
-//! objective along the solver's own retraction, u ↦ f(π(Ψ_k + B_k u_k)).
+//! Finite-difference check of the Newton systems that [`Solver::assemble`] builds: the tangent
+//! gradient and the Newton matrix against central differences of the objective along the
+//! projection retraction, u ↦ f(π(Ψ_k + B_k u_k)). Every second-order retraction gives the
+//! same second derivatives at u = 0, so this checks the Riemannian Hessian whichever retraction
+//! the line search uses.
 //!
-//! On the circle (and tori) the projection retraction moves the angle by atan(u) = u + O(u³),
-//! so the second derivatives along it are the Hessian in the lifted angles, which the assembled
-//! Gauss–Newton blocks of a log-map term must reproduce exactly (the energy is quadratic there).
+//! * Log-map terms ([`Differences::LogMap`], frames through [`Manifold::parallel_transport`]):
+//!   on the circle (and tori) the projection retraction moves the angle by atan(u) = u + O(u³),
+//!   so the second derivatives along it are the Hessian in the lifted angles, which the
+//!   assembled Gauss–Newton blocks of a log-map term must reproduce exactly (the energy is
+//!   quadratic there).
+//! * Embedded terms (the paper's stencils, [`Differences::Embedded`]) on curved N: the exact
+//!   Riemannian Newton matrix of the module docs of [`super`], with the projector's first and
+//!   second derivatives and the retraction's second fundamental form.
 
 use super::linear::sym_matvec;
 use super::{DataTerm, Geometry, LinearSolver, Ordering, Solver, StepModel};
@@ -15,7 +21,7 @@ use crate::Grid;
 
 /// Grid values: angles that cross ±π (so the wrap of log is exercised), neighbours well
 /// inside half a turn of each other (away from the cut locus of log).
-fn values(grid: &Grid, man: &dyn Manifold, factors: usize) -> Vec<f64> {
+fn values(grid: &Grid, man: &dyn Manifold, factors: usize, embed: Embed) -> Vec<f64> {
     let p = man.ambient_dim();
     let mut psi = vec![0.0; grid.len() * p];
     for k in 0..grid.len() {
@@ -26,14 +32,14 @@ fn values(grid: &Grid, man: &dyn Manifold, factors: usize) -> Vec<f64> {
                 2.6 + 1.6 * x[0] * s - 0.9 * x[1] * x[1] + 0.15 * (7.0 * k as f64 + s).sin()
             })
             .collect();
-        man.from_natural(&angles, &mut psi[k * p..(k + 1) * p])
+        man.from_natural(&embed(&angles), &mut psi[k * p..(k + 1) * p])
             .unwrap();
     }
     psi
 }
 
 /// The data term of a few scattered samples (bilinear corners).
-fn data(grid: &Grid, man: &dyn Manifold, factors: usize) -> DataTerm {
+fn data(grid: &Grid, man: &dyn Manifold, factors: usize, embed: Embed) -> DataTerm {
     let p = man.ambient_dim();
     let xs = [[0.13, 0.21], [0.77, 0.4], [0.5, 0.93], [0.31, 0.66]];
     let mut d = DataTerm {
@@ -48,9 +54,49 @@ fn data(grid: &Grid, man: &dyn Manifold, factors: usize) -> DataTerm {
         d.nodes.extend_from_slice(&st.nodes);
         d.weights.extend_from_slice(&st.weights);
         let y: Vec<f64> = (0..factors).map(|f| -2.9 + 0.4 * (i + f) as f64).collect();
-        man.from_natural(&y, &mut d.y[i * p..(i + 1) * p]).unwrap();
+        man.from_natural(&embed(&y), &mut d.y[i * p..(i + 1) * p])
+            .unwrap();
     }
     d
+}
+
+/// Natural coordinates of a point of N from `factors` angles.
+type Embed = fn(&[f64]) -> Vec<f64>;
+
+/// The angles themselves (circle, torus).
+fn angles(a: &[f64]) -> Vec<f64> {
+    a.to_vec()
+}
+
+/// A point of S² from longitude and latitude (latitudes kept inside ±1.3 rad by halving).
+fn sphere_point(a: &[f64]) -> Vec<f64> {
+    let (lon, lat) = (a[0], 0.5 * a[1]);
+    vec![lon.cos() * lat.cos(), lon.sin() * lat.cos(), lat.sin()]
+}
+
+/// A rotation (row-major entries) R_z(a₀) R_y(a₁) R_x(a₂).
+fn rotation(a: &[f64]) -> Vec<f64> {
+    let (c0, s0, c1, s1, c2, s2) = (
+        a[0].cos(),
+        a[0].sin(),
+        a[1].cos(),
+        a[1].sin(),
+        a[2].cos(),
+        a[2].sin(),
+    );
+    let rz = [c0, -s0, 0.0, s0, c0, 0.0, 0.0, 0.0, 1.0];
+    let ry = [c1, 0.0, s1, 0.0, 1.0, 0.0, -s1, 0.0, c1];
+    let rx = [1.0, 0.0, 0.0, 0.0, c2, -s2, 0.0, s2, c2];
+    let mul = |p: &[f64; 9], q: &[f64; 9]| {
+        let mut r = [0.0; 9];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i * 3 + j] = (0..3).map(|k| p[i * 3 + k] * q[k * 3 + j]).sum();
+            }
+        }
+        r
+    };
+    mul(&mul(&rz, &ry), &rx).to_vec()
 }
 
 /// `psi` moved by the tangent coordinates `u` (m per node) with the projection retraction.
@@ -75,6 +121,28 @@ fn retract(man: &dyn Manifold, psi: &[f64], u: &[f64]) -> Vec<f64> {
 /// assembles the system at another iterate (every angle moved by up to 0.9 rad), so the
 /// energy blocks checked are the ones it kept from there (`Solver::assemble_system`).
 fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64, warm: bool) -> (f64, f64) {
+    check_with(
+        man,
+        factors,
+        angles,
+        with_metric,
+        c,
+        warm,
+        Differences::LogMap,
+    )
+}
+
+/// [`check`] with the given differences (embedded: no kept blocks, `warm` must be false) and
+/// points built from `factors` angles by `embed`.
+fn check_with(
+    man: &dyn Manifold,
+    factors: usize,
+    embed: Embed,
+    with_metric: bool,
+    c: f64,
+    warm: bool,
+    differences: Differences,
+) -> (f64, f64) {
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [6, 5]).unwrap();
     let metric = with_metric.then(|| {
         let omega = (0..grid.len())
@@ -86,8 +154,8 @@ fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64, warm: bo
         Metric::from_values(omega).unwrap()
     });
     let terms = Terms::build_with_metric(&grid, Energy::Eells, metric.as_ref())
-        .with_differences(Differences::LogMap);
-    let mut data = data(&grid, man, factors);
+        .with_differences(differences);
+    let mut data = data(&grid, man, factors, embed);
     data.c = c;
     let mut solver = Solver::new(
         &grid,
@@ -99,8 +167,13 @@ fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64, warm: bo
         LinearSolver::Direct,
     )
     .unwrap();
-    assert!(solver.constant_energy_hessian, "{}", man.name());
-    let psi = values(&grid, man, factors);
+    assert_eq!(
+        solver.constant_energy_hessian,
+        differences == Differences::LogMap,
+        "{}",
+        man.name()
+    );
+    let psi = values(&grid, man, factors, embed);
     let n = grid.len() * man.dim();
     let mut matrix = vec![0.0; solver.pattern.nnz()];
     let mut grad = vec![0.0; n];
@@ -188,6 +261,40 @@ fn log_map_assembly_matches_finite_differences() {
         eprintln!(
             "{} metric {with_metric} warm {warm}: relative gradient error {g:.2e} (energy only \
              {g0:.2e}), energy Hessian {h:.2e}",
+            man.name()
+        );
+        assert!(g < 1e-6 && g0 < 1e-6, "{}: gradient {g}, {g0}", man.name());
+        assert!(h < 1e-6, "{}: Hessian {h}", man.name());
+    }
+}
+
+/// The paper's embedded stencils on the 2-sphere, the circle and SO(3), with and without a
+/// metric: the assembled gradient (C = 7 and C = 0) and the exact Newton matrix of the energy
+/// terms (C = 0) — the projector's derivatives dP and d²P at each stencil's centre and the
+/// retraction's Π at every node (Appendix C) — match central differences of the objective.
+/// The values are those of the log-map check (angles 0.15–1.6 rad apart across the grid, so
+/// the projector moves), placed on S² and SO(3) through the same angles. Same tolerances as
+/// there: truncation and round-off of the differences are 1e-10 and 1e-8 relative, a missing
+/// or mis-signed curvature term is an O(1e-2 … 1) error.
+#[test]
+fn embedded_assembly_matches_finite_differences() {
+    use crate::manifold::{Sphere, SO3};
+    let sphere = Sphere::new(2);
+    let so3 = SO3::new();
+    let cases: [(&dyn Manifold, usize, Embed, bool); 5] = [
+        (&sphere, 2, sphere_point, false),
+        (&sphere, 2, sphere_point, true),
+        (&Circle::new(), 1, angles, false),
+        (&Circle::new(), 1, angles, true),
+        (&so3, 3, rotation, false),
+    ];
+    for (man, factors, embed, with_metric) in cases {
+        let e = Differences::Embedded;
+        let (g, _) = check_with(man, factors, embed, with_metric, 7.0, false, e);
+        let (g0, h) = check_with(man, factors, embed, with_metric, 0.0, false, e);
+        eprintln!(
+            "{} metric {with_metric}: relative gradient error {g:.2e} (energy only {g0:.2e}), \
+             energy Hessian {h:.2e}",
             man.name()
         );
         assert!(g < 1e-6 && g0 < 1e-6, "{}: gradient {g}, {g0}", man.name());
