@@ -1496,7 +1496,10 @@ impl<'a> Solver<'a> {
         let mut rho_f: Vec<f64> = Vec::new();
         let mut tv: Vec<f64> = vec![0.0; m * p];
         let mut lv = vec![0.0; p];
-        local.hessian = hessian_terms;
+        // the energy terms' blocks go straight into `values` (see below): the local system
+        // collects their gradient only
+        local.hessian = false;
+        let mut cross = vec![0.0; m * m];
         // energy terms
         let mut rf = vec![0.0; m];
         let mut blk = vec![0.0; m * m];
@@ -1599,24 +1602,34 @@ impl<'a> Solver<'a> {
                     frames[al * q * m..(al + 1) * q * m].copy_from_slice(geo.basis(j, p, m));
                 }
             }
-            // gradient 2w c_α F_αᵀ ρ_f  and Gauss–Newton blocks 2w c_α c_β F_αᵀ F_β
+            // gradient 2w c_α F_αᵀ ρ_f (into the local gradient, scattered below) and the
+            // Newton blocks, written straight into `values`: only blocks (i, j) with node i ≥ j
+            // are stored, so a dense local Hessian (s² values to clear and copy per term, 784
+            // on S²) is never formed. A node listed twice in a stencil contributes both
+            // orders on its diagonal block, of which `add_block` takes the lower triangles.
             for al in 0..s {
                 let fa = &frames[al * q * m..(al + 1) * q * m];
-                let la = local.slot(idx[al]);
                 for a in 0..m {
-                    local.g[la * m + a] +=
+                    local.g[al * m + a] +=
                         2.0 * w * coef[al] * (0..q).map(|i| fa[i * m + a] * rho_f[i]).sum::<f64>();
                 }
-                for be in 0..if local.hessian { s } else { 0 } {
+                if !hessian_terms {
+                    continue;
+                }
+                // Gauss–Newton blocks 2w c_α c_β F_αᵀ F_β
+                for be in 0..s {
+                    if idx[be] > idx[al] {
+                        continue;
+                    }
                     let fb = &frames[be * q * m..(be + 1) * q * m];
-                    let lb = local.slot(idx[be]);
                     let cc = 2.0 * w * coef[al] * coef[be];
                     for a in 0..m {
                         for b in 0..m {
                             let v: f64 = (0..q).map(|i| fa[i * m + a] * fb[i * m + b]).sum();
-                            local.add(la, lb, a, b, cc * v);
+                            blk[a * m + b] = cc * v;
                         }
                     }
+                    self.pattern.add_block(values, idx[al], idx[be], &blk);
                 }
             }
             if projected && !frozen {
@@ -1626,21 +1639,33 @@ impl<'a> Solver<'a> {
                 for a in 0..m {
                     local.g[lk * m + a] += w * (0..p).map(|i| tv[a * p + i] * r[i]).sum::<f64>();
                 }
-                if newton {
-                    // cross terms 2w c_α X_α, X_α[a][b] = (dP_a r) · B_α[:, b]
+                if newton && hessian_terms {
+                    // cross terms 2w c_α X_α in block (k, α) and its transpose in (α, k),
+                    // X_α[a][b] = (dP_a r) · B_α[:, b] (a: the centre's, b: α's coordinate)
                     for (al, &j) in idx.iter().enumerate() {
                         let bj = geo.basis(j, p, m);
-                        let la = local.slot(j);
                         let cc = 2.0 * w * coef[al];
                         for a in 0..m {
                             for b in 0..m {
                                 let x: f64 = (0..p).map(|i| tv[a * p + i] * bj[i * m + b]).sum();
-                                local.add(lk, la, a, b, cc * x);
-                                local.add(la, lk, b, a, cc * x);
+                                cross[a * m + b] = cc * x;
                             }
                         }
+                        for a in 0..m {
+                            for b in 0..m {
+                                blk[a * m + b] = match center.cmp(&j) {
+                                    std::cmp::Ordering::Greater => cross[a * m + b],
+                                    std::cmp::Ordering::Less => cross[b * m + a],
+                                    std::cmp::Ordering::Equal => {
+                                        cross[a * m + b] + cross[b * m + a]
+                                    }
+                                };
+                            }
+                        }
+                        self.pattern
+                            .add_block(values, center.max(j), center.min(j), &blk);
                     }
-                    // w ⟨r, d²P[b_a, b_b] r⟩
+                    // w ⟨r, d²P[b_a, b_b] r⟩ (symmetric in a, b)
                     for a in 0..m {
                         for b in 0..m {
                             let d2 = center_geo.d2p(a, b, p, m);
@@ -1649,22 +1674,23 @@ impl<'a> Solver<'a> {
                                 let row: f64 = (0..p).map(|k| d2[i * p + k] * r[k]).sum();
                                 v += r[i] * row;
                             }
-                            local.add(lk, lk, a, b, w * v);
+                            blk[a * m + b] = w * v;
                         }
                     }
+                    self.pattern.add_block(values, center, center, &blk);
                 }
             }
-            if newton {
-                // retraction: 2w c_α W_α(ρ)
+            if newton && hessian_terms {
+                // retraction: 2w c_α W_α(ρ) (symmetric, Π is)
                 for (al, &j) in idx.iter().enumerate() {
-                    let la = local.slot(j);
                     let sff = geo.sff(j, p, m);
                     for a in 0..m {
                         for b in 0..m {
                             let v: f64 = (0..p).map(|i| rho[i] * sff[(a * m + b) * p + i]).sum();
-                            local.add(la, la, a, b, 2.0 * w * coef[al] * v);
+                            blk[a * m + b] = 2.0 * w * coef[al] * v;
                         }
                     }
+                    self.pattern.add_block(values, j, j, &blk);
                 }
             }
             local.scatter(&self.pattern, values, grad, m);
