@@ -336,9 +336,10 @@ impl Problem {
         // decompress --method s1-edges|s1` of `eells compress --keep 0.025 --seed 1`, release):
         // 1.7–6.4 s → 1.0–3.7 s per image, RGB RMSE within −0.8 … +0.6 % per image; the 1000²
         // astronaut 22.3 → 13.1 s, RMSE 0.01080 either way, final objective 69.03 → 59.79.
-        // Only where factorisations are reused at all (below REUSE_MIN_UNKNOWNS every step
-        // factors afresh, and the 14k-node hue image took 3 factored steps instead of the
-        // coarse start's 2: 0.13 s instead of 0.12 s).
+        // Only from REUSE_MIN_UNKNOWNS nodes with FactorReuse::Auto: on smaller grids the
+        // coarse start is cheap, and skipping it changed which minimum small photos reach
+        // (133×100 rocket `s1`: RGB RMSE 0.0291 → 0.0298, and a stall at a wrap of the
+        // log-map stencil; `compress --report --keep 0.025 --seed 1`).
         let one_factorisation = man.dim() == 1
             && self.differences == Differences::LogMap
             && crate::manifold::offers_parallel_transport(man)

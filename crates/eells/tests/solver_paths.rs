@@ -177,7 +177,7 @@ fn the_components_of_a_euclidean_problem_share_one_factorisation() {
 #[test]
 fn an_s1_log_map_fit_factors_one_matrix() {
     use eells::Differences;
-    // 160 × 140 = 22 400 unknowns ≥ REUSE_MIN_UNKNOWNS, 1.5 % of the nodes as data (off-node)
+    // 160 × 140 = 22 400 unknowns, 1.5 % of the nodes as data (off-node)
     let problem = problems::hue(160, 140, 340).differences(Differences::LogMap);
     let once = with_reuse(problem.clone(), FactorReuse::Auto);
     let every = with_reuse(problem, FactorReuse::Never);

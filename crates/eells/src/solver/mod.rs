@@ -96,7 +96,9 @@ pub const REUSE_AUTO_CG: usize = 4;
 
 /// [`FactorReuse::Auto`] reuses factorisations on systems of at least this many unknowns: below
 /// it the early Newton steps are large, the previous factor is a poor preconditioner (2.7k-node
-/// square: 9 iterations per step) and a factorisation costs milliseconds.
+/// square: 9 iterations per step) and a factorisation costs milliseconds. Not a limit where the
+/// energy's blocks are constant (log-map terms, flat N): there successive matrices differ by
+/// the data blocks only, and the kept factor is a near-exact preconditioner at every size.
 pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
 
 /// Consecutive cut (or damped) steps with a change below the tolerance after which the
@@ -199,9 +201,9 @@ pub enum Init {
     /// with a metric, [`crate::problem::COARSE_TO_FINE_NODES_WITH_METRIC`]): the
     /// solution of the same problem on a twice coarser grid, interpolated and projected
     /// (recursively, so the free solution is only ever computed on a small grid). Not on S¹
-    /// with log-map differences and the direct solver from [`REUSE_MIN_UNKNOWNS`] nodes, where
-    /// the free solution's factorisation serves every Newton step as well (see `problem.rs`
-    /// for the measurements).
+    /// with log-map differences and the direct solver from [`REUSE_MIN_UNKNOWNS`] nodes,
+    /// where the free solution's factorisation serves every Newton step as well (see
+    /// `problem.rs` for the measurements).
     /// Otherwise [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
     /// the free solution (RMS singular value of Dπ at most [`AUTO_HOMOTOPY_STRETCH`]),
     /// otherwise [`Init::Homotopy`] with 4 stages from μ₀ = 1e-4 (the default). A free solution
@@ -260,7 +262,8 @@ pub struct SolverOptions {
 /// iterations. Same fixed point and the same stop test as exact steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FactorReuse {
-    /// On systems of at least [`REUSE_MIN_UNKNOWNS`] unknowns, with at most [`REUSE_AUTO_CG`]
+    /// On systems of at least [`REUSE_MIN_UNKNOWNS`] unknowns (any size with constant energy
+    /// blocks: log-map terms, flat N), with at most [`REUSE_AUTO_CG`]
     /// iterations.
     #[default]
     Auto,
@@ -1233,12 +1236,16 @@ impl<'a> Solver<'a> {
         }
         // Auto: grids of at least REUSE_MIN_UNKNOWNS unknowns, at most REUSE_AUTO_CG
         // iterations (decided by size, not by measured times, so that results do not depend on
-        // the machine's load).
+        // the machine's load); at every size where the energy's blocks are constant (log-map
+        // terms, flat N): successive matrices then differ by the data blocks only, so the kept
+        // factor is a near-exact preconditioner however large the steps (the 14k-node hue
+        // image with log-map differences: 1 factorisation and 4 CG iterations on its grid
+        // instead of 3 factorisations, 78–82 ms instead of 106–109 ms, interleaved runs)
         let unknowns = rhs.len();
         let reuse = reuse.and_then(|(eta, always)| {
             let cap = if always {
                 REUSE_MAX_CG
-            } else if unknowns >= REUSE_MIN_UNKNOWNS {
+            } else if unknowns >= REUSE_MIN_UNKNOWNS || self.constant_energy_hessian {
                 REUSE_AUTO_CG
             } else {
                 0
