@@ -319,6 +319,18 @@ impl Problem {
         let terms = self.terms()?;
         let edges = grid_edges(&self.grid);
         let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        // the Newton iteration's solver on N, where it does not take over the free solution's
+        let newton_solver = || {
+            Solver::new(
+                &self.grid,
+                man,
+                &terms,
+                &edges,
+                &data,
+                o.ordering,
+                o.linear_solver,
+            )
+        };
         let clock = std::time::Instant::now();
 
         // Coarse-to-fine start (Init::Auto on large curved problems): solve the same problem on
@@ -343,11 +355,7 @@ impl Problem {
         let one_factorisation = man.dim() == 1
             && self.differences == Differences::LogMap
             && crate::manifold::offers_parallel_transport(man)
-            && match o.reuse_factorisation {
-                FactorReuse::Never => false,
-                FactorReuse::Always => true,
-                FactorReuse::Auto => self.grid.len() >= crate::solver::REUSE_MIN_UNKNOWNS,
-            }
+            && o.reuse_factorisation.reuses(self.grid.len())
             && !matches!(o.linear_solver, LinearSolver::Multigrid(_));
         if !man.is_flat()
             && o.init == Init::Auto
@@ -404,15 +412,7 @@ impl Problem {
                     values[k * p..(k + 1) * p].copy_from_slice(&y);
                 }
                 let coarse_seconds = clock.elapsed().as_secs_f64();
-                let mut solver = Solver::new(
-                    &self.grid,
-                    man,
-                    &terms,
-                    &edges,
-                    &data,
-                    o.ordering,
-                    o.linear_solver,
-                )?;
+                let mut solver = newton_solver()?;
                 solver.set_progress(self.progress.clone(), Stage::Newton);
                 let mut report = solver.minimise(&mut values, o, scale)?;
                 report.timings.coarse_seconds = coarse_seconds;
@@ -490,15 +490,7 @@ impl Problem {
             };
             let mut solver = match adopted {
                 Some(s) => s,
-                None => Solver::new(
-                    &self.grid,
-                    man,
-                    &terms,
-                    &edges,
-                    &data,
-                    o.ordering,
-                    o.linear_solver,
-                )?,
+                None => newton_solver()?,
             };
             solver.set_progress(self.progress.clone(), Stage::Newton);
             // how much the projection magnifies near the free solution (1/|z| on a sphere)

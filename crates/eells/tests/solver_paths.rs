@@ -28,6 +28,20 @@ fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
 /// Both runs converge to the tolerance 1e-10 (largest change of a grid value), so their grids
 /// agree to a few 1e-10; 1e-8 leaves a margin of 10–100 and still fails on any step that
 /// converges elsewhere. Objectives agree to second order in that difference (≪ 1e-8).
+fn assert_same_fit(a: &eells::Spline, b: &eells::Spline) {
+    let (ra, rb) = (a.report(), b.report());
+    let rel = (ra.objective - rb.objective).abs() / ra.objective;
+    assert!(
+        rel < 1e-8,
+        "objectives {} vs {}",
+        ra.objective,
+        rb.objective
+    );
+    let d = max_rel_diff(a.grid_values(), b.grid_values());
+    assert!(d < 1e-8, "grids differ by {d}");
+}
+
+/// The exact and the inexact path reach the same minimiser (`assert_same_fit`).
 fn same_minimiser(problem: Problem, weight: f64) {
     let exact = with_reuse(problem.clone(), FactorReuse::Never);
     let inexact = with_reuse(problem, FactorReuse::Always);
@@ -39,15 +53,7 @@ fn same_minimiser(problem: Problem, weight: f64) {
         "the inexact path was not exercised: {:?}",
         ri.timings
     );
-    let rel = (re.objective - ri.objective).abs() / re.objective;
-    assert!(
-        rel < 1e-8,
-        "objectives {} vs {}",
-        re.objective,
-        ri.objective
-    );
-    let d = max_rel_diff(exact.grid_values(), inexact.grid_values());
-    assert!(d < 1e-8, "grids differ by {d}");
+    assert_same_fit(&exact, &inexact);
     // and it is as stationary as the direct result: the finite-difference measure (central
     // differences, step 1e-5, so itself accurate to ~1e-7 relative) must stay below 1e-5 and
     // within 2× + 1e-7 of the direct result's
@@ -173,7 +179,7 @@ fn the_components_of_a_euclidean_problem_share_one_factorisation() {
 /// factorisation over (`Solver::adopt`) and the whole fit factors one matrix: the coarse start
 /// is skipped and every step is a conjugate-gradient solve preconditioned by that factor. The
 /// reference factors every system (`FactorReuse::Never`, which also restores the
-/// coarse-to-fine start): the same minimiser to the tolerance, as in `same_minimiser`.
+/// coarse-to-fine start): the same minimiser to the tolerance (`assert_same_fit`).
 #[test]
 fn an_s1_log_map_fit_factors_one_matrix() {
     use eells::Differences;
@@ -187,15 +193,7 @@ fn an_s1_log_map_fit_factors_one_matrix() {
     assert_eq!(r1.coarse_iterations, 0, "no coarse start");
     assert!(rn.coarse_iterations > 0, "the reference starts coarse");
     assert!(rn.timings.factorisations >= 2, "{:?}", rn.timings);
-    let rel = (r1.objective - rn.objective).abs() / rn.objective;
-    assert!(
-        rel < 1e-8,
-        "objectives {} vs {}",
-        r1.objective,
-        rn.objective
-    );
-    let d = max_rel_diff(once.grid_values(), every.grid_values());
-    assert!(d < 1e-8, "grids differ by {d}");
+    assert_same_fit(&every, &once);
 }
 
 /// With log-map differences on S¹ the objective is quadratic in the angles while no

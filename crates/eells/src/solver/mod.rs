@@ -273,6 +273,18 @@ pub enum FactorReuse {
     Always,
 }
 
+impl FactorReuse {
+    /// Whether factorisations may be reused on systems of `unknowns` unknowns (by size alone;
+    /// constant energy blocks widen `Auto`, see [`REUSE_MIN_UNKNOWNS`]).
+    pub(crate) fn reuses(self, unknowns: usize) -> bool {
+        match self {
+            FactorReuse::Never => false,
+            FactorReuse::Always => true,
+            FactorReuse::Auto => unknowns >= REUSE_MIN_UNKNOWNS,
+        }
+    }
+}
+
 impl Default for SolverOptions {
     fn default() -> Self {
         SolverOptions {
@@ -557,13 +569,22 @@ pub(crate) struct Solver<'a> {
     /// Whether the next first system may be solved with the current factorisation without
     /// factoring it (set by [`Solver::set_data`] on flat N, see there).
     first_system_reusable: bool,
-    /// Whether the factorisation was taken over from another solver ([`Solver::adopt`]): the
-    /// first system is then solved with it as preconditioner before it is factored.
-    kept_factor: bool,
-    /// Seconds of that factorisation, counted in the next [`Solver::minimise`]'s timings.
+    /// Seconds of a factorisation taken over from another solver ([`Solver::adopt`]): the next
+    /// [`Solver::minimise`] counts it in its timings and solves its first system with it as
+    /// preconditioner before factoring.
     inherited_factorisation: Option<f64>,
     /// Seconds of the numeric factorisation currently held.
     factor_seconds: f64,
+}
+
+/// Whether the energy terms' Newton blocks do not depend on the iterate: on flat N (the energy
+/// is quadratic), or where every term is a log-map term on N whose `parallel_transport` exists
+/// (its contract, a parallel frame, is what makes their blocks 2w c_α c_β I).
+fn energy_blocks_constant(terms: &Terms, manifold: &dyn Manifold) -> bool {
+    !terms.is_empty()
+        && (manifold.is_flat()
+            || ((0..terms.len()).all(|t| terms.log_map(t, manifold))
+                && crate::manifold::offers_parallel_transport(manifold)))
 }
 
 /// Which part of the local systems [`Solver::assemble`] computes for a set of terms.
@@ -672,13 +693,7 @@ impl<'a> Solver<'a> {
         } else {
             None
         };
-        // flat N (the energy is quadratic), or all terms log-map terms on N whose
-        // parallel_transport exists (its contract, a parallel frame, is what makes their blocks
-        // constant)
-        let constant_energy_hessian = !terms.is_empty()
-            && (manifold.is_flat()
-                || ((0..terms.len()).all(|t| terms.log_map(t, manifold))
-                    && crate::manifold::offers_parallel_transport(manifold)));
+        let constant_energy_hessian = energy_blocks_constant(terms, manifold);
         Ok(Solver {
             manifold,
             terms,
@@ -697,7 +712,6 @@ impl<'a> Solver<'a> {
             energy_hessian: None,
             first_system_factored: false,
             first_system_reusable: false,
-            kept_factor: false,
             inherited_factorisation: None,
             factor_seconds: 0.0,
         })
@@ -723,10 +737,7 @@ impl<'a> Solver<'a> {
         {
             return None;
         }
-        let constant_energy_hessian = !self.terms.is_empty()
-            && (manifold.is_flat()
-                || ((0..self.terms.len()).all(|t| self.terms.log_map(t, manifold))
-                    && crate::manifold::offers_parallel_transport(manifold)));
+        let constant_energy_hessian = energy_blocks_constant(self.terms, manifold);
         // the energy blocks carry over where they are constant on both: for log-map terms
         // 2w c_α c_β I, for the embedded terms on flat N 2w c_α c_β I as well
         let energy_hessian = if constant_energy_hessian && self.constant_energy_hessian {
@@ -734,8 +745,11 @@ impl<'a> Solver<'a> {
         } else {
             None
         };
-        let kept_factor = self.chol.as_ref().is_some_and(Cholesky::is_valid);
-        let inherited_factorisation = kept_factor.then_some(self.factor_seconds);
+        let inherited_factorisation = self
+            .chol
+            .as_ref()
+            .is_some_and(Cholesky::is_valid)
+            .then_some(self.factor_seconds);
         Some(Solver {
             manifold,
             data,
@@ -743,7 +757,6 @@ impl<'a> Solver<'a> {
             energy_hessian,
             first_system_factored: false,
             first_system_reusable: false,
-            kept_factor,
             inherited_factorisation,
             ..self
         })
@@ -818,12 +831,7 @@ impl<'a> Solver<'a> {
         // nothing is reused, and the fits stay those of the manifold's own bases: on the
         // polyhedral face of Fig. 5, whose fits stall at kinks, the stall point depends on
         // round-off, 195 vs 230 in Eells energy at 21²)
-        let align = m == 2
-            && match options.reuse_factorisation {
-                FactorReuse::Never => false,
-                FactorReuse::Always => true,
-                FactorReuse::Auto => self.pattern.dim() >= REUSE_MIN_UNKNOWNS,
-            };
+        let align = m == 2 && options.reuse_factorisation.reuses(self.pattern.dim());
         let mut previous_basis: Option<Vec<f64>> = None;
         let mut timings = Timings {
             setup: self.setup_seconds,
@@ -833,7 +841,8 @@ impl<'a> Solver<'a> {
             ..Timings::default()
         };
         // a factorisation taken over from the free solution is this iteration's (`adopt`)
-        if let Some(seconds) = self.inherited_factorisation.take() {
+        let inherited = self.inherited_factorisation.take();
+        if let Some(seconds) = inherited {
             timings.factorisations += 1;
             timings.factorisation += seconds;
         }
@@ -876,14 +885,14 @@ impl<'a> Solver<'a> {
                 step_gradient = grad.iter().fold(0.0f64, |a, g| a.max(g.abs()));
                 let reuse = (options.reuse_factorisation != FactorReuse::Never
                     && damping == 0.0
-                    && ((iterations > 0 && last_full) || (iterations == 0 && self.kept_factor)))
-                    .then(|| {
-                        if iterations == 0 {
-                            FIRST_FORCING
-                        } else {
-                            forcing_term(gnorm, last_gnorm)
-                        }
-                    });
+                    && ((iterations > 0 && last_full) || (iterations == 0 && inherited.is_some())))
+                .then(|| {
+                    if iterations == 0 {
+                        FIRST_FORCING
+                    } else {
+                        forcing_term(gnorm, last_gnorm)
+                    }
+                });
                 let forcing = if iterations > 0 && damping == 0.0 {
                     forcing_term(gnorm, last_gnorm)
                 } else {
@@ -902,7 +911,6 @@ impl<'a> Solver<'a> {
                     forcing,
                     &mut timings,
                 )?;
-                self.kept_factor = false;
                 if timings.factorisations > factorisations {
                     self.first_system_factored = iterations == 0 && damping == 0.0;
                 }
