@@ -1,7 +1,7 @@
 //! Print the solver report (history, timings) of one benchmark problem:
 //! `cargo run --release -p eells --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
 //! Environment: RUNS=N (prints the fastest), FREE=1 (`Init::FreeSolution`), ALWAYS=1 (`FactorReuse::Always`), DIRECT=1
-//! (`FactorReuse::Never`).
+//! (`FactorReuse::Never`), SOLVER=direct|ambient|multigrid (`LinearSolver`, default `Auto`).
 use eells::datasets::problems;
 use std::time::Instant;
 
@@ -31,6 +31,18 @@ fn main() {
     if std::env::var_os("DIRECT").is_some() {
         p = p.options(eells::SolverOptions {
             reuse_factorisation: eells::FactorReuse::Never,
+            ..Default::default()
+        });
+    }
+    if let Ok(name) = std::env::var("SOLVER") {
+        let linear_solver = match name.as_str() {
+            "direct" => eells::solver::LinearSolver::Direct,
+            "ambient" => eells::solver::LinearSolver::Ambient,
+            "multigrid" => eells::solver::LinearSolver::Multigrid(Default::default()),
+            other => panic!("unknown solver {other}"),
+        };
+        p = p.options(eells::SolverOptions {
+            linear_solver,
             ..Default::default()
         });
     }

@@ -357,6 +357,10 @@ impl Problem {
             && crate::manifold::offers_parallel_transport(man)
             && o.reuse_factorisation.reuses(self.grid.len())
             && !matches!(o.linear_solver, LinearSolver::Multigrid(_));
+        // (only on large grids, where the four times coarser one still resolves the solution:
+        // on a 30 × 24 torus fit, 8 × 6 started a basin with 1.7 times the objective)
+        let ambient = crate::solver::ambient_applies(o.linear_solver, man, self.grid.len())
+            && self.grid.len() >= crate::solver::AMBIENT_MIN_NODES;
         if !man.is_flat()
             && o.init == Init::Auto
             && self.grid.len() > threshold
@@ -365,6 +369,22 @@ impl Problem {
             if let Some(coarse_grid) = self
                 .grid
                 .coarsened()
+                .map(|g| {
+                    // Where this grid's systems are solved on the ambient path, one conjugate-
+                    // gradient solve removes the interpolation error of any frequency at a
+                    // cost that does not grow with the grid (`Solver::precondition_with`), so
+                    // the start may come from a grid with four times the spacing: the 1000²
+                    // square → S² from 250² instead of 500², 31–35 s → 26.7 s (2 steps either
+                    // way, 34 CG iterations instead of 31, same objective to 13 digits); from
+                    // 125² 25.8 s, not adopted: the further the start, the more the coarse grid
+                    // must resolve for the fine iteration to start in the right basin.
+                    let resolves =
+                        |c: &Grid| c.len() >= COARSE_NODES_PER_DATUM * self.samples.len();
+                    match g.coarsened() {
+                        Some(c) if ambient && resolves(&c) => c,
+                        _ => g,
+                    }
+                })
                 .filter(|g| g.len() >= COARSE_NODES_PER_DATUM * self.samples.len())
             {
                 // a metric given per fine node is carried over by interpolating Ω
@@ -483,14 +503,16 @@ impl Problem {
             let free_seconds = clock.elapsed().as_secs_f64();
             // on S¹ (one tangent dimension) the free solution's pattern, analysis and
             // factorisation serve the Newton iteration too (see `Solver::adopt`)
-            let adopted = if o.reuse_factorisation == FactorReuse::Never {
-                None
+            let mut solver = if man.dim() > 1 {
+                // with more tangent dimensions the free solution's factorisation may serve as
+                // the ambient preconditioner instead (`Solver::precondition_with`)
+                let mut s = newton_solver()?;
+                s.precondition_with(free);
+                s
+            } else if o.reuse_factorisation == FactorReuse::Never {
+                newton_solver()?
             } else {
-                free.adopt(man, &data)
-            };
-            let mut solver = match adopted {
-                Some(s) => s,
-                None => newton_solver()?,
+                free.adopt(man, &data).map_or_else(newton_solver, Ok)?
             };
             solver.set_progress(self.progress.clone(), Stage::Newton);
             // how much the projection magnifies near the free solution (1/|z| on a sphere)

@@ -37,11 +37,12 @@ pub struct BenchArgs {
     /// MatrixMarket format (for `scripts/cholmod_compare.py`).
     #[arg(long, value_name = "DIR")]
     pub export_matrix: Option<PathBuf>,
-    /// Linear solver of the Newton systems: `auto` (the library's choice, at present always
-    /// direct), `direct` (sparse Cholesky) or `multigrid` (conjugate gradients preconditioned by
-    /// a multigrid cycle, on every grid that can be coarsened), to compare them on the same
-    /// cases.
-    #[arg(long, value_name = "SOLVER", default_value = "auto", value_parser = ["auto", "direct", "multigrid"])]
+    /// Linear solver of the Newton systems: `auto` (the library's choice: ambient on large
+    /// grids into S² and SO(3), else direct), `direct` (sparse Cholesky), `multigrid`
+    /// (conjugate gradients preconditioned by a multigrid cycle, on every grid that can be
+    /// coarsened) or `ambient` (conjugate gradients preconditioned by the scalar free-solution
+    /// factor per ambient component, on N of dimension ≥ 2), to compare them on the same cases.
+    #[arg(long, value_name = "SOLVER", default_value = "auto", value_parser = ["auto", "direct", "multigrid", "ambient"])]
     pub linear_solver: String,
     /// Multigrid settings (with `--linear-solver multigrid` only): interpolation of the
     /// prolongation, `linear` or `cubic` (default: the library's).
@@ -191,7 +192,7 @@ struct Row {
     /// Everything before the finest grid's Newton iteration.
     coarse_seconds: f64,
     factorisations: usize,
-    /// `direct` or `multigrid` (finest grid).
+    /// `direct`, `multigrid` or `ambient` (finest grid).
     #[serde(default)]
     linear_solver: String,
     /// Conjugate-gradient iterations on the finest grid, all steps.
@@ -374,10 +375,10 @@ fn format_row(r: &Row) -> String {
         r.solve,
         r.line_search,
         r.peak_mib,
-        if r.linear_solver == "multigrid" {
-            "mg"
-        } else {
-            "direct"
+        match r.linear_solver.as_str() {
+            "multigrid" => "mg",
+            "ambient" => "ambient",
+            _ => "direct",
         },
         r.cg_iterations
     )
@@ -404,6 +405,7 @@ fn linear_solver(args: &BenchArgs) -> eells::solver::LinearSolver {
     match args.linear_solver.as_str() {
         "direct" => LinearSolver::Direct,
         "multigrid" => LinearSolver::Multigrid(o),
+        "ambient" => LinearSolver::Ambient,
         _ => LinearSolver::Auto,
     }
 }

@@ -10,7 +10,7 @@ pub struct Euclidean {
 
 impl Euclidean {
     /// R^dim; `dim` ≥ 1 (checked by the problem builder, which names the field).
-    pub fn new(dim: usize) -> Self {
+    pub const fn new(dim: usize) -> Self {
         Euclidean { dim }
     }
 }

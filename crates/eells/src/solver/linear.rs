@@ -411,6 +411,81 @@ impl Cholesky {
     }
 }
 
+impl Cholesky {
+    /// Solve L Lᵀ X = R in place for the `k` columns of `rhs` (column-major, n × k), reading
+    /// the factor once for all of them: a triangular solve is bound by memory traffic through
+    /// L, so k columns cost far less than k solves. Adds the time to `last_seconds.1`.
+    pub fn solve_columns(&mut self, rhs: &mut [f64], k: usize) {
+        debug_assert!(self.valid && k > 0 && rhs.len() % k == 0);
+        let clock = std::time::Instant::now();
+        let n = rhs.len() / k;
+        let (symbolic, l_values) = (&self.symbolic, &self.l_values);
+        let solve = |cols: &mut [f64]| {
+            let k = cols.len() / n.max(1);
+            if k == 0 {
+                return;
+            }
+            // (scratch for k columns: a few columns of the largest supernode, small next to L)
+            let mut buffer = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(k, Par::Seq));
+            let llt = LltRef::new(symbolic, l_values);
+            let mat = MatMut::from_column_major_slice_mut(cols, n, k);
+            llt.solve_in_place_with_conj(Conj::No, mat, Par::Seq, MemStack::new(&mut buffer));
+        };
+        solve(rhs);
+        self.last_seconds.1 += clock.elapsed().as_secs_f64();
+    }
+}
+
+impl Cholesky {
+    /// The factor in single precision, for use as a preconditioner only ([`SingleFactor`]);
+    /// the double-precision values are freed.
+    pub fn into_single(self) -> SingleFactor {
+        debug_assert!(self.valid);
+        SingleFactor {
+            l_values: self.l_values.iter().map(|&v| v as f32).collect(),
+            symbolic: self.symbolic,
+        }
+    }
+}
+
+/// A Cholesky factor L rounded to single precision: a preconditioner M = L̃ L̃ᵀ at half the
+/// memory traffic of its triangular solves, which is what bounds them (one pass over L per
+/// solve). With |L̃ − L| ≤ 2⁻²⁴ |L| elementwise, M⁻¹A₀ = I + O(κ(L) 2⁻²⁴) with κ(L) = κ(A₀)^½,
+/// about 10⁶ for the bi-Laplacian on a 1000² grid (κ(A₀) ~ h⁻⁴): a perturbation of order
+/// 0.1, which conjugate gradients absorb in an iteration or two, never a solve that has to be
+/// accurate.
+pub struct SingleFactor {
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f32>,
+}
+
+impl std::fmt::Debug for SingleFactor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SingleFactor")
+            .field("len_val", &self.symbolic.len_val())
+            .finish()
+    }
+}
+
+impl SingleFactor {
+    /// Number of values in the factor L.
+    pub fn factor_len(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
+    /// Solve L̃ L̃ᵀ X = R in place for the `k` columns of `rhs` (column-major, n × k), reading
+    /// the factor once for all of them.
+    pub fn solve_columns(&self, rhs: &mut [f32], k: usize) {
+        debug_assert!(k > 0 && rhs.len() % k == 0);
+        let n = rhs.len() / k;
+        let par = Par::Seq;
+        let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f32>(k, par));
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
+        let mat = MatMut::from_column_major_slice_mut(rhs, n, k);
+        llt.solve_in_place_with_conj(Conj::No, mat, par, MemStack::new(&mut buffer));
+    }
+}
+
 /// y = A x for the symmetric matrix stored as its lower triangle in `pattern`'s layout.
 pub fn sym_matvec(pattern: &BlockPattern, values: &[f64], x: &[f64], y: &mut [f64]) {
     let (cp, ri) = (pattern.symbolic.col_ptr(), pattern.symbolic.row_idx());

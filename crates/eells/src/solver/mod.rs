@@ -68,7 +68,7 @@ use crate::domain::Grid;
 use crate::energy::{Terms, NO_CENTER};
 use crate::error::{Error, Result};
 use crate::manifold::Manifold;
-use linear::{BlockPattern, Cholesky};
+use linear::{BlockPattern, Cholesky, SingleFactor};
 pub use multigrid::{Interpolation, MultigridOptions};
 use rayon::prelude::*;
 
@@ -117,6 +117,11 @@ pub const STALL_STEPS: usize = 5;
 /// 2.6 GiB peak, 1000² → S² 4.4 vs 8.5 GiB).
 pub const MULTIGRID_MIN_UNKNOWNS: Option<usize> = None;
 
+/// [`LinearSolver::Auto`] solves the Newton systems with the ambient preconditioner
+/// ([`LinearSolver::Ambient`]) on grids of at least this many nodes, where N has tangent
+/// dimension ≥ 2 and no boundary. Set by measurement, see the README's Performance section.
+pub const AMBIENT_MIN_NODES: usize = 150_000;
+
 /// Most conjugate-gradient iterations of a multigrid-preconditioned Newton step. If the
 /// forcing term is not met by then, the iterate is used anyway: every conjugate-gradient
 /// iterate from zero is a descent direction (bᵀx_k = x_kᵀAx_k > 0), the line search decides.
@@ -137,6 +142,16 @@ pub const MIN_FORCING: f64 = 1e-9;
 /// floor against 2, 11, 19, 4 without, the same 3 Newton steps.
 pub const MULTIGRID_MIN_FORCING: f64 = 1e-6;
 
+/// Smallest relative residual asked of a system on the ambient path
+/// ([`LinearSolver::Ambient`]), and the one asked of a grid's first system there. Each order
+/// of magnitude costs about two conjugate-gradient iterations. The first system is not solved
+/// to [`FIRST_FORCING`] as elsewhere: from a coarse-to-fine start, one iteration removes the
+/// interpolation's high-frequency error and meets 1e-3, but the smooth error is left for a
+/// second full solve and one more assembly. Measured on the 1000² square → S² (fine grid):
+/// CG iterations per system 1, 11, 12, 3 (4 assemblies) with 1e-3 first, 7, 12, 8 (3
+/// assemblies) with 1e-6.
+pub const AMBIENT_FORCING: f64 = 1e-6;
+
 /// Relative residual of an inexact step where no forcing term is available yet (the first step
 /// on a grid, or a multigrid step after a damped one): the cap of [`forcing_term`].
 const FIRST_FORCING: f64 = 1e-3;
@@ -144,12 +159,19 @@ const FIRST_FORCING: f64 = 1e-3;
 /// How the Newton systems are solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearSolver {
-    /// Multigrid from [`MULTIGRID_MIN_UNKNOWNS`] unknowns, direct below (default): at present
-    /// always direct, see [`MULTIGRID_MIN_UNKNOWNS`].
+    /// [`LinearSolver::Ambient`] from [`AMBIENT_MIN_NODES`] grid nodes where it applies,
+    /// multigrid from [`MULTIGRID_MIN_UNKNOWNS`] unknowns (at present never, see there),
+    /// direct otherwise (default).
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (with [`FactorReuse`]).
     Direct,
+    /// Conjugate gradients preconditioned with the ambient operator of the free solution's
+    /// matrix (see [`Solver::precondition_with`]): one numeric factorisation of the *scalar*
+    /// matrix per grid serves every Newton step, where the direct solver factors an m-block
+    /// matrix of m³ times the flops. On N with tangent dimension ≥ 2 and no boundary; on
+    /// other N it is [`LinearSolver::Direct`].
+    Ambient,
     /// Conjugate gradients preconditioned by a geometric multigrid cycle
     /// ([`multigrid`]), inexact steps with Eisenstat–Walker forcing terms; falls back to the
     /// direct factorisation on grids that cannot be coarsened or have at most
@@ -415,15 +437,21 @@ pub struct Timings {
     /// Multigrid setup (fine operator in rows, Galerkin products, smoother, coarsest
     /// factorisation), all steps; included in `factorisation`.
     pub multigrid_setup: f64,
-    /// Conjugate-gradient iterations of every multigrid-preconditioned system, in order.
+    /// Conjugate-gradient iterations of every multigrid- or ambient-preconditioned system, in
+    /// order.
     pub cg_per_step: Vec<usize>,
+    /// Whether the Newton systems were solved with the ambient preconditioner
+    /// ([`LinearSolver::Ambient`]); `factor_nnz` is then that of its scalar factor.
+    pub ambient_preconditioner: bool,
 }
 
 impl Timings {
-    /// `"multigrid"` or `"direct"`: how this grid's Newton systems were solved.
+    /// `"multigrid"`, `"ambient"` or `"direct"`: how this grid's Newton systems were solved.
     pub fn linear_solver(&self) -> &'static str {
         if self.multigrid_levels > 0 {
             "multigrid"
+        } else if self.ambient_preconditioner {
+            "ambient"
         } else {
             "direct"
         }
@@ -575,6 +603,58 @@ pub(crate) struct Solver<'a> {
     inherited_factorisation: Option<f64>,
     /// Seconds of the numeric factorisation currently held.
     factor_seconds: f64,
+    /// Whether the Newton systems are solved on the ambient path ([`LinearSolver::Ambient`]).
+    ambient_path: bool,
+    /// The ambient preconditioner (see [`Solver::precondition_with`]): a factorisation of the
+    /// scalar (free-solution) matrix, applied to each ambient component of the lifted residual,
+    /// with the seconds of its analysis and factorisation while they are still to be counted
+    /// in a report.
+    ambient: Option<(SingleFactor, Option<(f64, f64)>)>,
+}
+
+/// The real line, the manifold of the ambient preconditioner's scalar system.
+static SCALAR: crate::manifold::Euclidean = crate::manifold::Euclidean::new(1);
+
+/// Whether `linear_solver` puts a grid of `nodes` nodes into N on the ambient path.
+pub(crate) fn ambient_applies(
+    linear_solver: LinearSolver,
+    manifold: &dyn Manifold,
+    nodes: usize,
+) -> bool {
+    let fits = manifold.dim() >= 2 && !manifold.has_boundary();
+    match linear_solver {
+        LinearSolver::Ambient => fits,
+        LinearSolver::Auto => fits && nodes >= AMBIENT_MIN_NODES,
+        _ => false,
+    }
+}
+
+/// The block pattern of the Newton systems of `terms`, `data` and the regulariser's `edges` on
+/// `nodes` nodes with m × m blocks.
+fn newton_pattern(
+    nodes: usize,
+    m: usize,
+    terms: &Terms,
+    data: &DataTerm,
+    edges: &[(usize, usize)],
+) -> Result<BlockPattern> {
+    BlockPattern::from_groups(nodes, m, |visit| {
+        let mut g = Vec::with_capacity(16);
+        for t in 0..terms.len() {
+            g.clear();
+            g.extend_from_slice(terms.stencil(t).0);
+            if terms.center[t] != NO_CENTER && !g.contains(&terms.center[t]) {
+                g.push(terms.center[t]);
+            }
+            visit(&g);
+        }
+        for i in 0..data.len() {
+            visit(&data.nodes[i * data.corners..(i + 1) * data.corners]);
+        }
+        for &(a, b) in edges {
+            visit(&[a, b]);
+        }
+    })
 }
 
 /// Whether the energy terms' Newton blocks do not depend on the iterate: on flat N (the energy
@@ -655,26 +735,12 @@ impl<'a> Solver<'a> {
         }
         let clock = std::time::Instant::now();
         let nodes = grid.len();
-        let pattern = BlockPattern::from_groups(nodes, m, |visit| {
-            let mut g = Vec::with_capacity(16);
-            for t in 0..terms.len() {
-                g.clear();
-                g.extend_from_slice(terms.stencil(t).0);
-                if terms.center[t] != NO_CENTER && !g.contains(&terms.center[t]) {
-                    g.push(terms.center[t]);
-                }
-                visit(&g);
-            }
-            for i in 0..data.len() {
-                visit(&data.nodes[i * data.corners..(i + 1) * data.corners]);
-            }
-            for &(a, b) in edges {
-                visit(&[a, b]);
-            }
-        })?;
+        let pattern = newton_pattern(nodes, m, terms, data, edges)?;
         let order = ordering.node_order(grid);
+        let ambient_path = ambient_applies(linear_solver, manifold, nodes);
         let mg_options = match linear_solver {
-            LinearSolver::Direct => None,
+            LinearSolver::Direct | LinearSolver::Ambient => None,
+            _ if ambient_path => None,
             LinearSolver::Multigrid(o) => Some(o),
             LinearSolver::Auto => MULTIGRID_MIN_UNKNOWNS
                 .is_some_and(|min| nodes * m >= min)
@@ -688,33 +754,54 @@ impl<'a> Solver<'a> {
                 )
             })
             .filter(|(shape, _)| shape.coarse_levels() > 0);
-        let chol = if multigrid.is_none() {
+        // (on the ambient path the m-block matrix is never factored: no analysis, no factor)
+        let chol = if multigrid.is_none() && !ambient_path {
             Some(Cholesky::analyse(&pattern, available, order.as_deref())?)
         } else {
             None
         };
-        let constant_energy_hessian = energy_blocks_constant(terms, manifold);
         Ok(Solver {
+            chol,
+            order,
+            multigrid,
+            setup_seconds: clock.elapsed().as_secs_f64(),
+            ambient_path,
+            ..Solver::bare(manifold, terms, edges, data, pattern)
+        })
+    }
+
+    /// A solver with `pattern` and nothing analysed, factored or assembled yet (no node order,
+    /// no multigrid, the direct path).
+    fn bare(
+        manifold: &'a dyn Manifold,
+        terms: &'a Terms,
+        edges: &'a [(usize, usize)],
+        data: &'a DataTerm,
+        pattern: BlockPattern,
+    ) -> Self {
+        Solver {
             manifold,
             terms,
             edges,
             data,
-            nodes,
+            nodes: pattern.nodes(),
             pattern,
-            chol,
-            order,
-            multigrid,
+            chol: None,
+            order: None,
+            multigrid: None,
             last_seconds: (0.0, 0.0),
             progress: None,
-            setup_seconds: clock.elapsed().as_secs_f64(),
+            setup_seconds: 0.0,
             exported: false,
-            constant_energy_hessian,
+            constant_energy_hessian: energy_blocks_constant(terms, manifold),
             energy_hessian: None,
             first_system_factored: false,
             first_system_reusable: false,
             inherited_factorisation: None,
             factor_seconds: 0.0,
-        })
+            ambient_path: false,
+            ambient: None,
+        }
     }
 
     /// This solver's pattern, symbolic analysis, factorisation and energy blocks, for the same
@@ -760,6 +847,69 @@ impl<'a> Solver<'a> {
             inherited_factorisation,
             ..self
         })
+    }
+
+    /// Solve the Newton systems by conjugate gradients preconditioned with the ambient
+    /// operator of `scalar` (the free solution's solver: same terms, same data cells, flat N),
+    /// M⁻¹ = Bᵀ (I_p ⊗ A₀⁻¹) B, B the tangent bases: the residual is lifted to R^p at every
+    /// node, each of its p components solved with the scalar factor A₀, and the result
+    /// projected back.
+    ///
+    /// The Newton matrix in tangent coordinates is H = Bᵀ (A₀ ⊗ I_p) B + K: for the energy
+    /// terms the blocks are 2w c_α c_β B_αᵀ P B_β (P the tangent projector of the term's
+    /// centre, B_α ≈ P B_α for the stencil's nodes), for the data 2C s_α s_β B_αᵀ B_β, and K
+    /// holds the curvature (Weingarten) terms, of lower differential order. Since
+    /// (Bᵀ A₀⁻¹ B)(Bᵀ A₀ B) = I − Bᵀ A₀⁻¹ (I − BBᵀ) A₀ B and (I − BBᵀ) A₀ B only sees the
+    /// commutator of the fourth-order A₀ with the tangent bundle (third order), the
+    /// preconditioned operator is the identity plus an operator of order −1: a compact
+    /// perturbation whose eigenvalues cluster, so the iteration count does not grow with the
+    /// grid. Measured on the square → S² (1e-6 relative residual): 11–12 iterations per system
+    /// at 150², 300², 600² and 1000² nodes. M is independent of the tangent bases (no smooth
+    /// frame is needed, and none exists on S²), symmetric positive definite, and costs one
+    /// solve with p right-hand sides per iteration, which reads the scalar factor once
+    /// ([`Cholesky::solve_columns`]).
+    ///
+    /// `scalar` is the free solution's solver; without it (a coarse-to-fine start), the first
+    /// [`Solver::minimise`] factors the scalar matrix itself. Nothing changes unless this
+    /// solver is on the ambient path ([`LinearSolver::Ambient`]).
+    pub fn precondition_with(&mut self, scalar: Solver<'a>) {
+        if !self.ambient_path || !scalar.manifold.is_flat() || scalar.manifold.dim() != 1 {
+            return;
+        }
+        // (its factorisation is counted in this solver's report as well, like an adopted one)
+        let seconds = (0.0, scalar.factor_seconds);
+        if let Some(chol) = scalar.chol.filter(Cholesky::is_valid) {
+            self.ambient = Some((chol.into_single(), Some(seconds)));
+        }
+    }
+
+    /// The ambient preconditioner's factor of the scalar matrix A₀, with the seconds of its
+    /// analysis and factorisation: the free solution's first system (N = R, the same terms,
+    /// data cells and weights, C, and the first step's ridge) on this solver's node order.
+    /// `None` if it is not positive definite (then the m-block systems are factored instead).
+    fn scalar_factor(&self, ridge: f64) -> Result<Option<(Cholesky, (f64, f64))>> {
+        let clock = std::time::Instant::now();
+        let data = DataTerm {
+            y: vec![0.0; self.data.len()],
+            ..self.data.clone()
+        };
+        let pattern = newton_pattern(self.nodes, 1, self.terms, &data, self.edges)?;
+        let chol = Cholesky::analyse(&pattern, available_memory(), self.order.as_deref())?;
+        let mut scalar = Solver {
+            chol: Some(chol),
+            ..Solver::bare(&SCALAR, self.terms, self.edges, &data, pattern)
+        };
+        let psi = vec![0.0; self.nodes];
+        let geo = Geometry::compute(&SCALAR, &psi, self.nodes, false);
+        let mut values = vec![0.0; scalar.pattern.nnz()];
+        let mut grad = vec![0.0; self.nodes];
+        scalar.assemble_system(&psi, &geo, StepModel::Newton, &mut values, &mut grad);
+        scalar.regularise(&geo, &mut values, (ridge, 0.0));
+        let mut chol = scalar.chol.take().expect("analysed above");
+        let ok = chol.factor(&scalar.pattern, &values);
+        let factor = chol.last_seconds.0;
+        let rest = clock.elapsed().as_secs_f64() - factor;
+        Ok(ok.then_some((chol, (rest, factor))))
     }
 
     /// Report every iteration to `callback` as `stage`.
@@ -840,6 +990,22 @@ impl<'a> Solver<'a> {
             factor_nnz: self.chol.as_ref().map_or(0, Cholesky::factor_len),
             ..Timings::default()
         };
+        // the ambient path's scalar factor (see `precondition_with`), counted once
+        if self.ambient_path && self.ambient.is_none() {
+            match self.scalar_factor(options.ridge.max(FIRST_STEP_RIDGE))? {
+                Some((chol, seconds)) => self.ambient = Some((chol.into_single(), Some(seconds))),
+                None => self.ambient_path = false,
+            }
+        }
+        if let (true, Some((chol, pending))) = (self.ambient_path, &mut self.ambient) {
+            timings.ambient_preconditioner = true;
+            timings.factor_nnz = chol.factor_len();
+            if let Some((rest, factor)) = pending.take() {
+                timings.setup += rest;
+                timings.factorisations += 1;
+                timings.factorisation += factor;
+            }
+        }
         // a factorisation taken over from the free solution is this iteration's (`adopt`)
         let inherited = self.inherited_factorisation.take();
         if let Some(seconds) = inherited {
@@ -895,6 +1061,8 @@ impl<'a> Solver<'a> {
                 });
                 let forcing = if iterations > 0 && damping == 0.0 {
                     forcing_term(gnorm, last_gnorm)
+                } else if iterations == 0 && self.ambient_path {
+                    AMBIENT_FORCING
                 } else {
                     FIRST_FORCING
                 };
@@ -1187,32 +1355,7 @@ impl<'a> Solver<'a> {
         forcing: f64,
         timings: &mut Timings,
     ) -> Result<bool> {
-        let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
-        let diag = self.pattern.diagonal(values);
-        let mean = diag.iter().map(|d| d.abs()).sum::<f64>() / diag.len().max(1) as f64;
-        let lambda = ridge * mean.max(1e-300);
-        let mut blk = vec![0.0; m * m];
-        let eye: Vec<f64> = (0..m * m)
-            .map(|k| if k % (m + 1) == 0 { lambda } else { 0.0 })
-            .collect();
-        for &(a, b) in self.edges {
-            // λ|u_a − u_b|²: +λI on both diagonals, −λ B_aᵀB_b off the diagonal
-            self.pattern.add_block(values, a, a, &eye);
-            self.pattern.add_block(values, b, b, &eye);
-            let (hi, lo) = if a > b { (a, b) } else { (b, a) };
-            let (bh, bl) = (geo.basis(hi, p, m), geo.basis(lo, p, m));
-            for r in 0..m {
-                for c in 0..m {
-                    blk[r * m + c] =
-                        -lambda * (0..p).map(|i| bh[i * m + r] * bl[i * m + c]).sum::<f64>();
-                }
-            }
-            self.pattern.add_block(values, hi, lo, &blk);
-        }
-        if damping > 0.0 {
-            self.pattern
-                .add_diagonal(values, &vec![damping * mean; diag.len()]);
-        }
+        self.regularise(geo, values, (ridge, damping));
         if !self.exported {
             self.exported = true;
             if let Some(dir) = export::export_dir() {
@@ -1226,6 +1369,9 @@ impl<'a> Solver<'a> {
             // fresh hierarchy needed 11–19 (300² and 1000² squares, see `multigrid_solve`)
             let reuse = reuse.is_some() && self.manifold.dim() == 1;
             return self.multigrid_solve(geo, values, rhs, forcing, reuse, timings);
+        }
+        if self.ambient_path && self.ambient.is_some() {
+            return Ok(self.ambient_solve(geo, values, rhs, forcing, timings));
         }
         let chol = match &mut self.chol {
             Some(c) => c,
@@ -1278,6 +1424,87 @@ impl<'a> Solver<'a> {
         self.last_seconds = chol.last_seconds;
         self.factor_seconds = chol.last_seconds.0;
         Ok(ok)
+    }
+
+    /// Add the step regulariser (ridge λ|u_a − u_b|² over the grid's edges, λ = `ridge` × the
+    /// mean diagonal) and the Levenberg–Marquardt `damping` (× the mean diagonal) to `values`.
+    fn regularise(&self, geo: &Geometry, values: &mut [f64], (ridge, damping): (f64, f64)) {
+        let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
+        let diag = self.pattern.diagonal(values);
+        let mean = diag.iter().map(|d| d.abs()).sum::<f64>() / diag.len().max(1) as f64;
+        let lambda = ridge * mean.max(1e-300);
+        let mut blk = vec![0.0; m * m];
+        let eye: Vec<f64> = (0..m * m)
+            .map(|k| if k % (m + 1) == 0 { lambda } else { 0.0 })
+            .collect();
+        for &(a, b) in self.edges {
+            // λ|u_a − u_b|²: +λI on both diagonals, −λ B_aᵀB_b off the diagonal
+            self.pattern.add_block(values, a, a, &eye);
+            self.pattern.add_block(values, b, b, &eye);
+            let (hi, lo) = if a > b { (a, b) } else { (b, a) };
+            let (bh, bl) = (geo.basis(hi, p, m), geo.basis(lo, p, m));
+            for r in 0..m {
+                for c in 0..m {
+                    blk[r * m + c] =
+                        -lambda * (0..p).map(|i| bh[i * m + r] * bl[i * m + c]).sum::<f64>();
+                }
+            }
+            self.pattern.add_block(values, hi, lo, &blk);
+        }
+        if damping > 0.0 {
+            self.pattern
+                .add_diagonal(values, &vec![damping * mean; diag.len()]);
+        }
+    }
+
+    /// The ambient path of [`Solver::regularise_and_solve`] (see [`Solver::precondition_with`]).
+    fn ambient_solve(
+        &mut self,
+        geo: &Geometry,
+        values: &[f64],
+        rhs: &mut [f64],
+        forcing: f64,
+        timings: &mut Timings,
+    ) -> bool {
+        let (p, m) = (self.manifold.ambient_dim(), self.manifold.dim());
+        let n = self.nodes;
+        let forcing = forcing.max(AMBIENT_FORCING);
+        let chol = &self.ambient.as_ref().expect("ambient path").0;
+        let clock = std::time::Instant::now();
+        let mut lifted = vec![0.0f32; n * p];
+        let pattern = &self.pattern;
+        let out = linear::pcg_with(
+            |x, y| linear::sym_matvec(pattern, values, x, y),
+            |z| {
+                for j in 0..n {
+                    let b = geo.basis(j, p, m);
+                    for c in 0..p {
+                        lifted[c * n + j] =
+                            (0..m).map(|a| b[c * m + a] * z[j * m + a]).sum::<f64>() as f32;
+                    }
+                }
+                chol.solve_columns(&mut lifted, p);
+                for j in 0..n {
+                    let b = geo.basis(j, p, m);
+                    for a in 0..m {
+                        z[j * m + a] = (0..p)
+                            .map(|c| b[c * m + a] * f64::from(lifted[c * n + j]))
+                            .sum();
+                    }
+                }
+            },
+            rhs,
+            forcing,
+            MULTIGRID_MAX_CG,
+        );
+        timings.cg_iterations += out.iterations;
+        timings.cg_per_step.push(out.iterations);
+        timings.inexact_steps += 1;
+        self.last_seconds = (0.0, clock.elapsed().as_secs_f64());
+        let finite = rhs.iter().all(|v| v.is_finite());
+        finite
+            && (out.converged
+                || (out.iterations == MULTIGRID_MAX_CG && out.relative_residual < 1.0))
     }
 
     /// The multigrid path of [`Solver::regularise_and_solve`]: build the hierarchy for this
