@@ -50,16 +50,22 @@ fn main() {
         .ok()
         .and_then(|r| r.parse().ok())
         .unwrap_or(1);
-    let mut times = Vec::new();
-    let mut s = None;
+    // the fastest run, with its report; and the least assembly time of all runs
+    let mut best: Option<(f64, eells::Spline)> = None;
+    let mut least_assembly = f64::INFINITY;
     for _ in 0..runs {
         let t = Instant::now();
-        s = Some(p.fit().unwrap());
-        times.push(t.elapsed().as_secs_f64());
+        let fit = p.fit().unwrap();
+        let dt = t.elapsed().as_secs_f64();
+        least_assembly = least_assembly.min(fit.report().timings.assembly);
+        if best.as_ref().is_none_or(|(b, _)| dt < *b) {
+            best = Some((dt, fit));
+        }
     }
-    times.sort_by(f64::total_cmp);
-    let dt = times[0];
-    let s = s.unwrap();
+    let (dt, s) = best.expect("at least one run");
+    if runs > 1 {
+        println!("least assembly time of {runs} runs: {least_assembly:.4} s");
+    }
     let r = s.report();
     println!(
         "{dt:.4} s, {} steps (+{} coarse, +{} free), stop {:?}, objective {:.12e}, |g| {:.3e}",

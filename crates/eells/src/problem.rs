@@ -31,6 +31,15 @@ pub const COARSE_NODES_PER_DATUM: usize = 4;
 /// free solution would be too expensive.
 pub const COARSE_TO_FINE_NODES_WITH_METRIC: usize = 10_000;
 
+/// [`Init::Auto`] skips the coarse-to-fine start on S¹ with log-map differences and the direct
+/// solver from this many nodes (with [`FactorReuse::Auto`]), where the free solution's
+/// factorisation serves every Newton step (see [`Problem::fit`]). On smaller grids the coarse
+/// start is cheap, and skipping it changed which minimum small photos reach (133×100 rocket
+/// `s1`: RGB RMSE 0.0291 → 0.0298, and a stall at a wrap of the log-map stencil; `compress
+/// --report --keep 0.025 --seed 1`). It was [`crate::solver::REUSE_MIN_UNKNOWNS`] until that
+/// was lowered for the embedded stencils.
+pub const ONE_FACTORISATION_MIN_NODES: usize = 20_000;
+
 /// Tolerance of the coarser grids of the coarse-to-fine start (see [`Problem::fit`]).
 pub const COARSE_TOLERANCE: f64 = 1e-6;
 
@@ -348,19 +357,18 @@ impl Problem {
         // decompress --method s1-edges|s1` of `eells compress --keep 0.025 --seed 1`, release):
         // 1.7–6.4 s → 1.0–3.7 s per image, RGB RMSE within −0.8 … +0.6 % per image; the 1000²
         // astronaut 22.3 → 13.1 s, RMSE 0.01080 either way, final objective 69.03 → 59.79.
-        // Only from REUSE_MIN_UNKNOWNS nodes with FactorReuse::Auto: on smaller grids the
-        // coarse start is cheap, and skipping it changed which minimum small photos reach
-        // (133×100 rocket `s1`: RGB RMSE 0.0291 → 0.0298, and a stall at a wrap of the
-        // log-map stencil; `compress --report --keep 0.025 --seed 1`).
+        // Only from ONE_FACTORISATION_MIN_NODES nodes with FactorReuse::Auto.
         let one_factorisation = man.dim() == 1
             && self.differences == Differences::LogMap
             && crate::manifold::offers_parallel_transport(man)
-            && o.reuse_factorisation.reuses(self.grid.len())
+            && o.reuse_factorisation
+                .reuses_from(self.grid.len(), ONE_FACTORISATION_MIN_NODES)
             && !matches!(o.linear_solver, LinearSolver::Multigrid(_));
         // (only on large grids, where the four times coarser one still resolves the solution:
         // on a 30 × 24 torus fit, 8 × 6 started a basin with 1.7 times the objective)
-        let ambient = crate::solver::ambient_applies(o.linear_solver, man, self.grid.len())
+        let coarsen_twice = crate::solver::ambient_applies(o.linear_solver, man, self.grid.len())
             && self.grid.len() >= crate::solver::AMBIENT_MIN_NODES;
+        let resolves = |c: &Grid| c.len() >= COARSE_NODES_PER_DATUM * self.samples.len();
         if !man.is_flat()
             && o.init == Init::Auto
             && self.grid.len() > threshold
@@ -378,14 +386,12 @@ impl Problem {
                     // way, 34 CG iterations instead of 31, same objective to 13 digits); from
                     // 125² 25.8 s, not adopted: the further the start, the more the coarse grid
                     // must resolve for the fine iteration to start in the right basin.
-                    let resolves =
-                        |c: &Grid| c.len() >= COARSE_NODES_PER_DATUM * self.samples.len();
                     match g.coarsened() {
-                        Some(c) if ambient && resolves(&c) => c,
+                        Some(c) if coarsen_twice && resolves(&c) => c,
                         _ => g,
                     }
                 })
-                .filter(|g| g.len() >= COARSE_NODES_PER_DATUM * self.samples.len())
+                .filter(resolves)
             {
                 // a metric given per fine node is carried over by interpolating Ω
                 let metric = match &self.metric {

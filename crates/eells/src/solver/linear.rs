@@ -190,6 +190,11 @@ impl BlockPattern {
         })
     }
 
+    /// The same node blocks with block size `m` (e.g. the scalar pattern of an m-block one).
+    pub(crate) fn with_block_size(&self, m: usize) -> Result<Self> {
+        Self::from_flat(m, self.col_start.clone(), self.col_rows.clone())
+    }
+
     /// Number of node columns (grid nodes).
     pub(crate) fn nodes(&self) -> usize {
         self.col_start.len() - 1
@@ -228,8 +233,27 @@ impl BlockPattern {
     /// Add the m × m block `blk` (row-major) at node block (i, j), i ≥ j, to `values`.
     /// For i = j only the lower triangle of `blk` is used.
     pub fn add_block(&self, values: &mut [f64], i: usize, j: usize, blk: &[f64]) {
-        let m = self.m;
+        self.add_block_of::<0>(values, i, j, blk);
+    }
+
+    /// [`BlockPattern::add_block`] for block size `M` known at compile time (0: at run time;
+    /// otherwise it must be this pattern's).
+    #[inline]
+    pub(crate) fn add_block_of<const M: usize>(
+        &self,
+        values: &mut [f64],
+        i: usize,
+        j: usize,
+        blk: &[f64],
+    ) {
+        debug_assert!(M == 0 || M == self.m);
+        let m = if M > 0 { M } else { self.m };
         let cp = self.symbolic.col_ptr();
+        if m == 1 {
+            // (S¹ and every scalar system: one value, at the row's position in column j)
+            values[cp[j] + self.position(i, j)] += blk[0];
+            return;
+        }
         if i == j {
             for b in 0..m {
                 let base = cp[j * m + b];
@@ -238,10 +262,7 @@ impl BlockPattern {
                 }
             }
         } else {
-            let k = self
-                .col(j)
-                .binary_search(&(i as u32))
-                .expect("block outside the pattern");
+            let k = self.position(i, j);
             for b in 0..m {
                 let base = cp[j * m + b] + (m - b) + (k - 1) * m;
                 for a in 0..m {
@@ -249,6 +270,23 @@ impl BlockPattern {
                 }
             }
         }
+    }
+
+    /// The position of node row i among the rows of node column j (0 for i = j): the number of
+    /// rows before it, counted without branches (a column holds a stencil's neighbourhood,
+    /// 10–30 rows on grids; the binary search's mispredicted branches were 14–17 % of the
+    /// 14k-node hue fit's profile).
+    #[inline]
+    fn position(&self, i: usize, j: usize) -> usize {
+        let col = self.col(j);
+        let row = i as u32;
+        let k = if col.len() <= 64 {
+            col.iter().map(|&r| usize::from(r < row)).sum()
+        } else {
+            col.partition_point(|&r| r < row)
+        };
+        assert!(col.get(k) == Some(&row), "block outside the pattern");
+        k
     }
 
     /// Add `v` to every diagonal entry.

@@ -99,7 +99,11 @@ pub const REUSE_AUTO_CG: usize = 4;
 /// square: 9 iterations per step) and a factorisation costs milliseconds. Not a limit where the
 /// energy's blocks are constant (log-map terms, flat N): there successive matrices differ by
 /// the data blocks only, and the kept factor is a near-exact preconditioner at every size.
-pub const REUSE_MIN_UNKNOWNS: usize = 20_000;
+/// Lowered from 20 000: the 14k-node hue image with the paper's embedded stencils then factors
+/// once on its grid instead of three times (5 CG iterations in its 2 later systems), 108–118 →
+/// 94–99 ms (fastest of 21 runs, three interleaved pairs, `ALWAYS=1 cargo run --release
+/// --example profile_fit -- hue 133 100 266` against the default).
+pub const REUSE_MIN_UNKNOWNS: usize = 10_000;
 
 /// Consecutive cut (or damped) steps with a change below the tolerance after which the
 /// iteration stops as [`StopReason::Stalled`]. Each such step still lowered the objective;
@@ -223,7 +227,8 @@ pub enum Init {
     /// with a metric, [`crate::problem::COARSE_TO_FINE_NODES_WITH_METRIC`]): the
     /// solution of the same problem on a twice coarser grid, interpolated and projected
     /// (recursively, so the free solution is only ever computed on a small grid). Not on S¹
-    /// with log-map differences and the direct solver from [`REUSE_MIN_UNKNOWNS`] nodes,
+    /// with log-map differences and the direct solver from
+    /// [`crate::problem::ONE_FACTORISATION_MIN_NODES`] nodes,
     /// where the free solution's factorisation serves every Newton step as well (see
     /// `problem.rs` for the measurements).
     /// Otherwise [`Init::FreeSolution`] when the projection onto N is well conditioned at every node of
@@ -299,10 +304,17 @@ impl FactorReuse {
     /// Whether factorisations may be reused on systems of `unknowns` unknowns (by size alone;
     /// constant energy blocks widen `Auto`, see [`REUSE_MIN_UNKNOWNS`]).
     pub(crate) fn reuses(self, unknowns: usize) -> bool {
+        self.reuses_from(unknowns, REUSE_MIN_UNKNOWNS)
+    }
+
+    /// The same rule with `auto_min` in place of [`REUSE_MIN_UNKNOWNS`] (for decisions that
+    /// follow from reuse but were measured on their own, e.g. the coarse-start skip of
+    /// [`crate::problem::ONE_FACTORISATION_MIN_NODES`]).
+    pub(crate) fn reuses_from(self, size: usize, auto_min: usize) -> bool {
         match self {
             FactorReuse::Never => false,
             FactorReuse::Always => true,
-            FactorReuse::Auto => unknowns >= REUSE_MIN_UNKNOWNS,
+            FactorReuse::Auto => size >= auto_min,
         }
     }
 }
@@ -893,7 +905,8 @@ impl<'a> Solver<'a> {
             y: vec![0.0; self.data.len()],
             ..self.data.clone()
         };
-        let pattern = newton_pattern(self.nodes, 1, self.terms, &data, self.edges)?;
+        // (the Newton pattern's node blocks: the same terms, data cells and edges)
+        let pattern = self.pattern.with_block_size(1)?;
         let chol = Cholesky::analyse(&pattern, available_memory(), self.order.as_deref())?;
         let mut scalar = Solver {
             chol: Some(chol),
@@ -1712,8 +1725,40 @@ impl<'a> Solver<'a> {
     }
 
     /// [`Solver::assemble`] of the energy terms `terms` and the data `data` only.
+    ///
+    /// Compiled separately for the (p, m) = (2, 1) of S¹ ⊂ R², so that the small loops over
+    /// ambient and tangent coordinates have constant bounds and are unrolled; one body serves
+    /// every N (`P = M = 0`: the dimensions at run time). Measured on the 14k-node hue image
+    /// (embedded stencils; least assembly time of 21 fits, six interleaved pairs): 37–50 ms →
+    /// 34–44 ms, a mean gain of 12 % on a machine whose noise was as large. The same for
+    /// S² ⊂ R³ gave nothing measurable (300² square: 0.54–0.68 s either way), so it is not
+    /// compiled.
     #[allow(clippy::too_many_arguments)]
     fn assemble_range(
+        &self,
+        psi: &[f64],
+        geo: &Geometry,
+        model: StepModel,
+        terms: std::ops::Range<usize>,
+        data_range: std::ops::Range<usize>,
+        values: &mut [f64],
+        grad: &mut [f64],
+        hessian: (bool, bool),
+        charts: Option<&(Vec<f64>, Vec<f64>)>,
+    ) {
+        let man = self.manifold;
+        let f = match (man.ambient_dim(), man.dim()) {
+            (2, 1) => Self::assemble_range_in::<2, 1>,
+            _ => Self::assemble_range_in::<0, 0>,
+        };
+        f(
+            self, psi, geo, model, terms, data_range, values, grad, hessian, charts,
+        );
+    }
+
+    /// [`Solver::assemble_range`] with p = `P`, m = `M` known at compile time (0: at run time).
+    #[allow(clippy::too_many_arguments)]
+    fn assemble_range_in<const P: usize, const M: usize>(
         &self,
         psi: &[f64],
         geo: &Geometry,
@@ -1726,7 +1771,11 @@ impl<'a> Solver<'a> {
         charts: Option<&(Vec<f64>, Vec<f64>)>,
     ) {
         let man = self.manifold;
-        let (p, m) = (man.ambient_dim(), man.dim());
+        let (p, m) = if P > 0 {
+            (P, M)
+        } else {
+            (man.ambient_dim(), man.dim())
+        };
         let newton = model == StepModel::Newton && !man.is_flat();
         let frozen = model == StepModel::PaperFrozenProjector;
         let mut local = LocalSystem::default();
@@ -1786,7 +1835,7 @@ impl<'a> Solver<'a> {
                             for (e, b) in blk.iter_mut().enumerate() {
                                 *b = if e % (m + 1) == 0 { v } else { 0.0 };
                             }
-                            self.pattern.add_block(values, i, j, &blk);
+                            self.pattern.add_block_of::<M>(values, i, j, &blk);
                         }
                     }
                 }
@@ -1871,7 +1920,8 @@ impl<'a> Solver<'a> {
                             blk[a * m + b] = cc * v;
                         }
                     }
-                    self.pattern.add_block(values, idx[al], idx[be], &blk);
+                    self.pattern
+                        .add_block_of::<M>(values, idx[al], idx[be], &blk);
                 }
             }
             if projected && !frozen {
@@ -1905,7 +1955,7 @@ impl<'a> Solver<'a> {
                             }
                         }
                         self.pattern
-                            .add_block(values, center.max(j), center.min(j), &blk);
+                            .add_block_of::<M>(values, center.max(j), center.min(j), &blk);
                     }
                     // w ⟨r, d²P[b_a, b_b] r⟩ (symmetric in a, b)
                     for a in 0..m {
@@ -1919,7 +1969,7 @@ impl<'a> Solver<'a> {
                             blk[a * m + b] = w * v;
                         }
                     }
-                    self.pattern.add_block(values, center, center, &blk);
+                    self.pattern.add_block_of::<M>(values, center, center, &blk);
                 }
             }
             if newton && hessian_terms {
@@ -1932,7 +1982,7 @@ impl<'a> Solver<'a> {
                             blk[a * m + b] = 2.0 * w * coef[al] * v;
                         }
                     }
-                    self.pattern.add_block(values, j, j, &blk);
+                    self.pattern.add_block_of::<M>(values, j, j, &blk);
                 }
             }
             local.scatter(&self.pattern, values, grad, m);
