@@ -278,8 +278,8 @@ pub fn check_tolerance(t: f64, path: &str) -> Result<()> {
 /// The library's memory model, in floating point so that no size overflows. The library
 /// checks the same at the top of `Problem::fit`; checking here as well blames the manifold
 /// when even the smallest grid would not fit.
-fn estimate_memory(nodes: f64, grid_dim: usize, m: usize, p: usize) -> f64 {
-    eells::solver::estimate_memory(nodes, grid_dim, m, p) as f64
+fn estimate_memory(nodes: f64, grid_dim: usize, manifold: &dyn Manifold) -> f64 {
+    eells::solver::estimate_memory_for(nodes, grid_dim, manifold, Default::default()) as f64
 }
 
 fn available_memory() -> f64 {
@@ -287,14 +287,13 @@ fn available_memory() -> f64 {
 }
 
 fn check_memory(grid: &Grid, manifold: &dyn Manifold) -> Result<()> {
-    let (m, p) = (manifold.dim(), manifold.ambient_dim());
     let available = available_memory();
-    let needed = estimate_memory(grid.len() as f64, grid.dim(), m, p);
+    let needed = estimate_memory(grid.len() as f64, grid.dim(), manifold);
     if needed <= available {
         return Ok(());
     }
     // Blame the manifold if even the smallest grid of this shape would not fit.
-    let smallest = estimate_memory((1usize << grid.dim()) as f64, grid.dim(), m, p);
+    let smallest = estimate_memory((1usize << grid.dim()) as f64, grid.dim(), manifold);
     let field = if smallest > available {
         "manifold.dim"
     } else {
@@ -509,7 +508,7 @@ mod tests {
 
     #[test]
     fn memory_model_matches_small_and_refuses_huge() {
-        assert!(estimate_memory(1e3, 1, 2, 3) < 1e8);
+        assert!(estimate_memory(1e3, 1, &eells::manifold::Sphere::new(2)) < 1e8);
         let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [40000, 40000]).unwrap();
         let e = check_memory(&g, &Sphere::new(2)).unwrap_err().to_string();
         assert!(e.starts_with("domain.points: problem too large"), "{e}");

@@ -296,11 +296,11 @@ impl Problem {
     /// Estimated peak memory of [`Problem::fit`] in bytes (see [`crate::solver::estimate_memory`]).
     pub fn estimated_memory(&self) -> u64 {
         let man = self.manifold.as_ref();
-        crate::solver::estimate_memory(
+        crate::solver::estimate_memory_for(
             self.grid.len() as f64,
             self.grid.dim(),
-            man.dim(),
-            man.ambient_dim(),
+            man,
+            self.options.linear_solver,
         )
     }
 

@@ -708,16 +708,59 @@ pub fn available_memory() -> u64 {
 /// for a grid of `nodes` nodes in `grid_dim` dimensions, tangent dimension m and embedding
 /// dimension p: the stencils and block pattern, plus the measured Cholesky fill of grid
 /// bi-Laplacian systems with AMD ordering (about 90 m² log₂(N) values per node in 2-D,
-/// N^{1/3} more in 3-D, little in 1-D; see the performance notes).
+/// N^{1/3} more in 3-D, little in 1-D; see the performance notes). This is the direct path's;
+/// [`estimate_memory_for`] follows the linear solver.
 pub fn estimate_memory(nodes: f64, grid_dim: usize, m: usize, p: usize) -> u64 {
+    saturate(memory_bytes(nodes, grid_dim, (m, p), m, 1.0))
+}
+
+/// [`estimate_memory`] for the path `linear_solver` takes for `manifold` on that grid. On the
+/// ambient path ([`LinearSolver::Ambient`]) the factor is the scalar matrix's (block size 1),
+/// held in double precision until its single-precision copy is made (1.5 times its values),
+/// beside the m-block pattern and values of the direct path. At 1000² → S² this estimates
+/// 4.5 GiB for the ambient path (measured peak 3.4 GiB) and 8.7 GiB for the direct one
+/// (measured 8.4 GiB).
+pub fn estimate_memory_for(
+    nodes: f64,
+    grid_dim: usize,
+    manifold: &dyn Manifold,
+    linear_solver: LinearSolver,
+) -> u64 {
+    let (m, p) = (manifold.dim(), manifold.ambient_dim());
+    // (a node count beyond usize only has to be refused)
+    let count = if nodes < usize::MAX as f64 {
+        nodes as usize
+    } else {
+        usize::MAX
+    };
+    if ambient_applies(linear_solver, manifold, count) {
+        saturate(memory_bytes(nodes, grid_dim, (m, p), 1, 1.5))
+    } else {
+        estimate_memory(nodes, grid_dim, m, p)
+    }
+}
+
+/// Bytes of the pattern and values of m-block systems plus `copies` times the Cholesky fill
+/// of a `block`-block factor (see [`estimate_memory`]).
+fn memory_bytes(
+    nodes: f64,
+    grid_dim: usize,
+    (m, p): (usize, usize),
+    block: usize,
+    copies: f64,
+) -> f64 {
     let n = nodes;
     let per_node_pattern = 25.0 * (m * m) as f64 * 16.0 + 200.0 + 40.0 * (p * p) as f64;
+    let b2 = (block * block) as f64;
     let fill = match grid_dim {
-        1 => 5.0 * (m * m) as f64 * 8.0,
-        2 => 90.0 * (m * m) as f64 * n.log2().max(1.0),
-        _ => 40.0 * (m * m) as f64 * n.powf(1.0 / 3.0) * n.log2().max(1.0),
+        1 => 5.0 * b2 * 8.0,
+        2 => 90.0 * b2 * n.log2().max(1.0),
+        _ => 40.0 * b2 * n.powf(1.0 / 3.0) * n.log2().max(1.0),
     };
-    let bytes = n * (per_node_pattern + fill);
+    n * (per_node_pattern + copies * fill)
+}
+
+fn saturate(bytes: f64) -> u64 {
     if bytes >= u64::MAX as f64 {
         u64::MAX
     } else {
@@ -737,7 +780,7 @@ impl<'a> Solver<'a> {
     ) -> Result<Self> {
         let m = manifold.dim();
         let available = available_memory();
-        let estimate = estimate_memory(grid.len() as f64, grid.dim(), m, manifold.ambient_dim());
+        let estimate = estimate_memory_for(grid.len() as f64, grid.dim(), manifold, linear_solver);
         if estimate > available {
             return Err(Error::TooLarge {
                 field: "domain.points".into(),
@@ -1242,7 +1285,11 @@ impl<'a> Solver<'a> {
                     // (change ≤ 1e-2 · last), so linear convergence never triggers it.
                     let full = t >= 1.0 && newton && damping == 0.0;
                     if full && last_full && change <= 1e-2 * last_change {
-                        let predicted = change * (change / (last_change * last_change));
+                        // K·change² = change · (change / last_change)² (it was written
+                        // change · change / last_change², a factor 1/change stricter than this
+                        // comment and the docs say; fixed in the third session of 2026-12-17)
+                        let ratio = change / last_change;
+                        let predicted = change * ratio * ratio;
                         if predicted < 0.1 * options.tolerance * scale {
                             stop = StopReason::Tolerance;
                             break;
@@ -2444,5 +2491,35 @@ mod align_tests {
             })
             .fold(f64::MIN, f64::max);
         assert!(fit(&b0, &b1) >= best - 1e-12, "{} < {best}", fit(&b0, &b1));
+    }
+}
+
+#[cfg(test)]
+mod memory_tests {
+    use super::{estimate_memory, estimate_memory_for, LinearSolver};
+    use crate::manifold::{Circle, Sphere};
+
+    /// The estimate follows the path: on the ambient path of a 1000² → S² fit it stays above
+    /// the measured peak (3.4 GiB) and well below the direct path's (8.4 GiB measured, so a
+    /// machine that can hold the ambient fit is not refused for the direct one's factor); on
+    /// S¹, where the ambient path does not apply, and with the direct solver, it is the direct
+    /// estimate.
+    #[test]
+    fn the_estimate_follows_the_linear_solver() {
+        let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+        let s2 = Sphere::new(2);
+        let ambient = gib(estimate_memory_for(1e6, 2, &s2, LinearSolver::Auto));
+        let direct = gib(estimate_memory_for(1e6, 2, &s2, LinearSolver::Direct));
+        assert!(ambient > 3.4 && ambient < 6.0, "{ambient}");
+        assert!(direct > 8.4, "{direct}");
+        assert_eq!(
+            estimate_memory_for(1e6, 2, &s2, LinearSolver::Direct),
+            estimate_memory(1e6, 2, 2, 3)
+        );
+        let s1 = Circle::new();
+        assert_eq!(
+            estimate_memory_for(1e6, 2, &s1, LinearSolver::Ambient),
+            estimate_memory(1e6, 2, 1, 2)
+        );
     }
 }
