@@ -6,6 +6,8 @@
 //! flat torus T² ⊂ R⁴ with scattered angles, SO(3) ⊂ R⁹ keyframes on a line. Its iteration
 //! count does not grow with the grid, and on N where it does not apply it is the direct path.
 
+mod common;
+
 use eells::datasets::problems;
 use eells::manifold::{Circle, Torus, SO3};
 use eells::{FactorReuse, Grid, LinearSolver, Problem, SolverOptions};
@@ -24,11 +26,7 @@ fn fit(p: Problem, linear_solver: LinearSolver) -> eells::Spline {
     .unwrap()
 }
 
-/// Both runs converge to the tolerance 1e-10 (largest change of a grid value); the ambient
-/// one with inexact steps to relative residuals of at most 1e-6, whose last step leaves a
-/// change below 1e-10 all the same. So the grids agree to a few 1e-10, and 1e-8 leaves a
-/// margin while still failing on a run that stops early or elsewhere; objectives agree to
-/// second order in that difference (bound 1e-8).
+/// The direct and the ambient path reach the same minimiser (`common::assert_same_fit`).
 fn same_minimiser(problem: Problem) -> eells::SolveReport {
     let direct = fit(problem.clone(), LinearSolver::Direct);
     let ambient = fit(problem, LinearSolver::Ambient);
@@ -39,20 +37,7 @@ fn same_minimiser(problem: Problem) -> eells::SolveReport {
     // the one factorisation is the scalar one; every system was solved by CG
     assert_eq!(ra.timings.factorisations, 1, "{:?}", ra.timings);
     assert!(ra.timings.inexact_steps > 0 && ra.timings.cg_iterations > 0);
-    let rel = (rd.objective - ra.objective).abs() / rd.objective;
-    assert!(
-        rel < 1e-8,
-        "objectives {} vs {}",
-        rd.objective,
-        ra.objective
-    );
-    let d = direct
-        .grid_values()
-        .iter()
-        .zip(ambient.grid_values())
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(d < 1e-8, "grids differ by {d}");
+    common::assert_same_fit(&direct, &ambient);
     ra.clone()
 }
 
@@ -80,30 +65,6 @@ fn the_ambient_path_reaches_the_direct_minimiser_on_a_torus() {
     same_minimiser(p);
 }
 
-/// R = exp([ω]×) by Rodrigues' formula, row-major.
-fn rotation(w: [f64; 3]) -> [f64; 9] {
-    let t = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-    let k = [w[0] / t, w[1] / t, w[2] / t];
-    let (s, c) = t.sin_cos();
-    let mut r = [0.0; 9];
-    for i in 0..3 {
-        for j in 0..3 {
-            let cross = match (i, j) {
-                (0, 1) => -k[2],
-                (0, 2) => k[1],
-                (1, 0) => k[2],
-                (1, 2) => -k[0],
-                (2, 0) => -k[1],
-                (2, 1) => k[0],
-                _ => 0.0,
-            };
-            let delta = if i == j { 1.0 } else { 0.0 };
-            r[i * 3 + j] = c * delta + s * cross + (1.0 - c) * k[i] * k[j];
-        }
-    }
-    r
-}
-
 #[test]
 fn the_ambient_path_reaches_the_direct_minimiser_on_rotations() {
     // 161 nodes on [0, 1] → SO(3) ⊂ R⁹ (m = 3, p = 9), five keyframes up to 2 rad apart
@@ -116,7 +77,9 @@ fn the_ambient_path_reaches_the_direct_minimiser_on_rotations() {
         (0.7, [-0.8, 0.9, 1.1]),
         (0.95, [0.3, -0.5, 1.9]),
     ] {
-        p = p.sample([t], rotation(w));
+        let angle = f64::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        let r = common::rotation(w, angle);
+        p = p.sample([t], r.iter().flatten().copied().collect::<Vec<f64>>());
     }
     same_minimiser(p);
 }

@@ -45,12 +45,8 @@ fn multigrids() -> [(LinearSolver, FactorReuse); 3] {
     ]
 }
 
-/// Both runs converge to the tolerance 1e-10 (largest change of a grid value), the multigrid
-/// one with inexact steps whose forcing terms shrink like the gradient (Eisenstat–Walker,
-/// floored at 1e-6: each step still gains six digits, so the last step leaves ~1e-6 of a change
-/// that is itself below ~1e-6), so
-/// the grids agree to a few 1e-10; 1e-8 leaves a margin and still fails on a run that stops
-/// elsewhere or early. Objectives agree to second order in that difference (bound 1e-8).
+/// The direct and every multigrid path reach the same minimiser (`common::assert_same_fit`), and
+/// the multigrid result is stationary by finite differences.
 fn same_minimiser(problem: Problem, weight: f64) -> Vec<eells::SolveReport> {
     let direct = fit(problem.clone(), (LinearSolver::Direct, FactorReuse::Never));
     let rd = direct.report();
@@ -64,20 +60,7 @@ fn same_minimiser(problem: Problem, weight: f64) -> Vec<eells::SolveReport> {
             assert_eq!(rm.timings.linear_solver(), "multigrid", "{:?}", rm.timings);
             assert!(rm.timings.multigrid_levels >= 2, "{:?}", rm.timings);
             assert_eq!(rm.timings.factor_nnz, 0, "the fine grid must not be factored");
-            let rel = (rd.objective - rm.objective).abs() / rd.objective;
-            assert!(
-                rel < 1e-8,
-                "objectives {} vs {}",
-                rd.objective,
-                rm.objective
-            );
-            let d = direct
-                .grid_values()
-                .iter()
-                .zip(mg.grid_values())
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            assert!(d < 1e-8, "grids differ by {d}");
+            let d = common::assert_same_fit(&direct, &mg);
             // independent check of stationarity: finite-difference directional derivatives
             let g = common::relative_tangent_gradient(&mg, weight, 5);
             assert!(g < 1e-5, "relative directional derivative {g}");

@@ -25,23 +25,7 @@ fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Both runs converge to the tolerance 1e-10 (largest change of a grid value), so their grids
-/// agree to a few 1e-10; 1e-8 leaves a margin of 10–100 and still fails on any step that
-/// converges elsewhere. Objectives agree to second order in that difference (≪ 1e-8).
-fn assert_same_fit(a: &eells::Spline, b: &eells::Spline) {
-    let (ra, rb) = (a.report(), b.report());
-    let rel = (ra.objective - rb.objective).abs() / ra.objective;
-    assert!(
-        rel < 1e-8,
-        "objectives {} vs {}",
-        ra.objective,
-        rb.objective
-    );
-    let d = max_rel_diff(a.grid_values(), b.grid_values());
-    assert!(d < 1e-8, "grids differ by {d}");
-}
-
-/// The exact and the inexact path reach the same minimiser (`assert_same_fit`).
+/// The exact and the inexact path reach the same minimiser (`common::assert_same_fit`).
 fn same_minimiser(problem: Problem, weight: f64) {
     let exact = with_reuse(problem.clone(), FactorReuse::Never);
     let inexact = with_reuse(problem, FactorReuse::Always);
@@ -53,7 +37,7 @@ fn same_minimiser(problem: Problem, weight: f64) {
         "the inexact path was not exercised: {:?}",
         ri.timings
     );
-    assert_same_fit(&exact, &inexact);
+    common::assert_same_fit(&exact, &inexact);
     // and it is as stationary as the direct result: the finite-difference measure (central
     // differences, step 1e-5, so itself accurate to ~1e-7 relative) must stay below 1e-5 and
     // within 2× + 1e-7 of the direct result's
@@ -179,7 +163,7 @@ fn the_components_of_a_euclidean_problem_share_one_factorisation() {
 /// factorisation over (`Solver::adopt`) and the whole fit factors one matrix: the coarse start
 /// is skipped and every step is a conjugate-gradient solve preconditioned by that factor. The
 /// reference factors every system (`FactorReuse::Never`, which also restores the
-/// coarse-to-fine start): the same minimiser to the tolerance (`assert_same_fit`).
+/// coarse-to-fine start): the same minimiser to the tolerance (`common::assert_same_fit`).
 #[test]
 fn an_s1_log_map_fit_factors_one_matrix() {
     use eells::Differences;
@@ -193,7 +177,7 @@ fn an_s1_log_map_fit_factors_one_matrix() {
     assert_eq!(r1.coarse_iterations, 0, "no coarse start");
     assert!(rn.coarse_iterations > 0, "the reference starts coarse");
     assert!(rn.timings.factorisations >= 2, "{:?}", rn.timings);
-    assert_same_fit(&every, &once);
+    common::assert_same_fit(&every, &once);
 }
 
 /// With log-map differences on S¹ the objective is quadratic in the angles while no

@@ -450,31 +450,6 @@ impl Cholesky {
 }
 
 impl Cholesky {
-    /// Solve L Lᵀ X = R in place for the `k` columns of `rhs` (column-major, n × k), reading
-    /// the factor once for all of them: a triangular solve is bound by memory traffic through
-    /// L, so k columns cost far less than k solves. Adds the time to `last_seconds.1`.
-    pub fn solve_columns(&mut self, rhs: &mut [f64], k: usize) {
-        debug_assert!(self.valid && k > 0 && rhs.len() % k == 0);
-        let clock = std::time::Instant::now();
-        let n = rhs.len() / k;
-        let (symbolic, l_values) = (&self.symbolic, &self.l_values);
-        let solve = |cols: &mut [f64]| {
-            let k = cols.len() / n.max(1);
-            if k == 0 {
-                return;
-            }
-            // (scratch for k columns: a few columns of the largest supernode, small next to L)
-            let mut buffer = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(k, Par::Seq));
-            let llt = LltRef::new(symbolic, l_values);
-            let mat = MatMut::from_column_major_slice_mut(cols, n, k);
-            llt.solve_in_place_with_conj(Conj::No, mat, Par::Seq, MemStack::new(&mut buffer));
-        };
-        solve(rhs);
-        self.last_seconds.1 += clock.elapsed().as_secs_f64();
-    }
-}
-
-impl Cholesky {
     /// The factor in single precision, for use as a preconditioner only ([`SingleFactor`]);
     /// the double-precision values are freed.
     pub fn into_single(self) -> SingleFactor {
@@ -512,7 +487,9 @@ impl SingleFactor {
     }
 
     /// Solve L̃ L̃ᵀ X = R in place for the `k` columns of `rhs` (column-major, n × k), reading
-    /// the factor once for all of them.
+    /// the factor once for all of them: a triangular solve is bound by memory traffic through
+    /// L, so k columns cost far less than k solves (3 columns: 1.8 times faster than 3 solves
+    /// on the 500² square, measured in double precision).
     pub fn solve_columns(&self, rhs: &mut [f32], k: usize) {
         debug_assert!(k > 0 && rhs.len() % k == 0);
         let n = rhs.len() / k;
@@ -551,6 +528,16 @@ pub struct CgOutcome {
     pub relative_residual: f64,
     /// Whether it reached the requested tolerance.
     pub converged: bool,
+}
+
+impl CgOutcome {
+    /// Whether the iterate may serve as a Newton step with an iteration cap of `cap`: converged,
+    /// or stopped by the cap with a residual below the right-hand side's (every conjugate-
+    /// gradient iterate from zero is a descent direction, the line search decides). A
+    /// positive-curvature failure (pᵀAp ≤ 0) before the cap is not usable.
+    pub fn usable(&self, cap: usize) -> bool {
+        self.converged || (self.iterations == cap && self.relative_residual < 1.0)
+    }
 }
 
 /// Conjugate gradients for A x = b (A: lower triangle in `pattern`'s layout), preconditioned

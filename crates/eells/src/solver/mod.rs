@@ -919,10 +919,11 @@ impl<'a> Solver<'a> {
     /// preconditioned operator is the identity plus an operator of order −1: a compact
     /// perturbation whose eigenvalues cluster, so the iteration count does not grow with the
     /// grid. Measured on the square → S² (1e-6 relative residual): 11–12 iterations per system
-    /// at 150², 300², 600² and 1000² nodes. M is independent of the tangent bases (no smooth
+    /// at 150², 300², 500² and 1000² nodes with the factor in double precision, 12–14 with the
+    /// single-precision one used now. M is independent of the tangent bases (no smooth
     /// frame is needed, and none exists on S²), symmetric positive definite, and costs one
     /// solve with p right-hand sides per iteration, which reads the scalar factor once
-    /// ([`Cholesky::solve_columns`]).
+    /// ([`SingleFactor::solve_columns`]).
     ///
     /// `scalar` is the free solution's solver; without it (a coarse-to-fine start), the first
     /// [`Solver::minimise`] factors the scalar matrix itself. Nothing changes unless this
@@ -1562,9 +1563,7 @@ impl<'a> Solver<'a> {
         timings.inexact_steps += 1;
         self.last_seconds = (0.0, clock.elapsed().as_secs_f64());
         let finite = rhs.iter().all(|v| v.is_finite());
-        finite
-            && (out.converged
-                || (out.iterations == MULTIGRID_MAX_CG && out.relative_residual < 1.0))
+        finite && out.usable(MULTIGRID_MAX_CG)
     }
 
     /// The multigrid path of [`Solver::regularise_and_solve`]: build the hierarchy for this
@@ -1636,9 +1635,7 @@ impl<'a> Solver<'a> {
             }
             // not converged: a positive-curvature failure (pᵀAp ≤ 0) leaves a residual ≥ the
             // last one; the cap leaves a descent direction that the line search can use
-            usable = finite
-                && (out.converged
-                    || (out.iterations == MULTIGRID_MAX_CG && out.relative_residual < 1.0));
+            usable = finite && out.usable(MULTIGRID_MAX_CG);
             break;
         }
         timings.multigrid_setup += setup;

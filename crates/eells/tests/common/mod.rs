@@ -94,6 +94,31 @@ pub fn rotation(u: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
     ]
 }
 
+/// Two fits of the same problem reach the same minimiser: objectives within 1e-8 relative and
+/// grid values within 1e-8 (largest difference, returned). Both runs converge to the
+/// tolerance 1e-10 (largest change of a grid value), so their grids agree to a few 1e-10
+/// even where one path takes inexact steps (forcing terms of at most 1e-6 leave a last change
+/// below the tolerance all the same); 1e-8 leaves a margin of 10–100 and still fails on a run
+/// that stops early or elsewhere. Objectives agree to second order in that difference.
+pub fn assert_same_fit(a: &Spline, b: &Spline) -> f64 {
+    let (ra, rb) = (a.report(), b.report());
+    let rel = (ra.objective - rb.objective).abs() / ra.objective;
+    assert!(
+        rel < 1e-8,
+        "objectives {} vs {}",
+        ra.objective,
+        rb.objective
+    );
+    let d = a
+        .grid_values()
+        .iter()
+        .zip(b.grid_values())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(d < 1e-8, "grids differ by {d}");
+    d
+}
+
 /// Max distance of the spline's grid values from the manifold.
 pub fn max_distance_from_manifold(spline: &Spline) -> f64 {
     let man: &dyn Manifold = spline.manifold();
