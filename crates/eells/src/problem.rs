@@ -431,11 +431,15 @@ impl Problem {
                     ..self.clone()
                 };
                 let start = coarse.fit()?;
-                let nodes = self.grid.len();
-                let mut values = vec![0.0; nodes * p];
-                for k in 0..nodes {
-                    let y = start.eval_embedded(&self.grid.node(k))?;
-                    values[k * p..(k + 1) * p].copy_from_slice(&y);
+                // π of the multilinear interpolant at every node (Spline::eval_embedded's value)
+                let mut values = vec![0.0; self.grid.len() * p];
+                start
+                    .grid()
+                    .interpolate_onto(start.grid_values(), p, &self.grid, &mut values)?;
+                let mut y = vec![0.0; p];
+                for z in values.chunks_mut(p) {
+                    man.project(z, &mut y);
+                    z.copy_from_slice(&y);
                 }
                 let coarse_seconds = clock.elapsed().as_secs_f64();
                 let mut solver = newton_solver()?;

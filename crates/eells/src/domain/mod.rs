@@ -352,11 +352,177 @@ impl Grid {
         }
         Ok(Stencil { nodes, weights })
     }
+
+    /// Multilinear interpolation of node values given on this grid (`values`, `p` per node) at
+    /// every node of `onto`, a grid over the same domain, into `out` (`p` per node of `onto`,
+    /// node order as everywhere). The weights are those of [`Grid::locate`], bit for bit, but
+    /// found once per axis: interpolating a coarse-to-fine start node by node through `locate`
+    /// (six small allocations per node) took 8–10 ms of the 14k-node hue fit's ~100 ms.
+    pub fn interpolate_onto(
+        &self,
+        values: &[f64],
+        p: usize,
+        onto: &Grid,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let d = self.dim();
+        if onto.dim() != d {
+            return Err(Error::invalid(
+                "grid",
+                format!("has {} axes, the values' grid {d}", onto.dim()),
+            ));
+        }
+        if values.len() != self.len() * p || out.len() != onto.len() * p {
+            return Err(Error::invalid(
+                "values",
+                format!(
+                    "expected {} and {} values for {p} per node, got {} and {}",
+                    self.len() * p,
+                    onto.len() * p,
+                    values.len(),
+                    out.len()
+                ),
+            ));
+        }
+        // per axis and node of `onto`: (lower, upper) node index times stride, fraction
+        let strides = self.strides();
+        let mut cells: Vec<Vec<(usize, usize, f64)>> = Vec::with_capacity(d);
+        for (a, (axis, target)) in self.axes.iter().zip(&onto.axes).enumerate() {
+            let mut c = Vec::with_capacity(target.points);
+            for i in 0..target.points {
+                let x = target.node(i);
+                let (k, f) = axis.locate(x).ok_or_else(|| {
+                    Error::invalid(
+                        format!("grid[{a}]"),
+                        format!(
+                            "node {} is outside the values' domain [{}, {}]",
+                            show(x),
+                            show(axis.lo),
+                            show(axis.hi)
+                        ),
+                    )
+                })?;
+                c.push((k * strides[a], ((k + 1) % axis.points) * strides[a], f));
+            }
+            cells.push(c);
+        }
+        let corners = 1usize << d;
+        let mut index = [0usize; 3];
+        for z in out.chunks_mut(p) {
+            z.iter_mut().for_each(|v| *v = 0.0);
+            for c in 0..corners {
+                let (mut node, mut w) = (0, 1.0);
+                for a in 0..d {
+                    let (lo, hi, f) = cells[a][index[a]];
+                    if (c >> a) & 1 == 1 {
+                        node += hi;
+                        w *= f;
+                    } else {
+                        node += lo;
+                        w *= 1.0 - f;
+                    }
+                }
+                for (v, y) in z.iter_mut().zip(&values[node * p..(node + 1) * p]) {
+                    *v += w * y;
+                }
+            }
+            // next node, first axis fastest
+            for a in 0..d {
+                index[a] += 1;
+                if index[a] < onto.axes[a].points {
+                    break;
+                }
+                index[a] = 0;
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `interpolate_onto` gives what `locate` does at every node, bit for bit, on nested and
+    /// non-nested coarsenings (an interval axis of 100 nodes coarsens to 50, whose nodes are
+    /// not every other fine node) and on a periodic axis.
+    #[test]
+    fn interpolate_onto_matches_locate() {
+        let fine = Grid::new(vec![
+            Axis {
+                lo: -1.0,
+                hi: 2.0,
+                points: 13,
+                periodic: false,
+            },
+            Axis {
+                lo: 0.0,
+                hi: 1.0,
+                points: 10,
+                periodic: true,
+            },
+            Axis {
+                lo: 0.5,
+                hi: 0.75,
+                points: 6,
+                periodic: false,
+            },
+        ])
+        .unwrap();
+        for coarse in [
+            fine.coarsened().unwrap(),
+            Grid::new(vec![
+                Axis {
+                    lo: -1.0,
+                    hi: 2.0,
+                    points: 4,
+                    periodic: false,
+                },
+                Axis {
+                    lo: 0.0,
+                    hi: 1.0,
+                    points: 3,
+                    periodic: true,
+                },
+                Axis {
+                    lo: 0.5,
+                    hi: 0.75,
+                    points: 2,
+                    periodic: false,
+                },
+            ])
+            .unwrap(),
+        ] {
+            let p = 2;
+            let values: Vec<f64> = (0..coarse.len() * p)
+                .map(|i| (0.37 * i as f64).sin())
+                .collect();
+            let mut out = vec![0.0; fine.len() * p];
+            coarse
+                .interpolate_onto(&values, p, &fine, &mut out)
+                .unwrap();
+            for k in 0..fine.len() {
+                let st = coarse.locate(&fine.node(k), "x").unwrap();
+                for a in 0..p {
+                    let mut z = 0.0;
+                    for (&j, &w) in st.nodes.iter().zip(&st.weights) {
+                        z += w * values[j * p + a];
+                    }
+                    assert_eq!(out[k * p + a], z, "node {k}, component {a}");
+                }
+            }
+        }
+        let other = Grid::rectangle([0.0, 0.0], [1.0, 2.0], [4, 4]).unwrap();
+        let wider = Grid::rectangle([0.0, 0.0], [1.0, 3.0], [4, 4]).unwrap();
+        let mut out = vec![0.0; 16];
+        let e = other
+            .interpolate_onto(&[0.0; 16], 1, &wider, &mut out)
+            .unwrap_err();
+        assert!(e.to_string().contains("outside"), "{e}");
+        assert!(other
+            .interpolate_onto(&[0.0; 15], 1, &wider, &mut out)
+            .is_err());
+    }
 
     #[test]
     fn interval_nodes_and_locate() {

@@ -64,6 +64,9 @@ impl Manifold for Circle {
     fn name(&self) -> String {
         "circle S^1".into()
     }
+    fn is_unit_circle(&self) -> bool {
+        true
+    }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         self.sphere.project(x, out)
     }

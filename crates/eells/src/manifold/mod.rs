@@ -202,6 +202,17 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         false
     }
 
+    /// Whether N is the unit circle S¹ ⊂ R² with the tangent basis ±(−x₂, x₁), its projection
+    /// z ↦ z/|z| and second fundamental form II(u, v) = −⟨u, v⟩ x. The solver then assembles
+    /// the paper's embedded stencils in closed form (the energy of a term is w sin-sums
+    /// squared, see `Solver::assemble_range_in`) instead of through the projector's
+    /// derivatives. Only [`Circle`] and [`Sphere`] of dimension 1 say yes; the shared manifold tests check that a manifold
+    /// which says yes has that geometry. Default: false.
+    #[doc(hidden)]
+    fn is_unit_circle(&self) -> bool {
+        false
+    }
+
     /// Whether N has a boundary ∂N (an open mesh, a mesh with holes), so that
     /// [`Manifold::boundary_conormal`] can return `true`. Default: false (every closed manifold).
     fn has_boundary(&self) -> bool {

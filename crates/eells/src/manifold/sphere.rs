@@ -57,6 +57,9 @@ impl Manifold for Sphere {
     fn name(&self) -> String {
         format!("sphere S^{}", self.n)
     }
+    fn is_unit_circle(&self) -> bool {
+        self.n == 1
+    }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         let r = norm(x);
         if r > 1e-300 && r.is_finite() {

@@ -617,6 +617,39 @@ pub fn check_points_with(
 
         // --- tangent basis ----------------------------------------------------------------
         let b = basis_of(m, &x);
+        if m.is_unit_circle() {
+            // the closed-form assembly of the embedded stencils relies on exactly this
+            assert!(
+                p == 2 && n == 1,
+                "{}: is_unit_circle needs p = 2, m = 1",
+                m.name()
+            );
+            expect(
+                m,
+                "is_unit_circle: |x| = 1",
+                (norm(&x) - 1.0).abs(),
+                ROUND,
+                at,
+            );
+            let turned = [-x[1], x[0]];
+            expect(
+                m,
+                "is_unit_circle: basis is ±(−x₂, x₁)",
+                (dot(&b, &turned).abs() - 1.0).abs(),
+                ROUND,
+                at,
+            );
+            let z = [3.0 * x[0] + 0.5 * x[1], 3.0 * x[1] - 0.5 * x[0]];
+            let nz = norm(&z);
+            expect_close(
+                m,
+                "is_unit_circle: projection z/|z|",
+                &project(m, &z),
+                &[z[0] / nz, z[1] / nz],
+                ROUND,
+                at,
+            );
+        }
         expect_close(
             m,
             "tangent basis is deterministic",

@@ -301,3 +301,110 @@ fn embedded_assembly_matches_finite_differences() {
         assert!(h < 1e-6, "{}: Hessian {h}", man.name());
     }
 }
+
+/// The circle without its [`Manifold::is_unit_circle`] flag, so that the solver assembles it
+/// through the generic projector-derivative code.
+#[derive(Debug)]
+struct GenericCircle(Circle);
+
+impl Manifold for GenericCircle {
+    fn ambient_dim(&self) -> usize {
+        2
+    }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn natural_dim(&self) -> usize {
+        1
+    }
+    fn name(&self) -> String {
+        "circle S^1 (generic assembly)".into()
+    }
+    fn project(&self, x: &[f64], out: &mut [f64]) {
+        self.0.project(x, out)
+    }
+    fn tangent_basis(&self, x: &[f64], basis: &mut [f64]) {
+        self.0.tangent_basis(x, basis)
+    }
+    fn log(&self, x: &[f64], y: &[f64], v: &mut [f64]) {
+        self.0.log(x, y, v)
+    }
+    fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
+        self.0.from_natural(natural, out)
+    }
+    fn to_natural(&self, x: &[f64], out: &mut [f64]) {
+        self.0.to_natural(x, out)
+    }
+    fn second_fundamental_form(&self, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
+        self.0.second_fundamental_form(x, u, v, out)
+    }
+    fn projector_derivative(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
+        self.0.projector_derivative(x, u, out)
+    }
+    fn projector_second_derivative(&self, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
+        self.0.projector_second_derivative(x, u, v, out)
+    }
+    fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
+        self.0.project_jacobian(z, out)
+    }
+    fn half_dist2_hessian(&self, x: &[f64], y: &[f64], basis: &[f64], out: &mut [f64]) {
+        self.0.half_dist2_hessian(x, y, basis, out)
+    }
+}
+
+/// The closed-form embedded S¹ terms (`Solver::circle_term`) against the generic assembly of
+/// the same terms, entry by entry: the same matrix and gradient up to round-off (both are
+/// sums of a few dozen products of O(1) numbers per entry, so 1e-12 of the largest entry is
+/// a few hundred ulps), with and without a metric, and with the data term.
+#[test]
+fn closed_form_circle_terms_match_the_generic_assembly() {
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [7, 6]).unwrap();
+    let omega = (0..grid.len())
+        .map(|k| {
+            let x = grid.node(k);
+            1.0 + 2.0 * (-((x[1] - 0.4) / 0.2).powi(2)).exp() + x[0]
+        })
+        .collect();
+    let metric = Metric::from_values(omega).unwrap();
+    for metric in [None, Some(&metric)] {
+        let terms = Terms::build_with_metric(&grid, Energy::Eells, metric)
+            .with_differences(Differences::Embedded);
+        let assemble = |man: &dyn Manifold| {
+            let data = data(&grid, man, 1, angles);
+            let mut solver = Solver::new(
+                &grid,
+                man,
+                &terms,
+                &[],
+                &data,
+                Ordering::Auto,
+                LinearSolver::Direct,
+            )
+            .unwrap();
+            let psi = values(&grid, man, 1, angles);
+            let geo = Geometry::compute(man, &psi, grid.len(), true);
+            let mut matrix = vec![0.0; solver.pattern.nnz()];
+            let mut grad = vec![0.0; grid.len()];
+            solver.assemble_system(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad);
+            (matrix, grad)
+        };
+        let (m1, g1) = assemble(&Circle::new());
+        let (m0, g0) = assemble(&GenericCircle(Circle::new()));
+        let rel = |a: &[f64], b: &[f64]| {
+            let scale = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            let err = a
+                .iter()
+                .zip(b)
+                .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
+            err / scale
+        };
+        let (em, eg) = (rel(&m1, &m0), rel(&g1, &g0));
+        eprintln!(
+            "metric {}: matrix {em:.1e}, gradient {eg:.1e}",
+            metric.is_some()
+        );
+        assert!(em < 1e-12 && eg < 1e-12, "matrix {em:e}, gradient {eg:e}");
+        // the generic and the closed form differ somewhere, or this compared a path with itself
+        assert!(m1 != m0 || g1 != g0);
+    }
+}

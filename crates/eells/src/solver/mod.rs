@@ -1800,6 +1800,100 @@ impl<'a> Solver<'a> {
         );
     }
 
+    /// One embedded term w |P_k r|², r = Σ_α c_α Ψ_α, on the unit circle (p = 2, m = 1), with
+    /// its exact Newton blocks in closed form: the generic assembly's projector derivatives,
+    /// cross terms and second fundamental form reduce to a handful of dot products.
+    ///
+    /// With u = B_k the centre's unit tangent, P_k r = (u·r) u, so the term is w S² with
+    /// S = u·r = Σ_α c_α sin(θ_α − θ_k). Along the retraction each Ψ_α moves at unit speed
+    /// with acceleration −Ψ_α (II(b, b) = −Ψ on S¹), and u = ±JΨ_k with it, u' = −Ψ_k,
+    /// u'' = −u. Treating u as one more stencil position (at node k), the derivatives of S are
+    ///
+    /// * a_α = c_α (u·B_α), a_u = −Ψ_k·r;
+    /// * D_αα = −c_α (u·Ψ_α), D_αu = −c_α (Ψ_k·B_α), D_uu = −u·r = −S, all others 0;
+    ///
+    /// so the gradient is 2wS a and the Hessian 2w (a aᵀ + S D), summed over the position
+    /// pairs of each node pair. Checked against central differences of the objective by
+    /// `assembly_check` (the circle with and without a metric), and against the generic
+    /// assembly by `closed_form_circle_terms_match_the_generic_assembly`.
+    #[allow(clippy::too_many_arguments)]
+    fn circle_term(
+        &self,
+        psi: &[f64],
+        geo: &Geometry,
+        idx: &[usize],
+        coef: &[f64],
+        w: f64,
+        center: usize,
+        values: &mut [f64],
+        grad: &mut [f64],
+        hessian: bool,
+    ) {
+        // stencils hold at most 2·3 + 3 = 9 entries (2-D, Christoffel terms included); more
+        // go through the heap
+        const MAX: usize = 16;
+        let s = idx.len();
+        let pk = [psi[2 * center], psi[2 * center + 1]];
+        let u = [geo.basis[2 * center], geo.basis[2 * center + 1]];
+        let mut r = [0.0; 2];
+        for (&j, &c) in idx.iter().zip(coef) {
+            r[0] += c * psi[2 * j];
+            r[1] += c * psi[2 * j + 1];
+        }
+        let big = s + 1 > MAX;
+        let mut heap = if big {
+            vec![0.0; 3 * (s + 1)]
+        } else {
+            Vec::new()
+        };
+        let mut stack = [0.0; 3 * MAX];
+        let buf = if big {
+            &mut heap[..]
+        } else {
+            &mut stack[..3 * (s + 1)]
+        };
+        let (a, rest) = buf.split_at_mut(s + 1);
+        let (daa, dau) = rest.split_at_mut(s + 1);
+        let sv = u[0] * r[0] + u[1] * r[1];
+        for (al, (&j, &c)) in idx.iter().zip(coef).enumerate() {
+            let (bj, pj) = (&geo.basis[2 * j..2 * j + 2], &psi[2 * j..2 * j + 2]);
+            a[al] = c * (u[0] * bj[0] + u[1] * bj[1]);
+            daa[al] = -c * (u[0] * pj[0] + u[1] * pj[1]);
+            dau[al] = -c * (pk[0] * bj[0] + pk[1] * bj[1]);
+        }
+        // the centre's tangent as position s
+        a[s] = -(pk[0] * r[0] + pk[1] * r[1]);
+        daa[s] = -sv;
+        let g = 2.0 * w * sv;
+        for (al, &j) in idx.iter().enumerate() {
+            grad[j] += g * a[al];
+        }
+        grad[center] += g * a[s];
+        if !hessian {
+            return;
+        }
+        let node = |al: usize| if al == s { center } else { idx[al] };
+        let ww = 2.0 * w;
+        for al in 0..=s {
+            let i = node(al);
+            for be in 0..=s {
+                let j = node(be);
+                if j > i {
+                    continue;
+                }
+                let mut h = a[al] * a[be];
+                if al == be {
+                    h += sv * daa[al];
+                } else if be == s {
+                    h += sv * dau[al];
+                } else if al == s {
+                    h += sv * dau[be];
+                }
+                self.pattern.add_block_of::<1>(values, i, j, &[ww * h]);
+            }
+        }
+    }
+
     /// [`Solver::assemble_range`] with p = `P`, m = `M` known at compile time (0: at run time).
     #[allow(clippy::too_many_arguments)]
     fn assemble_range_in<const P: usize, const M: usize>(
@@ -1822,6 +1916,8 @@ impl<'a> Solver<'a> {
         };
         let newton = model == StepModel::Newton && !man.is_flat();
         let frozen = model == StepModel::PaperFrozenProjector;
+        // the Newton model's embedded terms on S¹ in closed form (`Solver::circle_term`)
+        let circle = P == 2 && M == 1 && newton && man.is_unit_circle();
         let mut local = LocalSystem::default();
         let mut r = vec![0.0; p];
         let mut rho = vec![0.0; p];
@@ -1886,6 +1982,10 @@ impl<'a> Solver<'a> {
                 continue;
             }
             // embedded terms on curved N: r = Σ_j c_j Ψ_j (the others took the branch above)
+            if circle && center != NO_CENTER {
+                self.circle_term(psi, geo, idx, coef, w, center, values, grad, hessian_terms);
+                continue;
+            }
             local.reset(idx, center, m);
             r.iter_mut().for_each(|v| *v = 0.0);
             for (&j, &c) in idx.iter().zip(coef) {
