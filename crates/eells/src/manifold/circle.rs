@@ -64,7 +64,7 @@ impl Manifold for Circle {
     fn name(&self) -> String {
         "circle S^1".into()
     }
-    fn is_unit_circle(&self) -> bool {
+    fn is_unit_sphere(&self) -> bool {
         true
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {

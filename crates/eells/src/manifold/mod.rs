@@ -202,14 +202,13 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         false
     }
 
-    /// Whether N is the unit circle S¹ ⊂ R² with the tangent basis ±(−x₂, x₁), its projection
+    /// Whether N is the unit sphere S^m ⊂ R^(m+1) (the circle for m = 1) with the projection
     /// z ↦ z/|z| and second fundamental form II(u, v) = −⟨u, v⟩ x. The solver then assembles
-    /// the paper's embedded stencils in closed form (the energy of a term is w sin-sums
-    /// squared, see `Solver::assemble_range_in`) instead of through the projector's
-    /// derivatives. Only [`Circle`] and [`Sphere`] of dimension 1 say yes; the shared manifold tests check that a manifold
-    /// which says yes has that geometry. Default: false.
+    /// the paper's embedded stencils in closed form (`Solver::sphere_term`) instead of through
+    /// the projector's derivatives. [`Circle`] and [`Sphere`] say yes; the shared manifold
+    /// tests check that a manifold which says yes has that geometry. Default: false.
     #[doc(hidden)]
-    fn is_unit_circle(&self) -> bool {
+    fn is_unit_sphere(&self) -> bool {
         false
     }
 

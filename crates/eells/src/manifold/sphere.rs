@@ -57,8 +57,8 @@ impl Manifold for Sphere {
     fn name(&self) -> String {
         format!("sphere S^{}", self.n)
     }
-    fn is_unit_circle(&self) -> bool {
-        self.n == 1
+    fn is_unit_sphere(&self) -> bool {
+        true
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         let r = norm(x);

@@ -617,35 +617,29 @@ pub fn check_points_with(
 
         // --- tangent basis ----------------------------------------------------------------
         let b = basis_of(m, &x);
-        if m.is_unit_circle() {
+        if m.is_unit_sphere() {
             // the closed-form assembly of the embedded stencils relies on exactly this
-            assert!(
-                p == 2 && n == 1,
-                "{}: is_unit_circle needs p = 2, m = 1",
-                m.name()
-            );
+            assert_eq!(p, n + 1, "{}: is_unit_sphere needs p = m + 1", m.name());
             expect(
                 m,
-                "is_unit_circle: |x| = 1",
+                "is_unit_sphere: |x| = 1",
                 (norm(&x) - 1.0).abs(),
                 ROUND,
                 at,
             );
-            let turned = [-x[1], x[0]];
-            expect(
-                m,
-                "is_unit_circle: basis is ±(−x₂, x₁)",
-                (dot(&b, &turned).abs() - 1.0).abs(),
-                ROUND,
-                at,
-            );
-            let z = [3.0 * x[0] + 0.5 * x[1], 3.0 * x[1] - 0.5 * x[0]];
+            let mut z: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
+            for a in 0..n {
+                for (zi, bi) in z.iter_mut().zip(column(&b, p, n, a)) {
+                    *zi += (0.5 - 0.3 * a as f64) * bi;
+                }
+            }
             let nz = norm(&z);
+            let unit: Vec<f64> = z.iter().map(|v| v / nz).collect();
             expect_close(
                 m,
-                "is_unit_circle: projection z/|z|",
+                "is_unit_sphere: projection z/|z|",
                 &project(m, &z),
-                &[z[0] / nz, z[1] / nz],
+                &unit,
                 ROUND,
                 at,
             );

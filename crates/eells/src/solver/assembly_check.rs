@@ -302,23 +302,23 @@ fn embedded_assembly_matches_finite_differences() {
     }
 }
 
-/// The circle without its [`Manifold::is_unit_circle`] flag, so that the solver assembles it
-/// through the generic projector-derivative code.
+/// A manifold without its [`Manifold::is_unit_sphere`] flag, so that the solver assembles
+/// it through the generic projector-derivative code.
 #[derive(Debug)]
-struct GenericCircle(Circle);
+struct Generic<T: Manifold>(T);
 
-impl Manifold for GenericCircle {
+impl<T: Manifold> Manifold for Generic<T> {
     fn ambient_dim(&self) -> usize {
-        2
+        self.0.ambient_dim()
     }
     fn dim(&self) -> usize {
-        1
+        self.0.dim()
     }
     fn natural_dim(&self) -> usize {
-        1
+        self.0.natural_dim()
     }
     fn name(&self) -> String {
-        "circle S^1 (generic assembly)".into()
+        format!("{} (generic assembly)", self.0.name())
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         self.0.project(x, out)
@@ -352,12 +352,13 @@ impl Manifold for GenericCircle {
     }
 }
 
-/// The closed-form embedded S¹ terms (`Solver::circle_term`) against the generic assembly of
-/// the same terms, entry by entry: the same matrix and gradient up to round-off (both are
-/// sums of a few dozen products of O(1) numbers per entry, so 1e-12 of the largest entry is
-/// a few hundred ulps), with and without a metric, and with the data term.
+/// The closed-form embedded terms on S¹ and S² (`Solver::sphere_term`) against the generic
+/// assembly of the same terms, entry by entry: the same matrix and gradient up to round-off
+/// (each entry is a sum of a few dozen products of O(1) numbers, so 1e-12 of the largest
+/// entry is some hundred ulps), with and without a metric, and with the data term.
 #[test]
-fn closed_form_circle_terms_match_the_generic_assembly() {
+fn closed_form_sphere_terms_match_the_generic_assembly() {
+    use crate::manifold::Sphere;
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [7, 6]).unwrap();
     let omega = (0..grid.len())
         .map(|k| {
@@ -366,45 +367,55 @@ fn closed_form_circle_terms_match_the_generic_assembly() {
         })
         .collect();
     let metric = Metric::from_values(omega).unwrap();
-    for metric in [None, Some(&metric)] {
-        let terms = Terms::build_with_metric(&grid, Energy::Eells, metric)
-            .with_differences(Differences::Embedded);
-        let assemble = |man: &dyn Manifold| {
-            let data = data(&grid, man, 1, angles);
-            let mut solver = Solver::new(
-                &grid,
-                man,
-                &terms,
-                &[],
-                &data,
-                Ordering::Auto,
-                LinearSolver::Direct,
-            )
-            .unwrap();
-            let psi = values(&grid, man, 1, angles);
-            let geo = Geometry::compute(man, &psi, grid.len(), true);
-            let mut matrix = vec![0.0; solver.pattern.nnz()];
-            let mut grad = vec![0.0; grid.len()];
-            solver.assemble_system(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad);
-            (matrix, grad)
-        };
-        let (m1, g1) = assemble(&Circle::new());
-        let (m0, g0) = assemble(&GenericCircle(Circle::new()));
-        let rel = |a: &[f64], b: &[f64]| {
-            let scale = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-            let err = a
-                .iter()
-                .zip(b)
-                .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
-            err / scale
-        };
-        let (em, eg) = (rel(&m1, &m0), rel(&g1, &g0));
-        eprintln!(
-            "metric {}: matrix {em:.1e}, gradient {eg:.1e}",
-            metric.is_some()
-        );
-        assert!(em < 1e-12 && eg < 1e-12, "matrix {em:e}, gradient {eg:e}");
-        // the generic and the closed form differ somewhere, or this compared a path with itself
-        assert!(m1 != m0 || g1 != g0);
+    let cases: [(&dyn Manifold, &dyn Manifold, usize, Embed); 2] = [
+        (&Circle::new(), &Generic(Circle::new()), 1, angles),
+        (&Sphere::new(2), &Generic(Sphere::new(2)), 2, sphere_point),
+    ];
+    for (closed, generic, factors, embed) in cases {
+        for metric in [None, Some(&metric)] {
+            let terms = Terms::build_with_metric(&grid, Energy::Eells, metric)
+                .with_differences(Differences::Embedded);
+            let assemble = |man: &dyn Manifold| {
+                let data = data(&grid, man, factors, embed);
+                let mut solver = Solver::new(
+                    &grid,
+                    man,
+                    &terms,
+                    &[],
+                    &data,
+                    Ordering::Auto,
+                    LinearSolver::Direct,
+                )
+                .unwrap();
+                let psi = values(&grid, man, factors, embed);
+                let geo = Geometry::compute(man, &psi, grid.len(), true);
+                let mut matrix = vec![0.0; solver.pattern.nnz()];
+                let mut grad = vec![0.0; grid.len() * man.dim()];
+                solver.assemble_system(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad);
+                (matrix, grad)
+            };
+            let (m1, g1) = assemble(closed);
+            let (m0, g0) = assemble(generic);
+            let rel = |a: &[f64], b: &[f64]| {
+                let scale = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+                let err = a
+                    .iter()
+                    .zip(b)
+                    .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
+                err / scale
+            };
+            let (em, eg) = (rel(&m1, &m0), rel(&g1, &g0));
+            let name = closed.name();
+            eprintln!(
+                "{name} metric {}: matrix {em:.1e}, gradient {eg:.1e}",
+                metric.is_some()
+            );
+            assert!(
+                em < 1e-12 && eg < 1e-12,
+                "{name}: matrix {em:e}, gradient {eg:e}"
+            );
+            // the two paths differ somewhere, or this compared a path with itself
+            assert!(m1 != m0 || g1 != g0, "{name}");
+        }
     }
 }

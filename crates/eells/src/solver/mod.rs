@@ -84,6 +84,10 @@ pub const AUTO_HOMOTOPY_STRETCH: f64 = 2.0;
 /// Energy terms below which assembly runs on one thread (about 3 000 grid nodes in 2-D).
 const PARALLEL_ASSEMBLY_TERMS: usize = 10_000;
 
+/// Stencils with fewer entries than this are assembled in closed form on spheres
+/// (`Solver::sphere_term`, fixed-size scratch); 2-D stencils hold at most 9.
+const SPHERE_TERM_MAX: usize = 16;
+
 /// Most conjugate-gradient iterations of an inexact step preconditioned by the previous
 /// factorisation before the matrix is factored afresh ([`FactorReuse::Always`]).
 pub const REUSE_MAX_CG: usize = 8;
@@ -193,6 +197,30 @@ fn forcing_term(gnorm: f64, last_gnorm: f64) -> f64 {
         (0.9 * r * r).clamp(MIN_FORCING, FIRST_FORCING)
     } else {
         FIRST_FORCING
+    }
+}
+
+/// Loosest relative residual asked of an inexact step that quadratic convergence predicts to
+/// be about the last one (see [`confirmation_forcing`]). CG iterates from zero underestimate
+/// the step's length by a relative amount of about √κ·η; with η = 1e-2 and the clustered
+/// spectra of the preconditioned systems that is a few per cent, so a step found below the
+/// tolerance is below it.
+pub const CONFIRMATION_FORCING: f64 = 1e-2;
+
+/// The forcing term of a step whose change quadratic convergence predicts (`predicted`, the
+/// K·change² of the stop rule in [`Solver::minimise`]) to be near the stop `threshold`
+/// (tolerance × scale): such a system is mostly solved to find that its step is below the
+/// tolerance, and then the iteration stops without taking the step, so its accuracy does not
+/// reach the result. η = max(η_EW, min([`CONFIRMATION_FORCING`], 0.1·threshold/predicted))
+/// keeps the step's error near a tenth of the tolerance if it is taken (Dembo & Steihaug:
+/// do not oversolve); far from convergence 0.1·threshold/predicted is far below the
+/// Eisenstat–Walker term η_EW, which then applies unchanged. Measured on the 1000² square →
+/// S² (ambient path): the last system's CG iterations 12 → 2, the same result to the last
+/// digit (the iterate before that step either way).
+fn confirmation_forcing(forcing: f64, predicted: Option<f64>, threshold: f64) -> f64 {
+    match predicted {
+        Some(c) if c > 0.0 => forcing.max((0.1 * threshold / c).min(CONFIRMATION_FORCING)),
+        _ => forcing,
     }
 }
 
@@ -1033,6 +1061,8 @@ impl<'a> Solver<'a> {
         let mut last_full = false;
         let mut last_gnorm = f64::INFINITY;
         let mut last_change = f64::INFINITY;
+        // the next step's change as predicted from quadratic convergence (see the stop below)
+        let mut predicted_change: Option<f64> = None;
         // the last iterate's tangent bases, which the next ones are turned towards where a
         // factorisation may be reused (see `Geometry::compute_aligned`; on smaller systems
         // nothing is reused, and the fits stay those of the manifold's own bases: on the
@@ -1113,11 +1143,19 @@ impl<'a> Solver<'a> {
                     if iterations == 0 {
                         FIRST_FORCING
                     } else {
-                        forcing_term(gnorm, last_gnorm)
+                        confirmation_forcing(
+                            forcing_term(gnorm, last_gnorm),
+                            predicted_change,
+                            options.tolerance * scale,
+                        )
                     }
                 });
                 let forcing = if iterations > 0 && damping == 0.0 {
-                    forcing_term(gnorm, last_gnorm)
+                    confirmation_forcing(
+                        forcing_term(gnorm, last_gnorm),
+                        predicted_change,
+                        options.tolerance * scale,
+                    )
                 } else if iterations == 0 && self.ambient_path {
                     AMBIENT_FORCING
                 } else {
@@ -1285,6 +1323,7 @@ impl<'a> Solver<'a> {
                     // the accuracy the tolerance asks for. Requires a clear contraction
                     // (change ≤ 1e-2 · last), so linear convergence never triggers it.
                     let full = t >= 1.0 && newton && damping == 0.0;
+                    predicted_change = None;
                     if full && last_full && change <= 1e-2 * last_change {
                         // K·change² = change · (change / last_change)² (it was written
                         // change · change / last_change², a factor 1/change stricter than this
@@ -1295,6 +1334,7 @@ impl<'a> Solver<'a> {
                             stop = StopReason::Tolerance;
                             break;
                         }
+                        predicted_change = Some(predicted);
                     }
                     last_full = full;
                     last_change = change;
@@ -1793,6 +1833,7 @@ impl<'a> Solver<'a> {
         let man = self.manifold;
         let f = match (man.ambient_dim(), man.dim()) {
             (2, 1) => Self::assemble_range_in::<2, 1>,
+            (3, 2) if man.is_unit_sphere() => Self::assemble_range_in::<3, 2>,
             _ => Self::assemble_range_in::<0, 0>,
         };
         f(
@@ -1800,24 +1841,28 @@ impl<'a> Solver<'a> {
         );
     }
 
-    /// One embedded term w |P_k r|², r = Σ_α c_α Ψ_α, on the unit circle (p = 2, m = 1), with
-    /// its exact Newton blocks in closed form: the generic assembly's projector derivatives,
-    /// cross terms and second fundamental form reduce to a handful of dot products.
+    /// One embedded term w |P_k r|², r = Σ_α c_α Ψ_α, on the unit sphere S^m ⊂ R^(m+1)
+    /// (p = `P`, m = `M`: the circle and S²), with its exact Newton blocks in closed form: the
+    /// generic assembly's projector derivatives, cross terms and second fundamental form
+    /// reduce to dot products, and each node pair gets one block instead of up to three.
     ///
-    /// With u = B_k the centre's unit tangent, P_k r = (u·r) u, so the term is w S² with
-    /// S = u·r = Σ_α c_α sin(θ_α − θ_k). Along the retraction each Ψ_α moves at unit speed
-    /// with acceleration −Ψ_α (II(b, b) = −Ψ on S¹), and u = ±JΨ_k with it, u' = −Ψ_k,
-    /// u'' = −u. Treating u as one more stencil position (at node k), the derivatives of S are
+    /// With P_k = I − x xᵀ (x = Ψ_k) the term is w (|r|² − g²), g = x·r. Along the
+    /// retraction each Ψ_α moves with velocity B_α and acceleration −Ψ_α (II(u, v) = −⟨u, v⟩ Ψ
+    /// on the sphere), and x with B_k and −x. Treating x as one more stencil position (at node
+    /// k) and writing F_α = B_kᵀ B_α, ρ = P_k r, ρ_f = B_kᵀ r, χ_α = B_αᵀ x:
     ///
-    /// * a_α = c_α (u·B_α), a_u = −Ψ_k·r;
-    /// * D_αα = −c_α (u·Ψ_α), D_αu = −c_α (Ψ_k·B_α), D_uu = −u·r = −S, all others 0;
+    /// * gradient: 2w c_α B_αᵀ ρ at α, −2w g ρ_f at k (from x);
+    /// * block (α, β): 2w c_α c_β F_αᵀ F_β, plus −2w c_α (Ψ_α·ρ) I on α = β;
+    /// * block (α, x): −2w c_α (χ_α ρ_fᵀ + g F_αᵀ);
+    /// * block (x, x): 2w (g² I − ρ_f ρ_fᵀ),
     ///
-    /// so the gradient is 2wS a and the Hessian 2w (a aᵀ + S D), summed over the position
-    /// pairs of each node pair. Checked against central differences of the objective by
-    /// `assembly_check` (the circle with and without a metric), and against the generic
-    /// assembly by `closed_form_circle_terms_match_the_generic_assembly`.
+    /// summed over the position pairs of each node pair. On S¹ (u = B_k the unit tangent,
+    /// ρ_f = u·r) the term is w (Σ_α c_α sin(θ_α − θ_k))². Checked against central
+    /// differences of the objective by `assembly_check` (circle and S², with and without a
+    /// metric) and against the generic assembly by
+    /// `closed_form_sphere_terms_match_the_generic_assembly`.
     #[allow(clippy::too_many_arguments)]
-    fn circle_term(
+    fn sphere_term<const P: usize, const M: usize>(
         &self,
         psi: &[f64],
         geo: &Geometry,
@@ -1829,51 +1874,54 @@ impl<'a> Solver<'a> {
         grad: &mut [f64],
         hessian: bool,
     ) {
-        // stencils hold at most 2·3 + 3 = 9 entries (2-D, Christoffel terms included); more
-        // go through the heap
-        const MAX: usize = 16;
+        // stencils hold at most 2·3 + 3 = 9 entries in 2-D (Christoffel terms included);
+        // larger ones (3-D boxes) take the generic path, see `assemble_range_in`
         let s = idx.len();
-        let pk = [psi[2 * center], psi[2 * center + 1]];
-        let u = [geo.basis[2 * center], geo.basis[2 * center + 1]];
-        let mut r = [0.0; 2];
+        debug_assert!(s < SPHERE_TERM_MAX && P == M + 1 && M <= 2);
+        let x = &psi[center * P..(center + 1) * P];
+        let bk = geo.basis(center, P, M);
+        let mut r = [0.0; P];
         for (&j, &c) in idx.iter().zip(coef) {
-            r[0] += c * psi[2 * j];
-            r[1] += c * psi[2 * j + 1];
+            for i in 0..P {
+                r[i] += c * psi[j * P + i];
+            }
         }
-        let big = s + 1 > MAX;
-        let mut heap = if big {
-            vec![0.0; 3 * (s + 1)]
-        } else {
-            Vec::new()
-        };
-        let mut stack = [0.0; 3 * MAX];
-        let buf = if big {
-            &mut heap[..]
-        } else {
-            &mut stack[..3 * (s + 1)]
-        };
-        let (a, rest) = buf.split_at_mut(s + 1);
-        let (daa, dau) = rest.split_at_mut(s + 1);
-        let sv = u[0] * r[0] + u[1] * r[1];
+        let g: f64 = (0..P).map(|i| x[i] * r[i]).sum();
+        let mut rho = [0.0; P];
+        for i in 0..P {
+            rho[i] = r[i] - g * x[i];
+        }
+        let mut rho_f = [0.0; M];
+        for a in 0..M {
+            rho_f[a] = (0..P).map(|i| bk[i * M + a] * r[i]).sum();
+        }
+        // per stencil position: F_α (M × M, [a][b] = B_k[:, a]·B_α[:, b]), χ_α, Ψ_α·ρ
+        let mut frames = [[[0.0; M]; M]; SPHERE_TERM_MAX];
+        let mut chi = [[0.0; M]; SPHERE_TERM_MAX];
+        let mut psi_rho = [0.0; SPHERE_TERM_MAX];
+        let ww = 2.0 * w;
         for (al, (&j, &c)) in idx.iter().zip(coef).enumerate() {
-            let (bj, pj) = (&geo.basis[2 * j..2 * j + 2], &psi[2 * j..2 * j + 2]);
-            a[al] = c * (u[0] * bj[0] + u[1] * bj[1]);
-            daa[al] = -c * (u[0] * pj[0] + u[1] * pj[1]);
-            dau[al] = -c * (pk[0] * bj[0] + pk[1] * bj[1]);
+            let (bj, pj) = (geo.basis(j, P, M), &psi[j * P..(j + 1) * P]);
+            for a in 0..M {
+                for b in 0..M {
+                    frames[al][a][b] = (0..P).map(|i| bk[i * M + a] * bj[i * M + b]).sum();
+                }
+                chi[al][a] = (0..P).map(|i| bj[i * M + a] * x[i]).sum();
+                let gr: f64 = (0..P).map(|i| bj[i * M + a] * rho[i]).sum();
+                grad[j * M + a] += ww * c * gr;
+            }
+            psi_rho[al] = (0..P).map(|i| pj[i] * rho[i]).sum();
         }
-        // the centre's tangent as position s
-        a[s] = -(pk[0] * r[0] + pk[1] * r[1]);
-        daa[s] = -sv;
-        let g = 2.0 * w * sv;
-        for (al, &j) in idx.iter().enumerate() {
-            grad[j] += g * a[al];
+        for a in 0..M {
+            grad[center * M + a] -= ww * g * rho_f[a];
         }
-        grad[center] += g * a[s];
         if !hessian {
             return;
         }
+        // position s is x (node k)
         let node = |al: usize| if al == s { center } else { idx[al] };
-        let ww = 2.0 * w;
+        let mut blk = [0.0; 4];
+        let blk = &mut blk[..M * M];
         for al in 0..=s {
             let i = node(al);
             for be in 0..=s {
@@ -1881,15 +1929,33 @@ impl<'a> Solver<'a> {
                 if j > i {
                     continue;
                 }
-                let mut h = a[al] * a[be];
-                if al == be {
-                    h += sv * daa[al];
-                } else if be == s {
-                    h += sv * dau[al];
-                } else if al == s {
-                    h += sv * dau[be];
+                for a in 0..M {
+                    for b in 0..M {
+                        blk[a * M + b] = match (al == s, be == s) {
+                            (false, false) => {
+                                let ff: f64 =
+                                    (0..M).map(|e| frames[al][e][a] * frames[be][e][b]).sum();
+                                let diag = if al == be && a == b {
+                                    -coef[al] * psi_rho[al]
+                                } else {
+                                    0.0
+                                };
+                                ww * (coef[al] * coef[be] * ff + diag)
+                            }
+                            (false, true) => {
+                                -ww * coef[al] * (chi[al][a] * rho_f[b] + g * frames[al][b][a])
+                            }
+                            (true, false) => {
+                                -ww * coef[be] * (chi[be][b] * rho_f[a] + g * frames[be][a][b])
+                            }
+                            (true, true) => {
+                                let d = if a == b { g * g } else { 0.0 };
+                                ww * (d - rho_f[a] * rho_f[b])
+                            }
+                        };
+                    }
                 }
-                self.pattern.add_block_of::<1>(values, i, j, &[ww * h]);
+                self.pattern.add_block_of::<M>(values, i, j, blk);
             }
         }
     }
@@ -1916,8 +1982,8 @@ impl<'a> Solver<'a> {
         };
         let newton = model == StepModel::Newton && !man.is_flat();
         let frozen = model == StepModel::PaperFrozenProjector;
-        // the Newton model's embedded terms on S¹ in closed form (`Solver::circle_term`)
-        let circle = P == 2 && M == 1 && newton && man.is_unit_circle();
+        // the Newton model's embedded terms on S¹ and S² in closed form (`Solver::sphere_term`)
+        let sphere = P == M + 1 && M > 0 && newton && man.is_unit_sphere();
         let mut local = LocalSystem::default();
         let mut r = vec![0.0; p];
         let mut rho = vec![0.0; p];
@@ -1982,8 +2048,18 @@ impl<'a> Solver<'a> {
                 continue;
             }
             // embedded terms on curved N: r = Σ_j c_j Ψ_j (the others took the branch above)
-            if circle && center != NO_CENTER {
-                self.circle_term(psi, geo, idx, coef, w, center, values, grad, hessian_terms);
+            if sphere && center != NO_CENTER && idx.len() < SPHERE_TERM_MAX {
+                self.sphere_term::<P, M>(
+                    psi,
+                    geo,
+                    idx,
+                    coef,
+                    w,
+                    center,
+                    values,
+                    grad,
+                    hessian_terms,
+                );
                 continue;
             }
             local.reset(idx, center, m);
