@@ -430,7 +430,33 @@ impl Problem {
                     },
                     ..self.clone()
                 };
-                let start = coarse.fit()?;
+                // The fine grid's solver is built first: on the ambient path its scalar factor
+                // (analysis, assembly and factorisation of A₀, which does not depend on the
+                // iterate, single-threaded) is computed on a second thread while this one
+                // solves the coarse grid (its seconds are reported in `setup` and
+                // `factorisation` and overlap `coarse_seconds`). Measured on the 1000² square →
+                // S², 4 interleaved pairs: 27.5–30.5 s (median 27.7) against 29.4–30.3 s
+                // (median 29.75) one after the other; the two compete for memory bandwidth,
+                // so the overlap saves less than the coarse start's 2.6 s.
+                let mut solver = newton_solver()?;
+                let (start, fit_seconds, factor) = if solver.wants_ambient_factor() {
+                    std::thread::scope(|scope| {
+                        let factor = scope.spawn(|| solver.ambient_factor(o));
+                        let start = coarse.fit();
+                        let seconds = clock.elapsed().as_secs_f64();
+                        let factor = factor
+                            .join()
+                            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                        (start, seconds, factor)
+                    })
+                } else {
+                    (coarse.fit(), clock.elapsed().as_secs_f64(), Ok(None))
+                };
+                let start = start?;
+                if let Some(factor) = factor? {
+                    solver.set_ambient_factor(factor);
+                }
+                let interpolation = std::time::Instant::now();
                 // π of the multilinear interpolant at every node (Spline::eval_embedded's value)
                 let mut values = vec![0.0; self.grid.len() * p];
                 start
@@ -441,8 +467,7 @@ impl Problem {
                     man.project(z, &mut y);
                     z.copy_from_slice(&y);
                 }
-                let coarse_seconds = clock.elapsed().as_secs_f64();
-                let mut solver = newton_solver()?;
+                let coarse_seconds = fit_seconds + interpolation.elapsed().as_secs_f64();
                 solver.set_progress(self.progress.clone(), Stage::Newton);
                 let mut report = solver.minimise(&mut values, o, scale)?;
                 report.timings.coarse_seconds = coarse_seconds;

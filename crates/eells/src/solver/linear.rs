@@ -450,12 +450,33 @@ impl Cholesky {
 }
 
 impl Cholesky {
-    /// The factor in single precision, for use as a preconditioner only ([`SingleFactor`]);
-    /// the double-precision values are freed.
+    /// The factor in single precision, for use as a preconditioner only ([`SingleFactor`]).
+    /// Converted in place: value i is read from bytes 8i..8i+8 and written to 4i..4i+4, which
+    /// no later read needs; the tail is then given back (`shrink_to_fit`, a shrinking
+    /// `mremap` for an allocation this large). A converted copy beside the double-precision
+    /// values put 4 bytes per factor value (0.9 GB at 1000² → S²) on the peak and took 0.18 s
+    /// of page faults and copying at 500².
     pub fn into_single(self) -> SingleFactor {
         debug_assert!(self.valid);
+        let mut storage = self.l_values;
+        let len = storage.len();
+        {
+            let words: &mut [u32] = bytemuck::cast_slice_mut(&mut storage[..]);
+            for i in 0..len {
+                let (lo, hi) = if cfg!(target_endian = "little") {
+                    (words[2 * i], words[2 * i + 1])
+                } else {
+                    (words[2 * i + 1], words[2 * i])
+                };
+                let bits = (lo as u64) | ((hi as u64) << 32);
+                words[i] = (f64::from_bits(bits) as f32).to_bits();
+            }
+        }
+        storage.truncate(len.div_ceil(2));
+        storage.shrink_to_fit();
         SingleFactor {
-            l_values: self.l_values.iter().map(|&v| v as f32).collect(),
+            storage,
+            len,
             symbolic: self.symbolic,
         }
     }
@@ -469,7 +490,9 @@ impl Cholesky {
 /// accurate.
 pub struct SingleFactor {
     symbolic: SymbolicCholesky<usize>,
-    l_values: Vec<f32>,
+    /// The `len` single-precision values of L, two per element (see [`Cholesky::into_single`]).
+    storage: Vec<f64>,
+    len: usize,
 }
 
 impl std::fmt::Debug for SingleFactor {
@@ -495,7 +518,8 @@ impl SingleFactor {
         let n = rhs.len() / k;
         let par = Par::Seq;
         let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f32>(k, par));
-        let llt = LltRef::new(&self.symbolic, &self.l_values);
+        let l_values: &[f32] = &bytemuck::cast_slice(&self.storage[..])[..self.len];
+        let llt = LltRef::new(&self.symbolic, l_values);
         let mat = MatMut::from_column_major_slice_mut(rhs, n, k);
         llt.solve_in_place_with_conj(Conj::No, mat, par, MemStack::new(&mut buffer));
     }
@@ -672,6 +696,53 @@ mod tests {
         assert!(chol.factor_solve(&p, &values, &mut rhs));
         for (x, t) in rhs.iter().zip(x_true) {
             assert!((x - t).abs() < 1e-12, "{rhs:?}");
+        }
+    }
+
+    /// The in-place conversion of `into_single` keeps every factor value as `v as f32`, and
+    /// the single-precision factor solves the system to single precision, for 1, 2 and 3
+    /// right-hand sides (odd and even factor lengths).
+    #[test]
+    fn single_precision_factor_is_the_rounded_factor() {
+        for n in [5usize, 8, 13] {
+            // tridiagonal [−1 3 −1] plus a coupling to the node two ahead
+            let groups = (0..n).map(|k| (k..(k + 3).min(n)).collect::<Vec<_>>());
+            let p = BlockPattern::new(n, 1, groups).unwrap();
+            let mut values = vec![0.0; p.nnz()];
+            for k in 0..n {
+                p.add_block(&mut values, k, k, &[3.0 + 0.1 * k as f64]);
+                if k + 1 < n {
+                    p.add_block(&mut values, k + 1, k, &[-1.0]);
+                }
+                if k + 2 < n {
+                    p.add_block(&mut values, k + 2, k, &[0.3]);
+                }
+            }
+            let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+            assert!(chol.factor(&p, &values));
+            let rounded: Vec<f32> = chol.l_values.iter().map(|&v| v as f32).collect();
+            let reference: Vec<Vec<f64>> = (0..3)
+                .map(|c| {
+                    let mut x: Vec<f64> = (0..n).map(|i| ((i + 2 * c) as f64).sin()).collect();
+                    chol.solve(&mut x);
+                    x
+                })
+                .collect();
+            let single = chol.into_single();
+            let stored: &[f32] = &bytemuck::cast_slice(&single.storage[..])[..single.len];
+            assert_eq!(stored, &rounded[..], "n = {n}");
+            for k in 1..=3 {
+                let mut rhs: Vec<f32> = (0..k)
+                    .flat_map(|c| (0..n).map(move |i| ((i + 2 * c) as f64).sin() as f32))
+                    .collect();
+                single.solve_columns(&mut rhs, k);
+                for c in 0..k {
+                    for i in 0..n {
+                        let (x, r) = (rhs[c * n + i] as f64, reference[c][i]);
+                        assert!((x - r).abs() < 1e-5 * r.abs().max(1.0), "n {n}, {x} vs {r}");
+                    }
+                }
+            }
         }
     }
 

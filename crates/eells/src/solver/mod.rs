@@ -200,6 +200,10 @@ fn forcing_term(gnorm: f64, last_gnorm: f64) -> f64 {
     }
 }
 
+/// A scalar factor for the ambient preconditioner, computed ahead of [`Solver::minimise`]
+/// ([`Solver::ambient_factor`]), with the seconds of its analysis and factorisation.
+pub(crate) struct AmbientFactor(SingleFactor, (f64, f64));
+
 /// Loosest relative residual asked of an inexact step that quadratic convergence predicts to
 /// be about the last one (see [`confirmation_forcing`]). CG iterates from zero underestimate
 /// the step's length by a relative amount of about √κ·η; with η = 1e-2 and the clustered
@@ -454,7 +458,9 @@ pub struct Timings {
     /// Line searches (objective evaluations along the step), all steps.
     pub line_search: f64,
     /// Everything before this grid's Newton iteration: coarser grids (coarse-to-fine start),
-    /// the free solution and the gradual approach.
+    /// the free solution and the gradual approach. On the ambient path the scalar factor
+    /// (in `setup` and `factorisation`) is computed on a second thread during a coarse-to-fine
+    /// start, so those seconds overlap these.
     pub coarse_seconds: f64,
     /// Scalar unknowns of one Newton system (tangent dimension × grid nodes).
     pub unknowns: usize,
@@ -744,10 +750,10 @@ pub fn estimate_memory(nodes: f64, grid_dim: usize, m: usize, p: usize) -> u64 {
 
 /// [`estimate_memory`] for the path `linear_solver` takes for `manifold` on that grid. On the
 /// ambient path ([`LinearSolver::Ambient`]) the factor is the scalar matrix's (block size 1),
-/// held in double precision until its single-precision copy is made (1.5 times its values),
-/// beside the m-block pattern and values of the direct path. At 1000² → S² this estimates
-/// 4.5 GiB for the ambient path (measured peak 3.4 GiB) and 8.7 GiB for the direct one
-/// (measured 8.4 GiB).
+/// held in double precision and then converted to single precision in place
+/// ([`Cholesky::into_single`]), beside the m-block pattern and values of the direct path. At
+/// 1000² → S² this estimates 3.7 GiB for the ambient path (measured peak 2.8 GiB) and
+/// 8.7 GiB for the direct one (measured 8.4 GiB).
 pub fn estimate_memory_for(
     nodes: f64,
     grid_dim: usize,
@@ -762,7 +768,7 @@ pub fn estimate_memory_for(
         usize::MAX
     };
     if ambient_applies(linear_solver, manifold, count) {
-        saturate(memory_bytes(nodes, grid_dim, (m, p), 1, 1.5))
+        saturate(memory_bytes(nodes, grid_dim, (m, p), 1, 1.0))
     } else {
         estimate_memory(nodes, grid_dim, m, p)
     }
@@ -967,6 +973,33 @@ impl<'a> Solver<'a> {
         }
     }
 
+    /// The ambient preconditioner's scalar factor for [`Solver::minimise`] with `options`,
+    /// computed now, if this solver is on the ambient path and has none yet (`Ok(None)`
+    /// otherwise): A₀ does not depend on the iterate, so this may run on another thread while
+    /// the start is being computed (`Problem::fit` overlaps it with the coarse-to-fine start).
+    /// Hand the result to [`Solver::set_ambient_factor`].
+    pub(crate) fn ambient_factor(&self, options: &SolverOptions) -> Result<Option<AmbientFactor>> {
+        if !self.wants_ambient_factor() {
+            return Ok(None);
+        }
+        Ok(self
+            .scalar_factor(options.ridge.max(FIRST_STEP_RIDGE))?
+            .map(|(chol, seconds)| AmbientFactor(chol.into_single(), seconds)))
+    }
+
+    /// Whether [`Solver::ambient_factor`] would compute a factor.
+    pub(crate) fn wants_ambient_factor(&self) -> bool {
+        self.ambient_path && self.ambient.is_none()
+    }
+
+    /// Use a factor from [`Solver::ambient_factor`] (its seconds are counted in this solver's
+    /// report as if it had computed it).
+    pub(crate) fn set_ambient_factor(&mut self, factor: AmbientFactor) {
+        if self.ambient_path {
+            self.ambient = Some((factor.0, Some(factor.1)));
+        }
+    }
+
     /// The ambient preconditioner's factor of the scalar matrix A₀, with the seconds of its
     /// analysis and factorisation: the free solution's first system (N = R, the same terms,
     /// data cells and weights, C, and the first step's ridge) on this solver's node order.
@@ -1063,6 +1096,7 @@ impl<'a> Solver<'a> {
         let mut last_change = f64::INFINITY;
         // the next step's change as predicted from quadratic convergence (see the stop below)
         let mut predicted_change: Option<f64> = None;
+        let mut last_loosened = false;
         // the last iterate's tangent bases, which the next ones are turned towards where a
         // factorisation may be reused (see `Geometry::compute_aligned`; on smaller systems
         // nothing is reused, and the fits stay those of the manifold's own bases: on the
@@ -1118,6 +1152,7 @@ impl<'a> Solver<'a> {
             };
             let mut accepted = None;
             let mut step_gradient = 0.0;
+            let mut step_loosened = false;
             for &model in models {
                 let clock = std::time::Instant::now();
                 values.iter_mut().for_each(|v| *v = 0.0);
@@ -1136,26 +1171,18 @@ impl<'a> Solver<'a> {
                 // after a full undamped step, where the matrix moved by O(step) only.
                 let gnorm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
                 step_gradient = grad.iter().fold(0.0f64, |a, g| a.max(g.abs()));
+                // (a step solved to the loosened forcing of `confirmation_forcing`, and the
+                // step after it, do not count towards the predicted quadratic stop: their
+                // changes need not be quadratic in the last ones)
+                let ew = forcing_term(gnorm, last_gnorm);
+                let near = confirmation_forcing(ew, predicted_change, options.tolerance * scale);
+                step_loosened = iterations > 0 && damping == 0.0 && near > ew;
                 let reuse = (options.reuse_factorisation != FactorReuse::Never
                     && damping == 0.0
                     && ((iterations > 0 && last_full) || (iterations == 0 && inherited.is_some())))
-                .then(|| {
-                    if iterations == 0 {
-                        FIRST_FORCING
-                    } else {
-                        confirmation_forcing(
-                            forcing_term(gnorm, last_gnorm),
-                            predicted_change,
-                            options.tolerance * scale,
-                        )
-                    }
-                });
+                .then_some(if iterations == 0 { FIRST_FORCING } else { near });
                 let forcing = if iterations > 0 && damping == 0.0 {
-                    confirmation_forcing(
-                        forcing_term(gnorm, last_gnorm),
-                        predicted_change,
-                        options.tolerance * scale,
-                    )
+                    near
                 } else if iterations == 0 && self.ambient_path {
                     AMBIENT_FORCING
                 } else {
@@ -1324,7 +1351,9 @@ impl<'a> Solver<'a> {
                     // (change ≤ 1e-2 · last), so linear convergence never triggers it.
                     let full = t >= 1.0 && newton && damping == 0.0;
                     predicted_change = None;
-                    if full && last_full && change <= 1e-2 * last_change {
+                    let quadratic = !(step_loosened || last_loosened);
+                    last_loosened = step_loosened;
+                    if full && last_full && quadratic && change <= 1e-2 * last_change {
                         // K·change² = change · (change / last_change)² (it was written
                         // change · change / last_change², a factor 1/change stricter than this
                         // comment and the docs say; fixed in the third session of 2026-12-17)
@@ -2673,7 +2702,7 @@ mod memory_tests {
     use crate::manifold::{Circle, Sphere};
 
     /// The estimate follows the path: on the ambient path of a 1000² → S² fit it stays above
-    /// the measured peak (3.4 GiB) and well below the direct path's (8.4 GiB measured, so a
+    /// the measured peak (2.8 GiB) and well below the direct path's (8.4 GiB measured, so a
     /// machine that can hold the ambient fit is not refused for the direct one's factor); on
     /// S¹, where the ambient path does not apply, and with the direct solver, it is the direct
     /// estimate.
@@ -2683,7 +2712,8 @@ mod memory_tests {
         let s2 = Sphere::new(2);
         let ambient = gib(estimate_memory_for(1e6, 2, &s2, LinearSolver::Auto));
         let direct = gib(estimate_memory_for(1e6, 2, &s2, LinearSolver::Direct));
-        assert!(ambient > 3.4 && ambient < 6.0, "{ambient}");
+        // above the measured peak (2.8 GiB), below the direct path's
+        assert!(ambient > 2.8 && ambient < 6.0, "{ambient}");
         assert!(direct > 8.4, "{direct}");
         assert_eq!(
             estimate_memory_for(1e6, 2, &s2, LinearSolver::Direct),
@@ -2694,5 +2724,32 @@ mod memory_tests {
             estimate_memory_for(1e6, 2, &s1, LinearSolver::Ambient),
             estimate_memory(1e6, 2, 1, 2)
         );
+    }
+}
+
+#[cfg(test)]
+mod forcing_tests {
+    use super::*;
+
+    /// The confirmation forcing only loosens a system whose predicted change is near the stop
+    /// threshold, never beyond [`CONFIRMATION_FORCING`], and never tightens the
+    /// Eisenstat–Walker term.
+    #[test]
+    fn confirmation_forcing_loosens_only_near_the_threshold() {
+        let ew = 1e-6;
+        assert_eq!(confirmation_forcing(ew, None, 1e-10), ew);
+        // far from convergence: 0.1 · 1e-10 / 1e-4 = 1e-7 < η_EW
+        assert_eq!(confirmation_forcing(ew, Some(1e-4), 1e-10), ew);
+        // predicted 1.4e-10 against 1e-10: 0.07, capped
+        assert_eq!(
+            confirmation_forcing(ew, Some(1.4e-10), 1e-10),
+            CONFIRMATION_FORCING
+        );
+        // in between: a tenth of the threshold over the prediction
+        let eta = confirmation_forcing(ew, Some(1e-7), 1e-10);
+        assert!((eta - 1e-4).abs() < 1e-18, "{eta}");
+        // a looser Eisenstat–Walker term stays
+        assert_eq!(confirmation_forcing(1e-1, Some(1.4e-10), 1e-10), 1e-1);
+        assert_eq!(confirmation_forcing(ew, Some(0.0), 1e-10), ew);
     }
 }
