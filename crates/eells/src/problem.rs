@@ -447,14 +447,14 @@ impl Problem {
                         let factor = factor
                             .join()
                             .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-                        (start, seconds, factor)
+                        (start, seconds, Some(factor))
                     })
                 } else {
-                    (coarse.fit(), clock.elapsed().as_secs_f64(), Ok(None))
+                    (coarse.fit(), clock.elapsed().as_secs_f64(), None)
                 };
                 let start = start?;
-                if let Some(factor) = factor? {
-                    solver.set_ambient_factor(factor);
+                if let Some(factor) = factor {
+                    solver.set_ambient_factor(factor?);
                 }
                 let interpolation = std::time::Instant::now();
                 // π of the multilinear interpolant at every node (Spline::eval_embedded's value)
@@ -462,11 +462,7 @@ impl Problem {
                 start
                     .grid()
                     .interpolate_onto(start.grid_values(), p, &self.grid, &mut values)?;
-                let mut y = vec![0.0; p];
-                for z in values.chunks_mut(p) {
-                    man.project(z, &mut y);
-                    z.copy_from_slice(&y);
-                }
+                project_onto(man, &mut values);
                 let coarse_seconds = fit_seconds + interpolation.elapsed().as_secs_f64();
                 solver.set_progress(self.progress.clone(), Stage::Newton);
                 let mut report = solver.minimise(&mut values, o, scale)?;
@@ -585,12 +581,7 @@ impl Problem {
                     self.progress.as_ref(),
                 )?;
             }
-            // Project onto N.
-            let mut q = vec![0.0; p];
-            for k in 0..self.grid.len() {
-                man.project(&values[k * p..(k + 1) * p], &mut q);
-                values[k * p..(k + 1) * p].copy_from_slice(&q);
-            }
+            project_onto(man, &mut values);
             let mut report = solver.minimise(&mut values, o, scale)?;
             report.timings.coarse_seconds = free_seconds;
             report
@@ -614,6 +605,15 @@ impl Problem {
 }
 
 /// Node pairs of the grid's edges (neighbours along each axis), for the step regulariser.
+/// Replace every node's value (p per node) by its projection onto N.
+fn project_onto(man: &dyn Manifold, values: &mut [f64]) {
+    let mut q = vec![0.0; man.ambient_dim()];
+    for z in values.chunks_mut(man.ambient_dim()) {
+        man.project(z, &mut q);
+        z.copy_from_slice(&q);
+    }
+}
+
 fn grid_edges(grid: &Grid) -> Vec<(usize, usize)> {
     let t = Terms::build(grid, Energy::Harmonic);
     (0..t.len())

@@ -973,15 +973,12 @@ impl<'a> Solver<'a> {
         }
     }
 
-    /// The ambient preconditioner's scalar factor for [`Solver::minimise`] with `options`,
-    /// computed now, if this solver is on the ambient path and has none yet (`Ok(None)`
-    /// otherwise): A₀ does not depend on the iterate, so this may run on another thread while
-    /// the start is being computed (`Problem::fit` overlaps it with the coarse-to-fine start).
-    /// Hand the result to [`Solver::set_ambient_factor`].
+    /// The ambient preconditioner's scalar factor for [`Solver::minimise`] with `options`
+    /// (call where [`Solver::wants_ambient_factor`]), `None` if A₀ is not positive definite.
+    /// A₀ does not depend on the iterate, so this may run on another thread while the start
+    /// is being computed (`Problem::fit` overlaps it with the coarse-to-fine start); otherwise
+    /// `minimise` computes it. Hand the result to [`Solver::set_ambient_factor`].
     pub(crate) fn ambient_factor(&self, options: &SolverOptions) -> Result<Option<AmbientFactor>> {
-        if !self.wants_ambient_factor() {
-            return Ok(None);
-        }
         Ok(self
             .scalar_factor(options.ridge.max(FIRST_STEP_RIDGE))?
             .map(|(chol, seconds)| AmbientFactor(chol.into_single(), seconds)))
@@ -992,11 +989,12 @@ impl<'a> Solver<'a> {
         self.ambient_path && self.ambient.is_none()
     }
 
-    /// Use a factor from [`Solver::ambient_factor`] (its seconds are counted in this solver's
-    /// report as if it had computed it).
-    pub(crate) fn set_ambient_factor(&mut self, factor: AmbientFactor) {
-        if self.ambient_path {
-            self.ambient = Some((factor.0, Some(factor.1)));
+    /// Use the result of [`Solver::ambient_factor`]: its factor (with its seconds, counted in
+    /// this solver's report), or, where A₀ was not positive definite, the direct path.
+    pub(crate) fn set_ambient_factor(&mut self, factor: Option<AmbientFactor>) {
+        match factor {
+            Some(AmbientFactor(single, seconds)) => self.ambient = Some((single, Some(seconds))),
+            None => self.ambient_path = false,
         }
     }
 
@@ -1112,11 +1110,9 @@ impl<'a> Solver<'a> {
             ..Timings::default()
         };
         // the ambient path's scalar factor (see `precondition_with`), counted once
-        if self.ambient_path && self.ambient.is_none() {
-            match self.scalar_factor(options.ridge.max(FIRST_STEP_RIDGE))? {
-                Some((chol, seconds)) => self.ambient = Some((chol.into_single(), Some(seconds))),
-                None => self.ambient_path = false,
-            }
+        if self.wants_ambient_factor() {
+            let factor = self.ambient_factor(options)?;
+            self.set_ambient_factor(factor);
         }
         if let (true, Some((chol, pending))) = (self.ambient_path, &mut self.ambient) {
             timings.ambient_preconditioner = true;
