@@ -1,7 +1,8 @@
 //! Print the solver report (history, timings) of one benchmark problem:
 //! `cargo run --release -p eells --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
 //! Environment: RUNS=N (prints the fastest), FREE=1 (`Init::FreeSolution`), ALWAYS=1 (`FactorReuse::Always`), DIRECT=1
-//! (`FactorReuse::Never`), SOLVER=direct|ambient|multigrid (`LinearSolver`, default `Auto`).
+//! (`FactorReuse::Never`), SOLVER=direct|ambient|multigrid (`LinearSolver`, default `Auto`),
+//! LOGMAP=1 (`Differences::LogMap`).
 use eells::datasets::problems;
 use std::time::Instant;
 
@@ -14,6 +15,9 @@ fn main() {
         "hue" => problems::hue(num(1), num(2), num(3)),
         other => panic!("unknown problem {other}"),
     };
+    if std::env::var_os("LOGMAP").is_some() {
+        p = p.differences(eells::Differences::LogMap);
+    }
     if std::env::var_os("ALWAYS").is_some() {
         p = p.options(eells::SolverOptions {
             reuse_factorisation: eells::FactorReuse::Always,

@@ -204,6 +204,19 @@ impl Problem {
 
     /// The energy's terms, with the metric if one is set (checked against the grid).
     fn terms(&self) -> Result<Terms> {
+        self.check_terms()?;
+        Ok(self.build_terms())
+    }
+
+    /// [`Problem::terms`] without the checks of [`Problem::check_terms`].
+    fn build_terms(&self) -> Terms {
+        Terms::build_with_metric(&self.grid, self.energy, self.metric.as_deref())
+            .with_differences(self.differences)
+    }
+
+    /// The errors [`Problem::terms`] reports: a metric not given per grid node, log-map
+    /// differences on curved N.
+    fn check_terms(&self) -> Result<()> {
         if let Some(m) = &self.metric {
             if m.len() != self.grid.len() {
                 return Err(Error::invalid(
@@ -229,10 +242,7 @@ impl Problem {
                 ));
             }
         }
-        Ok(
-            Terms::build_with_metric(&self.grid, self.energy, self.metric.as_deref())
-                .with_differences(self.differences),
-        )
+        Ok(())
     }
 
     /// Check everything and build the data term (targets embedded in R^p).
@@ -325,16 +335,21 @@ impl Problem {
         }
         let man = self.manifold.as_ref();
         let p = man.ambient_dim();
-        let terms = self.terms()?;
-        let edges = grid_edges(&self.grid);
+        // The terms and the regulariser's edges, built where first needed: on the coarse-to-
+        // fine path by the fine grid's solver on the second thread (below), while the coarse
+        // grid is being solved (0.33 + 0.04 s on a 1000² grid).
+        self.check_terms()?;
+        let (terms, edges) = (std::sync::OnceLock::new(), std::sync::OnceLock::new());
+        let terms = || terms.get_or_init(|| self.build_terms());
+        let edges = || edges.get_or_init(|| grid_edges(&self.grid));
         let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
         // the Newton iteration's solver on N, where it does not take over the free solution's
         let newton_solver = || {
             Solver::new(
                 &self.grid,
                 man,
-                &terms,
-                &edges,
+                terms(),
+                edges(),
                 &data,
                 o.ordering,
                 o.linear_solver,
@@ -430,32 +445,36 @@ impl Problem {
                     },
                     ..self.clone()
                 };
-                // The fine grid's solver is built first: on the ambient path its scalar factor
-                // (analysis, assembly and factorisation of A₀, which does not depend on the
-                // iterate, single-threaded) is computed on a second thread while this one
-                // solves the coarse grid (its seconds are reported in `setup` and
-                // `factorisation` and overlap `coarse_seconds`). Measured on the 1000² square →
+                // The fine grid's solver is built on a second thread while this one solves the
+                // coarse grid, with everything of its first system that does not depend on the
+                // iterate (`Solver::prepare`): on the ambient path the scalar factor (analysis,
+                // assembly and factorisation of A₀, single-threaded), on the multigrid path the
+                // coarsest level's analysis. Their seconds are reported in `setup` and
+                // `factorisation` and overlap `coarse_seconds`. Measured on the 1000² square →
                 // S², 4 interleaved pairs: 27.5–30.5 s (median 27.7) against 29.4–30.3 s
-                // (median 29.75) one after the other; the two compete for memory bandwidth,
-                // so the overlap saves less than the coarse start's 2.6 s.
-                let mut solver = newton_solver()?;
-                let (start, fit_seconds, factor) = if solver.wants_ambient_factor() {
-                    std::thread::scope(|scope| {
-                        let factor = scope.spawn(|| solver.ambient_factor(o));
-                        let start = coarse.fit();
-                        let seconds = clock.elapsed().as_secs_f64();
-                        let factor = factor
-                            .join()
-                            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-                        (start, seconds, Some(factor))
-                    })
-                } else {
-                    (coarse.fit(), clock.elapsed().as_secs_f64(), None)
-                };
+                // (median 29.75) one after the other (the two compete for memory bandwidth,
+                // so the overlap saves less than the coarse start's 2.6 s). Building the solver
+                // there too (its pattern, analysis and the terms it needs), interleaved against
+                // doing it before the coarse start: the 14k flower hue fit (`profile_fit hue
+                // 133 100 266`, fastest of 11) 81–87 ms against 92–134 ms, and 129–134 against
+                // 148–152 ms in a slow phase of the machine; the 1000² hue grid → S¹ with
+                // log-map differences and multigrid 12.5–13.1 s against 13.6–14.1 s.
+
+                let (start, fit_seconds, solver) = std::thread::scope(|scope| {
+                    let solver = scope.spawn(|| {
+                        let mut solver = newton_solver()?;
+                        solver.prepare(o)?;
+                        Ok::<_, Error>(solver)
+                    });
+                    let start = coarse.fit();
+                    let seconds = clock.elapsed().as_secs_f64();
+                    let solver = solver
+                        .join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                    (start, seconds, solver)
+                });
                 let start = start?;
-                if let Some(factor) = factor {
-                    solver.set_ambient_factor(factor?);
-                }
+                let mut solver = solver?;
                 let interpolation = std::time::Instant::now();
                 // π of the multilinear interpolant at every node (Spline::eval_embedded's value)
                 let mut values = vec![0.0; self.grid.len() * p];
@@ -501,8 +520,8 @@ impl Problem {
             let mut free = Solver::new(
                 &self.grid,
                 &scalar,
-                &terms,
-                &edges,
+                terms(),
+                edges(),
                 &components[0],
                 o.ordering,
                 o.linear_solver,
@@ -574,7 +593,7 @@ impl Problem {
                 crate::solver::homotopy(
                     &self.grid,
                     man,
-                    &terms,
+                    terms(),
                     &data,
                     &mut values,
                     (stages, mu0),
@@ -614,14 +633,33 @@ fn project_onto(man: &dyn Manifold, values: &mut [f64]) {
     }
 }
 
+/// Each node with its successor along every axis (wrapping on periodic axes), in the order of
+/// the harmonic energy's first-difference terms (`Terms::build(grid, Energy::Harmonic)`),
+/// without building them (0.17 s of a megapixel fit).
 fn grid_edges(grid: &Grid) -> Vec<(usize, usize)> {
-    let t = Terms::build(grid, Energy::Harmonic);
-    (0..t.len())
-        .map(|k| {
-            let (idx, _) = t.stencil(k);
-            (idx[0], idx[1])
-        })
-        .collect()
+    let axes = grid.axes();
+    let strides = grid.strides();
+    let mut edges = Vec::with_capacity(grid.len() * axes.len());
+    let mut mi = vec![0usize; axes.len()];
+    for k in 0..grid.len() {
+        for (a, axis) in axes.iter().enumerate() {
+            if !axis.periodic && mi[a] + 1 == axis.points {
+                continue;
+            }
+            let next = k - mi[a] * strides[a] + (mi[a] + 1) % axis.points * strides[a];
+            if next != k {
+                edges.push((k, next));
+            }
+        }
+        for (a, i) in mi.iter_mut().enumerate() {
+            *i += 1;
+            if *i < axes[a].points {
+                break;
+            }
+            *i = 0;
+        }
+    }
+    edges
 }
 
 /// A fitted spline: grid values on N, the solver's report, and evaluation anywhere in M.
@@ -692,5 +730,41 @@ impl Spline {
     /// The manifold.
     pub fn manifold(&self) -> &dyn Manifold {
         self.problem.manifold.as_ref()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The edges enumerated directly are the node pairs of the harmonic energy's terms, in
+    /// their order, on every kind of grid (the definition `grid_edges` replaced).
+    #[test]
+    fn grid_edges_are_the_harmonic_terms_node_pairs() {
+        let axis = |points, periodic| crate::domain::Axis {
+            lo: 0.0,
+            hi: 1.0,
+            points,
+            periodic,
+        };
+        let grids = [
+            Grid::interval(0.0, 1.0, 7).unwrap(),
+            Grid::circle(9).unwrap(),
+            Grid::rectangle([0.0, 0.0], [1.0, 2.0], [5, 4]).unwrap(),
+            Grid::cuboid([0.0; 3], [1.0; 3], [4, 3, 5]).unwrap(),
+            // a torus, and a mixed box: periodic, interval, periodic (3 nodes: the shortest)
+            Grid::new(vec![axis(8, true), axis(6, true)]).unwrap(),
+            Grid::new(vec![axis(4, true), axis(5, false), axis(3, true)]).unwrap(),
+        ];
+        for grid in grids {
+            let t = Terms::build(&grid, Energy::Harmonic);
+            let expected: Vec<(usize, usize)> = (0..t.len())
+                .map(|k| {
+                    let (idx, _) = t.stencil(k);
+                    (idx[0], idx[1])
+                })
+                .collect();
+            assert_eq!(grid_edges(&grid), expected, "{:?}", grid.shape());
+        }
     }
 }

@@ -367,13 +367,20 @@ impl Cholesky {
                 available_mib: available_bytes >> 20,
             });
         }
+        Self::with_symbolic(symbolic, Vec::new())
+    }
+
+    /// A factorisation of the analysed pattern `symbolic`, not yet factored, whose values
+    /// reuse the allocation `storage`.
+    fn with_symbolic(symbolic: SymbolicCholesky<usize>, storage: Vec<f64>) -> Result<Self> {
         let req = symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
         let buffer = MemBuffer::try_new(req).map_err(|_| {
             Error::Numerical("out of memory for the factorisation workspace".into())
         })?;
-        let mut l_values = Vec::new();
+        let mut l_values = storage;
+        l_values.clear();
         l_values
             .try_reserve_exact(symbolic.len_val())
             .map_err(|_| Error::Numerical("out of memory for the Cholesky factor".into()))?;
@@ -507,6 +514,12 @@ impl SingleFactor {
     /// Number of values in the factor L.
     pub fn factor_len(&self) -> usize {
         self.symbolic.len_val()
+    }
+
+    /// Back to a double-precision factorisation of the same analysis, for a new numeric
+    /// factorisation (the rounded values are discarded; their allocation is grown in place).
+    pub fn into_cholesky(self) -> Result<Cholesky> {
+        Cholesky::with_symbolic(self.symbolic, self.storage)
     }
 
     /// Solve L̃ L̃ᵀ X = R in place for the `k` columns of `rhs` (column-major, n × k), reading
@@ -742,6 +755,16 @@ mod tests {
                         assert!((x - r).abs() < 1e-5 * r.abs().max(1.0), "n {n}, {x} vs {r}");
                     }
                 }
+            }
+            // back to double precision for a new factorisation of the same analysis: the
+            // solves are those of the first factorisation again, to the last digit
+            let mut again = single.into_cholesky().unwrap();
+            assert!(!again.is_valid());
+            assert!(again.factor(&p, &values));
+            for (c, r) in reference.iter().enumerate() {
+                let mut x: Vec<f64> = (0..n).map(|i| ((i + 2 * c) as f64).sin()).collect();
+                again.solve(&mut x);
+                assert_eq!(&x, r, "n = {n}");
             }
         }
     }

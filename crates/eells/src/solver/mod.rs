@@ -122,7 +122,16 @@ pub const STALL_STEPS: usize = 5;
 /// selects it. Whole fit, CPU seconds, direct vs multigrid (default options): 1000² → S¹
 /// 12.9–14.5 vs 13.9–14.3 (a tie), 1000² → S² 99 vs 104; two grids at 500² → S¹ 2.9 vs 3.2,
 /// 300² → S² 3.1 vs 3.8. [`LinearSolver::Multigrid`] needs less memory (1000² → S¹ 1.8 vs
-/// 2.6 GiB peak, 1000² → S² 4.4 vs 8.5 GiB).
+/// 2.6 GiB peak, 1000² → S² 4.4 vs 8.5 GiB). Measured again in the fifth session of
+/// 2026-12-17, after the coarsest level was ordered by nested dissection and rounded to single
+/// precision and the first system solved to [`AMBIENT_FORCING`]: on the smooth synthetic hue
+/// field (`profile_fit hue 1000 1000 20000`, 2 interleaved runs each) multigrid is now faster,
+/// 12.4–13.8 s against 18.8–19.6 s with log-map differences and 13.2–18.0 s against 16.0–18.2 s
+/// with embedded ones; but on a photo it is not: the 512² astronaut upscaled to 1000²
+/// (`eells compress --keep 0.025`, then `eells decompress`) took 47.8 s against 18.4 s with the
+/// edge metric (`s1-edges`) and 45.5 s against 16.1 s without (`s1`). A photo's hue takes
+/// many Newton steps, each of which the direct path solves with its one factorisation, so
+/// `Auto` stays direct; multigrid is the choice for smooth fields and for memory.
 pub const MULTIGRID_MIN_UNKNOWNS: Option<usize> = None;
 
 /// [`LinearSolver::Auto`] solves the Newton systems with the ambient preconditioner
@@ -157,7 +166,11 @@ pub const MULTIGRID_MIN_FORCING: f64 = 1e-6;
 /// interpolation's high-frequency error and meets 1e-3, but the smooth error is left for a
 /// second full solve and one more assembly. Measured on the 1000² square → S² (fine grid):
 /// CG iterations per system 1, 11, 12, 3 (4 assemblies) with 1e-3 first, 7, 12, 8 (3
-/// assemblies) with 1e-6.
+/// assemblies) with 1e-6. The multigrid path ([`LinearSolver::Multigrid`]) solves a grid's
+/// first system to it too, for the same reason: on the 1000² hue grid → S¹ with log-map
+/// differences (`profile_fit hue 1000 1000 20000`, `SOLVER=multigrid LOGMAP=1`) CG iterations
+/// per system 1, 8, 9 (3 assemblies, 13.6 s) with 1e-3 first, 4, 9 (2 assemblies, 11.7 s)
+/// with 1e-6, the same objective to 12 digits.
 pub const AMBIENT_FORCING: f64 = 1e-6;
 
 /// Relative residual of an inexact step where no forcing term is available yet (the first step
@@ -838,7 +851,7 @@ impl<'a> Solver<'a> {
         let multigrid = mg_options
             .map(|o| {
                 (
-                    multigrid::Shape::new(grid, m, &o),
+                    multigrid::Shape::new(grid, m, &o, ordering),
                     multigrid::Multigrid::new(o),
                 )
             })
@@ -982,6 +995,22 @@ impl<'a> Solver<'a> {
         Ok(self
             .scalar_factor(options.ridge.max(FIRST_STEP_RIDGE))?
             .map(|(chol, seconds)| AmbientFactor(chol.into_single(), seconds)))
+    }
+
+    /// Everything of the first Newton system that does not depend on the iterate, computed
+    /// ahead of [`Solver::minimise`] (which otherwise computes it itself), so that it may run
+    /// on another thread while the start is being computed (`Problem::fit` overlaps it with
+    /// the coarse-to-fine start): the ambient path's scalar factor ([`Solver::ambient_factor`]),
+    /// or the multigrid path's analysis of its coarsest level ([`multigrid::Multigrid::analyse`]).
+    pub(crate) fn prepare(&mut self, options: &SolverOptions) -> Result<()> {
+        if self.wants_ambient_factor() {
+            let factor = self.ambient_factor(options)?;
+            self.set_ambient_factor(factor);
+        }
+        if let Some((shape, mg)) = &mut self.multigrid {
+            mg.analyse(shape, &self.pattern, self.manifold.ambient_dim())?;
+        }
+        Ok(())
     }
 
     /// Whether [`Solver::ambient_factor`] would compute a factor.
@@ -1179,7 +1208,7 @@ impl<'a> Solver<'a> {
                 .then_some(if iterations == 0 { FIRST_FORCING } else { near });
                 let forcing = if iterations > 0 && damping == 0.0 {
                     near
-                } else if iterations == 0 && self.ambient_path {
+                } else if iterations == 0 && (self.ambient_path || self.multigrid.is_some()) {
                     AMBIENT_FORCING
                 } else {
                     FIRST_FORCING

@@ -79,7 +79,8 @@
 use std::sync::Mutex;
 
 use super::block_sparse::{gemv_acc, BlockCsr};
-use super::linear::{BlockPattern, Cholesky};
+use super::linear::{BlockPattern, Cholesky, SingleFactor};
+use super::ordering::{nested_dissection_of_shape, Ordering};
 use crate::domain::Grid;
 use crate::error::Result;
 
@@ -254,12 +255,21 @@ impl Coarsening {
 #[derive(Debug, Clone)]
 pub struct Shape {
     steps: Vec<Coarsening>,
+    /// Elimination order of the coarsest level's nodes for its factorisation (`None`: AMD).
+    coarsest_order: Option<Vec<usize>>,
 }
 
 impl Shape {
     /// Coarsen `grid` until at most `options.coarsest_unknowns` unknowns (m per node) remain,
-    /// or no axis can be coarsened further.
-    pub fn new(grid: &Grid, m: usize, options: &MultigridOptions) -> Self {
+    /// or no axis can be coarsened further. The coarsest level is factored in the elimination
+    /// order `ordering` gives its grid: nested dissection on rectangles and boxes (its
+    /// Galerkin operator with linear interpolation couples nodes at most two coarse steps
+    /// apart, which the two-layer separators of [`super::ordering`] disconnect; with cubic
+    /// interpolation, whose operators reach four steps, and on periodic grids: AMD). Measured
+    /// on the 1000² hue grid (coarsest 501², `profile_fit hue 1000 1000 20000` with
+    /// `SOLVER=multigrid LOGMAP=1`): analysis + factorisation 0.80 + 1.63 s with AMD,
+    /// 0.45 + 0.88 s with nested dissection, the same CG iterations.
+    pub fn new(grid: &Grid, m: usize, options: &MultigridOptions, ordering: Ordering) -> Self {
         let periodic: Vec<bool> = grid.axes().iter().map(|a| a.periodic).collect();
         let mut shape = grid.shape();
         let mut finest: Vec<usize> = (0..grid.len()).collect();
@@ -310,7 +320,15 @@ impl Shape {
                 ..step
             });
         }
-        Shape { steps }
+        let coarsest_order = match (ordering, options.interpolation) {
+            (Ordering::Amd, _) | (_, Interpolation::Cubic) => None,
+            _ if steps.is_empty() => None,
+            _ => nested_dissection_of_shape(&shape, &periodic),
+        };
+        Shape {
+            steps,
+            coarsest_order,
+        }
     }
 
     /// Number of coarse levels (0: no coarsening possible or needed).
@@ -334,11 +352,26 @@ struct Level {
     pt: BlockCsr,
 }
 
+/// The coarsest level's direct solver: analysed (ready for a numeric factorisation), or
+/// factored and rounded to single precision for the cycles' solves. The coarse correction of a
+/// preconditioner need not be exact: with |L̃ − L| ≤ 2⁻²⁴|L| it carries a relative error of
+/// about κ(A_c)^½ 2⁻²⁴, 0.015 for the bi-Laplacian on the 501² coarsest grid of a 1000² hue
+/// grid, which the conjugate gradients absorb (the ambient path's argument, see
+/// [`super::linear::SingleFactor`]), and its two triangular solves, bound by the traffic
+/// through L, were 40 % of a cycle there (0.13 of 0.33 s) in double precision. Measured on
+/// that grid (`profile_fit hue 1000 1000 20000`, `SOLVER=multigrid LOGMAP=1`): the coarsest
+/// solve 0.068 s against 0.13–0.14 s per cycle, the same 13 CG iterations, the same objective
+/// to 13 digits.
+enum Coarsest {
+    Analysed(Cholesky),
+    Factored(SingleFactor),
+}
+
 /// The multigrid preconditioner for one Newton matrix.
 pub struct Multigrid {
     options: MultigridOptions,
     levels: Vec<Level>,
-    coarsest: Mutex<Option<(BlockPattern, Cholesky)>>,
+    coarsest: Mutex<Option<(BlockPattern, Coarsest)>>,
 }
 
 impl std::fmt::Debug for Multigrid {
@@ -433,47 +466,77 @@ impl Multigrid {
         p: usize,
         basis: impl Fn(usize) -> &'b [f64] + Sync,
     ) -> Result<bool> {
-        let m = a.m;
-        let mut levels: Vec<Level> = Vec::with_capacity(shape.steps.len() + 1);
-        let mut current = a;
-        let mut finer_finest: Option<&[usize]> = None;
-        for step in &shape.steps {
-            let pr = prolongation(step, finer_finest, m, p, &basis);
-            let pt = pr.transpose();
-            let coarse = pt.multiply(&current.multiply(&pr));
-            let Some(dinv) = block_inverses(&current) else {
+        let (operators, coarsest) = galerkin(shape, a, p, &basis);
+        let mut levels: Vec<Level> = Vec::with_capacity(operators.len() + 1);
+        for (a, p, pt) in operators {
+            let Some(dinv) = block_inverses(&a) else {
                 return Ok(false);
             };
-            levels.push(Level {
-                a: current,
-                dinv,
-                p: pr,
-                pt,
-            });
-            current = coarse;
-            finer_finest = Some(&step.finest_node);
+            levels.push(Level { a, dinv, p, pt });
         }
-        // the coarsest level: exact solve by sparse Cholesky (AMD), analysis reused while the
-        // pattern stays the same (it does across Newton steps: P's pattern is fixed)
-        let (pattern, values) = current.to_lower()?;
+        // the coarsest level: exact solve by sparse Cholesky (`Shape::new` chooses the order),
+        // analysis reused while the pattern stays the same (it does across Newton steps: P's
+        // pattern is fixed; and after `Multigrid::analyse`)
+        let (pattern, values) = coarsest.to_lower()?;
         let mut slot = self.coarsest.lock().unwrap_or_else(|e| e.into_inner());
-        let reuse = matches!(&*slot, Some((old, _)) if old.same_blocks(&pattern));
-        if !reuse {
-            let chol = Cholesky::analyse(&pattern, super::available_memory(), None)?;
-            *slot = Some((pattern, chol));
-        }
-        let (pattern, chol) = slot.as_mut().expect("just set");
-        let ok = chol.factor(pattern, &values);
+        let (pattern, mut chol) = match slot.take() {
+            Some((old, solver)) if old.same_blocks(&pattern) => match solver {
+                Coarsest::Analysed(chol) => (old, chol),
+                Coarsest::Factored(single) => (old, single.into_cholesky()?),
+            },
+            _ => {
+                let chol = Cholesky::analyse(
+                    &pattern,
+                    super::available_memory(),
+                    shape.coarsest_order.as_deref(),
+                )?;
+                (pattern, chol)
+            }
+        };
+        let ok = chol.factor(&pattern, &values);
+        *slot = Some((
+            pattern,
+            if ok {
+                Coarsest::Factored(chol.into_single())
+            } else {
+                Coarsest::Analysed(chol)
+            },
+        ));
         drop(slot);
         levels.push(Level {
             dinv: Vec::new(),
-            a: current,
+            a: coarsest,
             p: BlockCsr::default(),
             pt: BlockCsr::default(),
         });
         // a failed coarsest factorisation leaves no usable hierarchy (see `is_set_up`)
         self.levels = if ok { levels } else { Vec::new() };
         Ok(ok)
+    }
+
+    /// The symbolic analysis of the coarsest level for fine matrices with the block pattern
+    /// `pattern` (p ambient dimensions), ahead of the first [`Multigrid::setup`], which then
+    /// only factors: the coarse patterns depend on the fine pattern and `shape` alone, not on
+    /// values or bases, so this may run while the start iterate is still being computed
+    /// (`Problem::fit` overlaps it with the coarse-to-fine start). It builds the Galerkin
+    /// products once with zero values (the products keep every structural entry).
+    pub fn analyse(&mut self, shape: &Shape, pattern: &BlockPattern, p: usize) -> Result<()> {
+        if shape.steps.is_empty() {
+            return Ok(());
+        }
+        let m = pattern.block();
+        let a = BlockCsr::from_lower(pattern, &vec![0.0; pattern.nnz()]);
+        let basis = vec![0.0; p * m];
+        let (_, coarsest) = galerkin(shape, a, p, &|_| &basis[..]);
+        let (pattern, _) = coarsest.to_lower()?;
+        let chol = Cholesky::analyse(
+            &pattern,
+            super::available_memory(),
+            shape.coarsest_order.as_deref(),
+        )?;
+        *self.coarsest.lock().unwrap_or_else(|e| e.into_inner()) =
+            Some((pattern, Coarsest::Analysed(chol)));
+        Ok(())
     }
 
     /// z ← M⁻¹ z: one cycle from zero for the residual z.
@@ -485,10 +548,15 @@ impl Multigrid {
     /// x ≈ A_l⁻¹ b by one cycle from x = 0.
     fn cycle(&self, l: usize, b: &[f64], x: &mut [f64]) {
         if l + 1 == self.levels.len() {
-            x.copy_from_slice(b);
-            let mut slot = self.coarsest.lock().unwrap_or_else(|e| e.into_inner());
-            let (_, chol) = slot.as_mut().expect("set up");
-            chol.solve(x);
+            let mut rounded: Vec<f32> = b.iter().map(|&v| v as f32).collect();
+            let slot = self.coarsest.lock().unwrap_or_else(|e| e.into_inner());
+            let Some((_, Coarsest::Factored(single))) = slot.as_ref() else {
+                unreachable!("a set-up hierarchy has a factored coarsest level");
+            };
+            single.solve_columns(&mut rounded, 1);
+            x.iter_mut()
+                .zip(&rounded)
+                .for_each(|(x, &r)| *x = f64::from(r));
             return;
         }
         let level = &self.levels[l];
@@ -608,6 +676,29 @@ fn gauss_seidel_any(a: &BlockCsr, dinv: &[f64], b: &[f64], x: &mut [f64], forwar
     } else {
         (0..a.rows).rev().for_each(&mut step);
     }
+}
+
+/// The Galerkin hierarchy of the fine matrix `a`: per coarsening step of `shape` the level's
+/// operator, prolongation P and restriction Pᵀ, and the coarsest operator, A_c = Pᵀ A P.
+fn galerkin<'b>(
+    shape: &Shape,
+    a: BlockCsr,
+    p: usize,
+    basis: &(impl Fn(usize) -> &'b [f64] + Sync),
+) -> (Vec<(BlockCsr, BlockCsr, BlockCsr)>, BlockCsr) {
+    let m = a.m;
+    let mut levels = Vec::with_capacity(shape.steps.len());
+    let mut current = a;
+    let mut finer_finest: Option<&[usize]> = None;
+    for step in &shape.steps {
+        let pr = prolongation(step, finer_finest, m, p, basis);
+        let pt = pr.transpose();
+        let coarse = pt.multiply(&current.multiply(&pr));
+        levels.push((current, pr, pt));
+        current = coarse;
+        finer_finest = Some(&step.finest_node);
+    }
+    (levels, current)
 }
 
 /// The block prolongation of one coarsening step: P_fc = w_fc B_fᵀ B_c, with the bases of the
@@ -756,7 +847,7 @@ mod tests {
     fn convergence_factor(n: usize, options: MultigridOptions) -> f64 {
         let (pattern, values) = model(n);
         let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap();
-        let shape = Shape::new(&grid, 1, &options);
+        let shape = Shape::new(&grid, 1, &options, Ordering::Auto);
         assert!(shape.coarse_levels() >= 2, "n={n}");
         let a = BlockCsr::from_lower(&pattern, &values);
         let one = [1.0];
@@ -787,6 +878,63 @@ mod tests {
             e.iter_mut().zip(&ae).for_each(|(x, d)| *x -= d);
         }
         (energy(&e, &mut ae) / start).powf(1.0 / iters as f64)
+    }
+
+    #[test]
+    fn coarsest_level_analysed_ahead_gives_the_same_cycle() {
+        // `Multigrid::analyse` (zero values, no bases) must find the coarsest pattern that
+        // `setup` builds from the real matrix, so that setup reuses it (an analysis of another
+        // pattern would be replaced, and a wrong one would fail or differ): the cycles of the
+        // two hierarchies agree to the last bit. Nested dissection orders the coarsest level
+        // for linear interpolation on a rectangle, AMD for cubic or when asked.
+        let n = 65;
+        let (pattern, values) = model(n);
+        let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap();
+        let options = MultigridOptions {
+            coarsest_unknowns: 300,
+            ..MultigridOptions::default()
+        };
+        let shape = Shape::new(&grid, 1, &options, Ordering::Auto);
+        assert!(shape.coarse_levels() >= 2);
+        assert!(shape.coarsest_order.is_some());
+        let cubic = MultigridOptions {
+            interpolation: Interpolation::Cubic,
+            ..options
+        };
+        assert!(Shape::new(&grid, 1, &cubic, Ordering::Auto)
+            .coarsest_order
+            .is_none());
+        assert!(Shape::new(&grid, 1, &options, Ordering::Amd)
+            .coarsest_order
+            .is_none());
+        let one = [1.0];
+        let mut direct = Multigrid::new(options);
+        assert!(direct
+            .setup(&shape, BlockCsr::from_lower(&pattern, &values), 1, |_| &one
+                [..])
+            .unwrap());
+        let mut ahead = Multigrid::new(options);
+        ahead.analyse(&shape, &pattern, 1).unwrap();
+        {
+            let analysed = ahead.coarsest.lock().unwrap();
+            let built = direct.coarsest.lock().unwrap();
+            let (Some((analysed, Coarsest::Analysed(_))), Some((built, Coarsest::Factored(_)))) =
+                (&*analysed, &*built)
+            else {
+                panic!("an analysed and a factored coarsest level");
+            };
+            assert!(analysed.same_blocks(built));
+        }
+        assert!(ahead
+            .setup(&shape, BlockCsr::from_lower(&pattern, &values), 1, |_| &one
+                [..])
+            .unwrap());
+        let r: Vec<f64> = (0..n * n).map(|k| ((k * 31) % 17) as f64 - 8.0).collect();
+        let (mut x, mut y) = (r.clone(), r.clone());
+        direct.precondition(&mut x);
+        ahead.precondition(&mut y);
+        assert_eq!(x, y);
+        assert!(x.iter().zip(&r).any(|(a, b)| a != b));
     }
 
     #[test]

@@ -39,15 +39,32 @@ const LEAF_NODES: usize = 64;
 /// Nested-dissection elimination order of the grid's nodes (`order[new] = old`), or `None`
 /// for grids where it does not apply (a periodic axis, or a 1-D grid, which is banded anyway).
 pub fn nested_dissection(grid: &Grid) -> Option<Vec<usize>> {
-    if grid.dim() < 2 || grid.axes().iter().any(|a| a.periodic) {
+    let periodic: Vec<bool> = grid.axes().iter().map(|a| a.periodic).collect();
+    nested_dissection_of_shape(&grid.shape(), &periodic)
+}
+
+/// [`nested_dissection`] of a grid given by its nodes per axis (first axis fastest in the
+/// node numbering) and which axes are periodic: the same order for any grid of that shape.
+/// Also used for the coarsest multigrid level, a grid of the coarsened shape whose Galerkin
+/// operator couples nodes up to two coarse steps apart (linear interpolation, the fine
+/// stencils' two steps), so the two-layer separators disconnect its halves too.
+pub fn nested_dissection_of_shape(shape: &[usize], periodic: &[bool]) -> Option<Vec<usize>> {
+    if shape.len() < 2 || periodic.iter().any(|&p| p) {
         return None;
     }
-    let shape = grid.shape();
-    let strides = grid.strides();
-    let mut order = Vec::with_capacity(grid.len());
+    let strides: Vec<usize> = shape
+        .iter()
+        .scan(1, |s, &n| {
+            let v = *s;
+            *s *= n;
+            Some(v)
+        })
+        .collect();
+    let len: usize = shape.iter().product();
+    let mut order = Vec::with_capacity(len);
     let lo = vec![0usize; shape.len()];
-    dissect(&lo, &shape, &strides, &mut order);
-    debug_assert_eq!(order.len(), grid.len());
+    dissect(&lo, shape, &strides, &mut order);
+    debug_assert_eq!(order.len(), len);
     Some(order)
 }
 
