@@ -7,6 +7,7 @@ pub mod container;
 pub mod figure2;
 pub mod figure6;
 pub mod hue;
+pub mod huge_pages;
 pub mod ik_figures;
 pub mod output_dir;
 pub mod problem_file;

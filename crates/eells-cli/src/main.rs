@@ -11,6 +11,10 @@ use std::process::ExitCode;
 use clap::error::{ContextKind, ContextValue, ErrorKind};
 use clap::{Parser, Subcommand};
 
+/// Transparent huge pages for the large arrays of big fits (see the module).
+#[global_allocator]
+static ALLOCATOR: eells_cli::huge_pages::HugePages = eells_cli::huge_pages::HugePages;
+
 /// Exit status of every error.
 const EXIT_ERROR: u8 = 2;
 
