@@ -132,6 +132,19 @@ pub struct Stencil {
     pub weights: Vec<f64>,
 }
 
+/// Node index strides of a grid with `shape` nodes per axis, first axis fastest: node
+/// (i_0, i_1, …) is Σ_a i_a · stride_a.
+pub(crate) fn shape_strides(shape: &[usize]) -> Vec<usize> {
+    shape
+        .iter()
+        .scan(1, |s, &n| {
+            let v = *s;
+            *s *= n;
+            Some(v)
+        })
+        .collect()
+}
+
 impl Grid {
     /// A grid from explicit axes (1 to 3 of them), validated.
     pub fn new(axes: Vec<Axis>) -> Result<Self> {
@@ -264,13 +277,7 @@ impl Grid {
 
     /// Index stride of each axis (first axis fastest).
     pub fn strides(&self) -> Vec<usize> {
-        let mut s = Vec::with_capacity(self.axes.len());
-        let mut acc = 1;
-        for a in &self.axes {
-            s.push(acc);
-            acc *= a.points;
-        }
-        s
+        shape_strides(&self.shape())
     }
 
     /// Volume of one grid cell, Π h_a.

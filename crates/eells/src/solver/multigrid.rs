@@ -295,14 +295,7 @@ impl Shape {
             };
             // coarse node (multi-index) → fine node of this level → finest node
             let coarse_shape = step.coarse_shape();
-            let fine_strides: Vec<usize> = shape
-                .iter()
-                .scan(1, |s, &n| {
-                    let v = *s;
-                    *s *= n;
-                    Some(v)
-                })
-                .collect();
+            let fine_strides = crate::domain::shape_strides(&shape);
             let finest_node: Vec<usize> = (0..step.coarse_len())
                 .map(|mut c| {
                     let mut f = 0;

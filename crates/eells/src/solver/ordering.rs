@@ -52,14 +52,7 @@ pub fn nested_dissection_of_shape(shape: &[usize], periodic: &[bool]) -> Option<
     if shape.len() < 2 || periodic.iter().any(|&p| p) {
         return None;
     }
-    let strides: Vec<usize> = shape
-        .iter()
-        .scan(1, |s, &n| {
-            let v = *s;
-            *s *= n;
-            Some(v)
-        })
-        .collect();
+    let strides = crate::domain::shape_strides(shape);
     let len: usize = shape.iter().product();
     let mut order = Vec::with_capacity(len);
     let lo = vec![0usize; shape.len()];
