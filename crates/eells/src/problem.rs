@@ -459,7 +459,6 @@ impl Problem {
                 // 133 100 266`, fastest of 11) 81–87 ms against 92–134 ms, and 129–134 against
                 // 148–152 ms in a slow phase of the machine; the 1000² hue grid → S¹ with
                 // log-map differences and multigrid 12.5–13.1 s against 13.6–14.1 s.
-
                 let (start, fit_seconds, solver) = std::thread::scope(|scope| {
                     let solver = scope.spawn(|| {
                         let mut solver = newton_solver()?;
@@ -623,7 +622,6 @@ impl Problem {
     }
 }
 
-/// Node pairs of the grid's edges (neighbours along each axis), for the step regulariser.
 /// Replace every node's value (p per node) by its projection onto N.
 fn project_onto(man: &dyn Manifold, values: &mut [f64]) {
     let mut q = vec![0.0; man.ambient_dim()];
@@ -633,7 +631,8 @@ fn project_onto(man: &dyn Manifold, values: &mut [f64]) {
     }
 }
 
-/// Each node with its successor along every axis (wrapping on periodic axes), in the order of
+/// Node pairs of the grid's edges, for the step regulariser: each node with its successor
+/// along every axis (wrapping on periodic axes, which have at least 3 nodes), in the order of
 /// the harmonic energy's first-difference terms (`Terms::build(grid, Energy::Harmonic)`),
 /// without building them (0.17 s of a megapixel fit).
 fn grid_edges(grid: &Grid) -> Vec<(usize, usize)> {
@@ -647,9 +646,7 @@ fn grid_edges(grid: &Grid) -> Vec<(usize, usize)> {
                 continue;
             }
             let next = k - mi[a] * strides[a] + (mi[a] + 1) % axis.points * strides[a];
-            if next != k {
-                edges.push((k, next));
-            }
+            edges.push((k, next));
         }
         for (a, i) in mi.iter_mut().enumerate() {
             *i += 1;

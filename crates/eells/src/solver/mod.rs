@@ -213,10 +213,6 @@ fn forcing_term(gnorm: f64, last_gnorm: f64) -> f64 {
     }
 }
 
-/// A scalar factor for the ambient preconditioner, computed ahead of [`Solver::minimise`]
-/// ([`Solver::ambient_factor`]), with the seconds of its analysis and factorisation.
-pub(crate) struct AmbientFactor(SingleFactor, (f64, f64));
-
 /// Loosest relative residual asked of an inexact step that quadratic convergence predicts to
 /// be about the last one (see [`confirmation_forcing`]). CG iterates from zero underestimate
 /// the step's length by a relative amount of about √κ·η; with η = 1e-2 and the clustered
@@ -471,9 +467,10 @@ pub struct Timings {
     /// Line searches (objective evaluations along the step), all steps.
     pub line_search: f64,
     /// Everything before this grid's Newton iteration: coarser grids (coarse-to-fine start),
-    /// the free solution and the gradual approach. On the ambient path the scalar factor
-    /// (in `setup` and `factorisation`) is computed on a second thread during a coarse-to-fine
-    /// start, so those seconds overlap these.
+    /// the free solution and the gradual approach. During a coarse-to-fine start this grid's
+    /// solver is built on a second thread (`setup`), with the ambient path's scalar factor
+    /// (`setup` and `factorisation`) or the multigrid path's coarsest analysis (`setup`), so
+    /// those seconds overlap these.
     pub coarse_seconds: f64,
     /// Scalar unknowns of one Newton system (tangent dimension × grid nodes).
     pub unknowns: usize,
@@ -986,45 +983,34 @@ impl<'a> Solver<'a> {
         }
     }
 
-    /// The ambient preconditioner's scalar factor for [`Solver::minimise`] with `options`
-    /// (call where [`Solver::wants_ambient_factor`]), `None` if A₀ is not positive definite.
-    /// A₀ does not depend on the iterate, so this may run on another thread while the start
-    /// is being computed (`Problem::fit` overlaps it with the coarse-to-fine start); otherwise
-    /// `minimise` computes it. Hand the result to [`Solver::set_ambient_factor`].
-    pub(crate) fn ambient_factor(&self, options: &SolverOptions) -> Result<Option<AmbientFactor>> {
-        Ok(self
-            .scalar_factor(options.ridge.max(FIRST_STEP_RIDGE))?
-            .map(|(chol, seconds)| AmbientFactor(chol.into_single(), seconds)))
-    }
-
     /// Everything of the first Newton system that does not depend on the iterate, computed
     /// ahead of [`Solver::minimise`] (which otherwise computes it itself), so that it may run
     /// on another thread while the start is being computed (`Problem::fit` overlaps it with
-    /// the coarse-to-fine start): the ambient path's scalar factor ([`Solver::ambient_factor`]),
-    /// or the multigrid path's analysis of its coarsest level ([`multigrid::Multigrid::analyse`]).
+    /// the coarse-to-fine start): the ambient path's scalar factor
+    /// ([`Solver::ensure_ambient_factor`]), or the multigrid path's analysis of its coarsest
+    /// level ([`multigrid::Multigrid::analyse`], counted in this solver's setup seconds).
     pub(crate) fn prepare(&mut self, options: &SolverOptions) -> Result<()> {
-        if self.wants_ambient_factor() {
-            let factor = self.ambient_factor(options)?;
-            self.set_ambient_factor(factor);
-        }
+        self.ensure_ambient_factor(options)?;
         if let Some((shape, mg)) = &mut self.multigrid {
+            let clock = std::time::Instant::now();
             mg.analyse(shape, &self.pattern, self.manifold.ambient_dim())?;
+            self.setup_seconds += clock.elapsed().as_secs_f64();
         }
         Ok(())
     }
 
-    /// Whether [`Solver::ambient_factor`] would compute a factor.
-    pub(crate) fn wants_ambient_factor(&self) -> bool {
-        self.ambient_path && self.ambient.is_none()
-    }
-
-    /// Use the result of [`Solver::ambient_factor`]: its factor (with its seconds, counted in
-    /// this solver's report), or, where A₀ was not positive definite, the direct path.
-    pub(crate) fn set_ambient_factor(&mut self, factor: Option<AmbientFactor>) {
-        match factor {
-            Some(AmbientFactor(single, seconds)) => self.ambient = Some((single, Some(seconds))),
-            None => self.ambient_path = false,
+    /// On the ambient path without its scalar factor yet: factor A₀ (see
+    /// [`Solver::scalar_factor`]) and keep it in single precision, with its seconds for this
+    /// solver's report; where A₀ is not positive definite, leave the ambient path (the m-block
+    /// systems are then factored directly). A₀ does not depend on the iterate.
+    fn ensure_ambient_factor(&mut self, options: &SolverOptions) -> Result<()> {
+        if self.ambient_path && self.ambient.is_none() {
+            match self.scalar_factor(options.ridge.max(FIRST_STEP_RIDGE))? {
+                Some((chol, seconds)) => self.ambient = Some((chol.into_single(), Some(seconds))),
+                None => self.ambient_path = false,
+            }
         }
+        Ok(())
     }
 
     /// The ambient preconditioner's factor of the scalar matrix A₀, with the seconds of its
@@ -1139,10 +1125,7 @@ impl<'a> Solver<'a> {
             ..Timings::default()
         };
         // the ambient path's scalar factor (see `precondition_with`), counted once
-        if self.wants_ambient_factor() {
-            let factor = self.ambient_factor(options)?;
-            self.set_ambient_factor(factor);
-        }
+        self.ensure_ambient_factor(options)?;
         if let (true, Some((chol, pending))) = (self.ambient_path, &mut self.ambient) {
             timings.ambient_preconditioner = true;
             timings.factor_nnz = chol.factor_len();

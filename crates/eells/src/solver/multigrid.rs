@@ -76,8 +76,6 @@
 //! as the preconditioner of later steps is as fast on S¹ and faster on S²; multigrid needs
 //! less memory (1000² → S¹ 1.8 vs 2.6 GiB, 1000² → S² 4.4 vs 8.5 GiB peak).
 
-use std::sync::Mutex;
-
 use super::block_sparse::{gemv_acc, BlockCsr};
 use super::linear::{BlockPattern, Cholesky, SingleFactor};
 use super::ordering::{nested_dissection_of_shape, Ordering};
@@ -329,6 +327,15 @@ impl Shape {
         self.steps.len()
     }
 
+    /// The symbolic analysis of the coarsest level's matrix pattern, in this shape's order.
+    fn analyse_coarsest(&self, pattern: &BlockPattern) -> Result<Cholesky> {
+        Cholesky::analyse(
+            pattern,
+            super::available_memory(),
+            self.coarsest_order.as_deref(),
+        )
+    }
+
     /// Nodes of the coarsest level (`fine` if there is no coarse level).
     pub fn coarsest_nodes(&self, fine: usize) -> usize {
         self.steps.last().map_or(fine, |s| s.coarse_len())
@@ -364,7 +371,7 @@ enum Coarsest {
 pub struct Multigrid {
     options: MultigridOptions,
     levels: Vec<Level>,
-    coarsest: Mutex<Option<(BlockPattern, Coarsest)>>,
+    coarsest: Option<(BlockPattern, Coarsest)>,
 }
 
 impl std::fmt::Debug for Multigrid {
@@ -413,7 +420,7 @@ impl Multigrid {
         Multigrid {
             options,
             levels: Vec::new(),
-            coarsest: Mutex::new(None),
+            coarsest: None,
         }
     }
 
@@ -471,23 +478,18 @@ impl Multigrid {
         // analysis reused while the pattern stays the same (it does across Newton steps: P's
         // pattern is fixed; and after `Multigrid::analyse`)
         let (pattern, values) = coarsest.to_lower()?;
-        let mut slot = self.coarsest.lock().unwrap_or_else(|e| e.into_inner());
-        let (pattern, mut chol) = match slot.take() {
+        let (pattern, mut chol) = match self.coarsest.take() {
             Some((old, solver)) if old.same_blocks(&pattern) => match solver {
                 Coarsest::Analysed(chol) => (old, chol),
                 Coarsest::Factored(single) => (old, single.into_cholesky()?),
             },
             _ => {
-                let chol = Cholesky::analyse(
-                    &pattern,
-                    super::available_memory(),
-                    shape.coarsest_order.as_deref(),
-                )?;
+                let chol = shape.analyse_coarsest(&pattern)?;
                 (pattern, chol)
             }
         };
         let ok = chol.factor(&pattern, &values);
-        *slot = Some((
+        self.coarsest = Some((
             pattern,
             if ok {
                 Coarsest::Factored(chol.into_single())
@@ -495,7 +497,6 @@ impl Multigrid {
                 Coarsest::Analysed(chol)
             },
         ));
-        drop(slot);
         levels.push(Level {
             dinv: Vec::new(),
             a: coarsest,
@@ -522,13 +523,8 @@ impl Multigrid {
         let basis = vec![0.0; p * m];
         let (_, coarsest) = galerkin(shape, a, p, &|_| &basis[..]);
         let (pattern, _) = coarsest.to_lower()?;
-        let chol = Cholesky::analyse(
-            &pattern,
-            super::available_memory(),
-            shape.coarsest_order.as_deref(),
-        )?;
-        *self.coarsest.lock().unwrap_or_else(|e| e.into_inner()) =
-            Some((pattern, Coarsest::Analysed(chol)));
+        let chol = shape.analyse_coarsest(&pattern)?;
+        self.coarsest = Some((pattern, Coarsest::Analysed(chol)));
         Ok(())
     }
 
@@ -542,8 +538,7 @@ impl Multigrid {
     fn cycle(&self, l: usize, b: &[f64], x: &mut [f64]) {
         if l + 1 == self.levels.len() {
             let mut rounded: Vec<f32> = b.iter().map(|&v| v as f32).collect();
-            let slot = self.coarsest.lock().unwrap_or_else(|e| e.into_inner());
-            let Some((_, Coarsest::Factored(single))) = slot.as_ref() else {
+            let Some((_, Coarsest::Factored(single))) = &self.coarsest else {
                 unreachable!("a set-up hierarchy has a factored coarsest level");
             };
             single.solve_columns(&mut rounded, 1);
@@ -909,10 +904,9 @@ mod tests {
         let mut ahead = Multigrid::new(options);
         ahead.analyse(&shape, &pattern, 1).unwrap();
         {
-            let analysed = ahead.coarsest.lock().unwrap();
-            let built = direct.coarsest.lock().unwrap();
+            let (analysed, built) = (&ahead.coarsest, &direct.coarsest);
             let (Some((analysed, Coarsest::Analysed(_))), Some((built, Coarsest::Factored(_)))) =
-                (&*analysed, &*built)
+                (analysed, built)
             else {
                 panic!("an analysed and a factored coarsest level");
             };
