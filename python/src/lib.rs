@@ -334,7 +334,7 @@ impl FittedSpline {
     }
     #[getter]
     fn converged(&self) -> bool {
-        self.spline.report().converged
+        self.spline.report().converged()
     }
     #[getter]
     fn stop(&self) -> &'static str {

@@ -137,7 +137,7 @@ pub fn compute() -> Result<Figure2, eells::Error> {
         let values: Vec<f64> = (0..NODES)
             .flat_map(|k| f(k as f64 / (NODES - 1) as f64))
             .collect();
-        let (energy, _) = scorer.objective(&values)?;
+        let energy = scorer.objective(&values)?.energy;
         let misfit: f64 = MARKERS.iter().map(|(t, y)| sphere.dist2(&f(*t), y)).sum();
         let speeds: Vec<f64> = (0..160)
             .map(|k| {

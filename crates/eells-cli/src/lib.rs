@@ -9,6 +9,7 @@ pub mod figure6;
 pub mod hue;
 pub mod huge_pages;
 pub mod ik_figures;
+pub mod matrix_market;
 pub mod output_dir;
 pub mod problem_file;
 pub mod progress;

@@ -70,9 +70,9 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
 
     let grid = domain(required(top, "", "domain")?, "domain")?;
     let manifold = manifold(required(top, "", "manifold")?, "manifold")?;
-    check_memory(&grid, manifold.as_ref())?;
-
     let mut problem = Problem::with_shared(grid, manifold);
+    // refused before the data are read (the fit checks the same before allocating)
+    problem.check_memory()?;
     if let Some(v) = top.get("energy") {
         problem = problem.energy(energy(v, "energy")?);
     }
@@ -273,49 +273,6 @@ pub fn check_tolerance(t: f64, path: &str) -> Result<()> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Memory.
-
-/// The library's memory model, in floating point so that no size overflows. The library
-/// checks the same at the top of `Problem::fit`; checking here as well blames the manifold
-/// when even the smallest grid would not fit.
-fn estimate_memory(nodes: f64, grid_dim: usize, manifold: &dyn Manifold) -> f64 {
-    eells::solver::estimate_memory_for(nodes, grid_dim, manifold, Default::default()) as f64
-}
-
-fn available_memory() -> f64 {
-    eells::solver::available_memory() as f64
-}
-
-fn check_memory(grid: &Grid, manifold: &dyn Manifold) -> Result<()> {
-    let available = available_memory();
-    let needed = estimate_memory(grid.len() as f64, grid.dim(), manifold);
-    if needed <= available {
-        return Ok(());
-    }
-    // Blame the manifold if even the smallest grid of this shape would not fit.
-    let smallest = estimate_memory((1usize << grid.dim()) as f64, grid.dim(), manifold);
-    let field = if smallest > available {
-        "manifold.dim"
-    } else {
-        "domain.points"
-    };
-    Err(Error::TooLarge {
-        field: field.into(),
-        needed_mib: mib(needed),
-        available_mib: mib(available),
-    })
-}
-
-fn mib(bytes: f64) -> u64 {
-    let m = bytes / (1u64 << 20) as f64;
-    if m >= u64::MAX as f64 {
-        u64::MAX
-    } else {
-        m as u64
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
 // Walking JSON with paths.
 
 fn join(path: &str, key: &str) -> String {
@@ -507,13 +464,15 @@ mod tests {
     }
 
     #[test]
-    fn memory_model_matches_small_and_refuses_huge() {
-        assert!(estimate_memory(1e3, 1, &eells::manifold::Sphere::new(2)) < 1e8);
+    fn memory_refusal_blames_the_grid_or_the_manifold() {
+        let check = |g: Grid, m: Arc<dyn Manifold>| Problem::with_shared(g, m).check_memory();
+        let small = Grid::interval(0.0, 1.0, 1000).unwrap();
+        assert!(check(small, Arc::new(Sphere::new(2))).is_ok());
         let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [40000, 40000]).unwrap();
-        let e = check_memory(&g, &Sphere::new(2)).unwrap_err().to_string();
+        let e = check(g, Arc::new(Sphere::new(2))).unwrap_err().to_string();
         assert!(e.starts_with("domain.points: problem too large"), "{e}");
         let g = Grid::interval(0.0, 1.0, 3).unwrap();
-        let e = check_memory(&g, &Euclidean::new(MAX_MANIFOLD_DIM))
+        let e = check(g, Arc::new(Euclidean::new(MAX_MANIFOLD_DIM)))
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("manifold.dim: problem too large"), "{e}");

@@ -50,7 +50,7 @@ impl ResultFile {
             energy: r.energy,
             misfit: r.misfit,
             iterations: r.iterations,
-            converged: r.converged,
+            converged: r.converged(),
             stop: r.stop.as_str(),
             free_iterations: r.free_iterations,
             coarse_iterations: r.coarse_iterations,

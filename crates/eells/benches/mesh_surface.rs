@@ -118,7 +118,7 @@ fn bench(c: &mut Criterion) {
     eprintln!(
         "50 x 50 onto the bunny: {} Newton iterations, converged {}",
         spline.report().iterations,
-        spline.report().converged
+        spline.report().converged()
     );
     group.bench_function("50x50 grid, 5 markers", |b| {
         b.iter(|| problem.fit().unwrap())

@@ -37,7 +37,7 @@ fn bench(c: &mut Criterion) {
             r.iterations,
             r.coarse_iterations,
             r.free_iterations,
-            r.converged,
+            r.converged(),
             dt,
             dt / (r.iterations + r.coarse_iterations + r.free_iterations) as f64
         );

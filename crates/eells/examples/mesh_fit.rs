@@ -64,7 +64,7 @@ fn main() {
     println!(
         "stop {:?} converged {} iterations {} (+{} coarse) energy {:.5e} misfit {:.3e} |g| {:.3e} tol {tolerance:.3e} {:.2} s",
         r.stop,
-        r.converged,
+        r.converged(),
         r.iterations,
         r.coarse_iterations,
         r.energy,

@@ -18,25 +18,16 @@ fn main() {
     if std::env::var_os("LOGMAP").is_some() {
         p = p.differences(eells::Differences::LogMap);
     }
+    let mut options = eells::SolverOptions::default();
     if std::env::var_os("ALWAYS").is_some() {
-        p = p.options(eells::SolverOptions {
-            reuse_factorisation: eells::FactorReuse::Always,
-            ..Default::default()
-        });
+        options.advanced.reuse_factorisation = eells::FactorReuse::Always;
     }
     if std::env::var_os("FREE").is_some() {
-        // the start the solver used below 10 000 nodes before the coarse-to-fine threshold
-        // was lowered to 500 (no gradual approach is needed on these problems)
-        p = p.options(eells::SolverOptions {
-            init: eells::Init::FreeSolution,
-            ..Default::default()
-        });
+        // the free-solution start instead of the coarse-to-fine one
+        options.init = eells::Init::FreeSolution;
     }
     if std::env::var_os("DIRECT").is_some() {
-        p = p.options(eells::SolverOptions {
-            reuse_factorisation: eells::FactorReuse::Never,
-            ..Default::default()
-        });
+        options.advanced.reuse_factorisation = eells::FactorReuse::Never;
     }
     if let Ok(name) = std::env::var("SOLVER") {
         let linear_solver = match name.as_str() {
@@ -45,11 +36,9 @@ fn main() {
             "multigrid" => eells::solver::LinearSolver::Multigrid(Default::default()),
             other => panic!("unknown solver {other}"),
         };
-        p = p.options(eells::SolverOptions {
-            linear_solver,
-            ..Default::default()
-        });
+        options.advanced.linear_solver = linear_solver;
     }
+    p = p.options(options);
     let runs: usize = std::env::var("RUNS")
         .ok()
         .and_then(|r| r.parse().ok())

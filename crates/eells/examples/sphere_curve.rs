@@ -16,7 +16,10 @@ fn main() -> Result<(), eells::Error> {
         let r = spline.report();
         println!(
             "{energy:?}: energy {:.4}, misfit {:.2e}, {} Newton iterations, converged {}",
-            r.energy, r.misfit, r.iterations, r.converged
+            r.energy,
+            r.misfit,
+            r.iterations,
+            r.converged()
         );
         for t in [0.0, 0.25, 0.5, 0.75, 1.0] {
             let y = spline.eval(&[t])?;

@@ -25,7 +25,10 @@ fn main() -> Result<(), eells::Error> {
     let r = spline.report();
     println!(
         "energy {:.3}, misfit {:.2e}, {} iterations, converged {}",
-        r.energy, r.misfit, r.iterations, r.converged
+        r.energy,
+        r.misfit,
+        r.iterations,
+        r.converged()
     );
     for x in [-0.8, -0.4, -0.1, 0.0, 0.1, 0.4, 0.8] {
         let q = spline.eval(&[x, 0.5])?;

@@ -55,8 +55,8 @@ pub use energy::{Differences, Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
 pub use mesh::{MeshError, TriangleMesh};
-pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};
+pub use problem::{Objective, Problem, Sample, Spline, DEFAULT_WEIGHT};
 pub use solver::{
-    FactorReuse, Init, LinearSolver, MultigridOptions, Progress, SolveReport, SolverOptions, Stage,
-    StepModel, StopReason,
+    AdvancedOptions, FactorReuse, Init, LinearPath, LinearSolver, MultigridOptions, Progress,
+    SolveReport, SolverOptions, Stage, StepModel, StopReason,
 };

@@ -10,16 +10,18 @@ mod common;
 
 use eells::datasets::problems;
 use eells::manifold::{Circle, Torus, SO3};
-use eells::{FactorReuse, Grid, LinearSolver, Problem, SolverOptions};
+use eells::{AdvancedOptions, FactorReuse, Grid, LinearSolver, Problem, SolverOptions};
 
 fn fit(p: Problem, linear_solver: LinearSolver) -> eells::Spline {
+    let reuse = if linear_solver == LinearSolver::Direct {
+        FactorReuse::Never
+    } else {
+        FactorReuse::Auto
+    };
     p.options(SolverOptions {
-        linear_solver,
-        reuse_factorisation: if linear_solver == LinearSolver::Direct {
-            FactorReuse::Never
-        } else {
-            FactorReuse::Auto
-        },
+        advanced: AdvancedOptions::default()
+            .with_linear_solver(linear_solver)
+            .with_reuse_factorisation(reuse),
         ..Default::default()
     })
     .fit()
@@ -31,9 +33,14 @@ fn same_minimiser(problem: Problem) -> eells::SolveReport {
     let direct = fit(problem.clone(), LinearSolver::Direct);
     let ambient = fit(problem, LinearSolver::Ambient);
     let (rd, ra) = (direct.report(), ambient.report());
-    assert!(rd.converged && ra.converged, "{rd:?}\n{ra:?}");
-    assert_eq!(rd.timings.linear_solver(), "direct");
-    assert_eq!(ra.timings.linear_solver(), "ambient", "{:?}", ra.timings);
+    assert!(rd.converged() && ra.converged(), "{rd:?}\n{ra:?}");
+    assert_eq!(rd.timings.linear_path.as_str(), "direct");
+    assert_eq!(
+        ra.timings.linear_path.as_str(),
+        "ambient",
+        "{:?}",
+        ra.timings
+    );
     // the one factorisation is the scalar one; every system was solved by CG
     assert_eq!(ra.timings.factorisations, 1, "{:?}", ra.timings);
     assert!(ra.timings.inexact_steps > 0 && ra.timings.cg_iterations > 0);
@@ -94,7 +101,7 @@ fn ambient_iterations_do_not_grow_with_the_grid() {
     let most = |n: usize| {
         let s = fit(problems::square(n), LinearSolver::Ambient);
         let r = s.report();
-        assert!(r.converged, "{r:?}");
+        assert!(r.converged(), "{r:?}");
         *r.timings.cg_per_step.iter().max().expect("CG systems")
     };
     let (coarse, fine) = (most(40), most(80));
@@ -113,6 +120,6 @@ fn on_a_circle_the_ambient_path_is_the_direct_one() {
         .sample([0.8, 0.3], [2.5])
         .sample([0.5, 0.8], [-1.0]);
     let r = fit(p, LinearSolver::Ambient);
-    assert!(r.report().converged);
-    assert_eq!(r.report().timings.linear_solver(), "direct");
+    assert!(r.report().converged());
+    assert_eq!(r.report().timings.linear_path.as_str(), "direct");
 }

@@ -33,7 +33,7 @@ fn circle_data_shifted_by_whole_turns_give_the_same_spline() {
         p.fit().unwrap()
     };
     let (plain, shifted) = (fit(false), fit(true));
-    assert!(plain.report().converged && shifted.report().converged);
+    assert!(plain.report().converged() && shifted.report().converged());
     let mut worst = 0.0f64;
     for k in 0..=100 {
         let t = k as f64 / 100.0;
@@ -70,7 +70,7 @@ fn torus_data_wrapping_many_times_equal_their_wrapped_values() {
         p.fit().unwrap()
     };
     let (plain, shifted) = (fit(false), fit(true));
-    assert!(plain.report().converged && shifted.report().converged);
+    assert!(plain.report().converged() && shifted.report().converged());
     let mut worst = 0.0f64;
     for (a, b) in plain
         .grid_values_natural()

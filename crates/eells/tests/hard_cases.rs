@@ -38,7 +38,7 @@ fn markers_closer_than_the_grid_spacing_are_both_honoured_on_average() {
         .sample([0.1], [0.0, 0.0, 1.0])
         .fit()
         .unwrap();
-    assert!(s.report().converged);
+    assert!(s.report().converged());
     assert!(max_distance_from_manifold(&s) < 1e-12);
 }
 
@@ -64,12 +64,12 @@ fn extreme_weights_converge() {
         // within the default 100 iterations rather than a hang or NaN.
         if c < 1.0 {
             assert!(
-                r.converged || r.stop == eells::StopReason::MaxIterations,
+                r.converged() || r.stop == eells::StopReason::MaxIterations,
                 "C = {c}: {r:?}"
             );
         } else {
             assert!(
-                r.converged,
+                r.converged(),
                 "C = {c}: {:?}",
                 (r.iterations, r.stop, r.objective)
             );
@@ -96,7 +96,7 @@ fn markers_only_on_the_boundary_and_two_points_per_axis() {
     .sample([1.0, 1.0], [0.0, 1.0, 0.0])
     .fit()
     .unwrap();
-    assert!(s.report().converged);
+    assert!(s.report().converged());
     assert!(max_distance_from_manifold(&s) < 1e-12);
     let e = Problem::new(Grid::interval(0.0, 1.0, 2).unwrap(), Euclidean::new(1))
         .sample([0.0], [1.0])
@@ -115,6 +115,6 @@ fn markers_only_on_the_boundary_and_two_points_per_axis() {
         .sample([0.5, 0.0], [0.0, 0.0, 1.0])
         .fit()
         .unwrap();
-        assert!(b.report().converged, "{energy:?}: {:?}", b.report());
+        assert!(b.report().converged(), "{energy:?}: {:?}", b.report());
     }
 }

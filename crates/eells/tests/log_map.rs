@@ -58,7 +58,7 @@ fn circle_fit(grid: &Grid, differences: Differences, metric: Option<Metric>) -> 
         problem = problem.metric(m);
     }
     let spline = problem.fit().unwrap();
-    assert!(spline.report().converged, "{:?}", spline.report().stop);
+    assert!(spline.report().converged(), "{:?}", spline.report().stop);
     spline
         .grid_values()
         .chunks(2)
@@ -132,7 +132,7 @@ fn torus_report(differences: Differences) -> SolveReport {
 #[test]
 fn torus_takes_log_map_differences() {
     let r = torus_report(Differences::LogMap);
-    assert!(r.converged, "{:?}", r.stop);
+    assert!(r.converged(), "{:?}", r.stop);
     // a quadratic energy and a nearly quadratic data term: a handful of Newton steps
     assert!(r.iterations <= 6, "{} iterations", r.iterations);
 }
@@ -169,7 +169,7 @@ fn log_map_on_the_one_sphere_is_the_circle() {
         problem = problem.sample(p, [a.cos(), a.sin()]);
     }
     let spline = problem.fit().unwrap();
-    assert!(spline.report().converged, "{:?}", spline.report().stop);
+    assert!(spline.report().converged(), "{:?}", spline.report().stop);
     let sphere: Vec<f64> = spline
         .grid_values()
         .chunks(2)

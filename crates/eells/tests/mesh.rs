@@ -331,7 +331,7 @@ fn a_map_into_a_plane_mesh_equals_the_euclidean_thin_plate_spline() {
     let flat = fit(Box::new(move || {
         Problem::new(g2.clone(), Euclidean::new(3))
     }));
-    assert!(on_mesh.report().converged, "{:?}", on_mesh.report());
+    assert!(on_mesh.report().converged(), "{:?}", on_mesh.report());
     let diff = on_mesh
         .grid_values()
         .iter()
@@ -368,7 +368,7 @@ fn a_map_onto_the_sphere_mesh_approaches_the_map_onto_the_sphere_as_the_mesh_is_
     for level in [3, 4, 5] {
         let spline = fit(std::sync::Arc::new(sphere(level)));
         assert!(
-            spline.report().converged,
+            spline.report().converged(),
             "level {level}: {:?}",
             spline.report().stop
         );
@@ -399,7 +399,7 @@ fn a_map_pushed_over_the_boundary_of_an_open_mesh_is_the_constrained_minimiser()
     // objective. Without the bound-constraint handling the clamped nodes kept an outward
     // gradient no move could reduce and the line search failed at a far higher objective.
     let mesh = std::sync::Arc::new(MeshSurface::new(flat_square(0.0, 1.0, 8)).unwrap());
-    assert!(mesh.has_boundary());
+    assert!(mesh.boundary().is_some());
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [13, 13]).unwrap();
     let target = |u: f64| 0.5 + 1.8 * (u - 0.5);
     let mut p = Problem::with_shared(grid.clone(), mesh.clone() as std::sync::Arc<dyn Manifold>)
@@ -409,7 +409,7 @@ fn a_map_pushed_over_the_boundary_of_an_open_mesh_is_the_constrained_minimiser()
     }
     let spline = p.fit().unwrap();
     let report = spline.report();
-    assert!(report.converged, "{report:?}");
+    assert!(report.converged(), "{report:?}");
     let values = spline.grid_values().to_vec();
     // feasible and non-trivial: on the patch, with nodes held on its boundary
     let on_boundary = values
@@ -424,8 +424,8 @@ fn a_map_pushed_over_the_boundary_of_an_open_mesh_is_the_constrained_minimiser()
     );
     assert!(on_boundary >= 12, "{on_boundary} nodes on the boundary");
     let f = |v: &[f64]| {
-        let (e, m) = p.objective(v).unwrap();
-        e + 1e3 * m
+        let o = p.objective(v).unwrap();
+        o.energy + 1e3 * o.misfit
     };
     let best = f(&values);
     // the KKT gradient (the outward part at held nodes removed) vanishes

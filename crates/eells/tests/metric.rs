@@ -30,11 +30,12 @@ fn constant_metric_on_rectangle_rescales_the_weight() {
     let without = base(c * omega).fit().unwrap();
     let d = max_diff(with.grid_values(), without.grid_values());
     assert!(d < 1e-8, "max difference {d}");
-    let (e_with, _) = base(c)
+    let e_with = base(c)
         .metric(Metric::from_values(vec![omega; grid.len()]).unwrap())
         .objective(without.grid_values())
-        .unwrap();
-    let (e_without, _) = base(c).objective(without.grid_values()).unwrap();
+        .unwrap()
+        .energy;
+    let e_without = base(c).objective(without.grid_values()).unwrap().energy;
     assert!((e_with * omega - e_without).abs() < 1e-12 * e_without.max(1.0));
 }
 

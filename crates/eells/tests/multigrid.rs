@@ -19,8 +19,9 @@ use eells::{
 
 fn fit(p: Problem, (linear_solver, reuse): (LinearSolver, FactorReuse)) -> eells::Spline {
     p.options(SolverOptions {
-        linear_solver,
-        reuse_factorisation: reuse,
+        advanced: eells::AdvancedOptions::default()
+            .with_linear_solver(linear_solver)
+            .with_reuse_factorisation(reuse),
         ..Default::default()
     })
     .fit()
@@ -50,14 +51,14 @@ fn multigrids() -> [(LinearSolver, FactorReuse); 3] {
 fn same_minimiser(problem: Problem, weight: f64) -> Vec<eells::SolveReport> {
     let direct = fit(problem.clone(), (LinearSolver::Direct, FactorReuse::Never));
     let rd = direct.report();
-    assert_eq!(rd.timings.linear_solver(), "direct");
+    assert_eq!(rd.timings.linear_path.as_str(), "direct");
     multigrids()
         .into_iter()
         .map(|solver| {
             let mg = fit(problem.clone(), solver);
             let rm = mg.report();
-            assert!(rd.converged && rm.converged, "{rd:?}\n{rm:?}");
-            assert_eq!(rm.timings.linear_solver(), "multigrid", "{:?}", rm.timings);
+            assert!(rd.converged() && rm.converged(), "{rd:?}\n{rm:?}");
+            assert_eq!(rm.timings.linear_path.as_str(), "multigrid", "{:?}", rm.timings);
             assert!(rm.timings.multigrid_levels >= 2, "{:?}", rm.timings);
             assert_eq!(rm.timings.factor_nnz, 0, "the fine grid must not be factored");
             let d = common::assert_same_fit(&direct, &mg);

@@ -202,7 +202,7 @@ proptest! {
         prop_assert!((e - r.energy).abs() <= 1e-9 * e.abs().max(1e-6), "energy {} vs recomputed {e}", r.energy);
         // terminates: within the iteration limit, and converged unless it says why not
         prop_assert!(r.iterations <= 100);
-        if !r.converged {
+        if !r.converged() {
             prop_assert!(r.stop != eells::StopReason::Tolerance);
         }
     }
@@ -224,7 +224,7 @@ proptest! {
         };
         let base = fit(&rotation([1.0, 0.0, 0.0], 0.0));
         let moved = fit(&q);
-        prop_assume!(base.report().converged && moved.report().converged);
+        prop_assume!(base.report().converged() && moved.report().converged());
         for k in 0..grid.len() {
             let want = rotate(&q, &base.grid_values()[3 * k..3 * k + 3]);
             let got = &moved.grid_values()[3 * k..3 * k + 3];

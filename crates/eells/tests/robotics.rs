@@ -90,7 +90,7 @@ fn spline_reproduces_training_postures() {
         worst < 0.05,
         "tolerance of C = 1e4 is 0.05 rad, got {worst}"
     );
-    assert!(s.model.spline().report().converged);
+    assert!(s.model.spline().report().converged());
 }
 
 #[test]

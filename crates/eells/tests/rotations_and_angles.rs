@@ -32,7 +32,7 @@ fn keyframes_on_a_one_parameter_subgroup_give_that_geodesic_with_extrapolation()
         p = p.sample([t], mat(&subgroup(t)));
     }
     let s = p.fit().unwrap();
-    assert!(s.report().converged, "{:#?}", s.report());
+    assert!(s.report().converged(), "{:#?}", s.report());
     let mut worst = 0.0f64;
     for k in 0..grid.len() {
         let t = grid.node(k)[0];
@@ -94,7 +94,7 @@ fn distance_is_the_embedding_metric_two_theta_squared() {
     // a 3-node grid whose end values are the data: misfit 0; check the objective's misfit at a
     // grid that is off by a known rotation instead
     let values: Vec<f64> = [a, a, a].concat();
-    let (_, misfit) = s.objective(&values).unwrap();
+    let misfit = s.objective(&values).unwrap().misfit;
     assert!((misfit - 2.0 * 1.25f64.powi(2)).abs() < 1e-12, "{misfit}");
 }
 
@@ -116,7 +116,7 @@ fn affine_angles_on_the_square_are_reproduced_exactly_on_the_torus() {
         p = p.sample(grid.node(k), th(&grid.node(k)));
     }
     let s = p.fit().unwrap();
-    assert!(s.report().converged, "{:#?}", s.report());
+    assert!(s.report().converged(), "{:#?}", s.report());
     let wrap = |a: f64| {
         (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
     };
@@ -218,7 +218,7 @@ fn rotations_near_half_a_turn_are_handled() {
         .sample([0.75], mat(&b))
         .fit()
         .unwrap();
-    assert!(s.report().converged, "{:#?}", s.report());
+    assert!(s.report().converged(), "{:#?}", s.report());
     let mid = SO3::to_rotation(&s.eval(&[0.5]).unwrap());
     // halfway along the geodesic: 89.95° about z
     assert!(

@@ -46,7 +46,7 @@ fn errors(case: &Case, points: usize) -> (f64, f64, f64) {
         problem = problem.sample([*x], y);
     }
     let spline = problem.fit().unwrap();
-    assert!(spline.report().converged, "{}: not converged", case.name);
+    assert!(spline.report().converged(), "{}: not converged", case.name);
     let range = case
         .eval_y
         .iter()

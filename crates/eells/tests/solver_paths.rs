@@ -7,11 +7,11 @@
 mod common;
 
 use eells::datasets::problems;
-use eells::{FactorReuse, Problem, SolverOptions};
+use eells::{AdvancedOptions, FactorReuse, Problem, SolverOptions};
 
 fn with_reuse(p: Problem, reuse: FactorReuse) -> eells::Spline {
     p.options(SolverOptions {
-        reuse_factorisation: reuse,
+        advanced: AdvancedOptions::default().with_reuse_factorisation(reuse),
         ..Default::default()
     })
     .fit()
@@ -30,7 +30,7 @@ fn same_minimiser(problem: Problem, weight: f64) {
     let exact = with_reuse(problem.clone(), FactorReuse::Never);
     let inexact = with_reuse(problem, FactorReuse::Always);
     let (re, ri) = (exact.report(), inexact.report());
-    assert!(re.converged && ri.converged, "{re:?}\n{ri:?}");
+    assert!(re.converged() && ri.converged(), "{re:?}\n{ri:?}");
     assert_eq!(re.timings.inexact_steps, 0);
     assert!(
         ri.timings.inexact_steps > 0,
@@ -75,7 +75,7 @@ fn paper_problems_need_at_most_four_newton_steps() {
     ] {
         let s = p.fit().unwrap();
         let r = s.report();
-        assert!(r.converged, "{name}: {r:?}");
+        assert!(r.converged(), "{name}: {r:?}");
         assert!(r.iterations <= 4, "{name}: {} steps", r.iterations);
     }
 }
@@ -115,7 +115,7 @@ fn a_sphere_square_reuses_its_factorisation_across_newton_steps() {
     for n in [110, 160] {
         let spline = with_reuse(problems::square(n), FactorReuse::Auto);
         let r = spline.report();
-        assert!(r.converged, "{n}: {:?}", r.stop);
+        assert!(r.converged(), "{n}: {:?}", r.stop);
         assert!(r.iterations >= 2, "{n}: {} steps", r.iterations);
         assert_eq!(r.timings.factorisations, 1, "{n}: {:?}", r.timings);
         assert!(r.timings.inexact_steps >= 1, "{n}: {:?}", r.timings);
@@ -140,7 +140,7 @@ fn the_components_of_a_euclidean_problem_share_one_factorisation() {
         problem
             .clone()
             .options(SolverOptions {
-                reuse_factorisation: reuse,
+                advanced: AdvancedOptions::default().with_reuse_factorisation(reuse),
                 max_iterations: 1,
                 ..Default::default()
             })
@@ -172,7 +172,7 @@ fn an_s1_log_map_fit_factors_one_matrix() {
     let once = with_reuse(problem.clone(), FactorReuse::Auto);
     let every = with_reuse(problem, FactorReuse::Never);
     let (r1, rn) = (once.report(), every.report());
-    assert!(r1.converged && rn.converged, "{r1:?}\n{rn:?}");
+    assert!(r1.converged() && rn.converged(), "{r1:?}\n{rn:?}");
     assert_eq!(r1.timings.factorisations, 1, "{:?}", r1.timings);
     assert_eq!(r1.coarse_iterations, 0, "no coarse start");
     assert!(rn.coarse_iterations > 0, "the reference starts coarse");
@@ -209,7 +209,7 @@ fn a_quadratic_s1_log_map_fit_converges_in_one_newton_step() {
     }
     let fit = problem.fit().unwrap();
     let r = fit.report();
-    assert!(r.converged, "{r:?}");
+    assert!(r.converged(), "{r:?}");
     assert!(r.iterations <= 2, "{} steps: {:?}", r.iterations, r.history);
     assert!(
         r.history.iter().skip(1).all(|h| h.max_change < 1e-6),

@@ -27,7 +27,7 @@ fn markers_on_a_great_circle_at_nodes_give_that_geodesic_everywhere() {
         problem = problem.sample([t], great_circle(t, 2.0, v));
     }
     let spline = problem.fit().unwrap();
-    assert!(spline.report().converged);
+    assert!(spline.report().converged());
     let mut worst = 0.0f64;
     for k in 0..grid.len() {
         let t = grid.node(k)[0];
@@ -79,7 +79,7 @@ fn four_markers(n: usize, step: StepModel) -> (Problem, eells::Spline) {
     four_markers_with(
         n,
         SolverOptions {
-            step,
+            advanced: eells::AdvancedOptions::default().with_step(step),
             max_iterations: 300,
             ..Default::default()
         },
@@ -106,7 +106,7 @@ fn four_markers_with(n: usize, options: SolverOptions) -> (Problem, eells::Splin
 fn newton_result_is_stationary_and_the_frozen_projector_result_is_not() {
     let (_, newton) = four_markers(21, StepModel::Newton);
     let r = newton.report();
-    assert!(r.converged, "{r:?}");
+    assert!(r.converged(), "{r:?}");
     assert!(max_distance_from_manifold(&newton) < 1e-12);
     for seed in 1..4 {
         let g = relative_tangent_gradient(&newton, 1e4, seed);
@@ -137,7 +137,7 @@ fn newton_converges_quadratically() {
     // once in the basin (change < 1e-3), each change is at most ~ (previous change)²,
     // until round-off (1e-13) is reached; the solver stops once the next model step is below
     // the tolerance (1e-10), so the last recorded change is at most ~1e-5
-    assert!(spline.report().converged);
+    assert!(spline.report().converged());
     assert!(*changes.last().unwrap() < 1e-5, "{changes:?}");
     let mut checked = 0;
     for w in changes.windows(2) {
@@ -232,7 +232,7 @@ fn harmonic_energy_gives_piecewise_geodesics_constant_beyond_the_data() {
         problem = problem.sample([*t], y);
     }
     let spline = problem.fit().unwrap();
-    assert!(spline.report().converged);
+    assert!(spline.report().converged());
     let psi = spline.grid_values();
     let node = |k: usize| [psi[3 * k], psi[3 * k + 1], psi[3 * k + 2]];
     // constant beyond the first and last marker (nodes 20 and 80)
@@ -336,7 +336,7 @@ fn antipodal_consecutive_markers_still_give_a_valid_spline() {
         .unwrap();
     assert!(spline.grid_values().iter().all(|v| v.is_finite()));
     assert!(max_distance_from_manifold(&spline) < 1e-12);
-    assert!(spline.report().converged, "{:?}", spline.report());
+    assert!(spline.report().converged(), "{:?}", spline.report());
 }
 
 #[test]

@@ -223,7 +223,12 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             .find(|c| c.name == name)
             .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
         let runs = args.runs.map(|r| r as usize).or(args.quick.then_some(1));
-        let row = run_case(&case, runs, linear_solver(args))?;
+        let row = run_case(
+            &case,
+            runs,
+            linear_solver(args),
+            args.export_matrix.as_deref(),
+        )?;
         println!(
             "{}",
             serde_json::to_string(&row).expect("rows serialise to JSON")
@@ -271,7 +276,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             let dir = dir.join(case.name);
             std::fs::create_dir_all(&dir)
                 .map_err(|e| CliError::new(dir.display(), format!("cannot create: {e}")))?;
-            cmd.env("EELLS_EXPORT_SYSTEM", &dir);
+            cmd.arg("--export-matrix").arg(&dir);
         }
         let out = cmd
             .output()
@@ -424,16 +429,24 @@ fn growth_exponent(points: &[(f64, f64)]) -> f64 {
 }
 
 /// Fit the case `runs` times (default: 5 if the first fit took under a second, else 1) and
-/// report the median run.
+/// report the median run; with `export`, write the first system of every solver there.
 fn run_case(
     case: &Case,
     runs: Option<usize>,
     linear_solver: eells::solver::LinearSolver,
+    export: Option<&std::path::Path>,
 ) -> Result<Row, CliError> {
-    let problem = (case.build)().options(eells::SolverOptions {
-        linear_solver,
-        ..Default::default()
-    });
+    let mut options = eells::SolverOptions::default();
+    options.advanced.linear_solver = linear_solver;
+    let mut problem = (case.build)().options(options);
+    if let Some(dir) = export {
+        let dir = dir.to_path_buf();
+        problem = problem.on_linear_system(move |system| {
+            if let Err(e) = crate::matrix_market::write_system(&dir, system) {
+                eprintln!("warning: {}: cannot write the system: {e}", dir.display());
+            }
+        });
+    }
     let mut fits = Vec::new();
     loop {
         let (start, cpu) = (Instant::now(), cpu_seconds());
@@ -456,7 +469,7 @@ fn run_case(
         factor_nnz: t.factor_nnz,
         steps: report.iterations,
         coarse_steps: report.coarse_iterations,
-        converged: report.converged,
+        converged: report.converged(),
         runs: fits.len(),
         seconds,
         cpu_seconds,
@@ -467,7 +480,7 @@ fn run_case(
         line_search: t.line_search,
         coarse_seconds: t.coarse_seconds,
         factorisations: t.factorisations,
-        linear_solver: t.linear_solver().to_string(),
+        linear_solver: t.linear_path.as_str().to_string(),
         cg_iterations: t.cg_iterations,
         cg_per_step: t.cg_per_step.clone(),
         multigrid_levels: t.multigrid_levels,

@@ -337,7 +337,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
             iterations: solve.iterations,
             coarse_iterations: solve.coarse_iterations,
             stop: solve.stop.as_str(),
-            converged: solve.converged,
+            converged: solve.converged(),
         });
         if args.figure.is_some() {
             panels.push((format!("{} {:.3}", method.name(), e), out));

@@ -263,7 +263,7 @@ pub fn compute(
             "examples": examples.len(),
             "max_training_posture_error_rad": training_error,
             "solver_iterations": sr.iterations,
-            "converged": sr.converged,
+            "converged": sr.converged(),
             "stop": sr.stop.as_str(),
             "max_iterations": options.solver.max_iterations,
             "tolerance": options.solver.tolerance,

@@ -234,7 +234,7 @@ fn report_json(
         "units": "angles in rad, times in the keys' unit t (key error and extrapolation deviation in degrees)",
         "solver": solver.map(|r| json!({
             "iterations": r.iterations,
-            "converged": r.converged,
+            "converged": r.converged(),
             "stop": r.stop.as_str(),
             "max_iterations": args.settings(Energy::Eells).options.max_iterations,
             "tolerance": args.settings(Energy::Eells).options.tolerance,

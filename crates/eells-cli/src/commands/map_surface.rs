@@ -449,15 +449,19 @@ fn summary(
     weight: f64,
 ) -> Result<Value, CliError> {
     let flat: Vec<f64> = f.nodes.iter().flatten().copied().collect();
-    let energy = |e: Energy| -> Result<(f64, f64), CliError> {
+    let energy = |e: Energy| -> Result<eells::Objective, CliError> {
         Ok(Problem::with_shared(grid.clone(), manifold.clone())
             .energy(e)
             .weight(weight)
             .samples(samples.iter().cloned())
             .objective(&flat)?)
     };
-    let (eells, misfit) = energy(Energy::Eells)?;
-    let (harmonic, _) = energy(Energy::Harmonic)?;
+    let eells::Objective {
+        energy: eells,
+        misfit,
+        ..
+    } = energy(Energy::Eells)?;
+    let harmonic = energy(Energy::Harmonic)?.energy;
     let (mut geo, mut euc) = (Vec::new(), Vec::new());
     for s in snaps {
         let psi = f.eval(grid, target, s.marker.uv);
@@ -499,7 +503,7 @@ fn summary(
             "iterations": r.iterations,
             "free_iterations": r.free_iterations,
             "coarse_iterations": r.coarse_iterations,
-            "converged": r.converged,
+            "converged": r.converged(),
             "stop": r.stop.as_str(),
             "gradient_norm": r.gradient_norm,
             "objective": r.objective,

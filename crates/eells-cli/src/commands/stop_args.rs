@@ -46,7 +46,7 @@ pub fn describe_stop(r: &SolveReport) -> String {
         r.iterations,
         if r.iterations == 1 { "" } else { "s" },
         r.stop.as_str(),
-        if r.converged {
+        if r.converged() {
             "converged"
         } else {
             "not converged"

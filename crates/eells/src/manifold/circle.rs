@@ -11,7 +11,7 @@
 //! the representative atan2(x₁, x₀) in (−π, π]. This is the natural output space for hue
 //! (Sec. 4.4 of the paper), phases and headings.
 
-use super::{check_finite, Manifold, Sphere};
+use super::{check_finite, KnownGeometry, Manifold, ParallelFrame, Sphere};
 
 /// The unit circle S^1 ⊂ R^2; values are single angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,8 +64,12 @@ impl Manifold for Circle {
     fn name(&self) -> String {
         "circle S^1".into()
     }
-    fn is_unit_sphere(&self) -> bool {
-        true
+    fn known_geometry(&self) -> KnownGeometry {
+        KnownGeometry::UnitSphere
+    }
+    /// The frame (−x₁, x₀), parallel under rotation; the angle atan2(x₁, x₀) as chart.
+    fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        self.sphere.parallel_frame()
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         self.sphere.project(x, out)
@@ -81,17 +85,6 @@ impl Manifold for Circle {
     }
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         self.sphere.dist2(x, y)
-    }
-    /// The rotation taking y to x (the circle's tangent basis (−x₁, x₀) is parallel).
-    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
-        self.sphere.parallel_transport(x, y, v, out)
-    }
-    /// The angle atan2(x₁, x₀), period 2π: the frame (−x₁, x₀) points along it.
-    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
-        self.sphere.chart(x, out)
-    }
-    fn chart_period(&self, a: usize) -> f64 {
-        self.sphere.chart_period(a)
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
         check_finite(natural)?;
@@ -204,7 +197,8 @@ mod tests {
         for (a, b) in [(0.3, 2.9), (3.0, -3.0), (-2.0, 0.5), (1.0, 1.0)] {
             let (x, y) = (point(&m, a), point(&m, b));
             let mut out = [0.0; 2];
-            assert!(m.parallel_transport(&x, &y, &[-y[1], y[0]], &mut out));
+            let frame = m.parallel_frame().expect("the circle has a parallel frame");
+            frame.parallel_transport(&x, &y, &[-y[1], y[0]], &mut out);
             assert!((out[0] + x[1]).abs() < 1e-15 && (out[1] - x[0]).abs() < 1e-15);
             let h = 1e-6;
             let (mut lp, mut lm) = ([0.0; 2], [0.0; 2]);

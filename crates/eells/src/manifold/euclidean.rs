@@ -1,6 +1,6 @@
 //! N = R^p, the flat case: the Eells energy (1) is the classical thin-plate energy.
 
-use super::{check_finite, Manifold};
+use super::{check_finite, KnownGeometry, Manifold, ParallelFrame};
 
 /// Euclidean space R^p. Values are p plain numbers; every operation is the identity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -12,6 +12,19 @@ impl Euclidean {
     /// R^dim; `dim` ≥ 1 (checked by the problem builder, which names the field).
     pub const fn new(dim: usize) -> Self {
         Euclidean { dim }
+    }
+}
+
+/// The identity: R^p is its own chart, and transport does not change a vector.
+impl ParallelFrame for Euclidean {
+    fn parallel_transport(&self, _x: &[f64], _y: &[f64], v: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(v);
+    }
+    fn chart(&self, x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(x);
+    }
+    fn chart_period(&self, _a: usize) -> f64 {
+        0.0
     }
 }
 
@@ -28,19 +41,14 @@ impl Manifold for Euclidean {
     fn name(&self) -> String {
         format!("euclidean R^{}", self.dim)
     }
-    fn is_flat(&self) -> bool {
-        true
+    fn known_geometry(&self) -> KnownGeometry {
+        KnownGeometry::Affine
     }
-    fn parallel_transport(&self, _x: &[f64], _y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
-        out.copy_from_slice(v);
-        true
+    fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        Some(self)
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
-    }
-    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
-        out.copy_from_slice(x);
-        true
     }
     fn tangent_basis(&self, _x: &[f64], basis: &mut [f64]) {
         let p = self.dim;

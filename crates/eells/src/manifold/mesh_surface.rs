@@ -59,7 +59,7 @@
 //! normals average only the triangles present), geodesics that would leave the surface stop at
 //! the boundary (exp), and shortest paths around a hole, which bend at boundary vertices, come
 //! from the refined Dijkstra path. A node that the projection has clamped onto a boundary edge
-//! or vertex reports its outward conormal ([`Manifold::boundary_conormal`]), and the solver
+//! or vertex reports its outward conormal ([`Boundary::boundary_conormal`]), and the solver
 //! keeps it from being pushed outwards again (projected Newton; see the trait method).
 
 mod geodesic;
@@ -68,7 +68,7 @@ use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
-use super::{check_finite, Manifold, Sphere};
+use super::{check_finite, Boundary, Manifold, Sphere};
 use crate::mesh::{cross, dot, norm, normalize, scale, sub, MeshError, TriangleMesh};
 
 /// Remove the component along the unit vector n.
@@ -121,7 +121,7 @@ pub struct MeshSurface {
 pub(crate) const NONE: u32 = u32::MAX;
 
 /// Barycentric coordinate below which a point counts as on the opposite edge (and above
-/// 1 − ON_EDGE as on the vertex) for [`Manifold::boundary_conormal`]: points clamped onto a
+/// 1 − ON_EDGE as on the vertex) for [`Boundary::boundary_conormal`]: points clamped onto a
 /// boundary edge by the projection have exactly 0 or round-off.
 const ON_EDGE: f64 = 1e-9;
 
@@ -355,6 +355,31 @@ fn basis_from_normal(n: [f64; 3], basis: &mut [f64]) {
     Sphere::new(2).tangent_basis(&n, basis);
 }
 
+impl Boundary for MeshSurface {
+    fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool {
+        // On a boundary vertex: its conormal; on a boundary edge (barycentric coordinate of
+        // the opposite corner 0, up to ON_EDGE): the face's outward in-plane normal. Either
+        // is then made tangent to the smoothed plane T_xN.
+        let s = self.locate(x);
+        let t = s.triangle as usize;
+        let tri = self.mesh.triangles()[t];
+        let at_vertex = (0..3).find(|&k| s.barycentric[k] >= 1.0 - ON_EDGE);
+        let nu = match at_vertex {
+            Some(k) => self.vertex_conormals[tri[k] as usize],
+            None => (0..3)
+                .find(|&i| s.barycentric[i] <= ON_EDGE && self.neighbors[t][i] == NONE)
+                .map(|i| scale(normalize(self.gradients[t][i]), -1.0)),
+        };
+        let Some(nu) = nu else { return false };
+        let tangent = reject(nu, s.normal);
+        if norm(tangent) < 1e-6 {
+            return false;
+        }
+        out.copy_from_slice(&normalize(tangent));
+        true
+    }
+}
+
 impl Manifold for MeshSurface {
     fn ambient_dim(&self) -> usize {
         3
@@ -457,31 +482,9 @@ impl Manifold for MeshSurface {
             }
         }
     }
-    fn has_boundary(&self) -> bool {
+    fn boundary(&self) -> Option<&dyn Boundary> {
         // counted by the validation on the same (kept) triangles as `neighbors`
-        self.mesh.cleanup().boundary_edges > 0
-    }
-    fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool {
-        // On a boundary vertex: its conormal; on a boundary edge (barycentric coordinate of
-        // the opposite corner 0, up to ON_EDGE): the face's outward in-plane normal. Either
-        // is then made tangent to the smoothed plane T_xN.
-        let s = self.locate(x);
-        let t = s.triangle as usize;
-        let tri = self.mesh.triangles()[t];
-        let at_vertex = (0..3).find(|&k| s.barycentric[k] >= 1.0 - ON_EDGE);
-        let nu = match at_vertex {
-            Some(k) => self.vertex_conormals[tri[k] as usize],
-            None => (0..3)
-                .find(|&i| s.barycentric[i] <= ON_EDGE && self.neighbors[t][i] == NONE)
-                .map(|i| scale(normalize(self.gradients[t][i]), -1.0)),
-        };
-        let Some(nu) = nu else { return false };
-        let tangent = reject(nu, s.normal);
-        if norm(tangent) < 1e-6 {
-            return false;
-        }
-        out.copy_from_slice(&normalize(tangent));
-        true
+        (self.mesh.cleanup().boundary_edges > 0).then_some(self as &dyn Boundary)
     }
     fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
         // Inside a face's normal prism π is the orthogonal projection onto the face plane;

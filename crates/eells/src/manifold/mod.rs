@@ -26,6 +26,7 @@
 //! * dP_x\[u\] = d/dt P(π(x + t u)) at 0 = Σ_a Π(u, b_a) b_aᵀ + b_a Π(u, b_a)ᵀ;
 //! * d²P_x\[u, v\] = ∂²/∂s∂t P(π(x + s u + t v)) at 0 (symmetric in u, v).
 
+mod capabilities;
 mod circle;
 mod euclidean;
 mod mesh_surface;
@@ -36,6 +37,7 @@ mod sphere;
 pub mod testing;
 mod torus;
 
+pub use capabilities::{Boundary, KnownGeometry, ParallelFrame};
 pub use circle::Circle;
 pub use euclidean::Euclidean;
 pub use mesh_surface::{MeshSurface, SurfacePoint, SNAP_TOLERANCE};
@@ -197,74 +199,26 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         }
     }
 
-    /// Whether N is flat and affine (R^p): all curvature terms vanish and the solver skips them.
-    fn is_flat(&self) -> bool {
-        false
+    /// The geometry the solver may use in closed form (default [`KnownGeometry::General`]).
+    fn known_geometry(&self) -> KnownGeometry {
+        KnownGeometry::General
     }
 
-    /// Whether N is the unit sphere S^m ⊂ R^(m+1) (the circle for m = 1) with the projection
-    /// z ↦ z/|z| and second fundamental form II(u, v) = −⟨u, v⟩ x. The solver then assembles
-    /// the paper's embedded stencils in closed form (`Solver::sphere_term`) instead of through
-    /// the projector's derivatives. [`Circle`] and [`Sphere`] say yes; the shared manifold
-    /// tests check that a manifold which says yes has that geometry. Default: false.
-    #[doc(hidden)]
-    fn is_unit_sphere(&self) -> bool {
-        false
+    /// The manifold's global parallel frame and chart, if it has one (default `None`); see
+    /// [`ParallelFrame`] for the contract, which the shared check suite verifies.
+    fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        None
     }
 
-    /// Whether N has a boundary ∂N (an open mesh, a mesh with holes), so that
-    /// [`Manifold::boundary_conormal`] can return `true`. Default: false (every closed manifold).
-    fn has_boundary(&self) -> bool {
-        false
+    /// The manifold's boundary, if it has one (default `None`: every closed manifold); see
+    /// [`Boundary`].
+    fn boundary(&self) -> Option<&dyn Boundary> {
+        None
     }
 
-    /// On a manifold with boundary: if x lies on ∂N, write the outward unit conormal ν into
-    /// `out` (length p; ν ∈ T_xN, normal to ∂N, pointing out of N) and return true.
-    ///
-    /// The projection clamps points beyond ∂N onto it, so a grid node pushed outwards sticks
-    /// there and its gradient keeps an outward part that no move can reduce. The solver treats
-    /// such nodes as bound-constrained (projected Newton, Bertsekas 1982): when the descent
-    /// direction −g of a node on ∂N points outwards (⟨g, ν⟩ < 0) its move is restricted to
-    /// ⟨ν, v⟩ = 0 and the outward part of g, which a Lagrange multiplier balances, is left out
-    /// of the step and of the reported gradient norm. Default: false.
-    fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool {
-        let _ = (x, out);
-        false
-    }
-
-    /// Parallel transport of the tangent vector `v` at `y` to `x` (both on N) along the
-    /// minimising geodesic, written to `out` (ambient, length p), for manifolds on which it is
-    /// **path independent and keeps the tangent basis**: zero curvature, trivial holonomy and
-    /// a [`Manifold::tangent_basis`] that is a global parallel frame, T B_y = B_x for all x, y
-    /// (the circle, tori, R^p and products of them; checked by the shared test suite).
-    /// Returns false (`out` untouched) on every other manifold: the default.
-    ///
-    /// It is what the log-map second differences ([`crate::energy::Differences::LogMap`])
-    /// need: on such N, log_x(y) in the basis at x is the difference of parallel (chart)
-    /// coordinates, so its derivative in y is the identity in tangent coordinates, and the
-    /// energy's Newton matrix does not depend on the iterate (the solver assembles it once).
-    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
-        let _ = (x, y, v, out);
-        false
-    }
-
-    /// A periodic chart in which the log map is a difference, on manifolds with a parallel
-    /// frame ([`Manifold::parallel_transport`]): write φ(x) (length m = [`Manifold::dim`]) such
-    /// that log_x(y) in the tangent basis at x is wrap(φ(y) − φ(x)), coordinate a wrapped
-    /// into [−P_a/2, P_a/2] by its period P_a = [`Manifold::chart_period`] (0: not periodic),
-    /// wherever y is not in the cut locus of x. Returns false (the default, `out` untouched)
-    /// where there is no such chart. The circle's is its angle, R^p's the identity, a
-    /// product's the factors' charts side by side. With it, the log-map terms cost one chart
-    /// evaluation per node instead of one logarithm (an atan2 on S¹) per stencil entry.
-    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
-        let _ = (x, out);
-        false
-    }
-
-    /// Period of chart coordinate `a` of [`Manifold::chart`] (0: not periodic).
-    fn chart_period(&self, a: usize) -> f64 {
-        let _ = a;
-        0.0
+    /// Whether N is the affine space R^p ([`KnownGeometry::Affine`]): no curvature terms.
+    fn is_affine(&self) -> bool {
+        self.known_geometry() == KnownGeometry::Affine
     }
 
     /// Distance of any z ∈ R^p from N, |z − π(z)|.
@@ -337,15 +291,6 @@ fn remove_tangential<M: Manifold + ?Sized>(m: &M, x: &[f64], v: &mut [f64]) {
 }
 
 /// Check that every entry of a user value is finite; the message names the first offender.
-/// Whether N offers [`Manifold::parallel_transport`] (with its contract, a global parallel
-/// frame), asked at one point, π(1, …, 1): what log-map differences need.
-pub(crate) fn offers_parallel_transport<M: Manifold + ?Sized>(m: &M) -> bool {
-    let p = m.ambient_dim();
-    let (mut x, mut out) = (vec![0.0; p], vec![0.0; p]);
-    m.project(&vec![1.0; p], &mut x);
-    m.parallel_transport(&x, &x, &vec![0.0; p], &mut out)
-}
-
 pub(crate) fn check_finite(values: &[f64]) -> Result<(), String> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(format!("component {i} is not a finite number")),

@@ -20,7 +20,7 @@
 
 use std::ops::Range;
 
-use super::{check_finite, Manifold};
+use super::{check_finite, Boundary, KnownGeometry, Manifold, ParallelFrame};
 
 /// The product N₁ × … × N_k of boxed manifolds.
 #[derive(Debug)]
@@ -121,6 +121,58 @@ impl Product {
     }
 }
 
+/// Factor by factor (offered by [`Manifold::parallel_frame`] only where every factor has a
+/// frame).
+impl ParallelFrame for Product {
+    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) {
+        for (i, f) in self.factors.iter().enumerate() {
+            let r = self.ambient_range(i);
+            if let Some(frame) = f.parallel_frame() {
+                frame.parallel_transport(&x[r.clone()], &y[r.clone()], &v[r.clone()], &mut out[r]);
+            }
+        }
+    }
+    /// The factors' charts side by side.
+    fn chart(&self, x: &[f64], out: &mut [f64]) {
+        for (i, f) in self.factors.iter().enumerate() {
+            let (r, c) = (self.ambient_range(i), self.tangent_range(i));
+            if let Some(frame) = f.parallel_frame() {
+                frame.chart(&x[r], &mut out[c]);
+            }
+        }
+    }
+    fn chart_period(&self, a: usize) -> f64 {
+        (0..self.factors.len())
+            .find(|&i| self.tangent_range(i).contains(&a))
+            .and_then(|i| {
+                let frame = self.factors[i].parallel_frame()?;
+                Some(frame.chart_period(a - self.tangent_range(i).start))
+            })
+            .unwrap_or(0.0)
+    }
+}
+
+/// A point is on ∂N where one factor's component is on that factor's boundary; the conormal is
+/// that factor's, zero in the other factors' coordinates (at a corner, where several factors'
+/// components are on their boundaries, the first such factor's).
+impl Boundary for Product {
+    fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool {
+        for (i, f) in self.factors.iter().enumerate() {
+            let Some(boundary) = f.boundary() else {
+                continue;
+            };
+            let r = self.ambient_range(i);
+            let mut nu = vec![0.0; r.len()];
+            if boundary.boundary_conormal(&x[r.clone()], &mut nu) {
+                out.iter_mut().for_each(|o| *o = 0.0);
+                out[r].copy_from_slice(&nu);
+                return true;
+            }
+        }
+        false
+    }
+}
+
 impl Manifold for Product {
     fn ambient_dim(&self) -> usize {
         self.p()
@@ -164,31 +216,28 @@ impl Manifold for Product {
             f.log(&x[r.clone()], &y[r.clone()], &mut v[r]);
         }
     }
-    /// Factor by factor; true only if every factor has a path-independent transport.
-    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
-        let mut tmp = vec![0.0; out.len()];
-        for (i, f) in self.factors.iter().enumerate() {
-            let r = self.ambient_range(i);
-            if !f.parallel_transport(&x[r.clone()], &y[r.clone()], &v[r.clone()], &mut tmp[r]) {
-                return false;
-            }
+    /// Affine if every factor is (a product of Euclidean spaces is one); a product of spheres
+    /// is not a sphere.
+    fn known_geometry(&self) -> KnownGeometry {
+        if !self.factors.is_empty() && self.factors.iter().all(|f| f.is_affine()) {
+            KnownGeometry::Affine
+        } else {
+            KnownGeometry::General
         }
-        out.copy_from_slice(&tmp);
-        true
     }
-    /// The factors' charts side by side (false if a factor has none).
-    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
-        self.factors.iter().enumerate().all(|(i, f)| {
-            let (r, c) = (self.ambient_range(i), self.tangent_range(i));
-            f.chart(&x[r], &mut out[c])
-        })
+    /// The factors' frames side by side, if every factor has one.
+    fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        self.factors
+            .iter()
+            .all(|f| f.parallel_frame().is_some())
+            .then_some(self as &dyn ParallelFrame)
     }
-    fn chart_period(&self, a: usize) -> f64 {
-        (0..self.factors.len())
-            .find(|&i| self.tangent_range(i).contains(&a))
-            .map_or(0.0, |i| {
-                self.factors[i].chart_period(a - self.tangent_range(i).start)
-            })
+    /// The boundary of whichever factors have one (∂(N₁ × N₂) = ∂N₁ × N₂ ∪ N₁ × ∂N₂).
+    fn boundary(&self) -> Option<&dyn Boundary> {
+        self.factors
+            .iter()
+            .any(|f| f.boundary().is_some())
+            .then_some(self as &dyn Boundary)
     }
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         for (i, f) in self.factors.iter().enumerate() {

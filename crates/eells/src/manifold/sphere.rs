@@ -13,7 +13,7 @@
 //!   d²P[u, v] = −(u vᵀ + v uᵀ) + 2 (u·v) x xᵀ, Dπ(z) = (I − ẑ ẑᵀ) / |z|;
 //! * Riemannian Hessian of ½d²(·, y): e eᵀ + θ cot θ (P − e eᵀ), e = log_x(y)/θ.
 
-use super::{check_finite, norm, Manifold};
+use super::{check_finite, norm, KnownGeometry, Manifold, ParallelFrame};
 
 /// The unit sphere S^n in R^(n+1); values are unit vectors of n + 1 numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,6 +44,27 @@ fn theta_cot_theta(t: f64) -> f64 {
     }
 }
 
+/// The parallel frame of S¹ (the sphere offers it for n = 1 only, see
+/// [`Manifold::parallel_frame`]): the frame (−x₁, x₀) and the angle as chart.
+impl ParallelFrame for Sphere {
+    /// The rotation by the angle from y to x, under which the frame (−x₁, x₀) is parallel.
+    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) {
+        debug_assert_eq!(self.n, 1);
+        // rotation by the angle φ from y to x: cos φ = y·x, sin φ = y₀x₁ − y₁x₀
+        let (c, s) = (y[0] * x[0] + y[1] * x[1], y[0] * x[1] - y[1] * x[0]);
+        out[0] = c * v[0] - s * v[1];
+        out[1] = s * v[0] + c * v[1];
+    }
+    /// The angle atan2(x₁, x₀), period 2π (the frame (−x₁, x₀) points along it).
+    fn chart(&self, x: &[f64], out: &mut [f64]) {
+        debug_assert_eq!(self.n, 1);
+        out[0] = x[1].atan2(x[0]);
+    }
+    fn chart_period(&self, _a: usize) -> f64 {
+        std::f64::consts::TAU
+    }
+}
+
 impl Manifold for Sphere {
     fn ambient_dim(&self) -> usize {
         self.n + 1
@@ -57,8 +78,12 @@ impl Manifold for Sphere {
     fn name(&self) -> String {
         format!("sphere S^{}", self.n)
     }
-    fn is_unit_sphere(&self) -> bool {
-        true
+    fn known_geometry(&self) -> KnownGeometry {
+        KnownGeometry::UnitSphere
+    }
+    /// On S¹ only, which is flat; S^n for n ≥ 2 is curved and has no parallel frame.
+    fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        (self.n == 1).then_some(self as &dyn ParallelFrame)
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         let r = norm(x);
@@ -105,34 +130,6 @@ impl Manifold for Sphere {
                 basis[i * n + col] = h;
             }
             col += 1;
-        }
-    }
-    /// On S¹ only, which is flat: the rotation by the angle from y to x, under which the
-    /// frame (−x₁, x₀) is parallel. False on S^n, n ≥ 2 (curved: no path-independent
-    /// transport).
-    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
-        if self.n != 1 {
-            return false;
-        }
-        // rotation by the angle φ from y to x: cos φ = y·x, sin φ = y₀x₁ − y₁x₀
-        let (c, s) = (y[0] * x[0] + y[1] * x[1], y[0] * x[1] - y[1] * x[0]);
-        out[0] = c * v[0] - s * v[1];
-        out[1] = s * v[0] + c * v[1];
-        true
-    }
-    /// On S¹ only: the angle atan2(x₁, x₀), period 2π (the frame (−x₁, x₀) points along it).
-    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
-        if self.n != 1 {
-            return false;
-        }
-        out[0] = x[1].atan2(x[0]);
-        true
-    }
-    fn chart_period(&self, _a: usize) -> f64 {
-        if self.n == 1 {
-            std::f64::consts::TAU
-        } else {
-            0.0
         }
     }
     fn log(&self, x: &[f64], y: &[f64], v: &mut [f64]) {

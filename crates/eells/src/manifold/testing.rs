@@ -42,7 +42,7 @@
 //! The random numbers come from [`Rng`], a SplitMix64 generator, so the library needs no
 //! `rand` dependency and every run checks the same points.
 
-use super::{tangent_projector, Manifold};
+use super::{tangent_projector, KnownGeometry, Manifold};
 
 /// Two points in natural coordinates, as drawn by the sampler of [`check_pairs`].
 pub type Pair = (Vec<f64>, Vec<f64>);
@@ -617,16 +617,16 @@ pub fn check_points_with(
 
         // --- tangent basis ----------------------------------------------------------------
         let b = basis_of(m, &x);
-        if m.is_unit_sphere() {
+        if m.known_geometry() == KnownGeometry::Affine {
+            // the solver drops every curvature term and treats the energy as quadratic
+            assert_eq!(p, n, "{}: an affine N needs p = m", m.name());
+            let z: Vec<f64> = (0..p).map(|i| x[i] + 0.37 * (i + 1) as f64).collect();
+            expect_close(m, "affine: π(z) = z", &project(m, &z), &z, EXACT * s, at);
+        }
+        if m.known_geometry() == KnownGeometry::UnitSphere {
             // the closed-form assembly of the embedded stencils relies on exactly this
-            assert_eq!(p, n + 1, "{}: is_unit_sphere needs p = m + 1", m.name());
-            expect(
-                m,
-                "is_unit_sphere: |x| = 1",
-                (norm(&x) - 1.0).abs(),
-                ROUND,
-                at,
-            );
+            assert_eq!(p, n + 1, "{}: a unit sphere needs p = m + 1", m.name());
+            expect(m, "unit sphere: |x| = 1", (norm(&x) - 1.0).abs(), ROUND, at);
             let mut z: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
             for a in 0..n {
                 for (zi, bi) in z.iter_mut().zip(column(&b, p, n, a)) {
@@ -637,12 +637,15 @@ pub fn check_points_with(
             let unit: Vec<f64> = z.iter().map(|v| v / nz).collect();
             expect_close(
                 m,
-                "is_unit_sphere: projection z/|z|",
+                "unit sphere: projection z/|z|",
                 &project(m, &z),
                 &unit,
                 ROUND,
                 at,
             );
+        }
+        if let Some(boundary) = m.boundary() {
+            check_conormal(m, boundary, &x, &b, s, at);
         }
         expect_close(
             m,
@@ -971,6 +974,44 @@ pub fn check_points_with(
 /// zero on the diagonal, equal to |log|², triangle inequality, exp(x, log(x, y)) = y, and at
 /// y' = exp_x(0.8 log_x y): the gradient −2 log and the Hessian of ½d² against finite
 /// differences, the Hessian's symmetry and basis independence, and its value I at y = x.
+/// Where x lies on ∂N, the conormal is a unit tangent vector pointing out of N: a small move
+/// along it is clamped back onto ∂N (it moves x by less than half its length), a move against
+/// it stays on N (it moves x by more).
+fn check_conormal(
+    m: &dyn Manifold,
+    boundary: &dyn super::Boundary,
+    x: &[f64],
+    b: &[f64],
+    s: f64,
+    at: impl Fn() -> String,
+) {
+    let (p, n) = (m.ambient_dim(), m.dim());
+    let mut nu = vec![0.0; p];
+    if !boundary.boundary_conormal(x, &mut nu) {
+        return;
+    }
+    expect(m, "boundary: |ν| = 1", (norm(&nu) - 1.0).abs(), ROUND, &at);
+    let tangent = combine(b, p, n, &coords(b, p, n, &nu));
+    expect_close(m, "boundary: ν tangent", &tangent, &nu, ROUND, &at);
+    let eps = 1e-6 * s;
+    let out = norm(&add(&project(m, &add(x, &nu, eps)), x, -1.0));
+    let inward = norm(&add(&project(m, &add(x, &nu, -eps)), x, -1.0));
+    expect(
+        m,
+        "boundary: ν points out of N",
+        (out / eps - 0.5).max(0.0),
+        0.0,
+        &at,
+    );
+    expect(
+        m,
+        "boundary: −ν points into N",
+        (0.5 - inward / eps).max(0.0),
+        0.0,
+        &at,
+    );
+}
+
 pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usize) {
     check_pairs_with(m, pair, cases, &Tolerances::default());
 }
@@ -998,24 +1039,26 @@ pub fn check_pairs_with(
         m.tangent_basis(&x, &mut bx);
         m.tangent_basis(&y, &mut by);
         let (mut col, mut moved) = (vec![0.0; p], vec![0.0; p]);
-        for a in 0..n {
-            (0..p).for_each(|i| col[i] = by[i * n + a]);
-            if !m.parallel_transport(&x, &y, &col, &mut moved) {
-                break;
+        if let Some(frame) = m.parallel_frame() {
+            for a in 0..n {
+                (0..p).for_each(|i| col[i] = by[i * n + a]);
+                frame.parallel_transport(&x, &y, &col, &mut moved);
+                let err = (0..p)
+                    .map(|i| (moved[i] - bx[i * n + a]).abs())
+                    .fold(0.0, f64::max);
+                expect(m, "parallel transport maps B_y to B_x", err, ROUND, at);
             }
-            let err = (0..p)
-                .map(|i| (moved[i] - bx[i * n + a]).abs())
-                .fold(0.0, f64::max);
-            expect(m, "parallel transport maps B_y to B_x", err, ROUND, at);
         }
 
         // --- the chart of the log-map differences, where offered: log in the frame at x is
         // the wrapped chart difference (away from the cut locus)
         let (mut cx, mut cy) = (vec![0.0; n], vec![0.0; n]);
-        if m.chart(&x, &mut cx) && m.chart(&y, &mut cy) {
+        if let Some(frame) = m.parallel_frame() {
+            frame.chart(&x, &mut cx);
+            frame.chart(&y, &mut cy);
             let l = log(m, &x, &y);
             for a in 0..n {
-                let period = m.chart_period(a);
+                let period = frame.chart_period(a);
                 let d = crate::energy::wrap(cy[a] - cx[a], period);
                 if period > 0.0 && d.abs() > 0.5 * period - 1e-6 {
                     continue;

@@ -10,7 +10,7 @@
 //! Angles are in radians; any finite angles are accepted and [`Manifold::to_natural`]
 //! returns each in (−π, π].
 
-use super::{Circle, Manifold, Product};
+use super::{Circle, Manifold, ParallelFrame, Product};
 
 /// The torus (S^1)^k; values are k angles in radians.
 #[derive(Debug)]
@@ -81,14 +81,9 @@ impl Manifold for Torus {
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         self.product.exp(x, v, out)
     }
-    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
-        self.product.parallel_transport(x, y, v, out)
-    }
-    fn chart(&self, x: &[f64], out: &mut [f64]) -> bool {
-        self.product.chart(x, out)
-    }
-    fn chart_period(&self, a: usize) -> f64 {
-        self.product.chart_period(a)
+    /// The circles' frames side by side; the k angles as chart.
+    fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        self.product.parallel_frame()
     }
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         self.product.dist2(x, y)

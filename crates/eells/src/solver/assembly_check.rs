@@ -1,10 +1,10 @@
-//! Finite-difference check of the Newton systems that [`Solver::assemble`] builds: the tangent
+//! Finite-difference check of the Newton systems that the assembly builds: the tangent
 //! gradient and the Newton matrix against central differences of the objective along the
 //! projection retraction, u ↦ f(π(Ψ_k + B_k u_k)). Every second-order retraction gives the
 //! same second derivatives at u = 0, so this checks the Riemannian Hessian whichever retraction
 //! the line search uses.
 //!
-//! * Log-map terms ([`Differences::LogMap`], frames through [`Manifold::parallel_transport`]):
+//! * Log-map terms ([`Differences::LogMap`], frames through [`Manifold::parallel_frame`]):
 //!   on the circle (and tori) the projection retraction moves the angle by atan(u) = u + O(u³),
 //!   so the second derivatives along it are the Hessian in the lifted angles, which the
 //!   assembled Gauss–Newton blocks of a log-map term must reproduce exactly (the energy is
@@ -13,8 +13,11 @@
 //!   Riemannian Newton matrix of the module docs of [`super`], with the projector's first and
 //!   second derivatives and the retraction's second fundamental form.
 
-use super::linear::sym_matvec;
-use super::{DataTerm, Geometry, LinearSolver, Ordering, Solver, StepModel};
+use super::assembly::EnergyBlocks;
+use super::geometry::Geometry;
+use super::linalg::sym_matvec;
+use super::system::System;
+use super::{DataTerm, StepModel};
 use crate::energy::{Differences, Energy, Metric, Terms};
 use crate::manifold::{Circle, Manifold, Torus};
 use crate::Grid;
@@ -119,7 +122,7 @@ fn retract(man: &dyn Manifold, psi: &[f64], u: &[f64]) -> Vec<f64> {
 /// Largest deviations (gradient, Hessian) of the assembly from central differences, each
 /// relative to the largest entry of the assembled quantity. With `warm`, the solver first
 /// assembles the system at another iterate (every angle moved by up to 0.9 rad), so the
-/// energy blocks checked are the ones it kept from there (`Solver::assemble_system`).
+/// energy blocks checked are the ones it kept from there (`EnergyBlocks::assemble_system`).
 fn check(man: &dyn Manifold, factors: usize, with_metric: bool, c: f64, warm: bool) -> (f64, f64) {
     check_with(
         man,
@@ -157,38 +160,44 @@ fn check_with(
         .with_differences(differences);
     let mut data = data(&grid, man, factors, embed);
     data.c = c;
-    let mut solver = Solver::new(
-        &grid,
-        man,
-        &terms,
-        &[],
-        &data,
-        Ordering::Auto,
-        LinearSolver::Direct,
-    )
-    .unwrap();
+    let system = System::new(grid.len(), man, &terms, &[], &data).unwrap();
     assert_eq!(
-        solver.constant_energy_hessian,
+        system.constant_energy,
         differences == Differences::LogMap,
         "{}",
         man.name()
     );
+    let mut blocks = EnergyBlocks::default();
     let psi = values(&grid, man, factors, embed);
     let n = grid.len() * man.dim();
-    let mut matrix = vec![0.0; solver.pattern.nnz()];
+    let mut matrix = vec![0.0; system.pattern.nnz()];
     let mut grad = vec![0.0; n];
     if warm {
         let u: Vec<f64> = (0..n).map(|a| 0.9 * (1.7 * a as f64 + 0.3).sin()).collect();
         let other = retract(man, &psi, &u);
         let geo = Geometry::compute(man, &other, grid.len(), true);
-        solver.assemble_system(&other, &geo, StepModel::Newton, &mut matrix, &mut grad);
-        assert!(solver.energy_hessian.is_some());
+        blocks.assemble_system(
+            &system,
+            &other,
+            &geo,
+            StepModel::Newton,
+            &mut matrix,
+            &mut grad,
+        );
+        assert!(blocks.is_kept());
         matrix.iter_mut().for_each(|v| *v = 0.0);
         grad.iter_mut().for_each(|v| *v = 0.0);
     }
     let geo = Geometry::compute(man, &psi, grid.len(), true);
-    solver.assemble_system(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad);
-    let f = |u: &[f64]| solver.objective(&retract(man, &psi, u));
+    blocks.assemble_system(
+        &system,
+        &psi,
+        &geo,
+        StepModel::Newton,
+        &mut matrix,
+        &mut grad,
+    );
+    let f = |u: &[f64]| system.objective(&retract(man, &psi, u));
 
     // gradient: (f(h e_a) − f(−h e_a)) / 2h, truncation O(h²)
     let h = 1e-5;
@@ -213,7 +222,7 @@ fn check_with(
     let mut hmax = 0.0f64;
     for a in 0..n {
         e[a] = 1.0;
-        sym_matvec(&solver.pattern, &matrix, &e, &mut col);
+        sym_matvec(&system.pattern, &matrix, &e, &mut col);
         e[a] = 0.0;
         for b in 0..=a {
             let mut at = |sa: f64, sb: f64| {
@@ -302,7 +311,7 @@ fn embedded_assembly_matches_finite_differences() {
     }
 }
 
-/// A manifold without its [`Manifold::is_unit_sphere`] flag, so that the solver assembles
+/// A manifold that declares no known geometry ([`Manifold::known_geometry`]), so that the solver assembles
 /// it through the generic projector-derivative code.
 #[derive(Debug)]
 struct Generic<T: Manifold>(T);
@@ -352,7 +361,7 @@ impl<T: Manifold> Manifold for Generic<T> {
     }
 }
 
-/// The closed-form embedded terms on S¹ and S² (`Solver::sphere_term`) against the generic
+/// The closed-form embedded terms on S¹ and S² (the `sphere` kernel) against the generic
 /// assembly of the same terms, entry by entry: the same matrix and gradient up to round-off
 /// (each entry is a sum of a few dozen products of O(1) numbers, so 1e-12 of the largest
 /// entry is some hundred ulps), with and without a metric, and with the data term.
@@ -377,21 +386,19 @@ fn closed_form_sphere_terms_match_the_generic_assembly() {
                 .with_differences(Differences::Embedded);
             let assemble = |man: &dyn Manifold| {
                 let data = data(&grid, man, factors, embed);
-                let mut solver = Solver::new(
-                    &grid,
-                    man,
-                    &terms,
-                    &[],
-                    &data,
-                    Ordering::Auto,
-                    LinearSolver::Direct,
-                )
-                .unwrap();
+                let system = System::new(grid.len(), man, &terms, &[], &data).unwrap();
                 let psi = values(&grid, man, factors, embed);
                 let geo = Geometry::compute(man, &psi, grid.len(), true);
-                let mut matrix = vec![0.0; solver.pattern.nnz()];
+                let mut matrix = vec![0.0; system.pattern.nnz()];
                 let mut grad = vec![0.0; grid.len() * man.dim()];
-                solver.assemble_system(&psi, &geo, StepModel::Newton, &mut matrix, &mut grad);
+                EnergyBlocks::default().assemble_system(
+                    &system,
+                    &psi,
+                    &geo,
+                    StepModel::Newton,
+                    &mut matrix,
+                    &mut grad,
+                );
                 (matrix, grad)
             };
             let (m1, g1) = assemble(closed);

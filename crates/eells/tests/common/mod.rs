@@ -29,7 +29,11 @@ impl Rng {
 
 /// Objective f = energy + C·misfit of arbitrary grid values.
 pub fn objective(problem: &Problem, weight: f64, values: &[f64]) -> f64 {
-    let (e, m) = problem.objective(values).unwrap();
+    let eells::Objective {
+        energy: e,
+        misfit: m,
+        ..
+    } = problem.objective(values).unwrap();
     e + weight * m
 }
 
@@ -66,8 +70,8 @@ pub fn relative_tangent_gradient(spline: &Spline, weight: f64, seed: u64) -> f64
     let eps = 1e-5;
     let (fp, fm) = (moved(eps), moved(-eps));
     let d_obj = (objective(problem, weight, &fp) - objective(problem, weight, &fm)) / (2.0 * eps);
-    let (ep, _) = problem.objective(&fp).unwrap();
-    let (em, _) = problem.objective(&fm).unwrap();
+    let ep = problem.objective(&fp).unwrap().energy;
+    let em = problem.objective(&fm).unwrap().energy;
     let d_energy = (ep - em) / (2.0 * eps);
     d_obj.abs() / d_energy.abs().max(1e-300)
 }

@@ -46,80 +46,20 @@
 //! thread); the products with A, P and Pᵀ run on rayon's threads.
 //!
 //! **Measured convergence.** As a stationary iteration on the model bi-Laplacian with 20
-//! anchors and a 1e-10 ridge (`multigrid_convergence` below, V(2,2), down to 300 unknowns),
-//! the energy-norm convergence factor per cycle is 0.32 (65²) / 0.35 (129²) with cubic and
-//! 0.56 / 0.59 with linear interpolation. On the solver's problems the preconditioned
-//! conjugate gradients need, per Newton system of the finest grid (`eells bench --case NAME
-//! --runs 1 --linear-solver multigrid [--multigrid-*]`, release build, 2-core machine at
-//! load 4–6; "kept": the hierarchy kept across Newton steps, S¹ only, with the forcing floor
-//! [`super::MULTIGRID_MIN_FORCING`]; "fresh": rebuilt for every system, no floor):
-//!
-//! | problem | hierarchy | CG iterations per system | setup + solve s | direct: factor + solve s |
-//! |---|---|---|---|---|
-//! | hue 500² → S¹ | linear, 250k → 63k, kept | 1, 8, 9 | 0.49 + 1.01 | 0.63 + 0.58 |
-//! | hue 500² → S¹ | linear, 250k → 63k, fresh | 1, 9, 16 | 1.12 + 1.70 | |
-//! | hue 500² → S¹ | cubic, 250k → 63k, fresh | 1, 6, 10 | 3.15 + 1.42 | |
-//! | hue 500² → S¹ | cubic V(2,2), 250k → 63k → 16k, fresh | 1, 12, 23 | 2.91 + 4.12 | |
-//! | hue 500² → S¹ | linear W(2,2), 250k → 63k → 16k, fresh | 1, 18, 34 | 0.87 + 4.26 | |
-//! | hue 1000² → S¹ | linear, 1M → 250k, kept (default) | 1, 8, 9 | 1.56–2.37 + 3.20–3.21 | 2.42–4.03 + 1.25–2.03 |
-//! | hue 1000² → S¹ | linear, 1M → 250k, fresh | 1, 9, 16 | 6.87 + 9.50 | |
-//! | hue 1000² → S¹ | cubic V(2,2), 1M → 250k → 63k → 16k, fresh | 1, 21, 38 | 18.3 + 44.8 | |
-//! | square 300² → S² | linear, 180k → 45k | 2, 10, 11, 4 | 1.38 + 2.20 | 1.78 + 0.82 |
-//! | square 1000² → S² | linear, 2M → 500k (default) | 1, 60 (cap), 60 (cap), 12 | 12.5 + 107.3 | |
-//!
-//! The cubic V-cycle's counts grow with the grid (12/23 at 500², 21/38 at 1000²); the linear
-//! two-grid counts are flat on S¹ (1, 8, 9 at both sizes) but not on the weakly anchored S²
-//! square (4 markers), as expected for linear interpolation on a fourth-order operator. On S²
-//! a kept hierarchy needed 60 iterations where a fresh one needed 10–19 (its transfers hold
-//! the tangent frames of an earlier iterate), so it is kept on S¹ only. Multigrid is not the
-//! default ([`super::MULTIGRID_MIN_UNKNOWNS`]): the direct path with one factorisation reused
-//! as the preconditioner of later steps is as fast on S¹ and faster on S²; multigrid needs
-//! less memory (1000² → S¹ 1.8 vs 2.6 GiB, 1000² → S² 4.4 vs 8.5 GiB peak).
+//! anchors and a 1e-10 ridge (`multigrid_convergence` below, V(2,2), down to 300 unknowns), the
+//! energy-norm convergence factor per cycle is 0.32 (65²) / 0.35 (129²) with cubic and
+//! 0.56 / 0.59 with linear interpolation. On the solver's problems the cubic V-cycle's CG counts
+//! grew with the grid while the linear two-grid counts stayed flat on S¹; a hierarchy kept
+//! across Newton steps helps on S¹ only (its transfers hold the frames of an earlier iterate).
+//! The measurements per problem, and why multigrid is not the default path, are in
+//! docs/decisions/0008-multigrid-not-chosen-by-auto.md.
 
 use super::block_sparse::{gemv_acc, BlockCsr};
-use super::linear::{BlockPattern, Cholesky, SingleFactor};
 use super::ordering::{nested_dissection_of_shape, Ordering};
+use super::{BlockPattern, Cholesky, SingleFactor};
 use crate::domain::Grid;
 use crate::error::Result;
-
-/// Interpolation of the prolongation along each axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Interpolation {
-    /// Linear between the two neighbouring coarse nodes (order 2; default).
-    #[default]
-    Linear,
-    /// Cubic Lagrange on the four nearest coarse nodes (order 4).
-    Cubic,
-}
-
-/// Settings of the multigrid preconditioner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct MultigridOptions {
-    /// Coarsen until a level has at most this many unknowns (then solve it by Cholesky).
-    pub coarsest_unknowns: usize,
-    /// Gauss–Seidel sweeps before and after each coarse correction.
-    pub sweeps: usize,
-    /// Coarse corrections per level: 1 is a V-cycle, 2 a W-cycle.
-    pub cycle_index: usize,
-    /// Interpolation order of the prolongation.
-    pub interpolation: Interpolation,
-}
-
-/// Default coarsest level size (see [`MultigridOptions::coarsest_unknowns`]): the megapixel
-/// grids get two levels (1000² → S¹: 250 000 coarse unknowns; → S²: 500 000), the fastest
-/// setting measured (module docs); a grid with at most this many unknowns is solved directly.
-pub const COARSEST_UNKNOWNS: usize = 500_000;
-
-impl Default for MultigridOptions {
-    fn default() -> Self {
-        MultigridOptions {
-            coarsest_unknowns: COARSEST_UNKNOWNS,
-            sweeps: 2,
-            cycle_index: 1,
-            interpolation: Interpolation::Linear,
-        }
-    }
-}
+use crate::solver::{Interpolation, MultigridOptions};
 
 /// Interpolation from the coarse nodes of one axis to all its fine nodes.
 #[derive(Debug, Clone)]
@@ -251,7 +191,7 @@ impl Coarsening {
 
 /// The grid part of the hierarchy (fixed per problem): how each level is coarsened.
 #[derive(Debug, Clone)]
-pub struct Shape {
+pub(crate) struct Shape {
     steps: Vec<Coarsening>,
     /// Elimination order of the coarsest level's nodes for its factorisation (`None`: AMD).
     coarsest_order: Option<Vec<usize>>,
@@ -262,12 +202,15 @@ impl Shape {
     /// or no axis can be coarsened further. The coarsest level is factored in the elimination
     /// order `ordering` gives its grid: nested dissection on rectangles and boxes (its
     /// Galerkin operator with linear interpolation couples nodes at most two coarse steps
-    /// apart, which the two-layer separators of [`super::ordering`] disconnect; with cubic
-    /// interpolation, whose operators reach four steps, and on periodic grids: AMD). Measured
-    /// on the 1000² hue grid (coarsest 501², `profile_fit hue 1000 1000 20000` with
-    /// `SOLVER=multigrid LOGMAP=1`): analysis + factorisation 0.80 + 1.63 s with AMD,
-    /// 0.45 + 0.88 s with nested dissection, the same CG iterations.
-    pub fn new(grid: &Grid, m: usize, options: &MultigridOptions, ordering: Ordering) -> Self {
+    /// apart, which the two-layer separators of [`super::ordering`] disconnect; at 1000²
+    /// analysis + factorisation take half the time of AMD's); with cubic interpolation, whose
+    /// operators reach four steps, and on periodic grids: AMD.
+    pub(crate) fn new(
+        grid: &Grid,
+        m: usize,
+        options: &MultigridOptions,
+        ordering: Ordering,
+    ) -> Self {
         let periodic: Vec<bool> = grid.axes().iter().map(|a| a.periodic).collect();
         let mut shape = grid.shape();
         let mut finest: Vec<usize> = (0..grid.len()).collect();
@@ -323,7 +266,7 @@ impl Shape {
     }
 
     /// Number of coarse levels (0: no coarsening possible or needed).
-    pub fn coarse_levels(&self) -> usize {
+    pub(crate) fn coarse_levels(&self) -> usize {
         self.steps.len()
     }
 
@@ -331,14 +274,9 @@ impl Shape {
     fn analyse_coarsest(&self, pattern: &BlockPattern) -> Result<Cholesky> {
         Cholesky::analyse(
             pattern,
-            super::available_memory(),
+            crate::solver::memory::available(),
             self.coarsest_order.as_deref(),
         )
-    }
-
-    /// Nodes of the coarsest level (`fine` if there is no coarse level).
-    pub fn coarsest_nodes(&self, fine: usize) -> usize {
-        self.steps.last().map_or(fine, |s| s.coarse_len())
     }
 }
 
@@ -357,18 +295,15 @@ struct Level {
 /// preconditioner need not be exact: with |L̃ − L| ≤ 2⁻²⁴|L| it carries a relative error of
 /// about κ(A_c)^½ 2⁻²⁴, 0.015 for the bi-Laplacian on the 501² coarsest grid of a 1000² hue
 /// grid, which the conjugate gradients absorb (the ambient path's argument, see
-/// [`super::linear::SingleFactor`]), and its two triangular solves, bound by the traffic
-/// through L, were 40 % of a cycle there (0.13 of 0.33 s) in double precision. Measured on
-/// that grid (`profile_fit hue 1000 1000 20000`, `SOLVER=multigrid LOGMAP=1`): the coarsest
-/// solve 0.068 s against 0.13–0.14 s per cycle, the same 13 CG iterations, the same objective
-/// to 13 digits.
+/// [`SingleFactor`]), while its two triangular solves, bound by the traffic through L, take
+/// half the time (docs/decisions/0010-single-precision-factors.md).
 enum Coarsest {
     Analysed(Cholesky),
     Factored(SingleFactor),
 }
 
 /// The multigrid preconditioner for one Newton matrix.
-pub struct Multigrid {
+pub(crate) struct Multigrid {
     options: MultigridOptions,
     levels: Vec<Level>,
     coarsest: Option<(BlockPattern, Coarsest)>,
@@ -416,7 +351,7 @@ fn spd_inverse(m: usize, a: &[f64], out: &mut [f64]) -> Option<()> {
 
 impl Multigrid {
     /// An empty preconditioner; [`Multigrid::setup`] builds it for a matrix.
-    pub fn new(options: MultigridOptions) -> Self {
+    pub(crate) fn new(options: MultigridOptions) -> Self {
         Multigrid {
             options,
             levels: Vec::new(),
@@ -425,12 +360,12 @@ impl Multigrid {
     }
 
     /// The fine operator of the last setup.
-    pub fn fine(&self) -> &BlockCsr {
+    pub(crate) fn fine(&self) -> &BlockCsr {
         &self.levels[0].a
     }
 
     /// Whether a hierarchy has been built (by [`Multigrid::setup`]).
-    pub fn is_set_up(&self) -> bool {
+    pub(crate) fn is_set_up(&self) -> bool {
         self.levels.len() >= 2
     }
 
@@ -439,7 +374,7 @@ impl Multigrid {
     /// stays a symmetric positive definite preconditioner (Gauss–Seidel on `a`, an SPD
     /// coarse correction), only a less exact one. `Err(a)` if a diagonal block of `a` is not
     /// positive definite or there is no hierarchy (nothing is changed then).
-    pub fn update_fine(&mut self, a: BlockCsr) -> std::result::Result<(), BlockCsr> {
+    pub(crate) fn update_fine(&mut self, a: BlockCsr) -> std::result::Result<(), BlockCsr> {
         if !self.is_set_up() || a.rows != self.levels[0].a.rows {
             return Err(a);
         }
@@ -452,14 +387,14 @@ impl Multigrid {
     }
 
     /// Unknowns of the coarsest level of the last setup.
-    pub fn coarsest_unknowns(&self) -> usize {
+    pub(crate) fn coarsest_unknowns(&self) -> usize {
         self.levels.last().map_or(0, |l| l.a.rows * l.a.m)
     }
 
     /// Build the hierarchy for the fine matrix `a` (m × m blocks over the finest grid's
     /// nodes), with tangent bases `basis(k)` (p × m row-major) at finest node k. `Ok(false)`
     /// if a level is not positive definite (the caller falls back to another model).
-    pub fn setup<'b>(
+    pub(crate) fn setup<'b>(
         &mut self,
         shape: &Shape,
         a: BlockCsr,
@@ -514,7 +449,12 @@ impl Multigrid {
     /// values or bases, so this may run while the start iterate is still being computed
     /// (`Problem::fit` overlaps it with the coarse-to-fine start). It builds the Galerkin
     /// products once with zero values (the products keep every structural entry).
-    pub fn analyse(&mut self, shape: &Shape, pattern: &BlockPattern, p: usize) -> Result<()> {
+    pub(crate) fn analyse(
+        &mut self,
+        shape: &Shape,
+        pattern: &BlockPattern,
+        p: usize,
+    ) -> Result<()> {
         if shape.steps.is_empty() {
             return Ok(());
         }
@@ -529,7 +469,7 @@ impl Multigrid {
     }
 
     /// z ← M⁻¹ z: one cycle from zero for the residual z.
-    pub fn precondition(&self, z: &mut [f64]) {
+    pub(crate) fn precondition(&self, z: &mut [f64]) {
         let b = z.to_vec();
         self.cycle(0, &b, z);
     }

@@ -9,24 +9,24 @@
 
 use rayon::prelude::*;
 
-use super::linear::BlockPattern;
+use super::BlockPattern;
 use crate::error::Result;
 
 /// A block-sparse matrix: `rows` × `cols` blocks of m × m, rows compressed, columns sorted.
 #[derive(Debug, Clone, Default)]
-pub struct BlockCsr {
+pub(crate) struct BlockCsr {
     /// Block rows.
-    pub rows: usize,
+    pub(crate) rows: usize,
     /// Block columns.
-    pub cols: usize,
+    pub(crate) cols: usize,
     /// Block size.
-    pub m: usize,
+    pub(crate) m: usize,
     /// Start of each block row in `col_idx` (rows + 1 entries).
-    pub row_ptr: Vec<usize>,
+    pub(crate) row_ptr: Vec<usize>,
     /// Block column of every stored block.
-    pub col_idx: Vec<u32>,
+    pub(crate) col_idx: Vec<u32>,
     /// m² values per stored block, row-major.
-    pub vals: Vec<f64>,
+    pub(crate) vals: Vec<f64>,
 }
 
 /// c += a · b for m × m row-major blocks (unrolled for the common m = 1, 2).
@@ -96,18 +96,13 @@ fn row_chunks(row_ptr: &[usize], parts: usize) -> Vec<std::ops::Range<usize>> {
 impl BlockCsr {
     /// Value block of stored entry `k`.
     #[inline]
-    pub fn block(&self, k: usize) -> &[f64] {
+    pub(crate) fn block(&self, k: usize) -> &[f64] {
         let mm = self.m * self.m;
         &self.vals[k * mm..(k + 1) * mm]
     }
 
-    /// Number of stored blocks.
-    pub fn nnz_blocks(&self) -> usize {
-        self.col_idx.len()
-    }
-
     /// The symmetric matrix stored as its lower triangle in `pattern`'s layout, in full rows.
-    pub fn from_lower(pattern: &BlockPattern, values: &[f64]) -> Self {
+    pub(crate) fn from_lower(pattern: &BlockPattern, values: &[f64]) -> Self {
         let m = pattern.block();
         let mm = m * m;
         let nodes = pattern.nodes();
@@ -169,7 +164,7 @@ impl BlockCsr {
     }
 
     /// The lower triangle of this (symmetric, square) matrix as a [`BlockPattern`] and values.
-    pub fn to_lower(&self) -> Result<(BlockPattern, Vec<f64>)> {
+    pub(crate) fn to_lower(&self) -> Result<(BlockPattern, Vec<f64>)> {
         let col_nodes: Vec<Vec<usize>> = (0..self.rows)
             .map(|r| {
                 (self.row_ptr[r]..self.row_ptr[r + 1])
@@ -207,7 +202,7 @@ impl BlockCsr {
     }
 
     /// y = A x (block vectors of m per row), rows split over rayon's threads.
-    pub fn matvec(&self, x: &[f64], y: &mut [f64]) {
+    pub(crate) fn matvec(&self, x: &[f64], y: &mut [f64]) {
         let m = self.m;
         let rows_per_task = (self.rows / (4 * rayon::current_num_threads()).max(1)).max(256);
         y.par_chunks_mut(rows_per_task * m)
@@ -226,7 +221,7 @@ impl BlockCsr {
     }
 
     /// The transpose (blocks transposed too).
-    pub fn transpose(&self) -> BlockCsr {
+    pub(crate) fn transpose(&self) -> BlockCsr {
         let (m, mm) = (self.m, self.m * self.m);
         let mut count = vec![0usize; self.cols + 1];
         for &c in &self.col_idx {
@@ -265,7 +260,7 @@ impl BlockCsr {
     }
 
     /// The product self · other (Gustavson's row-by-row algorithm, rows in parallel chunks).
-    pub fn multiply(&self, other: &BlockCsr) -> BlockCsr {
+    pub(crate) fn multiply(&self, other: &BlockCsr) -> BlockCsr {
         assert_eq!(self.cols, other.rows);
         assert_eq!(self.m, other.m);
         let (m, mm) = (self.m, self.m * self.m);
@@ -438,7 +433,7 @@ mod tests {
         }
         let x: Vec<f64> = (0..10).map(|k| pseudo(3 * k + 1)).collect();
         let (mut y1, mut y2) = (vec![0.0; 10], vec![0.0; 10]);
-        super::super::linear::sym_matvec(&p, &values, &x, &mut y1);
+        super::super::sym_matvec(&p, &values, &x, &mut y1);
         full.matvec(&x, &mut y2);
         for (a, b) in y1.iter().zip(&y2) {
             assert!((a - b).abs() < 1e-15);

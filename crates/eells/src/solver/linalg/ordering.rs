@@ -25,7 +25,7 @@ pub enum Ordering {
 
 impl Ordering {
     /// The node elimination order to use, or `None` for AMD.
-    pub fn node_order(self, grid: &Grid) -> Option<Vec<usize>> {
+    pub(crate) fn node_order(self, grid: &Grid) -> Option<Vec<usize>> {
         match self {
             Ordering::Amd => None,
             Ordering::Auto | Ordering::NestedDissection => nested_dissection(grid),
@@ -38,7 +38,7 @@ const LEAF_NODES: usize = 64;
 
 /// Nested-dissection elimination order of the grid's nodes (`order[new] = old`), or `None`
 /// for grids where it does not apply (a periodic axis, or a 1-D grid, which is banded anyway).
-pub fn nested_dissection(grid: &Grid) -> Option<Vec<usize>> {
+pub(crate) fn nested_dissection(grid: &Grid) -> Option<Vec<usize>> {
     let periodic: Vec<bool> = grid.axes().iter().map(|a| a.periodic).collect();
     nested_dissection_of_shape(&grid.shape(), &periodic)
 }
@@ -48,7 +48,7 @@ pub fn nested_dissection(grid: &Grid) -> Option<Vec<usize>> {
 /// Also used for the coarsest multigrid level, a grid of the coarsened shape whose Galerkin
 /// operator couples nodes up to two coarse steps apart (linear interpolation, the fine
 /// stencils' two steps), so the two-layer separators disconnect its halves too.
-pub fn nested_dissection_of_shape(shape: &[usize], periodic: &[bool]) -> Option<Vec<usize>> {
+pub(crate) fn nested_dissection_of_shape(shape: &[usize], periodic: &[bool]) -> Option<Vec<usize>> {
     if shape.len() < 2 || periodic.iter().any(|&p| p) {
         return None;
     }

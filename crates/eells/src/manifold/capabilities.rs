@@ -1,0 +1,55 @@
+//! What a manifold declares about itself beyond the required operations, so that the solver can
+//! take faster or constrained paths without probing: a known closed-form geometry, a global
+//! parallel frame with a chart, a boundary. [`Product`](super::Product) combines its factors'
+//! declarations, and the shared check suite (`manifold::testing`) verifies every declared one.
+
+/// Geometry of N ⊂ R^p that the solver knows in closed form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KnownGeometry {
+    /// Nothing beyond the trait's operations (default).
+    #[default]
+    General,
+    /// N = R^p with the identity projection: every curvature term vanishes and the energy is
+    /// quadratic (the Euclidean space and products of Euclidean spaces).
+    Affine,
+    /// The unit sphere S^m ⊂ R^(m+1) (the circle for m = 1) with π(z) = z / |z| and
+    /// Π(u, v) = −⟨u, v⟩ x: the paper's embedded stencils are assembled in closed form.
+    UnitSphere,
+}
+
+/// A global parallel frame: zero curvature, trivial holonomy and a
+/// [`Manifold::tangent_basis`](super::Manifold::tangent_basis) that is parallel, T_{y→x} B_y = B_x
+/// for all x, y (the circle, tori, R^p and products of them).
+///
+/// This is what log-map second differences ([`crate::Differences::LogMap`]) need: on such N,
+/// log_x(y) in the basis at x is a difference of chart coordinates, its derivative in y is the
+/// identity in tangent coordinates, and the energy's Newton matrix does not depend on the
+/// iterate.
+pub trait ParallelFrame: Send + Sync {
+    /// Parallel transport of the tangent vector `v` at `y` to `x` (both on N) along the
+    /// minimising geodesic, written to `out` (ambient, length p).
+    fn parallel_transport(&self, x: &[f64], y: &[f64], v: &[f64], out: &mut [f64]);
+
+    /// A chart φ (write φ(x), length m, into `out`) in which the log map is a difference:
+    /// log_x(y) in the tangent basis at x is wrap(φ(y) − φ(x)), coordinate a wrapped into
+    /// [−P_a/2, P_a/2] by its period P_a = [`ParallelFrame::chart_period`], wherever y is not in
+    /// the cut locus of x. The log-map terms then cost one chart evaluation per node.
+    fn chart(&self, x: &[f64], out: &mut [f64]);
+
+    /// Period of chart coordinate `a` (0: not periodic).
+    fn chart_period(&self, a: usize) -> f64;
+}
+
+/// A manifold with boundary ∂N (an open mesh, a mesh with holes).
+///
+/// The projection clamps points beyond ∂N onto it, so a grid node pushed outwards sticks there
+/// and its gradient keeps an outward part that no move can reduce. The solver treats such nodes
+/// as bound-constrained (projected Newton, Bertsekas 1982): when the descent direction −g of a
+/// node on ∂N points outwards (⟨g, ν⟩ < 0) its move is restricted to ⟨ν, v⟩ = 0 and the outward
+/// part of g, which a Lagrange multiplier balances, is left out of the step and of the reported
+/// gradient norm.
+pub trait Boundary: Send + Sync {
+    /// If x lies on ∂N, write the outward unit conormal ν into `out` (length p; ν ∈ T_xN,
+    /// normal to ∂N, pointing out of N) and return true; otherwise return false.
+    fn boundary_conormal(&self, x: &[f64], out: &mut [f64]) -> bool;
+}

@@ -1,0 +1,526 @@
+//! A spline problem — domain, manifold, energy, data, weight — and its solution.
+//!
+//! [`Problem`] collects the inputs; [`Problem::fit`] validates them, makes a fit plan
+//! (`plan`: how to start, which solver takes over from which — decided before anything is
+//! solved), runs it (`coarse`: the coarse-to-fine start; `free`: the free solution and the
+//! Newton iteration from it) and returns a [`Spline`].
+
+mod coarse;
+mod free;
+mod plan;
+mod spline;
+
+use std::sync::{Arc, OnceLock};
+
+pub use spline::Spline;
+
+use crate::domain::Grid;
+use crate::energy::{Differences, Energy, Metric, Terms};
+use crate::error::{Error, Result};
+use crate::manifold::{check_natural_len, Manifold};
+use crate::solver::memory;
+use crate::solver::newton::Retraction;
+use crate::solver::setup::{
+    estimate_memory, estimate_memory_of, Solver, SolverSetup, SystemInputs,
+};
+use crate::solver::{
+    DataTerm, LinearSystem, Progress, ProgressFn, SolveReport, SolverOptions, SystemObserver,
+};
+use plan::{FitPlan, PlanInput, Start};
+
+/// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
+/// makes the spline pass within a few thousandths of smooth data while still smoothing noise;
+/// use 1e6 and more for practical interpolation. C scales like 1/L³ (intervals) or 1/L²
+/// (rectangles) when the domain is stretched by L.
+pub const DEFAULT_WEIGHT: f64 = 1000.0;
+
+/// One data pair (x_i, y_i): a point of M and a value on N in natural coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Point of the domain (one coordinate per axis).
+    pub x: Vec<f64>,
+    /// Value in the manifold's natural coordinates.
+    pub y: Vec<f64>,
+}
+
+/// The two parts of the objective (3) of some grid values, and the weight that combines them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Objective {
+    /// The Eells or harmonic energy S(Ψ).
+    pub energy: f64,
+    /// Σ_i d²(y_i, Ψ(x_i)), without the weight.
+    pub misfit: f64,
+    /// The data weight C.
+    pub weight: f64,
+}
+
+impl Objective {
+    /// S(Ψ) + C Σ_i d²(y_i, Ψ(x_i)).
+    pub fn value(&self) -> f64 {
+        self.energy + self.weight * self.misfit
+    }
+}
+
+/// A manifold-valued thin-plate spline problem, eq. (3): minimise S(Ψ) + C Σ d²(y_i, Ψ(x_i)).
+///
+/// ```
+/// use eells::{Grid, Problem, manifold::Sphere};
+/// let spline = Problem::new(Grid::interval(0.0, 1.0, 101)?, Sphere::new(2))
+///     .weight(1e4)
+///     .sample([0.2], [1.0, 0.0, 0.0])
+///     .sample([0.5], [0.0, 1.0, 0.0])
+///     .sample([0.8], [0.0, 0.0, 1.0])
+///     .fit()?;
+/// let y = spline.eval(&[0.5])?;
+/// assert!((y[1] - 1.0).abs() < 0.05);
+/// assert!(spline.report().converged());
+/// # Ok::<(), eells::Error>(())
+/// ```
+#[derive(Clone)]
+pub struct Problem {
+    grid: Grid,
+    manifold: Arc<dyn Manifold>,
+    energy: Energy,
+    metric: Option<Arc<Metric>>,
+    differences: Differences,
+    weight: f64,
+    samples: Vec<Sample>,
+    options: SolverOptions,
+    progress: Option<ProgressFn>,
+    observer: Option<SystemObserver>,
+}
+
+impl std::fmt::Debug for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Problem")
+            .field("grid", &self.grid)
+            .field("manifold", &self.manifold)
+            .field("energy", &self.energy)
+            .field("weight", &self.weight)
+            .field("samples", &self.samples.len())
+            .field("options", &self.options)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
+}
+
+impl Problem {
+    /// A problem on `grid` with values in `manifold`, Eells energy, weight [`DEFAULT_WEIGHT`].
+    pub fn new(grid: Grid, manifold: impl Manifold + 'static) -> Self {
+        Self::with_shared(grid, Arc::new(manifold))
+    }
+
+    /// Same as [`Problem::new`] for a manifold already behind an `Arc` (e.g. chosen at run time).
+    pub fn with_shared(grid: Grid, manifold: Arc<dyn Manifold>) -> Self {
+        Problem {
+            grid,
+            manifold,
+            energy: Energy::Eells,
+            metric: None,
+            differences: Differences::Embedded,
+            weight: DEFAULT_WEIGHT,
+            samples: Vec::new(),
+            options: SolverOptions::default(),
+            progress: None,
+            observer: None,
+        }
+    }
+
+    /// Call `callback` after every iteration of the solve (free solution, gradual approach,
+    /// Newton), e.g. to drive a progress bar. It runs on the solving thread.
+    pub fn on_progress(mut self, callback: impl Fn(&Progress) + Send + Sync + 'static) -> Self {
+        self.progress = Some(Arc::new(callback));
+        self
+    }
+
+    /// Call `callback` with the first linear system of every solver of the fit (each grid of a
+    /// coarse-to-fine start, the free solution's scalar system included), e.g. to export the
+    /// matrices for another sparse solver.
+    pub fn on_linear_system(
+        mut self,
+        callback: impl Fn(&LinearSystem<'_>) + Send + Sync + 'static,
+    ) -> Self {
+        self.observer = Some(Arc::new(callback));
+        self
+    }
+
+    /// Choose the energy (default [`Energy::Eells`]).
+    pub fn energy(mut self, energy: Energy) -> Self {
+        self.energy = energy;
+        self
+    }
+
+    /// Use the conformal metric Ω·δ on the domain (Appendix D; default: the Euclidean metric).
+    /// It needs one value per grid node, checked by [`Problem::fit`]. See
+    /// [`crate::energy::metric`] for the derivation and how a constant Ω rescales C.
+    pub fn metric(mut self, metric: Metric) -> Self {
+        self.metric = Some(Arc::new(metric));
+        self
+    }
+
+    /// How stencils combine values on N (default [`Differences::Embedded`], the paper's).
+    /// [`Differences::LogMap`] is for flat N (circle, tori; see [`crate::energy`]): there the
+    /// energy is quadratic in the lifted values and Newton needs a few steps; [`Problem::fit`]
+    /// refuses it on N without a parallel frame.
+    pub fn differences(mut self, differences: Differences) -> Self {
+        self.differences = differences;
+        self
+    }
+
+    /// Set the data weight C (checked by [`Problem::fit`]: finite and positive).
+    pub fn weight(mut self, c: f64) -> Self {
+        self.weight = c;
+        self
+    }
+
+    /// Add one data pair.
+    pub fn sample(mut self, x: impl AsRef<[f64]>, y: impl AsRef<[f64]>) -> Self {
+        self.samples.push(Sample {
+            x: x.as_ref().to_vec(),
+            y: y.as_ref().to_vec(),
+        });
+        self
+    }
+
+    /// Add many data pairs.
+    pub fn samples(mut self, samples: impl IntoIterator<Item = Sample>) -> Self {
+        self.samples.extend(samples);
+        self
+    }
+
+    /// Solver settings.
+    pub fn options(mut self, options: SolverOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The manifold.
+    pub fn manifold(&self) -> &dyn Manifold {
+        self.manifold.as_ref()
+    }
+
+    /// The two parts of the objective at grid values in the embedding (node-major, p per node,
+    /// first axis fastest), e.g. to verify a solution independently.
+    pub fn objective(&self, values: &[f64]) -> Result<Objective> {
+        let p = self.manifold.ambient_dim();
+        if values.len() != self.grid.len() * p {
+            return Err(Error::invalid(
+                "values",
+                format!(
+                    "expected {} numbers, got {}",
+                    self.grid.len() * p,
+                    values.len()
+                ),
+            ));
+        }
+        let data = self.data_term()?;
+        self.check_terms()?;
+        Ok(Objective {
+            energy: self.build_terms().energy(self.manifold.as_ref(), values),
+            misfit: data.misfit(self.manifold.as_ref(), values),
+            weight: self.weight,
+        })
+    }
+
+    /// Estimated peak memory of [`Problem::fit`] in bytes.
+    pub fn estimated_memory(&self) -> u64 {
+        estimate_memory(
+            &self.grid,
+            self.manifold.as_ref(),
+            self.options.advanced.linear_solver,
+        )
+    }
+
+    /// Refuse, before anything is allocated, a problem whose estimated peak memory exceeds what
+    /// this machine has available: [`Error::TooLarge`], blaming the manifold (`manifold.dim`)
+    /// where even the smallest grid of this shape would not fit, the grid (`domain.points`)
+    /// otherwise.
+    pub fn check_memory(&self) -> Result<()> {
+        let available = memory::available();
+        memory::ensure_fits(self.estimated_memory(), available).map_err(|e| {
+            let d = self.grid.dim();
+            let smallest = estimate_memory_of(
+                (1u64 << d) as f64,
+                d,
+                self.manifold.as_ref(),
+                self.options.advanced.linear_solver,
+            );
+            match e {
+                Error::TooLarge {
+                    needed_mib,
+                    available_mib,
+                    ..
+                } if smallest > available => Error::TooLarge {
+                    field: "manifold.dim".into(),
+                    needed_mib,
+                    available_mib,
+                },
+                other => other,
+            }
+        })
+    }
+
+    /// Solve: Algorithm 1 (a start — the projected free solution, a coarser grid's solution, or
+    /// the gradual approach — then Riemannian Newton steps on N).
+    pub fn fit(&self) -> Result<Spline> {
+        let fit = self.validate()?;
+        let plan = plan::plan(PlanInput {
+            grid: &self.grid,
+            manifold: self.manifold.as_ref(),
+            energy: self.energy,
+            differences: self.differences,
+            metric: self.metric.is_some(),
+            samples: self.samples.len(),
+            options: &self.options,
+        });
+        let (values, report) = match &plan.start {
+            Start::CoarseToFine { grid } => fit.coarse_to_fine(grid, &plan)?,
+            Start::FreeIsSolution | Start::Free { .. } => fit.from_free_solution(&plan)?,
+        };
+        self.finish(values, report)
+    }
+
+    /// Check everything a fit needs and build the data term; nothing large is allocated.
+    fn validate(&self) -> Result<Fit<'_>> {
+        if self.manifold.dim() == 0 {
+            return Err(Error::invalid("manifold.dim", "must be at least 1"));
+        }
+        self.check_memory()?;
+        let data = self.data_term()?;
+        self.options.validate()?;
+        self.check_terms()?;
+        let scale = data.y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        Ok(Fit {
+            problem: self,
+            data,
+            scale,
+            terms: OnceLock::new(),
+            edges: OnceLock::new(),
+        })
+    }
+
+    /// The energy's terms on this grid, with the metric if one is set (checked by
+    /// [`Problem::check_terms`]).
+    fn build_terms(&self) -> Terms {
+        Terms::build_with_metric(&self.grid, self.energy, self.metric.as_deref())
+            .with_differences(self.differences)
+    }
+
+    /// A metric not given per grid node, log-map differences on N without a parallel frame.
+    fn check_terms(&self) -> Result<()> {
+        if let Some(m) = &self.metric {
+            if m.len() != self.grid.len() {
+                return Err(Error::invalid(
+                    "metric",
+                    format!(
+                        "needs one value per grid node ({}), got {}",
+                        self.grid.len(),
+                        m.len()
+                    ),
+                ));
+            }
+        }
+        let man = self.manifold.as_ref();
+        if self.differences == Differences::LogMap
+            && !man.is_affine()
+            && man.parallel_frame().is_none()
+        {
+            return Err(Error::invalid(
+                "differences",
+                format!(
+                    "log-map differences need a flat manifold (circle, torus, products with \
+                     R^n); {} is curved",
+                    man.name()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Check the weight and the samples and build the data term (targets embedded in R^p).
+    fn data_term(&self) -> Result<DataTerm> {
+        if !(self.weight.is_finite() && self.weight > 0.0) {
+            return Err(Error::invalid(
+                "weight",
+                format!(
+                    "must be a positive finite number, got {}",
+                    crate::domain::show(self.weight)
+                ),
+            ));
+        }
+        if self.samples.is_empty() {
+            return Err(Error::invalid("data", "needs at least one data point"));
+        }
+        let man = self.manifold.as_ref();
+        let p = man.ambient_dim();
+        let corners = 1usize << self.grid.dim();
+        let mut data = DataTerm {
+            corners,
+            nodes: Vec::with_capacity(self.samples.len() * corners),
+            weights: Vec::with_capacity(self.samples.len() * corners),
+            y: vec![0.0; self.samples.len() * p],
+            c: self.weight,
+        };
+        for (i, s) in self.samples.iter().enumerate() {
+            let st = self.grid.locate(&s.x, &format!("data[{i}].x"))?;
+            data.nodes.extend_from_slice(&st.nodes);
+            data.weights.extend_from_slice(&st.weights);
+            let field = format!("data[{i}].y");
+            check_natural_len(man, &s.y).map_err(|e| e.within(&field))?;
+            man.from_natural(&s.y, &mut data.y[i * p..(i + 1) * p])
+                .map_err(|msg| Error::invalid(field, msg))?;
+        }
+        Ok(data)
+    }
+
+    /// The spline of a finished fit; non-finite values are a numerical failure, never a result.
+    fn finish(&self, values: Vec<f64>, report: SolveReport) -> Result<Spline> {
+        if report.energy.is_nan() || values.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Numerical(
+                "the iteration produced non-finite values".into(),
+            ));
+        }
+        Ok(Spline::new(self.clone(), values, report))
+    }
+}
+
+/// A validated problem during its fit: the data term, the scale of the values, and the terms
+/// and edges, built where first needed (on a coarse-to-fine start by the fine grid's solver on
+/// the second thread, while the coarse grid is being solved).
+struct Fit<'p> {
+    problem: &'p Problem,
+    data: DataTerm,
+    /// max(1, largest |y| entry): the tolerance is relative to it.
+    scale: f64,
+    terms: OnceLock<Terms>,
+    edges: OnceLock<Vec<(usize, usize)>>,
+}
+
+impl<'p> Fit<'p> {
+    fn terms(&self) -> &Terms {
+        self.terms.get_or_init(|| self.problem.build_terms())
+    }
+
+    fn edges(&self) -> &[(usize, usize)] {
+        self.edges.get_or_init(|| grid_edges(&self.problem.grid))
+    }
+
+    fn manifold(&self) -> &'p dyn Manifold {
+        self.problem.manifold.as_ref()
+    }
+
+    fn options(&self) -> &SolverOptions {
+        &self.problem.options
+    }
+
+    /// The linear algebra and the retraction of a solver in this fit.
+    fn setup(&self, retraction: Retraction) -> SolverSetup {
+        SolverSetup {
+            linear_solver: self.options().advanced.linear_solver,
+            ordering: self.options().advanced.ordering,
+            retraction,
+        }
+    }
+
+    /// A Newton solver on N for `data` (this problem's data, or one component of it).
+    fn solver<'s>(
+        &'s self,
+        manifold: &'s dyn Manifold,
+        data: &'s DataTerm,
+        retraction: Retraction,
+    ) -> Result<Solver<'s>> {
+        let inputs = SystemInputs {
+            manifold,
+            terms: self.terms(),
+            edges: self.edges(),
+            data,
+        };
+        let mut solver = Solver::new(&self.problem.grid, inputs, self.setup(retraction))?;
+        solver.set_observer(self.problem.observer.clone());
+        Ok(solver)
+    }
+
+    /// The Newton solver on N for the problem's data, reporting progress.
+    fn newton_solver(&self, plan: &FitPlan) -> Result<Solver<'_>> {
+        let mut solver = self.solver(self.manifold(), &self.data, plan.retraction)?;
+        solver.set_progress(self.problem.progress.clone(), crate::Stage::Newton);
+        Ok(solver)
+    }
+}
+
+/// Replace every node's value (p per node) by its projection onto N.
+fn project_onto(man: &dyn Manifold, values: &mut [f64]) {
+    let mut q = vec![0.0; man.ambient_dim()];
+    for z in values.chunks_mut(man.ambient_dim()) {
+        man.project(z, &mut q);
+        z.copy_from_slice(&q);
+    }
+}
+
+/// Node pairs of the grid's edges, for the step regulariser: each node with its successor
+/// along every axis (wrapping on periodic axes, which have at least 3 nodes), in the order of
+/// the harmonic energy's first-difference terms, without building them.
+fn grid_edges(grid: &Grid) -> Vec<(usize, usize)> {
+    let axes = grid.axes();
+    let strides = grid.strides();
+    let mut edges = Vec::with_capacity(grid.len() * axes.len());
+    let mut mi = vec![0usize; axes.len()];
+    for k in 0..grid.len() {
+        for (a, axis) in axes.iter().enumerate() {
+            if !axis.periodic && mi[a] + 1 == axis.points {
+                continue;
+            }
+            let next = k - mi[a] * strides[a] + (mi[a] + 1) % axis.points * strides[a];
+            edges.push((k, next));
+        }
+        for (a, i) in mi.iter_mut().enumerate() {
+            *i += 1;
+            if *i < axes[a].points {
+                break;
+            }
+            *i = 0;
+        }
+    }
+    edges
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The edges enumerated directly are the node pairs of the harmonic energy's terms, in
+    /// their order, on every kind of grid (the definition `grid_edges` replaced).
+    #[test]
+    fn grid_edges_are_the_harmonic_terms_node_pairs() {
+        let axis = |points, periodic| crate::domain::Axis {
+            lo: 0.0,
+            hi: 1.0,
+            points,
+            periodic,
+        };
+        let grids = [
+            Grid::interval(0.0, 1.0, 7).unwrap(),
+            Grid::circle(9).unwrap(),
+            Grid::rectangle([0.0, 0.0], [1.0, 2.0], [5, 4]).unwrap(),
+            Grid::cuboid([0.0; 3], [1.0; 3], [4, 3, 5]).unwrap(),
+            // a torus, and a mixed box: periodic, interval, periodic (3 nodes: the shortest)
+            Grid::new(vec![axis(8, true), axis(6, true)]).unwrap(),
+            Grid::new(vec![axis(4, true), axis(5, false), axis(3, true)]).unwrap(),
+        ];
+        for grid in grids {
+            let t = Terms::build(&grid, Energy::Harmonic);
+            let expected: Vec<(usize, usize)> = (0..t.len())
+                .map(|k| {
+                    let (idx, _) = t.stencil(k);
+                    (idx[0], idx[1])
+                })
+                .collect();
+            assert_eq!(grid_edges(&grid), expected, "{:?}", grid.shape());
+        }
+    }
+}

@@ -1,0 +1,356 @@
+//! Sparse Cholesky factorisation of the Newton systems (faer, supernodal): one symbolic
+//! analysis per pattern, reused by the numeric factorisation of every Newton step, and a
+//! single-precision copy of a factor for use as a preconditioner.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
+};
+use faer::sparse::SparseColMatRef;
+use faer::{Conj, MatMut, Par, Side};
+
+use super::{BlockPattern, Seconds};
+use crate::error::{Error, Result};
+
+/// A symbolic Cholesky analysis reused across numeric factorisations.
+pub(crate) struct Cholesky {
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    buffer: MemBuffer,
+    /// Whether `l_values` holds a successful factorisation.
+    valid: bool,
+    /// Seconds of the last numeric factorisation and of the triangular solves since.
+    pub(crate) last_seconds: Seconds,
+}
+
+impl std::fmt::Debug for Cholesky {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Cholesky")
+            .field("len_val", &self.symbolic.len_val())
+            .finish()
+    }
+}
+
+impl Cholesky {
+    /// Symbolic analysis of the pattern, with the node elimination order `order`
+    /// (`order[new] = old`, expanded to the pattern's blocks) or AMD when `None`. Refuses, with
+    /// an estimate, a factor that would not fit in `available_bytes`.
+    pub(crate) fn analyse(
+        pattern: &BlockPattern,
+        available_bytes: u64,
+        order: Option<&[usize]>,
+    ) -> Result<Self> {
+        let m = pattern.block();
+        let (fwd, inv): (Vec<usize>, Vec<usize>) = match order {
+            Some(order) => {
+                let fwd: Vec<usize> = order
+                    .iter()
+                    .flat_map(|&k| (0..m).map(move |a| k * m + a))
+                    .collect();
+                let mut inv = vec![0; fwd.len()];
+                for (new, &old) in fwd.iter().enumerate() {
+                    inv[old] = new;
+                }
+                (fwd, inv)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let ordering = if order.is_some() {
+            SymmetricOrdering::Custom(PermRef::new_checked(&fwd, &inv, fwd.len()))
+        } else {
+            SymmetricOrdering::Amd
+        };
+        let symbolic = factorize_symbolic_cholesky(
+            pattern.symbolic().as_ref(),
+            Side::Lower,
+            ordering,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| Error::Numerical(format!("symbolic factorisation failed: {e:?}")))?;
+        crate::solver::memory::ensure_fits(symbolic.len_val() as u64 * 8 * 2, available_bytes)?;
+        Self::with_symbolic(symbolic, Vec::new())
+    }
+
+    /// A factorisation of the analysed pattern `symbolic`, not yet factored, whose values
+    /// reuse the allocation `storage`.
+    fn with_symbolic(symbolic: SymbolicCholesky<usize>, storage: Vec<f64>) -> Result<Self> {
+        let req = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        let buffer = MemBuffer::try_new(req).map_err(|_| {
+            Error::Numerical("out of memory for the factorisation workspace".into())
+        })?;
+        let mut l_values = storage;
+        l_values.clear();
+        l_values
+            .try_reserve_exact(symbolic.len_val())
+            .map_err(|_| Error::Numerical("out of memory for the Cholesky factor".into()))?;
+        l_values.resize(symbolic.len_val(), 0.0);
+        Ok(Cholesky {
+            symbolic,
+            l_values,
+            buffer,
+            valid: false,
+            last_seconds: Seconds::default(),
+        })
+    }
+
+    /// Number of values in the factor L.
+    pub(crate) fn factor_len(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
+    /// Factor the matrix with the pattern's layout and `values`, then solve A x = rhs in place.
+    /// Returns `false` if the matrix is not numerically positive definite.
+    pub(crate) fn factor_solve(
+        &mut self,
+        pattern: &BlockPattern,
+        values: &[f64],
+        rhs: &mut [f64],
+    ) -> bool {
+        self.last_seconds = Seconds::default();
+        if !self.factor(pattern, values) {
+            return false;
+        }
+        self.solve(rhs);
+        rhs.iter().all(|v| v.is_finite())
+    }
+
+    /// Numeric factorisation of the matrix with the pattern's layout and `values`; `false` (and
+    /// no usable factor) if it is not numerically positive definite.
+    pub(crate) fn factor(&mut self, pattern: &BlockPattern, values: &[f64]) -> bool {
+        let a = SparseColMatRef::new(pattern.symbolic().as_ref(), values);
+        let clock = std::time::Instant::now();
+        let stack = MemStack::new(&mut self.buffer);
+        let ok = self
+            .symbolic
+            .factorize_numeric_llt(
+                &mut self.l_values,
+                a,
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                stack,
+                Default::default(),
+            )
+            .is_ok();
+        self.valid = ok;
+        self.last_seconds.factor = clock.elapsed().as_secs_f64();
+        ok
+    }
+
+    /// Whether the last factorisation succeeded (so that [`Cholesky::solve`] may be used).
+    pub(crate) fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// Solve L Lᵀ x = rhs in place with the last successful factorisation; adds the time to
+    /// `last_seconds.solve`.
+    pub(crate) fn solve(&mut self, rhs: &mut [f64]) {
+        debug_assert!(self.valid);
+        let clock = std::time::Instant::now();
+        let llt = LltRef::new(&self.symbolic, &self.l_values);
+        let n = rhs.len();
+        let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
+        llt.solve_in_place_with_conj(Conj::No, rhs_mat, Par::Seq, MemStack::new(&mut self.buffer));
+        self.last_seconds.solve += clock.elapsed().as_secs_f64();
+    }
+}
+
+impl Cholesky {
+    /// The factor in single precision, for use as a preconditioner only ([`SingleFactor`]).
+    /// Converted in place: value i is read from bytes 8i..8i+8 and written to 4i..4i+4, which
+    /// no later read needs; the tail is then given back (`shrink_to_fit`, a shrinking
+    /// `mremap` for an allocation this large). A converted copy beside the double-precision
+    /// values put 4 bytes per factor value (0.9 GB at 1000² → S²) on the peak and took 0.18 s
+    /// of page faults and copying at 500².
+    pub(crate) fn into_single(self) -> SingleFactor {
+        debug_assert!(self.valid);
+        let mut storage = self.l_values;
+        let len = storage.len();
+        {
+            let words: &mut [u32] = bytemuck::cast_slice_mut(&mut storage[..]);
+            for i in 0..len {
+                let (lo, hi) = if cfg!(target_endian = "little") {
+                    (words[2 * i], words[2 * i + 1])
+                } else {
+                    (words[2 * i + 1], words[2 * i])
+                };
+                let bits = (lo as u64) | ((hi as u64) << 32);
+                words[i] = (f64::from_bits(bits) as f32).to_bits();
+            }
+        }
+        storage.truncate(len.div_ceil(2));
+        storage.shrink_to_fit();
+        SingleFactor {
+            storage,
+            len,
+            symbolic: self.symbolic,
+        }
+    }
+}
+
+/// A Cholesky factor L rounded to single precision: a preconditioner M = L̃ L̃ᵀ at half the
+/// memory traffic of its triangular solves, which is what bounds them (one pass over L per
+/// solve). With |L̃ − L| ≤ 2⁻²⁴ |L| elementwise, M⁻¹A₀ = I + O(κ(L) 2⁻²⁴) with κ(L) = κ(A₀)^½,
+/// about 10⁶ for the bi-Laplacian on a 1000² grid (κ(A₀) ~ h⁻⁴): a perturbation of order
+/// 0.1, which conjugate gradients absorb in an iteration or two, never a solve that has to be
+/// accurate.
+pub(crate) struct SingleFactor {
+    symbolic: SymbolicCholesky<usize>,
+    /// The `len` single-precision values of L, two per element (see [`Cholesky::into_single`]).
+    storage: Vec<f64>,
+    len: usize,
+}
+
+impl std::fmt::Debug for SingleFactor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SingleFactor")
+            .field("len_val", &self.symbolic.len_val())
+            .finish()
+    }
+}
+
+impl SingleFactor {
+    /// Number of values in the factor L.
+    pub(crate) fn factor_len(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
+    /// Back to a double-precision factorisation of the same analysis, for a new numeric
+    /// factorisation (the rounded values are discarded; their allocation is grown in place).
+    pub(crate) fn into_cholesky(self) -> Result<Cholesky> {
+        Cholesky::with_symbolic(self.symbolic, self.storage)
+    }
+
+    /// Solve L̃ L̃ᵀ X = R in place for the `k` columns of `rhs` (column-major, n × k), reading
+    /// the factor once for all of them: a triangular solve is bound by memory traffic through
+    /// L, so k columns cost far less than k solves (3 columns: 1.8 times faster than 3 solves
+    /// on the 500² square, measured in double precision).
+    pub(crate) fn solve_columns(&self, rhs: &mut [f32], k: usize) {
+        debug_assert!(k > 0 && rhs.len() % k == 0);
+        let n = rhs.len() / k;
+        let par = Par::Seq;
+        let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f32>(k, par));
+        let l_values: &[f32] = &bytemuck::cast_slice(&self.storage[..])[..self.len];
+        let llt = LltRef::new(&self.symbolic, l_values);
+        let mat = MatMut::from_column_major_slice_mut(rhs, n, k);
+        llt.solve_in_place_with_conj(Conj::No, mat, par, MemStack::new(&mut buffer));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_pattern_solves_a_small_spd_system() {
+        // 3 nodes in a chain, block size 2: A = kron(T, I2) + diag, T tridiagonal [2 -1; -1 2 -1; -1 2]
+        let p = BlockPattern::new(3, 2, [vec![0, 1], vec![1, 2]].into_iter()).unwrap();
+        let mut values = vec![0.0; p.nnz()];
+        let i2 = |s: f64| vec![s, 0.0, 0.0, s];
+        for k in 0..3 {
+            p.add_block(&mut values, k, k, &i2(2.0));
+        }
+        p.add_block(&mut values, 1, 0, &[-1.0, 0.5, 0.0, -1.0]);
+        p.add_block(&mut values, 2, 1, &i2(-1.0));
+        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+        let x_true = [1.0, -2.0, 0.5, 3.0, -1.0, 0.25];
+        // A x by hand (dense)
+        let mut a = [[0.0; 6]; 6];
+        for k in 0..3 {
+            a[2 * k][2 * k] = 2.0;
+            a[2 * k + 1][2 * k + 1] = 2.0;
+        }
+        let b10 = [[-1.0, 0.5], [0.0, -1.0]];
+        for r in 0..2 {
+            for c in 0..2 {
+                a[2 + r][c] = b10[r][c];
+                a[c][2 + r] = b10[r][c];
+            }
+        }
+        for r in 0..2 {
+            a[4 + r][2 + r] = -1.0;
+            a[2 + r][4 + r] = -1.0;
+        }
+        let mut rhs: Vec<f64> = (0..6)
+            .map(|r| (0..6).map(|c| a[r][c] * x_true[c]).sum())
+            .collect();
+        assert!(chol.factor_solve(&p, &values, &mut rhs));
+        for (x, t) in rhs.iter().zip(x_true) {
+            assert!((x - t).abs() < 1e-12, "{rhs:?}");
+        }
+    }
+
+    /// The in-place conversion of `into_single` keeps every factor value as `v as f32`, and
+    /// the single-precision factor solves the system to single precision, for 1, 2 and 3
+    /// right-hand sides (odd and even factor lengths).
+    #[test]
+    fn single_precision_factor_is_the_rounded_factor() {
+        for n in [5usize, 8, 13] {
+            // tridiagonal [−1 3 −1] plus a coupling to the node two ahead
+            let groups = (0..n).map(|k| (k..(k + 3).min(n)).collect::<Vec<_>>());
+            let p = BlockPattern::new(n, 1, groups).unwrap();
+            let mut values = vec![0.0; p.nnz()];
+            for k in 0..n {
+                p.add_block(&mut values, k, k, &[3.0 + 0.1 * k as f64]);
+                if k + 1 < n {
+                    p.add_block(&mut values, k + 1, k, &[-1.0]);
+                }
+                if k + 2 < n {
+                    p.add_block(&mut values, k + 2, k, &[0.3]);
+                }
+            }
+            let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+            assert!(chol.factor(&p, &values));
+            let rounded: Vec<f32> = chol.l_values.iter().map(|&v| v as f32).collect();
+            let reference: Vec<Vec<f64>> = (0..3)
+                .map(|c| {
+                    let mut x: Vec<f64> = (0..n).map(|i| ((i + 2 * c) as f64).sin()).collect();
+                    chol.solve(&mut x);
+                    x
+                })
+                .collect();
+            let single = chol.into_single();
+            let stored: &[f32] = &bytemuck::cast_slice(&single.storage[..])[..single.len];
+            assert_eq!(stored, &rounded[..], "n = {n}");
+            for k in 1..=3 {
+                let mut rhs: Vec<f32> = (0..k)
+                    .flat_map(|c| (0..n).map(move |i| ((i + 2 * c) as f64).sin() as f32))
+                    .collect();
+                single.solve_columns(&mut rhs, k);
+                for c in 0..k {
+                    for i in 0..n {
+                        let (x, r) = (rhs[c * n + i] as f64, reference[c][i]);
+                        assert!((x - r).abs() < 1e-5 * r.abs().max(1.0), "n {n}, {x} vs {r}");
+                    }
+                }
+            }
+            // back to double precision for a new factorisation of the same analysis: the
+            // solves are those of the first factorisation again, to the last digit
+            let mut again = single.into_cholesky().unwrap();
+            assert!(!again.is_valid());
+            assert!(again.factor(&p, &values));
+            for (c, r) in reference.iter().enumerate() {
+                let mut x: Vec<f64> = (0..n).map(|i| ((i + 2 * c) as f64).sin()).collect();
+                again.solve(&mut x);
+                assert_eq!(&x, r, "n = {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn indefinite_matrix_is_reported() {
+        let p = BlockPattern::new(2, 1, [vec![0, 1]].into_iter()).unwrap();
+        let mut values = vec![0.0; p.nnz()];
+        p.add_block(&mut values, 0, 0, &[1.0]);
+        p.add_block(&mut values, 1, 1, &[1.0]);
+        p.add_block(&mut values, 1, 0, &[2.0]);
+        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+        let mut rhs = vec![1.0, 1.0];
+        assert!(!chol.factor_solve(&p, &values, &mut rhs));
+    }
+}

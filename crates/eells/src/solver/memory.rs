@@ -1,0 +1,117 @@
+//! How much memory a solve may use and will need: one estimate and one check, made before
+//! anything large is allocated.
+
+use crate::error::{Error, Result};
+
+/// Memory the solver may use: `MemAvailable` from /proc/meminfo, or 8 GiB where that is unknown.
+pub(crate) fn available() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("MemAvailable:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map(|kb| kb * 1024)
+        .unwrap_or(8 << 30)
+}
+
+/// `Ok` if `needed` bytes fit in `available` bytes, else [`Error::TooLarge`] with both in MiB.
+pub(crate) fn ensure_fits(needed: u64, available: u64) -> Result<()> {
+    if needed > available {
+        return Err(Error::TooLarge {
+            field: "domain.points".into(),
+            needed_mib: needed >> 20,
+            available_mib: available >> 20,
+        });
+    }
+    Ok(())
+}
+
+/// The parts of a Newton system that set its memory: grid size and dimension, tangent and
+/// ambient dimensions of N, and the block size of the matrix that is factored (m on the direct
+/// path, 1 on the ambient path, whose factor is the scalar matrix's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SystemSize {
+    /// Grid nodes (a float: a product of axis sizes beyond `usize` only has to be refused).
+    pub nodes: f64,
+    /// Axes of the grid.
+    pub grid_dim: usize,
+    /// Tangent dimension m of N.
+    pub tangent_dim: usize,
+    /// Ambient dimension p of N.
+    pub ambient_dim: usize,
+    /// Block size of the factored matrix.
+    pub factor_block: usize,
+}
+
+impl SystemSize {
+    /// Rough peak-memory estimate of a solve in bytes (saturating): the stencils and block
+    /// pattern, plus the measured Cholesky fill of grid bi-Laplacian systems with nested
+    /// dissection (about 90 b² log₂ N values per node in 2-D, N^{1/3} more in 3-D, little in
+    /// 1-D). At 1000² → S² it gives 3.7 GiB on the ambient path (measured peak 2.8 GiB) and
+    /// 8.7 GiB on the direct one (measured 8.4 GiB).
+    pub fn estimate(&self) -> u64 {
+        let n = self.nodes;
+        let (m, p) = (self.tangent_dim as f64, self.ambient_dim as f64);
+        let per_node_pattern = 25.0 * m * m * 16.0 + 200.0 + 40.0 * p * p;
+        let b2 = (self.factor_block * self.factor_block) as f64;
+        let fill = match self.grid_dim {
+            1 => 5.0 * b2 * 8.0,
+            2 => 90.0 * b2 * n.log2().max(1.0),
+            _ => 40.0 * b2 * n.powf(1.0 / 3.0) * n.log2().max(1.0),
+        };
+        let bytes = n * (per_node_pattern + fill);
+        if bytes >= u64::MAX as f64 {
+            u64::MAX
+        } else {
+            bytes as u64
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn size(factor_block: usize) -> SystemSize {
+        SystemSize {
+            nodes: 1e6,
+            grid_dim: 2,
+            tangent_dim: 2,
+            ambient_dim: 3,
+            factor_block,
+        }
+    }
+
+    /// At 1000² → S² the ambient path's estimate stays above its measured peak (2.8 GiB) and
+    /// well below the direct path's (8.4 GiB measured), so a machine that holds the ambient fit
+    /// is not refused for the direct one's factor.
+    #[test]
+    fn the_estimate_brackets_the_measured_peaks() {
+        let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+        let ambient = gib(size(1).estimate());
+        let direct = gib(size(2).estimate());
+        assert!(ambient > 2.8 && ambient < 6.0, "{ambient}");
+        assert!(direct > 8.4, "{direct}");
+        let huge = SystemSize {
+            nodes: 1e300,
+            ..size(2)
+        };
+        assert_eq!(huge.estimate(), u64::MAX);
+    }
+
+    #[test]
+    fn the_check_reports_mebibytes() {
+        assert!(ensure_fits(10, 10).is_ok());
+        match ensure_fits(3 << 20, 2 << 20) {
+            Err(Error::TooLarge {
+                needed_mib,
+                available_mib,
+                ..
+            }) => assert_eq!((needed_mib, available_mib), (3, 2)),
+            other => panic!("{other:?}"),
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! How the Newton systems are solved: one enum of the three linear paths with one solve
+//! interface, and the pure rule that chooses between them.
+
+mod ambient;
+mod direct;
+mod multigrid;
+
+pub(crate) use ambient::Ambient;
+pub(crate) use direct::Direct;
+pub(crate) use multigrid::MultigridPath;
+
+use super::geometry::Geometry;
+use super::linalg::Seconds;
+use super::system::System;
+use super::tuning::{AMBIENT_MIN_NODES, MULTIGRID_MIN_UNKNOWNS};
+use super::{LinearPath, LinearSolver, MultigridOptions, Timings};
+use crate::domain::Grid;
+use crate::error::Result;
+use crate::manifold::Manifold;
+
+/// The path `linear_solver` asks for on a grid of `nodes` nodes into N (before the checks that
+/// may fall back to the direct path: a grid multigrid cannot coarsen, an ambient scalar matrix
+/// that is not positive definite). The ambient path needs tangent dimension ≥ 2 and no boundary.
+pub(crate) fn intended_path(
+    linear_solver: LinearSolver,
+    manifold: &dyn Manifold,
+    nodes: usize,
+) -> LinearPath {
+    let ambient_fits = manifold.dim() >= 2 && manifold.boundary().is_none();
+    match linear_solver {
+        LinearSolver::Ambient if ambient_fits => LinearPath::Ambient,
+        LinearSolver::Auto if ambient_fits && nodes >= AMBIENT_MIN_NODES => LinearPath::Ambient,
+        LinearSolver::Multigrid(_) => LinearPath::Multigrid,
+        LinearSolver::Auto
+            if MULTIGRID_MIN_UNKNOWNS.is_some_and(|min| nodes * manifold.dim() >= min) =>
+        {
+            LinearPath::Multigrid
+        }
+        _ => LinearPath::Direct,
+    }
+}
+
+/// What a solve is asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Request {
+    /// Solve first by CG preconditioned with the held factorisation, to this relative residual
+    /// (after a full undamped step, where the matrix moved by O(step) only).
+    pub reuse: Option<f64>,
+    /// Whether that reuse is tried at any cost ([`super::FactorReuse::Always`]).
+    pub reuse_always: bool,
+    /// Relative residual of a Krylov path's solve.
+    pub forcing: f64,
+    /// Whether this is a grid's first, undamped system (its factorisation may serve the same
+    /// system for other data, see [`Direct::set_data`]).
+    pub first_undamped: bool,
+    /// Whether a first system kept from other data may still be reused as it is.
+    pub keep_first: bool,
+}
+
+/// The result of a solve: whether the step is usable, and the seconds spent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Outcome {
+    /// The system was positive definite and the step is finite.
+    pub solved: bool,
+    /// Factorisation (or setup) and solve seconds.
+    pub seconds: Seconds,
+}
+
+/// The state of one grid's linear path.
+pub(crate) enum SystemPath {
+    /// Sparse Cholesky factorisations.
+    Direct(Direct),
+    /// CG preconditioned with the scalar free-solution factor.
+    Ambient(Ambient),
+    /// CG preconditioned with a geometric multigrid cycle.
+    Multigrid(MultigridPath),
+}
+
+impl SystemPath {
+    /// The path for `system` on `grid`: `intended` (from [`intended_path`]), falling back to the
+    /// direct path where the grid cannot be coarsened. `order` is the node elimination order of
+    /// the factorisations (`None`: AMD).
+    pub fn new(
+        intended: LinearPath,
+        grid: &Grid,
+        system: &System<'_>,
+        multigrid: MultigridOptions,
+        order: Option<Vec<usize>>,
+        ordering: super::Ordering,
+    ) -> Self {
+        match intended {
+            LinearPath::Ambient => SystemPath::Ambient(Ambient::new(order)),
+            LinearPath::Multigrid => {
+                match MultigridPath::new(grid, system.manifold.dim(), multigrid, ordering) {
+                    Some(mg) => SystemPath::Multigrid(mg),
+                    None => SystemPath::Direct(Direct::new(order)),
+                }
+            }
+            LinearPath::Direct => SystemPath::Direct(Direct::new(order)),
+        }
+    }
+
+    /// Which path this is.
+    pub fn kind(&self) -> LinearPath {
+        match self {
+            SystemPath::Direct(_) => LinearPath::Direct,
+            SystemPath::Ambient(_) => LinearPath::Ambient,
+            SystemPath::Multigrid(_) => LinearPath::Multigrid,
+        }
+    }
+
+    /// Whether systems are solved by conjugate gradients to a forcing term (ambient, multigrid).
+    pub fn is_krylov(&self) -> bool {
+        !matches!(self, SystemPath::Direct(_))
+    }
+
+    /// The direct path's state, if this is it.
+    pub fn direct_mut(&mut self) -> Option<&mut Direct> {
+        match self {
+            SystemPath::Direct(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// Solve the (regularised) system `values` · x = `rhs` in place, as `request` asks.
+    pub fn solve(
+        &mut self,
+        system: &System<'_>,
+        geo: &Geometry,
+        values: &[f64],
+        rhs: &mut [f64],
+        request: Request,
+        timings: &mut Timings,
+    ) -> Result<Outcome> {
+        match self {
+            SystemPath::Direct(d) => d.solve(system, values, rhs, request, timings),
+            SystemPath::Ambient(a) => {
+                Ok(a.solve(system, geo, values, rhs, request.forcing, timings))
+            }
+            SystemPath::Multigrid(mg) => mg.solve(system, geo, values, rhs, request, timings),
+        }
+    }
+}
