@@ -4,6 +4,7 @@
 
 pub mod commands;
 pub mod container;
+pub mod csv_input;
 pub mod figure2;
 pub mod figure6;
 pub mod hue;

@@ -15,8 +15,8 @@
 //! Hints: a PNG of the same size whose non-transparent pixels carry the hue (for a PNG
 //! without alpha, every pixel with saturation ≥ 0.2 — white, grey and black mean "no
 //! hint"), or a CSV file with lines `x,y,hue`: pixel column and row (0-based, may be
-//! fractional) and the hue in degrees. Lines starting with `#` and a first line that is not
-//! numeric (a header) are skipped.
+//! fractional) and the hue in degrees, by the rules of [`crate::csv_input`]; a first record
+//! that is not all numbers is a header and skipped.
 
 use std::path::{Path, PathBuf};
 
@@ -24,6 +24,7 @@ use image::{Rgb, RgbImage};
 
 use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, write_png, CliError};
+use crate::csv_input::{self, Header};
 use crate::hue::{
     fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueDifferences, HueSample, HueSolve, Method,
 };
@@ -231,9 +232,7 @@ pub fn read_hints(path: &Path, width: usize, height: usize) -> Result<Vec<HueSam
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     let hints = if is_csv {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
-        parse_hints_csv(&text, &name, width, height)?
+        parse_hints_csv(&csv_input::read_text(path)?, &name, width, height)?
     } else {
         hints_from_image(&read_image(path)?, &name, width, height)?
     };
@@ -279,7 +278,12 @@ pub fn hints_from_image(
     Ok(hints)
 }
 
-/// Parse `x,y,hue` lines (hue in degrees).
+/// A first record with a field that is not a number is the header.
+fn is_header(fields: &[String]) -> bool {
+    !fields.iter().all(|f| csv_input::is_number(f))
+}
+
+/// Parse `x,y,hue` records (hue in degrees; header optional, see [`is_header`]).
 pub fn parse_hints_csv(
     text: &str,
     name: &str,
@@ -287,20 +291,9 @@ pub fn parse_hints_csv(
     height: usize,
 ) -> Result<Vec<HueSample>, CliError> {
     let mut hints = Vec::new();
-    let mut first = true;
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let at = format!("{name}:{}", i + 1);
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        let numbers: Vec<Option<f64>> = fields.iter().map(|f| f.parse().ok()).collect();
-        if first && numbers.iter().any(Option::is_none) {
-            first = false;
-            continue; // header
-        }
-        first = false;
+    for record in csv_input::parse(text, Header::Optional(is_header)).rows {
+        let at = record.at(name);
+        let fields = &record.fields;
         if fields.len() != 3 {
             return Err(CliError::new(
                 at,
@@ -308,10 +301,14 @@ pub fn parse_hints_csv(
             ));
         }
         let mut v = [0.0; 3];
-        for (j, (n, f)) in numbers.iter().zip(&fields).enumerate() {
-            v[j] = n.filter(|n| n.is_finite()).ok_or_else(|| {
-                CliError::new(&at, format!("{} is not a finite number", super::quote(f)))
-            })?;
+        for (j, f) in fields.iter().enumerate() {
+            v[j] = f
+                .parse::<f64>()
+                .ok()
+                .filter(|n| n.is_finite())
+                .ok_or_else(|| {
+                    CliError::new(&at, format!("{} is not a finite number", super::quote(f)))
+                })?;
         }
         let [x, y, deg] = v;
         // an empty image (width or height 0) has no pixel: every hint is outside it

@@ -6,9 +6,9 @@
 //! controller of eq. (8) and with resolved motion rate control; writes `DIR/report.json`
 //! and the figures `fig3d.png`, `fig3e.png`, `fig3fg.png`, `fig3h.png`.
 //!
-//! CSV files: comma-separated numbers, one record per line; empty lines and lines starting
-//! with `#` are skipped, and a first line that is not numeric is taken as a header. Errors
-//! name the file and its 1-based line number: `error: path.csv: row 7: …`.
+//! CSV files: comma-separated numbers by the rules of [`crate::csv_input`]; the header is
+//! optional (a first record without any number is taken as one). Errors name the file and
+//! the 1-based line number: `error: path.csv: row 7: …`.
 //!
 //! Nothing is written unless everything succeeded (all figures are rendered in memory first).
 
@@ -21,6 +21,7 @@ use serde_json::{json, Value};
 
 use super::stop_args::StopArgs;
 use super::CliError;
+use crate::csv_input::{self, Header, Record};
 use crate::ik_figures;
 
 /// Steps of the default path.
@@ -358,43 +359,28 @@ fn controller_report(
     }))
 }
 
-/// The text of `path`, naming the file in the error.
-fn read_text(path: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(path.display(), format!("cannot read: {e}")))
+/// A first record none of whose fields is a number is the header.
+fn is_header(fields: &[String]) -> bool {
+    !fields.iter().any(|f| csv_input::is_number(f))
 }
 
-/// Records of the CSV text of file `name`: (line number, fields), header and comments skipped.
-fn parse_csv(text: &str, name: &str) -> Result<Vec<(usize, Vec<String>)>, CliError> {
-    let mut rows = Vec::new();
-    let mut first = true;
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
-        let numeric = fields.iter().all(|f| f.parse::<f64>().is_ok());
-        if first && !numeric && fields.iter().all(|f| f.parse::<f64>().is_err()) {
-            first = false;
-            continue; // header
-        }
-        first = false;
-        rows.push((i + 1, fields));
-    }
+/// The data records of the CSV text of file `name` (header optional, see [`is_header`]).
+fn parse_csv(text: &str, name: &str) -> Result<Vec<Record>, CliError> {
+    let rows = csv_input::parse(text, Header::Optional(is_header)).rows;
     if rows.is_empty() {
         return Err(CliError::new(name, "no data rows"));
     }
     Ok(rows)
 }
 
-fn parse_row(
-    name: &str,
-    line: usize,
-    fields: &[String],
-    columns: &[String],
-) -> Result<Vec<f64>, CliError> {
-    let at = format!("{name}: row {line}");
+/// `name: row LINE`, the location prefix of this file's errors.
+fn row_at(name: &str, record: &Record) -> String {
+    format!("{name}: row {}", record.line)
+}
+
+fn parse_row(name: &str, record: &Record, columns: &[String]) -> Result<Vec<f64>, CliError> {
+    let at = row_at(name, record);
+    let fields = &record.fields;
     if fields.len() != columns.len() {
         return Err(CliError::new(
             &at,
@@ -461,7 +447,12 @@ pub fn read_trajectory(
     arm: &PlanarChain,
     options: &PostureOptions,
 ) -> Result<Vec<[f64; 2]>, CliError> {
-    parse_trajectory(&read_text(path)?, &path.display().to_string(), arm, options)
+    parse_trajectory(
+        &csv_input::read_text(path)?,
+        &path.display().to_string(),
+        arm,
+        options,
+    )
 }
 
 /// Read training postures from the file `path` (see [`parse_postures`]).
@@ -470,7 +461,12 @@ pub fn read_postures(
     arm: &PlanarChain,
     options: &PostureOptions,
 ) -> Result<Vec<PostureExample>, CliError> {
-    parse_postures(&read_text(path)?, &path.display().to_string(), arm, options)
+    parse_postures(
+        &csv_input::read_text(path)?,
+        &path.display().to_string(),
+        arm,
+        options,
+    )
 }
 
 /// A desired path from CSV text: rows `x,y`, at least two, every point reachable.
@@ -486,10 +482,10 @@ pub fn parse_trajectory(
         return Err(CliError::new(name, "needs at least two rows (x, y)"));
     }
     rows.iter()
-        .map(|(line, fields)| {
-            let v = parse_row(name, *line, fields, &columns)?;
+        .map(|record| {
+            let v = parse_row(name, record, &columns)?;
             let p = [v[0], v[1]];
-            check_position(&format!("{name}: row {line}"), p, arm, options)?;
+            check_position(&row_at(name, record), p, arm, options)?;
             Ok(p)
         })
         .collect()
@@ -506,10 +502,10 @@ pub fn parse_postures(
     columns.extend((1..=arm.joints()).map(|j| format!("q{j}")));
     parse_csv(text, name)?
         .iter()
-        .map(|(line, fields)| {
-            let v = parse_row(name, *line, fields, &columns)?;
+        .map(|record| {
+            let v = parse_row(name, record, &columns)?;
             let x = [v[0], v[1]];
-            check_position(&format!("{name}: row {line}"), x, arm, options)?;
+            check_position(&row_at(name, record), x, arm, options)?;
             Ok(PostureExample {
                 x,
                 q: v[2..].to_vec(),

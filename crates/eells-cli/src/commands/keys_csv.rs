@@ -1,6 +1,7 @@
 //! Keyframe CSV files: `t,w,x,y,z` (unit quaternions), `t,r00,r01,…,r22` (row-major rotation
-//! matrices) or, for S² curves, `t,x,y,z`. Columns may come in any order; blank lines and
-//! lines starting with `#` are ignored. Every problem is reported as `FILE:LINE: message`.
+//! matrices) or, for S² curves, `t,x,y,z`. The header is required (case-insensitive) and its
+//! columns may come in any order; otherwise the rules of [`crate::csv_input`] apply. Every
+//! problem is reported as `FILE:LINE: message`.
 
 use std::path::Path;
 
@@ -8,6 +9,7 @@ use eells::manifold::{Manifold, SO3};
 use eells::rotations::{Rotation3, UnitQuaternion, Vector3};
 
 use super::{show, CliError};
+use crate::csv_input::{self, Header};
 
 /// How far a quaternion's length or a direction's length may be from 1 (then normalised).
 pub const UNIT_TOLERANCE: f64 = 1e-6;
@@ -24,33 +26,26 @@ struct Row {
     values: Vec<f64>,
 }
 
-/// Parse the text of the file `name` and return the rows' values for the first of `layouts` whose columns are
-/// all in the header (plus which layout matched).
+/// Parse the text of the file `name` (header required) and return the rows' values for the
+/// first of `layouts` whose columns are all in the header (plus which layout matched).
 fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Vec<Row>), CliError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-    let Some((hline, header)) = lines.next() else {
+    let table = csv_input::parse(text, Header::Required);
+    let Some(header) = table.header else {
         return Err(CliError::new(name, "empty file (expected a header line)"));
     };
     let cols: Vec<String> = header
-        .split(',')
-        .map(|c| c.trim().to_ascii_lowercase())
+        .fields
+        .iter()
+        .map(|c| c.to_ascii_lowercase())
         .collect();
     let expected = layouts
         .iter()
         .map(|l| l.join(","))
         .collect::<Vec<_>>()
         .join(" or ");
-    let mut found = None;
-    for (k, layout) in layouts.iter().enumerate() {
-        if layout.iter().all(|c| cols.iter().any(|h| h == c)) {
-            found = Some(k);
-            break;
-        }
-    }
+    let found = layouts
+        .iter()
+        .position(|layout| layout.iter().all(|c| cols.iter().any(|h| h == c)));
     let Some(k) = found else {
         // name the first missing column of the layout that matches best
         let best = layouts
@@ -62,7 +57,7 @@ fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Ve
             .find(|c| !cols.iter().any(|h| h == *c))
             .expect("some column is missing");
         return Err(CliError::new(
-            format!("{name}:{hline}"),
+            header.at(name),
             format!("missing column \"{missing}\" (expected the header {expected})"),
         ));
     };
@@ -71,9 +66,9 @@ fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Ve
         .map(|c| cols.iter().position(|h| h == c).expect("checked"))
         .collect();
     let mut rows = Vec::new();
-    for (line, l) in lines {
-        let at = format!("{name}:{line}");
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+    for record in table.rows {
+        let at = record.at(name);
+        let fields = &record.fields;
         if fields.len() != cols.len() {
             return Err(CliError::new(
                 at,
@@ -89,7 +84,7 @@ fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Ve
             let v: f64 = fields[i].parse().map_err(|_| {
                 CliError::new(
                     &at,
-                    format!("{col}: not a number: {}", super::quote(fields[i])),
+                    format!("{col}: not a number: {}", super::quote(&fields[i])),
                 )
             })?;
             if !v.is_finite() {
@@ -100,7 +95,10 @@ fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Ve
             }
             values.push(v);
         }
-        rows.push(Row { line, values });
+        rows.push(Row {
+            line: record.line,
+            values,
+        });
     }
     Ok((k, rows))
 }
@@ -170,23 +168,25 @@ fn check_times<T>(
     Ok(keep)
 }
 
-/// The text of `path`, naming the file in the error.
-fn read_text(path: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(path.display(), format!("cannot read: {e}")))
-}
-
 /// Rotation keys from the file `path` (see [`parse_rotation_keys`]).
 pub fn read_rotation_keys(
     path: &Path,
     closed: bool,
 ) -> Result<Vec<(f64, UnitQuaternion<f64>)>, CliError> {
-    parse_rotation_keys(&read_text(path)?, &path.display().to_string(), closed)
+    parse_rotation_keys(
+        &csv_input::read_text(path)?,
+        &path.display().to_string(),
+        closed,
+    )
 }
 
 /// Direction keys from the file `path` (see [`parse_sphere_keys`]).
 pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<(f64, Vector3<f64>)>, CliError> {
-    parse_sphere_keys(&read_text(path)?, &path.display().to_string(), closed)
+    parse_sphere_keys(
+        &csv_input::read_text(path)?,
+        &path.display().to_string(),
+        closed,
+    )
 }
 
 /// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22` text; errors name `name` and the line.

@@ -2,14 +2,14 @@
 //! (u, v) of the unit square and its target (x, y, z) on the surface, optionally a name
 //! (any text without commas, e.g. `nose_tip`).
 //!
-//! The first line may be the header `u,v,x,y,z` or `u,v,x,y,z,name` (case-insensitive); a
-//! first line whose first field is not a number is taken as a header and must be exactly
-//! that. Blank lines and lines starting with `#` are ignored. Every problem is reported as
-//! `FILE:LINE: message`.
+//! The header is optional: a first record whose first field is not a number is taken as the
+//! header and must be `u,v,x,y,z` or `u,v,x,y,z,name` (case-insensitive). Otherwise the
+//! rules of [`crate::csv_input`] apply. Every problem is reported as `FILE:LINE: message`.
 
 use std::path::Path;
 
 use super::CliError;
+use crate::csv_input::{self, Header, Record};
 
 /// One marker: a point of [0, 1]² and its target in R³ (not yet snapped to the surface).
 #[derive(Debug, Clone, PartialEq)]
@@ -29,99 +29,98 @@ const COLUMNS: [&str; 5] = ["u", "v", "x", "y", "z"];
 /// Read and check a marker file: at least one marker, (u, v) inside [0, 1]², finite numbers,
 /// no two markers at the same (u, v).
 pub fn read_markers(path: &Path) -> Result<Vec<Marker>, CliError> {
-    let name = path.display().to_string();
-    let bytes =
-        std::fs::read(path).map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| CliError::new(&name, "not a text file (invalid UTF-8)"))?;
-    parse_markers(&text, &name)
+    parse_markers(&csv_input::read_text(path)?, &path.display().to_string())
+}
+
+/// A first record whose first field is not a number is the header.
+fn is_header(fields: &[String]) -> bool {
+    !csv_input::is_number(&fields[0])
 }
 
 /// Parse the text of a marker file named `name` (used in messages).
 pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
-    let mut markers: Vec<Marker> = Vec::new();
-    let mut first = true;
-    for (i, raw) in text.lines().enumerate() {
-        let line = i + 1;
-        let l = raw.trim();
-        if l.is_empty() || l.starts_with('#') {
-            continue;
-        }
-        let at = format!("{name}:{line}");
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-        if first {
-            first = false;
-            if fields[0].parse::<f64>().is_err() {
-                let header: Vec<String> = fields.iter().map(|f| f.to_ascii_lowercase()).collect();
-                let ok = header.len() >= 5
-                    && header.len() <= 6
-                    && header[..5].iter().zip(COLUMNS).all(|(h, c)| h == c)
-                    && (header.len() == 5 || header[5] == "name");
-                if !ok {
-                    return Err(CliError::new(
-                        at,
-                        format!("expected the header u,v,x,y,z (or u,v,x,y,z,name) or a marker u,v,x,y,z, got {}", super::quote(l)),
-                    ));
-                }
-                continue;
-            }
-        }
-        if fields.len() != 5 && fields.len() != 6 {
+    let table = csv_input::parse(text, Header::Optional(is_header));
+    if let Some(h) = &table.header {
+        let header: Vec<String> = h.fields.iter().map(|f| f.to_ascii_lowercase()).collect();
+        let ok = header.len() >= 5
+            && header.len() <= 6
+            && header[..5].iter().zip(COLUMNS).all(|(h, c)| h == c)
+            && (header.len() == 5 || header[5] == "name");
+        if !ok {
             return Err(CliError::new(
-                at,
+                h.at(name),
                 format!(
-                    "expected 5 values u,v,x,y,z (and optionally a name), got {}",
-                    fields.len()
+                    "expected the header u,v,x,y,z (or u,v,x,y,z,name) or a marker u,v,x,y,z, got {}",
+                    super::quote(&h.fields.join(","))
                 ),
             ));
         }
-        let mut v = [0.0; 5];
-        for (k, col) in COLUMNS.iter().enumerate() {
-            let x: f64 = fields[k].parse().map_err(|_| {
-                CliError::new(
-                    &at,
-                    format!("{col}: not a number: {}", super::quote(fields[k])),
-                )
-            })?;
-            if !x.is_finite() {
-                return Err(CliError::new(
-                    &at,
-                    format!("{col}: not a finite number: {x}"),
-                ));
-            }
-            v[k] = x;
-        }
-        for (k, col) in ["u", "v"].iter().enumerate() {
-            if !(0.0..=1.0).contains(&v[k]) {
-                return Err(CliError::new(
-                    &at,
-                    format!("{col} = {} is outside [0, 1]", super::show(v[k])),
-                ));
-            }
-        }
-        let uv = [v[0], v[1]];
-        if let Some(m) = markers.iter().find(|m| m.uv == uv) {
+    }
+    let mut markers: Vec<Marker> = Vec::new();
+    for record in &table.rows {
+        let marker = parse_marker(record, name)?;
+        if let Some(m) = markers.iter().find(|m| m.uv == marker.uv) {
             return Err(CliError::new(
-                &at,
+                record.at(name),
                 format!(
                     "(u, v) = ({}, {}) repeats the marker of line {}",
-                    super::show(uv[0]),
-                    super::show(uv[1]),
+                    super::show(marker.uv[0]),
+                    super::show(marker.uv[1]),
                     m.line
                 ),
             ));
         }
-        markers.push(Marker {
-            line,
-            uv,
-            target: [v[2], v[3], v[4]],
-            name: fields.get(5).map(|s| s.to_string()).unwrap_or_default(),
-        });
+        markers.push(marker);
     }
     if markers.is_empty() {
         return Err(CliError::new(name, "no markers (expected lines u,v,x,y,z)"));
     }
     Ok(markers)
+}
+
+/// One record `u,v,x,y,z[,name]`: finite numbers, (u, v) in [0, 1]².
+fn parse_marker(record: &Record, name: &str) -> Result<Marker, CliError> {
+    let at = record.at(name);
+    let fields = &record.fields;
+    if fields.len() != 5 && fields.len() != 6 {
+        return Err(CliError::new(
+            at,
+            format!(
+                "expected 5 values u,v,x,y,z (and optionally a name), got {}",
+                fields.len()
+            ),
+        ));
+    }
+    let mut v = [0.0; 5];
+    for (k, col) in COLUMNS.iter().enumerate() {
+        let x: f64 = fields[k].parse().map_err(|_| {
+            CliError::new(
+                &at,
+                format!("{col}: not a number: {}", super::quote(&fields[k])),
+            )
+        })?;
+        if !x.is_finite() {
+            return Err(CliError::new(
+                &at,
+                format!("{col}: not a finite number: {x}"),
+            ));
+        }
+        v[k] = x;
+    }
+    for (k, col) in ["u", "v"].iter().enumerate() {
+        if !(0.0..=1.0).contains(&v[k]) {
+            return Err(CliError::new(
+                &at,
+                format!("{col} = {} is outside [0, 1]", super::show(v[k])),
+            ));
+        }
+    }
+    Ok(Marker {
+        line: record.line,
+        uv: [v[0], v[1]],
+        target: [v[2], v[3], v[4]],
+        name: fields.get(5).cloned().unwrap_or_default(),
+    })
 }
 
 #[cfg(test)]
