@@ -11,6 +11,7 @@ pub mod hue;
 pub mod huge_pages;
 pub mod ik_figures;
 pub mod output_dir;
+pub mod png_output;
 pub mod problem_file;
 pub mod progress;
 #[allow(dead_code)]

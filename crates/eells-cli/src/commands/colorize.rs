@@ -23,11 +23,12 @@ use std::path::{Path, PathBuf};
 use image::{Rgb, RgbImage};
 
 use super::stop_args::{describe_stop, StopArgs};
-use super::{read_image, write_png, CliError};
+use super::{read_image, CliError};
 use crate::csv_input::{self, Header};
 use crate::hue::{
     fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueDifferences, HueSample, HueSolve, Method,
 };
+use crate::png_output;
 use eells::Metric;
 
 /// Which metric the domain carries.
@@ -220,7 +221,7 @@ pub fn run(args: &ColorizeArgs) -> Result<(), CliError> {
             ..HueSolve::from_args(&args.stops, args.quiet)
         },
     )?;
-    write_png(&args.out, &render(&gray, &hue, args.value))?;
+    png_output::write(&args.out, &render(&gray, &hue, args.value))?;
     println!("hue spline: {}", describe_stop(&report));
     Ok(())
 }

@@ -21,7 +21,8 @@ use serde::Serialize;
 
 use super::colorize::{parse_non_negative, parse_positive, to_u8};
 use super::stop_args::{describe_stop, StopArgs};
-use super::{read_image, write_atomically, write_png, CliError};
+use super::{read_image, write_atomically, CliError};
+use crate::png_output;
 use crate::container::Compressed;
 use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueDifferences, HueSample, HueSolve, Method};
 use crate::render::draw_text;
@@ -303,7 +304,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
     let input_file = std::fs::metadata(&args.input)
         .map(|m| m.len() as usize)
         .unwrap_or(0);
-    let png = super::encode_png(&rgb8).len();
+    let png = png_output::encode(&rgb8).len();
     let mut jpeg = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90)
         .encode_image(&rgb8)
@@ -368,7 +369,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
         methods,
     };
     if let Some(fig) = &args.figure {
-        write_png(fig, &figure(&panels, &hue_panels))?;
+        png_output::write(fig, &figure(&panels, &hue_panels))?;
     }
     println!(
         "{}",
@@ -390,7 +391,7 @@ pub fn run_decompress(args: &DecompressArgs) -> Result<(), CliError> {
         ));
     }
     let (hue, report) = rebuild_hue(&c, args.method, &args.rebuild)?;
-    write_png(&args.out, &to_rgb(&c, &hue))?;
+    png_output::write(&args.out, &to_rgb(&c, &hue))?;
     println!("hue spline: {}", describe_stop(&report));
     Ok(())
 }

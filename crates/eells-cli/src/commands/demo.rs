@@ -7,9 +7,10 @@
 
 use std::path::Path;
 
-use super::CliError;
+use super::{write_atomically, CliError};
 use crate::figure2;
-use crate::render::sphere::save_sphere_panels;
+use crate::png_output;
+use crate::render::sphere::render_sphere_panels;
 
 /// Write the demo figures into `out`.
 pub fn run(out: &Path) -> Result<(), CliError> {
@@ -18,11 +19,13 @@ pub fn run(out: &Path) -> Result<(), CliError> {
         .map_err(|e| CliError::new(&out_name, format!("cannot create directory: {e}")))?;
     let fig = figure2::compute()?;
     let png = out.join("figure2.png");
-    save_sphere_panels(&png, &fig.panels, &figure2::view(), 360, 4)
-        .map_err(|e| CliError::new(png.display(), e))?;
+    png_output::write(
+        &png,
+        &render_sphere_panels(&fig.panels, &figure2::view(), 360, 4),
+    )?;
     let json = out.join("figure2.json");
     let text = serde_json::to_string_pretty(&fig.summary).expect("summary serialises");
-    std::fs::write(&json, text + "\n").map_err(|e| CliError::new(json.display(), e))?;
+    write_atomically(&json, (text + "\n").as_bytes())?;
     println!(
         "Figure 2: six markers on S^2, one curve four ways ({} nodes on [0, 1])",
         201
@@ -41,7 +44,7 @@ pub fn run(out: &Path) -> Result<(), CliError> {
 
     let fig6 = crate::figure6::compute()?;
     let png6 = out.join("figure6.png");
-    super::write_png(&png6, &crate::figure6::draw(&fig6))?;
+    png_output::write(&png6, &crate::figure6::draw(&fig6))?;
     println!("Figure 6: colouring a black disc from 6 hue hints (S^1, Eells energy)");
     println!(
         "{:<10} {:>22} {:>23}",

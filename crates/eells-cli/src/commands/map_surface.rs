@@ -28,7 +28,8 @@ use image::{Rgb, RgbImage};
 use serde_json::{json, Value};
 
 use super::markers_csv::{read_markers, Marker};
-use super::{encode_png, read_image, CliError};
+use super::{read_image, CliError};
+use crate::png_output;
 use crate::output_dir::OutputDir;
 use crate::progress::Spinner;
 use crate::render::raster::{Camera, Paint, Raster, Vertex};
@@ -350,14 +351,14 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
                 picture(f, m.title())
             })
             .collect();
-        files.push(("compare.png".into(), encode_png(&side_by_side(&panels))));
+        files.push(("compare.png".into(), png_output::encode(&side_by_side(&panels))));
     }
     let report_text = serde_json::to_string_pretty(&report).expect("serialises") + "\n";
     debug_assert!(report_text.contains(REPORT_TAG));
     files.push(("map.obj".into(), map_obj(&grid, main, &target).into_bytes()));
     files.push(("map.mtl".into(), MAP_MTL.as_bytes().to_vec()));
-    files.push(("texture.png".into(), encode_png(&texture)));
-    files.push(("render.png".into(), encode_png(&render_png)));
+    files.push(("texture.png".into(), png_output::encode(&texture)));
+    files.push(("render.png".into(), png_output::encode(&render_png)));
     files.push(("report.json".into(), report_text.into_bytes()));
     out.write(&files)
 }

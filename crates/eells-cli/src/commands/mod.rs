@@ -127,22 +127,6 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Encode `img` as PNG and write it atomically to `path`.
-pub fn write_png(path: &Path, img: &image::RgbImage) -> Result<(), CliError> {
-    write_atomically(path, &encode_png(img))
-}
-
-/// `img` as PNG bytes.
-pub fn encode_png(img: &image::RgbImage) -> Vec<u8> {
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .expect("PNG encoding into memory cannot fail");
-    bytes
-}
-
 /// Read an image file, naming the file in the error.
 pub fn read_image(path: &Path) -> Result<image::DynamicImage, CliError> {
     image::ImageReader::open(path)
