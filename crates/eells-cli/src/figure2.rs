@@ -101,7 +101,7 @@ fn curves() -> Result<Vec<Curve>, eells::Error> {
             eval: Box::new(move |t| from_spherical(&a.eval(&[t]).expect("t in domain"))),
         },
         Curve {
-            title: "(b) R^3, projected",
+            title: "(b) R³, projected",
             method: "cubic spline in R^3, projected onto S^2",
             iterations: its(&b),
             eval: Box::new(move |t| normalize(to_array(&b.eval(&[t]).expect("t in domain")))),

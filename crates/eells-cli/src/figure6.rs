@@ -8,7 +8,7 @@ use crate::commands::CliError;
 use crate::hue::{
     hsv_to_rgb, hue_distance, HueSample, DEFAULT_EDGE_BLUR, DEFAULT_EDGE_GAIN, DEFAULT_WEIGHT,
 };
-use crate::render::draw_text;
+use crate::render::text;
 
 /// Image side in pixels.
 pub const SIZE: usize = 96;
@@ -83,7 +83,7 @@ pub fn compute() -> Result<Figure6, CliError> {
 pub fn draw(fig: &Figure6) -> RgbImage {
     let gray = disc();
     let n = SIZE as u32;
-    let (scale, pad, label) = (2u32, 8u32, 14u32);
+    let (scale, pad, label) = (2u32, 8u32, 20u32);
     let panel = n * scale;
     let mut out = RgbImage::from_pixel(
         5 * panel + 6 * pad,
@@ -142,14 +142,8 @@ pub fn draw(fig: &Figure6) -> RgbImage {
                 out.put_pixel(x0 + x, pad + y, *img.get_pixel(x / scale, y / scale));
             }
         }
-        draw_text(
-            &mut out,
-            x0 as i64,
-            (pad + panel + 4) as i64,
-            name,
-            1,
-            Rgb([0, 0, 0]),
-        );
+        let (x, y) = (f64::from(x0), f64::from(pad + panel + 3));
+        text::draw(&mut out, x, y, name, 14.0, Rgb([0, 0, 0]));
     }
     out
 }

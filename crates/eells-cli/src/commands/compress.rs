@@ -22,10 +22,10 @@ use serde::Serialize;
 use super::colorize::{parse_non_negative, parse_positive, to_u8};
 use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, write_atomically, CliError};
-use crate::png_output;
 use crate::container::Compressed;
 use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueDifferences, HueSample, HueSolve, Method};
-use crate::render::draw_text;
+use crate::png_output;
+use crate::render::text;
 
 /// Arguments of `eells compress`.
 #[derive(Debug, Clone, clap::Args)]
@@ -420,7 +420,7 @@ fn samples_image(c: &Compressed) -> RgbImage {
 /// Two rows of labelled panels: images, then hue channels.
 fn figure(top: &[(String, RgbImage)], bottom: &[(String, RgbImage)]) -> RgbImage {
     let (w, h) = (top[0].1.width(), top[0].1.height());
-    let (pad, label) = (6u32, 12u32);
+    let (pad, label) = (6u32, 17u32);
     let cols = top.len().max(bottom.len()) as u32;
     let mut out = RgbImage::from_pixel(
         cols * (w + pad) + pad,
@@ -432,14 +432,8 @@ fn figure(top: &[(String, RgbImage)], bottom: &[(String, RgbImage)]) -> RgbImage
         for (i, (name, img)) in panels.iter().enumerate() {
             let x0 = pad + i as u32 * (w + pad);
             image::imageops::replace(&mut out, img, x0 as i64, y0 as i64);
-            draw_text(
-                &mut out,
-                x0 as i64,
-                (y0 + h + 2) as i64,
-                name,
-                1,
-                Rgb([0, 0, 0]),
-            );
+            let (x, y) = (f64::from(x0), f64::from(y0 + h + 2));
+            text::draw(&mut out, x, y, name, 13.0, Rgb([0, 0, 0]));
         }
     }
     out

@@ -29,11 +29,12 @@ use serde_json::{json, Value};
 
 use super::markers_csv::{read_markers, Marker};
 use super::{read_image, CliError};
-use crate::png_output;
 use crate::output_dir::OutputDir;
+use crate::png_output;
 use crate::progress::Spinner;
+use crate::render::coverage::Mask;
 use crate::render::raster::{Camera, Paint, Raster, Vertex};
-use crate::render::{draw_text_halo, plot};
+use crate::render::text;
 use crate::surface_report::{convex_hull, polygon_area, target_hull_area, Cells};
 use crate::surface_target::{add, norm, normalize_or, scale, sub, Target};
 
@@ -68,7 +69,7 @@ impl MapMethod {
         match self {
             MapMethod::Eells => "(d) Eells",
             MapMethod::Harmonic => "(c) harmonic",
-            MapMethod::Project => "(b) R^3 spline, projected",
+            MapMethod::Project => "(b) R³ spline, projected",
         }
     }
 }
@@ -351,7 +352,10 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
                 picture(f, m.title())
             })
             .collect();
-        files.push(("compare.png".into(), png_output::encode(&side_by_side(&panels))));
+        files.push((
+            "compare.png".into(),
+            png_output::encode(&side_by_side(&panels)),
+        ));
     }
     let report_text = serde_json::to_string_pretty(&report).expect("serialises") + "\n";
     debug_assert!(report_text.contains(REPORT_TAG));
@@ -665,25 +669,25 @@ fn render_map(
         .collect();
     let mut img = r.into_image();
     let px = f64::from(size) / 800.0;
+    let disc = |img: &mut RgbImage, c: Pixel, radius: f64, colour: Rgb<u8>| {
+        let m = radius.ceil() as i64 + 2;
+        let side = (2 * m + 1) as u32;
+        let mut mask = Mask::window(c.0 as i64 - m, c.1 as i64 - m, side, side);
+        mask.disc(c, radius);
+        mask.composite(img, colour, 1.0);
+    };
     for [given, mapped] in dots {
         if let Some(c) = given {
-            plot::disc(&mut img, c, 6.5 * px, Rgb([20, 20, 20]));
-            plot::disc(&mut img, c, 5.0 * px, Rgb([40, 200, 40]));
+            disc(&mut img, c, 6.5 * px, Rgb([20, 20, 20]));
+            disc(&mut img, c, 5.0 * px, Rgb([40, 200, 40]));
         }
         if let Some(c) = mapped {
-            plot::disc(&mut img, c, 2.8 * px, Rgb([230, 30, 30]));
+            disc(&mut img, c, 2.8 * px, Rgb([230, 30, 30]));
         }
     }
-    let scale = (size / 300).max(1);
-    draw_text_halo(
-        &mut img,
-        8,
-        8,
-        title,
-        scale,
-        Rgb([0, 0, 0]),
-        Rgb([255, 255, 255]),
-    );
+    let title_px = (0.028 * size as f32).max(13.0);
+    let (ink, halo) = (Rgb([0, 0, 0]), Rgb([255, 255, 255]));
+    text::draw_with_halo(&mut img, (8.0, 8.0), title, title_px, ink, halo);
     img
 }
 

@@ -4,11 +4,13 @@
 //! public-domain 8×8 bitmap glyphs embedded in the `font8x8` crate, so no
 //! system font, fontconfig or freetype is ever needed.
 
+pub mod coverage;
 pub mod frames;
 pub mod plot;
 pub mod plot2d;
 pub mod raster;
 pub mod sphere;
+pub mod text;
 
 use font8x8::UnicodeFonts;
 use font8x8::{BASIC_FONTS, BLOCK_FONTS, BOX_FONTS, GREEK_FONTS, LATIN_FONTS, MISC_FONTS};

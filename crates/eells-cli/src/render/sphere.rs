@@ -8,12 +8,10 @@
 //! dashed), so the viewer sees what is behind; the rim and the near side are
 //! drawn on top. Lines and dots are anti-aliased by exact pixel coverage.
 
-use std::fmt;
-use std::path::Path;
+use image::{Rgb, RgbImage};
 
-use image::{ImageFormat, Rgb, RgbImage};
-
-use super::{draw_text, draw_text_halo, text_width};
+use super::coverage::{dashes, Mask};
+use super::text;
 
 /// One sphere picture.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -78,48 +76,6 @@ impl SphereView {
     }
 }
 
-/// Why a figure could not be saved.
-#[derive(Debug)]
-pub enum RenderError {
-    /// The file could not be created or written.
-    Io(std::io::Error),
-    /// The image could not be encoded.
-    Image(image::ImageError),
-}
-
-impl fmt::Display for RenderError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RenderError::Io(e) => write!(f, "cannot write image: {e}"),
-            RenderError::Image(e) => write!(f, "cannot encode image: {e}"),
-        }
-    }
-}
-
-impl std::error::Error for RenderError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            RenderError::Io(e) => Some(e),
-            RenderError::Image(e) => Some(e),
-        }
-    }
-}
-
-impl From<std::io::Error> for RenderError {
-    fn from(e: std::io::Error) -> Self {
-        RenderError::Io(e)
-    }
-}
-
-impl From<image::ImageError> for RenderError {
-    fn from(e: image::ImageError) -> Self {
-        match e {
-            image::ImageError::IoError(io) => RenderError::Io(io),
-            other => RenderError::Image(other),
-        }
-    }
-}
-
 /// Smallest and largest accepted panel size in pixels; other sizes are clamped.
 pub const MIN_PANEL_SIZE: u32 = 32;
 pub const MAX_PANEL_SIZE: u32 = 4096;
@@ -134,10 +90,10 @@ pub struct PanelLayout {
     pub size: u32,
     /// Height of the title band above the sphere area.
     pub band: u32,
-    /// Integer scale of the title font (glyphs are 8·scale pixels).
-    pub title_scale: u32,
-    /// Integer scale of the label font.
-    pub label_scale: u32,
+    /// Size of the title font (see [`text`]).
+    pub title_px: f32,
+    /// Size of the label font.
+    pub label_px: f32,
     /// Sphere centre, in cell pixel coordinates.
     pub cx: f64,
     pub cy: f64,
@@ -148,15 +104,15 @@ pub struct PanelLayout {
 impl PanelLayout {
     pub fn new(size: u32) -> Self {
         let size = size.clamp(MIN_PANEL_SIZE, MAX_PANEL_SIZE);
-        let title_scale = title_scale(size);
-        let label_scale = if size >= 640 { 2 } else { 1 };
         let band = title_band_height(size);
+        let title_px = 0.7 * band as f32;
+        let label_px = if size >= 640 { 24.0 } else { 13.0 };
         let s = f64::from(size);
         PanelLayout {
             size,
             band,
-            title_scale,
-            label_scale,
+            title_px,
+            label_px,
             cx: s / 2.0,
             cy: f64::from(band) + s / 2.0,
             radius: 0.44 * s,
@@ -175,16 +131,12 @@ impl PanelLayout {
 }
 
 /// Height of the title band that [`render_sphere_panels`] puts above each
-/// sphere of the given size (twice the title glyph height).
+/// sphere of the given size.
 pub fn title_band_height(size: u32) -> u32 {
-    16 * title_scale(size)
-}
-
-fn title_scale(size: u32) -> u32 {
     if size.clamp(MIN_PANEL_SIZE, MAX_PANEL_SIZE) >= 240 {
-        2
+        32
     } else {
-        1
+        16
     }
 }
 
@@ -238,19 +190,6 @@ fn grid(n: usize, size: u32, columns: usize) -> (PanelLayout, usize, usize) {
         .min((MAX_PIXELS / area(&layout, cols, 1)) as usize)
         .max(1);
     (layout, cols, rows)
-}
-
-/// Render (see [`render_sphere_panels`]) and save as PNG.
-pub fn save_sphere_panels(
-    path: &Path,
-    panels: &[SpherePanel],
-    view: &SphereView,
-    size: u32,
-    columns: usize,
-) -> Result<(), RenderError> {
-    let img = render_sphere_panels(panels, view, size, columns);
-    img.save_with_format(path, ImageFormat::Png)?;
-    Ok(())
 }
 
 // ---------------------------------------------------------------------------
@@ -429,186 +368,6 @@ fn curve_runs(view: &SphereView, points: &[[f64; 3]]) -> Runs {
     runs
 }
 
-/// Cut a pixel polyline into dashes of length `on` separated by gaps `off`.
-fn dashes(line: &[(f64, f64)], on: f64, off: f64) -> Vec<Vec<(f64, f64)>> {
-    let mut out = Vec::new();
-    let Some(&start) = line.first() else {
-        return out;
-    };
-    let period = on + off;
-    let mut phase = 0.0_f64; // position within the current period
-    let mut cur = vec![start];
-    for w in line.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let len = (b.0 - a.0).hypot(b.1 - a.1);
-        let mut done = 0.0;
-        while done < len {
-            let drawing = phase < on;
-            let to_boundary = if drawing { on - phase } else { period - phase };
-            let step = to_boundary.min(len - done);
-            done += step;
-            phase += step;
-            let t = done / len;
-            let p = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
-            if drawing {
-                cur.push(p);
-            }
-            if phase >= period - 1e-9 {
-                phase = 0.0;
-                cur = vec![p];
-            } else if drawing && phase >= on - 1e-9 {
-                out.push(std::mem::take(&mut cur));
-            }
-        }
-    }
-    if cur.len() > 1 && phase < on {
-        out.push(cur);
-    }
-    out
-}
-
-// ---------------------------------------------------------------------------
-// Raster: a coverage mask, composited onto the image in one go so that
-// overlapping segments of one translucent stroke do not darken each other.
-
-struct Mask {
-    w: i64,
-    h: i64,
-    cov: Vec<f32>,
-    /// Dirty rectangle [x0, x1) × [y0, y1).
-    dirty: Option<(i64, i64, i64, i64)>,
-}
-
-impl Mask {
-    fn new(w: u32, h: u32) -> Self {
-        Mask {
-            w: i64::from(w),
-            h: i64::from(h),
-            cov: vec![0.0; w as usize * h as usize],
-            dirty: None,
-        }
-    }
-
-    /// Clip the rectangle [x0, x1) × [y0, y1) to the mask and mark it dirty.
-    fn touch(&mut self, x0: f64, x1: f64, y0: f64, y1: f64) -> Option<(i64, i64, i64, i64)> {
-        if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
-            return None;
-        }
-        let x0 = (x0.floor() as i64).max(0);
-        let y0 = (y0.floor() as i64).max(0);
-        let x1 = (x1.ceil() as i64).min(self.w);
-        let y1 = (y1.ceil() as i64).min(self.h);
-        if x0 >= x1 || y0 >= y1 {
-            return None;
-        }
-        self.dirty = Some(match self.dirty {
-            None => (x0, x1, y0, y1),
-            Some((a, b, c, d)) => (a.min(x0), b.max(x1), c.min(y0), d.max(y1)),
-        });
-        Some((x0, x1, y0, y1))
-    }
-
-    fn put(&mut self, x: i64, y: i64, c: f32) {
-        let i = (y * self.w + x) as usize;
-        if c > self.cov[i] {
-            self.cov[i] = c;
-        }
-    }
-
-    /// Segment of half-width `hw` with round caps.
-    fn segment(&mut self, a: (f64, f64), b: (f64, f64), hw: f64) {
-        let m = hw + 1.0;
-        let Some((x0, x1, y0, y1)) = self.touch(
-            a.0.min(b.0) - m,
-            a.0.max(b.0) + m,
-            a.1.min(b.1) - m,
-            a.1.max(b.1) + m,
-        ) else {
-            return;
-        };
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let l2 = dx * dx + dy * dy;
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let (px, py) = (x as f64 + 0.5 - a.0, y as f64 + 0.5 - a.1);
-                let t = if l2 > 0.0 {
-                    ((px * dx + py * dy) / l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let d = (px - t * dx).hypot(py - t * dy);
-                let c = (hw + 0.5 - d).clamp(0.0, 1.0);
-                if c > 0.0 {
-                    self.put(x, y, c as f32);
-                }
-            }
-        }
-    }
-
-    fn polyline(&mut self, line: &[(f64, f64)], hw: f64) {
-        for w in line.windows(2) {
-            self.segment(w[0], w[1], hw);
-        }
-    }
-
-    fn disc(&mut self, c: (f64, f64), r: f64) {
-        let Some((x0, x1, y0, y1)) =
-            self.touch(c.0 - r - 1.0, c.0 + r + 1.0, c.1 - r - 1.0, c.1 + r + 1.0)
-        else {
-            return;
-        };
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let d = (x as f64 + 0.5 - c.0).hypot(y as f64 + 0.5 - c.1);
-                let cov = (r + 0.5 - d).clamp(0.0, 1.0);
-                if cov > 0.0 {
-                    self.put(x, y, cov as f32);
-                }
-            }
-        }
-    }
-
-    /// Ring of radius `r` and half-width `hw`.
-    fn ring(&mut self, c: (f64, f64), r: f64, hw: f64) {
-        let m = r + hw + 1.0;
-        let Some((x0, x1, y0, y1)) = self.touch(c.0 - m, c.0 + m, c.1 - m, c.1 + m) else {
-            return;
-        };
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let d = (x as f64 + 0.5 - c.0).hypot(y as f64 + 0.5 - c.1);
-                let cov = (hw + 0.5 - (d - r).abs()).clamp(0.0, 1.0);
-                if cov > 0.0 {
-                    self.put(x, y, cov as f32);
-                }
-            }
-        }
-    }
-
-    /// Blend `color` with opacity `alpha`·coverage onto `img`, then clear.
-    fn composite(&mut self, img: &mut RgbImage, color: Rgb<u8>, alpha: f32) {
-        let Some((x0, x1, y0, y1)) = self.dirty.take() else {
-            return;
-        };
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let i = (y * self.w + x) as usize;
-                let c = self.cov[i];
-                if c <= 0.0 {
-                    continue;
-                }
-                self.cov[i] = 0.0;
-                let a = (c * alpha).clamp(0.0, 1.0);
-                let px = img.get_pixel_mut(x as u32, y as u32);
-                for k in 0..3 {
-                    let v = f32::from(px.0[k]) * (1.0 - a) + f32::from(color.0[k]) * a;
-                    px.0[k] = v.round().clamp(0.0, 255.0) as u8;
-                }
-            }
-        }
-    }
-}
-
 // ---------------------------------------------------------------------------
 // One panel
 
@@ -647,14 +406,15 @@ impl Painter<'_> {
         if title.is_empty() {
             return;
         }
-        let mut scale = self.layout.title_scale;
-        while scale > 1 && text_width(title, scale) > self.layout.size.saturating_sub(4) {
-            scale -= 1;
+        let room = self.layout.size.saturating_sub(4) as f32;
+        let mut px = self.layout.title_px;
+        while px > 8.0 && text::width(title, px) > room {
+            px -= 1.0;
         }
-        let w = i64::from(text_width(title, scale));
-        let x = ((i64::from(self.layout.size) - w) / 2).max(2);
-        let y = (i64::from(self.layout.band) - 8 * i64::from(scale)) / 2 + 2;
-        draw_text(&mut self.img, x, y, title, scale, TITLE);
+        let w = f64::from(text::width(title, px));
+        let x = ((f64::from(self.layout.size) - w) / 2.0).max(2.0);
+        let y = (f64::from(self.layout.band) - f64::from(px)) / 2.0 + 1.0;
+        text::draw(&mut self.img, x, y, title, px, TITLE);
     }
 
     fn sphere(&mut self) {
@@ -769,10 +529,10 @@ impl Painter<'_> {
     }
 
     fn labels(&mut self, markers: &[[f64; 3]], labels: &[String], back: bool, st: &Style) {
-        let scale = self.layout.label_scale;
+        let px = self.layout.label_px;
         let gap = st.marker_r + st.edge + 2.0;
-        for (p, text) in markers.iter().zip(labels) {
-            if text.is_empty() {
+        for (p, label) in markers.iter().zip(labels) {
+            if label.is_empty() {
                 continue;
             }
             let Some([u, v, depth]) = self.view.project(*p) else {
@@ -782,8 +542,8 @@ impl Painter<'_> {
                 continue;
             }
             let (x, y) = self.px([u, v]);
-            let w = f64::from(text_width(text, scale));
-            let h = f64::from(8 * scale);
+            let w = f64::from(text::width(label, px));
+            let h = f64::from(px);
             // Right of the marker, or left of it when that would leave the panel.
             let lx = if x + gap + w <= f64::from(self.layout.size) - 2.0 || x - gap - w < 2.0 {
                 x + gap
@@ -796,15 +556,7 @@ impl Painter<'_> {
             } else {
                 (LABEL, LABEL_HALO)
             };
-            draw_text_halo(
-                &mut self.img,
-                lx.round() as i64,
-                ly.round() as i64,
-                text,
-                scale,
-                color,
-                halo,
-            );
+            text::draw_with_halo(&mut self.img, (lx, ly), label, px, color, halo);
         }
     }
 }
@@ -1237,13 +989,14 @@ mod tests {
         };
         assert_eq!(dark_in_band(&a), 0);
         assert!(dark_in_band(&b) > 50);
-        // Label: dark pixels up and to the right of the marker at the centre.
+        // Label: dark pixels up and to the right of the marker at the centre (anti-aliased
+        // glyphs: "dark" is well below the sphere's brightness, not black).
         let l = PanelLayout::new(size);
         let dark_near_label = |img: &RgbImage| {
             let mut n = 0;
             for y in (l.cy as u32 - 30)..(l.cy as u32 - 2) {
                 for x in (l.cx as u32 + 8)..(l.cx as u32 + 50) {
-                    if brightness(img.get_pixel(x, y)) < 200 {
+                    if brightness(img.get_pixel(x, y)) < 400 {
                         n += 1;
                     }
                 }
@@ -1298,35 +1051,5 @@ mod tests {
                 "{end:?}"
             );
         }
-    }
-
-    #[test]
-    fn dashes_alternate_and_cover_on_fraction() {
-        let line: Vec<(f64, f64)> = (0..=100).map(|i| (f64::from(i), 0.0)).collect();
-        let d = dashes(&line, 6.0, 4.0);
-        assert_eq!(d.len(), 10);
-        let total: f64 = d
-            .iter()
-            .map(|dash| dash.windows(2).map(|w| w[1].0 - w[0].0).sum::<f64>())
-            .sum();
-        assert!((total - 60.0).abs() < 1e-9, "{total}");
-        assert!((d[1][0].0 - 10.0).abs() < 1e-9);
-    }
-
-    #[test]
-    fn save_writes_a_png_and_reports_unwritable_paths() {
-        let dir = std::env::temp_dir().join(format!("eells-render-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("s.png");
-        let panels = [marker_panel([0.0, 0.0, 1.0])];
-        save_sphere_panels(&path, &panels, &SphereView::default(), 64, 1).unwrap();
-        let back = image::open(&path).unwrap().to_rgb8();
-        assert_eq!(back.dimensions(), (64, 64 + title_band_height(64)));
-        std::fs::remove_dir_all(&dir).unwrap();
-
-        let bad = dir.join("no/such/dir/s.png");
-        let err = save_sphere_panels(&bad, &panels, &SphereView::default(), 64, 1).unwrap_err();
-        assert!(matches!(err, RenderError::Io(_)), "{err:?}");
-        assert!(!err.to_string().is_empty());
     }
 }
