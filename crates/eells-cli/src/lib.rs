@@ -14,7 +14,6 @@ pub mod output_dir;
 pub mod png_output;
 pub mod problem_file;
 pub mod progress;
-#[allow(dead_code)]
 pub mod render;
 pub mod result_file;
 pub mod surface_report;

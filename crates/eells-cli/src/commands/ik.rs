@@ -20,9 +20,10 @@ use eells::robotics::{torus_distance, PlanarChain};
 use serde_json::{json, Value};
 
 use super::stop_args::StopArgs;
-use super::CliError;
+use super::{write_atomically, CliError};
 use crate::csv_input::{self, Header, Record};
 use crate::ik_figures;
+use crate::png_output;
 
 /// Steps of the default path.
 pub const DEFAULT_STEPS: usize = 400;
@@ -61,8 +62,19 @@ pub struct IkArgs {
     pub stops: StopArgs,
 }
 
+/// What the figures say about the data.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The arm's name, e.g. "planar PA-10" or "2-link arm".
+    pub arm: String,
+    /// Whether this is the paper's setup: default arm, training postures and path.
+    pub paper: bool,
+}
+
 /// Everything computed by `eells ik`.
 pub struct Outcome {
+    /// The setup, for the figures.
+    pub setup: Setup,
     /// The arm.
     pub arm: PlanarChain,
     /// q_pred (torus).
@@ -141,21 +153,25 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
             return Err(CliError::new(flag, format!("must be {want}, got {v}")));
         }
     }
-    let outcome = compute(arm, &examples, &options, &path, &source, gains)?;
+    let setup = Setup {
+        arm: match args.links {
+            None => "planar PA-10".into(),
+            Some(_) => format!("{}-link arm", arm.joints()),
+        },
+        paper: args.links.is_none() && args.postures.is_none() && args.trajectory.is_none(),
+    };
+    let outcome = compute(arm, &examples, &options, &path, (&source, setup), gains)?;
 
     // render everything before writing anything
-    let figures = ik_figures::render_all(&outcome).map_err(|e| CliError::new("figures", e))?;
+    let figures = ik_figures::render_all(&outcome);
     let out_name = args.out.display().to_string();
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::new(&out_name, format!("cannot create directory: {e}")))?;
     let report = serde_json::to_string_pretty(&outcome.report).expect("report serialises");
     let json_path = args.out.join("report.json");
-    std::fs::write(&json_path, report + "\n")
-        .map_err(|e| CliError::new(json_path.display(), format!("cannot write: {e}")))?;
-    for (name, png) in &figures {
-        let p = args.out.join(name);
-        std::fs::write(&p, png)
-            .map_err(|e| CliError::new(p.display(), format!("cannot write: {e}")))?;
+    write_atomically(&json_path, (report + "\n").as_bytes())?;
+    for (name, img) in &figures {
+        png_output::write(&args.out.join(name), img)?;
     }
     let r = &outcome.report["controllers"];
     println!(
@@ -202,7 +218,7 @@ pub fn compute(
     examples: &[PostureExample],
     options: &PostureOptions,
     path: &[[f64; 2]],
-    source: &str,
+    (source, setup): (&str, Setup),
     gains: PostureGains,
 ) -> Result<Outcome, CliError> {
     let model = PostureModel::fit(&arm, examples, options)?;
@@ -290,6 +306,7 @@ pub fn compute(
         },
     });
     Ok(Outcome {
+        setup,
         arm,
         model,
         raw,

@@ -26,6 +26,7 @@ use super::keys_csv::{read_rotation_keys, read_sphere_keys};
 use super::stop_args::StopArgs;
 use super::write_atomically;
 use super::CliError;
+use crate::png_output;
 use crate::render;
 
 /// `--method`.
@@ -311,9 +312,8 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
             ("slerp", fit(Method::Slerp, Energy::Eells)?),
             ("SQUAD", fit(Method::Squad, Energy::Eells)?),
         ];
-        let bytes = render::frames::motion_figure(&paths, keys.times(), (lo, hi), args.closed)
-            .map_err(|e| CliError::new(png.display(), e))?;
-        outputs.push((png.clone(), bytes));
+        let img = render::frames::motion_figure(&paths, keys.times(), (lo, hi), args.closed);
+        outputs.push((png.clone(), png_output::encode(&img)));
     }
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;
@@ -372,7 +372,7 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
         let mut panels = Vec::new();
         for (title, method, energy) in [
             ("slerp", Method::Slerp, Energy::Eells),
-            ("R^3, projected", Method::Embed, Energy::Eells),
+            ("R³, projected", Method::Embed, Energy::Eells),
             ("harmonic", Method::Eells, Energy::Harmonic),
             ("Eells", Method::Eells, Energy::Eells),
         ] {
@@ -407,8 +407,7 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
             render::sphere::SphereView::default()
         };
         let img = render::sphere::render_sphere_panels(&panels, &view, 360, 4);
-        let bytes = render::frames::png_bytes(&img).map_err(|e| CliError::new(png.display(), e))?;
-        outputs.push((png.clone(), bytes));
+        outputs.push((png.clone(), png_output::encode(&img)));
     }
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;
