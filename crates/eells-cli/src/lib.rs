@@ -4,6 +4,7 @@
 
 pub mod commands;
 pub mod container;
+pub mod csv_input;
 pub mod figure2;
 pub mod figure6;
 pub mod hue;
@@ -11,9 +12,9 @@ pub mod huge_pages;
 pub mod ik_figures;
 pub mod matrix_market;
 pub mod output_dir;
+pub mod png_output;
 pub mod problem_file;
 pub mod progress;
-#[allow(dead_code)]
 pub mod render;
 pub mod result_file;
 pub mod surface_report;

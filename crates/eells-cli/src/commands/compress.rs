@@ -21,10 +21,11 @@ use serde::Serialize;
 
 use super::colorize::{parse_non_negative, parse_positive, to_u8};
 use super::stop_args::{describe_stop, StopArgs};
-use super::{read_image, write_atomically, write_png, CliError};
+use super::{read_image, write_atomically, CliError};
 use crate::container::Compressed;
 use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueDifferences, HueSample, HueSolve, Method};
-use crate::render::draw_text;
+use crate::png_output;
+use crate::render::text;
 
 /// Arguments of `eells compress`.
 #[derive(Debug, Clone, clap::Args)]
@@ -303,7 +304,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
     let input_file = std::fs::metadata(&args.input)
         .map(|m| m.len() as usize)
         .unwrap_or(0);
-    let png = super::encode_png(&rgb8).len();
+    let png = png_output::encode(&rgb8).len();
     let mut jpeg = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90)
         .encode_image(&rgb8)
@@ -368,7 +369,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
         methods,
     };
     if let Some(fig) = &args.figure {
-        write_png(fig, &figure(&panels, &hue_panels))?;
+        png_output::write(fig, &figure(&panels, &hue_panels))?;
     }
     println!(
         "{}",
@@ -390,7 +391,7 @@ pub fn run_decompress(args: &DecompressArgs) -> Result<(), CliError> {
         ));
     }
     let (hue, report) = rebuild_hue(&c, args.method, &args.rebuild)?;
-    write_png(&args.out, &to_rgb(&c, &hue))?;
+    png_output::write(&args.out, &to_rgb(&c, &hue))?;
     println!("hue spline: {}", describe_stop(&report));
     Ok(())
 }
@@ -419,7 +420,7 @@ fn samples_image(c: &Compressed) -> RgbImage {
 /// Two rows of labelled panels: images, then hue channels.
 fn figure(top: &[(String, RgbImage)], bottom: &[(String, RgbImage)]) -> RgbImage {
     let (w, h) = (top[0].1.width(), top[0].1.height());
-    let (pad, label) = (6u32, 12u32);
+    let (pad, label) = (6u32, 17u32);
     let cols = top.len().max(bottom.len()) as u32;
     let mut out = RgbImage::from_pixel(
         cols * (w + pad) + pad,
@@ -431,14 +432,8 @@ fn figure(top: &[(String, RgbImage)], bottom: &[(String, RgbImage)]) -> RgbImage
         for (i, (name, img)) in panels.iter().enumerate() {
             let x0 = pad + i as u32 * (w + pad);
             image::imageops::replace(&mut out, img, x0 as i64, y0 as i64);
-            draw_text(
-                &mut out,
-                x0 as i64,
-                (y0 + h + 2) as i64,
-                name,
-                1,
-                Rgb([0, 0, 0]),
-            );
+            let (x, y) = (f64::from(x0), f64::from(y0 + h + 2));
+            text::draw(&mut out, x, y, name, 13.0, Rgb([0, 0, 0]));
         }
     }
     out

@@ -6,9 +6,9 @@
 //! controller of eq. (8) and with resolved motion rate control; writes `DIR/report.json`
 //! and the figures `fig3d.png`, `fig3e.png`, `fig3fg.png`, `fig3h.png`.
 //!
-//! CSV files: comma-separated numbers, one record per line; empty lines and lines starting
-//! with `#` are skipped, and a first line that is not numeric is taken as a header. Errors
-//! name the file and its 1-based line number: `error: path.csv: row 7: …`.
+//! CSV files: comma-separated numbers by the rules of [`crate::csv_input`]; the header is
+//! optional (a first record without any number is taken as one). Errors name the file and
+//! the 1-based line number: `error: path.csv: row 7: …`.
 //!
 //! Nothing is written unless everything succeeded (all figures are rendered in memory first).
 
@@ -20,8 +20,10 @@ use eells::robotics::{torus_distance, PlanarChain};
 use serde_json::{json, Value};
 
 use super::stop_args::StopArgs;
-use super::CliError;
+use super::{write_atomically, CliError};
+use crate::csv_input::{self, Header, Record};
 use crate::ik_figures;
+use crate::png_output;
 
 /// Steps of the default path.
 pub const DEFAULT_STEPS: usize = 400;
@@ -60,8 +62,19 @@ pub struct IkArgs {
     pub stops: StopArgs,
 }
 
+/// What the figures say about the data.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The arm's name, e.g. "planar PA-10" or "2-link arm".
+    pub arm: String,
+    /// Whether this is the paper's setup: default arm, training postures and path.
+    pub paper: bool,
+}
+
 /// Everything computed by `eells ik`.
 pub struct Outcome {
+    /// The setup, for the figures.
+    pub setup: Setup,
     /// The arm.
     pub arm: PlanarChain,
     /// q_pred (torus).
@@ -140,21 +153,25 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
             return Err(CliError::new(flag, format!("must be {want}, got {v}")));
         }
     }
-    let outcome = compute(arm, &examples, &options, &path, &source, gains)?;
+    let setup = Setup {
+        arm: match args.links {
+            None => "planar PA-10".into(),
+            Some(_) => format!("{}-link arm", arm.joints()),
+        },
+        paper: args.links.is_none() && args.postures.is_none() && args.trajectory.is_none(),
+    };
+    let outcome = compute(arm, &examples, &options, &path, (&source, setup), gains)?;
 
     // render everything before writing anything
-    let figures = ik_figures::render_all(&outcome).map_err(|e| CliError::new("figures", e))?;
+    let figures = ik_figures::render_all(&outcome);
     let out_name = args.out.display().to_string();
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::new(&out_name, format!("cannot create directory: {e}")))?;
     let report = serde_json::to_string_pretty(&outcome.report).expect("report serialises");
     let json_path = args.out.join("report.json");
-    std::fs::write(&json_path, report + "\n")
-        .map_err(|e| CliError::new(json_path.display(), format!("cannot write: {e}")))?;
-    for (name, png) in &figures {
-        let p = args.out.join(name);
-        std::fs::write(&p, png)
-            .map_err(|e| CliError::new(p.display(), format!("cannot write: {e}")))?;
+    write_atomically(&json_path, (report + "\n").as_bytes())?;
+    for (name, img) in &figures {
+        png_output::write(&args.out.join(name), img)?;
     }
     let r = &outcome.report["controllers"];
     println!(
@@ -201,7 +218,7 @@ pub fn compute(
     examples: &[PostureExample],
     options: &PostureOptions,
     path: &[[f64; 2]],
-    source: &str,
+    (source, setup): (&str, Setup),
     gains: PostureGains,
 ) -> Result<Outcome, CliError> {
     let model = PostureModel::fit(&arm, examples, options)?;
@@ -289,6 +306,7 @@ pub fn compute(
         },
     });
     Ok(Outcome {
+        setup,
         arm,
         model,
         raw,
@@ -358,43 +376,28 @@ fn controller_report(
     }))
 }
 
-/// The text of `path`, naming the file in the error.
-fn read_text(path: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(path.display(), format!("cannot read: {e}")))
+/// A first record none of whose fields is a number is the header.
+fn is_header(fields: &[String]) -> bool {
+    !fields.iter().any(|f| csv_input::is_number(f))
 }
 
-/// Records of the CSV text of file `name`: (line number, fields), header and comments skipped.
-fn parse_csv(text: &str, name: &str) -> Result<Vec<(usize, Vec<String>)>, CliError> {
-    let mut rows = Vec::new();
-    let mut first = true;
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<String> = line.split(',').map(|s| s.trim().to_string()).collect();
-        let numeric = fields.iter().all(|f| f.parse::<f64>().is_ok());
-        if first && !numeric && fields.iter().all(|f| f.parse::<f64>().is_err()) {
-            first = false;
-            continue; // header
-        }
-        first = false;
-        rows.push((i + 1, fields));
-    }
+/// The data records of the CSV text of file `name` (header optional, see [`is_header`]).
+fn parse_csv(text: &str, name: &str) -> Result<Vec<Record>, CliError> {
+    let rows = csv_input::parse(text, Header::Optional(is_header)).rows;
     if rows.is_empty() {
         return Err(CliError::new(name, "no data rows"));
     }
     Ok(rows)
 }
 
-fn parse_row(
-    name: &str,
-    line: usize,
-    fields: &[String],
-    columns: &[String],
-) -> Result<Vec<f64>, CliError> {
-    let at = format!("{name}: row {line}");
+/// `name: row LINE`, the location prefix of this file's errors.
+fn row_at(name: &str, record: &Record) -> String {
+    format!("{name}: row {}", record.line)
+}
+
+fn parse_row(name: &str, record: &Record, columns: &[String]) -> Result<Vec<f64>, CliError> {
+    let at = row_at(name, record);
+    let fields = &record.fields;
     if fields.len() != columns.len() {
         return Err(CliError::new(
             &at,
@@ -461,7 +464,12 @@ pub fn read_trajectory(
     arm: &PlanarChain,
     options: &PostureOptions,
 ) -> Result<Vec<[f64; 2]>, CliError> {
-    parse_trajectory(&read_text(path)?, &path.display().to_string(), arm, options)
+    parse_trajectory(
+        &csv_input::read_text(path)?,
+        &path.display().to_string(),
+        arm,
+        options,
+    )
 }
 
 /// Read training postures from the file `path` (see [`parse_postures`]).
@@ -470,7 +478,12 @@ pub fn read_postures(
     arm: &PlanarChain,
     options: &PostureOptions,
 ) -> Result<Vec<PostureExample>, CliError> {
-    parse_postures(&read_text(path)?, &path.display().to_string(), arm, options)
+    parse_postures(
+        &csv_input::read_text(path)?,
+        &path.display().to_string(),
+        arm,
+        options,
+    )
 }
 
 /// A desired path from CSV text: rows `x,y`, at least two, every point reachable.
@@ -486,10 +499,10 @@ pub fn parse_trajectory(
         return Err(CliError::new(name, "needs at least two rows (x, y)"));
     }
     rows.iter()
-        .map(|(line, fields)| {
-            let v = parse_row(name, *line, fields, &columns)?;
+        .map(|record| {
+            let v = parse_row(name, record, &columns)?;
             let p = [v[0], v[1]];
-            check_position(&format!("{name}: row {line}"), p, arm, options)?;
+            check_position(&row_at(name, record), p, arm, options)?;
             Ok(p)
         })
         .collect()
@@ -506,10 +519,10 @@ pub fn parse_postures(
     columns.extend((1..=arm.joints()).map(|j| format!("q{j}")));
     parse_csv(text, name)?
         .iter()
-        .map(|(line, fields)| {
-            let v = parse_row(name, *line, fields, &columns)?;
+        .map(|record| {
+            let v = parse_row(name, record, &columns)?;
             let x = [v[0], v[1]];
-            check_position(&format!("{name}: row {line}"), x, arm, options)?;
+            check_position(&row_at(name, record), x, arm, options)?;
             Ok(PostureExample {
                 x,
                 q: v[2..].to_vec(),
