@@ -49,6 +49,7 @@ pub mod problem;
 pub mod robotics;
 pub mod rotations;
 pub mod solver;
+pub mod spec;
 
 pub use domain::Grid;
 pub use energy::{Differences, Energy, Metric};

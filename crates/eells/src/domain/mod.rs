@@ -8,10 +8,9 @@
 //! works on any number of axes, so a 3-D box is one more constructor, not a rewrite.
 
 use crate::error::{Error, Result};
+use crate::spec::{MIN_INTERVAL_POINTS, MIN_PERIODIC_POINTS};
 
-/// Largest number of grid nodes accepted (2^31, far above what fits in memory with the
-/// solver's factorisation; memory is checked separately and more tightly).
-pub const MAX_NODES: usize = 1 << 31;
+pub use crate::spec::MAX_NODES;
 
 /// One axis of a grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,7 +76,11 @@ impl Axis {
                 ),
             ));
         }
-        let min = if self.periodic { 3 } else { 2 };
+        let min = if self.periodic {
+            MIN_PERIODIC_POINTS
+        } else {
+            MIN_INTERVAL_POINTS
+        };
         if self.points < min {
             return Err(Error::invalid(
                 format!("{field}.points"),

@@ -1,0 +1,206 @@
+//! Domains and manifolds by name: the specs the command line and the Python package build
+//! from, and the limits user input is held to.
+//!
+//! A problem file says `{"kind": "sphere", "dim": 2}`, a Python script `eells.Sphere(2)`; both
+//! read their own syntax into a [`ManifoldSpec`] (or a [`DomainSpec`]) and call `build`, so
+//! that they accept the same kinds under the same names, apply the same limits and report the
+//! same messages. The specs are plain values without a parser of their own.
+//!
+//! Errors are [`Error::Invalid`] with field names *relative to the spec* — `dim`, `points[1]`,
+//! `factors[0].kind`, or the empty name for the spec as a whole — which the caller prefixes
+//! with its own path by [`Error::within`] (`manifold.dim`, `--mesh`). Every field name used
+//! is in [`field`]; the names of a problem's two parts are [`field::DOMAIN`] and
+//! [`field::MANIFOLD`].
+
+mod domain_spec;
+mod manifold_spec;
+
+pub use domain_spec::{per_axis, DomainKind, DomainSpec};
+pub use manifold_spec::{read_mesh_surface, ManifoldKind, ManifoldSpec};
+
+use crate::error::{Error, Result};
+use crate::manifold::Manifold;
+use crate::Grid;
+
+// ---------------------------------------------------------------------------------------------
+// The limits.
+
+/// Largest dimension of a manifold, and of a product's factors together. Anything near it is
+/// far too large for memory anyway; the cap keeps the memory estimate's per-node m² and p²
+/// from overflowing before [`check_memory`] can refuse the problem.
+pub const MAX_MANIFOLD_DIM: usize = 1 << 16;
+
+/// Deepest nesting of products (a product of products … of depth 1 is a plain product). A
+/// nested product is the flat product of its factors, so depth adds nothing; the cap bounds
+/// the recursion on user input.
+pub const MAX_PRODUCT_DEPTH: usize = 8;
+
+/// Largest number of grid nodes (2^31): far above what fits in memory with the solver's
+/// factorisation (memory is checked separately and more tightly, [`check_memory`]); it keeps
+/// node counts and indices far from overflowing.
+pub const MAX_NODES: usize = 1 << 31;
+
+/// Fewest nodes on an interval axis: the node spacing (hi − lo)/(points − 1) needs two.
+pub const MIN_INTERVAL_POINTS: usize = 2;
+
+/// Fewest nodes on a periodic axis: with fewer, a node's two neighbours would coincide.
+pub const MIN_PERIODIC_POINTS: usize = 3;
+
+/// Longest piece of user input echoed in a message, in characters (after escaping), so that
+/// an error stays one short line whatever the input.
+pub const QUOTE_LIMIT: usize = 40;
+
+// ---------------------------------------------------------------------------------------------
+// The field names.
+
+/// The field names of spec errors (one place, so that they can become a typed enum).
+///
+/// All but [`DOMAIN`](field::DOMAIN) and [`MANIFOLD`](field::MANIFOLD) are relative to a
+/// spec; those two name a problem's parts, under which an edge reports a spec's errors and
+/// [`check_memory`]'s.
+pub mod field {
+    /// The name of the kind (`"sphere"`, `"rectangle"`).
+    pub const KIND: &str = "kind";
+    /// The dimension of a euclidean space, sphere or torus.
+    pub const DIM: &str = "dim";
+    /// The factors of a product.
+    pub const FACTORS: &str = "factors";
+    /// The file of a mesh.
+    pub const PATH: &str = "path";
+    /// The lower ends of a domain's axes.
+    pub const LO: &str = "lo";
+    /// The upper ends of a domain's axes.
+    pub const HI: &str = "hi";
+    /// The node counts of a domain's axes.
+    pub const POINTS: &str = "points";
+    /// A problem's domain (the grid's own messages are under this name).
+    pub const DOMAIN: &str = "domain";
+    /// A problem's manifold.
+    pub const MANIFOLD: &str = "manifold";
+
+    /// Factor `i` of a product: `factors[i]`.
+    pub fn factor(i: usize) -> String {
+        format!("{FACTORS}[{i}]")
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Memory.
+
+/// Refuse a problem on `grid` into `manifold` that would need more memory than is available,
+/// before anything is allocated ([`Error::TooLarge`]).
+///
+/// The model is the solver's ([`crate::solver::estimate_memory_for`], default linear
+/// solver), which `Problem::fit` checks as well; checking here blames `manifold.dim` when even
+/// the smallest grid of this shape would not fit, and `domain.points` otherwise.
+pub fn check_memory(grid: &Grid, manifold: &dyn Manifold) -> Result<()> {
+    let available = crate::solver::available_memory() as f64;
+    let needed = estimate_memory(grid.len() as f64, grid.dim(), manifold);
+    if needed <= available {
+        return Ok(());
+    }
+    let smallest = estimate_memory((1usize << grid.dim()) as f64, grid.dim(), manifold);
+    let part = if smallest > available {
+        format!("{}.{}", field::MANIFOLD, field::DIM)
+    } else {
+        format!("{}.{}", field::DOMAIN, field::POINTS)
+    };
+    Err(Error::TooLarge {
+        field: part,
+        needed_mib: mib(needed),
+        available_mib: mib(available),
+    })
+}
+
+/// The solver's memory model in floating point, so that no size overflows.
+fn estimate_memory(nodes: f64, grid_dim: usize, manifold: &dyn Manifold) -> f64 {
+    crate::solver::estimate_memory_for(nodes, grid_dim, manifold, Default::default()) as f64
+}
+
+/// Whole MiB of `bytes`, saturating.
+fn mib(bytes: f64) -> u64 {
+    let m = bytes / (1u64 << 20) as f64;
+    if m >= u64::MAX as f64 {
+        u64::MAX
+    } else {
+        m as u64
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Messages.
+
+/// `unknown kind "name" (expected one of: a, b, c)` under [`field::KIND`].
+fn unknown_kind(name: &str, kinds: &[&str]) -> Error {
+    Error::invalid(
+        field::KIND,
+        format!(
+            "unknown kind {} (expected one of: {})",
+            quote(name),
+            kinds.join(", ")
+        ),
+    )
+}
+
+/// `s` quoted for a message (`"abc"`), escaped, and cut to [`QUOTE_LIMIT`] characters
+/// (`"abc…"`) between whole escapes: the command line's quoting, so that its messages and
+/// these agree.
+fn quote(s: &str) -> String {
+    let escaped: String = s.chars().flat_map(char::escape_debug).collect();
+    if escaped.chars().count() <= QUOTE_LIMIT {
+        return format!("\"{escaped}\"");
+    }
+    let mut out = String::from("\"");
+    let mut shown = 0;
+    for c in s.chars() {
+        let e: String = c.escape_debug().collect();
+        let n = e.chars().count();
+        if shown + n > QUOTE_LIMIT - 1 {
+            break;
+        }
+        shown += n;
+        out.push_str(&e);
+    }
+    out.push_str("…\"");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::{Euclidean, Sphere};
+
+    #[test]
+    fn memory_is_blamed_on_the_domain_or_the_manifold() {
+        assert!(estimate_memory(1e3, 1, &Sphere::new(2)) < 1e8);
+        let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [40000, 40000]).unwrap();
+        let e = check_memory(&g, &Sphere::new(2)).unwrap_err().to_string();
+        assert!(e.starts_with("domain.points: problem too large"), "{e}");
+        let g = Grid::interval(0.0, 1.0, 3).unwrap();
+        let e = check_memory(&g, &Euclidean::new(MAX_MANIFOLD_DIM))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("manifold.dim: problem too large"), "{e}");
+        assert!(check_memory(&g, &Sphere::new(2)).is_ok());
+    }
+
+    #[test]
+    fn quoting_escapes_and_cuts() {
+        assert_eq!(quote("box"), "\"box\"");
+        assert_eq!(quote("a\"b\n"), "\"a\\\"b\\n\"");
+        let long = "x".repeat(50);
+        assert_eq!(quote(&long), format!("\"{}…\"", "x".repeat(39)));
+        // a control character escapes to six characters and is not cut in half
+        let q = quote(&"\u{18}".repeat(10));
+        assert_eq!(q, format!("\"{}…\"", "\\u{18}".repeat(6)));
+    }
+
+    #[test]
+    fn unknown_kinds_list_the_known_ones() {
+        let e = unknown_kind("sphear", &["euclidean", "sphere"]).within(field::MANIFOLD);
+        assert_eq!(
+            e.to_string(),
+            "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere)"
+        );
+    }
+}

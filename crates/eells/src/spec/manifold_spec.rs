@@ -1,0 +1,380 @@
+//! [`ManifoldSpec`]: a value manifold N by kind and dimension, a product of such, or a mesh.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::{field, unknown_kind, MAX_MANIFOLD_DIM, MAX_PRODUCT_DEPTH};
+use crate::error::{Error, Result};
+use crate::manifold::{Circle, Euclidean, Manifold, MeshSurface, Product, Sphere, Torus, SO3};
+use crate::TriangleMesh;
+
+/// The kinds of manifold, by the names problems use for them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ManifoldKind {
+    /// `"euclidean"`: R^dim.
+    Euclidean,
+    /// `"sphere"`: S^dim ⊂ R^(dim+1).
+    Sphere,
+    /// `"circle"`: S¹, values are angles.
+    Circle,
+    /// `"torus"`: (S¹)^dim, values are angles.
+    Torus,
+    /// `"so3"`: rotations SO(3).
+    So3,
+    /// `"product"`: the product of its factors.
+    Product,
+    /// `"mesh"`: a triangle mesh read from a file.
+    Mesh,
+}
+
+impl ManifoldKind {
+    /// The kinds [`ManifoldKind::parse`] accepts, in the order messages list them: those the
+    /// command line and the Python package name today (products and meshes are built from
+    /// code; naming them in problems is a matter of adding them here).
+    pub const NAMED: [ManifoldKind; 5] = [
+        ManifoldKind::Euclidean,
+        ManifoldKind::Sphere,
+        ManifoldKind::Circle,
+        ManifoldKind::Torus,
+        ManifoldKind::So3,
+    ];
+
+    /// The kind's name (`"so3"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ManifoldKind::Euclidean => "euclidean",
+            ManifoldKind::Sphere => "sphere",
+            ManifoldKind::Circle => "circle",
+            ManifoldKind::Torus => "torus",
+            ManifoldKind::So3 => "so3",
+            ManifoldKind::Product => "product",
+            ManifoldKind::Mesh => "mesh",
+        }
+    }
+
+    /// The [named](ManifoldKind::NAMED) kind called `name` (exact spelling); an error under
+    /// [`field::KIND`] listing them otherwise.
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::NAMED
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| unknown_kind(name, &Self::NAMED.map(Self::name)))
+    }
+
+    /// Whether a spec of this kind is given by a dimension ([`field::DIM`]).
+    pub fn takes_dim(self) -> bool {
+        matches!(
+            self,
+            ManifoldKind::Euclidean | ManifoldKind::Sphere | ManifoldKind::Torus
+        )
+    }
+
+    /// The fields a spec of this kind has, [`field::KIND`] included.
+    pub fn fields(self) -> &'static [&'static str] {
+        match self {
+            ManifoldKind::Euclidean | ManifoldKind::Sphere | ManifoldKind::Torus => {
+                &[field::KIND, field::DIM]
+            }
+            ManifoldKind::Circle | ManifoldKind::So3 => &[field::KIND],
+            ManifoldKind::Product => &[field::KIND, field::FACTORS],
+            ManifoldKind::Mesh => &[field::KIND, field::PATH],
+        }
+    }
+}
+
+/// A value manifold N; [`ManifoldSpec::build`] checks it and makes the manifold.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ManifoldSpec {
+    /// Flat R^dim.
+    Euclidean {
+        /// The dimension, 1 to [`MAX_MANIFOLD_DIM`].
+        dim: usize,
+    },
+    /// The unit sphere S^dim ⊂ R^(dim+1).
+    Sphere {
+        /// The dimension, 1 to [`MAX_MANIFOLD_DIM`].
+        dim: usize,
+    },
+    /// The circle S¹.
+    Circle,
+    /// The flat torus (S¹)^dim.
+    Torus {
+        /// The number of circles, 1 to [`MAX_MANIFOLD_DIM`].
+        dim: usize,
+    },
+    /// Rotations SO(3).
+    So3,
+    /// The product of the factors, in order (at least one, nested at most
+    /// [`MAX_PRODUCT_DEPTH`] deep, of total dimension at most [`MAX_MANIFOLD_DIM`]).
+    Product(Vec<ManifoldSpec>),
+    /// The surface of a triangle mesh read from an OBJ or PLY file ([`read_mesh_surface`]).
+    Mesh {
+        /// The file (a relative path is relative to the working directory).
+        path: PathBuf,
+    },
+}
+
+impl ManifoldSpec {
+    /// The spec of a kind given by at most a dimension: `dim` for euclidean, sphere and
+    /// torus, ignored by circle and so3. Products and meshes are not given by a dimension
+    /// (an error under [`field::KIND`]).
+    pub fn with_dim(kind: ManifoldKind, dim: usize) -> Result<Self> {
+        Ok(match kind {
+            ManifoldKind::Euclidean => ManifoldSpec::Euclidean { dim },
+            ManifoldKind::Sphere => ManifoldSpec::Sphere { dim },
+            ManifoldKind::Circle => ManifoldSpec::Circle,
+            ManifoldKind::Torus => ManifoldSpec::Torus { dim },
+            ManifoldKind::So3 => ManifoldSpec::So3,
+            ManifoldKind::Product | ManifoldKind::Mesh => {
+                return Err(Error::invalid(
+                    field::KIND,
+                    format!("a {} is not given by a dimension", kind.name()),
+                ))
+            }
+        })
+    }
+
+    /// The kind of this spec.
+    pub fn kind(&self) -> ManifoldKind {
+        match self {
+            ManifoldSpec::Euclidean { .. } => ManifoldKind::Euclidean,
+            ManifoldSpec::Sphere { .. } => ManifoldKind::Sphere,
+            ManifoldSpec::Circle => ManifoldKind::Circle,
+            ManifoldSpec::Torus { .. } => ManifoldKind::Torus,
+            ManifoldSpec::So3 => ManifoldKind::So3,
+            ManifoldSpec::Product(_) => ManifoldKind::Product,
+            ManifoldSpec::Mesh { .. } => ManifoldKind::Mesh,
+        }
+    }
+
+    /// The manifold, after checking the whole spec (dimensions, products) before anything
+    /// is built. Errors are relative: `dim: must be at least 1, got 0`,
+    /// `factors[1].dim: is too large (…)`, `path: bunny.obj: …`.
+    pub fn build(&self) -> Result<Arc<dyn Manifold>> {
+        self.check(1)?;
+        self.make().map(Arc::from)
+    }
+
+    /// Check the spec at product depth `depth` (1 at the top) without building anything;
+    /// its intrinsic dimension if valid, so that a product can bound its total.
+    fn check(&self, depth: usize) -> Result<usize> {
+        match self {
+            ManifoldSpec::Euclidean { dim }
+            | ManifoldSpec::Sphere { dim }
+            | ManifoldSpec::Torus { dim } => check_dim(*dim),
+            ManifoldSpec::Circle => Ok(1),
+            ManifoldSpec::So3 => Ok(3),
+            ManifoldSpec::Mesh { .. } => Ok(2),
+            ManifoldSpec::Product(factors) => check_product(factors, depth),
+        }
+    }
+
+    /// Build a checked spec.
+    fn make(&self) -> Result<Box<dyn Manifold>> {
+        Ok(match self {
+            ManifoldSpec::Euclidean { dim } => Box::new(Euclidean::new(*dim)),
+            ManifoldSpec::Sphere { dim } => Box::new(Sphere::new(*dim)),
+            ManifoldSpec::Circle => Box::new(Circle::new()),
+            ManifoldSpec::Torus { dim } => Box::new(Torus::new(*dim)),
+            ManifoldSpec::So3 => Box::new(SO3::new()),
+            ManifoldSpec::Product(factors) => {
+                let built = factors
+                    .iter()
+                    .enumerate()
+                    .map(|(i, f)| f.make().map_err(|e| e.within(&field::factor(i))))
+                    .collect::<Result<Vec<_>>>()?;
+                Box::new(Product::new(built))
+            }
+            ManifoldSpec::Mesh { path } => {
+                Box::new(read_mesh_surface(path).map_err(|e| e.within(field::PATH))?)
+            }
+        })
+    }
+}
+
+/// A dimension between 1 and [`MAX_MANIFOLD_DIM`], under [`field::DIM`].
+fn check_dim(dim: usize) -> Result<usize> {
+    if dim == 0 {
+        return Err(Error::invalid(field::DIM, "must be at least 1, got 0"));
+    }
+    if dim > MAX_MANIFOLD_DIM {
+        return Err(Error::invalid(
+            field::DIM,
+            format!("is too large ({dim}; at most {MAX_MANIFOLD_DIM})"),
+        ));
+    }
+    Ok(dim)
+}
+
+/// The factors of a product at `depth`: each valid, at least one, not too deep, total
+/// dimension at most [`MAX_MANIFOLD_DIM`].
+fn check_product(factors: &[ManifoldSpec], depth: usize) -> Result<usize> {
+    if depth > MAX_PRODUCT_DEPTH {
+        return Err(Error::invalid(
+            "",
+            format!("products nest at most {MAX_PRODUCT_DEPTH} deep"),
+        ));
+    }
+    if factors.is_empty() {
+        return Err(Error::invalid(field::FACTORS, "needs at least one factor"));
+    }
+    let mut total = 0usize;
+    for (i, f) in factors.iter().enumerate() {
+        total = total.saturating_add(
+            f.check(depth + 1)
+                .map_err(|e| e.within(&field::factor(i)))?,
+        );
+    }
+    if total > MAX_MANIFOLD_DIM {
+        return Err(Error::invalid(
+            field::FACTORS,
+            format!("total dimension is too large ({total}; at most {MAX_MANIFOLD_DIM})"),
+        ));
+    }
+    Ok(total)
+}
+
+/// The surface of the triangle mesh in the `.obj` or `.ply` file at `path`, validated and
+/// cleaned ([`TriangleMesh::read`]). Errors are about the file as a whole (empty field name)
+/// and start with its name: `bunny.obj: line 7: …`.
+pub fn read_mesh_surface(path: &Path) -> Result<MeshSurface> {
+    let mesh = TriangleMesh::read(path).map_err(|e| Error::invalid("", e.to_string()))?;
+    MeshSurface::new(mesh).map_err(|e| Error::invalid("", format!("{}: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spot() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/spot.obj")
+    }
+
+    /// The message of a spec's error as a problem reports it (`manifold.…: …`).
+    fn err(spec: ManifoldSpec) -> String {
+        spec.build()
+            .unwrap_err()
+            .within(field::MANIFOLD)
+            .to_string()
+    }
+
+    #[test]
+    fn every_kind_builds() {
+        let cases = [
+            (ManifoldSpec::Euclidean { dim: 3 }, "euclidean R^3"),
+            (ManifoldSpec::Sphere { dim: 2 }, "sphere S^2"),
+            (ManifoldSpec::Circle, "circle S^1"),
+            (ManifoldSpec::Torus { dim: 2 }, "torus T^2"),
+            (ManifoldSpec::So3, "rotations SO(3)"),
+            (
+                ManifoldSpec::Product(vec![ManifoldSpec::Sphere { dim: 2 }, ManifoldSpec::Circle]),
+                "S^2 × S^1",
+            ),
+        ];
+        for (spec, name) in cases {
+            let m = spec.build().unwrap();
+            assert_eq!(m.name(), name);
+            assert_eq!(spec.check(1).unwrap(), m.dim(), "{name}");
+        }
+        let mesh = ManifoldSpec::Mesh { path: spot() }.build().unwrap();
+        assert!(mesh.name().starts_with("triangle mesh"), "{}", mesh.name());
+        assert_eq!((mesh.dim(), mesh.ambient_dim()), (2, 3));
+    }
+
+    #[test]
+    fn kinds_by_name() {
+        for kind in ManifoldKind::NAMED {
+            assert_eq!(ManifoldKind::parse(kind.name()), Ok(kind));
+            let spec = ManifoldSpec::with_dim(kind, 2).unwrap();
+            assert_eq!(spec.kind(), kind);
+            assert_eq!(kind.fields().contains(&field::DIM), kind.takes_dim());
+        }
+        let e = ManifoldKind::parse("sphear")
+            .unwrap_err()
+            .within(field::MANIFOLD);
+        assert_eq!(
+            e.to_string(),
+            "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3)"
+        );
+        assert!(ManifoldKind::parse("SO3").is_err());
+        assert!(ManifoldKind::parse("product").is_err());
+        assert_eq!(
+            ManifoldSpec::with_dim(ManifoldKind::Circle, 7),
+            Ok(ManifoldSpec::Circle)
+        );
+        assert_eq!(
+            ManifoldSpec::with_dim(ManifoldKind::Product, 2)
+                .unwrap_err()
+                .to_string(),
+            "kind: a product is not given by a dimension"
+        );
+    }
+
+    #[test]
+    fn dimensions_are_limited() {
+        assert_eq!(
+            err(ManifoldSpec::Sphere { dim: 0 }),
+            "manifold.dim: must be at least 1, got 0"
+        );
+        assert_eq!(
+            err(ManifoldSpec::Torus {
+                dim: MAX_MANIFOLD_DIM + 1
+            }),
+            "manifold.dim: is too large (65537; at most 65536)"
+        );
+        let largest = ManifoldSpec::Euclidean {
+            dim: MAX_MANIFOLD_DIM,
+        };
+        assert_eq!(largest.build().unwrap().dim(), MAX_MANIFOLD_DIM);
+    }
+
+    #[test]
+    fn products_are_checked_factor_by_factor() {
+        assert_eq!(
+            err(ManifoldSpec::Product(vec![])),
+            "manifold.factors: needs at least one factor"
+        );
+        let bad =
+            ManifoldSpec::Product(vec![ManifoldSpec::Circle, ManifoldSpec::Sphere { dim: 0 }]);
+        assert_eq!(
+            err(bad),
+            "manifold.factors[1].dim: must be at least 1, got 0"
+        );
+        let half = || ManifoldSpec::Euclidean {
+            dim: MAX_MANIFOLD_DIM / 2,
+        };
+        let big = ManifoldSpec::Product(vec![half(), half(), ManifoldSpec::Circle]);
+        assert_eq!(
+            err(big),
+            "manifold.factors: total dimension is too large (65537; at most 65536)"
+        );
+        let mut nested = ManifoldSpec::Circle;
+        for _ in 0..MAX_PRODUCT_DEPTH {
+            nested = ManifoldSpec::Product(vec![nested]);
+        }
+        assert_eq!(nested.build().unwrap().name(), "S^1");
+        let e = err(ManifoldSpec::Product(vec![nested]));
+        let path = "manifold".to_string() + &".factors[0]".repeat(MAX_PRODUCT_DEPTH);
+        assert_eq!(e, format!("{path}: products nest at most 8 deep"));
+    }
+
+    #[test]
+    fn mesh_errors_name_the_file() {
+        let e = err(ManifoldSpec::Mesh {
+            path: "/nonexistent/m.obj".into(),
+        });
+        assert!(e.starts_with("manifold.path: /nonexistent/m.obj: "), "{e}");
+        let e = err(ManifoldSpec::Mesh {
+            path: "surface.stl".into(),
+        });
+        assert_eq!(
+            e,
+            "manifold.path: surface.stl: unknown mesh format (expected a .obj or .ply file)"
+        );
+        let e = read_mesh_surface(Path::new("m.ply")).unwrap_err();
+        assert!(e
+            .within("--mesh")
+            .to_string()
+            .starts_with("--mesh: m.ply: "));
+    }
+}
