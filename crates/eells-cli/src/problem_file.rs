@@ -2,22 +2,17 @@
 //!
 //! The file is parsed into a [`serde_json::Value`] first and then walked by hand, so every
 //! error names the offending field with a JSON path (`domain.lo[1]`, `data[2].y`, `eval[3]`)
-//! and reads `path: what is wrong`. Checks the library does itself (grid sizes, data values,
-//! the weight) are left to it, and its messages are passed through unchanged; this module only
-//! adds what the library cannot know: the shape of the JSON, the names of the kinds, unknown
-//! and missing fields, and a memory check *before* anything is allocated.
+//! and reads `path: what is wrong`. The domain and the manifold are read into the library's
+//! specs ([`eells::spec`]), which name the kinds, check them against the limits and build
+//! them; checks the library does itself (grid sizes, data values, the weight) are left to it,
+//! and its messages are passed through under their JSON paths. This module only adds what
+//! the library cannot know: the shape of the JSON, and unknown and missing fields.
 
-use std::sync::Arc;
-
-use eells::manifold::{Circle, Euclidean, Manifold, Sphere, Torus, SO3};
+use eells::spec::{self, field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
 use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions};
 use serde_json::{Map, Value};
 
 use crate::commands::quote;
-
-/// Largest manifold dimension accepted before the memory check (anything near it is far too
-/// large for memory anyway; the cap only keeps the arithmetic below from overflowing).
-const MAX_MANIFOLD_DIM: usize = 1 << 16;
 
 /// A problem file, checked.
 #[derive(Debug, Clone)]
@@ -68,9 +63,13 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
         ],
     )?;
 
-    let grid = domain(required(top, "", "domain")?, "domain")?;
-    let manifold = manifold(required(top, "", "manifold")?, "manifold")?;
-    check_memory(&grid, manifold.as_ref())?;
+    let grid = domain(required(top, "", field::DOMAIN)?, field::DOMAIN)?
+        .build()
+        .map_err(|e| e.within(field::DOMAIN))?;
+    let manifold = manifold(required(top, "", field::MANIFOLD)?, field::MANIFOLD)?
+        .build()
+        .map_err(|e| e.within(field::MANIFOLD))?;
+    spec::check_memory(&grid, manifold.as_ref())?;
 
     let mut problem = Problem::with_shared(grid, manifold);
     if let Some(v) = top.get("energy") {
@@ -105,83 +104,56 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
 // ---------------------------------------------------------------------------------------------
 // The sections of the file.
 
-/// `"domain"`: interval, rectangle or circle.
-fn domain(v: &Value, path: &str) -> Result<Grid> {
+/// `"domain"`: interval, rectangle, circle or cuboid.
+fn domain(v: &Value, path: &str) -> Result<DomainSpec> {
+    use field::{HI, LO, POINTS};
     let obj = object(v, path)?;
-    let kind = kind(obj, path, &["interval", "rectangle", "circle"])?;
-    match kind {
-        "interval" => {
-            check_fields(obj, path, &["kind", "lo", "hi", "points"])?;
-            let lo = number(required(obj, path, "lo")?, &join(path, "lo"))?;
-            let hi = number(required(obj, path, "hi")?, &join(path, "hi"))?;
-            let points = count(required(obj, path, "points")?, &join(path, "points"))?;
-            Grid::interval(lo, hi, points)
-        }
-        "rectangle" => {
-            check_fields(obj, path, &["kind", "lo", "hi", "points"])?;
-            let lo = fixed::<2, _>(
-                numbers(required(obj, path, "lo")?, &join(path, "lo"))?,
-                &join(path, "lo"),
-            )?;
-            let hi = fixed::<2, _>(
-                numbers(required(obj, path, "hi")?, &join(path, "hi"))?,
-                &join(path, "hi"),
-            )?;
-            let pts_path = join(path, "points");
-            let pts = array(required(obj, path, "points")?, &pts_path)?
-                .iter()
-                .enumerate()
-                .map(|(i, p)| count(p, &index(&pts_path, i)))
-                .collect::<Result<Vec<_>>>()?;
-            let points = fixed::<2, _>(pts, &pts_path)?;
-            Grid::rectangle(lo, hi, points)
-        }
-        "circle" => {
-            check_fields(obj, path, &["kind", "points"])?;
-            let points = count(required(obj, path, "points")?, &join(path, "points"))?;
-            Grid::circle(points)
-        }
-        _ => unreachable!("kind() only returns listed kinds"),
-    }
+    let kind = kind(obj, path, DomainKind::parse)?;
+    check_fields(obj, path, kind.fields())?;
+    let numbers_of = |key| numbers(required(obj, path, key)?, &join(path, key));
+    Ok(match kind {
+        DomainKind::Interval => DomainSpec::Interval {
+            lo: number(required(obj, path, LO)?, &join(path, LO))?,
+            hi: number(required(obj, path, HI)?, &join(path, HI))?,
+            points: count(required(obj, path, POINTS)?, &join(path, POINTS))?,
+        },
+        DomainKind::Rectangle => DomainSpec::Rectangle {
+            lo: fixed(numbers_of(LO)?, &join(path, LO))?,
+            hi: fixed(numbers_of(HI)?, &join(path, HI))?,
+            points: fixed(counts(obj, path)?, &join(path, POINTS))?,
+        },
+        DomainKind::Circle => DomainSpec::Circle {
+            points: count(required(obj, path, POINTS)?, &join(path, POINTS))?,
+        },
+        DomainKind::Cuboid => DomainSpec::Cuboid {
+            lo: fixed(numbers_of(LO)?, &join(path, LO))?,
+            hi: fixed(numbers_of(HI)?, &join(path, HI))?,
+            points: fixed(counts(obj, path)?, &join(path, POINTS))?,
+        },
+    })
 }
 
-/// The manifold kinds, in the order error messages list them.
-pub const MANIFOLD_KINDS: [&str; 5] = ["euclidean", "sphere", "circle", "torus", "so3"];
+/// The `"points"` array of a domain object: node counts per axis.
+fn counts(obj: &Map<String, Value>, path: &str) -> Result<Vec<usize>> {
+    let pts_path = join(path, field::POINTS);
+    array(required(obj, path, field::POINTS)?, &pts_path)?
+        .iter()
+        .enumerate()
+        .map(|(i, p)| count(p, &index(&pts_path, i)))
+        .collect()
+}
 
 /// `"manifold"`: euclidean, sphere, circle, torus or so3.
-fn manifold(v: &Value, path: &str) -> Result<Arc<dyn Manifold>> {
+fn manifold(v: &Value, path: &str) -> Result<ManifoldSpec> {
     let obj = object(v, path)?;
-    let kind = kind(obj, path, &MANIFOLD_KINDS)?;
-    let with_dim = matches!(kind, "euclidean" | "sphere" | "torus");
-    if with_dim {
-        check_fields(obj, path, &["kind", "dim"])?;
-    } else {
-        check_fields(obj, path, &["kind"])?;
-    }
-    let dim = if with_dim {
-        let dim_path = join(path, "dim");
-        let dim = count(required(obj, path, "dim")?, &dim_path)?;
-        if dim == 0 {
-            return Err(Error::invalid(dim_path, "must be at least 1, got 0"));
-        }
-        if dim > MAX_MANIFOLD_DIM {
-            return Err(Error::invalid(
-                dim_path,
-                format!("is too large ({dim}; at most {MAX_MANIFOLD_DIM})"),
-            ));
-        }
-        dim
+    let kind = kind(obj, path, ManifoldKind::parse)?;
+    check_fields(obj, path, kind.fields())?;
+    let dim = if kind.takes_dim() {
+        count(required(obj, path, field::DIM)?, &join(path, field::DIM))?
     } else {
         0
     };
-    Ok(match kind {
-        "euclidean" => Arc::new(Euclidean::new(dim)),
-        "sphere" => Arc::new(Sphere::new(dim)),
-        "circle" => Arc::new(Circle::new()),
-        "torus" => Arc::new(Torus::new(dim)),
-        "so3" => Arc::new(SO3::new()),
-        _ => unreachable!("kind() only returns listed kinds"),
-    })
+    ManifoldSpec::with_dim(kind, dim).map_err(|e| e.within(path))
 }
 
 /// `"energy"`: `"eells"` or `"harmonic"`.
@@ -269,49 +241,6 @@ pub fn check_tolerance(t: f64, path: &str) -> Result<()> {
             path,
             format!("must be a positive finite number, got {t}"),
         ))
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Memory.
-
-/// The library's memory model, in floating point so that no size overflows. The library
-/// checks the same at the top of `Problem::fit`; checking here as well blames the manifold
-/// when even the smallest grid would not fit.
-fn estimate_memory(nodes: f64, grid_dim: usize, manifold: &dyn Manifold) -> f64 {
-    eells::solver::estimate_memory_for(nodes, grid_dim, manifold, Default::default()) as f64
-}
-
-fn available_memory() -> f64 {
-    eells::solver::available_memory() as f64
-}
-
-fn check_memory(grid: &Grid, manifold: &dyn Manifold) -> Result<()> {
-    let available = available_memory();
-    let needed = estimate_memory(grid.len() as f64, grid.dim(), manifold);
-    if needed <= available {
-        return Ok(());
-    }
-    // Blame the manifold if even the smallest grid of this shape would not fit.
-    let smallest = estimate_memory((1usize << grid.dim()) as f64, grid.dim(), manifold);
-    let field = if smallest > available {
-        "manifold.dim"
-    } else {
-        "domain.points"
-    };
-    Err(Error::TooLarge {
-        field: field.into(),
-        needed_mib: mib(needed),
-        available_mib: mib(available),
-    })
-}
-
-fn mib(bytes: f64) -> u64 {
-    let m = bytes / (1u64 << 20) as f64;
-    if m >= u64::MAX as f64 {
-        u64::MAX
-    } else {
-        m as u64
     }
 }
 
@@ -405,10 +334,9 @@ fn point(v: &Value, path: &str) -> Result<Vec<f64>> {
     }
 }
 
-fn fixed<const N: usize, T: Copy + Default>(values: Vec<T>, path: &str) -> Result<[T; N]> {
-    let n = values.len();
-    <[T; N]>::try_from(values)
-        .map_err(|_| Error::invalid(path, format!("expected {N} numbers, got {n}")))
+/// Exactly `N` values (one per axis), as the library's specs count them.
+fn fixed<const N: usize, T: Copy>(values: Vec<T>, path: &str) -> Result<[T; N]> {
+    per_axis(&values).map_err(|e| e.within(path))
 }
 
 fn required<'a>(obj: &'a Map<String, Value>, path: &str, key: &str) -> Result<&'a Value> {
@@ -424,24 +352,10 @@ fn check_fields(obj: &Map<String, Value>, path: &str, allowed: &[&str]) -> Resul
     }
 }
 
-/// The `"kind"` of an object, one of `kinds`.
-fn kind<'a>(obj: &Map<String, Value>, path: &str, kinds: &[&'a str]) -> Result<&'a str> {
-    let p = join(path, "kind");
-    let k = string(required(obj, path, "kind")?, &p)?;
-    kinds
-        .iter()
-        .find(|&&known| known == k)
-        .copied()
-        .ok_or_else(|| {
-            Error::invalid(
-                &p,
-                format!(
-                    "unknown kind {} (expected one of: {})",
-                    quote(k),
-                    kinds.join(", ")
-                ),
-            )
-        })
+/// The `"kind"` of an object, named as `parse` (the library's) names it.
+fn kind<K>(obj: &Map<String, Value>, path: &str, parse: fn(&str) -> Result<K>) -> Result<K> {
+    let k = string(required(obj, path, field::KIND)?, &join(path, field::KIND))?;
+    parse(k).map_err(|e| e.within(path))
 }
 
 fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
@@ -507,15 +421,59 @@ mod tests {
     }
 
     #[test]
-    fn memory_model_matches_small_and_refuses_huge() {
-        assert!(estimate_memory(1e3, 1, &eells::manifold::Sphere::new(2)) < 1e8);
-        let g = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [40000, 40000]).unwrap();
-        let e = check_memory(&g, &Sphere::new(2)).unwrap_err().to_string();
-        assert!(e.starts_with("domain.points: problem too large"), "{e}");
-        let g = Grid::interval(0.0, 1.0, 3).unwrap();
-        let e = check_memory(&g, &Euclidean::new(MAX_MANIFOLD_DIM))
-            .unwrap_err()
-            .to_string();
+    fn memory_is_checked_before_anything_is_allocated() {
+        let huge_manifold = OK.replace(
+            r#"{"kind": "sphere", "dim": 2}"#,
+            r#"{"kind": "euclidean", "dim": 65536}"#,
+        );
+        let e = err(&huge_manifold);
         assert!(e.starts_with("manifold.dim: problem too large"), "{e}");
+        let huge_grid = OK.replace(
+            r#"{"kind": "interval", "lo": 0, "hi": 1, "points": 11}"#,
+            r#"{"kind": "rectangle", "lo": [0, 0], "hi": [1, 1], "points": [40000, 40000]}"#,
+        );
+        let e = err(&huge_grid);
+        assert!(e.starts_with("domain.points: problem too large"), "{e}");
+        assert_eq!(
+            err(&OK.replace("\"dim\": 2", "\"dim\": 65537")),
+            "manifold.dim: is too large (65537; at most 65536)"
+        );
+    }
+
+    #[test]
+    fn cuboid_domains() {
+        let cuboid = r#"{"kind": "cuboid", "lo": [0, 0, 0], "hi": [1, 2, 3], "points": [3, 4, 5]}"#;
+        let text = OK
+            .replace(
+                r#"{"kind": "interval", "lo": 0, "hi": 1, "points": 11}"#,
+                cuboid,
+            )
+            .replace("\"x\": 0.5", "\"x\": [0.5, 1, 1.5]");
+        let f = parse_str(text.as_bytes(), "p.json").unwrap();
+        assert_eq!(f.problem.grid().shape(), [3, 4, 5]);
+        let e = err(&text.replace("[3, 4, 5]", "[3, 4, 1]"));
+        assert_eq!(
+            e,
+            "domain.points[2]: needs at least 2 points per axis, got 1"
+        );
+        let e = err(&text.replace("[1, 2, 3]", "[1, 2]"));
+        assert_eq!(e, "domain.hi: expected 3 numbers, got 2");
+        let e = err(&text.replace("\"kind\": \"cuboid\"", "\"kind\": \"box\""));
+        assert_eq!(
+            e,
+            "domain.kind: unknown kind \"box\" (expected one of: interval, rectangle, circle, cuboid)"
+        );
+    }
+
+    #[test]
+    fn kinds_are_quoted_as_the_command_line_quotes() {
+        for kind in ["a\"b", "\u{18}\u{18}", &"long".repeat(20)] {
+            let text = OK.replace("\"sphere\"", &serde_json::to_string(kind).unwrap());
+            let want = format!(
+                "manifold.kind: unknown kind {} (expected one of: euclidean, sphere, circle, torus, so3)",
+                quote(kind)
+            );
+            assert_eq!(err(&text), want);
+        }
     }
 }

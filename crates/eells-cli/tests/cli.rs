@@ -158,6 +158,37 @@ fn grid_gives_shape_and_one_value_per_node() {
 }
 
 #[test]
+fn cuboid_domain_has_three_axes_first_fastest() {
+    // values rising along the third axis only: the spline is that linear function
+    let case = Case::json(&json!({
+        "domain": {"kind": "cuboid", "lo": [0, 0, 0], "hi": [1, 2, 3], "points": [3, 4, 5]},
+        "manifold": {"kind": "euclidean", "dim": 1},
+        "weight": 1e6,
+        "data": [
+            {"x": [0.5, 1, 0], "y": 0}, {"x": [0.5, 1, 3], "y": 1},
+            {"x": [0, 0, 1.5], "y": 0.5}, {"x": [1, 0, 1.5], "y": 0.5}, {"x": [0, 2, 1.5], "y": 0.5}
+        ],
+        "eval": [[1, 2, 2.25]]
+    }));
+    let r = stdout_json(&case.fit(&["--grid"]));
+    assert_eq!(r["grid"]["shape"], json!([3, 4, 5]));
+    let values = r["grid"]["values"].as_array().unwrap();
+    assert_eq!(values.len(), 60);
+    // node (i, j, k) is i + 3 (j + 4 k); its value is k / 4
+    for (n, v) in values.iter().enumerate() {
+        let k = (n / 12) as f64;
+        assert!(
+            (v[0].as_f64().unwrap() - k / 4.0).abs() < 1e-3,
+            "node {n}: {v}"
+        );
+    }
+    assert!(
+        (r["eval"][0][0].as_f64().unwrap() - 0.75).abs() < 1e-3,
+        "{r}"
+    );
+}
+
+#[test]
 fn euclidean_with_scalar_values_and_grid_values_match_eval() {
     let case = Case::json(&json!({
         "domain": {"kind": "interval", "lo": -1, "hi": 1, "points": 5},

@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use eells::manifold::{Euclidean, Manifold, MeshSurface};
+use eells::manifold::{Euclidean, Manifold};
 use eells::{Energy, Grid, Problem, Sample, SolveReport, SolverOptions};
 use image::{Rgb, RgbImage};
 use serde_json::{json, Value};
@@ -385,9 +385,7 @@ fn read_target(path: &Path) -> Result<Target, CliError> {
     if path.as_os_str() == "sphere" {
         return Ok(Target::Sphere);
     }
-    let mesh = eells::TriangleMesh::read(path).map_err(|e| CliError::new("--mesh", e))?;
-    let surface = MeshSurface::new(mesh)
-        .map_err(|e| CliError::new("--mesh", format!("{}: {e}", path.display())))?;
+    let surface = eells::spec::read_mesh_surface(path).map_err(|e| e.within("--mesh"))?;
     Ok(Target::Mesh(Arc::new(surface), path.display().to_string()))
 }
 
