@@ -13,15 +13,13 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
-use eells::manifold::{Circle, Euclidean, Manifold, Sphere, Torus, SO3};
+use eells::manifold::Manifold;
+use eells::spec::{self, field, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
 use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions, Spline};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-
-/// Largest manifold dimension accepted (the CLI's `MAX_MANIFOLD_DIM`, same message).
-const MAX_MANIFOLD_DIM: usize = 1 << 16;
 
 /// The library's error as a Python exception: invalid input → `ValueError`, everything else
 /// → `RuntimeError`; the text is the library's `Display`, exactly what the CLI prints.
@@ -50,74 +48,22 @@ fn guarded<T: Send>(py: Python<'_>, f: impl FnOnce() -> eells::Result<T> + Send)
     }
 }
 
-/// The grid of a domain spec (`kind`, per-axis `lo`, `hi`, `points`), with the library's checks.
+/// The grid of a domain spec (`kind`, per-axis `lo`, `hi`, `points`): the library's spec,
+/// so the checks and messages are the CLI's (`domain.points[1]: …`).
 fn grid(kind: &str, lo: &[f64], hi: &[f64], points: &[usize]) -> eells::Result<Grid> {
-    let two = |v: &[f64], field: &str| -> eells::Result<[f64; 2]> {
-        <[f64; 2]>::try_from(v)
-            .map_err(|_| Error::invalid(field, format!("expected 2 numbers, got {}", v.len())))
-    };
-    match kind {
-        "interval" => {
-            if lo.len() != 1 || hi.len() != 1 || points.len() != 1 {
-                return Err(Error::invalid("domain", "an interval has one axis"));
-            }
-            Grid::interval(lo[0], hi[0], points[0])
-        }
-        "rectangle" => {
-            let pts = <[usize; 2]>::try_from(points).map_err(|_| {
-                Error::invalid(
-                    "domain.points",
-                    format!("expected 2 numbers, got {}", points.len()),
-                )
-            })?;
-            Grid::rectangle(two(lo, "domain.lo")?, two(hi, "domain.hi")?, pts)
-        }
-        "circle" => {
-            if points.len() != 1 {
-                return Err(Error::invalid("domain", "a circle has one axis"));
-            }
-            Grid::circle(points[0])
-        }
-        other => Err(unknown_kind("domain.kind", other, &DOMAIN_KINDS)),
-    }
+    DomainKind::parse(kind)
+        .and_then(|kind| DomainSpec::from_axes(kind, lo, hi, points))
+        .and_then(|spec| spec.build())
+        .map_err(|e| e.within(field::DOMAIN))
 }
 
-/// The manifold of a spec (`kind`, `dim`), with the CLI's checks of `dim`.
+/// The manifold of a spec (`kind`, `dim`; `dim` is ignored by circle and so3): the library's
+/// spec, so the checks and messages are the CLI's (`manifold.dim: …`).
 fn manifold(kind: &str, dim: usize) -> eells::Result<Arc<dyn Manifold>> {
-    let with_dim = matches!(kind, "euclidean" | "sphere" | "torus");
-    if with_dim {
-        if dim == 0 {
-            return Err(Error::invalid("manifold.dim", "must be at least 1, got 0"));
-        }
-        if dim > MAX_MANIFOLD_DIM {
-            return Err(Error::invalid(
-                "manifold.dim",
-                format!("is too large ({dim}; at most {MAX_MANIFOLD_DIM})"),
-            ));
-        }
-    }
-    Ok(match kind {
-        "euclidean" => Arc::new(Euclidean::new(dim)),
-        "sphere" => Arc::new(Sphere::new(dim)),
-        "circle" => Arc::new(Circle::new()),
-        "torus" => Arc::new(Torus::new(dim)),
-        "so3" => Arc::new(SO3::new()),
-        other => return Err(unknown_kind("manifold.kind", other, &MANIFOLD_KINDS)),
-    })
-}
-
-/// The CLI's kinds, in the order its messages list them.
-const DOMAIN_KINDS: [&str; 3] = ["interval", "rectangle", "circle"];
-const MANIFOLD_KINDS: [&str; 5] = ["euclidean", "sphere", "circle", "torus", "so3"];
-
-fn unknown_kind(path: &str, kind: &str, kinds: &[&str]) -> Error {
-    Error::invalid(
-        path,
-        format!(
-            "unknown kind {kind:?} (expected one of: {})",
-            kinds.join(", ")
-        ),
-    )
+    ManifoldKind::parse(kind)
+        .and_then(|kind| ManifoldSpec::with_dim(kind, dim))
+        .and_then(|spec| spec.build())
+        .map_err(|e| e.within(field::MANIFOLD))
 }
 
 fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
@@ -199,6 +145,7 @@ fn fit(
         let (kind, lo, hi, points) = domain;
         let grid = grid(&kind, &lo, &hi, &points)?;
         let man = manifold(&manifold_spec.0, manifold_spec.1)?;
+        spec::check_memory(&grid, man.as_ref())?;
         let energy = match energy.as_str() {
             "eells" => Energy::Eells,
             "harmonic" => Energy::Harmonic,

@@ -83,6 +83,11 @@ VALUE_ERRORS = [
         _with(domain={"kind": "rectangle", "lo": [0, 0, 0], "hi": [1, 1], "points": [4, 4]}),
     ),
     (
+        lambda: eells.Sphere(65537),
+        "manifold.dim: is too large (65537; at most 65536)",
+        _with(manifold={"kind": "sphere", "dim": 65537}),
+    ),
+    (
         lambda: eells.Circle(2),
         "domain.points: needs at least 3 points per axis, got 2",
         _with(domain={"kind": "circle", "points": 2}),
@@ -247,6 +252,9 @@ def test_evaluation_outside_the_domain_names_the_point():
 def test_too_large_is_a_value_error():
     with pytest.raises(ValueError, match=r"^domain\.points: problem too large: needs about \d+ MiB"):
         fit(domain=eells.Rectangle((0, 0), (1, 1), 40000), x=[[0.5, 0.5]], y=[[1, 0, 0]])
+    # as the CLI says: even the smallest grid would not fit such a manifold
+    with pytest.raises(ValueError, match=r"^manifold\.dim: problem too large: needs about \d+ MiB"):
+        fit(manifold=eells.Euclidean(65536), x=[0.5], y=np.zeros((1, 65536)))
 
 
 def test_no_rust_panic_reaches_python():
