@@ -25,10 +25,11 @@ Example::
     array([[ 0.707, -0.707,  0.   ],
            [-0.707,  0.707,  0.   ]])
 
-Domains: :class:`Interval`, :class:`Rectangle`, :class:`Circle` (periodic parameter in
-[0, 1]). Value manifolds: :class:`Euclidean`, :class:`Sphere`, :class:`CircleValues` (angles),
-:class:`Torus`, :class:`SO3`. Errors: invalid input raises ``ValueError`` (or ``TypeError``
-for the wrong kind of object) whose message is the CLI's ``field: message``, e.g.
+Domains: :class:`Interval`, :class:`Rectangle`, :class:`Cuboid`, :class:`Circle` (periodic
+parameter in [0, 1]). Value manifolds: :class:`Euclidean`, :class:`Sphere`,
+:class:`CircleValues` (angles), :class:`Torus`, :class:`SO3`. Errors: invalid input raises
+``ValueError`` (or ``TypeError`` for the wrong kind of object) whose message is the CLI's
+``field: message``, e.g.
 ``data[3].y: is not a unit vector (norm 1.1, allowed 1 ± 0.000001)``.
 """
 
@@ -45,6 +46,7 @@ from . import _eells
 __all__ = [
     "Interval",
     "Rectangle",
+    "Cuboid",
     "Circle",
     "Domain",
     "Euclidean",
@@ -113,13 +115,25 @@ def _count(v: Any, field: str) -> int:
     return n
 
 
-def _pair(v: Any, field: str, item) -> list:
+def _per_axis(v: Any, field: str, item, n: int) -> list:
+    """``n`` values, one per axis, each checked by ``item``."""
     if isinstance(v, (str, bytes)) or not isinstance(v, (Sequence, np.ndarray)):
         raise TypeError(f"{field}: expected an array, got {_describe(v)}")
     values = list(v)
-    if len(values) != 2:
-        raise ValueError(f"{field}: expected 2 numbers, got {len(values)}")
+    if len(values) != n:
+        raise ValueError(f"{field}: expected {n} numbers, got {len(values)}")
     return [item(x, f"{field}[{i}]") for i, x in enumerate(values)]
+
+
+def _box(lo: Any, hi: Any, points: Any, n: int) -> Tuple[list, list, list]:
+    """The ends and node counts of an ``n``-axis box; ``points`` may be one number for all."""
+    lo = _per_axis(lo, "domain.lo", _number, n)
+    hi = _per_axis(hi, "domain.hi", _number, n)
+    if isinstance(points, numbers.Real) and not isinstance(points, bool):
+        points = [_count(points, "domain.points")] * n
+    else:
+        points = _per_axis(points, "domain.points", _count, n)
+    return lo, hi, points
 
 
 def _float_array(v: Any, field: str) -> np.ndarray:
@@ -142,7 +156,8 @@ def _shape(shape: Tuple[int, ...]) -> str:
 
 
 class Domain:
-    """Base class of the grid domains M. Use :class:`Interval`, :class:`Rectangle`, :class:`Circle`."""
+    """Base class of the grid domains M. Use :class:`Interval`, :class:`Rectangle`,
+    :class:`Cuboid`, :class:`Circle`."""
 
     _kind: str
     _lo: list
@@ -151,7 +166,7 @@ class Domain:
 
     @property
     def dim(self) -> int:
-        """Number of axes (1 for intervals and circles, 2 for rectangles)."""
+        """Number of axes (1 for intervals and circles, 2 for rectangles, 3 for cuboids)."""
         return len(self._points)
 
     @property
@@ -227,13 +242,7 @@ class Rectangle(Domain):
         points: Union[int, Sequence[int]],
     ) -> None:
         self._kind = "rectangle"
-        self._lo = _pair(lo, "domain.lo", _number)
-        self._hi = _pair(hi, "domain.hi", _number)
-        if isinstance(points, numbers.Real) and not isinstance(points, bool):
-            n = _count(points, "domain.points")
-            self._points = [n, n]
-        else:
-            self._points = _pair(points, "domain.points", _count)
+        self._lo, self._hi, self._points = _box(lo, hi, points, 2)
         _eells.check_domain(*self._spec())
 
     @property
@@ -250,6 +259,43 @@ class Rectangle(Domain):
 
     def __repr__(self) -> str:
         return f"Rectangle({self.lo!r}, {self.hi!r}, {self.points!r})"
+
+
+class Cuboid(Domain):
+    """The box [lo[0], hi[0]] × [lo[1], hi[1]] × [lo[2], hi[2]] with
+    ``points = (n0, n1, n2)`` nodes per axis (or one number for all three).
+
+    Grid values have shape ``(n0, n1, n2, ...)`` with "ij" indexing, as for
+    :class:`Rectangle`: index ``[i, j, k]`` is the node ``(axes[0][i], axes[1][j], axes[2][k])``.
+
+    >>> Cuboid((0, 0, 0), (1, 2, 3), (3, 4, 5)).shape
+    (3, 4, 5)
+    """
+
+    def __init__(
+        self,
+        lo: Sequence[float],
+        hi: Sequence[float],
+        points: Union[int, Sequence[int]],
+    ) -> None:
+        self._kind = "cuboid"
+        self._lo, self._hi, self._points = _box(lo, hi, points, 3)
+        _eells.check_domain(*self._spec())
+
+    @property
+    def lo(self) -> Tuple[float, float, float]:
+        return tuple(self._lo)
+
+    @property
+    def hi(self) -> Tuple[float, float, float]:
+        return tuple(self._hi)
+
+    @property
+    def points(self) -> Tuple[int, int, int]:
+        return tuple(self._points)
+
+    def __repr__(self) -> str:
+        return f"Cuboid({self.lo!r}, {self.hi!r}, {self.points!r})"
 
 
 class Circle(Domain):
@@ -381,7 +427,7 @@ class Spline:
 
     Parameters
     ----------
-    domain : Interval, Rectangle or Circle
+    domain : Interval, Rectangle, Cuboid or Circle
         The grid on which Ψ is solved for (its resolution is the discretisation).
     manifold : Euclidean, Sphere, CircleValues, Torus or SO3
         Where the values live.
@@ -439,7 +485,7 @@ class Spline:
     ) -> None:
         if not isinstance(domain, Domain):
             raise TypeError(
-                "domain: expected eells.Interval, eells.Rectangle or eells.Circle, "
+                "domain: expected eells.Interval, eells.Rectangle, eells.Cuboid or eells.Circle, "
                 f"got {_describe(domain)}"
             )
         if not isinstance(manifold, Manifold):

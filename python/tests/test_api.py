@@ -67,6 +67,21 @@ def test_rectangle_axis_order_and_leading_shapes():
     assert spline(np.zeros((4, 5, 2))).shape == (4, 5, 3)
 
 
+def test_cuboid_axis_order():
+    # a field on [0, 1] × [0, 2] × [0, 3] whose values vary only along the third axis
+    dom = eells.Cuboid((0, 0, 0), (1, 2, 3), (4, 5, 6))
+    assert dom.shape == (4, 5, 6) and dom.dim == 3 and dom.points == (4, 5, 6)
+    assert dom == eells.Cuboid([0, 0, 0], [1, 2, 3], [4, 5, 6])
+    assert eells.Cuboid((0, 0, 0), (1, 1, 1), 3).points == (3, 3, 3)
+    x = np.array([[0.5, 1.0, 0.0], [0.5, 1.0, 3.0], [0, 0, 1.5], [1, 0, 1.5], [0, 2, 1.5]])
+    spline = eells.Spline(dom, eells.Euclidean(1), x, x[:, 2:] / 3, weight=1e5)
+    g = spline.grid_values
+    assert g.shape == (4, 5, 6, 1)
+    grid = np.stack(np.meshgrid(*dom.axes, indexing="ij"), -1)  # (4, 5, 6, 3)
+    np.testing.assert_allclose(spline(grid), g, atol=1e-12)
+    np.testing.assert_allclose(g[1, 2, :, 0], dom.axes[2] / 3, atol=1e-3)
+
+
 def test_circle_domain_with_circle_values():
     # a winding-number-one map S¹ → S¹ (angle 2π t) from four samples
     dom = eells.Circle(64)

@@ -83,6 +83,16 @@ VALUE_ERRORS = [
         _with(domain={"kind": "rectangle", "lo": [0, 0, 0], "hi": [1, 1], "points": [4, 4]}),
     ),
     (
+        lambda: eells.Cuboid((0, 0, 0), (1, 1, 1), (4, 4, 1)),
+        "domain.points[2]: needs at least 2 points per axis, got 1",
+        _with(domain={"kind": "cuboid", "lo": [0, 0, 0], "hi": [1, 1, 1], "points": [4, 4, 1]}),
+    ),
+    (
+        lambda: eells.Cuboid((0, 0), (1, 1, 1), 4),
+        "domain.lo: expected 3 numbers, got 2",
+        _with(domain={"kind": "cuboid", "lo": [0, 0], "hi": [1, 1, 1], "points": [4, 4, 4]}),
+    ),
+    (
         lambda: eells.Sphere(65537),
         "manifold.dim: is too large (65537; at most 65536)",
         _with(manifold={"kind": "sphere", "dim": 65537}),
