@@ -7,12 +7,10 @@
 //! clears it (972 000 faults, 3.9 GB, in the 1000² hue fit with multigrid: `perf record -e
 //! page-faults`), and the factor solves and Gauss–Seidel sweeps that stream through them miss
 //! the TLB. Where the kernel offers transparent huge pages only on request (`madvise` in
-//! `/sys/kernel/mm/transparent_hugepage/enabled`, this machine's setting and a common
-//! default), `madvise(MADV_HUGEPAGE)` on the allocation's pages requests 2 MiB pages. Measured
-//! on this machine (`profile_fit`, interleaved pairs, release; the same effect as running with
-//! `GLIBC_TUNABLES=glibc.malloc.hugetlb=1`): the 1000² hue grid → S¹ with log-map differences
-//! and multigrid 9.62 / 9.93 s → 9.23 / 9.04 s, the 1000² square → S² 29.0 → 27.6 s; peak memory
-//! within 2 %. Small problems allocate nothing this large and are unchanged.
+//! `/sys/kernel/mm/transparent_hugepage/enabled`, a common default),
+//! `madvise(MADV_HUGEPAGE)` on the allocation's pages requests 2 MiB pages: megapixel fits run
+//! 4–5 % faster with peak memory within 2 % (docs/decisions/0012-huge-pages-in-the-cli.md).
+//! Small problems allocate nothing this large and are unchanged.
 //!
 //! Library users choose their own allocator; this one is only the command's (and so the
 //! benchmark's, which runs the command). Elsewhere than on Linux it is the system allocator.

@@ -16,7 +16,7 @@ pub enum Error {
         /// What is wrong with it.
         message: String,
     },
-    /// The problem would need more memory than this machine can give.
+    /// The problem would need more memory than is available.
     #[error(
         "{field}: problem too large: needs about {needed_mib} MiB, {available_mib} MiB available"
     )]

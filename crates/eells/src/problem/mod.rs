@@ -236,8 +236,8 @@ impl Problem {
         )
     }
 
-    /// Refuse, before anything is allocated, a problem whose estimated peak memory exceeds what
-    /// this machine has available: [`Error::TooLarge`], blaming the manifold (`manifold.dim`)
+    /// Refuse, before anything is allocated, a problem whose estimated peak memory exceeds the
+    /// available memory (`MemAvailable`): [`Error::TooLarge`], blaming the manifold (`manifold.dim`)
     /// where even the smallest grid of this shape would not fit, the grid (`domain.points`)
     /// otherwise.
     pub fn check_memory(&self) -> Result<()> {
