@@ -110,6 +110,44 @@ impl Compressed {
 
     /// Decode container bytes; the error says what is wrong (without the file name).
     pub fn decode(bytes: &[u8]) -> Result<Compressed, String> {
+        let header = Header::read(bytes)?;
+        let sv = &bytes[HEADER..HEADER + header.sv_len];
+        let hue_bytes = &bytes[HEADER + header.sv_len..];
+        if crc32fast::hash(sv) != header.sv_crc {
+            return Err("corrupt S/V section (checksum mismatch)".into());
+        }
+        if crc32fast::hash(hue_bytes) != header.hue_crc {
+            return Err("corrupt hue section (checksum mismatch)".into());
+        }
+        let (v, s) = decode_sv(sv, header.width, header.height)?;
+        let (index, hue) = decode_hues(hue_bytes, header.samples, header.pixels)?;
+        Ok(Compressed {
+            width: header.width,
+            height: header.height,
+            seed: header.seed,
+            v,
+            s,
+            index,
+            hue,
+        })
+    }
+}
+
+/// The checked fixed-size header of a container.
+struct Header {
+    width: usize,
+    height: usize,
+    pixels: usize,
+    samples: usize,
+    seed: u64,
+    sv_len: usize,
+    sv_crc: u32,
+    hue_crc: u32,
+}
+
+impl Header {
+    /// The header of `bytes`, checked against the file's length.
+    fn read(bytes: &[u8]) -> Result<Header, String> {
         if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
             return Err("not an eells container (the magic bytes EELLSHSV are missing)".into());
         }
@@ -120,7 +158,8 @@ impl Compressed {
             ));
         }
         let u16_at = |o: usize| u16::from_le_bytes([bytes[o], bytes[o + 1]]);
-        let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+        let u32_at =
+            |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
         let version = u16_at(8);
         if version != VERSION {
             return Err(format!(
@@ -132,7 +171,7 @@ impl Compressed {
         }
         let (width, height) = (u32_at(12) as usize, u32_at(16) as usize);
         let n = u32_at(20) as usize;
-        let seed = u64::from_le_bytes(bytes[24..32].try_into().unwrap());
+        let seed = u64::from(u32_at(24)) | (u64::from(u32_at(28)) << 32);
         let (a, b) = (u32_at(32) as usize, u32_at(36) as usize);
         let pixels = width
             .checked_mul(height)
@@ -156,88 +195,98 @@ impl Compressed {
                 bytes.len() as u64 - expected
             ));
         }
-        let sv = &bytes[HEADER..HEADER + a];
-        let hue_bytes = &bytes[HEADER + a..];
-        if crc32fast::hash(sv) != u32_at(40) {
-            return Err("corrupt S/V section (checksum mismatch)".into());
-        }
-        if crc32fast::hash(hue_bytes) != u32_at(44) {
-            return Err("corrupt hue section (checksum mismatch)".into());
-        }
-        let img = image::load_from_memory_with_format(sv, image::ImageFormat::Png)
-            .map_err(|e| format!("S/V section: not a valid PNG: {e}"))?;
-        if (img.width() as usize, img.height() as usize) != (width, height) {
-            return Err(format!(
-                "S/V section is {}×{}, the header says {width}×{height}",
-                img.width(),
-                img.height()
-            ));
-        }
-        let la = img.to_luma_alpha8();
-        let (mut v, mut s) = (Vec::with_capacity(pixels), Vec::with_capacity(pixels));
-        for p in la.pixels() {
-            v.push(p.0[0]);
-            s.push(p.0[1]);
-        }
-        let mut raw = Vec::new();
-        flate2::read::ZlibDecoder::new(hue_bytes)
-            .take(10 * n as u64 + 16)
-            .read_to_end(&mut raw)
-            .map_err(|e| format!("hue section: invalid zlib data: {e}"))?;
-        let mut pos = 0usize;
-        let mut index = Vec::with_capacity(n);
-        let mut prev = 0u64;
-        for i in 0..n {
-            let mut d = 0u64;
-            let mut shift = 0;
-            loop {
-                let byte = *raw
-                    .get(pos)
-                    .ok_or_else(|| format!("hue section ends inside sample {i}'s position"))?;
-                pos += 1;
-                if shift > 35 {
-                    return Err(format!("hue section: sample {i}'s position is too long"));
-                }
-                d |= ((byte & 0x7f) as u64) << shift;
-                shift += 7;
-                if byte & 0x80 == 0 {
-                    break;
-                }
-            }
-            if i > 0 && d == 0 {
-                return Err(format!(
-                    "hue section: sample {i} repeats the previous pixel"
-                ));
-            }
-            let k = if i == 0 { d } else { prev + d };
-            if k >= pixels as u64 {
-                return Err(format!(
-                    "hue section: sample {i} is at pixel {k}, beyond the {pixels} pixels"
-                ));
-            }
-            index.push(k as u32);
-            prev = k;
-        }
-        if raw.len() != pos + 2 * n {
-            return Err(format!(
-                "hue section: expected {} bytes of hues, found {}",
-                2 * n,
-                raw.len().saturating_sub(pos)
-            ));
-        }
-        let hue = raw[pos..]
-            .chunks(2)
-            .map(|c| u16::from_le_bytes([c[0], c[1]]))
-            .collect();
-        Ok(Compressed {
+        Ok(Header {
             width,
             height,
+            pixels,
+            samples: n,
             seed,
-            v,
-            s,
-            index,
-            hue,
+            sv_len: a,
+            sv_crc: u32_at(40),
+            hue_crc: u32_at(44),
         })
+    }
+}
+
+/// The V and S channels of the S/V section, a grey + alpha PNG of `width` × `height`.
+fn decode_sv(sv: &[u8], width: usize, height: usize) -> Result<(Vec<u8>, Vec<u8>), String> {
+    let img = image::load_from_memory_with_format(sv, image::ImageFormat::Png)
+        .map_err(|e| format!("S/V section: not a valid PNG: {e}"))?;
+    if (img.width() as usize, img.height() as usize) != (width, height) {
+        return Err(format!(
+            "S/V section is {}×{}, the header says {width}×{height}",
+            img.width(),
+            img.height()
+        ));
+    }
+    let la = img.to_luma_alpha8();
+    let pixels = width * height;
+    let (mut v, mut s) = (Vec::with_capacity(pixels), Vec::with_capacity(pixels));
+    for p in la.pixels() {
+        v.push(p.0[0]);
+        s.push(p.0[1]);
+    }
+    Ok((v, s))
+}
+
+/// The hue section: `n` pixel positions (LEB128 deltas, increasing, below `pixels`) and their
+/// 16-bit hues, zlib-compressed.
+fn decode_hues(hue_bytes: &[u8], n: usize, pixels: usize) -> Result<(Vec<u32>, Vec<u16>), String> {
+    let mut raw = Vec::new();
+    flate2::read::ZlibDecoder::new(hue_bytes)
+        .take(10 * n as u64 + 16)
+        .read_to_end(&mut raw)
+        .map_err(|e| format!("hue section: invalid zlib data: {e}"))?;
+    let mut pos = 0usize;
+    let mut index = Vec::with_capacity(n);
+    let mut prev = 0u64;
+    for i in 0..n {
+        let d = read_leb128(&raw, &mut pos, i)?;
+        if i > 0 && d == 0 {
+            return Err(format!(
+                "hue section: sample {i} repeats the previous pixel"
+            ));
+        }
+        let k = if i == 0 { d } else { prev + d };
+        if k >= pixels as u64 {
+            return Err(format!(
+                "hue section: sample {i} is at pixel {k}, beyond the {pixels} pixels"
+            ));
+        }
+        index.push(k as u32);
+        prev = k;
+    }
+    if raw.len() != pos + 2 * n {
+        return Err(format!(
+            "hue section: expected {} bytes of hues, found {}",
+            2 * n,
+            raw.len().saturating_sub(pos)
+        ));
+    }
+    let hue = raw[pos..]
+        .chunks(2)
+        .map(|c| u16::from_le_bytes([c[0], c[1]]))
+        .collect();
+    Ok((index, hue))
+}
+
+/// The LEB128 number at `raw[*pos..]` (sample `i`'s position delta), advancing `pos`.
+fn read_leb128(raw: &[u8], pos: &mut usize, i: usize) -> Result<u64, String> {
+    let mut d = 0u64;
+    let mut shift = 0;
+    loop {
+        let byte = *raw
+            .get(*pos)
+            .ok_or_else(|| format!("hue section ends inside sample {i}'s position"))?;
+        *pos += 1;
+        if shift > 35 {
+            return Err(format!("hue section: sample {i}'s position is too long"));
+        }
+        d |= ((byte & 0x7f) as u64) << shift;
+        shift += 7;
+        if byte & 0x80 == 0 {
+            return Ok(d);
+        }
     }
 }
 

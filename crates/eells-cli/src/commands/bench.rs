@@ -215,29 +215,10 @@ struct Row {
 
 /// Run `eells bench`.
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    let all = cases(args.quick);
     if let Some(name) = &args.case {
-        let case = cases(false)
-            .into_iter()
-            .chain(cases(true))
-            .find(|c| c.name == name)
-            .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
-        let runs = args.runs.map(|r| r as usize).or(args.quick.then_some(1));
-        let row = run_case(
-            &case,
-            runs,
-            linear_solver(args),
-            args.export_matrix.as_deref(),
-        )?;
-        println!(
-            "{}",
-            serde_json::to_string(&row).expect("rows serialise to JSON")
-        );
-        return Ok(());
+        return run_child(args, name);
     }
-    let exe = std::env::current_exe()
-        .map_err(|e| CliError::new("bench", format!("cannot find the eells executable: {e}")))?;
-    let mut rows = Vec::new();
+    let all = cases(args.quick);
     let selected: Vec<&Case> = all
         .iter()
         .filter(|c| {
@@ -249,48 +230,12 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if selected.is_empty() {
         return Err(CliError::new("--only", "matches no case"));
     }
+    let exe = std::env::current_exe()
+        .map_err(|e| CliError::new("bench", format!("cannot find the eells executable: {e}")))?;
+    let mut rows = Vec::new();
     println!("{}", header());
     for case in selected {
-        let mut cmd = Command::new(&exe);
-        cmd.args(["bench", "--case", case.name]);
-        if args.quick {
-            cmd.arg("--quick");
-        }
-        if let Some(r) = args.runs {
-            cmd.args(["--runs", &r.to_string()]);
-        }
-        cmd.args(["--linear-solver", &args.linear_solver]);
-        if let Some(k) = &args.multigrid_interpolation {
-            cmd.args(["--multigrid-interpolation", k]);
-        }
-        if let Some(n) = args.multigrid_sweeps {
-            cmd.args(["--multigrid-sweeps", &n.to_string()]);
-        }
-        if let Some(n) = args.multigrid_cycle_index {
-            cmd.args(["--multigrid-cycle-index", &n.to_string()]);
-        }
-        if let Some(n) = args.multigrid_coarsest {
-            cmd.args(["--multigrid-coarsest", &n.to_string()]);
-        }
-        if let Some(dir) = &args.export_matrix {
-            let dir = dir.join(case.name);
-            std::fs::create_dir_all(&dir)
-                .map_err(|e| CliError::new(dir.display(), format!("cannot create: {e}")))?;
-            cmd.arg("--export-matrix").arg(&dir);
-        }
-        let out = cmd
-            .output()
-            .map_err(|e| CliError::new(case.name, format!("cannot run the case: {e}")))?;
-        if !out.status.success() {
-            let msg = String::from_utf8_lossy(&out.stderr);
-            return Err(CliError::new(
-                case.name,
-                msg.trim().trim_start_matches("error: "),
-            ));
-        }
-        let text = String::from_utf8_lossy(&out.stdout);
-        let row: Row = serde_json::from_str(text.trim())
-            .map_err(|e| CliError::new(case.name, format!("unreadable result: {e}")))?;
+        let row = spawn_case(&exe, args, case)?;
         println!("{}", format_row(&row));
         if row.multigrid_levels > 0 {
             println!(
@@ -301,40 +246,103 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         rows.push((case.series, row));
     }
     let series: Vec<&Row> = rows.iter().filter(|(s, _)| *s).map(|(_, r)| r).collect();
-    if series.len() >= 2 {
-        let pts: Vec<(f64, f64)> = series
-            .iter()
-            .map(|r| (r.points as f64, r.seconds))
-            .collect();
-        println!(
-            "growth exponent (time ~ points^k, hue series {}..{} points): k = {:.2}",
-            series[0].points,
-            series[series.len() - 1].points,
-            growth_exponent(&pts)
-        );
-        let cpu: Vec<(f64, f64)> = series
-            .iter()
-            .map(|r| (r.points as f64, r.cpu_seconds.max(0.01)))
-            .collect();
-        println!(
-            "growth exponent of CPU time (CPU s ~ points^k): k = {:.2}",
-            growth_exponent(&cpu)
-        );
-        let mem: Vec<(f64, f64)> = series
-            .iter()
-            .map(|r| (r.points as f64, r.peak_mib))
-            .collect();
-        println!(
-            "peak memory growth (MiB ~ points^k): k = {:.2}",
-            growth_exponent(&mem)
-        );
-    }
+    print_growth(&series);
     if let Some(path) = &args.json {
         let rows: Vec<&Row> = rows.iter().map(|(_, r)| r).collect();
         let text = serde_json::to_string_pretty(&rows).expect("rows serialise to JSON");
         write_atomically(path, text.as_bytes())?;
     }
     Ok(())
+}
+
+/// The child's part (`--case NAME`): fit the case in this process and print its JSON row.
+fn run_child(args: &BenchArgs, name: &str) -> Result<(), CliError> {
+    let case = cases(false)
+        .into_iter()
+        .chain(cases(true))
+        .find(|c| c.name == name)
+        .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
+    let runs = args.runs.map(|r| r as usize).or(args.quick.then_some(1));
+    let row = run_case(
+        &case,
+        runs,
+        linear_solver(args),
+        args.export_matrix.as_deref(),
+    )?;
+    println!(
+        "{}",
+        serde_json::to_string(&row).expect("rows serialise to JSON")
+    );
+    Ok(())
+}
+
+/// Run `case` in a child process of `exe` with the parent's settings and read its row.
+fn spawn_case(exe: &std::path::Path, args: &BenchArgs, case: &Case) -> Result<Row, CliError> {
+    let mut cmd = Command::new(exe);
+    cmd.args(["bench", "--case", case.name]);
+    if args.quick {
+        cmd.arg("--quick");
+    }
+    if let Some(r) = args.runs {
+        cmd.args(["--runs", &r.to_string()]);
+    }
+    cmd.args(["--linear-solver", &args.linear_solver]);
+    if let Some(k) = &args.multigrid_interpolation {
+        cmd.args(["--multigrid-interpolation", k]);
+    }
+    if let Some(n) = args.multigrid_sweeps {
+        cmd.args(["--multigrid-sweeps", &n.to_string()]);
+    }
+    if let Some(n) = args.multigrid_cycle_index {
+        cmd.args(["--multigrid-cycle-index", &n.to_string()]);
+    }
+    if let Some(n) = args.multigrid_coarsest {
+        cmd.args(["--multigrid-coarsest", &n.to_string()]);
+    }
+    if let Some(dir) = &args.export_matrix {
+        let dir = dir.join(case.name);
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| CliError::new(dir.display(), format!("cannot create: {e}")))?;
+        cmd.arg("--export-matrix").arg(&dir);
+    }
+    let out = cmd
+        .output()
+        .map_err(|e| CliError::new(case.name, format!("cannot run the case: {e}")))?;
+    if !out.status.success() {
+        let msg = String::from_utf8_lossy(&out.stderr);
+        return Err(CliError::new(
+            case.name,
+            msg.trim().trim_start_matches("error: "),
+        ));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.trim())
+        .map_err(|e| CliError::new(case.name, format!("unreadable result: {e}")))
+}
+
+/// The growth exponents of wall time, CPU time and peak memory over the hue `series`.
+fn print_growth(series: &[&Row]) {
+    if series.len() < 2 {
+        return;
+    }
+    let fit = |f: &dyn Fn(&Row) -> f64| {
+        let pts: Vec<(f64, f64)> = series.iter().map(|r| (r.points as f64, f(r))).collect();
+        growth_exponent(&pts)
+    };
+    println!(
+        "growth exponent (time ~ points^k, hue series {}..{} points): k = {:.2}",
+        series[0].points,
+        series[series.len() - 1].points,
+        fit(&|r| r.seconds)
+    );
+    println!(
+        "growth exponent of CPU time (CPU s ~ points^k): k = {:.2}",
+        fit(&|r| r.cpu_seconds.max(0.01))
+    );
+    println!(
+        "peak memory growth (MiB ~ points^k): k = {:.2}",
+        fit(&|r| r.peak_mib)
+    );
 }
 
 fn header() -> String {
