@@ -38,6 +38,7 @@
 //! tracking controller of eq. 8).
 // Index loops mirror the formulas in the docs (r_i = Σ_j c_j Ψ_ji, …); keep them.
 #![allow(clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 pub mod datasets;
 pub mod domain;

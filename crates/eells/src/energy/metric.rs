@@ -26,7 +26,7 @@
 //! √det g · g^{ab} = Ω^{m/2} · Ω^{−1} for the harmonic energy (which is therefore conformally
 //! invariant in 2-D: the metric has no effect on it there).
 //!
-//! **Discretisation** ([`Terms::build_with_metric`](super::Terms::build_with_metric)). Each
+//! **Discretisation** (`Terms::build_with_metric`). Each
 //! term of the uniform energy keeps its nodes, trapezoid factors and natural boundary
 //! conditions (a term exists exactly where its second difference fits); the first-order
 //! Christoffel parts are added to its stencil as central first differences

@@ -28,7 +28,7 @@
 //!
 //! **Non-uniform metric** on M (Appendix D): a conformal metric Ω·δ adds Christoffel
 //! first-order parts to the stencils and Ω-powers to the weights; see [`metric`] and
-//! [`Terms::build_with_metric`].
+//! `Terms::build_with_metric`.
 //!
 //! **Log-map second differences** ([`Differences::LogMap`], an option for flat N: the circle,
 //! tori, products with R^p). The embedded stencil P(Ψ_k) Σ_j c_j Ψ_j measures a turn between

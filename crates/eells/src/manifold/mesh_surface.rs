@@ -326,7 +326,7 @@ impl MeshSurface {
     }
 
     /// Polyhedral geodesic distance between the closest points of `a` and `b` (see the module
-    /// docs and [`geodesic`]).
+    /// docs and the `geodesic` submodule).
     pub fn geodesic_distance(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
         let sa = self.closest_point(a);
         let sb = self.closest_point(b);

@@ -482,4 +482,73 @@ mod tests {
             "{e}"
         );
     }
+
+    /// The flat patch [0, 1]² as a mesh of 2n² triangles: an open mesh, boundary on all sides.
+    fn patch(n: usize) -> crate::TriangleMesh {
+        let mut v = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                v.push([i as f64 / n as f64, j as f64 / n as f64, 0.0]);
+            }
+        }
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let mut f = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        crate::TriangleMesh::new(v, f).unwrap()
+    }
+
+    /// The shared suite's boundary checks on points of the patch's edges, alone and as the first
+    /// factor of patch × R: the conormal is a unit tangent pointing out of N, and the product
+    /// reports it in the mesh factor's coordinates.
+    #[test]
+    fn an_open_mesh_factor_gives_the_product_its_boundary() {
+        use crate::manifold::testing::check_boundary_points;
+        use crate::manifold::MeshSurface;
+        let on_edge = |rng: &mut Rng| {
+            let t = 0.05 + 0.9 * rng.uniform();
+            match (4.0 * rng.uniform()) as usize {
+                0 => vec![t, 0.0, 0.0],
+                1 => vec![1.0, t, 0.0],
+                2 => vec![t, 1.0, 0.0],
+                _ => vec![0.0, t, 0.0],
+            }
+        };
+        check_boundary_points(&MeshSurface::new(patch(4)).unwrap(), &on_edge, 40);
+        let open = Product::pair(MeshSurface::new(patch(4)).unwrap(), Euclidean::new(1));
+        assert!(open.boundary().is_some());
+        let with_scalar = |rng: &mut Rng| {
+            let mut x = on_edge(rng);
+            x.push(2.0 * rng.uniform() - 1.0);
+            x
+        };
+        check_boundary_points(&open, &with_scalar, 40);
+        let mut nu = [0.0; 4];
+        assert!(open
+            .boundary()
+            .unwrap()
+            .boundary_conormal(&[0.0, 0.5, 0.0, 3.0], &mut nu));
+        assert!(
+            (nu[0] + 1.0).abs() < 1e-9 && nu[1..].iter().all(|v| v.abs() < 1e-9),
+            "{nu:?}"
+        );
+        let inside = [0.5, 0.5, 0.0, 3.0];
+        assert!(!open.boundary().unwrap().boundary_conormal(&inside, &mut nu));
+    }
+
+    #[test]
+    fn products_combine_their_factors_capabilities() {
+        let flat = Product::pair(Euclidean::new(2), Euclidean::new(1));
+        assert_eq!(flat.known_geometry(), KnownGeometry::Affine);
+        assert!(flat.parallel_frame().is_some() && flat.boundary().is_none());
+        let cylinder = Product::pair(Circle::new(), Euclidean::new(1));
+        assert_eq!(cylinder.known_geometry(), KnownGeometry::General);
+        assert!(cylinder.parallel_frame().is_some());
+        let curved = Product::pair(Sphere::new(2), Euclidean::new(1));
+        assert!(curved.parallel_frame().is_none() && curved.boundary().is_none());
+    }
 }

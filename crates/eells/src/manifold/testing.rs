@@ -974,6 +974,34 @@ pub fn check_points_with(
 /// zero on the diagonal, equal to |log|², triangle inequality, exp(x, log(x, y)) = y, and at
 /// y' = exp_x(0.8 log_x y): the gradient −2 log and the Hessian of ½d² against finite
 /// differences, the Hessian's symmetry and basis independence, and its value I at y = x.
+/// The declared boundary at points of ∂N drawn by `sample` (natural coordinates): at every one
+/// the conormal exists and is a unit tangent vector pointing out of N (see [`check_points`] for
+/// the checks at points inside N, which also check the conormal wherever one is reported).
+pub fn check_boundary_points(
+    m: &dyn Manifold,
+    sample: &dyn Fn(&mut Rng) -> Vec<f64>,
+    cases: usize,
+) {
+    let boundary = m
+        .boundary()
+        .unwrap_or_else(|| panic!("{}: declares no boundary", m.name()));
+    let mut rng = Rng::new(seed_for(m, 3));
+    let mut nu = vec![0.0; m.ambient_dim()];
+    for case in 0..cases {
+        let natural = sample(&mut rng);
+        let x = from_natural(m, &natural);
+        let at = || format!("  boundary case {case}, natural = {natural:?}\n  x = {x:?}");
+        assert!(
+            boundary.boundary_conormal(&x, &mut nu),
+            "{}: no conormal on the boundary\n{}",
+            m.name(),
+            at()
+        );
+        let s = norm(&x).max(1.0);
+        check_conormal(m, boundary, &x, &basis_of(m, &x), s, at);
+    }
+}
+
 /// Where x lies on ∂N, the conormal is a unit tangent vector pointing out of N: a small move
 /// along it is clamped back onto ∂N (it moves x by less than half its length), a move against
 /// it stays on N (it moves x by more).

@@ -19,7 +19,7 @@ static SCALAR: Euclidean = Euclidean::new(1);
 impl Fit<'_> {
     /// The fit from the free solution: the free solution itself on affine N, else the Newton
     /// iteration on N from it (`plan.start` is [`Start::FreeIsSolution`] or [`Start::Free`]).
-    pub(super) fn from_free_solution(&self, plan: &FitPlan) -> Result<(Vec<f64>, SolveReport)> {
+    pub(super) fn fit_from_free_solution(&self, plan: &FitPlan) -> Result<(Vec<f64>, SolveReport)> {
         let clock = std::time::Instant::now();
         let man = self.manifold();
         let p = man.ambient_dim();

@@ -280,7 +280,7 @@ impl Problem {
         });
         let (values, report) = match &plan.start {
             Start::CoarseToFine { grid } => fit.coarse_to_fine(grid, &plan)?,
-            Start::FreeIsSolution | Start::Free { .. } => fit.from_free_solution(&plan)?,
+            Start::FreeIsSolution | Start::Free { .. } => fit.fit_from_free_solution(&plan)?,
         };
         self.finish(values, report)
     }

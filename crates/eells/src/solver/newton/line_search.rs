@@ -95,7 +95,7 @@ mod tests {
     fn armijo_backtracking_on_a_quadratic() {
         let f = |x: f64| (x - 1.0) * (x - 1.0);
         let slope = |d: f64| -2.0 * d;
-        assert_eq!(backtrack(1.0, slope(1.0), |t| f(t)), Some((1.0, 0.0)));
+        assert_eq!(backtrack(1.0, slope(1.0), f), Some((1.0, 0.0)));
         let (t, v) = backtrack(1.0, slope(8.0), |t| f(8.0 * t)).unwrap();
         assert_eq!(t, 0.125);
         assert_eq!(v, 0.0);
