@@ -970,10 +970,6 @@ pub fn check_points_with(
     }
 }
 
-/// The two-point checks on `cases` pairs from `pair` (natural coordinates): dist2 symmetric,
-/// zero on the diagonal, equal to |log|², triangle inequality, exp(x, log(x, y)) = y, and at
-/// y' = exp_x(0.8 log_x y): the gradient −2 log and the Hessian of ½d² against finite
-/// differences, the Hessian's symmetry and basis independence, and its value I at y = x.
 /// The declared boundary at points of ∂N drawn by `sample` (natural coordinates): at every one
 /// the conormal exists and is a unit tangent vector pointing out of N (see [`check_points`] for
 /// the checks at points inside N, which also check the conormal wherever one is reported).
@@ -1040,6 +1036,10 @@ fn check_conormal(
     );
 }
 
+/// The two-point checks on `cases` pairs from `pair` (natural coordinates): dist2 symmetric,
+/// zero on the diagonal, equal to |log|², triangle inequality, exp(x, log(x, y)) = y, and at
+/// y' = exp_x(0.8 log_x y): the gradient −2 log and the Hessian of ½d² against finite
+/// differences, the Hessian's symmetry and basis independence, and its value I at y = x.
 pub fn check_pairs(m: &dyn Manifold, pair: &dyn Fn(&mut Rng) -> Pair, cases: usize) {
     check_pairs_with(m, pair, cases, &Tolerances::default());
 }
