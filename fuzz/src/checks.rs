@@ -153,8 +153,8 @@ pub fn ik_csv(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(rest) else {
         return;
     };
-    let arm = eells::robotics::PlanarChain::pa10_planar();
-    let options = eells::robotics::posture::PostureOptions::for_chain(&arm);
+    let arm = eells_apps::robotics::PlanarChain::pa10_planar();
+    let options = eells_apps::robotics::posture::PostureOptions::for_chain(&arm);
     let inside = |p: [f64; 2]| {
         p.iter().all(|v| v.is_finite())
             && (options.lo[0]..=options.hi[0]).contains(&p[0])

@@ -6,14 +6,14 @@
 //! | Lena 118 / 726 / 2.7k | [0, 1]² → S², 11², 27², 52² nodes, 4 markers (Fig. 4) |
 //! | flower 14k | 133 × 100 image grid → S¹ (hue), 2 % of the pixels as data (Fig. 7) |
 //!
-//! Run: `cargo bench -p eells --bench paper_sizes`. Besides criterion's timings it prints the
+//! Run: `cargo bench -p eells-apps --bench paper_sizes`. Besides criterion's timings it prints the
 //! Newton iterations of each case (on its grid, on the coarser grids of the coarse-to-fine
 //! start, and of the free solution) and the time per iteration. The same problems, with the
 //! solver's time split and peak memory, and the megapixel grids: `eells bench`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use eells::datasets::problems::{hue, line, square};
 use eells::Problem;
+use eells_apps::datasets::problems::{hue, line, square};
 use std::time::Instant;
 
 fn bench(c: &mut Criterion) {

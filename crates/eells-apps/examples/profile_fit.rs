@@ -1,9 +1,9 @@
 //! Print the solver report (history, timings) of one benchmark problem:
-//! `cargo run --release -p eells --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
+//! `cargo run --release -p eells-apps --example profile_fit -- square 52` (or `hue W H DATA`, `line N`).
 //! Environment: RUNS=N (prints the fastest), FREE=1 (`Init::FreeSolution`), ALWAYS=1 (`FactorReuse::Always`), DIRECT=1
 //! (`FactorReuse::Never`), SOLVER=direct|ambient|multigrid (`LinearSolver`, default `Auto`),
 //! LOGMAP=1 (`Differences::LogMap`).
-use eells::datasets::problems;
+use eells_apps::datasets::problems;
 use std::time::Instant;
 
 fn main() {

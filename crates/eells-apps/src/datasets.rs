@@ -27,8 +27,8 @@ pub fn square_markers() -> [([f64; 2], [f64; 3]); 4] {
 /// The benchmark problems of the paper's Sec. 4.5 table and of the performance targets, built
 /// through the public API so that `eells bench` and `cargo bench` time exactly the same fits.
 pub mod problems {
-    use crate::manifold::Sphere;
-    use crate::{Grid, Problem};
+    use eells::manifold::Sphere;
+    use eells::{Grid, Problem};
 
     /// [0, 1] → S², `nodes` nodes, the six markers of [`super::FIGURE2_MARKERS`], C = 1e4
     /// (the paper's 105-point line).
@@ -76,11 +76,11 @@ pub mod problems {
                 .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
-        let samples: Vec<crate::Sample> = (0..data)
+        let samples: Vec<eells::Sample> = (0..data)
             .map(|_| {
                 let (x, y) = (next(), aspect * next());
                 let angle = 6.0 * x + 2.0 * (3.0 * y).sin();
-                crate::Sample {
+                eells::Sample {
                     x: vec![x, y],
                     y: vec![angle.cos(), angle.sin()],
                 }

@@ -1,7 +1,7 @@
-//! Keyframe interpolation on SO(3) and S² (`eells::rotations`): every method on a geodesic,
+//! Keyframe interpolation on SO(3) and S² (`eells_apps::rotations`): every method on a geodesic,
 //! smoothness at keys, sign and multiplication invariance, closed motions across t = 0.
 
-use eells::rotations::{
+use eells_apps::rotations::{
     interpolate_rotations, interpolate_sphere, Frame, Method, Motion, RotationKeys, RotationPath,
     Settings, SphereKeys,
 };

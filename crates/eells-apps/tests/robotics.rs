@@ -6,9 +6,9 @@
 
 use std::sync::OnceLock;
 
-use eells::robotics::control::{self, Controller, PostureGains, RmrcGains, Run};
-use eells::robotics::posture::{self, AngleSpace, PostureModel, PostureOptions};
-use eells::robotics::{torus_distance, PlanarChain};
+use eells_apps::robotics::control::{self, Controller, PostureGains, RmrcGains, Run};
+use eells_apps::robotics::posture::{self, AngleSpace, PostureModel, PostureOptions};
+use eells_apps::robotics::{torus_distance, PlanarChain};
 
 struct Setup {
     arm: PlanarChain,

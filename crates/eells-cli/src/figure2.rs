@@ -17,7 +17,7 @@ use serde::Serialize;
 use crate::render::sphere::{SpherePanel, SphereView};
 
 /// The six markers (time, direction), shared with the library's examples and benchmark.
-pub use eells::datasets::FIGURE2_MARKERS as MARKERS;
+pub use eells_apps::datasets::FIGURE2_MARKERS as MARKERS;
 
 const NODES: usize = 201;
 const WEIGHT: f64 = 1e4;

@@ -4,7 +4,7 @@
 use std::f64::consts::PI;
 use std::io::Cursor;
 
-use eells::robotics::PostureModel;
+use eells_apps::robotics::PostureModel;
 use image::Rgb;
 
 use crate::commands::ik::{training_band, Outcome};
@@ -108,7 +108,9 @@ fn fig3d(o: &Outcome) -> Canvas {
     {
         let ax = task_axes(o, 50.0 + k as f64 * (size + 50.0), 60.0, size);
         colour_map(&mut c, &ax, -PI, PI, |x, y| {
-            m.predict([x, y]).ok().map(|q| eells::robotics::wrap(q[0]))
+            m.predict([x, y])
+                .ok()
+                .map(|q| eells_apps::robotics::wrap(q[0]))
         });
         reach_circle(&mut c, &ax, o, colours::WHITE);
         training_crosses(&mut c, &ax, m, colours::BLACK);

@@ -21,7 +21,7 @@ fn main() {
     let mut scale = 1.0f64;
     // `square`: the four markers of Fig. 4
     let text: String = if a[1] == "square" {
-        eells::datasets::square_markers()
+        eells_apps::datasets::square_markers()
             .iter()
             .map(|(x, y)| format!("{},{},{},{},{}\n", x[0], x[1], y[0], y[1], y[2]))
             .collect()

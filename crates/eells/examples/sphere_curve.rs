@@ -1,8 +1,8 @@
 //! A smooth curve on the sphere S² through six directions (Fig. 2 of the paper), compared with
 //! the harmonic (piecewise geodesic) curve. Run: `cargo run --release -p eells --example sphere_curve`.
 
-use eells::datasets::FIGURE2_MARKERS;
 use eells::{manifold::Sphere, Energy, Grid, Problem};
+use eells_apps::datasets::FIGURE2_MARKERS;
 
 fn main() -> Result<(), eells::Error> {
     for energy in [Energy::Eells, Energy::Harmonic] {

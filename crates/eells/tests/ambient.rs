@@ -8,9 +8,9 @@
 
 mod common;
 
-use eells::datasets::problems;
 use eells::manifold::{Circle, Torus, SO3};
 use eells::{FactorReuse, Grid, LinearSolver, Problem, SolverOptions};
+use eells_apps::datasets::problems;
 
 fn fit(p: Problem, linear_solver: LinearSolver) -> eells::Spline {
     p.options(SolverOptions {

@@ -356,7 +356,7 @@ fn a_map_onto_the_sphere_mesh_approaches_the_map_onto_the_sphere_as_the_mesh_is_
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [13, 13]).unwrap();
     let fit = |m: std::sync::Arc<dyn Manifold>| {
         let mut p = Problem::with_shared(grid.clone(), m.clone()).weight(1e4);
-        for (x, y) in eells::datasets::square_markers() {
+        for (x, y) in eells_apps::datasets::square_markers() {
             let mut q = [0.0; 3];
             m.project(&y, &mut q);
             p = p.sample(x, q);

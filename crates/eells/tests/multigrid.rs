@@ -8,7 +8,6 @@
 
 mod common;
 
-use eells::datasets::problems;
 use eells::domain::Axis;
 use eells::manifold::{Circle, Sphere};
 use eells::solver::Interpolation;
@@ -16,6 +15,7 @@ use eells::{
     Differences, FactorReuse, Grid, LinearSolver, Metric, MultigridOptions, Problem, Sample,
     SolverOptions,
 };
+use eells_apps::datasets::problems;
 
 fn fit(p: Problem, (linear_solver, reuse): (LinearSolver, FactorReuse)) -> eells::Spline {
     p.options(SolverOptions {

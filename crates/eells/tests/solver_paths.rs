@@ -6,8 +6,8 @@
 
 mod common;
 
-use eells::datasets::problems;
 use eells::{FactorReuse, Problem, SolverOptions};
+use eells_apps::datasets::problems;
 
 fn with_reuse(p: Problem, reuse: FactorReuse) -> eells::Spline {
     p.options(SolverOptions {

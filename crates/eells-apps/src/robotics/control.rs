@@ -31,9 +31,9 @@
 //! Joint limits are not enforced by either controller; [`Run::limit_violations`] reports
 //! them.
 
+use eells::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::{Error, Result};
 use crate::robotics::kinematics::{torus_distance, torus_log, wrap, PlanarChain};
 use crate::robotics::posture::PostureModel;
 

@@ -11,7 +11,7 @@
 
 use std::f64::consts::PI;
 
-use crate::error::{Error, Result};
+use eells::{Error, Result};
 
 /// Range of one joint: `None` is a joint without limits (it turns through 360°).
 pub type JointLimit = Option<(f64, f64)>;

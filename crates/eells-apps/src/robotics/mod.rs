@@ -13,7 +13,7 @@
 //!   null-space pull to a rest posture, and the tracking simulation.
 //!
 //! ```
-//! use eells::robotics::{control, posture, PlanarChain, PostureModel, PostureOptions};
+//! use eells_apps::robotics::{control, posture, PlanarChain, PostureModel, PostureOptions};
 //! let arm = PlanarChain::pa10_planar();
 //! let examples = posture::training_postures(&arm);
 //! let mut options = PostureOptions::for_chain(&arm);

@@ -9,12 +9,10 @@
 
 use std::f64::consts::PI;
 
-use crate::error::{Error, Result};
-use crate::manifold::{Euclidean, Torus};
-use crate::problem::{Problem, Spline};
+use eells::manifold::{Euclidean, Torus};
+use eells::{Error, Grid, Problem, Result, SolverOptions, Spline};
+
 use crate::robotics::kinematics::{torus_distance, wrap, PlanarChain};
-use crate::solver::SolverOptions;
-use crate::Grid;
 
 /// One example posture: the tip position it was recorded at and its joint angles.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,7 +2,7 @@
 //! the embedding R^p (natural end conditions on an interval, periodic on a circle), followed
 //! by the manifold's projection.
 //!
-//! [`crate::Spline::eval`] interpolates multilinearly, which is all the solver needs but has
+//! [`eells::Spline::eval`] interpolates multilinearly, which is all the solver needs but has
 //! velocity kinks at every node; angular velocity and acceleration computed from it would show
 //! the grid, not the spline. The cubic through the node values is accurate to O(h⁴) for a
 //! smooth solution and twice continuously differentiable, so after projection (smooth near

@@ -15,7 +15,7 @@
 //! | [`Method::Embed`] | the same spline in the flat embedding R⁹ (R³), then the closest-point projection | C² but not intrinsic |
 //!
 //! Curves from the grid-based methods (Eells, Embed) are evaluated by a C² cubic through the
-//! grid values followed by the projection (not by [`crate::Spline::eval`], whose multilinear
+//! grid values followed by the projection (not by [`eells::Spline::eval`], whose multilinear
 //! interpolation has velocity kinks at the nodes).
 //!
 //! **Time.** An open motion's keys may use any time unit. Internally time is normalised to
@@ -25,14 +25,14 @@
 //! geodesically). A closed motion uses t ∈ [0, 1) directly, with period 1.
 //!
 //! **Derivatives** are central differences through the log map (see the `analysis` source):
-//! the angular velocity ω in radians per unit t — in the **world (spatial) frame**, Ṙ = [ω]×R,
-//! by default, or the body frame Ṙ = R[ω]× ([`Frame`]) — and the magnitude of the covariant
+//! the angular velocity ω in radians per unit t — in the **world (spatial) frame**, Ṙ = \[ω\]×R,
+//! by default, or the body frame Ṙ = R\[ω\]× ([`Frame`]) — and the magnitude of the covariant
 //! acceleration |D_t Ṙ| = |ω̇| (the same in either frame for SO(3)'s bi-invariant metric),
 //! in radians per unit t². All angles here are rotation angles θ, not the √2 θ of
-//! SO(3)'s Frobenius distance (see [`crate::manifold::SO3`]).
+//! SO(3)'s Frobenius distance (see [`eells::manifold::SO3`]).
 //!
 //! ```
-//! use eells::rotations::{interpolate_rotations, Method, Motion, RotationKeys, Settings};
+//! use eells_apps::rotations::{interpolate_rotations, Method, Motion, RotationKeys, Settings};
 //! use nalgebra::{UnitQuaternion, Vector3};
 //! let keys = RotationKeys::new([
 //!     (0.0, UnitQuaternion::identity()),
@@ -60,12 +60,11 @@ pub use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 pub use so3::{
     canonical_quaternion, interpolate_rotations, RotationKeys, RotationPath, RotationSample,
 };
-pub use sphere::{interpolate_sphere, SphereKeys, SpherePath, SphereSample};
+pub use sphere::{interpolate_sphere, SphereKeys, SpherePath, SphereSample, UNIT_TOLERANCE};
 
-use crate::domain::Grid;
-use crate::error::{Error, Result};
-use crate::manifold::{Euclidean, Manifold};
-use crate::{Energy, Problem, SolveReport, SolverOptions};
+use eells::manifold::{Euclidean, Manifold};
+use eells::{Energy, Error, Grid, Problem, Result, SolveReport, SolverOptions};
+
 use cubic::CubicGrid;
 
 /// Open motions are solved on s ∈ [−GRID_MARGIN, 1 + GRID_MARGIN] (s = normalised time).
@@ -119,10 +118,10 @@ impl Method {
 /// Which frame angular velocities are expressed in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Frame {
-    /// Spatial / world frame: Ṙ = [ω]× R (for S² curves: ω = x × ẋ).
+    /// Spatial / world frame: Ṙ = \[ω\]× R (for S² curves: ω = x × ẋ).
     #[default]
     World,
-    /// Body frame: Ṙ = R [ω]× (ω_world = R ω_body). For S² curves the same as world.
+    /// Body frame: Ṙ = R \[ω\]× (ω_world = R ω_body). For S² curves the same as world.
     Body,
 }
 

@@ -7,9 +7,8 @@ use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 use super::{
     check_times, fit_grid, segment, Curve, Eval, Frame, Geometry, Method, Metrics, Motion, Settings,
 };
-use crate::error::{Error, Result};
-use crate::manifold::{Manifold, SO3};
-use crate::SolveReport;
+use eells::manifold::{Manifold, SO3};
+use eells::{Error, Result, SolveReport};
 
 type Q = [f64; 4]; // (w, x, y, z)
 

@@ -7,9 +7,8 @@ use nalgebra::Vector3;
 use super::{
     check_times, fit_grid, Curve, Eval, Frame, Geometry, Method, Metrics, Motion, Settings,
 };
-use crate::error::{Error, Result};
-use crate::manifold::{Manifold, Sphere};
-use crate::SolveReport;
+use eells::manifold::{Manifold, Sphere};
+use eells::{Error, Result, SolveReport};
 
 pub(crate) struct S2Geom;
 

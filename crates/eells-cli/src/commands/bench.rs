@@ -11,8 +11,8 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
-use eells::datasets::problems;
 use eells::{Differences, Problem};
+use eells_apps::datasets::problems;
 use serde::{Deserialize, Serialize};
 
 use super::{write_atomically, CliError};

@@ -14,9 +14,11 @@
 
 use std::path::{Path, PathBuf};
 
-use eells::robotics::control::{self, Controller, PostureGains, RmrcGains, Run};
-use eells::robotics::posture::{self, AngleSpace, PostureExample, PostureModel, PostureOptions};
-use eells::robotics::{torus_distance, PlanarChain};
+use eells_apps::robotics::control::{self, Controller, PostureGains, RmrcGains, Run};
+use eells_apps::robotics::posture::{
+    self, AngleSpace, PostureExample, PostureModel, PostureOptions,
+};
+use eells_apps::robotics::{torus_distance, PlanarChain};
 use serde_json::{json, Value};
 
 use super::stop_args::StopArgs;
@@ -305,7 +307,7 @@ pub fn training_band(model: &PostureModel, x: [f64; 2], j: usize) -> Option<(f64
         .examples()
         .iter()
         .filter(|e| (e.x[0] > 0.0) == side)
-        .map(|e| eells::robotics::wrap(e.q[j]))
+        .map(|e| eells_apps::robotics::wrap(e.q[j]))
         .fold(None, |acc, v| match acc {
             None => Some((v, v)),
             Some((a, b)) => Some((f64::min(a, v), f64::max(b, v))),

@@ -1,5 +1,5 @@
 //! `eells rotations KEYS.csv` and `eells sphere-curve POINTS.csv`: keyframe interpolation
-//! on SO(3) and S² with the baselines side by side (library: `eells::rotations`).
+//! on SO(3) and S² with the baselines side by side (library: `eells_apps::rotations`).
 //!
 //! Output CSV (`--out`): `t,w,x,y,z,wx,wy,wz,alpha` for rotations (quaternion with continuous
 //! sign along the samples), `t,x,y,z,wx,wy,wz,alpha` for S² curves; ω = (wx, wy, wz) is the
@@ -15,11 +15,11 @@
 
 use std::path::PathBuf;
 
-use eells::rotations::{
+use eells::Energy;
+use eells_apps::rotations::{
     interpolate_rotations, interpolate_sphere, Frame, Method, Metrics, Motion, RotationKeys,
     RotationPath, Settings, SphereKeys, SpherePath,
 };
-use eells::Energy;
 use serde_json::{json, Value};
 
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
@@ -98,7 +98,7 @@ pub struct KeyframeArgs {
     #[arg(long, value_enum, default_value = "world")]
     pub frame: FrameArg,
     /// Grid nodes of the spline methods.
-    #[arg(long, value_name = "N", default_value_t = eells::rotations::DEFAULT_NODES)]
+    #[arg(long, value_name = "N", default_value_t = eells_apps::rotations::DEFAULT_NODES)]
     pub nodes: usize,
     /// Write a JSON summary comparing all methods (and print it as a table).
     #[arg(long, value_name = "REPORT.json")]
@@ -124,7 +124,9 @@ impl KeyframeArgs {
     fn settings(&self, energy: Energy) -> Settings {
         Settings {
             energy,
-            weight: self.weight.unwrap_or(eells::rotations::DEFAULT_KEY_WEIGHT),
+            weight: self
+                .weight
+                .unwrap_or(eells_apps::rotations::DEFAULT_KEY_WEIGHT),
             nodes: self.nodes,
             options: self.stops.apply(Settings::default().options),
         }
@@ -227,7 +229,7 @@ fn report_json(
         "motion": if args.closed { "closed" } else { "open" },
         "method": Method::from(args.method).name(),
         "energy": if args.energy == EnergyArg::Eells { "eells" } else { "harmonic" },
-        "weight": args.weight.unwrap_or(eells::rotations::DEFAULT_KEY_WEIGHT),
+        "weight": args.weight.unwrap_or(eells_apps::rotations::DEFAULT_KEY_WEIGHT),
         "nodes": args.nodes,
         "samples": args.samples,
         "frame": if args.frame == FrameArg::World { "world" } else { "body" },

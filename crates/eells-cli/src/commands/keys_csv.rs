@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use eells::manifold::{Manifold, SO3};
-use eells::rotations::{Rotation3, UnitQuaternion, Vector3};
+use eells_apps::rotations::{Rotation3, UnitQuaternion, Vector3};
 
 use super::{show, CliError};
 

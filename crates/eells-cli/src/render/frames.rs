@@ -4,7 +4,7 @@
 
 use std::io::Cursor;
 
-use eells::rotations::{Frame, Rotation3, RotationPath, Vector3};
+use eells_apps::rotations::{Frame, Rotation3, RotationPath, Vector3};
 use image::{ImageFormat, Rgb, RgbImage};
 
 use super::plot::{disc, line, line_plot, Series};

@@ -1,0 +1,16 @@
+//! # eells-apps — applications of manifold-valued thin-plate splines
+//!
+//! Ready-made uses of [`eells`] from the paper (Steinke et al., Eurographics 2008), built on
+//! its public API only (`Problem`, `Spline`, the manifolds, `SolverOptions`), so each one
+//! doubles as a worked example of that API:
+//!
+//! - [`rotations`]: keyframe interpolation of orientations (SO(3)) and directions (S²), Sec. 4.1,
+//!   with slerp, SQUAD and the projected flat spline as baselines;
+//! - [`robotics`]: posture splines into the torus and the tracking controller of eq. (8),
+//!   Sec. 4.2;
+//! - [`datasets`]: the small embedded data sets and benchmark problems of the paper's figures
+//!   and its Sec. 4.5 table, shared by the examples, the benchmarks and `eells bench`.
+
+pub mod datasets;
+pub mod robotics;
+pub mod rotations;
