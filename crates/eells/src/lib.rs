@@ -41,6 +41,7 @@ pub mod domain;
 pub mod energy;
 pub mod error;
 pub mod manifold;
+#[cfg(feature = "mesh")]
 pub mod mesh;
 pub mod problem;
 pub mod solver;
@@ -49,6 +50,7 @@ pub use domain::Grid;
 pub use energy::{Differences, Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
+#[cfg(feature = "mesh")]
 pub use mesh::{MeshError, TriangleMesh};
 pub use problem::{Problem, Sample, Spline, DEFAULT_WEIGHT};
 pub use solver::{

@@ -28,6 +28,7 @@
 
 mod circle;
 mod euclidean;
+#[cfg(feature = "mesh")]
 mod mesh_surface;
 mod product;
 mod so3;
@@ -38,6 +39,7 @@ mod torus;
 
 pub use circle::Circle;
 pub use euclidean::Euclidean;
+#[cfg(feature = "mesh")]
 pub use mesh_surface::{MeshSurface, SurfacePoint, SNAP_TOLERANCE};
 pub use product::Product;
 pub use so3::SO3;
