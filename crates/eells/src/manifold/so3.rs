@@ -52,7 +52,7 @@
 //!   (θ/2) cot(θ/2) across it (1 at θ = 0, 0 at the cut locus θ = π, where d² stops being
 //!   smooth). The shared suite checks it against second differences of ½d².
 
-use nalgebra::{DMatrix, Matrix3, Rotation3};
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 
 use super::{check_finite, Manifold};
 
@@ -65,122 +65,90 @@ pub struct SO3;
 /// How far from orthonormal a user value may be (max |RᵀR − I|) before it is rejected.
 pub const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
 
-type M3 = [f64; 9];
-
-const IDENTITY: M3 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
-
-fn to_m3(x: &[f64]) -> M3 {
-    let mut m = [0.0; 9];
-    m.copy_from_slice(&x[..9]);
-    m
+/// The rotation matrix of nine row-major entries (the first nine of `x`), as stored.
+fn matrix(x: &[f64]) -> Matrix3<f64> {
+    Matrix3::from_row_slice(&x[..9])
 }
 
-/// a b
-fn mul(a: &M3, b: &M3) -> M3 {
-    let mut out = [0.0; 9];
-    for i in 0..3 {
-        for j in 0..3 {
-            out[3 * i + j] = (0..3).map(|k| a[3 * i + k] * b[3 * k + j]).sum();
-        }
-    }
-    out
-}
-
-/// aᵀ b
-fn mul_tn(a: &[f64], b: &[f64]) -> M3 {
-    let mut out = [0.0; 9];
-    for i in 0..3 {
-        for j in 0..3 {
-            out[3 * i + j] = (0..3).map(|k| a[3 * k + i] * b[3 * k + j]).sum();
-        }
-    }
-    out
-}
-
-/// [w]×, the skew matrix with [w]× v = w × v.
-fn hat(w: [f64; 3]) -> M3 {
-    [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0]
+/// Write the nine entries of m row-major into out[..9].
+fn store(m: &Matrix3<f64>, out: &mut [f64]) {
+    out[..9].copy_from_slice(&SO3::entries(m));
 }
 
 /// The vector of the skew part of m: vee((m − mᵀ)/2).
-fn vee(m: &M3) -> [f64; 3] {
-    [
-        0.5 * (m[7] - m[5]),
-        0.5 * (m[2] - m[6]),
-        0.5 * (m[3] - m[1]),
-    ]
-}
-
-fn norm3(w: [f64; 3]) -> f64 {
-    (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
+fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        0.5 * (m[(2, 1)] - m[(1, 2)]),
+        0.5 * (m[(0, 2)] - m[(2, 0)]),
+        0.5 * (m[(1, 0)] - m[(0, 1)]),
+    )
 }
 
 /// Unit quaternion (w, v) of a rotation matrix by Shepperd's method (pivot on the largest of
 /// trace and diagonal entries, so no division by a small number), sign fixed so that w ≥ 0.
-fn quaternion(r: &M3) -> (f64, [f64; 3]) {
-    let tr = r[0] + r[4] + r[8];
-    let (mut w, mut v);
-    if tr >= r[0] && tr >= r[4] && tr >= r[8] {
+fn quaternion(r: &Matrix3<f64>) -> (f64, Vector3<f64>) {
+    let (r00, r11, r22) = (r[(0, 0)], r[(1, 1)], r[(2, 2)]);
+    let tr = r00 + r11 + r22;
+    let (w, v);
+    if tr >= r00 && tr >= r11 && tr >= r22 {
         w = 0.5 * (1.0 + tr).max(0.0).sqrt();
         let f = 0.25 / w;
-        v = [(r[7] - r[5]) * f, (r[2] - r[6]) * f, (r[3] - r[1]) * f];
-    } else if r[0] >= r[4] && r[0] >= r[8] {
-        let x = 0.5 * (1.0 + r[0] - r[4] - r[8]).max(0.0).sqrt();
+        v = Vector3::new(
+            (r[(2, 1)] - r[(1, 2)]) * f,
+            (r[(0, 2)] - r[(2, 0)]) * f,
+            (r[(1, 0)] - r[(0, 1)]) * f,
+        );
+    } else if r00 >= r11 && r00 >= r22 {
+        let x = 0.5 * (1.0 + r00 - r11 - r22).max(0.0).sqrt();
         let f = 0.25 / x;
-        w = (r[7] - r[5]) * f;
-        v = [x, (r[1] + r[3]) * f, (r[2] + r[6]) * f];
-    } else if r[4] >= r[8] {
-        let y = 0.5 * (1.0 - r[0] + r[4] - r[8]).max(0.0).sqrt();
+        w = (r[(2, 1)] - r[(1, 2)]) * f;
+        v = Vector3::new(x, (r[(0, 1)] + r[(1, 0)]) * f, (r[(0, 2)] + r[(2, 0)]) * f);
+    } else if r11 >= r22 {
+        let y = 0.5 * (1.0 - r00 + r11 - r22).max(0.0).sqrt();
         let f = 0.25 / y;
-        w = (r[2] - r[6]) * f;
-        v = [(r[1] + r[3]) * f, y, (r[5] + r[7]) * f];
+        w = (r[(0, 2)] - r[(2, 0)]) * f;
+        v = Vector3::new((r[(0, 1)] + r[(1, 0)]) * f, y, (r[(1, 2)] + r[(2, 1)]) * f);
     } else {
-        let z = 0.5 * (1.0 - r[0] - r[4] + r[8]).max(0.0).sqrt();
+        let z = 0.5 * (1.0 - r00 - r11 + r22).max(0.0).sqrt();
         let f = 0.25 / z;
-        w = (r[3] - r[1]) * f;
-        v = [(r[2] + r[6]) * f, (r[5] + r[7]) * f, z];
+        w = (r[(1, 0)] - r[(0, 1)]) * f;
+        v = Vector3::new((r[(0, 2)] + r[(2, 0)]) * f, (r[(1, 2)] + r[(2, 1)]) * f, z);
     }
     if w < 0.0 {
-        w = -w;
-        v = [-v[0], -v[1], -v[2]];
+        (-w, -v)
+    } else {
+        (w, v)
     }
-    (w, v)
 }
 
 /// Rotation vector ω (|ω| = θ ∈ [0, π]) of a rotation matrix: the robust matrix logarithm.
-fn log_vec(r: &M3) -> [f64; 3] {
+fn log_vec(r: &Matrix3<f64>) -> Vector3<f64> {
     let (w, v) = quaternion(r);
-    let s = norm3(v);
+    let s = v.norm();
     if s == 0.0 {
-        return [0.0; 3];
+        return Vector3::zeros();
     }
     // θ = 2 atan2(s, w); ω = θ v / s (atan2(s, w)/s → 1/w smoothly as s → 0).
-    let f = 2.0 * s.atan2(w) / s;
-    [f * v[0], f * v[1], f * v[2]]
+    v * (2.0 * s.atan2(w) / s)
 }
 
 /// Rotation angle θ ∈ [0, π] of a rotation matrix.
-fn angle_of(r: &M3) -> f64 {
+fn angle_of(r: &Matrix3<f64>) -> f64 {
     let (w, v) = quaternion(r);
-    2.0 * norm3(v).atan2(w)
+    2.0 * v.norm().atan2(w)
 }
 
 /// exp([ω]×) by Rodrigues: I + (sin θ/θ) K + (2 sin²(θ/2)/θ²) K².
-fn exp_vec(w: [f64; 3]) -> M3 {
-    let t = norm3(w);
+fn exp_vec(w: &Vector3<f64>) -> Matrix3<f64> {
+    let t = w.norm();
     let (a, b) = if t < 1e-8 {
         (1.0 - t * t / 6.0, 0.5 - t * t / 24.0)
     } else {
         let h = (0.5 * t).sin() / t;
         (t.sin() / t, 2.0 * h * h)
     };
-    let k = hat(w);
-    let k2 = mul(&k, &k);
-    let mut out = IDENTITY;
-    for i in 0..9 {
-        out[i] += a * k[i] + b * k2[i];
-    }
-    out
+    let k = w.cross_matrix();
+    Matrix3::identity() + (k * a + k * k * b)
 }
 
 /// (θ/2) cot(θ/2), with its Taylor series near 0.
@@ -201,7 +169,7 @@ fn half_theta_cot(theta: f64) -> f64 {
 /// polished by Newton's method on the optimality condition skew(Rᵀz) = 0: with S = Rᵀz,
 /// R ← R exp([ω]×), ((tr S) I − sym S) ω = 2 vee(skew S). Convergence is quadratic, and the
 /// step is skipped where the system is singular or the step is not small (degenerate z).
-fn closest_rotation(z: &[f64]) -> Option<M3> {
+fn closest_rotation(z: &[f64]) -> Option<Matrix3<f64>> {
     if z[..9].iter().any(|v| !v.is_finite()) {
         return None;
     }
@@ -209,27 +177,24 @@ fn closest_rotation(z: &[f64]) -> Option<M3> {
     // eigenvalues of zᵀz and loses half the digits of small singular values).
     let svd = DMatrix::from_row_slice(3, 3, &z[..9]).svd(true, true);
     let (u, vt) = (svd.u?, svd.v_t?);
-    let du = Matrix3::from_fn(|i, j| u[(i, j)]).determinant();
-    let dv = Matrix3::from_fn(|i, j| vt[(i, j)]).determinant();
-    let d = [1.0, 1.0, if du * dv < 0.0 { -1.0 } else { 1.0 }];
-    let mut r = [0.0; 9];
-    for i in 0..3 {
-        for j in 0..3 {
-            r[3 * i + j] = (0..3).map(|k| u[(i, k)] * d[k] * vt[(k, j)]).sum();
-        }
+    let mut u = Matrix3::from_fn(|i, j| u[(i, j)]);
+    let vt = Matrix3::from_fn(|i, j| vt[(i, j)]);
+    // U diag(1, 1, δ) Vᵀ: δ = −1 flips the smallest singular direction
+    if u.determinant() * vt.determinant() < 0.0 {
+        u.column_mut(2).neg_mut();
     }
+    let mut r = u * vt;
+    let z = matrix(z);
     for _ in 0..3 {
-        let s = mul_tn(&r, z);
-        let k = vee(&s);
-        let k = [2.0 * k[0], 2.0 * k[1], 2.0 * k[2]];
-        let Some(w) = sylvester_solve(&s, k) else {
+        let s = r.tr_mul(&z);
+        let Some(w) = sylvester_solve(&s, &(vee(&s) * 2.0)) else {
             break;
         };
-        let step = norm3(w);
+        let step = w.norm();
         if step >= 1e-3 {
             break;
         }
-        r = mul(&r, &exp_vec(w));
+        r *= exp_vec(&w);
         if step < 1e-15 {
             break;
         }
@@ -239,36 +204,30 @@ fn closest_rotation(z: &[f64]) -> Option<M3> {
 
 /// Solve S[ω]× + [ω]×S = [k]× for symmetric S (the symmetric part of `s` is used), i.e.
 /// ((tr S) I − S) ω = k; `None` if that matrix is singular.
-fn sylvester_solve(s: &M3, k: [f64; 3]) -> Option<[f64; 3]> {
-    let tr = s[0] + s[4] + s[8];
+fn sylvester_solve(s: &Matrix3<f64>, k: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let tr = s[(0, 0)] + s[(1, 1)] + s[(2, 2)];
     let a = Matrix3::from_fn(|i, j| {
-        let sym = 0.5 * (s[3 * i + j] + s[3 * j + i]);
+        let sym = 0.5 * (s[(i, j)] + s[(j, i)]);
         if i == j {
             tr - sym
         } else {
             -sym
         }
     });
-    let w = a.try_inverse()? * nalgebra::Vector3::new(k[0], k[1], k[2]);
-    w.iter().all(|v| v.is_finite()).then(|| [w[0], w[1], w[2]])
+    let w = a.try_inverse()? * k;
+    w.iter().all(|v| v.is_finite()).then_some(w)
 }
 
 /// Projection of an ambient vector onto T_R: R skew(Rᵀ M).
-fn tangent_part(r: &[f64], m: &[f64]) -> M3 {
-    mul(&to_m3(r), &hat(vee(&mul_tn(r, m))))
+fn tangent_part(r: &Matrix3<f64>, m: &[f64]) -> Matrix3<f64> {
+    r * vee(&r.tr_mul(&matrix(m))).cross_matrix()
 }
 
 /// Π(U, V) = R (Ω₁Ω₂ + Ω₂Ω₁)/2 with Ω = Rᵀ U (skew part).
-fn sff(r: &[f64], u: &[f64], v: &[f64]) -> M3 {
-    let o1 = hat(vee(&mul_tn(r, u)));
-    let o2 = hat(vee(&mul_tn(r, v)));
-    let a = mul(&o1, &o2);
-    let b = mul(&o2, &o1);
-    let mut s = [0.0; 9];
-    for i in 0..9 {
-        s[i] = 0.5 * (a[i] + b[i]);
-    }
-    mul(&to_m3(r), &s)
+fn sff(r: &Matrix3<f64>, u: &[f64], v: &[f64]) -> Matrix3<f64> {
+    let o1 = vee(&r.tr_mul(&matrix(u))).cross_matrix();
+    let o2 = vee(&r.tr_mul(&matrix(v))).cross_matrix();
+    r * ((o1 * o2 + o2 * o1) * 0.5)
 }
 
 impl SO3 {
@@ -277,41 +236,45 @@ impl SO3 {
         SO3
     }
 
+    /// The 3 × 3 matrix of nine row-major entries (the first nine of `x`), as given: no
+    /// projection, so it is a rotation only if `x` is one.
+    pub fn matrix(x: &[f64]) -> Matrix3<f64> {
+        matrix(x)
+    }
+
+    /// The nine row-major entries of a 3 × 3 matrix: the point of R^9 this crate stores.
+    pub fn entries(m: &Matrix3<f64>) -> [f64; 9] {
+        let mut out = [0.0; 9];
+        out.copy_from_slice(m.transpose().as_slice());
+        out
+    }
+
     /// The nine row-major entries of a nalgebra rotation.
     pub fn from_rotation(r: &Rotation3<f64>) -> [f64; 9] {
-        let m = r.matrix();
-        let mut out = [0.0; 9];
-        for i in 0..3 {
-            for j in 0..3 {
-                out[3 * i + j] = m[(i, j)];
-            }
-        }
-        out
+        SO3::entries(r.matrix())
     }
 
     /// The nalgebra rotation of nine row-major entries (projected onto SO(3) first, so the
     /// result is always a proper rotation).
     pub fn to_rotation(x: &[f64]) -> Rotation3<f64> {
-        let mut r = [0.0; 9];
-        SO3.project(x, &mut r);
-        Rotation3::from_matrix_unchecked(Matrix3::from_row_slice(&r))
+        Rotation3::from_matrix_unchecked(closest_rotation(x).unwrap_or_else(Matrix3::identity))
     }
 
     /// The rotation `exp([ω]×)` of a rotation vector ω (axis times angle in radians), row-major.
     pub fn from_scaled_axis(omega: [f64; 3]) -> [f64; 9] {
-        exp_vec(omega)
+        SO3::entries(&exp_vec(&Vector3::from(omega)))
     }
 
     /// The rotation vector ω (|ω| ∈ [0, π]) of a rotation matrix (row-major), stable near 0
     /// and π; at exactly π the sign making the largest component positive.
     pub fn scaled_axis(x: &[f64]) -> [f64; 3] {
-        log_vec(&to_m3(x))
+        log_vec(&matrix(x)).into()
     }
 
     /// The angle θ ∈ [0, π] (radians) of the rotation taking x to y, i.e. of xᵀy; equal to
     /// d(x, y) / √2 in this crate's metric.
     pub fn rotation_angle(x: &[f64], y: &[f64]) -> f64 {
-        angle_of(&mul_tn(x, y))
+        angle_of(&matrix(x).tr_mul(&matrix(y)))
     }
 
     /// [`SO3::rotation_angle`] in degrees.
@@ -334,45 +297,42 @@ impl Manifold for SO3 {
         "rotations SO(3)".into()
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
-        out[..9].copy_from_slice(&closest_rotation(x).unwrap_or(IDENTITY));
+        store(&closest_rotation(x).unwrap_or_else(Matrix3::identity), out);
     }
     fn tangent_basis(&self, x: &[f64], basis: &mut [f64]) {
-        let r = to_m3(x);
+        let r = matrix(x);
         let s = std::f64::consts::FRAC_1_SQRT_2;
         for a in 0..3 {
-            let mut e = [0.0; 3];
-            e[a] = 1.0;
-            let b = mul(&r, &hat(e));
+            let b = SO3::entries(&(r * Vector3::ith(a, 1.0).cross_matrix()));
             for i in 0..9 {
                 basis[i * 3 + a] = s * b[i];
             }
         }
     }
     fn log(&self, x: &[f64], y: &[f64], v: &mut [f64]) {
-        let w = log_vec(&mul_tn(x, y));
-        v[..9].copy_from_slice(&mul(&to_m3(x), &hat(w)));
+        let r = matrix(x);
+        let w = log_vec(&r.tr_mul(&matrix(y)));
+        store(&(r * w.cross_matrix()), v);
     }
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
-        let w = vee(&mul_tn(x, v));
-        out[..9].copy_from_slice(&mul(&to_m3(x), &exp_vec(w)));
+        let r = matrix(x);
+        let w = vee(&r.tr_mul(&matrix(v)));
+        store(&(r * exp_vec(&w)), out);
     }
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
-        let t = angle_of(&mul_tn(x, y));
+        let t = angle_of(&matrix(x).tr_mul(&matrix(y)));
         2.0 * t * t
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
         check_finite(natural)?;
-        let rtr = mul_tn(natural, natural);
-        let err = rtr
-            .iter()
-            .zip(&IDENTITY)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let r = matrix(natural);
+        let err = (r.tr_mul(&r) - Matrix3::identity()).abs().max();
         if err > ORTHONORMAL_TOLERANCE {
             return Err(format!(
                 "is not orthonormal (max |RᵀR − I| = {err:.3e}, allowed {ORTHONORMAL_TOLERANCE:e})"
             ));
         }
-        if Matrix3::from_row_slice(&natural[..9]).determinant() < 0.0 {
+        if r.determinant() < 0.0 {
             return Err("has determinant -1: a reflection, not a rotation".into());
         }
         self.project(natural, out);
@@ -382,33 +342,35 @@ impl Manifold for SO3 {
         out[..9].copy_from_slice(&x[..9]);
     }
     fn second_fundamental_form(&self, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
-        out[..9].copy_from_slice(&sff(x, u, v));
+        store(&sff(&matrix(x), u, v), out);
     }
     fn projector_derivative(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
         // dP[U](M) = −(U MᵀR + R MᵀU)/2: entry ((i,j),(k,l)) = −(U_il R_kj + R_il U_kj)/2.
-        let u = tangent_part(x, u);
+        let r = matrix(x);
+        let u = tangent_part(&r, u);
         for i in 0..3 {
             for j in 0..3 {
                 for k in 0..3 {
                     for l in 0..3 {
                         out[(3 * i + j) * 9 + 3 * k + l] =
-                            -0.5 * (u[3 * i + l] * x[3 * k + j] + x[3 * i + l] * u[3 * k + j]);
+                            -0.5 * (u[(i, l)] * r[(k, j)] + r[(i, l)] * u[(k, j)]);
                     }
                 }
             }
         }
     }
     fn projector_second_derivative(&self, x: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
-        let w = sff(x, u, v);
-        let u = tangent_part(x, u);
-        let v = tangent_part(x, v);
+        let r = matrix(x);
+        let w = sff(&r, u, v);
+        let u = tangent_part(&r, u);
+        let v = tangent_part(&r, v);
         for i in 0..3 {
             for j in 0..3 {
                 for k in 0..3 {
                     for l in 0..3 {
-                        let (il, kj) = (3 * i + l, 3 * k + j);
+                        let (il, kj) = ((i, l), (k, j));
                         out[(3 * i + j) * 9 + 3 * k + l] =
-                            -0.5 * (w[il] * x[kj] + u[il] * v[kj] + v[il] * u[kj] + x[il] * w[kj]);
+                            -0.5 * (w[il] * r[kj] + u[il] * v[kj] + v[il] * u[kj] + r[il] * w[kj]);
                     }
                 }
             }
@@ -420,19 +382,18 @@ impl Manifold for SO3 {
         let Some(r) = closest_rotation(z) else {
             return;
         };
-        let s = mul_tn(&r, z);
+        let s = r.tr_mul(&matrix(z));
         for k in 0..3 {
             for l in 0..3 {
                 // Rᵀ e_k e_lᵀ has row i = R_ki e_lᵀ.
-                let mut rtdz = [0.0; 9];
+                let mut rtdz = Matrix3::zeros();
                 for i in 0..3 {
-                    rtdz[3 * i + l] = r[3 * k + i];
+                    rtdz[(i, l)] = r[(k, i)];
                 }
-                let c = vee(&rtdz);
-                let Some(w) = sylvester_solve(&s, [2.0 * c[0], 2.0 * c[1], 2.0 * c[2]]) else {
+                let Some(w) = sylvester_solve(&s, &(vee(&rtdz) * 2.0)) else {
                     continue;
                 };
-                let dr = mul(&r, &hat(w));
+                let dr = SO3::entries(&(r * w.cross_matrix()));
                 for (a, v) in dr.iter().enumerate() {
                     out[a * 9 + 3 * k + l] = *v;
                 }
@@ -440,10 +401,11 @@ impl Manifold for SO3 {
         }
     }
     fn half_dist2_hessian(&self, x: &[f64], y: &[f64], basis: &[f64], out: &mut [f64]) {
-        let w = log_vec(&mul_tn(x, y));
-        let theta = norm3(w);
+        let r = matrix(x);
+        let w = log_vec(&r.tr_mul(&matrix(y)));
+        let theta = w.norm();
         let c = half_theta_cot(theta);
-        let lg = mul(&to_m3(x), &hat(w));
+        let lg = SO3::entries(&(r * w.cross_matrix()));
         let len = std::f64::consts::SQRT_2 * theta; // |log|_F
         let mut e = [0.0; 3];
         if len > 0.0 {
@@ -469,8 +431,25 @@ mod tests {
     use nalgebra::Vector3;
     use std::f64::consts::PI;
 
+    const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+
     fn max_diff(a: &[f64], b: &[f64]) -> f64 {
         a.iter().zip(b).fold(0.0, |m, (x, y)| m.max((x - y).abs()))
+    }
+
+    /// a b of row-major entries.
+    fn mul(a: &[f64], b: &[f64]) -> [f64; 9] {
+        SO3::entries(&(matrix(a) * matrix(b)))
+    }
+
+    /// aᵀ b of row-major entries.
+    fn mul_tn(a: &[f64], b: &[f64]) -> [f64; 9] {
+        SO3::entries(&matrix(a).tr_mul(&matrix(b)))
+    }
+
+    /// exp([ω]×), row-major.
+    fn exp_of(w: [f64; 3]) -> [f64; 9] {
+        SO3::from_scaled_axis(w)
     }
 
     #[test]
@@ -483,8 +462,8 @@ mod tests {
         let x = random_rotation(r);
         let n = r.unit_vector(3);
         let theta = (179.0 + r.uniform()).to_radians();
-        let q = exp_vec([theta * n[0], theta * n[1], theta * n[2]]);
-        (x.clone(), mul(&to_m3(&x), &q).to_vec())
+        let q = exp_of([theta * n[0], theta * n[1], theta * n[2]]);
+        (x.clone(), mul(&x, &q).to_vec())
     }
 
     #[test]
@@ -536,10 +515,10 @@ mod tests {
                 let n = rng.unit_vector(3);
                 let theta = f64::to_radians(deg);
                 let w = [theta * n[0], theta * n[1], theta * n[2]];
-                let y = mul(&to_m3(&x), &exp_vec(w));
+                let y = mul(&x, &exp_of(w));
                 let mut v = [0.0; 9];
                 m.log(&x, &y, &mut v);
-                let got = vee(&mul_tn(&x, &v));
+                let got: [f64; 3] = vee(&matrix(&mul_tn(&x, &v))).into();
                 // At exactly π (and within round-off of it) ±ω are both correct.
                 let err = if deg == 180.0 {
                     max_diff(&got, &w).min(max_diff(&got, &w.map(|a| -a)))
@@ -583,7 +562,7 @@ mod tests {
             let x = random_rotation(&mut rng);
             let n = rng.unit_vector(3);
             let t = deg.to_radians();
-            let y = mul(&to_m3(&x), &exp_vec([t * n[0], t * n[1], t * n[2]]));
+            let y = mul(&x, &exp_of([t * n[0], t * n[1], t * n[2]]));
             let mut b = [0.0; 27];
             SO3.tangent_basis(&x, &mut b);
             let mut h = [0.0; 9];
@@ -637,7 +616,7 @@ mod tests {
     fn projection_is_the_polar_factor() {
         let mut rng = Rng::new(9);
         for _ in 0..20 {
-            let r = to_m3(&random_rotation(&mut rng));
+            let r = random_rotation(&mut rng);
             // z = R S with S symmetric positive definite → π(z) = R
             let a: Vec<f64> = rng.normal_vec(9).iter().map(|v| 0.3 * v).collect();
             let mut s = IDENTITY;
@@ -710,7 +689,7 @@ mod tests {
         let mut b = [0.0; 27];
         SO3.tangent_basis(&x, &mut b);
         let w = [0.1, -0.2, 0.3];
-        let y = mul(&to_m3(&x), &exp_vec(w));
+        let y = mul(&x, &exp_of(w));
         let mut v = [0.0; 9];
         SO3.log(&x, &y, &mut v);
         for a in 0..3 {
