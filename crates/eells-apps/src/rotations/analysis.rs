@@ -10,48 +10,39 @@
 //! * one-sided (for the limits at a key from either side), second order:
 //!   v± = ±(4 u(±δ) − u(±2δ)) / 2δ, a± = (−5 u(±δ) + 4 u(±2δ) − u(±3δ)) / δ².
 
+use nalgebra::Vector3;
+
 use super::Geometry;
 
 pub(crate) type CurveFn<'a> = &'a dyn Fn(f64) -> Vec<f64>;
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub(crate) fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
-
 /// Velocity and covariant acceleration (tangent coordinates at x(t)) by central differences.
-pub(crate) fn central<G: Geometry>(f: CurveFn, t: f64, h: f64) -> (Vec<f64>, [f64; 3], [f64; 3]) {
+pub(crate) fn central<G: Geometry>(
+    f: CurveFn,
+    t: f64,
+    h: f64,
+) -> (Vec<f64>, Vector3<f64>, Vector3<f64>) {
     let x = f(t);
     let up = G::log(&x, &f(t + h));
     let um = G::log(&x, &f(t - h));
-    let v = [
-        (up[0] - um[0]) / (2.0 * h),
-        (up[1] - um[1]) / (2.0 * h),
-        (up[2] - um[2]) / (2.0 * h),
-    ];
-    let a = [
-        (up[0] + um[0]) / (h * h),
-        (up[1] + um[1]) / (h * h),
-        (up[2] + um[2]) / (h * h),
-    ];
+    let v = (up - um) / (2.0 * h);
+    let a = (up + um) / (h * h);
     (x, v, a)
 }
 
 /// One-sided velocity and acceleration at t from the side `dir` (+1 after, −1 before).
-pub(crate) fn one_sided<G: Geometry>(f: CurveFn, t: f64, d: f64, dir: f64) -> ([f64; 3], [f64; 3]) {
+pub(crate) fn one_sided<G: Geometry>(
+    f: CurveFn,
+    t: f64,
+    d: f64,
+    dir: f64,
+) -> (Vector3<f64>, Vector3<f64>) {
     let x = f(t);
-    let u: Vec<[f64; 3]> = (1..=3)
+    let u: Vec<Vector3<f64>> = (1..=3)
         .map(|k| G::log(&x, &f(t + dir * k as f64 * d)))
         .collect();
-    let mut v = [0.0; 3];
-    let mut a = [0.0; 3];
-    for c in 0..3 {
-        v[c] = dir * (4.0 * u[0][c] - u[1][c]) / (2.0 * d);
-        a[c] = (-5.0 * u[0][c] + 4.0 * u[1][c] - u[2][c]) / (d * d);
-    }
+    let v = (u[0] * 4.0 - u[1]) * dir / (2.0 * d);
+    let a = (u[0] * -5.0 + u[1] * 4.0 - u[2]) / (d * d);
     (v, a)
 }
 
@@ -135,8 +126,8 @@ pub(crate) fn metrics<G: Geometry>(s: &Subject) -> Metrics {
     for &i in &inner {
         let (vp, ap) = one_sided::<G>(s.f, s.times[i], d, 1.0);
         let (vm, am) = one_sided::<G>(s.f, s.times[i], d, -1.0);
-        vj = vj.max(norm(sub(vp, vm)));
-        aj = aj.max(norm(sub(ap, am)));
+        vj = vj.max((vp - vm).norm());
+        aj = aj.max((ap - am).norm());
     }
     let h = span / INTEGRAL_STEPS as f64;
     let (mut integral, mut speed) = (0.0, 0.0);
@@ -154,14 +145,14 @@ pub(crate) fn metrics<G: Geometry>(s: &Subject) -> Metrics {
         }
         let t = t0 + k as f64 * h;
         let (_, v, a) = central::<G>(s.f, t, h);
-        integral += w * h * norm(a).powi(2);
-        speed += w * h * norm(v);
+        integral += w * h * a.norm().powi(2);
+        speed += w * h * v.norm();
     }
     let key_err = s
         .times
         .iter()
         .zip(s.keys)
-        .map(|(&t, y)| norm(G::log(&(s.f)(t), y)).to_degrees())
+        .map(|(&t, y)| G::log(&(s.f)(t), y).norm().to_degrees())
         .fold(0.0, f64::max);
     let extrapolation = (!s.closed).then(|| {
         let m = EXTRAPOLATION_MARGIN * span;
@@ -171,12 +162,11 @@ pub(crate) fn metrics<G: Geometry>(s: &Subject) -> Metrics {
             let x = (s.f)(t);
             // velocity at the key from the inside
             let (v, _) = one_sided::<G>(s.f, t, d, -dir);
-            let step = [dir * m * v[0], dir * m * v[1], dir * m * v[2]];
-            let predicted = G::exp(&x, step);
+            let predicted = G::exp(&x, v * (dir * m));
             let actual = (s.f)(t + dir * m);
-            dev = dev.max(norm(G::log(&actual, &predicted)).to_degrees());
-            let moved = norm(G::log(&x, &actual)) / m;
-            let sv = norm(v);
+            dev = dev.max(G::log(&actual, &predicted).norm().to_degrees());
+            let moved = G::log(&x, &actual).norm() / m;
+            let sv = v.norm();
             ratio = ratio.min(if sv > 1e-12 { moved / sv } else { 1.0 });
         }
         Extrapolation {

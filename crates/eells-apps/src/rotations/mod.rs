@@ -155,9 +155,9 @@ pub(crate) trait Geometry {
     /// Embedding dimension.
     const P: usize;
     /// log_a(b) in tangent coordinates at a.
-    fn log(a: &[f64], b: &[f64]) -> [f64; 3];
+    fn log(a: &[f64], b: &[f64]) -> Vector3<f64>;
     /// exp_a(v).
-    fn exp(a: &[f64], v: [f64; 3]) -> Vec<f64>;
+    fn exp(a: &[f64], v: Vector3<f64>) -> Vec<f64>;
     /// Closest point of N.
     fn project(z: &[f64]) -> Vec<f64>;
     /// The manifold for the solver.
@@ -168,7 +168,7 @@ pub(crate) trait Geometry {
 pub(crate) type Eval = Arc<dyn Fn(f64) -> Vec<f64> + Send + Sync>;
 
 /// (t, embedded value, velocity, covariant acceleration), tangent coordinates at the value.
-pub(crate) type RawSample = (f64, Vec<f64>, [f64; 3], [f64; 3]);
+pub(crate) type RawSample = (f64, Vec<f64>, Vector3<f64>, Vector3<f64>);
 
 /// A fitted curve and what the metrics need.
 #[derive(Clone)]

@@ -10,8 +10,6 @@ use super::{
 use eells::manifold::{Manifold, SO3};
 use eells::{Error, Result, SolveReport};
 
-type Q = [f64; 4]; // (w, x, y, z)
-
 /// The representative of ±q with w > 0 (ties broken by the first non-zero of x, y, z), with
 /// signed zeros cleared: q and −q map to bit-identical quaternions.
 pub fn canonical_quaternion(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
@@ -27,100 +25,62 @@ pub fn canonical_quaternion(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
     ))
 }
 
-fn qarr(q: &UnitQuaternion<f64>) -> Q {
-    [q.w, q.i, q.j, q.k]
-}
-
-fn qmul(a: Q, b: Q) -> Q {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-
-fn qconj(a: Q) -> Q {
-    [a[0], -a[1], -a[2], -a[3]]
-}
-
-fn qdot(a: Q, b: Q) -> f64 {
-    a.iter().zip(&b).map(|(x, y)| x * y).sum()
-}
-
-fn qneg(a: Q) -> Q {
-    [-a[0], -a[1], -a[2], -a[3]]
+/// q · p in (w, x, y, z) order: the sign tests of the baselines below see the sequential sum.
+fn qdot(a: &Quaternion<f64>, b: &Quaternion<f64>) -> f64 {
+    a.w * b.w + a.i * b.i + a.j * b.j + a.k * b.k
 }
 
 /// b or −b, whichever is nearer a (the shortest arc from a).
-fn align(b: Q, a: Q) -> Q {
-    if qdot(a, b) < 0.0 {
-        qneg(b)
+fn align(b: Quaternion<f64>, a: &Quaternion<f64>) -> Quaternion<f64> {
+    if qdot(a, &b) < 0.0 {
+        -b
     } else {
         b
     }
 }
 
 /// Quaternion log of a unit quaternion: (cos φ, sin φ n) ↦ φ n (φ ∈ [0, π]).
-fn qlog(q: Q) -> [f64; 3] {
-    let s = (q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+fn qlog(q: &Quaternion<f64>) -> Vector3<f64> {
+    let v = q.imag();
+    let s = v.norm();
     if s < 1e-300 {
-        return [0.0; 3];
+        return Vector3::zeros();
     }
-    let f = s.atan2(q[0]) / s;
-    [f * q[1], f * q[2], f * q[3]]
+    v * (s.atan2(q.w) / s)
 }
 
-fn qexp(v: [f64; 3]) -> Q {
-    let phi = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+/// Quaternion exp of a pure quaternion φ n: (cos φ, sin φ n), with sin φ/φ stable at 0.
+fn qexp(v: &Vector3<f64>) -> Quaternion<f64> {
+    let phi = v.norm();
     let sinc = if phi < 1e-8 {
         1.0 - phi * phi / 6.0
     } else {
         phi.sin() / phi
     };
-    [phi.cos(), sinc * v[0], sinc * v[1], sinc * v[2]]
+    Quaternion::from_parts(phi.cos(), v * sinc)
 }
 
 /// a (a⁻¹ b)^h without sign flipping (callers align b first where they want the short arc).
-fn slerp_raw(a: Q, b: Q, h: f64) -> Q {
-    let l = qlog(qmul(qconj(a), b));
-    qmul(a, qexp([h * l[0], h * l[1], h * l[2]]))
+fn slerp_raw(a: &Quaternion<f64>, b: &Quaternion<f64>, h: f64) -> Quaternion<f64> {
+    a * qexp(&(qlog(&(a.conjugate() * b)) * h))
 }
 
-fn quat_to_embedded(q: Q) -> Vec<f64> {
-    let u = UnitQuaternion::new_normalize(Quaternion::new(q[0], q[1], q[2], q[3]));
+fn quat_to_embedded(q: &Quaternion<f64>) -> Vec<f64> {
+    let u = UnitQuaternion::new_normalize(*q);
     SO3::from_rotation(&u.to_rotation_matrix()).to_vec()
-}
-
-fn mul9(a: &[f64], b: &[f64]) -> [f64; 9] {
-    let mut out = [0.0; 9];
-    for i in 0..3 {
-        for j in 0..3 {
-            out[3 * i + j] = (0..3).map(|k| a[3 * i + k] * b[3 * k + j]).sum();
-        }
-    }
-    out
-}
-
-fn mul9_tn(a: &[f64], b: &[f64]) -> [f64; 9] {
-    let mut out = [0.0; 9];
-    for i in 0..3 {
-        for j in 0..3 {
-            out[3 * i + j] = (0..3).map(|k| a[3 * k + i] * b[3 * k + j]).sum();
-        }
-    }
-    out
 }
 
 pub(crate) struct So3Geom;
 
 impl Geometry for So3Geom {
     const P: usize = 9;
-    fn log(a: &[f64], b: &[f64]) -> [f64; 3] {
-        SO3::scaled_axis(&mul9_tn(a, b))
+    fn log(a: &[f64], b: &[f64]) -> Vector3<f64> {
+        let relative = SO3::matrix(a).tr_mul(&SO3::matrix(b));
+        Vector3::from(SO3::scaled_axis(&SO3::entries(&relative)))
     }
-    fn exp(a: &[f64], v: [f64; 3]) -> Vec<f64> {
-        mul9(a, &SO3::from_scaled_axis(v)).to_vec()
+    fn exp(a: &[f64], v: Vector3<f64>) -> Vec<f64> {
+        let step = SO3::matrix(&SO3::from_scaled_axis(v.into()));
+        SO3::entries(&(SO3::matrix(a) * step)).to_vec()
     }
     fn project(z: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; 9];
@@ -148,7 +108,7 @@ impl RotationKeys {
         let mut times: Vec<f64> = Vec::new();
         let mut quats: Vec<UnitQuaternion<f64>> = Vec::new();
         for (i, (t, q)) in keys.into_iter().enumerate() {
-            if qarr(&q).iter().any(|v| !v.is_finite()) {
+            if q.coords.iter().any(|v| !v.is_finite()) {
                 return Err(Error::invalid(format!("keys[{i}].q"), "is not finite"));
             }
             let q = canonical_quaternion(&q);
@@ -205,24 +165,24 @@ impl RotationKeys {
     fn embedded(&self) -> Vec<Vec<f64>> {
         self.quats
             .iter()
-            .map(|q| quat_to_embedded(qarr(q)))
+            .map(|q| quat_to_embedded(q.quaternion()))
             .collect()
     }
 }
 
-fn slerp_curve(times: Vec<f64>, q: Vec<Q>, closed: bool) -> Eval {
+fn slerp_curve(times: Vec<f64>, q: Vec<Quaternion<f64>>, closed: bool) -> Eval {
     Arc::new(move |t| {
         let n = q.len();
         let (i, h) = segment(&times, closed, t);
-        let a = q[i];
+        let a = &q[i];
         let b = align(q[(i + 1) % n], a);
-        quat_to_embedded(slerp_raw(a, b, h))
+        quat_to_embedded(&slerp_raw(a, &b, h))
     })
 }
 
 /// Shoemake's inner control point s_i = q_i exp(−(log(q_i⁻¹q_{i+1}) + log(q_i⁻¹q_{i−1}))/4),
 /// neighbours aligned to q_i; s_i = q_i at the ends of an open motion.
-fn squad_control(q: &[Q], i: usize, closed: bool) -> Q {
+fn squad_control(q: &[Quaternion<f64>], i: usize, closed: bool) -> Quaternion<f64> {
     let n = q.len();
     let (prev, next) = if closed {
         ((i + n - 1) % n, (i + 1) % n)
@@ -231,34 +191,33 @@ fn squad_control(q: &[Q], i: usize, closed: bool) -> Q {
     } else {
         (i - 1, i + 1)
     };
-    let a = q[i];
-    let lp = qlog(qmul(qconj(a), align(q[prev], a)));
-    let ln = qlog(qmul(qconj(a), align(q[next], a)));
-    let v = [
-        -(lp[0] + ln[0]) / 4.0,
-        -(lp[1] + ln[1]) / 4.0,
-        -(lp[2] + ln[2]) / 4.0,
-    ];
-    qmul(a, qexp(v))
+    let a = &q[i];
+    let lp = qlog(&(a.conjugate() * align(q[prev], a)));
+    let ln = qlog(&(a.conjugate() * align(q[next], a)));
+    a * qexp(&(-(lp + ln) / 4.0))
 }
 
-fn squad_curve(times: Vec<f64>, q: Vec<Q>, closed: bool) -> Eval {
+fn squad_curve(times: Vec<f64>, q: Vec<Quaternion<f64>>, closed: bool) -> Eval {
     let n = q.len();
-    let s: Vec<Q> = (0..n).map(|i| squad_control(&q, i, closed)).collect();
+    let s: Vec<Quaternion<f64>> = (0..n).map(|i| squad_control(&q, i, closed)).collect();
     Arc::new(move |t| {
         let (i, h) = segment(&times, closed, t);
         let j = (i + 1) % n;
-        let a = q[i];
+        let a = &q[i];
         // align the far key and carry its control point along (s_j belongs to ±q_j alike)
-        let (b, sb) = if qdot(a, q[j]) < 0.0 {
-            (qneg(q[j]), qneg(s[j]))
+        let (b, sb) = if qdot(a, &q[j]) < 0.0 {
+            (-q[j], -s[j])
         } else {
             (q[j], s[j])
         };
-        let sa = s[i];
-        let outer = slerp_raw(a, b, h);
-        let inner = slerp_raw(sa, align(sb, sa), h);
-        quat_to_embedded(slerp_raw(outer, align(inner, outer), 2.0 * h * (1.0 - h)))
+        let sa = &s[i];
+        let outer = slerp_raw(a, &b, h);
+        let inner = slerp_raw(sa, &align(sb, sa), h);
+        quat_to_embedded(&slerp_raw(
+            &outer,
+            &align(inner, &outer),
+            2.0 * h * (1.0 - h),
+        ))
     })
 }
 
@@ -272,7 +231,7 @@ pub fn interpolate_rotations(
     let closed = motion == Motion::Closed;
     check_times(&keys.times, closed)?;
     let embedded = keys.embedded();
-    let q: Vec<Q> = keys.quats.iter().map(qarr).collect();
+    let q: Vec<Quaternion<f64>> = keys.quats.iter().map(|q| q.into_inner()).collect();
     let times = keys.times.clone();
     let (f, report): (Eval, Option<SolveReport>) = match method {
         Method::Eells | Method::Embed => {
@@ -366,16 +325,15 @@ impl RotationPath {
                     }
                 }
                 prev = Some(q);
-                let body = Vector3::new(v[0], v[1], v[2]);
                 let w = match frame {
-                    Frame::Body => body,
-                    Frame::World => r * body,
+                    Frame::Body => v,
+                    Frame::World => r * v,
                 };
                 RotationSample {
                     t,
                     rotation: q,
                     angular_velocity: w,
-                    angular_acceleration: super::analysis::norm(a),
+                    angular_acceleration: a.norm(),
                 }
             })
             .collect()

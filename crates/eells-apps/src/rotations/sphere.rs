@@ -14,14 +14,14 @@ pub(crate) struct S2Geom;
 
 impl Geometry for S2Geom {
     const P: usize = 3;
-    fn log(a: &[f64], b: &[f64]) -> [f64; 3] {
-        let mut v = [0.0; 3];
-        Sphere::new(2).log(a, b, &mut v);
+    fn log(a: &[f64], b: &[f64]) -> Vector3<f64> {
+        let mut v = Vector3::zeros();
+        Sphere::new(2).log(a, b, v.as_mut_slice());
         v
     }
-    fn exp(a: &[f64], v: [f64; 3]) -> Vec<f64> {
+    fn exp(a: &[f64], v: Vector3<f64>) -> Vec<f64> {
         let mut out = vec![0.0; 3];
-        Sphere::new(2).exp(a, &v, &mut out);
+        Sphere::new(2).exp(a, v.as_slice(), &mut out);
         out
     }
     fn project(z: &[f64]) -> Vec<f64> {
@@ -99,7 +99,7 @@ fn slerp_curve(times: Vec<f64>, points: Vec<Vec<f64>>, closed: bool) -> Eval {
         let (i, h) = super::segment(&times, closed, t);
         let a = &points[i];
         let v = S2Geom::log(a, &points[(i + 1) % n]);
-        S2Geom::exp(a, [h * v[0], h * v[1], h * v[2]])
+        S2Geom::exp(a, v * h)
     })
 }
 
@@ -194,12 +194,11 @@ impl SpherePath {
             .into_iter()
             .map(|(t, x, v, a)| {
                 let p = Vector3::new(x[0], x[1], x[2]);
-                let w = p.cross(&Vector3::new(v[0], v[1], v[2]));
                 SphereSample {
                     t,
                     point: p,
-                    angular_velocity: w,
-                    angular_acceleration: super::analysis::norm(a),
+                    angular_velocity: p.cross(&v),
+                    angular_acceleration: a.norm(),
                 }
             })
             .collect()
