@@ -64,16 +64,22 @@
 
 mod geodesic;
 
+use nalgebra::Vector3;
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQueryWithLocation;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 
 use super::{check_finite, Manifold, Sphere};
-use crate::mesh::{cross, dot, norm, normalize, scale, sub, MeshError, TriangleMesh};
+use crate::mesh::{distance, unit_or_zero, MeshError, TriangleMesh};
 
 /// Remove the component along the unit vector n.
-fn reject(v: [f64; 3], n: [f64; 3]) -> [f64; 3] {
-    sub(v, scale(n, dot(v, n)))
+fn reject(v: Vector3<f64>, n: &Vector3<f64>) -> Vector3<f64> {
+    v - n * v.dot(n)
+}
+
+/// The first three entries of an ambient vector.
+fn vector(u: &[f64]) -> Vector3<f64> {
+    Vector3::new(u[0], u[1], u[2])
 }
 
 /// How far (relative to the bounding-box diagonal) a user value may lie from the surface in
@@ -99,9 +105,9 @@ pub struct SurfacePoint {
 pub struct MeshSurface {
     mesh: TriangleMesh,
     bvh: TriMesh,
-    face_normals: Vec<[f64; 3]>,
+    face_normals: Vec<Vector3<f64>>,
     /// Barycentric gradients ∇λ_i of each triangle (vectors in its plane).
-    gradients: Vec<[[f64; 3]; 3]>,
+    gradients: Vec<[Vector3<f64>; 3]>,
     /// Triangle across the edge opposite corner i (corners i+1, i+2), or `NONE`.
     neighbors: Vec<[u32; 3]>,
     /// Vertex adjacency (compressed rows) for the Dijkstra search.
@@ -109,7 +115,7 @@ pub struct MeshSurface {
     adjacency: Vec<u32>,
     /// Outward unit conormal of every boundary vertex (the normalised sum over its boundary
     /// edges of their faces' in-plane outward normals), `None` for interior vertices.
-    vertex_conormals: Vec<Option<[f64; 3]>>,
+    vertex_conormals: Vec<Option<Vector3<f64>>>,
     /// Mean edge length, the mesh's resolution h.
     mean_edge: f64,
     /// Bounding-box diagonal, the mesh's size.
@@ -159,16 +165,12 @@ impl MeshSurface {
         let mut face_normals = Vec::with_capacity(nt);
         let mut gradients = Vec::with_capacity(nt);
         for t in 0..nt {
-            let [a, b, c] = mesh.corners(t);
-            let n = cross(sub(b, a), sub(c, a));
-            let nn = dot(n, n);
-            face_normals.push(normalize(n));
+            let [a, b, c] = mesh.corners(t).map(Vector3::from);
+            let n = (b - a).cross(&(c - a));
+            let nn = n.dot(&n);
+            face_normals.push(unit_or_zero(n));
             // ∇λ_i = N × e_i / |N|², e_i the edge opposite corner i, counter-clockwise
-            gradients.push([
-                scale(cross(n, sub(c, b)), 1.0 / nn),
-                scale(cross(n, sub(a, c)), 1.0 / nn),
-                scale(cross(n, sub(b, a)), 1.0 / nn),
-            ]);
+            gradients.push([c - b, a - c, b - a].map(|e| n.cross(&e) * (1.0 / nn)));
         }
         // neighbours across edges
         let mut by_edge: std::collections::HashMap<(u32, u32), (u32, u8)> =
@@ -188,14 +190,14 @@ impl MeshSurface {
         }
         // boundary edges: the outward conormal in the face plane is −∇λ_i / |∇λ_i| (∇λ_i points
         // from the edge opposite corner i towards that corner)
-        let mut sums = vec![[0.0f64; 3]; mesh.vertices().len()];
+        let mut sums = vec![Vector3::zeros(); mesh.vertices().len()];
         let mut on_boundary = vec![false; mesh.vertices().len()];
         for (t, tri) in mesh.triangles().iter().enumerate() {
             for i in 0..3 {
                 if neighbors[t][i] == NONE {
-                    let c = scale(normalize(gradients[t][i]), -1.0);
+                    let c = -unit_or_zero(gradients[t][i]);
                     for v in [tri[(i + 1) % 3], tri[(i + 2) % 3]] {
-                        sums[v as usize] = [0, 1, 2].map(|k| sums[v as usize][k] + c[k]);
+                        sums[v as usize] += c;
                         on_boundary[v as usize] = true;
                     }
                 }
@@ -204,7 +206,7 @@ impl MeshSurface {
         let vertex_conormals = sums
             .iter()
             .zip(&on_boundary)
-            .map(|(s, &b)| (b && norm(*s) > 1e-12).then(|| normalize(*s)))
+            .map(|(s, &b)| (b && s.norm() > 1e-12).then(|| unit_or_zero(*s)))
             .collect();
         // vertex adjacency and the mean edge length
         let nv = mesh.vertices().len();
@@ -217,10 +219,7 @@ impl MeshSurface {
                 if !lists[a as usize].contains(&b) {
                     lists[a as usize].push(b);
                     lists[b as usize].push(a);
-                    total += norm(sub(
-                        mesh.vertices()[a as usize],
-                        mesh.vertices()[b as usize],
-                    ));
+                    total += distance(mesh.vertices()[a as usize], mesh.vertices()[b as usize]);
                     count += 1;
                 }
             }
@@ -233,7 +232,7 @@ impl MeshSurface {
         }
         adjacency_start.push(adjacency.len() as u32);
         let (lo, hi) = mesh.bounding_box();
-        let diagonal = norm(sub(hi, lo));
+        let diagonal = distance(hi, lo);
         Ok(MeshSurface {
             mesh,
             bvh,
@@ -284,24 +283,22 @@ impl MeshSurface {
             position,
             triangle: t,
             barycentric: bary,
-            normal: self.interpolated_normal(t, bary).0,
+            normal: self.interpolated_normal(t, bary).0.into(),
         }
     }
 
     /// N = m / |m| with m = Σ λ_i n_i, and |m|. Falls back to the face normal where m
     /// (almost) cancels, which validation cannot exclude on a folded mesh.
-    fn interpolated_normal(&self, t: u32, bary: [f64; 3]) -> ([f64; 3], f64) {
+    fn interpolated_normal(&self, t: u32, bary: [f64; 3]) -> (Vector3<f64>, f64) {
         let tri = self.mesh.triangles()[t as usize];
         let n = self.mesh.vertex_normals();
-        let mut m = [0.0; 3];
+        let mut m = Vector3::zeros();
         for i in 0..3 {
-            for k in 0..3 {
-                m[k] += bary[i] * n[tri[i] as usize][k];
-            }
+            m += Vector3::from(n[tri[i] as usize]) * bary[i];
         }
-        let r = norm(m);
+        let r = m.norm();
         if r > 1e-6 {
-            (scale(m, 1.0 / r), r)
+            (m * (1.0 / r), r)
         } else {
             (self.face_normals[t as usize], 0.0)
         }
@@ -309,18 +306,19 @@ impl MeshSurface {
 
     /// The smoothed normal N at s, r = |m| (0 where the fallback face normal is used), and
     /// M u = Σ ⟨∇λ_i, u⟩ n_i, the derivative of m = Σ λ_i n_i along π(x + t u).
-    fn normal_and_derivative(&self, s: &SurfacePoint, u: &[f64]) -> ([f64; 3], f64, [f64; 3]) {
+    fn normal_and_derivative(
+        &self,
+        s: &SurfacePoint,
+        u: &[f64],
+    ) -> (Vector3<f64>, f64, Vector3<f64>) {
         let (n, r) = self.interpolated_normal(s.triangle, s.barycentric);
         let tri = self.mesh.triangles()[s.triangle as usize];
         let g = &self.gradients[s.triangle as usize];
         let vn = self.mesh.vertex_normals();
-        let u3 = [u[0], u[1], u[2]];
-        let mut mu = [0.0; 3];
+        let u3 = vector(u);
+        let mut mu = Vector3::zeros();
         for i in 0..3 {
-            let c = dot(g[i], u3);
-            for k in 0..3 {
-                mu[k] += c * vn[tri[i] as usize][k];
-            }
+            mu += Vector3::from(vn[tri[i] as usize]) * g[i].dot(&u3);
         }
         (n, r, mu)
     }
@@ -330,7 +328,7 @@ impl MeshSurface {
     pub fn geodesic_distance(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
         let sa = self.closest_point(a);
         let sb = self.closest_point(b);
-        norm(self.geodesic(&sa, &sb).direction)
+        self.geodesic(&sa, &sb).direction.norm()
     }
 
     /// [`MeshSurface::closest_point`] of a slice, remembering the last answer per thread: the
@@ -348,11 +346,6 @@ impl MeshSurface {
             sp
         })
     }
-}
-
-/// Write the orthonormal basis of n^⊥ (the sphere's Householder basis at n) into `basis`.
-fn basis_from_normal(n: [f64; 3], basis: &mut [f64]) {
-    Sphere::new(2).tangent_basis(&n, basis);
 }
 
 impl Manifold for MeshSurface {
@@ -376,23 +369,23 @@ impl Manifold for MeshSurface {
         out.copy_from_slice(&self.locate(x).position);
     }
     fn tangent_basis(&self, x: &[f64], basis: &mut [f64]) {
-        basis_from_normal(self.locate(x).normal, basis);
+        Sphere::new(2).tangent_basis(&self.locate(x).normal, basis);
     }
     fn log(&self, x: &[f64], y: &[f64], v: &mut [f64]) {
         let sx = self.locate(x);
         let sy = self.locate(y);
         let w = self.geodesic(&sx, &sy).direction;
-        v.copy_from_slice(&self.face_to_tangent(&sx, w));
+        v.copy_from_slice(self.face_to_tangent(&sx, w).as_slice());
     }
     fn exp(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
         let sx = self.locate(x);
-        let w = self.tangent_to_face(&sx, [v[0], v[1], v[2]]);
+        let w = self.tangent_to_face(&sx, vector(v));
         out.copy_from_slice(&self.walk(&sx, w).end.position);
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
         check_finite(natural)?;
         let s = self.locate(natural);
-        let d = norm(sub([natural[0], natural[1], natural[2]], s.position));
+        let d = distance([natural[0], natural[1], natural[2]], s.position);
         let allowed = SNAP_TOLERANCE * self.diagonal;
         if d > allowed {
             return Err(format!(
@@ -414,11 +407,8 @@ impl Manifold for MeshSurface {
         let (n, r, a) = self.normal_and_derivative(&s, u);
         let (_, _, b) = self.normal_and_derivative(&s, v);
         if r > 0.0 {
-            let (u3, v3) = ([u[0], u[1], u[2]], [v[0], v[1], v[2]]);
-            let c = -0.5 * (dot(reject(a, n), v3) + dot(reject(b, n), u3)) / r;
-            for k in 0..3 {
-                out[k] = c * n[k];
-            }
+            let c = -0.5 * (reject(a, &n).dot(&vector(v)) + reject(b, &n).dot(&vector(u))) / r;
+            out[..3].copy_from_slice((n * c).as_slice());
         }
     }
     fn projector_derivative(&self, x: &[f64], u: &[f64], out: &mut [f64]) {
@@ -426,9 +416,9 @@ impl Manifold for MeshSurface {
         let s = self.locate(x);
         let (n, r, mu) = self.normal_and_derivative(&s, u);
         let nu = if r > 0.0 {
-            scale(reject(mu, n), 1.0 / r)
+            reject(mu, &n) * (1.0 / r)
         } else {
-            [0.0; 3]
+            Vector3::zeros()
         };
         for i in 0..3 {
             for j in 0..3 {
@@ -447,10 +437,10 @@ impl Manifold for MeshSurface {
         if r == 0.0 {
             return;
         }
-        let (pa, pb) = (reject(a, n), reject(b, n));
-        let (nu, nv) = (scale(pa, 1.0 / r), scale(pb, 1.0 / r));
-        let (na, nb, ab) = (dot(n, a), dot(n, b), dot(pa, b));
-        let nuv = [0, 1, 2].map(|k| -(nb * pa[k] + na * pb[k] + ab * n[k]) / (r * r));
+        let (pa, pb) = (reject(a, &n), reject(b, &n));
+        let (nu, nv) = (pa * (1.0 / r), pb * (1.0 / r));
+        let (na, nb, ab) = (n.dot(&a), n.dot(&b), pa.dot(&b));
+        let nuv = -(pa * nb + pb * na + n * ab) / (r * r);
         for i in 0..3 {
             for j in 0..3 {
                 out[i * 3 + j] = -(nuv[i] * n[j] + nu[i] * nv[j] + nv[i] * nu[j] + n[i] * nuv[j]);
@@ -473,14 +463,14 @@ impl Manifold for MeshSurface {
             Some(k) => self.vertex_conormals[tri[k] as usize],
             None => (0..3)
                 .find(|&i| s.barycentric[i] <= ON_EDGE && self.neighbors[t][i] == NONE)
-                .map(|i| scale(normalize(self.gradients[t][i]), -1.0)),
+                .map(|i| -unit_or_zero(self.gradients[t][i])),
         };
         let Some(nu) = nu else { return false };
-        let tangent = reject(nu, s.normal);
-        if norm(tangent) < 1e-6 {
+        let tangent = reject(nu, &Vector3::from(s.normal));
+        if tangent.norm() < 1e-6 {
             return false;
         }
-        out.copy_from_slice(&normalize(tangent));
+        out.copy_from_slice(unit_or_zero(tangent).as_slice());
         true
     }
     fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
@@ -488,7 +478,7 @@ impl Manifold for MeshSurface {
         // in an edge's wedge it projects onto the edge line; in a vertex's cone it is constant.
         let s = self.locate(z);
         let tri = self.mesh.triangles()[s.triangle as usize];
-        let on_surface = norm(sub([z[0], z[1], z[2]], s.position)) <= 1e-12 * self.diagonal;
+        let on_surface = distance([z[0], z[1], z[2]], s.position) <= 1e-12 * self.diagonal;
         let zeros: Vec<usize> = (0..3).filter(|&i| s.barycentric[i] == 0.0).collect();
         out.iter_mut().for_each(|o| *o = 0.0);
         // on the surface itself (an edge or vertex included): the face's projector
@@ -504,10 +494,10 @@ impl Manifold for MeshSurface {
             1 => {
                 let i = zeros[0];
                 let v = self.mesh.vertices();
-                let k = normalize(sub(
-                    v[tri[(i + 2) % 3] as usize],
-                    v[tri[(i + 1) % 3] as usize],
-                ));
+                let k = unit_or_zero(
+                    Vector3::from(v[tri[(i + 2) % 3] as usize])
+                        - Vector3::from(v[tri[(i + 1) % 3] as usize]),
+                );
                 for a in 0..3 {
                     for b in 0..3 {
                         out[a * 3 + b] = k[a] * k[b];
@@ -529,9 +519,9 @@ mod tests {
             .flat_map(|t| {
                 let c = mesh.corners(t);
                 [
-                    norm(sub(c[1], c[0])),
-                    norm(sub(c[2], c[1])),
-                    norm(sub(c[0], c[2])),
+                    distance(c[1], c[0]),
+                    distance(c[2], c[1]),
+                    distance(c[0], c[2]),
                 ]
             })
             .fold(0.0, f64::max)
@@ -541,10 +531,10 @@ mod tests {
     fn max_angle_deficit(mesh: &TriangleMesh) -> f64 {
         let mut sum = vec![0.0; mesh.vertices().len()];
         for (t, tri) in mesh.triangles().iter().enumerate() {
-            let c = mesh.corners(t);
+            let c = mesh.corners(t).map(Vector3::from);
             for i in 0..3 {
-                let (e1, e2) = (sub(c[(i + 1) % 3], c[i]), sub(c[(i + 2) % 3], c[i]));
-                sum[tri[i] as usize] += norm(cross(e1, e2)).atan2(dot(e1, e2));
+                let (e1, e2) = (c[(i + 1) % 3] - c[i], c[(i + 2) % 3] - c[i]);
+                sum[tri[i] as usize] += e1.cross(&e2).norm().atan2(e1.dot(&e2));
             }
         }
         sum.iter()
@@ -632,7 +622,7 @@ mod spot_tests {
                 m.closest_point([0, 1, 2].map(|k| rng.range(lo[k], hi[k])))
             };
             let g = m.geodesic(&a, &b);
-            let d = norm(g.direction);
+            let d = g.direction.norm();
             let fine = m.surface_length(&m.harmonic_path(&a, &b, true).unwrap());
             if g.exact {
                 exact[short as usize] += 1;

@@ -25,6 +25,8 @@ mod validate;
 
 use std::path::Path;
 
+use nalgebra::Vector3;
+
 pub use validate::MeshCleanup;
 
 /// Vertices and triangles as read from a file, before validation.
@@ -225,8 +227,8 @@ impl TriangleMesh {
 
     /// Unit normal of triangle `t` (right-hand rule), from the cross product of its edges.
     pub fn face_normal(&self, t: usize) -> [f64; 3] {
-        let [a, b, c] = self.corners(t);
-        normalize(cross(sub(b, a), sub(c, a)))
+        let [a, b, c] = self.corners(t).map(Vector3::from);
+        unit_or_zero((b - a).cross(&(c - a))).into()
     }
 
     /// The three corner positions of triangle `t`.
@@ -250,77 +252,50 @@ impl TriangleMesh {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Small vector helpers shared by the mesh code.
+// The two vector operations of the mesh code that nalgebra has no exact counterpart of.
 
-pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub(crate) fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-pub(crate) fn scale(a: [f64; 3], t: f64) -> [f64; 3] {
-    [a[0] * t, a[1] * t, a[2] * t]
-}
-
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub(crate) fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-
-/// a / |a|, or zero for the zero vector.
-pub(crate) fn normalize(a: [f64; 3]) -> [f64; 3] {
-    let r = norm(a);
+/// a / |a| (multiplied by 1 / |a|), or zero where |a| is 0 or not finite: total, where
+/// nalgebra's `normalize` divides by a zero norm.
+pub(crate) fn unit_or_zero(a: Vector3<f64>) -> Vector3<f64> {
+    let r = a.norm();
     if r > 0.0 && r.is_finite() {
-        scale(a, 1.0 / r)
+        a * (1.0 / r)
     } else {
-        [0.0; 3]
+        Vector3::zeros()
     }
+}
+
+/// |a − b| of two stored points.
+pub(crate) fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (Vector3::from(a) - Vector3::from(b)).norm()
 }
 
 /// Angle-weighted unit vertex normals (see [`TriangleMesh::vertex_normals`]). A vertex whose
 /// weighted sum cancels (a knife edge folded flat, which validation cannot exclude) falls
 /// back to the normal of its first incident triangle, so every normal is a unit vector.
 fn vertex_normals(vertices: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<[f64; 3]> {
-    let mut acc = vec![[0.0; 3]; vertices.len()];
-    let mut first: Vec<Option<[f64; 3]>> = vec![None; vertices.len()];
+    let mut acc = vec![Vector3::zeros(); vertices.len()];
+    let mut first: Vec<Option<Vector3<f64>>> = vec![None; vertices.len()];
     for t in triangles {
-        let p = [
-            vertices[t[0] as usize],
-            vertices[t[1] as usize],
-            vertices[t[2] as usize],
-        ];
-        let n = normalize(cross(sub(p[1], p[0]), sub(p[2], p[0])));
+        let p = t.map(|i| Vector3::from(vertices[i as usize]));
+        let n = unit_or_zero((p[1] - p[0]).cross(&(p[2] - p[0])));
         for c in 0..3 {
-            let e1 = sub(p[(c + 1) % 3], p[c]);
-            let e2 = sub(p[(c + 2) % 3], p[c]);
+            let e1 = p[(c + 1) % 3] - p[c];
+            let e2 = p[(c + 2) % 3] - p[c];
             // the corner angle, stable for slivers (atan2 rather than acos)
-            let angle = norm(cross(e1, e2)).atan2(dot(e1, e2));
+            let angle = e1.cross(&e2).norm().atan2(e1.dot(&e2));
             let v = t[c] as usize;
-            acc[v] = add(acc[v], scale(n, angle));
+            acc[v] += n * angle;
             first[v].get_or_insert(n);
         }
     }
     acc.iter()
         .zip(&first)
         .map(|(a, f)| {
-            let s = normalize(*a);
-            if norm(*a) > 1e-12 {
-                s
+            if a.norm() > 1e-12 {
+                unit_or_zero(*a).into()
             } else {
-                f.unwrap_or([0.0, 0.0, 1.0])
+                f.map_or([0.0, 0.0, 1.0], Into::into)
             }
         })
         .collect()
@@ -345,7 +320,7 @@ fn icosphere(s: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         [-g, 0.0, 1.0],
     ]
     .iter()
-    .map(|p| normalize(*p))
+    .map(|p| unit_or_zero(Vector3::from(*p)).into())
     .collect();
     let mut f: Vec<[u32; 3]> = vec![
         [0, 11, 5],
@@ -375,8 +350,8 @@ fn icosphere(s: u32) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         let mut midpoint = |a: u32, b: u32, v: &mut Vec<[f64; 3]>| -> u32 {
             let key = (a.min(b), a.max(b));
             *mid.entry(key).or_insert_with(|| {
-                let p = normalize(add(v[a as usize], v[b as usize]));
-                v.push(p);
+                let p = unit_or_zero(Vector3::from(v[a as usize]) + Vector3::from(v[b as usize]));
+                v.push(p.into());
                 (v.len() - 1) as u32
             })
         };

@@ -2,7 +2,9 @@
 
 use std::collections::HashMap;
 
-use super::{cross, dot, norm, sub, MeshError};
+use nalgebra::Vector3;
+
+use super::MeshError;
 
 /// What [`super::TriangleMesh::new`] repaired.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -74,11 +76,11 @@ pub(super) fn clean(
     let mut origin: Vec<usize> = Vec::with_capacity(triangles.len());
     for (f, t) in triangles.iter().enumerate() {
         let t = t.map(|i| weld[i as usize]);
-        let [a, b, c] = t.map(|i| vertices[i as usize]);
-        let (e1, e2, e3) = (sub(b, a), sub(c, a), sub(c, b));
-        let longest = dot(e1, e1).max(dot(e2, e2)).max(dot(e3, e3));
+        let [a, b, c] = t.map(|i| Vector3::from(vertices[i as usize]));
+        let (e1, e2, e3) = (b - a, c - a, c - b);
+        let longest = e1.dot(&e1).max(e2.dot(&e2)).max(e3.dot(&e3));
         let repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
-        if repeated || norm(cross(e1, e2)) <= ZERO_AREA * longest {
+        if repeated || e1.cross(&e2).norm() <= ZERO_AREA * longest {
             report.degenerate_triangles += 1;
         } else {
             kept.push(t);

@@ -29,8 +29,10 @@
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
-use super::{MeshSurface, SurfacePoint, NONE};
-use crate::mesh::{add, cross, dot, norm, normalize, scale, sub};
+use nalgebra::{Matrix3, Vector3};
+
+use super::{reject, MeshSurface, SurfacePoint, NONE};
+use crate::mesh::{distance, unit_or_zero};
 
 /// Most triangles a walk may cross before it is cut (a safety net, never reached by sane
 /// input: a geodesic of length L crosses about L / h triangles).
@@ -47,7 +49,7 @@ const SHORTER: f64 = 3e-3;
 /// A shortest path's start: its direction in x's face plane, of length d(x, y).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Geodesic {
-    pub direction: [f64; 3],
+    pub direction: Vector3<f64>,
     /// Whether it is a straight line in an unfolding (the exact polyhedral geodesic).
     pub exact: bool,
 }
@@ -57,118 +59,88 @@ pub(super) struct Geodesic {
 pub(super) struct Walk {
     pub end: SurfacePoint,
     /// Unit direction of the line on arrival, in the end triangle's plane.
-    direction: [f64; 3],
+    direction: Vector3<f64>,
     /// Unfolded position of `end` in the start triangle's plane.
-    unfolded_end: [f64; 3],
-    /// Rotation (row-major) from the end triangle's frame to the start triangle's.
-    rotation: [[f64; 3]; 3],
+    unfolded_end: Vector3<f64>,
+    /// Rotation from the end triangle's frame to the start triangle's.
+    rotation: Matrix3<f64>,
     hit_boundary: bool,
 }
 
-fn mat_vec(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
-}
-
-/// Rotation matrix about the unit axis k by the angle θ (Rodrigues).
-fn rotation(k: [f64; 3], theta: f64) -> [[f64; 3]; 3] {
+/// Rotation matrix about the unit axis k by the angle θ (Rodrigues). Written out rather than
+/// nalgebra's `from_axis_angle`, whose grouping of the same terms rounds differently.
+fn rotation(k: &Vector3<f64>, theta: f64) -> Matrix3<f64> {
     let (s, c) = theta.sin_cos();
     let t = 1.0 - c;
-    [
-        [
-            c + t * k[0] * k[0],
-            t * k[0] * k[1] - s * k[2],
-            t * k[0] * k[2] + s * k[1],
-        ],
-        [
-            t * k[1] * k[0] + s * k[2],
-            c + t * k[1] * k[1],
-            t * k[1] * k[2] - s * k[0],
-        ],
-        [
-            t * k[2] * k[0] - s * k[1],
-            t * k[2] * k[1] + s * k[0],
-            c + t * k[2] * k[2],
-        ],
-    ]
-}
-
-/// a · bᵀ for 3 × 3 matrices (so `mul_transpose(r, q)` is R Qᵀ).
-fn mul_transpose(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let mut out = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            out[i][j] = dot(a[i], b[j]);
-        }
-    }
-    out
-}
-
-/// Remove the component along the unit vector n.
-fn reject(v: [f64; 3], n: [f64; 3]) -> [f64; 3] {
-    sub(v, scale(n, dot(v, n)))
+    #[rustfmt::skip]
+    let r = Matrix3::new(
+        c + t * k[0] * k[0],        t * k[0] * k[1] - s * k[2], t * k[0] * k[2] + s * k[1],
+        t * k[1] * k[0] + s * k[2], c + t * k[1] * k[1],        t * k[1] * k[2] - s * k[0],
+        t * k[2] * k[0] - s * k[1], t * k[2] * k[1] + s * k[0], c + t * k[2] * k[2],
+    );
+    r
 }
 
 impl MeshSurface {
     /// The tangent vector of a face direction w at x: |w| · P ŵ / |P ŵ| (module docs).
-    pub(super) fn face_to_tangent(&self, x: &SurfacePoint, w: [f64; 3]) -> [f64; 3] {
-        let len = norm(w);
-        let pw = reject(w, x.normal);
-        let r = norm(pw);
+    pub(super) fn face_to_tangent(&self, x: &SurfacePoint, w: Vector3<f64>) -> Vector3<f64> {
+        let len = w.norm();
+        let pw = reject(w, &Vector3::from(x.normal));
+        let r = pw.norm();
         if len == 0.0 || r == 0.0 {
             return pw;
         }
-        scale(pw, len / r)
+        pw * (len / r)
     }
 
     /// The face direction of a tangent vector v at x, the inverse of
     /// [`MeshSurface::face_to_tangent`]: the oblique projection of P v along the normal onto
     /// the face plane, rescaled to |P v|.
-    pub(super) fn tangent_to_face(&self, x: &SurfacePoint, v: [f64; 3]) -> [f64; 3] {
-        let n = x.normal;
-        let f = self.face_normals[x.triangle as usize];
-        let v = reject(v, n);
-        let len = norm(v);
+    pub(super) fn tangent_to_face(&self, x: &SurfacePoint, v: Vector3<f64>) -> Vector3<f64> {
+        let n = Vector3::from(x.normal);
+        let f = &self.face_normals[x.triangle as usize];
+        let v = reject(v, &n);
+        let len = v.norm();
         if len == 0.0 {
-            return [0.0; 3];
+            return Vector3::zeros();
         }
-        let nf = dot(n, f);
+        let nf = n.dot(f);
         let w = if nf > 0.1 {
-            sub(v, scale(n, dot(v, f) / nf))
+            v - n * (v.dot(f) / nf)
         } else {
             // normal and face almost perpendicular (a fold): plain projection
             reject(v, f)
         };
-        scale(normalize(w), len)
+        unit_or_zero(w) * len
     }
 
     /// Walk the straightest geodesic from `start` along the face direction `w` for |w|.
-    pub(super) fn walk(&self, start: &SurfacePoint, w: [f64; 3]) -> Walk {
-        let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    pub(super) fn walk(&self, start: &SurfacePoint, w: Vector3<f64>) -> Walk {
         let mut t = start.triangle as usize;
-        let f0 = self.face_normals[t];
-        let w = reject(w, f0);
-        let len = norm(w);
+        let w = reject(w, &self.face_normals[t]);
+        let len = w.norm();
+        let start_position = Vector3::from(start.position);
         let mut result = Walk {
             end: *start,
-            unfolded_end: start.position,
-            rotation: identity,
+            unfolded_end: start_position,
+            rotation: Matrix3::identity(),
             hit_boundary: false,
-            direction: [0.0; 3],
+            direction: Vector3::zeros(),
         };
         if len == 0.0 || !len.is_finite() {
             return result;
         }
-        let d0 = scale(w, 1.0 / len);
+        let d0 = w * (1.0 / len);
         let mut d = d0;
         let mut bary = start.barycentric;
         let mut remaining = len;
-        let mut rot = identity;
+        let mut rot = Matrix3::identity();
         let mut entry = 3usize; // corner opposite the entry edge (3: none)
         let tris = self.mesh.triangles();
         let verts = self.mesh.vertices();
         for _ in 0..MAX_STEPS {
             let g = &self.gradients[t];
-            let db = [dot(g[0], d), dot(g[1], d), dot(g[2], d)];
+            let db = g.map(|gi| gi.dot(&d));
             let mut s_min = f64::INFINITY;
             let mut j_min = 3;
             for i in 0..3 {
@@ -189,7 +161,7 @@ impl MeshSurface {
                 let sum = b[0] + b[1] + b[2];
                 b = if sum > 0.0 { b.map(|c| c / sum) } else { bary };
                 result.end = self.surface_point(t as u32, b);
-                result.unfolded_end = add(start.position, scale(d0, len));
+                result.unfolded_end = start_position + d0 * len;
                 result.rotation = rot;
                 result.direction = d;
                 return result;
@@ -208,7 +180,7 @@ impl MeshSurface {
                 b[a] = 1.0 - tau;
                 b[c] = tau;
                 result.end = self.surface_point(t as u32, b);
-                result.unfolded_end = add(start.position, scale(d0, len - remaining));
+                result.unfolded_end = start_position + d0 * (len - remaining);
                 result.rotation = rot;
                 result.direction = d;
                 result.hit_boundary = true;
@@ -216,12 +188,13 @@ impl MeshSurface {
             }
             let nb = nb as usize;
             // rotate the direction about the edge into the neighbour's plane
-            let k = normalize(sub(verts[vc as usize], verts[va as usize]));
-            let (n0, n1) = (self.face_normals[t], self.face_normals[nb]);
-            let theta = dot(cross(n0, n1), k).atan2(dot(n0, n1));
-            let q = rotation(k, theta);
-            d = normalize(reject(mat_vec(&q, d), n1));
-            rot = mul_transpose(&rot, &q);
+            let k =
+                unit_or_zero(Vector3::from(verts[vc as usize]) - Vector3::from(verts[va as usize]));
+            let (n0, n1) = (&self.face_normals[t], &self.face_normals[nb]);
+            let theta = n0.cross(n1).dot(&k).atan2(n0.dot(n1));
+            let q = rotation(&k, theta);
+            d = unit_or_zero(reject(q * d, n1));
+            rot *= q.transpose();
             // barycentric coordinates of the edge point in the neighbour
             let tn = tris[nb];
             let mut b = [0.0; 3];
@@ -259,7 +232,7 @@ impl MeshSurface {
             let walk = self.walk(y, g.direction);
             if walk.end.triangle == x.triangle && !walk.hit_boundary {
                 return Geodesic {
-                    direction: scale(walk.direction, -norm(g.direction)),
+                    direction: walk.direction * -g.direction.norm(),
                     exact: true,
                 };
             }
@@ -274,16 +247,16 @@ impl MeshSurface {
 
     /// The geodesic from x to y, and (for the refined-Dijkstra fallback) the direction of the
     /// same path at y towards x.
-    fn forward(&self, x: &SurfacePoint, y: &SurfacePoint) -> (Geodesic, [f64; 3]) {
-        let chord = sub(y.position, x.position);
-        let f = self.face_normals[x.triangle as usize];
-        let fy = self.face_normals[y.triangle as usize];
-        if x.triangle == y.triangle || norm(chord) == 0.0 {
+    fn forward(&self, x: &SurfacePoint, y: &SurfacePoint) -> (Geodesic, Vector3<f64>) {
+        let chord = Vector3::from(y.position) - Vector3::from(x.position);
+        let f = &self.face_normals[x.triangle as usize];
+        let fy = &self.face_normals[y.triangle as usize];
+        if x.triangle == y.triangle || chord.norm() == 0.0 {
             let g = Geodesic {
                 direction: chord,
                 exact: true,
             };
-            return (g, scale(chord, -1.0));
+            return (g, -chord);
         }
         let exact = |direction| {
             (
@@ -291,46 +264,46 @@ impl MeshSurface {
                     direction,
                     exact: true,
                 },
-                [0.0; 3],
+                Vector3::zeros(),
             )
         };
+        // the direction in `face`'s plane of the segment a → b, of length `len`
+        let along = |a: [f64; 3], b: [f64; 3], face: &Vector3<f64>, len: f64| {
+            unit_or_zero(reject(Vector3::from(b) - Vector3::from(a), face)) * len
+        };
         // near pairs start from the chord (cheaper and closer than the path's first chord)
-        let near = if norm(chord) <= 2.0 * self.mean_edge {
-            self.shoot(x, y, scale(normalize(reject(chord, f)), norm(chord)))
+        let near = if chord.norm() <= 2.0 * self.mean_edge {
+            self.shoot(x, y, along(x.position, y.position, f, chord.norm()))
         } else {
             None
         };
         // Start from the path's first chord; a shot geodesic is kept unless the path, measured
         // on the surface, is shorter (it went another way: around a hole, or through a saddle
         // vertex that a straight line can only pass on one side).
-        let start =
-            |p: &[[f64; 3]]| scale(normalize(reject(sub(p[1], p[0]), f)), polyline_length(p));
+        let start = |p: &[[f64; 3]]| along(p[0], p[1], f, polyline_length(p));
         let Some(coarse) = self.harmonic_path(x, y, false) else {
             return (
                 self.unreachable(x, chord),
-                self.unreachable(y, scale(chord, -1.0)).direction,
+                self.unreachable(y, -chord).direction,
             );
         };
         let coarse_len = self.surface_length(&coarse);
         if let Some(w) = near.or_else(|| self.shoot(x, y, start(&coarse))) {
-            if coarse_len >= norm(w) * (1.0 - SHORTER) {
+            if coarse_len >= w.norm() * (1.0 - SHORTER) {
                 return exact(w);
             }
         }
         let fine = self.harmonic_path(x, y, true).unwrap_or(coarse);
         let fine_len = self.surface_length(&fine);
         if let Some(w) = self.shoot(x, y, start(&fine)) {
-            if fine_len >= norm(w) * (1.0 - SHORTER) {
+            if fine_len >= w.norm() * (1.0 - SHORTER) {
                 return exact(w);
             }
         }
         let n = fine.len();
-        let back = scale(
-            normalize(reject(sub(fine[n - 2], fine[n - 1]), fy)),
-            fine_len,
-        );
+        let back = along(fine[n - 1], fine[n - 2], fy, fine_len);
         let g = Geodesic {
-            direction: scale(normalize(reject(sub(fine[1], fine[0]), f)), fine_len),
+            direction: along(fine[0], fine[1], f, fine_len),
             exact: false,
         };
         (g, back)
@@ -338,36 +311,39 @@ impl MeshSurface {
 
     /// Shooting from the face direction `w` (module docs): the direction of the straight line
     /// to y in an unfolding, or `None` if the iteration does not settle (or hits a boundary).
-    fn shoot(&self, x: &SurfacePoint, y: &SurfacePoint, mut w: [f64; 3]) -> Option<[f64; 3]> {
-        let f = self.face_normals[x.triangle as usize];
+    fn shoot(
+        &self,
+        x: &SurfacePoint,
+        y: &SurfacePoint,
+        mut w: Vector3<f64>,
+    ) -> Option<Vector3<f64>> {
+        let f = &self.face_normals[x.triangle as usize];
         let mut previous = f64::INFINITY;
         for _ in 0..MAX_SHOTS {
             let walk = self.walk(x, w);
             if walk.hit_boundary {
                 return None;
             }
-            let target = add(
-                walk.unfolded_end,
-                mat_vec(&walk.rotation, sub(y.position, walk.end.position)),
-            );
-            let w_new = reject(sub(target, x.position), f);
-            let change = norm(sub(w_new, w));
-            if walk.end.triangle == y.triangle && change <= 1e-13 * (norm(w) + self.mean_edge) {
+            let miss = Vector3::from(y.position) - Vector3::from(walk.end.position);
+            let target = walk.unfolded_end + walk.rotation * miss;
+            let w_new = reject(target - Vector3::from(x.position), f);
+            let change = (w_new - w).norm();
+            if walk.end.triangle == y.triangle && change <= 1e-13 * (w.norm() + self.mean_edge) {
                 return Some(w_new);
             }
             // Near a vertex the strip flips from side to side; halve the step when the
             // correction stops shrinking.
             let step = if change > 0.5 * previous { 0.5 } else { 1.0 };
             previous = change;
-            w = add(w, scale(sub(w_new, w), step));
+            w += (w_new - w) * step;
         }
         None
     }
 
-    fn unreachable(&self, x: &SurfacePoint, chord: [f64; 3]) -> Geodesic {
-        let f = self.face_normals[x.triangle as usize];
+    fn unreachable(&self, x: &SurfacePoint, chord: Vector3<f64>) -> Geodesic {
+        let f = &self.face_normals[x.triangle as usize];
         Geodesic {
-            direction: scale(normalize(reject(chord, f)), norm(chord)),
+            direction: unit_or_zero(reject(chord, f)) * chord.norm(),
             exact: false,
         }
     }
@@ -428,7 +404,7 @@ impl MeshSurface {
     /// Surface distance of two points in adjacent triangles whose straight line crosses the
     /// shared edge (see [`MeshSurface::surface_length`]); the chord otherwise.
     fn pair_length(&self, a: &SurfacePoint, b: &SurfacePoint) -> f64 {
-        let chord = norm(sub(b.position, a.position));
+        let chord = distance(b.position, a.position);
         let (ta, tb) = (a.triangle as usize, b.triangle as usize);
         if ta == tb {
             return chord;
@@ -439,24 +415,24 @@ impl MeshSurface {
         let tris = self.mesh.triangles();
         let verts = self.mesh.vertices();
         let (va, vc) = (
-            verts[tris[ta][(j + 1) % 3] as usize],
-            verts[tris[ta][(j + 2) % 3] as usize],
+            Vector3::from(verts[tris[ta][(j + 1) % 3] as usize]),
+            Vector3::from(verts[tris[ta][(j + 2) % 3] as usize]),
         );
-        let k = normalize(sub(vc, va));
-        let (n0, n1) = (self.face_normals[ta], self.face_normals[tb]);
-        let theta = dot(cross(n0, n1), k).atan2(dot(n0, n1));
+        let k = unit_or_zero(vc - va);
+        let (n0, n1) = (&self.face_normals[ta], &self.face_normals[tb]);
+        let theta = n0.cross(n1).dot(&k).atan2(n0.dot(n1));
         // rotate b about the shared edge into a's plane (the inverse of a → b's rotation)
-        let q = rotation(k, -theta);
-        let ub = add(va, mat_vec(&q, sub(b.position, va)));
+        let q = rotation(&k, -theta);
+        let ub = va + q * (Vector3::from(b.position) - va);
         // where the straight line a → ub meets the edge line, as a fraction of the edge
-        let d = sub(ub, a.position);
-        let e = sub(vc, va);
-        let nrm = n0;
-        let denom = dot(cross(d, e), nrm);
-        let straight = norm(d);
+        let pa = Vector3::from(a.position);
+        let d = ub - pa;
+        let e = vc - va;
+        let denom = d.cross(&e).dot(n0);
+        let straight = d.norm();
         if denom.abs() > 1e-300 {
-            let s = dot(cross(sub(va, a.position), e), nrm) / denom; // along a → ub
-            let t = dot(cross(sub(va, a.position), d), nrm) / denom; // along the edge
+            let s = (va - pa).cross(&e).dot(n0) / denom; // along a → ub
+            let t = (va - pa).cross(&d).dot(n0) / denom; // along the edge
             if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) {
                 return straight;
             }
@@ -469,8 +445,8 @@ impl MeshSurface {
     fn relax(&self, p: &mut [[f64; 3]]) {
         for _ in 0..SWEEPS {
             for i in 1..p.len() - 1 {
-                let mid = scale(add(p[i - 1], p[i + 1]), 0.5);
-                p[i] = self.closest_point(mid).position;
+                let mid = (Vector3::from(p[i - 1]) + Vector3::from(p[i + 1])) * 0.5;
+                p[i] = self.closest_point(mid.into()).position;
             }
         }
     }
@@ -480,7 +456,8 @@ impl MeshSurface {
         let mut out = Vec::with_capacity(2 * p.len());
         for i in 0..p.len() - 1 {
             out.push(p[i]);
-            out.push(self.closest_point(scale(add(p[i], p[i + 1]), 0.5)).position);
+            let mid = (Vector3::from(p[i]) + Vector3::from(p[i + 1])) * 0.5;
+            out.push(self.closest_point(mid.into()).position);
         }
         out.push(p[p.len() - 1]);
         out
@@ -502,7 +479,7 @@ impl MeshSurface {
                 verts[i]
             }
         };
-        let heuristic = |i: usize| norm(sub(pos(i), y.position));
+        let heuristic = |i: usize| distance(pos(i), y.position);
         let target_corners = tris[y.triangle as usize].map(|c| c as usize);
         // sparse labels: a search between near points touches a few dozen vertices, and
         // clearing arrays the size of the mesh would dominate it
@@ -519,7 +496,7 @@ impl MeshSurface {
             }
             let g = label[&node].0;
             let mut relax = |next: usize, heap: &mut BinaryHeap<State>| {
-                let cand = g + norm(sub(pos(next), pos(node)));
+                let cand = g + distance(pos(next), pos(node));
                 let known = label.get(&next).map_or(f64::INFINITY, |l| l.0);
                 if cand < known {
                     label.insert(next, (cand, node));
@@ -589,7 +566,7 @@ impl Ord for State {
 }
 
 pub(super) fn polyline_length(p: &[[f64; 3]]) -> f64 {
-    p.windows(2).map(|w| norm(sub(w[1], w[0]))).sum()
+    p.windows(2).map(|w| distance(w[1], w[0])).sum()
 }
 
 /// `k + 1` points at equal arc length along the polygon (ends kept exactly).
@@ -601,17 +578,18 @@ fn resample(p: &[[f64; 3]], k: usize) -> Vec<[f64; 3]> {
     let mut seg_start = 0.0;
     for i in 1..k {
         let s = total * i as f64 / k as f64;
-        while seg + 1 < p.len() - 1 && seg_start + norm(sub(p[seg + 1], p[seg])) < s {
-            seg_start += norm(sub(p[seg + 1], p[seg]));
+        while seg + 1 < p.len() - 1 && seg_start + distance(p[seg + 1], p[seg]) < s {
+            seg_start += distance(p[seg + 1], p[seg]);
             seg += 1;
         }
-        let l = norm(sub(p[seg + 1], p[seg]));
+        let l = distance(p[seg + 1], p[seg]);
         let t = if l > 0.0 {
             ((s - seg_start) / l).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        out.push(add(p[seg], scale(sub(p[seg + 1], p[seg]), t)));
+        let (a, b) = (Vector3::from(p[seg]), Vector3::from(p[seg + 1]));
+        out.push((a + (b - a) * t).into());
     }
     out.push(p[p.len() - 1]);
     out
