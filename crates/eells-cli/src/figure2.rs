@@ -12,6 +12,7 @@ use std::f64::consts::PI;
 
 use eells::manifold::{Euclidean, Manifold, Sphere};
 use eells::{Energy, Grid, Problem, Spline};
+use nalgebra::Vector3;
 use serde::Serialize;
 
 use crate::render::sphere::{SpherePanel, SphereView};
@@ -39,11 +40,6 @@ pub struct MethodSummary {
 pub struct Figure2 {
     pub panels: Vec<SpherePanel>,
     pub summary: Vec<MethodSummary>,
-}
-
-fn normalize(v: [f64; 3]) -> [f64; 3] {
-    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    [v[0] / n, v[1] / n, v[2] / n]
 }
 
 fn to_array(v: &[f64]) -> [f64; 3] {
@@ -104,7 +100,10 @@ fn curves() -> Result<Vec<Curve>, eells::Error> {
             title: "(b) R^3, projected",
             method: "cubic spline in R^3, projected onto S^2",
             iterations: its(&b),
-            eval: Box::new(move |t| normalize(to_array(&b.eval(&[t]).expect("t in domain")))),
+            eval: Box::new(move |t| {
+                let y = to_array(&b.eval(&[t]).expect("t in domain"));
+                Vector3::from(y).normalize().into()
+            }),
         },
         Curve {
             title: "(c) harmonic",
@@ -169,10 +168,10 @@ pub fn compute() -> Result<Figure2, eells::Error> {
 
 /// The camera used for the figure: looking at the markers' mean direction from above.
 pub fn view() -> SphereView {
-    let m = MARKERS.iter().fold([0.0; 3], |a, (_, y)| {
-        [a[0] + y[0], a[1] + y[1], a[2] + y[2]]
-    });
-    let m = normalize(m);
+    let m = MARKERS
+        .iter()
+        .fold(Vector3::zeros(), |a, (_, y)| a + Vector3::from(*y))
+        .normalize();
     SphereView {
         azimuth_deg: m[1].atan2(m[0]) * 180.0 / PI,
         elevation_deg: (m[2].asin() * 180.0 / PI).max(25.0),

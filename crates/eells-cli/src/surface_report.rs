@@ -29,9 +29,10 @@
 //! against the surface normal), T is not a meaningful region and the ratio is reported as
 //! null.
 
+use nalgebra::Vector3;
 use serde_json::{json, Value};
 
-use crate::surface_target::{cross, dot, norm, scale, sub, Target};
+use crate::surface_target::Target;
 
 /// A degenerate cell: σ₂ below this fraction of σ₁.
 const DEGENERATE: f64 = 1e-12;
@@ -112,11 +113,11 @@ impl Cells {
         let mut conformal = Vec::with_capacity(m * m);
         for j in 0..m {
             for i in 0..m {
-                let p = |a: usize, b: usize| nodes[(i + a) + n * (j + b)];
-                let ju = scale(add3(sub(p(1, 0), p(0, 0)), sub(p(1, 1), p(0, 1))), 0.5 / h);
-                let jv = scale(add3(sub(p(0, 1), p(0, 0)), sub(p(1, 1), p(1, 0))), 0.5 / h);
-                let (s1, s2) = singular_values(ju, jv);
-                area_element.push(norm(cross(ju, jv)));
+                let p = |a: usize, b: usize| Vector3::from(nodes[(i + a) + n * (j + b)]);
+                let ju = ((p(1, 0) - p(0, 0)) + (p(1, 1) - p(0, 1))) * (0.5 / h);
+                let jv = ((p(0, 1) - p(0, 0)) + (p(1, 1) - p(1, 0))) * (0.5 / h);
+                let (s1, s2) = singular_values(&ju, &jv);
+                area_element.push(ju.cross(&jv).norm());
                 conformal.push(if s2 > DEGENERATE * s1 {
                     s1 / s2
                 } else {
@@ -194,13 +195,9 @@ impl Cells {
     }
 }
 
-fn add3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
 /// Singular values σ₁ ≥ σ₂ of the 3 × 2 matrix [a, b].
-pub fn singular_values(a: [f64; 3], b: [f64; 3]) -> (f64, f64) {
-    let (p, q, r) = (dot(a, a), dot(a, b), dot(b, b));
+pub fn singular_values(a: &Vector3<f64>, b: &Vector3<f64>) -> (f64, f64) {
+    let (p, q, r) = (a.dot(a), a.dot(b), b.dot(b));
     let mean = 0.5 * (p + r);
     let disc = (0.25 * (p - r) * (p - r) + q * q).sqrt();
     ((mean + disc).max(0.0).sqrt(), (mean - disc).max(0.0).sqrt())
@@ -320,11 +317,11 @@ fn target_hull_area_with(
             .collect(),
     };
     let (mut positive, mut negative) = (0.0, 0.0);
-    for [a, b, c] in fan {
+    for [a, b, c] in fan.iter().map(|t| t.map(Vector3::from)) {
         let point = |i: usize, j: usize| {
             let (x, y) = (i as f64 / s as f64, j as f64 / s as f64);
-            let p = add3(a, add3(scale(sub(b, a), x), scale(sub(c, a), y)));
-            target.project_with_normal(p)
+            let p = a + ((b - a) * x + (c - a) * y);
+            target.project_with_normal(p.into())
         };
         let mut row: Vec<Vec<([f64; 3], [f64; 3])>> = Vec::with_capacity(s + 1);
         for i in 0..=s {
@@ -332,10 +329,11 @@ fn target_hull_area_with(
         }
         let mut tri =
             |p: ([f64; 3], [f64; 3]), q: ([f64; 3], [f64; 3]), r: ([f64; 3], [f64; 3])| {
-                let nrm = cross(sub(q.0, p.0), sub(r.0, p.0));
-                let area = 0.5 * norm(nrm);
-                let n = add3(add3(p.1, q.1), r.1);
-                if dot(nrm, n) >= 0.0 {
+                let v = |x: [f64; 3]| Vector3::from(x);
+                let nrm = (v(q.0) - v(p.0)).cross(&(v(r.0) - v(p.0)));
+                let area = 0.5 * nrm.norm();
+                let n = v(p.1) + v(q.1) + v(r.1);
+                if nrm.dot(&n) >= 0.0 {
                     positive += area;
                 } else {
                     negative += area;

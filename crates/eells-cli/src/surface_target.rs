@@ -5,6 +5,7 @@
 use std::sync::Arc;
 
 use eells::manifold::{Manifold, MeshSurface, Sphere};
+use nalgebra::Vector3;
 
 /// The surface N ⊂ R³ a square is mapped onto.
 #[derive(Debug, Clone)]
@@ -53,9 +54,10 @@ impl Target {
     pub fn snap(&self, p: [f64; 3]) -> Option<Snapped> {
         match self {
             Target::Sphere => {
-                let r = norm(p);
+                let p = Vector3::from(p);
+                let r = p.norm();
                 (r > 1e-9).then(|| Snapped {
-                    position: scale(p, 1.0 / r),
+                    position: (p * (1.0 / r)).into(),
                     distance: (r - 1.0).abs(),
                 })
             }
@@ -63,7 +65,7 @@ impl Target {
                 let q = m.closest_point(p).position;
                 Some(Snapped {
                     position: q,
-                    distance: norm(sub(p, q)),
+                    distance: (Vector3::from(p) - Vector3::from(q)).norm(),
                 })
             }
         }
@@ -95,8 +97,8 @@ impl Target {
         match self {
             Target::Sphere => {
                 // atan2 form: accurate for tiny and for near-antipodal angles
-                let c = cross(a, b);
-                norm(c).atan2(dot(a, b))
+                let (a, b) = (Vector3::from(a), Vector3::from(b));
+                a.cross(&b).norm().atan2(a.dot(&b))
             }
             Target::Mesh(m, _) => m.geodesic_distance(a, b),
         }
@@ -171,39 +173,12 @@ fn uv_sphere(slices: u32, stacks: u32) -> DrawMesh {
     }
 }
 
-pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-
-pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-pub fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-pub fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-
-/// `a / |a|`, or `fallback` for a (near-)zero vector.
-pub fn normalize_or(a: [f64; 3], fallback: [f64; 3]) -> [f64; 3] {
-    let n = norm(a);
+/// `a / |a|` (multiplied by 1 / |a|), or `fallback` for a (near-)zero or non-finite vector:
+/// total, where nalgebra's `normalize` divides by a zero norm.
+pub fn normalize_or(a: Vector3<f64>, fallback: Vector3<f64>) -> Vector3<f64> {
+    let n = a.norm();
     if n > 1e-300 && n.is_finite() {
-        scale(a, 1.0 / n)
+        a * (1.0 / n)
     } else {
         fallback
     }

@@ -25,6 +25,7 @@ use std::time::Instant;
 use eells::manifold::{Euclidean, Manifold, MeshSurface};
 use eells::{Energy, Grid, Problem, Sample, SolveReport, SolverOptions};
 use image::{Rgb, RgbImage};
+use nalgebra::{distance, Point3, Vector3};
 use serde_json::{json, Value};
 
 use super::markers_csv::{read_markers, Marker};
@@ -34,7 +35,7 @@ use crate::progress::Spinner;
 use crate::render::raster::{Camera, Paint, Raster, Vertex};
 use crate::render::{draw_text_halo, plot};
 use crate::surface_report::{convex_hull, polygon_area, target_hull_area, Cells};
-use crate::surface_target::{add, norm, normalize_or, scale, sub, Target};
+use crate::surface_target::{normalize_or, Target};
 
 /// Written into every report; an existing DIR whose report.json contains it is replaced.
 const REPORT_TAG: &str = "\"command\": \"eells map-surface\"";
@@ -144,7 +145,7 @@ fn parse_vector(s: &str, flag: &str) -> Result<[f64; 3], CliError> {
             return Err(bad());
         }
     }
-    if norm(v) < 1e-12 {
+    if Vector3::from(v).norm() < 1e-12 {
         return Err(CliError::new(flag, "must not be the zero vector"));
     }
     Ok(v)
@@ -330,7 +331,7 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
                         "snap_distance": s.distance,
                         "mapped": psi,
                         "geodesic_error": target.geodesic_distance(s.target, psi),
-                        "euclidean_error": norm(sub(s.target, psi)),
+                        "euclidean_error": distance(&Point3::from(psi), &Point3::from(s.target)),
                     })
                 })
                 .collect(),
@@ -375,7 +376,7 @@ fn default_tolerance(target: &Target, snaps: &[Snap]) -> f64 {
                 .iter()
                 .flat_map(|s| s.target)
                 .fold(1.0f64, |a, v| a.max(v.abs()));
-            1e-5 * norm(sub(hi, lo)) / scale
+            1e-5 * distance(&Point3::from(lo), &Point3::from(hi)) / scale
         }
     }
 }
@@ -462,7 +463,7 @@ fn summary(
     for s in snaps {
         let psi = f.eval(grid, target, s.marker.uv);
         geo.push(target.geodesic_distance(s.target, psi));
-        euc.push(norm(sub(s.target, psi)));
+        euc.push(distance(&Point3::from(psi), &Point3::from(s.target)));
     }
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
@@ -524,24 +525,24 @@ fn summary(
 /// Centre and radius of a sphere around the surface.
 fn scene_sphere(target: &Target) -> ([f64; 3], f64) {
     let (lo, hi) = target.bounding_box();
-    let centre = scale(add(lo, hi), 0.5);
+    let centre = nalgebra::center(&Point3::from(lo), &Point3::from(hi));
     let radius = target
         .draw_mesh()
         .vertices
         .iter()
-        .map(|v| norm(sub(*v, centre)))
+        .map(|v| distance(&centre, &Point3::from(*v)))
         .fold(0.0, f64::max);
-    (centre, radius)
+    (centre.into(), radius)
 }
 
 /// Default view: from the side of the mean surface normal at the markers (for the sphere,
 /// the mean marker direction), or along +z if that mean vanishes.
 fn auto_view(target: &Target, snaps: &[Snap], _centre: [f64; 3]) -> [f64; 3] {
-    let mut n = [0.0; 3];
+    let mut n = Vector3::zeros();
     for s in snaps {
-        n = add(n, target.project_with_normal(s.target).1);
+        n += Vector3::from(target.project_with_normal(s.target).1);
     }
-    normalize_or(n, [0.0, 0.0, 1.0])
+    normalize_or(n, Vector3::z()).into()
 }
 
 const MAP_MTL: &str =

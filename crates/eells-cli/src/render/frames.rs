@@ -30,11 +30,6 @@ pub fn png_bytes(img: &RgbImage) -> Result<Vec<u8>, String> {
 /// Draw the body rotated by `r` centred at `c` with scale `s` (pixels per unit).
 pub fn draw_body(img: &mut RgbImage, r: &Rotation3<f64>, c: (f64, f64), s: f64, view: &SphereView) {
     let [right, up, toward] = view.frame();
-    let (right, up, toward) = (
-        Vector3::from(right),
-        Vector3::from(up),
-        Vector3::from(toward),
-    );
     let proj = |p: Vector3<f64>| -> (f64, f64, f64) {
         let w = r * p;
         (

@@ -8,8 +8,9 @@
 //! (Σ λᵢ aᵢ/dᵢ) / (Σ λᵢ/dᵢ) and the depth as 1 / Σ λᵢ/dᵢ (perspective-correct).
 
 use image::{Rgb, RgbImage};
+use nalgebra::Vector3;
 
-use crate::surface_target::{cross, dot, normalize_or, scale, sub};
+use crate::surface_target::normalize_or;
 
 /// Supersampling factor per axis.
 const SUPERSAMPLE: u32 = 2;
@@ -19,14 +20,14 @@ const AMBIENT: f32 = 0.25;
 /// A perspective camera looking at a bounding sphere.
 #[derive(Debug, Clone, Copy)]
 pub struct Camera {
-    eye: [f64; 3],
-    right: [f64; 3],
-    up: [f64; 3],
-    forward: [f64; 3],
+    eye: Vector3<f64>,
+    right: Vector3<f64>,
+    up: Vector3<f64>,
+    forward: Vector3<f64>,
     focal: f64,
     cx: f64,
     cy: f64,
-    light: [f64; 3],
+    light: Vector3<f64>,
 }
 
 impl Camera {
@@ -40,30 +41,23 @@ impl Camera {
         up_hint: [f64; 3],
         size: u32,
     ) -> Camera {
-        let toward = normalize_or(toward, [0.0, 0.0, 1.0]);
-        let mut up_hint = normalize_or(up_hint, [0.0, 0.0, 1.0]);
-        if dot(up_hint, toward).abs() > 0.99 {
+        let toward = normalize_or(toward.into(), Vector3::z());
+        let mut up_hint = normalize_or(up_hint.into(), Vector3::z());
+        if up_hint.dot(&toward).abs() > 0.99 {
             up_hint = if toward[2].abs() < 0.9 {
-                [0.0, 0.0, 1.0]
+                Vector3::z()
             } else {
-                [0.0, 1.0, 0.0]
+                Vector3::y()
             };
         }
-        let forward = scale(toward, -1.0);
-        let right = normalize_or(cross(forward, up_hint), [1.0, 0.0, 0.0]);
-        let up = cross(right, forward);
+        let forward = -toward;
+        let right = normalize_or(forward.cross(&up_hint), Vector3::x());
+        let up = right.cross(&forward);
         let half_fov = 15f64.to_radians();
         let distance = radius.max(1e-12) / half_fov.sin() * 1.04;
-        let eye = sub(centre, scale(forward, distance));
+        let eye = Vector3::from(centre) - forward * distance;
         let s = f64::from(size * SUPERSAMPLE);
-        let light = normalize_or(
-            [
-                toward[0] + 0.5 * up[0] - 0.4 * right[0],
-                toward[1] + 0.5 * up[1] - 0.4 * right[1],
-                toward[2] + 0.5 * up[2] - 0.4 * right[2],
-            ],
-            toward,
-        );
+        let light = normalize_or(toward + up * 0.5 - right * 0.4, toward);
         Camera {
             eye,
             right,
@@ -78,25 +72,21 @@ impl Camera {
 
     /// Supersampled pixel coordinates and depth of `p` (depth ≤ 0: behind the eye).
     fn project(&self, p: [f64; 3]) -> [f64; 3] {
-        let q = sub(p, self.eye);
-        let d = dot(q, self.forward);
+        let q = Vector3::from(p) - self.eye;
+        let d = q.dot(&self.forward);
         [
-            self.cx + self.focal * dot(q, self.right) / d,
-            self.cy - self.focal * dot(q, self.up) / d,
+            self.cx + self.focal * q.dot(&self.right) / d,
+            self.cy - self.focal * q.dot(&self.up) / d,
             d,
         ]
     }
 
     /// Lambert brightness of a surface with normal `n` at `p` (two-sided).
     fn shade(&self, p: [f64; 3], n: [f64; 3]) -> f32 {
-        let view = sub(self.eye, p);
-        let n = if dot(n, view) < 0.0 {
-            scale(n, -1.0)
-        } else {
-            n
-        };
+        let (p, n) = (Vector3::from(p), Vector3::from(n));
+        let n = if n.dot(&(self.eye - p)) < 0.0 { -n } else { n };
         let n = normalize_or(n, self.light);
-        AMBIENT + (1.0 - AMBIENT) * dot(n, self.light).max(0.0) as f32
+        AMBIENT + (1.0 - AMBIENT) * n.dot(&self.light).max(0.0) as f32
     }
 }
 

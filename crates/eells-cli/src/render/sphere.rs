@@ -12,6 +12,7 @@ use std::fmt;
 use std::path::Path;
 
 use image::{ImageFormat, Rgb, RgbImage};
+use nalgebra::Vector3;
 
 use super::{draw_text, draw_text_halo, text_width};
 
@@ -55,15 +56,15 @@ impl Default for SphereView {
 impl SphereView {
     /// Orthonormal camera frame `[right, up, toward_viewer]` (right-handed:
     /// right × up = toward_viewer). Non-finite angles count as 0.
-    pub fn frame(&self) -> [[f64; 3]; 3] {
+    pub fn frame(&self) -> [Vector3<f64>; 3] {
         let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
         let a = finite_or_zero(self.azimuth_deg).to_radians();
         let e = finite_or_zero(self.elevation_deg).to_radians();
         let (sa, ca) = a.sin_cos();
         let (se, ce) = e.sin_cos();
-        let toward = [ce * ca, ce * sa, se];
-        let right = [-sa, ca, 0.0];
-        let up = [-se * ca, -se * sa, ce];
+        let toward = Vector3::new(ce * ca, ce * sa, se);
+        let right = Vector3::new(-sa, ca, 0.0);
+        let up = Vector3::new(-se * ca, -se * sa, ce);
         [right, up, toward]
     }
 
@@ -74,7 +75,7 @@ impl SphereView {
     pub fn project(&self, p: [f64; 3]) -> Option<[f64; 3]> {
         let p = unit(p)?;
         let [r, u, t] = self.frame();
-        Some([dot(p, r), dot(p, u), dot(p, t)])
+        Some([p.dot(&r), p.dot(&u), p.dot(&t)])
     }
 }
 
@@ -315,15 +316,12 @@ impl Style {
 // ---------------------------------------------------------------------------
 // Geometry
 
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
 /// `p` normalised if it is finite and within 1e-3 of unit length.
-fn unit(p: [f64; 3]) -> Option<[f64; 3]> {
-    let n = dot(p, p).sqrt();
+fn unit(p: [f64; 3]) -> Option<Vector3<f64>> {
+    let p = Vector3::from(p);
+    let n = p.norm();
     if n.is_finite() && (n - 1.0).abs() <= 1e-3 {
-        Some([p[0] / n, p[1] / n, p[2] / n])
+        Some(p / n)
     } else {
         None
     }
@@ -347,7 +345,8 @@ fn densify(points: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
             continue;
         };
         if let Some(&a) = cur.last() {
-            let theta = dot(a, b).clamp(-1.0, 1.0).acos();
+            let a = Vector3::from(a);
+            let theta = a.dot(&b).clamp(-1.0, 1.0).acos();
             if theta > std::f64::consts::PI - 1e-3 {
                 if cur.len() > 1 {
                     pieces.push(std::mem::take(&mut cur));
@@ -360,15 +359,11 @@ fn densify(points: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
                     let t = k as f64 / n as f64;
                     let wa = ((1.0 - t) * theta).sin() / st;
                     let wb = (t * theta).sin() / st;
-                    cur.push([
-                        wa * a[0] + wb * b[0],
-                        wa * a[1] + wb * b[1],
-                        wa * a[2] + wb * b[2],
-                    ]);
+                    cur.push((a * wa + b * wb).into());
                 }
             }
         }
-        cur.push(b);
+        cur.push(b.into());
     }
     if cur.len() > 1 {
         pieces.push(cur);
@@ -388,7 +383,10 @@ fn split_at_horizon(view: &SphereView, piece: &[[f64; 3]], runs: &mut Runs) {
     let [r, u, t] = view.frame();
     let cam: Vec<[f64; 3]> = piece
         .iter()
-        .map(|&p| [dot(p, r), dot(p, u), dot(p, t)])
+        .map(|&p| {
+            let p = Vector3::from(p);
+            [p.dot(&r), p.dot(&u), p.dot(&t)]
+        })
         .collect();
     let Some(first) = cam.first() else { return };
     let mut front = first[2] >= 0.0;
@@ -672,8 +670,9 @@ impl Painter<'_> {
                 if cov <= 0.0 {
                     continue;
                 }
-                let n = [u, v, (1.0 - rho2).max(0.0).sqrt()];
-                let lambert = dot(n, LIGHT).max(0.0) / dot(LIGHT, LIGHT).sqrt();
+                let n = Vector3::new(u, v, (1.0 - rho2).max(0.0).sqrt());
+                let light = Vector3::from(LIGHT);
+                let lambert = n.dot(&light).max(0.0) / light.norm();
                 let shade = (0.25 + 0.75 * lambert) as f32;
                 let px = self.img.get_pixel_mut(x, y);
                 for k in 0..3 {
@@ -877,6 +876,10 @@ mod tests {
         }
     }
 
+    fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+        Vector3::from(a).dot(&Vector3::from(b))
+    }
+
     fn sph(lon_deg: f64, lat_deg: f64) -> [f64; 3] {
         let (so, co) = lon_deg.to_radians().sin_cos();
         let (sl, cl) = lat_deg.to_radians().sin_cos();
@@ -899,14 +902,9 @@ mod tests {
                 (r, t, 0.0),
                 (u, t, 0.0),
             ] {
-                assert!((dot(x, y) - want).abs() < 1e-12, "az {a} el {e}");
+                assert!((x.dot(&y) - want).abs() < 1e-12, "az {a} el {e}");
             }
-            let rxu = [
-                r[1] * u[2] - r[2] * u[1],
-                r[2] * u[0] - r[0] * u[2],
-                r[0] * u[1] - r[1] * u[0],
-            ];
-            assert!((dot(rxu, t) - 1.0).abs() < 1e-12);
+            assert!((r.cross(&u).dot(&t) - 1.0).abs() < 1e-12);
         }
     }
 
