@@ -79,7 +79,7 @@ fn the_ambient_path_reaches_the_direct_minimiser_on_rotations() {
     ] {
         let angle = f64::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
         let r = common::rotation(w, angle);
-        p = p.sample([t], r.iter().flatten().copied().collect::<Vec<f64>>());
+        p = p.sample([t], SO3::from_rotation(&r));
     }
     same_minimiser(p);
 }

@@ -7,6 +7,7 @@ mod common;
 use common::{rotate, rotation};
 use eells::manifold::{Circle, Sphere, Torus, SO3};
 use eells::{Energy, Grid, Manifold, Problem};
+use nalgebra::Rotation3;
 use proptest::prelude::*;
 
 /// The Eells / harmonic energy of grid values, recomputed independently of the library's
@@ -125,10 +126,7 @@ fn value(kind: Kind, u: [f64; 3]) -> Vec<f64> {
             let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             vec![v[0] / n, v[1] / n, v[2] / n]
         }
-        Kind::So3 => {
-            let r = rotation([u[0] + 1e-3, u[1], u[2]], 3.0 * u[0]);
-            r.iter().flatten().copied().collect()
-        }
+        Kind::So3 => SO3::from_rotation(&rotation([u[0] + 1e-3, u[1], u[2]], 3.0 * u[0])).to_vec(),
         Kind::Torus => vec![4.0 * u[0], 4.0 * u[1]],
         Kind::Circle => vec![4.0 * u[2]],
     }
@@ -215,7 +213,7 @@ proptest! {
     ) {
         let grid = Grid::interval(0.0, 1.0, 41).unwrap();
         let q = rotation(axis, angle);
-        let fit = |r: &[[f64; 3]; 3]| {
+        let fit = |r: &Rotation3<f64>| {
             let mut p = Problem::new(grid.clone(), Sphere::new(2)).weight(100.0);
             for (t, u) in &data {
                 p = p.sample([*t], rotate(r, &value(Kind::Sphere, *u)));

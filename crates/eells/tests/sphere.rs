@@ -4,6 +4,7 @@ mod common;
 
 use common::{max_distance_from_manifold, relative_tangent_gradient, rotate, rotation, Rng};
 use eells::{manifold::Sphere, Energy, Grid, Problem, SolverOptions, StepModel};
+use nalgebra::Rotation3;
 
 /// Constant-speed great circle through e_x at t = 0 with angular speed `w`, in the plane
 /// spanned by e_x and the unit vector `v` ⊥ e_x.
@@ -161,7 +162,7 @@ fn rotating_the_data_rotates_the_spline() {
             [v[0] / n, v[1] / n, v[2] / n]
         })
         .collect();
-    let fit = |r: &[[f64; 3]; 3]| {
+    let fit = |r: &Rotation3<f64>| {
         let mut p = Problem::new(grid.clone(), Sphere::new(2)).weight(300.0);
         for (x, y) in xs.iter().zip(&ys) {
             p = p.sample(x, rotate(r, y));

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 use eells::{Manifold, Problem, Spline};
+use nalgebra::{Rotation3, Unit, Vector3};
 
 /// A tiny deterministic RNG (splitmix64), so tests need no rand dependency.
 pub struct Rng(pub u64);
@@ -72,26 +73,14 @@ pub fn relative_tangent_gradient(spline: &Spline, weight: f64, seed: u64) -> f64
     d_obj.abs() / d_energy.abs().max(1e-300)
 }
 
-/// Rotate a 3-vector by the matrix `r` (row-major).
-pub fn rotate(r: &[[f64; 3]; 3], v: &[f64]) -> [f64; 3] {
-    let mut out = [0.0; 3];
-    for i in 0..3 {
-        out[i] = (0..3).map(|j| r[i][j] * v[j]).sum();
-    }
-    out
+/// Rotation by `angle` about the axis `u` (normalised here).
+pub fn rotation(u: [f64; 3], angle: f64) -> Rotation3<f64> {
+    Rotation3::from_axis_angle(&Unit::new_normalize(Vector3::from(u)), angle)
 }
 
-/// Rotation by `angle` about the unit axis `u` (Rodrigues).
-pub fn rotation(u: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
-    let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
-    let (x, y, z) = (u[0] / n, u[1] / n, u[2] / n);
-    let (c, s) = (angle.cos(), angle.sin());
-    let t = 1.0 - c;
-    [
-        [t * x * x + c, t * x * y - s * z, t * x * z + s * y],
-        [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
-        [t * x * z - s * y, t * y * z + s * x, t * z * z + c],
-    ]
+/// The rotated 3-vector r v of the first three entries of `v`.
+pub fn rotate(r: &Rotation3<f64>, v: &[f64]) -> [f64; 3] {
+    (r * Vector3::from_column_slice(&v[..3])).into()
 }
 
 /// Two fits of the same problem reach the same minimiser: objectives within 1e-8 relative and
