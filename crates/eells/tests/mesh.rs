@@ -2,6 +2,7 @@
 //! against the analytic sphere, polyhedral geodesics against great circles, the shared
 //! manifold suite on a fine icosphere, and a spline into a flat mesh against the Euclidean one.
 
+use eells::manifold::testing::Rng;
 use eells::manifold::{Euclidean, Manifold, MeshSurface};
 use eells::{Grid, Problem, TriangleMesh};
 
@@ -86,24 +87,13 @@ fn geodesic_distance_on_the_sphere_mesh_is_within_one_percent_of_the_great_circl
     }
 }
 
-/// A deterministic stream of points in [−1, 1]³ (SplitMix64).
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn unit(&mut self) -> [f64; 3] {
-        loop {
-            let p = [0; 3].map(|_| 2.0 * self.uniform() - 1.0);
-            let r = norm(&p);
-            if r > 0.1 && r <= 1.0 {
-                return p.map(|c| c / r);
-            }
+/// A random unit vector: a point of the cube [−1, 1]³ in the shell 0.1 < r ≤ 1, normalised.
+fn unit(rng: &mut Rng) -> [f64; 3] {
+    loop {
+        let p = [0; 3].map(|_| 2.0 * rng.uniform() - 1.0);
+        let r = norm(&p);
+        if r > 0.1 && r <= 1.0 {
+            return p.map(|c| c / r);
         }
     }
 }
@@ -153,10 +143,10 @@ fn projection_and_tangent_planes_agree_with_the_analytic_sphere_within_the_resol
         let rc = largest_circumradius(s.mesh());
         let rho = rc.asin();
         let gap = 1.0 - (1.0 - rc * rc).sqrt();
-        let mut rng = Rng(level as u64);
+        let mut rng = Rng::new(level as u64);
         let (mut worst_radius, mut worst_dir, mut worst_normal) = (0.0f64, 0.0f64, 0.0f64);
         for _ in 0..2000 {
-            let u = rng.unit();
+            let u = unit(&mut rng);
             let r = 0.8 + 0.4 * rng.uniform();
             let p = s.closest_point(u.map(|c| r * c));
             let x = p.position;
@@ -194,8 +184,9 @@ fn projection_and_tangent_planes_agree_with_the_analytic_sphere_within_the_resol
 #[test]
 fn geodesic_error_against_great_circles_shrinks_like_h_squared() {
     // Independent reference: the great-circle distance on the sphere the icosphere approximates.
-    let mut rng = Rng(11);
-    let pairs: Vec<([f64; 3], [f64; 3])> = (0..12).map(|_| (rng.unit(), rng.unit())).collect();
+    let mut rng = Rng::new(11);
+    let pairs: Vec<([f64; 3], [f64; 3])> =
+        (0..12).map(|_| (unit(&mut rng), unit(&mut rng))).collect();
     let mut errors = Vec::new();
     for level in [3, 4, 5] {
         let s = sphere(level);
@@ -221,10 +212,10 @@ fn geodesic_error_against_great_circles_shrinks_like_h_squared() {
 #[test]
 fn long_geodesics_are_symmetric_and_exp_inverts_log() {
     let s = sphere(4);
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for _ in 0..20 {
-        let a = s.closest_point(rng.unit()).position;
-        let b = s.closest_point(rng.unit()).position;
+        let a = s.closest_point(unit(&mut rng)).position;
+        let b = s.closest_point(unit(&mut rng)).position;
         let (dab, dba) = (s.dist2(&a, &b).sqrt(), s.dist2(&b, &a).sqrt());
         // exact polyhedral geodesics: the same straight line in both directions (round-off);
         // a refined-Dijkstra fallback is symmetric by construction (computed from one end)

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use eells::manifold::testing::Rng;
 use eells::manifold::{Manifold, MeshSurface};
 use eells::{MeshError, TriangleMesh};
 
@@ -323,13 +324,8 @@ fn slivers_keep_finite_normals_projections_and_geodesics() {
         assert!((norm(n) - 1.0).abs() < 1e-12, "{n:?}");
     }
     let s = MeshSurface::new(mesh).unwrap();
-    let mut rng = 1u64;
-    let mut next = || {
-        rng = rng
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut rng = Rng::new(1);
+    let mut next = || rng.range(-1.0, 1.0);
     for _ in 0..200 {
         let z = [next() * 1.2, next() * 1e-8 + 1e-9, next() * 0.5];
         let p = s.closest_point(z);

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{max_distance_from_manifold, relative_tangent_gradient, Rng};
+use common::{max_distance_from_manifold, normal, relative_tangent_gradient, Rng};
 use eells::manifold::{Circle, Euclidean, Product, Torus, SO3};
 use eells::{Grid, Problem};
 use nalgebra::{Rotation3, Vector3};
@@ -48,14 +48,18 @@ fn keyframes_on_a_one_parameter_subgroup_give_that_geodesic_with_extrapolation()
 
 #[test]
 fn left_and_right_multiplication_commute_with_the_spline() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let grid = Grid::interval(0.0, 1.0, 61).unwrap();
     let keys: Vec<(f64, Rotation3<f64>)> = [0.1, 0.35, 0.6, 0.9]
         .iter()
         .map(|&t| {
             (
                 t,
-                Rotation3::from_scaled_axis(Vector3::new(rng.normal(), rng.normal(), rng.normal())),
+                Rotation3::from_scaled_axis(Vector3::new(
+                    normal(&mut rng),
+                    normal(&mut rng),
+                    normal(&mut rng),
+                )),
             )
         })
         .collect();
@@ -135,7 +139,7 @@ fn affine_data_anywhere_on_the_square_is_reproduced_exactly_in_euclidean_space()
     // bilinear interpolation is exact for affine maps, so data need not sit on nodes
     let grid = Grid::rectangle([-1.0, 0.0], [2.0, 1.0], [16, 9]).unwrap();
     let f = |x: &[f64]| [1.0 + 2.0 * x[0] - x[1], 0.5 * x[1] - 3.0 * x[0]];
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let mut p = Problem::new(grid.clone(), Euclidean::new(2)).weight(50.0);
     for _ in 0..6 {
         let x = [-1.0 + 3.0 * rng.uniform(), rng.uniform()];

@@ -2,7 +2,9 @@
 
 mod common;
 
-use common::{max_distance_from_manifold, relative_tangent_gradient, rotate, rotation, Rng};
+use common::{
+    max_distance_from_manifold, normal, relative_tangent_gradient, rotate, rotation, Rng,
+};
 use eells::{manifold::Sphere, Energy, Grid, Problem, SolverOptions, StepModel};
 use nalgebra::Rotation3;
 
@@ -152,12 +154,12 @@ fn newton_converges_quadratically() {
 
 #[test]
 fn rotating_the_data_rotates_the_spline() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [15, 12]).unwrap();
     let xs: Vec<[f64; 2]> = (0..5).map(|_| [rng.uniform(), rng.uniform()]).collect();
     let ys: Vec<[f64; 3]> = (0..5)
         .map(|_| {
-            let v = [rng.normal() + 2.0, rng.normal(), rng.normal()];
+            let v = [normal(&mut rng) + 2.0, normal(&mut rng), normal(&mut rng)];
             let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             [v[0] / n, v[1] / n, v[2] / n]
         })
