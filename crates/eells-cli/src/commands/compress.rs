@@ -132,9 +132,14 @@ fn load_rgb(path: &Path) -> Result<(Rgbf, RgbImage), CliError> {
     Ok((Rgbf { width, height, rgb }, img))
 }
 
-/// splitmix64.
-struct Rng(u64);
-impl Rng {
+/// The stream that chooses the kept pixels: SplitMix64 (Steele, Lea and Flood 2014), seeded
+/// with `--seed`. Which pixels a seed keeps is part of what an `.eells` file and the
+/// compression table mean, so this is the container's own generator, pinned by the reference
+/// values in the tests, and not the library's test RNG (`eells::manifold::testing::Rng`, the
+/// same algorithm behind a test-only feature).
+struct SplitMix64(u64);
+
+impl SplitMix64 {
     fn next(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
         let mut z = self.0;
@@ -157,7 +162,7 @@ fn compress(img: &Rgbf, keep: f64, seed: u64) -> Compressed {
     let count = ((keep * n as f64).round() as usize).clamp(1, n);
     // partial Fisher–Yates
     let mut perm: Vec<u32> = (0..n as u32).collect();
-    let mut rng = Rng(seed);
+    let mut rng = SplitMix64(seed);
     for i in 0..count {
         let j = i + (rng.next() % (n - i) as u64) as usize;
         perm.swap(i, j);
@@ -442,4 +447,36 @@ fn figure(top: &[(String, RgbImage)], bottom: &[(String, RgbImage)]) -> RgbImage
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SplitMix64;
+
+    #[test]
+    fn the_sampler_is_splitmix64() {
+        // the reference outputs of SplitMix64 for seeds 0 and 1234567
+        let mut r = SplitMix64(0);
+        let first: Vec<u64> = (0..3).map(|_| r.next()).collect();
+        assert_eq!(
+            first,
+            [
+                0xE220_A839_7B1D_CDAF,
+                0x6E78_9E6A_A1B9_65F4,
+                0x06C4_5D18_8009_454F
+            ]
+        );
+        let mut r = SplitMix64(1_234_567);
+        let first: Vec<u64> = (0..5).map(|_| r.next()).collect();
+        assert_eq!(
+            first,
+            [
+                6_457_827_717_110_365_317,
+                3_203_168_211_198_807_973,
+                9_817_491_932_198_370_423,
+                4_593_380_528_125_082_431,
+                16_408_922_859_458_223_821,
+            ]
+        );
+    }
 }
