@@ -8,7 +8,7 @@
 use std::f64::consts::PI;
 use std::ops::Range;
 
-use eells::robotics::PostureModel;
+use eells_apps::robotics::PostureModel;
 use image::RgbImage;
 use plotters::coord::ranged1d::AsRangedCoord;
 use plotters::coord::types::RangedCoordf64;
@@ -268,7 +268,9 @@ fn fig3d(o: &Outcome, root: &Area<'_>) -> Result<(), AreaError> {
         let area = panel(root, (64 + k as u32 * (size + 70), top), (size, size));
         let mut chart = task_chart(&area, o)?;
         colour_map(root, &chart, |x, y| {
-            m.predict([x, y]).ok().map(|q| eells::robotics::wrap(q[0]))
+            m.predict([x, y])
+                .ok()
+                .map(|q| eells_apps::robotics::wrap(q[0]))
         })?;
         reach_circle(&mut chart, o, WHITE)?;
         training_crosses(&mut chart, m)?;
@@ -463,7 +465,7 @@ const OUTSIDE: RGBColor = RGBColor(150, 40, 170);
 fn postures_panel(
     root: &Area<'_>,
     o: &Outcome,
-    run: &eells::robotics::control::Run,
+    run: &eells_apps::robotics::control::Run,
     (left, title, colour): (u32, &str, RGBColor),
 ) -> Result<(), AreaError> {
     let area = panel(root, (left, 96), (380, 380));

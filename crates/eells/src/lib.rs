@@ -33,22 +33,18 @@
 //!
 //! The pieces: [`domain`] (grids), [`manifold`] (the output manifolds and their three
 //! operations of Sec. 3.3), [`energy`] (the discrete energies), [`solver`] (Algorithm 1 with
-//! an exact Riemannian Newton step), [`problem`] (the user-facing [`Problem`] → [`Spline`]);
-//! [`robotics`] is the application of Sec. 4.2 (posture splines into the torus and the
-//! tracking controller of eq. 8).
+//! an exact Riemannian Newton step), [`problem`] (the user-facing [`Problem`] → [`Spline`]).
 // Index loops mirror the formulas in the docs (r_i = Σ_j c_j Ψ_ji, …); keep them.
 #![allow(clippy::needless_range_loop)]
 #![warn(missing_docs)]
 
-pub mod datasets;
 pub mod domain;
 pub mod energy;
 pub mod error;
 pub mod manifold;
+#[cfg(feature = "mesh")]
 pub mod mesh;
 pub mod problem;
-pub mod robotics;
-pub mod rotations;
 pub mod solver;
 pub mod spec;
 
@@ -56,6 +52,7 @@ pub use domain::Grid;
 pub use energy::{Differences, Energy, Metric};
 pub use error::{Error, Result};
 pub use manifold::Manifold;
+#[cfg(feature = "mesh")]
 pub use mesh::{MeshError, TriangleMesh};
 pub use problem::{Objective, Problem, Sample, Spline, DEFAULT_WEIGHT};
 pub use solver::{

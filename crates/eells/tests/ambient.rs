@@ -8,9 +8,9 @@
 
 mod common;
 
-use eells::datasets::problems;
 use eells::manifold::{Circle, Torus, SO3};
 use eells::{AdvancedOptions, FactorReuse, Grid, LinearSolver, Problem, SolverOptions};
+use eells_apps::datasets::problems;
 
 fn fit(p: Problem, linear_solver: LinearSolver) -> eells::Spline {
     let reuse = if linear_solver == LinearSolver::Direct {
@@ -86,7 +86,7 @@ fn the_ambient_path_reaches_the_direct_minimiser_on_rotations() {
     ] {
         let angle = f64::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
         let r = common::rotation(w, angle);
-        p = p.sample([t], r.iter().flatten().copied().collect::<Vec<f64>>());
+        p = p.sample([t], SO3::from_rotation(&r));
     }
     same_minimiser(p);
 }

@@ -2,8 +2,11 @@
 
 mod common;
 
-use common::{max_distance_from_manifold, relative_tangent_gradient, rotate, rotation, Rng};
+use common::{
+    max_distance_from_manifold, normal, relative_tangent_gradient, rotate, rotation, Rng,
+};
 use eells::{manifold::Sphere, Energy, Grid, Problem, SolverOptions, StepModel};
+use nalgebra::Rotation3;
 
 /// Constant-speed great circle through e_x at t = 0 with angular speed `w`, in the plane
 /// spanned by e_x and the unit vector `v` ⊥ e_x.
@@ -151,17 +154,17 @@ fn newton_converges_quadratically() {
 
 #[test]
 fn rotating_the_data_rotates_the_spline() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [15, 12]).unwrap();
     let xs: Vec<[f64; 2]> = (0..5).map(|_| [rng.uniform(), rng.uniform()]).collect();
     let ys: Vec<[f64; 3]> = (0..5)
         .map(|_| {
-            let v = [rng.normal() + 2.0, rng.normal(), rng.normal()];
+            let v = [normal(&mut rng) + 2.0, normal(&mut rng), normal(&mut rng)];
             let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             [v[0] / n, v[1] / n, v[2] / n]
         })
         .collect();
-    let fit = |r: &[[f64; 3]; 3]| {
+    let fit = |r: &Rotation3<f64>| {
         let mut p = Problem::new(grid.clone(), Sphere::new(2)).weight(300.0);
         for (x, y) in xs.iter().zip(&ys) {
             p = p.sample(x, rotate(r, y));

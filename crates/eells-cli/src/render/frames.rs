@@ -2,7 +2,7 @@
 //! three coloured axes of different lengths: x red, y green, z blue) in orthographic
 //! projection, above a plot of the angular speed |ω|(t) of several methods.
 
-use eells::rotations::{Frame, Rotation3, RotationPath, Vector3};
+use eells_apps::rotations::{Frame, Rotation3, RotationPath, Vector3};
 use image::{Rgb, RgbImage};
 use plotters::prelude::*;
 
@@ -35,11 +35,6 @@ pub fn draw_body(
     view: &SphereView,
 ) {
     let [right, up, toward] = view.frame();
-    let (right, up, toward) = (
-        Vector3::from(right),
-        Vector3::from(up),
-        Vector3::from(toward),
-    );
     let proj = |p: Vector3<f64>| -> (f64, f64, f64) {
         let w = r * p;
         (

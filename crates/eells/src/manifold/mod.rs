@@ -29,6 +29,7 @@
 mod capabilities;
 mod circle;
 mod euclidean;
+#[cfg(feature = "mesh")]
 mod mesh_surface;
 mod product;
 mod so3;
@@ -40,6 +41,7 @@ mod torus;
 pub use capabilities::{Boundary, KnownGeometry, ParallelFrame};
 pub use circle::Circle;
 pub use euclidean::Euclidean;
+#[cfg(feature = "mesh")]
 pub use mesh_surface::{MeshSurface, SurfacePoint, SNAP_TOLERANCE};
 pub use product::Product;
 pub use so3::SO3;
