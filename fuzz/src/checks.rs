@@ -46,7 +46,7 @@ pub fn problem_json(data: &[u8], fit: bool) {
     let grid = file.problem.grid();
     for (i, x) in file.eval.iter().enumerate() {
         assert!(
-            grid.locate(x, "eval").is_ok(),
+            grid.locate(x).is_ok(),
             "eval[{i}] = {x:?} accepted but outside the domain"
         );
     }

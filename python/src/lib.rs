@@ -13,8 +13,9 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
+use eells::error::Field;
 use eells::manifold::Manifold;
-use eells::spec::{field, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
+use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
 use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions, Spline};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
@@ -54,7 +55,6 @@ fn grid(kind: &str, lo: &[f64], hi: &[f64], points: &[usize]) -> eells::Result<G
     DomainKind::parse(kind)
         .and_then(|kind| DomainSpec::from_axes(kind, lo, hi, points))
         .and_then(|spec| spec.build())
-        .map_err(|e| e.within(field::DOMAIN))
 }
 
 /// The manifold of a spec (`kind`, `dim`; `dim` is ignored by circle and so3): the library's
@@ -63,12 +63,11 @@ fn manifold(kind: &str, dim: usize) -> eells::Result<Arc<dyn Manifold>> {
     ManifoldKind::parse(kind)
         .and_then(|kind| ManifoldSpec::with_dim(kind, dim))
         .and_then(|spec| spec.build())
-        .map_err(|e| e.within(field::MANIFOLD))
 }
 
 fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
     Error::invalid(
-        path,
+        Field::Input(path.into()),
         format!(
             "unknown value {value:?} (expected one of: {})",
             known.join(", ")
@@ -165,7 +164,7 @@ fn fit(
         // the CLI's check_tolerance message, under the Python argument's name
         if !(tolerance.is_finite() && tolerance > 0.0) {
             return Err(Error::invalid(
-                "tolerance",
+                Field::Tolerance,
                 format!("must be a positive finite number, got {tolerance}"),
             ));
         }
@@ -217,7 +216,15 @@ impl FittedSpline {
             let mut q = vec![0.0; p];
             let mut nat = vec![0.0; k];
             for (i, x) in xs.iter().enumerate() {
-                let st = grid.locate(x, &indexed("x", &shape, i))?;
+                let st = grid.locate(x).map_err(|e| {
+                    e.map_field(|f| match f {
+                        Field::Point { axis } => {
+                            let a = axis.map(|a| format!("[{a}]")).unwrap_or_default();
+                            Field::Input(format!("{}{a}", indexed("x", &shape, i)))
+                        }
+                        other => other,
+                    })
+                })?;
                 // π of the multilinear interpolant, as Spline::eval, without its allocations
                 z.iter_mut().for_each(|v| *v = 0.0);
                 let values = spline.grid_values();

@@ -14,3 +14,23 @@
 pub mod datasets;
 pub mod robotics;
 pub mod rotations;
+
+use eells::error::Field;
+use eells::Error;
+
+/// The field of an application's own input, by the application's name for it (`keys[3].t`).
+pub(crate) fn input(name: impl Into<String>) -> Field {
+    Field::Input(name.into())
+}
+
+/// The error `e` about a part of the input `prefix` (`path[3]` and `q`: `path[3].q`).
+pub(crate) fn within(e: Error, prefix: &str) -> Error {
+    e.map_field(|f| {
+        let name = f.to_string();
+        input(if name.starts_with('[') {
+            format!("{prefix}{name}")
+        } else {
+            format!("{prefix}.{name}")
+        })
+    })
+}

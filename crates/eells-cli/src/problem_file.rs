@@ -8,6 +8,7 @@
 //! and its messages are passed through under their JSON paths. This module only adds what
 //! the library cannot know: the shape of the JSON, and unknown and missing fields.
 
+use eells::error::Field;
 use eells::spec::{field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
 use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions};
 use serde_json::{Map, Value};
@@ -42,7 +43,7 @@ fn syntax_error(e: &serde_json::Error, root: &str) -> Error {
         Some(i) => full[..i].to_string(),
         None => full,
     };
-    Error::invalid(format!("{root}:{}:{}", e.line(), e.column()), message)
+    invalid(format!("{root}:{}:{}", e.line(), e.column()), message)
 }
 
 /// Parse a problem from an already parsed JSON document.
@@ -63,12 +64,8 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
         ],
     )?;
 
-    let grid = domain(required(top, "", field::DOMAIN)?, field::DOMAIN)?
-        .build()
-        .map_err(|e| e.within(field::DOMAIN))?;
-    let manifold = manifold(required(top, "", field::MANIFOLD)?, field::MANIFOLD)?
-        .build()
-        .map_err(|e| e.within(field::MANIFOLD))?;
+    let grid = domain(required(top, "", field::DOMAIN)?, field::DOMAIN)?.build()?;
+    let manifold = manifold(required(top, "", field::MANIFOLD)?, field::MANIFOLD)?.build()?;
     let mut problem = Problem::with_shared(grid, manifold);
     // refused before the data are read (the fit checks the same before allocating)
     problem.check_memory()?;
@@ -153,7 +150,7 @@ fn manifold(v: &Value, path: &str) -> Result<ManifoldSpec> {
     } else {
         0
     };
-    ManifoldSpec::with_dim(kind, dim).map_err(|e| e.within(path))
+    ManifoldSpec::with_dim(kind, dim)
 }
 
 /// `"energy"`: `"eells"` or `"harmonic"`.
@@ -200,7 +197,7 @@ fn eval_points(v: &Value, path: &str, grid: &Grid) -> Result<Vec<Vec<f64>>> {
         .map(|(i, item)| {
             let p = index(path, i);
             let x = point(item, &p)?;
-            grid.locate(&x, &p)?;
+            grid.locate(&x).map_err(|e| at_point(e, &p))?;
             Ok(x)
         })
         .collect()
@@ -237,11 +234,31 @@ pub fn check_tolerance(t: f64, path: &str) -> Result<()> {
     if t.is_finite() && t > 0.0 {
         Ok(())
     } else {
-        Err(Error::invalid(
+        Err(invalid(
             path,
             format!("must be a positive finite number, got {t}"),
         ))
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Errors.
+
+/// An error about the value at JSON path `path`.
+fn invalid(path: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::invalid(Field::Input(path.into()), message)
+}
+
+/// A point's error ([`Field::Point`]) about the point at JSON path `path` (`eval[3]`,
+/// `eval[3][1]` for one coordinate).
+pub fn at_point(e: Error, path: &str) -> Error {
+    e.map_field(|f| match f {
+        Field::Point { axis } => {
+            let a = axis.map(|a| format!("[{a}]")).unwrap_or_default();
+            Field::Input(format!("{path}{a}"))
+        }
+        other => other,
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -273,7 +290,7 @@ fn describe(v: &Value) -> String {
 }
 
 fn expected(path: &str, what: &str, v: &Value) -> Error {
-    Error::invalid(path, format!("expected {what}, got {}", describe(v)))
+    invalid(path, format!("expected {what}, got {}", describe(v)))
 }
 
 fn object<'a>(v: &'a Value, path: &str) -> Result<&'a Map<String, Value>> {
@@ -295,7 +312,7 @@ fn string<'a>(v: &'a Value, path: &str) -> Result<&'a str> {
 fn number(v: &Value, path: &str) -> Result<f64> {
     let x = v.as_f64().ok_or_else(|| expected(path, "a number", v))?;
     if !x.is_finite() {
-        return Err(Error::invalid(path, "is not a finite number"));
+        return Err(invalid(path, "is not a finite number"));
     }
     Ok(x)
 }
@@ -303,7 +320,7 @@ fn number(v: &Value, path: &str) -> Result<f64> {
 /// A non-negative whole number (`201` or `201.0`).
 fn count(v: &Value, path: &str) -> Result<usize> {
     if let Some(n) = v.as_u64() {
-        return usize::try_from(n).map_err(|_| Error::invalid(path, format!("is too large ({n})")));
+        return usize::try_from(n).map_err(|_| invalid(path, format!("is too large ({n})")));
     }
     let x = v
         .as_f64()
@@ -312,7 +329,7 @@ fn count(v: &Value, path: &str) -> Result<usize> {
         return Err(expected(path, "a non-negative whole number", v));
     }
     if x >= usize::MAX as f64 {
-        return Err(Error::invalid(path, format!("is too large ({x:e})")));
+        return Err(invalid(path, format!("is too large ({x:e})")));
     }
     Ok(x as usize)
 }
@@ -336,18 +353,18 @@ fn point(v: &Value, path: &str) -> Result<Vec<f64>> {
 
 /// Exactly `N` values (one per axis), as the library's specs count them.
 fn fixed<const N: usize, T: Copy>(values: Vec<T>, path: &str) -> Result<[T; N]> {
-    per_axis(&values).map_err(|e| e.within(path))
+    per_axis(&values).map_err(|message| invalid(path, message))
 }
 
 fn required<'a>(obj: &'a Map<String, Value>, path: &str, key: &str) -> Result<&'a Value> {
     obj.get(key)
-        .ok_or_else(|| Error::invalid(join(path, key), "missing"))
+        .ok_or_else(|| invalid(join(path, key), "missing"))
 }
 
 /// Reject fields other than `allowed`; the message names the first unknown one.
 fn check_fields(obj: &Map<String, Value>, path: &str, allowed: &[&str]) -> Result<()> {
     match obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-        Some(k) => Err(Error::invalid(path, format!("unknown field {}", quote(k)))),
+        Some(k) => Err(invalid(path, format!("unknown field {}", quote(k)))),
         None => Ok(()),
     }
 }
@@ -355,11 +372,11 @@ fn check_fields(obj: &Map<String, Value>, path: &str, allowed: &[&str]) -> Resul
 /// The `"kind"` of an object, named as `parse` (the library's) names it.
 fn kind<K>(obj: &Map<String, Value>, path: &str, parse: fn(&str) -> Result<K>) -> Result<K> {
     let k = string(required(obj, path, field::KIND)?, &join(path, field::KIND))?;
-    parse(k).map_err(|e| e.within(path))
+    parse(k)
 }
 
 fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
-    Error::invalid(
+    invalid(
         path,
         format!(
             "unknown value {} (expected one of: {})",

@@ -704,7 +704,7 @@ fn messages_are_the_librarys() {
     assert_eq!(cli_line(&p), format!("error: {lib}"));
 
     // an eval point outside the domain, as the library's locate reports it
-    let lib = grid().locate(&[2.0], "eval[3]").unwrap_err();
+    let lib = eells_cli::problem_file::at_point(grid().locate(&[2.0]).unwrap_err(), "eval[3]");
     let mut p = sphere_problem();
     p["eval"] = json!([0, 0.5, 1, 2.0]);
     assert_eq!(cli_line(&p), format!("error: {lib}"));

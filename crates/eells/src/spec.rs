@@ -6,19 +6,20 @@
 //! that they accept the same kinds under the same names, apply the same limits and report the
 //! same messages. The specs are plain values without a parser of their own.
 //!
-//! Errors are [`Error::Invalid`] with field names *relative to the spec* — `dim`, `points[1]`,
-//! `factors[0].kind`, or the empty name for the spec as a whole — which the caller prefixes
-//! with its own path by [`Error::within`] (`manifold.dim`, `--mesh`). Every field name used
-//! is in [`field`]; the names of a problem's two parts are [`field::DOMAIN`] and
-//! [`field::MANIFOLD`].
+//! Errors are [`Error::Invalid`] about a typed [`Field`] (`Field::Manifold(ManifoldPart::Dim)`,
+//! a product factor's part, `Field::Domain(DomainPart::Points(Some(1)))`), shown as a problem
+//! file names it (`manifold.dim`, `manifold.factors[0].kind`, `domain.points[1]`); an edge
+//! with names of its own (a command-line flag) maps the field. The keys of a problem file's
+//! objects are in [`field`].
 
 mod domain_spec;
 mod manifold_spec;
+mod names;
 
 pub use domain_spec::{per_axis, DomainKind, DomainSpec};
 pub use manifold_spec::{read_mesh_surface, ManifoldKind, ManifoldSpec};
 
-use crate::error::Error;
+use crate::error::{Error, Field};
 
 // ---------------------------------------------------------------------------------------------
 // The limits.
@@ -86,10 +87,10 @@ pub mod field {
 // ---------------------------------------------------------------------------------------------
 // Messages.
 
-/// `unknown kind "name" (expected one of: a, b, c)` under [`field::KIND`].
-fn unknown_kind(name: &str, kinds: &[&str]) -> Error {
+/// `unknown kind "name" (expected one of: a, b, c)` about the kind field `kind`.
+fn unknown_kind(kind: Field, name: &str, kinds: &[&str]) -> Error {
     Error::invalid(
-        field::KIND,
+        kind,
         format!(
             "unknown kind {} (expected one of: {})",
             quote(name),
@@ -138,7 +139,8 @@ mod tests {
 
     #[test]
     fn unknown_kinds_list_the_known_ones() {
-        let e = unknown_kind("sphear", &["euclidean", "sphere"]).within(field::MANIFOLD);
+        let kind = Field::Manifold(crate::error::ManifoldPart::Kind);
+        let e = unknown_kind(kind, "sphear", &["euclidean", "sphere"]);
         assert_eq!(
             e.to_string(),
             "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere)"

@@ -1,11 +1,12 @@
 //! Every invalid input gets an `Error::Invalid` naming its field; nothing panics.
 
+use eells::error::{DomainPart, Field};
 use eells::manifold::{Circle, Euclidean, Sphere, SO3};
 use eells::{Error, Grid, Problem};
 
 fn field(e: Error) -> String {
     match e {
-        Error::Invalid { field, .. } => field,
+        Error::Invalid { field, .. } => field.to_string(),
         other => panic!("expected Error::Invalid, got {other:?}"),
     }
 }
@@ -109,7 +110,7 @@ fn a_grid_too_large_for_memory_is_refused_before_allocating() {
             needed_mib,
             available_mib,
         } => {
-            assert_eq!(field, "domain.points");
+            assert_eq!(field, Field::Domain(DomainPart::Points(None)));
             assert!(needed_mib > available_mib);
         }
         other => panic!("expected TooLarge, got {other:?}"),

@@ -228,11 +228,14 @@ pub fn simulate(
     q0: &[f64],
 ) -> Result<Run> {
     if path.len() < 2 {
-        return Err(Error::invalid("path", "needs at least two points"));
+        return Err(Error::invalid(
+            crate::input("path"),
+            "needs at least two points",
+        ));
     }
     if q0.len() != chain.joints() {
         return Err(Error::invalid(
-            "q0",
+            crate::input("q0"),
             format!("expected {} joint angles, got {}", chain.joints(), q0.len()),
         ));
     }
@@ -248,7 +251,7 @@ pub fn simulate(
         if k + 1 < path.len() {
             let dq = controller
                 .step(chain, &q, path[k], path[k + 1])
-                .map_err(|e| e.within(&format!("path[{}]", k + 1)))?;
+                .map_err(|e| crate::within(e, &format!("path[{}]", k + 1)))?;
             for (a, d) in q.iter_mut().zip(dq) {
                 *a = wrap(*a + d);
             }

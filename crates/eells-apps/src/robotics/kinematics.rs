@@ -28,12 +28,15 @@ impl PlanarChain {
     pub fn new(links: impl Into<Vec<f64>>) -> Result<Self> {
         let links = links.into();
         if links.is_empty() {
-            return Err(Error::invalid("links", "needs at least one link"));
+            return Err(Error::invalid(
+                crate::input("links"),
+                "needs at least one link",
+            ));
         }
         for (i, &l) in links.iter().enumerate() {
             if !(l.is_finite() && l > 0.0) {
                 return Err(Error::invalid(
-                    format!("links[{i}]"),
+                    crate::input(format!("links[{i}]")),
                     format!("must be a positive finite length, got {l}"),
                 ));
             }
@@ -63,7 +66,7 @@ impl PlanarChain {
     pub fn with_limits(mut self, limits: Vec<JointLimit>) -> Result<Self> {
         if limits.len() != self.links.len() {
             return Err(Error::invalid(
-                "limits",
+                crate::input("limits"),
                 format!(
                     "expected {} entries, got {}",
                     self.links.len(),
@@ -75,7 +78,7 @@ impl PlanarChain {
             if let Some((lo, hi)) = *l {
                 if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                     return Err(Error::invalid(
-                        format!("limits[{i}]"),
+                        crate::input(format!("limits[{i}]")),
                         format!("needs finite lo < hi, got [{lo}, {hi}]"),
                     ));
                 }

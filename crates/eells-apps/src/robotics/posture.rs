@@ -9,6 +9,7 @@
 
 use std::f64::consts::PI;
 
+use eells::error::Field;
 use eells::manifold::{Euclidean, Torus};
 use eells::{Error, Grid, Problem, Result, SolverOptions, Spline};
 
@@ -98,18 +99,20 @@ impl PostureModel {
     ) -> Result<Self> {
         let n = chain.joints();
         if examples.is_empty() {
-            return Err(Error::invalid("examples", "needs at least one posture"));
+            return Err(Error::invalid(
+                crate::input("examples"),
+                "needs at least one posture",
+            ));
         }
         for (i, e) in examples.iter().enumerate() {
             if e.q.len() != n {
                 return Err(Error::invalid(
-                    format!("examples[{i}].q"),
+                    crate::input(format!("examples[{i}].q")),
                     format!("expected {n} joint angles, got {}", e.q.len()),
                 ));
             }
         }
-        let grid = Grid::rectangle(options.lo, options.hi, options.nodes)
-            .map_err(|e| e.within("domain"))?;
+        let grid = Grid::rectangle(options.lo, options.hi, options.nodes)?;
         let mut problem = match space {
             AngleSpace::Torus => Problem::new(grid, Torus::new(n)),
             AngleSpace::Raw => Problem::new(grid, Euclidean::new(n)),
@@ -121,11 +124,12 @@ impl PostureModel {
             let q: Vec<f64> = e.q.iter().map(|&a| wrap(a)).collect();
             problem = problem.sample(e.x, q);
         }
-        let spline = problem.fit().map_err(|e| match e {
-            Error::Invalid { field, message } if field.starts_with("data[") => {
-                Error::invalid(field.replacen("data", "examples", 1), message)
-            }
-            other => other,
+        // the data are the examples: `data[3].y` is `examples[3].y`
+        let spline = problem.fit().map_err(|e| {
+            e.map_field(|f| match f {
+                Field::Sample { .. } => crate::input(f.to_string().replacen("data", "examples", 1)),
+                other => other,
+            })
         })?;
         Ok(PostureModel {
             chain: chain.clone(),

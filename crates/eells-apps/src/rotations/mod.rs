@@ -252,26 +252,26 @@ impl Curve {
 pub(crate) fn check_times(times: &[f64], closed: bool) -> Result<()> {
     if times.len() < 2 {
         return Err(Error::invalid(
-            "keys",
+            crate::input("keys"),
             format!("need at least two keys, got {}", times.len()),
         ));
     }
     for (i, &t) in times.iter().enumerate() {
         if !t.is_finite() {
             return Err(Error::invalid(
-                format!("keys[{i}].t"),
+                crate::input(format!("keys[{i}].t")),
                 "is not a finite number",
             ));
         }
         if i > 0 && t <= times[i - 1] {
             return Err(Error::invalid(
-                format!("keys[{i}].t"),
+                crate::input(format!("keys[{i}].t")),
                 format!("times must increase ({t} after {})", times[i - 1]),
             ));
         }
         if closed && !(0.0..1.0).contains(&t) {
             return Err(Error::invalid(
-                format!("keys[{i}].t"),
+                crate::input(format!("keys[{i}].t")),
                 format!("a closed motion needs times in [0, 1), got {t}"),
             ));
         }
@@ -298,7 +298,7 @@ pub(crate) fn fit_grid<G: Geometry>(
     } else {
         Grid::interval(-GRID_MARGIN, 1.0 + GRID_MARGIN, settings.nodes)
     }
-    .map_err(|e| e.within("settings.nodes"))?;
+    .map_err(|e| e.map_field(|_| crate::input("settings.nodes")))?;
     let h = grid.axes()[0].spacing();
     let lo = grid.axes()[0].lo;
     let manifold: Arc<dyn Manifold> = if flat {

@@ -109,7 +109,10 @@ impl RotationKeys {
         let mut quats: Vec<UnitQuaternion<f64>> = Vec::new();
         for (i, (t, q)) in keys.into_iter().enumerate() {
             if q.coords.iter().any(|v| !v.is_finite()) {
-                return Err(Error::invalid(format!("keys[{i}].q"), "is not finite"));
+                return Err(Error::invalid(
+                    crate::input(format!("keys[{i}].q")),
+                    "is not finite",
+                ));
             }
             let q = canonical_quaternion(&q);
             if let (Some(&last), Some(prev)) = (times.last(), quats.last()) {
@@ -117,7 +120,7 @@ impl RotationKeys {
                     let angle = prev.angle_to(&q);
                     if angle > 1e-9 {
                         return Err(Error::invalid(
-                            format!("keys[{i}].t"),
+                            crate::input(format!("keys[{i}].t")),
                             format!(
                                 "time {t} repeats with a different rotation ({:.6}° apart)",
                                 angle.to_degrees()

@@ -55,7 +55,7 @@ impl SphereKeys {
             let len = p.norm();
             if !len.is_finite() || (len - 1.0).abs() > UNIT_TOLERANCE {
                 return Err(Error::invalid(
-                    format!("keys[{i}].y"),
+                    crate::input(format!("keys[{i}].y")),
                     format!("is not a unit vector (length {len}, allowed 1 ± {UNIT_TOLERANCE:e})"),
                 ));
             }
@@ -65,7 +65,7 @@ impl SphereKeys {
                     let angle = prev.angle(&p);
                     if angle > 1e-9 {
                         return Err(Error::invalid(
-                            format!("keys[{i}].t"),
+                            crate::input(format!("keys[{i}].t")),
                             format!(
                                 "time {t} repeats with a different direction ({:.6}° apart)",
                                 angle.to_degrees()
@@ -123,7 +123,7 @@ pub fn interpolate_sphere(
         Method::Slerp => (slerp_curve(times.clone(), embedded.clone(), closed), None),
         Method::Squad => {
             return Err(Error::invalid(
-                "method",
+                crate::input("method"),
                 "squad interpolates rotations (quaternions); for S² use eells, slerp or embed",
             ))
         }

@@ -75,7 +75,11 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         .eval
         .iter()
         .enumerate()
-        .map(|(i, x)| spline.eval(x).map_err(|e| e.within(&format!("eval[{i}]"))))
+        .map(|(i, x)| {
+            spline
+                .eval(x)
+                .map_err(|e| crate::problem_file::at_point(e, &format!("eval[{i}]")))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let json = ResultFile::new(&spline, eval, seconds, args.grid).to_json();
 

@@ -207,7 +207,7 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
 fn cli_field(e: eells::Error, flag: &str) -> CliError {
     match e {
         eells::Error::Invalid { field, message } => {
-            let field = field.replacen("links", flag, 1);
+            let field = field.to_string().replacen("links", flag, 1);
             CliError::new(field, message)
         }
         other => other.into(),

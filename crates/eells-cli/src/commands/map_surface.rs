@@ -174,9 +174,7 @@ struct Fitted {
 impl Fitted {
     /// Ψ(u, v) = π(bilinear interpolant of z).
     fn eval(&self, grid: &Grid, target: &Target, uv: [f64; 2]) -> [f64; 3] {
-        let st = grid
-            .locate(&uv, "x")
-            .expect("(u, v) inside the unit square");
+        let st = grid.locate(&uv).expect("(u, v) inside the unit square");
         let mut z = [0.0; 3];
         for (&j, &w) in st.nodes.iter().zip(&st.weights) {
             for (za, ya) in z.iter_mut().zip(&self.z[3 * j..3 * j + 3]) {
@@ -391,7 +389,8 @@ fn read_target(path: &Path) -> Result<Target, CliError> {
     if path.as_os_str() == "sphere" {
         return Ok(Target::Sphere);
     }
-    let surface = eells::spec::read_mesh_surface(path).map_err(|e| e.within("--mesh"))?;
+    let surface = eells::spec::read_mesh_surface(path)
+        .map_err(|e| e.map_field(|_| eells::error::Field::Input("--mesh".into())))?;
     Ok(Target::Mesh(Arc::new(surface), path.display().to_string()))
 }
 

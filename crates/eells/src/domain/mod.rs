@@ -7,7 +7,7 @@
 //! i + n₀ (j + n₁ k). Everything downstream (stencils, interpolation, the unknown vector)
 //! works on any number of axes, so a 3-D box is one more constructor, not a rewrite.
 
-use crate::error::{Error, Result};
+use crate::error::{DomainPart, Error, Field, Result};
 use crate::spec::{MIN_INTERVAL_POINTS, MIN_PERIODIC_POINTS};
 
 pub use crate::spec::MAX_NODES;
@@ -44,22 +44,24 @@ impl Axis {
         }
     }
 
-    fn validate(&self, field: &str) -> Result<()> {
+    /// Check this axis (`axis`: its index on a grid of several axes, for the messages).
+    fn validate(&self, axis: Option<usize>) -> Result<()> {
+        let field = |part| Field::Domain(part);
         if !self.lo.is_finite() {
             return Err(Error::invalid(
-                format!("{field}.lo"),
+                field(DomainPart::Lo(axis)),
                 "is not a finite number",
             ));
         }
         if !self.hi.is_finite() {
             return Err(Error::invalid(
-                format!("{field}.hi"),
+                field(DomainPart::Hi(axis)),
                 "is not a finite number",
             ));
         }
         if self.hi <= self.lo {
             return Err(Error::invalid(
-                format!("{field}.hi"),
+                field(DomainPart::Hi(axis)),
                 format!(
                     "must be greater than lo ({} <= {})",
                     show(self.hi),
@@ -69,7 +71,7 @@ impl Axis {
         }
         if !(self.hi - self.lo).is_finite() {
             return Err(Error::invalid(
-                format!("{field}.hi"),
+                field(DomainPart::Hi(axis)),
                 format!(
                     "the domain's width hi − lo = {:e} − ({:e}) overflows",
                     self.hi, self.lo
@@ -83,7 +85,7 @@ impl Axis {
         };
         if self.points < min {
             return Err(Error::invalid(
-                format!("{field}.points"),
+                field(DomainPart::Points(axis)),
                 format!("needs at least {min} points per axis, got {}", self.points),
             ));
         }
@@ -152,16 +154,14 @@ impl Grid {
     /// A grid from explicit axes (1 to 3 of them), validated.
     pub fn new(axes: Vec<Axis>) -> Result<Self> {
         if axes.is_empty() || axes.len() > 3 {
-            return Err(Error::invalid("domain", "a grid has 1 to 3 axes"));
+            return Err(Error::invalid(
+                Field::Domain(DomainPart::Whole),
+                "a grid has 1 to 3 axes",
+            ));
         }
         let single = axes.len() == 1;
         for (a, axis) in axes.iter().enumerate() {
-            let field = if single {
-                "domain".to_string()
-            } else {
-                format!("domain.axis[{a}]")
-            };
-            axis.validate(&field)?;
+            axis.validate((!single).then_some(a))?;
         }
         let grid = Grid { axes };
         grid.nodes_checked()?;
@@ -197,20 +197,7 @@ impl Grid {
                 periodic: false,
             })
             .collect();
-        Grid::new(axes).map_err(|e| match e {
-            Error::Invalid { field, message } => {
-                // domain.axis[a].lo → domain.lo[a]
-                let renamed = field
-                    .strip_prefix("domain.axis[")
-                    .and_then(|rest| {
-                        let (a, tail) = rest.split_once("].")?;
-                        Some(format!("domain.{tail}[{a}]"))
-                    })
-                    .unwrap_or(field);
-                Error::invalid(renamed, message)
-            }
-            other => other,
-        })
+        Grid::new(axes)
     }
 
     /// The circle: periodic parameter t ∈ [0, 1) with `points` nodes (no boundary).
@@ -229,7 +216,12 @@ impl Grid {
             n = n
                 .checked_mul(a.points)
                 .filter(|&n| n <= MAX_NODES)
-                .ok_or_else(|| Error::invalid("domain.points", "too many grid points"))?;
+                .ok_or_else(|| {
+                    Error::invalid(
+                        Field::Domain(DomainPart::Points(None)),
+                        "too many grid points",
+                    )
+                })?;
         }
         Ok(n)
     }
@@ -312,22 +304,21 @@ impl Grid {
     /// Multilinear interpolation stencil of the point x (2^d corners, zero weights kept so
     /// the sparsity pattern does not depend on where inside its cell x falls).
     ///
-    /// Errors name `field` when x has the wrong length, is not finite or lies outside M.
-    pub fn locate(&self, x: &[f64], field: &str) -> Result<Stencil> {
+    /// Errors are about [`Field::Point`] (a coordinate of it on grids of several axes) when x
+    /// has the wrong length, is not finite or lies outside M.
+    pub fn locate(&self, x: &[f64]) -> Result<Stencil> {
         let d = self.axes.len();
         if x.len() != d {
             return Err(Error::invalid(
-                field,
+                Field::Point { axis: None },
                 format!("expected {d} coordinate(s), got {}", x.len()),
             ));
         }
         let strides = self.strides();
         let mut cells = Vec::with_capacity(d);
         for (a, (axis, &xa)) in self.axes.iter().zip(x).enumerate() {
-            let name = if d == 1 {
-                field.to_string()
-            } else {
-                format!("{field}[{a}]")
+            let name = Field::Point {
+                axis: (d > 1).then_some(a),
             };
             if !xa.is_finite() {
                 return Err(Error::invalid(name, "is not a finite number"));
@@ -378,13 +369,13 @@ impl Grid {
         let d = self.dim();
         if onto.dim() != d {
             return Err(Error::invalid(
-                "grid",
+                Field::Domain(DomainPart::Whole),
                 format!("has {} axes, the values' grid {d}", onto.dim()),
             ));
         }
         if values.len() != self.len() * p || out.len() != onto.len() * p {
             return Err(Error::invalid(
-                "values",
+                Field::Values,
                 format!(
                     "expected {} and {} values for {p} per node, got {} and {}",
                     self.len() * p,
@@ -403,9 +394,9 @@ impl Grid {
                 let x = target.node(i);
                 let (k, f) = axis.locate(x).ok_or_else(|| {
                     Error::invalid(
-                        format!("grid[{a}]"),
+                        Field::Domain(DomainPart::Whole),
                         format!(
-                            "node {} is outside the values' domain [{}, {}]",
+                            "node {} on axis {a} is outside the values' domain [{}, {}]",
                             show(x),
                             show(axis.lo),
                             show(axis.hi)
@@ -512,7 +503,7 @@ mod tests {
                 .interpolate_onto(&values, p, &fine, &mut out)
                 .unwrap();
             for k in 0..fine.len() {
-                let st = coarse.locate(&fine.node(k), "x").unwrap();
+                let st = coarse.locate(&fine.node(k)).unwrap();
                 for a in 0..p {
                     let mut z = 0.0;
                     for (&j, &w) in st.nodes.iter().zip(&st.weights) {
@@ -539,23 +530,23 @@ mod tests {
         let g = Grid::interval(0.0, 2.0, 5).unwrap();
         assert_eq!(g.len(), 5);
         assert_eq!(g.node(4), vec![2.0]);
-        let s = g.locate(&[1.25], "x").unwrap();
+        let s = g.locate(&[1.25]).unwrap();
         assert_eq!(s.nodes, vec![2, 3]);
         assert!((s.weights[0] - 0.5).abs() < 1e-15 && (s.weights[1] - 0.5).abs() < 1e-15);
         // right end lies in the last cell with weight 1 on the last node
-        let s = g.locate(&[2.0], "x").unwrap();
+        let s = g.locate(&[2.0]).unwrap();
         assert_eq!(s.nodes, vec![3, 4]);
         assert_eq!(s.weights, vec![0.0, 1.0]);
-        assert!(g.locate(&[2.0000001], "x").is_err());
+        assert!(g.locate(&[2.0000001]).is_err());
     }
 
     #[test]
     fn circle_wraps() {
         let g = Grid::circle(4).unwrap();
-        let s = g.locate(&[0.875], "x").unwrap();
+        let s = g.locate(&[0.875]).unwrap();
         assert_eq!(s.nodes, vec![3, 0]);
         assert!((s.weights[1] - 0.5).abs() < 1e-15);
-        let s = g.locate(&[1.0], "x").unwrap();
+        let s = g.locate(&[1.0]).unwrap();
         assert_eq!(s.nodes[0], 0);
         assert!((s.weights[0] - 1.0).abs() < 1e-15);
     }
@@ -565,7 +556,7 @@ mod tests {
         let g = Grid::rectangle([0.0, 0.0], [1.0, 2.0], [3, 5]).unwrap();
         assert_eq!(g.multi_index(7), vec![1, 2]);
         assert_eq!(g.node(7), vec![0.5, 1.0]);
-        let s = g.locate(&[0.25, 1.0], "x").unwrap();
+        let s = g.locate(&[0.25, 1.0]).unwrap();
         assert_eq!(s.nodes, vec![6, 7, 9, 10]);
         let sum: f64 = s.weights.iter().sum();
         assert!((sum - 1.0).abs() < 1e-15);

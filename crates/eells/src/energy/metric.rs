@@ -56,7 +56,7 @@
 //! inside it where Ω is large and nearly constant (a one-pixel band of huge Ω leaves no room,
 //! and the Christoffel terms at its sides then resist any gradient there).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 
 /// A conformal metric Ω(x)·δ on a grid domain: one positive value of Ω per grid node
 /// (node order of [`crate::Grid`], first axis fastest — for an image, row-major).
@@ -72,20 +72,20 @@ impl Metric {
     pub fn from_values(omega: Vec<f64>) -> Result<Self> {
         if omega.is_empty() {
             return Err(Error::invalid(
-                "metric",
+                Field::Metric(None),
                 "needs one value per grid node, got none",
             ));
         }
         for (k, &v) in omega.iter().enumerate() {
             if !v.is_finite() {
                 return Err(Error::invalid(
-                    format!("metric[{k}]"),
+                    Field::Metric(Some(k)),
                     format!("is not a finite number ({v})"),
                 ));
             }
             if v <= 0.0 {
                 return Err(Error::invalid(
-                    format!("metric[{k}]"),
+                    Field::Metric(Some(k)),
                     format!("must be positive, got {v}"),
                 ));
             }
@@ -106,20 +106,20 @@ impl Metric {
     ) -> Result<Self> {
         if !(gain.is_finite() && gain >= 0.0) {
             return Err(Error::invalid(
-                "edge_gain",
+                Field::EdgeGain,
                 format!("must be a non-negative finite number, got {gain}"),
             ));
         }
         if !(blur.is_finite() && (0.0..=100.0).contains(&blur)) {
             return Err(Error::invalid(
-                "edge_blur",
+                Field::EdgeBlur,
                 format!("must be a number of pixels in [0, 100], got {blur}"),
             ));
         }
         let n = width * height;
         if width < 2 || height < 2 {
             return Err(Error::invalid(
-                "image",
+                Field::Image,
                 format!("needs at least 2×2 pixels, got {width}×{height}"),
             ));
         }
@@ -127,7 +127,7 @@ impl Metric {
         for (c, ch) in channels.iter().enumerate() {
             if ch.len() != n {
                 return Err(Error::invalid(
-                    format!("channels[{c}]"),
+                    Field::Channel(c),
                     format!("expected {n} values, got {}", ch.len()),
                 ));
             }

@@ -48,8 +48,6 @@ pub use so3::SO3;
 pub use sphere::Sphere;
 pub use torus::Torus;
 
-use crate::error::Error;
-
 /// A Riemannian submanifold N of R^p, isometrically embedded.
 ///
 /// Object safe: the solver works with `&dyn Manifold`, products hold `Box<dyn Manifold>`.
@@ -300,17 +298,14 @@ pub(crate) fn check_finite(values: &[f64]) -> Result<(), String> {
     }
 }
 
-/// Check the number of natural coordinates of a user value.
-pub fn check_natural_len<M: Manifold + ?Sized>(m: &M, values: &[f64]) -> Result<(), Error> {
+/// Check the number of natural coordinates of a user value; the message says what is wrong.
+pub fn check_natural_len<M: Manifold + ?Sized>(m: &M, values: &[f64]) -> Result<(), String> {
     if values.len() != m.natural_dim() {
-        return Err(Error::invalid(
-            "",
-            format!(
-                "expected {} numbers for {}, got {}",
-                m.natural_dim(),
-                m.name(),
-                values.len()
-            ),
+        return Err(format!(
+            "expected {} numbers for {}, got {}",
+            m.natural_dim(),
+            m.name(),
+            values.len()
         ));
     }
     Ok(())

@@ -9,7 +9,7 @@ use super::plan::FitPlan;
 use super::{project_onto, Fit, Problem};
 use crate::domain::Grid;
 use crate::energy::{Differences, Metric};
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 use crate::solver::tuning::{COARSE_MAX_ITERATIONS, COARSE_TOLERANCE, FIRST_STEP_RIDGE};
 use crate::solver::{SolveReport, SolverOptions};
 
@@ -90,7 +90,9 @@ fn interpolate_metric(metric: &Metric, grid: &Grid, coarse: &Grid) -> Result<Met
     let omega = metric.values();
     let mut coarse_omega = Vec::with_capacity(coarse.len());
     for k in 0..coarse.len() {
-        let st = grid.locate(&coarse.node(k), "metric")?;
+        let st = grid
+            .locate(&coarse.node(k))
+            .map_err(|e| e.map_field(|_| Field::Metric(None)))?;
         coarse_omega.push(
             st.nodes
                 .iter()

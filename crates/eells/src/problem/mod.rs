@@ -16,7 +16,7 @@ pub use spline::Spline;
 
 use crate::domain::Grid;
 use crate::energy::{Differences, Energy, Metric, Terms};
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, ManifoldPart, Result, SamplePart};
 use crate::manifold::{check_natural_len, Manifold};
 use crate::solver::memory;
 use crate::solver::newton::Retraction;
@@ -210,7 +210,7 @@ impl Problem {
         let p = self.manifold.ambient_dim();
         if values.len() != self.grid.len() * p {
             return Err(Error::invalid(
-                "values",
+                Field::Values,
                 format!(
                     "expected {} numbers, got {}",
                     self.grid.len() * p,
@@ -256,7 +256,7 @@ impl Problem {
                     available_mib,
                     ..
                 } if smallest > available => Error::TooLarge {
-                    field: "manifold.dim".into(),
+                    field: Field::Manifold(ManifoldPart::Dim),
                     needed_mib,
                     available_mib,
                 },
@@ -288,7 +288,10 @@ impl Problem {
     /// Check everything a fit needs and build the data term; nothing large is allocated.
     fn validate(&self) -> Result<Fit<'_>> {
         if self.manifold.dim() == 0 {
-            return Err(Error::invalid("manifold.dim", "must be at least 1"));
+            return Err(Error::invalid(
+                Field::Manifold(ManifoldPart::Dim),
+                "must be at least 1",
+            ));
         }
         self.check_memory()?;
         let data = self.data_term()?;
@@ -316,7 +319,7 @@ impl Problem {
         if let Some(m) = &self.metric {
             if m.len() != self.grid.len() {
                 return Err(Error::invalid(
-                    "metric",
+                    Field::Metric(None),
                     format!(
                         "needs one value per grid node ({}), got {}",
                         self.grid.len(),
@@ -331,7 +334,7 @@ impl Problem {
             && man.parallel_frame().is_none()
         {
             return Err(Error::invalid(
-                "differences",
+                Field::Differences,
                 format!(
                     "log-map differences need a flat manifold (circle, torus, products with \
                      R^n); {} is curved",
@@ -346,7 +349,7 @@ impl Problem {
     fn data_term(&self) -> Result<DataTerm> {
         if !(self.weight.is_finite() && self.weight > 0.0) {
             return Err(Error::invalid(
-                "weight",
+                Field::Weight,
                 format!(
                     "must be a positive finite number, got {}",
                     crate::domain::show(self.weight)
@@ -354,7 +357,7 @@ impl Problem {
             ));
         }
         if self.samples.is_empty() {
-            return Err(Error::invalid("data", "needs at least one data point"));
+            return Err(Error::invalid(Field::Data, "needs at least one data point"));
         }
         let man = self.manifold.as_ref();
         let p = man.ambient_dim();
@@ -367,13 +370,24 @@ impl Problem {
             c: self.weight,
         };
         for (i, s) in self.samples.iter().enumerate() {
-            let st = self.grid.locate(&s.x, &format!("data[{i}].x"))?;
+            let st = self.grid.locate(&s.x).map_err(|e| {
+                e.map_field(|f| match f {
+                    Field::Point { axis } => Field::Sample {
+                        index: i,
+                        part: SamplePart::X { axis },
+                    },
+                    other => other,
+                })
+            })?;
             data.nodes.extend_from_slice(&st.nodes);
             data.weights.extend_from_slice(&st.weights);
-            let field = format!("data[{i}].y");
-            check_natural_len(man, &s.y).map_err(|e| e.within(&field))?;
+            let field = || Field::Sample {
+                index: i,
+                part: SamplePart::Y,
+            };
+            check_natural_len(man, &s.y).map_err(|msg| Error::invalid(field(), msg))?;
             man.from_natural(&s.y, &mut data.y[i * p..(i + 1) * p])
-                .map_err(|msg| Error::invalid(field, msg))?;
+                .map_err(|msg| Error::invalid(field(), msg))?;
         }
         Ok(data)
     }

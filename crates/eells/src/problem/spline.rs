@@ -34,7 +34,7 @@ impl Spline {
 
     /// Value at a point of M as a point of N ⊂ R^p.
     pub fn eval_embedded(&self, x: &[f64]) -> Result<Vec<f64>> {
-        let st = self.problem.grid.locate(x, "x")?;
+        let st = self.problem.grid.locate(x)?;
         let p = self.manifold().ambient_dim();
         let mut z = vec![0.0; p];
         for (&j, &s) in st.nodes.iter().zip(&st.weights) {

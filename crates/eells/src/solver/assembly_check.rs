@@ -53,7 +53,7 @@ fn data(grid: &Grid, man: &dyn Manifold, factors: usize, embed: Embed) -> DataTe
         c: 7.0,
     };
     for (i, x) in xs.iter().enumerate() {
-        let st = grid.locate(x, "x").unwrap();
+        let st = grid.locate(x).unwrap();
         d.nodes.extend_from_slice(&st.nodes);
         d.weights.extend_from_slice(&st.weights);
         let y: Vec<f64> = (0..factors).map(|f| -2.9 + 0.4 * (i + f) as f64).collect();

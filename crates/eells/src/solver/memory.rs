@@ -1,7 +1,7 @@
 //! How much memory a solve may use and will need: one estimate and one check, made before
 //! anything large is allocated.
 
-use crate::error::{Error, Result};
+use crate::error::{DomainPart, Error, Field, Result};
 
 /// Memory the solver may use: `MemAvailable` from /proc/meminfo, or 8 GiB where that is unknown.
 pub(crate) fn available() -> u64 {
@@ -21,7 +21,7 @@ pub(crate) fn available() -> u64 {
 pub(crate) fn ensure_fits(needed: u64, available: u64) -> Result<()> {
     if needed > available {
         return Err(Error::TooLarge {
-            field: "domain.points".into(),
+            field: Field::Domain(DomainPart::Points(None)),
             needed_mib: needed >> 20,
             available_mib: available >> 20,
         });

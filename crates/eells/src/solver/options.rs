@@ -4,7 +4,7 @@
 
 use super::tuning::{COARSEST_UNKNOWNS, HOMOTOPY_MU0, HOMOTOPY_STAGES, REUSE_MIN_UNKNOWNS};
 use super::Ordering;
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, Result};
 
 /// Tuning of the solver; [`SolverOptions::default`] suits most problems.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,14 +37,23 @@ impl SolverOptions {
     /// gradual approach with at least one stage from a positive finite weight.
     pub fn validate(&self) -> Result<()> {
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
-            return Err(Error::invalid("tolerance", "must be a positive number"));
+            return Err(Error::invalid(
+                Field::Tolerance,
+                "must be a positive number",
+            ));
         }
         if !(self.advanced.ridge.is_finite() && self.advanced.ridge >= 0.0) {
-            return Err(Error::invalid("ridge", "must be a non-negative number"));
+            return Err(Error::invalid(
+                Field::Ridge,
+                "must be a non-negative number",
+            ));
         }
         if let Init::Homotopy { mu0, .. } = self.init {
             if !(mu0.is_finite() && mu0 > 0.0) {
-                return Err(Error::invalid("init.mu0", "must be a positive number"));
+                return Err(Error::invalid(
+                    Field::HomotopyWeight,
+                    "must be a positive number",
+                ));
             }
         }
         Ok(())
@@ -290,7 +299,7 @@ mod tests {
             ),
         ] {
             match options.validate() {
-                Err(Error::Invalid { field: f, .. }) => assert_eq!(f, field),
+                Err(Error::Invalid { field: f, .. }) => assert_eq!(f.to_string(), field),
                 other => panic!("{other:?}"),
             }
         }

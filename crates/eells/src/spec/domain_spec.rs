@@ -1,7 +1,7 @@
 //! [`DomainSpec`]: an interval, rectangle, circle or cuboid by its ends and node counts.
 
 use super::{field, unknown_kind};
-use crate::error::{Error, Result};
+use crate::error::{DomainPart, Error, Field, Result};
 use crate::Grid;
 
 /// The kinds of domain, by the names problems use for them.
@@ -36,13 +36,14 @@ impl DomainKind {
         }
     }
 
-    /// The kind called `name` (exact spelling); an error under [`field::KIND`] listing the
+    /// The kind called `name` (exact spelling); an error about the domain's kind listing the
     /// kinds otherwise.
     pub fn parse(name: &str) -> Result<Self> {
+        let kind = Field::Domain(DomainPart::Kind);
         Self::ALL
             .into_iter()
             .find(|k| k.name() == name)
-            .ok_or_else(|| unknown_kind(name, &Self::ALL.map(Self::name)))
+            .ok_or_else(|| unknown_kind(kind, name, &Self::ALL.map(Self::name)))
     }
 
     /// The fields a spec of this kind has, [`field::KIND`] included (a circle has no ends).
@@ -112,11 +113,13 @@ impl DomainSpec {
     }
 
     /// A spec of `kind` from per-axis lists, each of [`DomainKind::axes`] entries (else an
-    /// error under [`field::LO`], [`field::HI`] or [`field::POINTS`]); a circle ignores `lo`
-    /// and `hi`, its parameter always runs over [0, 1). For callers that hold every domain
-    /// the same way, as the Python package does.
+    /// error about `lo`, `hi` or `points` as a whole); a circle ignores `lo` and `hi`, its
+    /// parameter always runs over [0, 1). For callers that hold every domain the same way, as
+    /// the Python package does.
     pub fn from_axes(kind: DomainKind, lo: &[f64], hi: &[f64], points: &[usize]) -> Result<Self> {
-        use field::{HI, LO, POINTS};
+        const LO: DomainPart = DomainPart::Lo(None);
+        const HI: DomainPart = DomainPart::Hi(None);
+        const POINTS: DomainPart = DomainPart::Points(None);
         Ok(match kind {
             DomainKind::Interval => {
                 let ([lo], [hi]) = (named(lo, LO)?, named(hi, HI)?);
@@ -143,47 +146,30 @@ impl DomainSpec {
     /// The grid, checked: finite ends with hi > lo on every axis, at least
     /// [`MIN_INTERVAL_POINTS`](super::MIN_INTERVAL_POINTS) nodes per axis
     /// ([`MIN_PERIODIC_POINTS`](super::MIN_PERIODIC_POINTS) on the circle), at most
-    /// [`MAX_NODES`](super::MAX_NODES) in all. Errors are relative: `lo`, `hi[1]`,
-    /// `points[2]`, `points` (too many nodes in all).
+    /// [`MAX_NODES`](super::MAX_NODES) in all. Errors are about the domain's parts
+    /// (`domain.lo`, `domain.hi[1]`, `domain.points[2]`, `domain.points` for too many nodes).
     pub fn build(&self) -> Result<Grid> {
-        let grid = match *self {
+        match *self {
             DomainSpec::Interval { lo, hi, points } => Grid::interval(lo, hi, points),
             DomainSpec::Rectangle { lo, hi, points } => Grid::rectangle(lo, hi, points),
             DomainSpec::Circle { points } => Grid::circle(points),
             DomainSpec::Cuboid { lo, hi, points } => Grid::cuboid(lo, hi, points),
-        };
-        grid.map_err(relative_to_domain)
+        }
     }
 }
 
-/// Exactly `N` values, one per axis; otherwise an error about the list as a whole (empty
-/// field name): `expected 2 numbers, got 3`.
-pub fn per_axis<const N: usize, T: Copy>(values: &[T]) -> Result<[T; N]> {
+/// Exactly `N` values, one per axis; otherwise the message about the list as a whole:
+/// `expected 2 numbers, got 3`.
+pub fn per_axis<const N: usize, T: Copy>(values: &[T]) -> std::result::Result<[T; N], String> {
     <[T; N]>::try_from(values).map_err(|_| {
         let noun = if N == 1 { "number" } else { "numbers" };
-        Error::invalid("", format!("expected {N} {noun}, got {}", values.len()))
+        format!("expected {N} {noun}, got {}", values.len())
     })
 }
 
-/// [`per_axis`] for the field `name`.
-fn named<const N: usize, T: Copy>(values: &[T], name: &str) -> Result<[T; N]> {
-    per_axis(values).map_err(|e| e.within(name))
-}
-
-/// The grid's messages name `domain.lo`, `domain.points[1]`, `domain`; a spec's are
-/// relative (`lo`, `points[1]`, the empty name).
-fn relative_to_domain(e: Error) -> Error {
-    match e {
-        Error::Invalid { field, message } => {
-            let relative = match field.strip_prefix(field::DOMAIN) {
-                Some("") => String::new(),
-                Some(rest) if rest.starts_with('.') => rest[1..].to_string(),
-                _ => field,
-            };
-            Error::invalid(relative, message)
-        }
-        other => other,
-    }
+/// [`per_axis`] for the domain's `part`.
+fn named<const N: usize, T: Copy>(values: &[T], part: DomainPart) -> Result<[T; N]> {
+    per_axis(values).map_err(|message| Error::invalid(Field::Domain(part), message))
 }
 
 #[cfg(test)]
@@ -192,7 +178,7 @@ mod tests {
 
     /// The message of a spec's error as a problem reports it (`domain.…: …`).
     fn err(spec: DomainSpec) -> String {
-        spec.build().unwrap_err().within(field::DOMAIN).to_string()
+        spec.build().unwrap_err().to_string()
     }
 
     fn interval(lo: f64, hi: f64, points: usize) -> DomainSpec {
@@ -232,7 +218,7 @@ mod tests {
         for kind in DomainKind::ALL {
             assert_eq!(DomainKind::parse(kind.name()), Ok(kind));
         }
-        let e = DomainKind::parse("box").unwrap_err().within(field::DOMAIN);
+        let e = DomainKind::parse("box").unwrap_err();
         assert_eq!(
             e.to_string(),
             "domain.kind: unknown kind \"box\" (expected one of: interval, rectangle, circle, cuboid)"
@@ -298,33 +284,21 @@ mod tests {
         assert_eq!(spec, Ok(rectangle([4, 5])));
         let e = DomainSpec::from_axes(DomainKind::Rectangle, &[0.0; 3], &[1.0; 2], &[4, 4]);
         assert_eq!(
-            e.unwrap_err().within(field::DOMAIN).to_string(),
+            e.unwrap_err().to_string(),
             "domain.lo: expected 2 numbers, got 3"
         );
         let e = DomainSpec::from_axes(DomainKind::Cuboid, &[0.0; 3], &[1.0; 3], &[4, 4]);
         assert_eq!(
             e.unwrap_err().to_string(),
-            "points: expected 3 numbers, got 2"
+            "domain.points: expected 3 numbers, got 2"
         );
         let e = DomainSpec::from_axes(DomainKind::Interval, &[0.0], &[1.0], &[]);
         assert_eq!(
             e.unwrap_err().to_string(),
-            "points: expected 1 number, got 0"
+            "domain.points: expected 1 number, got 0"
         );
         // the circle's parameter runs over [0, 1) whatever the ends say
         let spec = DomainSpec::from_axes(DomainKind::Circle, &[], &[], &[6]);
         assert_eq!(spec, Ok(DomainSpec::Circle { points: 6 }));
-    }
-
-    #[test]
-    fn messages_about_other_fields_keep_their_names() {
-        let e = Error::invalid("data[0].x", "m");
-        assert_eq!(relative_to_domain(e.clone()), e);
-        let e = Error::invalid("domains", "m");
-        assert_eq!(relative_to_domain(e.clone()), e);
-        assert_eq!(
-            relative_to_domain(Error::invalid("domain", "m")),
-            Error::invalid("", "m")
-        );
     }
 }

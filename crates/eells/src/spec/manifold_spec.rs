@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::{field, unknown_kind, MAX_MANIFOLD_DIM, MAX_PRODUCT_DEPTH};
-use crate::error::{Error, Result};
+use crate::error::{Error, Field, ManifoldPart, Result};
 use crate::manifold::{Circle, Euclidean, Manifold, MeshSurface, Product, Sphere, Torus, SO3};
 use crate::TriangleMesh;
 
@@ -52,13 +52,14 @@ impl ManifoldKind {
         }
     }
 
-    /// The [named](ManifoldKind::NAMED) kind called `name` (exact spelling); an error under
-    /// [`field::KIND`] listing them otherwise.
+    /// The [named](ManifoldKind::NAMED) kind called `name` (exact spelling); an error about
+    /// the manifold's kind listing them otherwise.
     pub fn parse(name: &str) -> Result<Self> {
+        let kind = Field::Manifold(ManifoldPart::Kind);
         Self::NAMED
             .into_iter()
             .find(|k| k.name() == name)
-            .ok_or_else(|| unknown_kind(name, &Self::NAMED.map(Self::name)))
+            .ok_or_else(|| unknown_kind(kind, name, &Self::NAMED.map(Self::name)))
     }
 
     /// Whether a spec of this kind is given by a dimension ([`field::DIM`]).
@@ -117,7 +118,7 @@ pub enum ManifoldSpec {
 impl ManifoldSpec {
     /// The spec of a kind given by at most a dimension: `dim` for euclidean, sphere and
     /// torus, ignored by circle and so3. Products and meshes are not given by a dimension
-    /// (an error under [`field::KIND`]).
+    /// (an error about the kind).
     pub fn with_dim(kind: ManifoldKind, dim: usize) -> Result<Self> {
         Ok(match kind {
             ManifoldKind::Euclidean => ManifoldSpec::Euclidean { dim },
@@ -127,7 +128,7 @@ impl ManifoldSpec {
             ManifoldKind::So3 => ManifoldSpec::So3,
             ManifoldKind::Product | ManifoldKind::Mesh => {
                 return Err(Error::invalid(
-                    field::KIND,
+                    Field::Manifold(ManifoldPart::Kind),
                     format!("a {} is not given by a dimension", kind.name()),
                 ))
             }
@@ -148,8 +149,8 @@ impl ManifoldSpec {
     }
 
     /// The manifold, after checking the whole spec (dimensions, products) before anything
-    /// is built. Errors are relative: `dim: must be at least 1, got 0`,
-    /// `factors[1].dim: is too large (…)`, `path: bunny.obj: …`.
+    /// is built. Errors are about the manifold's parts: `manifold.dim: must be at least 1, got
+    /// 0`, `manifold.factors[1].dim: is too large (…)`, `manifold.path: bunny.obj: …`.
     pub fn build(&self) -> Result<Arc<dyn Manifold>> {
         self.check(1)?;
         self.make().map(Arc::from)
@@ -181,25 +182,24 @@ impl ManifoldSpec {
                 let built = factors
                     .iter()
                     .enumerate()
-                    .map(|(i, f)| f.make().map_err(|e| e.within(&field::factor(i))))
+                    .map(|(i, f)| f.make().map_err(|e| e.map_field(|f| f.in_factor(i))))
                     .collect::<Result<Vec<_>>>()?;
                 Box::new(Product::new(built))
             }
-            ManifoldSpec::Mesh { path } => {
-                Box::new(read_mesh_surface(path).map_err(|e| e.within(field::PATH))?)
-            }
+            ManifoldSpec::Mesh { path } => Box::new(read_mesh_surface(path)?),
         })
     }
 }
 
-/// A dimension between 1 and [`MAX_MANIFOLD_DIM`], under [`field::DIM`].
+/// A dimension between 1 and [`MAX_MANIFOLD_DIM`].
 fn check_dim(dim: usize) -> Result<usize> {
+    let field = Field::Manifold(ManifoldPart::Dim);
     if dim == 0 {
-        return Err(Error::invalid(field::DIM, "must be at least 1, got 0"));
+        return Err(Error::invalid(field, "must be at least 1, got 0"));
     }
     if dim > MAX_MANIFOLD_DIM {
         return Err(Error::invalid(
-            field::DIM,
+            field,
             format!("is too large ({dim}; at most {MAX_MANIFOLD_DIM})"),
         ));
     }
@@ -209,25 +209,29 @@ fn check_dim(dim: usize) -> Result<usize> {
 /// The factors of a product at `depth`: each valid, at least one, not too deep, total
 /// dimension at most [`MAX_MANIFOLD_DIM`].
 fn check_product(factors: &[ManifoldSpec], depth: usize) -> Result<usize> {
+    let field = |part| Field::Manifold(part);
     if depth > MAX_PRODUCT_DEPTH {
         return Err(Error::invalid(
-            "",
+            field(ManifoldPart::Whole),
             format!("products nest at most {MAX_PRODUCT_DEPTH} deep"),
         ));
     }
     if factors.is_empty() {
-        return Err(Error::invalid(field::FACTORS, "needs at least one factor"));
+        return Err(Error::invalid(
+            field(ManifoldPart::Factors),
+            "needs at least one factor",
+        ));
     }
     let mut total = 0usize;
     for (i, f) in factors.iter().enumerate() {
-        total = total.saturating_add(
-            f.check(depth + 1)
-                .map_err(|e| e.within(&field::factor(i)))?,
-        );
+        let dim = f
+            .check(depth + 1)
+            .map_err(|e| e.map_field(|f| f.in_factor(i)))?;
+        total = total.saturating_add(dim);
     }
     if total > MAX_MANIFOLD_DIM {
         return Err(Error::invalid(
-            field::FACTORS,
+            field(ManifoldPart::Factors),
             format!("total dimension is too large ({total}; at most {MAX_MANIFOLD_DIM})"),
         ));
     }
@@ -235,11 +239,12 @@ fn check_product(factors: &[ManifoldSpec], depth: usize) -> Result<usize> {
 }
 
 /// The surface of the triangle mesh in the `.obj` or `.ply` file at `path`, validated and
-/// cleaned ([`TriangleMesh::read`]). Errors are about the file as a whole (empty field name)
-/// and start with its name: `bunny.obj: line 7: …`.
+/// cleaned ([`TriangleMesh::read`]). Errors are about the manifold's path and start with the
+/// file's name: `manifold.path: bunny.obj: line 7: …`.
 pub fn read_mesh_surface(path: &Path) -> Result<MeshSurface> {
-    let mesh = TriangleMesh::read(path).map_err(|e| Error::invalid("", e.to_string()))?;
-    MeshSurface::new(mesh).map_err(|e| Error::invalid("", format!("{}: {e}", path.display())))
+    let field = || Field::Manifold(ManifoldPart::Path);
+    let mesh = TriangleMesh::read(path).map_err(|e| Error::invalid(field(), e.to_string()))?;
+    MeshSurface::new(mesh).map_err(|e| Error::invalid(field(), format!("{}: {e}", path.display())))
 }
 
 #[cfg(test)]
@@ -252,10 +257,7 @@ mod tests {
 
     /// The message of a spec's error as a problem reports it (`manifold.…: …`).
     fn err(spec: ManifoldSpec) -> String {
-        spec.build()
-            .unwrap_err()
-            .within(field::MANIFOLD)
-            .to_string()
+        spec.build().unwrap_err().to_string()
     }
 
     #[test]
@@ -289,9 +291,7 @@ mod tests {
             assert_eq!(spec.kind(), kind);
             assert_eq!(kind.fields().contains(&field::DIM), kind.takes_dim());
         }
-        let e = ManifoldKind::parse("sphear")
-            .unwrap_err()
-            .within(field::MANIFOLD);
+        let e = ManifoldKind::parse("sphear").unwrap_err();
         assert_eq!(
             e.to_string(),
             "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3)"
@@ -306,7 +306,7 @@ mod tests {
             ManifoldSpec::with_dim(ManifoldKind::Product, 2)
                 .unwrap_err()
                 .to_string(),
-            "kind: a product is not given by a dimension"
+            "manifold.kind: a product is not given by a dimension"
         );
     }
 
@@ -372,9 +372,7 @@ mod tests {
             "manifold.path: surface.stl: unknown mesh format (expected a .obj or .ply file)"
         );
         let e = read_mesh_surface(Path::new("m.ply")).unwrap_err();
-        assert!(e
-            .within("--mesh")
-            .to_string()
-            .starts_with("--mesh: m.ply: "));
+        assert_eq!(e.field(), Some(&Field::Manifold(ManifoldPart::Path)));
+        assert!(e.to_string().starts_with("manifold.path: m.ply: "), "{e}");
     }
 }

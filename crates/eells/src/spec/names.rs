@@ -85,7 +85,10 @@ mod tests {
         let cases = [
             (Field::Domain(DomainPart::Whole), "domain"),
             (Field::Domain(DomainPart::Lo(None)), "domain.lo"),
-            (Field::Domain(DomainPart::Points(Some(1))), "domain.points[1]"),
+            (
+                Field::Domain(DomainPart::Points(Some(1))),
+                "domain.points[1]",
+            ),
             (Field::Manifold(ManifoldPart::Dim), "manifold.dim"),
             (
                 Field::Manifold(ManifoldPart::Dim).in_factor(1).in_factor(0),

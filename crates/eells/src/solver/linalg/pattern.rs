@@ -9,7 +9,7 @@
 use faer::sparse::SymbolicSparseColMat;
 use rayon::prelude::*;
 
-use crate::error::{Error, Result};
+use crate::error::{DomainPart, Error, Field, Result};
 
 /// Lower-triangular block pattern over grid nodes, with the scalar CSC layout for block size m.
 #[derive(Debug)]
@@ -48,7 +48,7 @@ impl BlockPattern {
     ) -> Result<Self> {
         if u32::try_from(nodes).is_err() {
             return Err(Error::invalid(
-                "domain.points",
+                Field::Domain(DomainPart::Points(None)),
                 format!("{nodes} grid nodes: at most {} are supported", u32::MAX),
             ));
         }
@@ -135,7 +135,7 @@ impl BlockPattern {
         let nodes = col_nodes.len();
         if u32::try_from(nodes).is_err() {
             return Err(Error::invalid(
-                "domain.points",
+                Field::Domain(DomainPart::Points(None)),
                 format!("{nodes} grid nodes: at most {} are supported", u32::MAX),
             ));
         }
