@@ -17,7 +17,9 @@ mod manifold_spec;
 mod names;
 
 pub use domain_spec::{per_axis, DomainKind, DomainSpec};
-pub use manifold_spec::{read_mesh_surface, ManifoldKind, ManifoldSpec};
+#[cfg(feature = "mesh")]
+pub use manifold_spec::read_mesh_surface;
+pub use manifold_spec::{ManifoldKind, ManifoldSpec};
 
 use crate::error::{Error, Field};
 

@@ -484,6 +484,7 @@ mod tests {
     }
 
     /// The flat patch [0, 1]² as a mesh of 2n² triangles: an open mesh, boundary on all sides.
+    #[cfg(feature = "mesh")]
     fn patch(n: usize) -> crate::TriangleMesh {
         let mut v = Vec::new();
         for j in 0..=n {
@@ -506,6 +507,7 @@ mod tests {
     /// factor of patch × R: the conormal is a unit tangent pointing out of N, and the product
     /// reports it in the mesh factor's coordinates.
     #[test]
+    #[cfg(feature = "mesh")]
     fn an_open_mesh_factor_gives_the_product_its_boundary() {
         use crate::manifold::testing::check_boundary_points;
         use crate::manifold::MeshSurface;

@@ -1,12 +1,15 @@
 //! [`ManifoldSpec`]: a value manifold N by kind and dimension, a product of such, or a mesh.
 
-use std::path::{Path, PathBuf};
+#[cfg(feature = "mesh")]
+use std::path::Path;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use super::{field, unknown_kind, MAX_MANIFOLD_DIM, MAX_PRODUCT_DEPTH};
 use crate::error::{Error, Field, ManifoldPart, Result};
-use crate::manifold::{Circle, Euclidean, Manifold, MeshSurface, Product, Sphere, Torus, SO3};
-use crate::TriangleMesh;
+use crate::manifold::{Circle, Euclidean, Manifold, Product, Sphere, Torus, SO3};
+#[cfg(feature = "mesh")]
+use crate::{manifold::MeshSurface, TriangleMesh};
 
 /// The kinds of manifold, by the names problems use for them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -186,7 +189,15 @@ impl ManifoldSpec {
                     .collect::<Result<Vec<_>>>()?;
                 Box::new(Product::new(built))
             }
+            #[cfg(feature = "mesh")]
             ManifoldSpec::Mesh { path } => Box::new(read_mesh_surface(path)?),
+            #[cfg(not(feature = "mesh"))]
+            ManifoldSpec::Mesh { .. } => {
+                return Err(Error::invalid(
+                    Field::Manifold(ManifoldPart::Path),
+                    "mesh surfaces need eells' `mesh` feature",
+                ))
+            }
         })
     }
 }
@@ -241,6 +252,7 @@ fn check_product(factors: &[ManifoldSpec], depth: usize) -> Result<usize> {
 /// The surface of the triangle mesh in the `.obj` or `.ply` file at `path`, validated and
 /// cleaned ([`TriangleMesh::read`]). Errors are about the manifold's path and start with the
 /// file's name: `manifold.path: bunny.obj: line 7: …`.
+#[cfg(feature = "mesh")]
 pub fn read_mesh_surface(path: &Path) -> Result<MeshSurface> {
     let field = || Field::Manifold(ManifoldPart::Path);
     let mesh = TriangleMesh::read(path).map_err(|e| Error::invalid(field(), e.to_string()))?;
@@ -251,6 +263,7 @@ pub fn read_mesh_surface(path: &Path) -> Result<MeshSurface> {
 mod tests {
     use super::*;
 
+    #[cfg(feature = "mesh")]
     fn spot() -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/spot.obj")
     }
@@ -278,9 +291,12 @@ mod tests {
             assert_eq!(m.name(), name);
             assert_eq!(spec.check(1).unwrap(), m.dim(), "{name}");
         }
-        let mesh = ManifoldSpec::Mesh { path: spot() }.build().unwrap();
-        assert!(mesh.name().starts_with("triangle mesh"), "{}", mesh.name());
-        assert_eq!((mesh.dim(), mesh.ambient_dim()), (2, 3));
+        #[cfg(feature = "mesh")]
+        {
+            let mesh = ManifoldSpec::Mesh { path: spot() }.build().unwrap();
+            assert!(mesh.name().starts_with("triangle mesh"), "{}", mesh.name());
+            assert_eq!((mesh.dim(), mesh.ambient_dim()), (2, 3));
+        }
     }
 
     #[test]
@@ -359,6 +375,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "mesh")]
     fn mesh_errors_name_the_file() {
         let e = err(ManifoldSpec::Mesh {
             path: "/nonexistent/m.obj".into(),

@@ -407,38 +407,25 @@ fn read_dispatches_on_the_extension_and_names_the_file() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The shared meshes folder, if present (`EELLS_MESH_DIR` or `../shared/data/meshes` beside
-/// the repository).
-fn shared_meshes() -> Option<PathBuf> {
-    let dir = match std::env::var_os("EELLS_MESH_DIR") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/meshes"),
-    };
-    dir.is_dir().then_some(dir)
-}
-
+/// The real meshes the repository carries (credits in examples/data/README.md and
+/// tests/data/README.md): the Stanford bunny (5k faces, open at its base), Keenan Crane's spot
+/// (closed) and Lee Perry-Smith's face scan (open).
 #[test]
 fn the_real_meshes_load_with_their_documented_sizes_and_topology() {
-    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/spot.obj");
-    let spot = TriangleMesh::read(&here).unwrap();
-    assert_eq!(
-        (spot.vertices().len(), spot.triangles().len()),
-        (2930, 5856)
-    );
-    assert_eq!(spot.cleanup().boundary_edges, 0);
-    assert_eq!(spot.cleanup().flipped_triangles, 0);
-    let Some(dir) = shared_meshes() else {
-        eprintln!("shared meshes not found: only spot.obj checked");
-        return;
-    };
-    // (file, V, F, boundary loops' edges > 0, components) from SOURCES.md
-    for (name, v, f, open) in [
-        ("bunny_5k.obj", 5108, 9999, true),
-        ("spot.obj", 2930, 5856, false),
-        ("head_leeperrysmith.obj", 8838, 17672, false),
-        ("face_leeperrysmith.obj", 3227, 6374, true),
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // (file, V, F, open) as their sources give them
+    for (path, v, f, open) in [
+        ("../../examples/data/bunny_5k.obj", 5108, 9999, true),
+        ("tests/data/spot.obj", 2930, 5856, false),
+        (
+            "../../examples/data/face_leeperrysmith.obj",
+            3227,
+            6374,
+            true,
+        ),
     ] {
-        let m = TriangleMesh::read(&dir.join(name)).unwrap();
+        let name = path.rsplit('/').next().unwrap_or(path);
+        let m = TriangleMesh::read(&root.join(path)).unwrap();
         assert_eq!((m.vertices().len(), m.triangles().len()), (v, f), "{name}");
         let c = m.cleanup();
         assert_eq!(c.components, 1, "{name}");
@@ -468,7 +455,7 @@ mod never_panics {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+        #![proptest_config(crate::common::fixed_proptest(300))]
 
         #[test]
         fn parsers_return_errors_instead_of_panicking(

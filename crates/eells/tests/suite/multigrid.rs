@@ -6,7 +6,7 @@
 //! second differences on the circle (the CLI's default for `decompress`). The hierarchies here are
 //! forced down to 200 unknowns so that these mid-size problems get 2–4 coarse levels.
 
-mod common;
+use crate::common;
 
 use eells::domain::Axis;
 use eells::manifold::{Circle, Sphere};

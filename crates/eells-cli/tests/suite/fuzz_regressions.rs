@@ -3,7 +3,7 @@
 //! by path so that stable `cargo test` runs them without cargo-fuzz). See docs/reliability.md.
 
 #[allow(dead_code)]
-#[path = "../../../fuzz/src/checks.rs"]
+#[path = "../../../../fuzz/src/checks.rs"]
 mod checks;
 
 use std::path::{Path, PathBuf};

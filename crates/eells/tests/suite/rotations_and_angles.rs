@@ -1,6 +1,6 @@
 //! SO(3), the circle, the torus and products: closed-form geodesics, invariance, exactness.
 
-mod common;
+use crate::common;
 
 use common::{max_distance_from_manifold, normal, relative_tangent_gradient, Rng};
 use eells::manifold::{Circle, Euclidean, Product, Torus, SO3};

@@ -6,7 +6,7 @@
 //! flat torus T² ⊂ R⁴ with scattered angles, SO(3) ⊂ R⁹ keyframes on a line. Its iteration
 //! count does not grow with the grid, and on N where it does not apply it is the direct path.
 
-mod common;
+use crate::common;
 
 use eells::manifold::{Circle, Torus, SO3};
 use eells::{AdvancedOptions, FactorReuse, Grid, LinearSolver, Problem, SolverOptions};

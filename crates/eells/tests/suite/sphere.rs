@@ -1,6 +1,6 @@
 //! Splines into S^2: closed-form geodesics, stationarity, equivariance, refinement.
 
-mod common;
+use crate::common;
 
 use common::{
     max_distance_from_manifold, normal, relative_tangent_gradient, rotate, rotation, Rng,

@@ -33,7 +33,7 @@ struct Case {
 }
 
 fn fixture() -> Fixture {
-    let text = include_str!("fixtures/smoothing_spline_1d.json");
+    let text = include_str!("../fixtures/smoothing_spline_1d.json");
     serde_json::from_str(text).expect("fixture parses")
 }
 

@@ -2,11 +2,11 @@
 //! finite values on N, reports the energy of what it returns, and terminates.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 
 use common::{rotate, rotation};
 use eells::manifold::{Circle, Sphere, Torus, SO3};
-use eells::{Energy, Grid, Manifold, Problem};
+use eells::{Energy, Grid, Manifold, Problem, SolverOptions};
 use nalgebra::Rotation3;
 use proptest::prelude::*;
 
@@ -171,7 +171,8 @@ fn problem() -> impl Strategy<
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 40, ..ProptestConfig::default() })]
+    // a fixed seed: the same 40 cases on every run (random exploration is the fuzzers' job)
+    #![proptest_config(common::fixed_proptest(40))]
 
     #[test]
     fn solutions_lie_on_n_report_their_energy_and_terminate(
@@ -198,10 +199,35 @@ proptest! {
         prop_assert!(off < 1e-9, "grid value {off} away from N");
         let e = independent_energy(&grid, man.as_ref(), energy, psi);
         prop_assert!((e - r.energy).abs() <= 1e-9 * e.abs().max(1e-6), "energy {} vs recomputed {e}", r.energy);
-        // terminates: within the iteration limit, and converged unless it says why not
-        prop_assert!(r.iterations <= 100);
-        if !r.converged() {
-            prop_assert!(r.stop != eells::StopReason::Tolerance);
+        // the report is the iteration's: every accepted step lowered the objective (Armijo),
+        // the last one is the reported objective, and the reported energy and misfit add up
+        let objectives: Vec<f64> = r.history.iter().map(|h| h.objective).collect();
+        // (a step whose slope is at round-off may raise the objective by round-off, ~1e-12)
+        prop_assert!(
+            objectives.windows(2).all(|w| w[1] <= w[0] * (1.0 + 1e-10) + 1e-300),
+            "objective rose: {objectives:?}"
+        );
+        if let Some(last) = objectives.last() {
+            prop_assert!((last - r.objective).abs() <= 1e-9 * r.objective.abs().max(1e-12));
+        }
+        let weight = 10f64.powf(log_c);
+        prop_assert!((r.energy + weight * r.misfit - r.objective).abs() <= 1e-9 * r.objective.abs().max(1e-12));
+        // "converged" means at the minimiser the iteration was heading for: iterating on to a
+        // thousand times the tolerance lowers the objective by no more than round-off (a change
+        // of 1e-10 in the grid values moves a quadratic objective by ~1e-20 relative; a stop
+        // taken too early, or a stall called convergence, leaves far more)
+        if r.converged() {
+            let tight = p
+                .clone()
+                .options(SolverOptions { tolerance: 1e-13, max_iterations: 300, ..Default::default() })
+                .fit()
+                .expect("valid problem");
+            let gain = r.objective - tight.report().objective;
+            prop_assert!(
+                gain <= 1e-9 * r.objective.abs() + 1e-15,
+                "a converged fit at {} iterates on to {} ({:?})",
+                r.objective, tight.report().objective, tight.report().stop
+            );
         }
     }
 

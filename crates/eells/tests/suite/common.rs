@@ -33,6 +33,23 @@ pub fn objective(problem: &Problem, weight: f64, values: &[f64]) -> f64 {
 /// retraction, relative to the same derivative of the energy alone: a dimensionless measure
 /// of how far the returned grid is from a stationary point.
 pub fn relative_tangent_gradient(spline: &Spline, weight: f64, seed: u64) -> f64 {
+    let d = directional_derivatives(spline, weight, seed);
+    d.objective.abs() / d.energy.abs().max(1e-300)
+}
+
+/// Directional derivatives at a spline's grid values along one random tangent field.
+pub struct Derivatives {
+    /// Of the objective S + C·misfit.
+    pub objective: f64,
+    /// Of the energy S alone.
+    pub energy: f64,
+    /// Of C·misfit alone.
+    pub data: f64,
+}
+
+/// The directional derivatives of the objective and of its two parts at the spline's grid
+/// values along a random tangent field (see [`relative_tangent_gradient`]).
+pub fn directional_derivatives(spline: &Spline, weight: f64, seed: u64) -> Derivatives {
     let problem = spline.problem();
     let man = problem.manifold();
     let (p, m) = (man.ambient_dim(), man.dim());
@@ -61,10 +78,15 @@ pub fn relative_tangent_gradient(spline: &Spline, weight: f64, seed: u64) -> f64
     let eps = 1e-5;
     let (fp, fm) = (moved(eps), moved(-eps));
     let d_obj = (objective(problem, weight, &fp) - objective(problem, weight, &fm)) / (2.0 * eps);
-    let ep = problem.objective(&fp).unwrap().energy;
-    let em = problem.objective(&fm).unwrap().energy;
-    let d_energy = (ep - em) / (2.0 * eps);
-    d_obj.abs() / d_energy.abs().max(1e-300)
+    let (op, om) = (
+        problem.objective(&fp).unwrap(),
+        problem.objective(&fm).unwrap(),
+    );
+    Derivatives {
+        objective: d_obj,
+        energy: (op.energy - om.energy) / (2.0 * eps),
+        data: weight * (op.misfit - om.misfit) / (2.0 * eps),
+    }
 }
 
 /// Rotation by `angle` about the axis `u` (normalised here).
@@ -110,4 +132,15 @@ pub fn max_distance_from_manifold(spline: &Spline) -> f64 {
         .chunks(man.ambient_dim())
         .map(|x| man.distance_from(x))
         .fold(0.0, f64::max)
+}
+
+/// A proptest configuration with `cases` cases from a fixed seed and no failure files: the same
+/// cases on every run.
+pub fn fixed_proptest(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed_e115_u64),
+        failure_persistence: None,
+        ..proptest::test_runner::Config::default()
+    }
 }

@@ -1,6 +1,6 @@
 //! Numerically hard inputs, each with its documented behaviour.
 
-mod common;
+use crate::common;
 
 use common::max_distance_from_manifold;
 use eells::manifold::{Euclidean, Sphere};

@@ -4,7 +4,7 @@
 //! every system (`FactorReuse::Never`), and the finite-difference stationarity measure of
 //! `common::relative_tangent_gradient`.
 
-mod common;
+use crate::common;
 
 use eells::{AdvancedOptions, FactorReuse, Problem, SolverOptions};
 use eells_apps::datasets::problems;

@@ -1,0 +1,4 @@
+//! The integration tests of the applications, one module per application, in one test binary.
+
+mod keyframes;
+mod robotics;

@@ -1,0 +1,11 @@
+//! The integration tests of the `eells` command, one module per subject, in one test binary:
+//! they run the real executable on real files.
+
+mod bench_cli;
+mod cli;
+mod colour;
+mod fuzz_regressions;
+mod ik;
+mod keyframes_cli;
+mod map_surface;
+mod stops;

@@ -1,0 +1,22 @@
+//! The integration tests of the `eells` library, one module per subject, in one test binary.
+
+mod common;
+
+mod ambient;
+mod angles_outside_pi;
+mod hard_cases;
+mod invalid_input;
+mod log_map;
+#[cfg(feature = "mesh")]
+mod mesh;
+#[cfg(feature = "mesh")]
+mod mesh_input;
+mod metric;
+mod multigrid;
+#[cfg(feature = "mesh")]
+mod product_boundary;
+mod properties;
+mod rotations_and_angles;
+mod scipy_smoothing;
+mod solver_paths;
+mod sphere;
