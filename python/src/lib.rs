@@ -124,6 +124,7 @@ struct FittedSpline {
 /// Fit a spline. `x` is (n, d), `y` is (n, k) in natural coordinates.
 #[pyfunction]
 #[pyo3(signature = (domain, manifold_spec, x, y, weight, energy, max_iterations, tolerance, init, differences))]
+// one parameter per keyword of `eells.Spline`, which calls this private function
 #[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,

@@ -101,10 +101,22 @@ fn unknown_kind(kind: Field, name: &str, kinds: &[&str]) -> Error {
     )
 }
 
-/// `s` quoted for a message (`"abc"`), escaped, and cut to [`QUOTE_LIMIT`] characters
-/// (`"abc…"`) between whole escapes: the command line's quoting, so that its messages and
-/// these agree.
-fn quote(s: &str) -> String {
+/// A number for an error message: plain when of ordinary size, in exponent form when very large
+/// or small, so that a message stays short (`1e300`, not 301 digits).
+pub fn show(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && (x.abs() >= 1e15 || x.abs() < 1e-5) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// `s` quoted for an error message (`"abc"`), escaped, and cut to [`QUOTE_LIMIT`] characters
+/// (`"abc…"`) between whole escapes, so that an error stays one short line whatever the input.
+/// The escaped characters are counted: a control character prints as `\u{18}`, and a limit on
+/// input characters alone let 40 of them make a 320-character message. Every edge quotes user
+/// input with it, so their messages agree.
+pub fn quote(s: &str) -> String {
     let escaped: String = s.chars().flat_map(char::escape_debug).collect();
     if escaped.chars().count() <= QUOTE_LIMIT {
         return format!("\"{escaped}\"");

@@ -49,43 +49,11 @@ impl From<eells::Error> for CliError {
     }
 }
 
-/// Longest piece of user input echoed in an error message, in characters.
-pub const QUOTE_LIMIT: usize = 40;
+/// User input quoted for an error message, the same in every edge (`eells::spec::quote`).
+pub use eells::spec::quote;
 
-/// `s` quoted for an error message (`"abc"`), cut to [`QUOTE_LIMIT`] characters (`"abc…"`),
-/// so that an error stays one short line whatever the input.
-pub fn quote(s: &str) -> String {
-    // Count the *escaped* characters: a control character prints as `\u{18}`, eight of them,
-    // so a limit on input characters alone let 40 of them make a 320-character message
-    // (found by the markers_csv fuzz target). Cut between whole escapes.
-    let escaped: String = s.chars().flat_map(char::escape_debug).collect();
-    if escaped.chars().count() <= QUOTE_LIMIT {
-        return format!("\"{escaped}\"");
-    }
-    let mut out = String::from("\"");
-    let mut shown = 0;
-    for c in s.chars() {
-        let e: String = c.escape_debug().collect();
-        let n = e.chars().count();
-        if shown + n > QUOTE_LIMIT - 1 {
-            break;
-        }
-        shown += n;
-        out.push_str(&e);
-    }
-    out.push_str("…\"");
-    out
-}
-
-/// A number for an error message: plain when of ordinary size, else in exponent form (so
-/// that `1e300` is not echoed as 301 digits).
-pub fn show(x: f64) -> String {
-    if x != 0.0 && x.is_finite() && (x.abs() >= 1e15 || x.abs() < 1e-5) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
+/// A number for an error message, the same in every edge (`eells::spec::show`).
+pub use eells::spec::show;
 
 /// Collapse line breaks so that an error is always exactly one line on stderr.
 pub fn one_line(s: &str) -> String {

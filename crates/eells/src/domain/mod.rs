@@ -112,15 +112,7 @@ impl Axis {
     }
 }
 
-/// A number for an error message: exponent form when very large or small, so that a message
-/// stays short (`1e300`, not 301 digits).
-pub(crate) fn show(x: f64) -> String {
-    if x != 0.0 && x.is_finite() && (x.abs() >= 1e15 || x.abs() < 1e-5) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
+pub(crate) use crate::spec::show;
 
 /// A regular grid over the input domain M.
 #[derive(Debug, Clone, PartialEq)]

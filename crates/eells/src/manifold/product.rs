@@ -553,4 +553,45 @@ mod tests {
         let curved = Product::pair(Sphere::new(2), Euclidean::new(1));
         assert!(curved.parallel_frame().is_none() && curved.boundary().is_none());
     }
+
+    /// A map pushed over the patch's boundary, as the first factor of patch × R: the product's
+    /// fit is the patch's own fit in the first factor (the product decouples), so the boundary
+    /// constraint acts through the product. Before products forwarded their factors' boundary, the
+    /// clamped nodes kept an outward gradient no move could reduce and the fit did not converge.
+    #[test]
+    #[cfg(feature = "mesh")]
+    fn a_product_with_an_open_mesh_keeps_its_boundary_constraint() {
+        let grid = crate::Grid::rectangle([0.0, 0.0], [1.0, 1.0], [13, 13]).unwrap();
+        let target = |u: f64| 0.5 + 1.8 * (u - 0.5);
+        let markers = [(0.3, 0.3), (0.7, 0.3), (0.7, 0.7), (0.3, 0.7)];
+        let mesh: std::sync::Arc<dyn Manifold> =
+            std::sync::Arc::new(crate::manifold::MeshSurface::new(patch(8)).unwrap());
+        let mut alone = crate::Problem::with_shared(grid.clone(), mesh).weight(1e3);
+        let both: std::sync::Arc<dyn Manifold> = std::sync::Arc::new(Product::new(vec![
+            Box::new(crate::manifold::MeshSurface::new(patch(8)).unwrap()),
+            Box::new(Euclidean::new(1)),
+        ]));
+        let mut paired = crate::Problem::with_shared(grid.clone(), both).weight(1e3);
+        for (k, (u, v)) in markers.into_iter().enumerate() {
+            alone = alone.sample([u, v], [target(u), target(v), 0.0]);
+            paired = paired.sample([u, v], [target(u), target(v), 0.0, k as f64]);
+        }
+        let (alone, paired) = (alone.fit().unwrap(), paired.fit().unwrap());
+        assert!(alone.report().converged(), "{:?}", alone.report());
+        assert!(paired.report().converged(), "{:?}", paired.report());
+        let mut held = 0;
+        for (a, b) in alone
+            .grid_values()
+            .chunks(3)
+            .zip(paired.grid_values().chunks(4))
+        {
+            // the tolerance of both fits (1e-10 relative to the data's scale, 3) and round-off
+            for i in 0..3 {
+                assert!((a[i] - b[i]).abs() < 1e-8, "{a:?} vs {b:?}");
+            }
+            assert!(b[..2].iter().all(|&c| (-1e-12..=1.0 + 1e-12).contains(&c)));
+            held += usize::from(b[..2].iter().any(|&c| !(1e-9..=1.0 - 1e-9).contains(&c)));
+        }
+        assert!(held >= 12, "{held} nodes on the boundary");
+    }
 }

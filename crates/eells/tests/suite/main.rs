@@ -13,8 +13,6 @@ mod mesh;
 mod mesh_input;
 mod metric;
 mod multigrid;
-#[cfg(feature = "mesh")]
-mod product_boundary;
 mod properties;
 mod rotations_and_angles;
 mod scipy_smoothing;
