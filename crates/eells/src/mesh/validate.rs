@@ -28,10 +28,47 @@ const ZERO_AREA: f64 = 1e-14;
 
 type Cleaned = (Vec<[f64; 3]>, Vec<[u32; 3]>, MeshCleanup);
 
+/// Check the input, then repair what can be repaired (see [`MeshCleanup`]) and reject what
+/// cannot (non-manifold edges, non-orientable components).
 pub(super) fn clean(
     vertices: Vec<[f64; 3]>,
     triangles: Vec<[u32; 3]>,
 ) -> Result<Cleaned, MeshError> {
+    check_input(&vertices, &triangles)?;
+    let mut report = MeshCleanup::default();
+    let weld = weld_duplicates(&vertices);
+    report.welded_vertices = weld
+        .iter()
+        .enumerate()
+        .filter(|(i, &w)| *i != w as usize)
+        .count();
+    let (mut kept, origin) = drop_degenerate(&vertices, &triangles, &weld);
+    report.degenerate_triangles = triangles.len() - kept.len();
+    if kept.is_empty() {
+        return Err(MeshError::Empty(format!(
+            "all {} triangles are degenerate (zero area)",
+            triangles.len()
+        )));
+    }
+    let edges = edge_faces(&kept);
+    check_manifold_edges(&edges, &origin)?;
+    report.boundary_edges = edges.values().filter(|f| f.len() == 1).count();
+    let (flip, components) = orient_components(&kept, &edges, &origin)?;
+    report.components = components;
+    for (t, f) in kept.iter_mut().zip(&flip) {
+        if *f == Some(true) {
+            t.swap(1, 2);
+            report.flipped_triangles += 1;
+        }
+    }
+    let out_vertices = compact_vertices(&vertices, &mut kept);
+    report.unreferenced_vertices = vertices.len() - out_vertices.len() - report.welded_vertices;
+    Ok((out_vertices, kept, report))
+}
+
+/// Errors no repair can fix: nothing to mesh, too many vertices for u32 indices, a non-finite
+/// coordinate, an index past the vertices.
+fn check_input(vertices: &[[f64; 3]], triangles: &[[u32; 3]]) -> Result<(), MeshError> {
     if vertices.is_empty() {
         return Err(MeshError::Empty("no vertices".into()));
     }
@@ -55,23 +92,28 @@ pub(super) fn clean(
             });
         }
     }
-    let mut report = MeshCleanup::default();
+    Ok(())
+}
 
-    // Weld exact duplicates (−0.0 and 0.0 are the same position).
+/// Each vertex's first vertex at exactly the same position (−0.0 and 0.0 are the same
+/// position): itself unless it is a duplicate.
+fn weld_duplicates(vertices: &[[f64; 3]]) -> Vec<u32> {
     let key = |p: &[f64; 3]| p.map(|c| if c == 0.0 { 0u64 } else { c.to_bits() });
     let mut first_at: HashMap<[u64; 3], u32> = HashMap::with_capacity(vertices.len());
-    let weld: Vec<u32> = vertices
+    vertices
         .iter()
         .enumerate()
         .map(|(i, p)| *first_at.entry(key(p)).or_insert(i as u32))
-        .collect();
-    report.welded_vertices = weld
-        .iter()
-        .enumerate()
-        .filter(|(i, &w)| *i != w as usize)
-        .count();
+        .collect()
+}
 
-    // Drop degenerate triangles; remember each kept triangle's input index for messages.
+/// The welded triangles without the degenerate ones (zero area or repeated corners), and each
+/// kept triangle's input index for messages.
+fn drop_degenerate(
+    vertices: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    weld: &[u32],
+) -> (Vec<[u32; 3]>, Vec<usize>) {
     let mut kept: Vec<[u32; 3]> = Vec::with_capacity(triangles.len());
     let mut origin: Vec<usize> = Vec::with_capacity(triangles.len());
     for (f, t) in triangles.iter().enumerate() {
@@ -80,30 +122,33 @@ pub(super) fn clean(
         let (e1, e2, e3) = (b - a, c - a, c - b);
         let longest = e1.dot(&e1).max(e2.dot(&e2)).max(e3.dot(&e3));
         let repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
-        if repeated || e1.cross(&e2).norm() <= ZERO_AREA * longest {
-            report.degenerate_triangles += 1;
-        } else {
+        if !(repeated || e1.cross(&e2).norm() <= ZERO_AREA * longest) {
             kept.push(t);
             origin.push(f);
         }
     }
-    if kept.is_empty() {
-        return Err(MeshError::Empty(format!(
-            "all {} triangles are degenerate (zero area)",
-            triangles.len()
-        )));
-    }
+    (kept, origin)
+}
 
-    // Edge → incident triangles; more than two is non-manifold.
-    let mut edges: HashMap<(u32, u32), Vec<usize>> = HashMap::with_capacity(kept.len() * 3 / 2);
+/// Undirected edge (smaller index first) → the triangles that contain it.
+type EdgeFaces = HashMap<(u32, u32), Vec<usize>>;
+
+fn edge_faces(kept: &[[u32; 3]]) -> EdgeFaces {
+    let mut edges: EdgeFaces = HashMap::with_capacity(kept.len() * 3 / 2);
     for (k, t) in kept.iter().enumerate() {
         for e in 0..3 {
             let (a, b) = (t[e], t[(e + 1) % 3]);
             edges.entry((a.min(b), a.max(b))).or_default().push(k);
         }
     }
+    edges
+}
+
+/// An edge of more than two triangles is non-manifold; the error names the smallest such edge
+/// and up to four of its triangles (input indices).
+fn check_manifold_edges(edges: &EdgeFaces, origin: &[usize]) -> Result<(), MeshError> {
     let mut bad: Option<((u32, u32), &Vec<usize>)> = None;
-    for (e, faces) in &edges {
+    for (e, faces) in edges {
         if faces.len() > 2 && bad.is_none_or(|(b, _)| *e < b) {
             bad = Some((*e, faces));
         }
@@ -119,10 +164,18 @@ pub(super) fn clean(
             faces: list,
         });
     }
-    report.boundary_edges = edges.values().filter(|f| f.len() == 1).count();
+    Ok(())
+}
 
-    // Orient each component like its first triangle (breadth-first over shared edges).
+/// Whether to flip each triangle so that it agrees with the first triangle of its component
+/// (breadth-first over shared edges), and the number of components.
+fn orient_components(
+    kept: &[[u32; 3]],
+    edges: &EdgeFaces,
+    origin: &[usize],
+) -> Result<(Vec<Option<bool>>, usize), MeshError> {
     let mut flip: Vec<Option<bool>> = vec![None; kept.len()];
+    let mut components = 0;
     let directed = |t: &[u32; 3], a: u32, b: u32| -> bool {
         // whether t traverses the edge as a → b
         (0..3).any(|e| t[e] == a && t[(e + 1) % 3] == b)
@@ -131,7 +184,7 @@ pub(super) fn clean(
         if flip[seed].is_some() {
             continue;
         }
-        report.components += 1;
+        components += 1;
         flip[seed] = Some(false);
         let mut queue = vec![seed];
         while let Some(k) = queue.pop() {
@@ -163,16 +216,13 @@ pub(super) fn clean(
             }
         }
     }
-    for (t, f) in kept.iter_mut().zip(&flip) {
-        if *f == Some(true) {
-            t.swap(1, 2);
-            report.flipped_triangles += 1;
-        }
-    }
+    Ok((flip, components))
+}
 
-    // Compact the vertices to those in use, keeping their order.
+/// The vertices in use by `kept`, in their order, with `kept` renumbered to them.
+fn compact_vertices(vertices: &[[f64; 3]], kept: &mut [[u32; 3]]) -> Vec<[f64; 3]> {
     let mut new_index = vec![u32::MAX; vertices.len()];
-    for t in &kept {
+    for t in kept.iter() {
         for &i in t {
             new_index[i as usize] = 0;
         }
@@ -184,9 +234,8 @@ pub(super) fn clean(
             out_vertices.push(*v);
         }
     }
-    report.unreferenced_vertices = vertices.len() - out_vertices.len() - report.welded_vertices;
-    for t in &mut kept {
+    for t in kept.iter_mut() {
         *t = t.map(|i| new_index[i as usize]);
     }
-    Ok((out_vertices, kept, report))
+    out_vertices
 }
