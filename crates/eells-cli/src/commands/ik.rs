@@ -19,6 +19,7 @@ use eells_apps::robotics::posture::{
     self, AngleSpace, PostureExample, PostureModel, PostureOptions,
 };
 use eells_apps::robotics::{torus_distance, PlanarChain};
+use image::RgbImage;
 use serde_json::{json, Value};
 
 use super::stop_args::StopArgs;
@@ -99,9 +100,31 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
     };
     let mut options = PostureOptions::for_chain(&arm);
     options.solver = args.stops.apply(options.solver);
-    let examples = match &args.postures {
+    let examples = training_examples(args, &arm, &options)?;
+    let (path, source) = desired_path(args, &arm, &options)?;
+    let gains = checked_gains(args)?;
+    let setup = Setup {
+        arm: match args.links {
+            None => "planar PA-10".into(),
+            Some(_) => format!("{}-link arm", arm.joints()),
+        },
+        paper: args.links.is_none() && args.postures.is_none() && args.trajectory.is_none(),
+    };
+    let outcome = compute(arm, &examples, &options, &path, (&source, setup), gains)?;
+    let (json_path, figures) = write_outputs(&args.out, &outcome)?;
+    print_summary(&outcome.report, &json_path, &figures);
+    Ok(())
+}
+
+/// `--postures`, or the default training postures if at least three exist for this arm.
+fn training_examples(
+    args: &IkArgs,
+    arm: &PlanarChain,
+    options: &PostureOptions,
+) -> Result<Vec<PostureExample>, CliError> {
+    match &args.postures {
         None => {
-            let ex = posture::training_postures(&arm);
+            let ex = posture::training_postures(arm);
             if ex.len() < 3 {
                 return Err(CliError::new(
                     "--links",
@@ -111,23 +134,37 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
                     ),
                 ));
             }
-            ex
+            Ok(ex)
         }
-        Some(p) => read_postures(p, &arm, &options)?,
-    };
-    let (path, source) = match &args.trajectory {
+        Some(p) => read_postures(p, arm, options),
+    }
+}
+
+/// `--trajectory`, or the default path if this arm reaches all of it; and how the report
+/// names its source.
+fn desired_path(
+    args: &IkArgs,
+    arm: &PlanarChain,
+    options: &PostureOptions,
+) -> Result<(Vec<[f64; 2]>, String), CliError> {
+    match &args.trajectory {
         None => {
-            let path = control::default_path(&arm, DEFAULT_STEPS);
+            let path = control::default_path(arm, DEFAULT_STEPS);
             if let Some(k) = path.iter().position(|&p| !arm.reachable(p)) {
                 return Err(CliError::new(
                     "--links",
                     format!("the default path leaves this arm's workspace at step {k}; give --trajectory"),
                 ));
             }
-            (path, "default".to_string())
+            Ok((path, "default".to_string()))
         }
-        Some(p) => (read_trajectory(p, &arm, &options)?, p.display().to_string()),
-    };
+        Some(p) => Ok((read_trajectory(p, arm, options)?, p.display().to_string())),
+    }
+}
+
+/// The posture controller's gains, each checked against its range (κ in (0, 1], λ ≥ 0,
+/// positive pull).
+fn checked_gains(args: &IkArgs) -> Result<PostureGains, CliError> {
     let gains = PostureGains {
         kappa: args.kappa,
         lambda1: args.lambda1,
@@ -155,27 +192,32 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
             return Err(CliError::new(flag, format!("must be {want}, got {v}")));
         }
     }
-    let setup = Setup {
-        arm: match args.links {
-            None => "planar PA-10".into(),
-            Some(_) => format!("{}-link arm", arm.joints()),
-        },
-        paper: args.links.is_none() && args.postures.is_none() && args.trajectory.is_none(),
-    };
-    let outcome = compute(arm, &examples, &options, &path, (&source, setup), gains)?;
+    Ok(gains)
+}
 
+/// Render every figure, then write `report.json` and the figures into `out`. Returns the
+/// report's path and the figures (their names first).
+fn write_outputs(
+    out: &Path,
+    outcome: &Outcome,
+) -> Result<(PathBuf, Vec<(String, RgbImage)>), CliError> {
     // render everything before writing anything
-    let figures = ik_figures::render_all(&outcome);
-    let out_name = args.out.display().to_string();
-    std::fs::create_dir_all(&args.out)
+    let figures = ik_figures::render_all(outcome);
+    let out_name = out.display().to_string();
+    std::fs::create_dir_all(out)
         .map_err(|e| CliError::new(&out_name, format!("cannot create directory: {e}")))?;
     let report = serde_json::to_string_pretty(&outcome.report).expect("report serialises");
-    let json_path = args.out.join("report.json");
+    let json_path = out.join("report.json");
     write_atomically(&json_path, (report + "\n").as_bytes())?;
     for (name, img) in &figures {
-        png_output::write(&args.out.join(name), img)?;
+        png_output::write(&out.join(name), img)?;
     }
-    let r = &outcome.report["controllers"];
+    Ok((json_path, figures))
+}
+
+/// Both controllers' tracking errors and distances to q_pred, and what was written.
+fn print_summary(report: &Value, json_path: &Path, figures: &[(String, RgbImage)]) {
+    let r = &report["controllers"];
     println!(
         "posture controller (eq. 8): RMS tracking error {:.2e}, mean distance to q_pred {:.3} rad",
         r["posture"]["rms_tracking_error"]
@@ -201,7 +243,6 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    Ok(())
 }
 
 fn cli_field(e: eells::Error, flag: &str) -> CliError {

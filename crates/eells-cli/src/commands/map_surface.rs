@@ -187,6 +187,29 @@ impl Fitted {
 
 /// Run `eells map-surface`.
 pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
+    let input = read_inputs(args)?;
+    let fits = fit_methods(args, &input)?;
+    let files = outputs(args, &input, &fits)?;
+    input.out.write(&files)
+}
+
+/// What `run` checks and reads before fitting.
+struct Inputs {
+    /// `--view` (None: `auto`) and `--up`.
+    view: Option<[f64; 3]>,
+    up: Option<[f64; 3]>,
+    target: Target,
+    /// The markers, snapped onto the target.
+    snaps: Vec<Snap>,
+    texture: RgbImage,
+    /// How the report names the texture and the markers file.
+    texture_name: String,
+    markers_name: String,
+    out: OutputDir,
+}
+
+/// Check the arguments and read every input, in the order their errors are reported.
+fn read_inputs(args: &MapSurfaceArgs) -> Result<Inputs, CliError> {
     if !(3..=1001).contains(&args.grid) {
         return Err(CliError::new(
             "--grid",
@@ -215,8 +238,23 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
         None => (checkerboard(512), "checkerboard (built in)".to_string()),
     };
     let out = OutputDir::check(&args.out, "--out", REPORT_TAG)?;
-    let name = args.markers.display().to_string();
-    let snaps = markers
+    let markers_name = args.markers.display().to_string();
+    let snaps = snap_markers(markers, &target, &markers_name)?;
+    Ok(Inputs {
+        view,
+        up,
+        target,
+        snaps,
+        texture,
+        texture_name,
+        markers_name,
+        out,
+    })
+}
+
+/// Snap each marker's target onto the surface; errors name the line of the markers file.
+fn snap_markers(markers: Vec<Marker>, target: &Target, name: &str) -> Result<Vec<Snap>, CliError> {
+    markers
         .into_iter()
         .map(|m| {
             let s = target.snap(m.target).ok_or_else(|| {
@@ -231,10 +269,24 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
                 marker: m,
             })
         })
-        .collect::<Result<Vec<_>, CliError>>()?;
+        .collect::<Result<Vec<_>, CliError>>()
+}
 
+/// The problem every method shares, and the fitted maps.
+struct Fits {
+    grid: Grid,
+    samples: Vec<Sample>,
+    options: SolverOptions,
+    manifold: Arc<dyn Manifold>,
+    /// The `--method` map first, then (with `--compare`) the other two.
+    maps: Vec<Fitted>,
+}
+
+/// Fit `--method`, and with `--compare` the other two methods, behind one spinner.
+fn fit_methods(args: &MapSurfaceArgs, input: &Inputs) -> Result<Fits, CliError> {
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [args.grid, args.grid])?;
-    let samples: Vec<Sample> = snaps
+    let samples: Vec<Sample> = input
+        .snaps
         .iter()
         .map(|s| Sample {
             x: s.marker.uv.to_vec(),
@@ -245,10 +297,10 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
         max_iterations: args.max_iterations,
         tolerance: args
             .tolerance
-            .unwrap_or_else(|| default_tolerance(&target, &snaps)),
+            .unwrap_or_else(|| default_tolerance(&input.target, &input.snaps)),
         ..SolverOptions::default()
     };
-    let manifold = target.manifold();
+    let manifold = input.target.manifold();
     let spinner = Spinner::new(args.quiet);
     let methods: Vec<MapMethod> = if args.compare {
         let mut m = vec![args.method];
@@ -261,90 +313,88 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
     } else {
         vec![args.method]
     };
-    let mut fits = Vec::new();
+    let mut maps = Vec::new();
     for &method in &methods {
         let fit = fit(
             method,
             &grid,
-            &target,
+            &input.target,
             &manifold,
             &samples,
             args.weight,
             options,
             &spinner,
         )?;
-        fits.push(fit);
+        maps.push(fit);
     }
     spinner.finish();
+    Ok(Fits {
+        grid,
+        samples,
+        options,
+        manifold,
+        maps,
+    })
+}
 
-    // everything below is computation on the results; files are written at the very end
-    let (centre, radius) = scene_sphere(&target);
-    let toward = match view {
+/// Every output file, rendered and serialised in memory (nothing is written yet).
+fn outputs(
+    args: &MapSurfaceArgs,
+    input: &Inputs,
+    fits: &Fits,
+) -> Result<Vec<(String, Vec<u8>)>, CliError> {
+    let target = &input.target;
+    let (centre, radius) = scene_sphere(target);
+    let toward = match input.view {
         Some(v) => v,
-        None => auto_view(&target, &snaps, centre),
+        None => auto_view(target, &input.snaps, centre),
     };
-    let up = up.unwrap_or_else(|| target.default_up());
+    let up = input.up.unwrap_or_else(|| target.default_up());
     let camera = Camera::looking_at(centre, radius, toward, up, args.size);
     let draw = target.draw_mesh();
     let picture = |f: &Fitted, title: &str| {
         render_map(
-            &target, &draw, &grid, f, &snaps, &texture, &camera, radius, args.size, title,
+            target,
+            &draw,
+            &fits.grid,
+            f,
+            &input.snaps,
+            &input.texture,
+            &camera,
+            radius,
+            args.size,
+            title,
         )
     };
-    let main = &fits[0];
+    let main = &fits.maps[0];
     let render_png = picture(main, &main.method.title()[4..]);
 
     let summaries: Vec<Value> = fits
+        .maps
         .iter()
-        .map(|f| summary(f, &grid, &target, &manifold, &samples, &snaps, args.weight))
+        .map(|f| {
+            summary(
+                f,
+                &fits.grid,
+                target,
+                &fits.manifold,
+                &fits.samples,
+                &input.snaps,
+                args.weight,
+            )
+        })
         .collect::<Result<_, CliError>>()?;
-    let mut report = json!({
-        "command": "eells map-surface",
-        "surface": target.describe(),
-        "mesh": args.mesh.display().to_string(),
-        "markers_file": name,
-        "texture": texture_name,
-        "grid": args.grid,
-        "weight": args.weight,
-        "tolerance": options.tolerance,
-        "max_iterations": options.max_iterations,
-        "view": { "toward_viewer": toward, "up": up },
-        "units": "lengths in the surface's units; areas per unit (u, v) area; distortion dimensionless",
-    });
-    let obj = report.as_object_mut().expect("object");
-    for (k, v) in summaries[0].as_object().expect("object") {
-        obj.insert(k.clone(), v.clone());
-    }
-    obj.insert(
-        "markers".into(),
-        Value::Array(
-            snaps
-                .iter()
-                .map(|s| {
-                    let psi = main.eval(&grid, &target, s.marker.uv);
-                    json!({
-                        "line": s.marker.line,
-                        "name": s.marker.name,
-                        "uv": s.marker.uv,
-                        "given": s.marker.target,
-                        "snapped": s.target,
-                        "snap_distance": s.distance,
-                        "mapped": psi,
-                        "geodesic_error": target.geodesic_distance(s.target, psi),
-                        "euclidean_error": distance(&Point3::from(psi), &Point3::from(s.target)),
-                    })
-                })
-                .collect(),
-        ),
-    );
+    let mut report = report_json(args, input, fits, (toward, up), &summaries[0]);
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     if args.compare {
+        let obj = report.as_object_mut().expect("object");
         obj.insert("comparison".into(), Value::Array(summaries.clone()));
         let order = [MapMethod::Project, MapMethod::Harmonic, MapMethod::Eells];
         let panels: Vec<RgbImage> = order
             .iter()
             .map(|m| {
                 let f = fits
+                    .maps
                     .iter()
                     .find(|f| f.method == *m)
                     .expect("all three fitted");
@@ -358,12 +408,70 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
     }
     let report_text = serde_json::to_string_pretty(&report).expect("serialises") + "\n";
     debug_assert!(report_text.contains(REPORT_TAG));
-    files.push(("map.obj".into(), map_obj(&grid, main, &target).into_bytes()));
+    files.push((
+        "map.obj".into(),
+        map_obj(&fits.grid, main, target).into_bytes(),
+    ));
     files.push(("map.mtl".into(), MAP_MTL.as_bytes().to_vec()));
-    files.push(("texture.png".into(), png_output::encode(&texture)));
+    files.push(("texture.png".into(), png_output::encode(&input.texture)));
     files.push(("render.png".into(), png_output::encode(&render_png)));
     files.push(("report.json".into(), report_text.into_bytes()));
-    out.write(&files)
+    Ok(files)
+}
+
+/// report.json up to the comparison: the settings, the main map's `summary` and its markers.
+fn report_json(
+    args: &MapSurfaceArgs,
+    input: &Inputs,
+    fits: &Fits,
+    (toward, up): ([f64; 3], [f64; 3]),
+    summary: &Value,
+) -> Value {
+    let mut report = json!({
+        "command": "eells map-surface",
+        "surface": input.target.describe(),
+        "mesh": args.mesh.display().to_string(),
+        "markers_file": input.markers_name,
+        "texture": input.texture_name,
+        "grid": args.grid,
+        "weight": args.weight,
+        "tolerance": fits.options.tolerance,
+        "max_iterations": fits.options.max_iterations,
+        "view": { "toward_viewer": toward, "up": up },
+        "units": "lengths in the surface's units; areas per unit (u, v) area; distortion dimensionless",
+    });
+    let obj = report.as_object_mut().expect("object");
+    for (k, v) in summary.as_object().expect("object") {
+        obj.insert(k.clone(), v.clone());
+    }
+    obj.insert(
+        "markers".into(),
+        markers_json(&fits.maps[0], &fits.grid, &input.target, &input.snaps),
+    );
+    report
+}
+
+/// Each marker: where it is given, snapped and mapped to by `f`, and the errors.
+fn markers_json(f: &Fitted, grid: &Grid, target: &Target, snaps: &[Snap]) -> Value {
+    Value::Array(
+        snaps
+            .iter()
+            .map(|s| {
+                let psi = f.eval(grid, target, s.marker.uv);
+                json!({
+                    "line": s.marker.line,
+                    "name": s.marker.name,
+                    "uv": s.marker.uv,
+                    "given": s.marker.target,
+                    "snapped": s.target,
+                    "snap_distance": s.distance,
+                    "mapped": psi,
+                    "geodesic_error": target.geodesic_distance(s.target, psi),
+                    "euclidean_error": distance(&Point3::from(psi), &Point3::from(s.target)),
+                })
+            })
+            .collect(),
+    )
 }
 
 /// Default `--tolerance`: 1e-10 on the sphere; on a mesh 1e-5 of its bounding-box diagonal
