@@ -1,203 +1,18 @@
-//! Orthographic pictures of curves and points on the unit sphere S², in the
-//! style of Fig. 2 of Steinke, Hein & Schölkopf (2008), "Manifold-valued
-//! thin-plate splines": a Lambert-shaded sphere with a faint graticule, the
-//! spline curve, green data points y_i, red fitted values Ψ(x_i) and small
-//! yellow equally spaced samples.
-//!
-//! Everything on the far hemisphere is drawn first, faded (and the curve
-//! dashed), so the viewer sees what is behind; the rim and the near side are
-//! drawn on top. Lines and dots are anti-aliased by exact pixel coverage.
+//! Painting one panel: the shaded sphere with its graticule and rim, the curve, the dots and
+//! their labels, far hemisphere first and faded.
 
 use image::{Rgb, RgbImage};
-
 use nalgebra::Vector3;
 
-use super::coverage::{dashes, Mask};
-use super::text;
-
-/// One sphere picture.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct SpherePanel {
-    /// Drawn above the sphere, e.g. `"(d) Eells"`.
-    pub title: String,
-    /// Densely sampled polyline on S² (unit vectors), drawn as a line.
-    /// A point that is not a unit vector breaks the line in two.
-    pub curve: Vec<[f64; 3]>,
-    /// Equally spaced samples: small yellow dots with a dark outline.
-    pub samples: Vec<[f64; 3]>,
-    /// Fitted values Ψ(x_i): red dots.
-    pub fitted: Vec<[f64; 3]>,
-    /// Data points y_i: larger green dots.
-    pub markers: Vec<[f64; 3]>,
-    /// Optional text next to each marker (e.g. the time x_i, `"0.2"`); the
-    /// i-th label belongs to the i-th marker, missing labels are not drawn.
-    pub labels: Vec<String>,
-}
-
-/// Camera direction: the viewer looks at the sphere's centre from the unit
-/// vector `(cos e cos a, cos e sin a, sin e)` with a = azimuth, e = elevation;
-/// the projection of +z points up on the screen (unless looking along ±z).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SphereView {
-    pub azimuth_deg: f64,
-    pub elevation_deg: f64,
-}
-
-impl Default for SphereView {
-    fn default() -> Self {
-        SphereView {
-            azimuth_deg: 30.0,
-            elevation_deg: 25.0,
-        }
-    }
-}
-
-impl SphereView {
-    /// Orthonormal camera frame `[right, up, toward_viewer]` (right-handed:
-    /// right × up = toward_viewer). Non-finite angles count as 0.
-    pub fn frame(&self) -> [Vector3<f64>; 3] {
-        let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
-        let a = finite_or_zero(self.azimuth_deg).to_radians();
-        let e = finite_or_zero(self.elevation_deg).to_radians();
-        let (sa, ca) = a.sin_cos();
-        let (se, ce) = e.sin_cos();
-        let toward = Vector3::new(ce * ca, ce * sa, se);
-        let right = Vector3::new(-sa, ca, 0.0);
-        let up = Vector3::new(-se * ca, -se * sa, ce);
-        [right, up, toward]
-    }
-
-    /// Orthographic projection of a point of S² to `[u, v, depth]`: (u, v) in
-    /// the unit disc (u to the right, v up), depth > 0 on the near hemisphere.
-    /// Returns `None` for points that are not (within 1e-3) unit vectors,
-    /// including NaN or infinite coordinates; near-unit points are normalised.
-    pub fn project(&self, p: [f64; 3]) -> Option<[f64; 3]> {
-        let p = unit(p)?;
-        let [r, u, t] = self.frame();
-        Some([p.dot(&r), p.dot(&u), p.dot(&t)])
-    }
-}
-
-/// Smallest and largest accepted panel size in pixels; other sizes are clamped.
-pub const MIN_PANEL_SIZE: u32 = 32;
-pub const MAX_PANEL_SIZE: u32 = 4096;
-/// Pixel budget of a whole figure; larger grids get smaller cells.
-pub const MAX_PIXELS: u64 = 1 << 28;
-
-/// Where things go inside one panel cell of `size` × (`size` + `band`) pixels.
-/// Coordinates are continuous: pixel (x, y) covers [x, x+1) × [y, y+1).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PanelLayout {
-    /// Side of the square sphere area (after clamping).
-    pub size: u32,
-    /// Height of the title band above the sphere area.
-    pub band: u32,
-    /// Size of the title font (see [`text`]).
-    pub title_px: f32,
-    /// Size of the label font.
-    pub label_px: f32,
-    /// Sphere centre, in cell pixel coordinates.
-    pub cx: f64,
-    pub cy: f64,
-    /// Sphere radius in pixels.
-    pub radius: f64,
-}
-
-impl PanelLayout {
-    pub fn new(size: u32) -> Self {
-        let size = size.clamp(MIN_PANEL_SIZE, MAX_PANEL_SIZE);
-        let band = title_band_height(size);
-        let title_px = 0.7 * band as f32;
-        let label_px = if size >= 640 { 24.0 } else { 13.0 };
-        let s = f64::from(size);
-        PanelLayout {
-            size,
-            band,
-            title_px,
-            label_px,
-            cx: s / 2.0,
-            cy: f64::from(band) + s / 2.0,
-            radius: 0.44 * s,
-        }
-    }
-
-    /// Pixel position of the projected point (u, v).
-    pub fn pixel(&self, u: f64, v: f64) -> (f64, f64) {
-        (self.cx + u * self.radius, self.cy - v * self.radius)
-    }
-
-    /// Cell width and height.
-    pub fn cell(&self) -> (u32, u32) {
-        (self.size, self.size + self.band)
-    }
-}
-
-/// Height of the title band that [`render_sphere_panels`] puts above each
-/// sphere of the given size.
-pub fn title_band_height(size: u32) -> u32 {
-    if size.clamp(MIN_PANEL_SIZE, MAX_PANEL_SIZE) >= 240 {
-        32
-    } else {
-        16
-    }
-}
-
-/// Render panels side by side, each `size` pixels square plus a title band
-/// ([`title_band_height`]) above it, `columns` per row (0 or more than the
-/// number of panels means one row). The image is `columns·size` wide and
-/// `rows·(size + band)` high. Zero panels give one blank cell. `size` is
-/// clamped to [`MIN_PANEL_SIZE`, `MAX_PANEL_SIZE`], and halved while the
-/// whole figure would exceed [`MAX_PIXELS`].
-pub fn render_sphere_panels(
-    panels: &[SpherePanel],
-    view: &SphereView,
-    size: u32,
-    columns: usize,
-) -> RgbImage {
-    let (layout, cols, rows) = grid(panels.len(), size, columns);
-    let (cw, ch) = layout.cell();
-    let mut img = RgbImage::from_pixel(cw * cols as u32, ch * rows as u32, WHITE);
-    for (i, panel) in panels.iter().enumerate().take(cols * rows) {
-        let cell = render_panel(panel, view, &layout);
-        let (x, y) = (
-            (i % cols) as i64 * i64::from(cw),
-            (i / cols) as i64 * i64::from(ch),
-        );
-        image::imageops::replace(&mut img, &cell, x, y);
-    }
-    img
-}
-
-/// Cell layout, columns and rows for `n` panels. Absurdly large grids get
-/// smaller cells (and, at the smallest cell size, lose their last rows)
-/// rather than failing to allocate.
-fn grid(n: usize, size: u32, columns: usize) -> (PanelLayout, usize, usize) {
-    let cols = if columns == 0 || columns > n {
-        n
-    } else {
-        columns
-    }
-    .max(1);
-    let rows = n.div_ceil(cols).max(1);
-    let area = |l: &PanelLayout, c: usize, r: usize| {
-        let (cw, ch) = l.cell();
-        u64::from(cw) * u64::from(ch) * c as u64 * r as u64
-    };
-    let mut layout = PanelLayout::new(size);
-    while layout.size > MIN_PANEL_SIZE && area(&layout, cols, rows) > MAX_PIXELS {
-        layout = PanelLayout::new(layout.size / 2);
-    }
-    let cols = cols.min((MAX_PIXELS / area(&layout, 1, 1)) as usize).max(1);
-    let rows = rows
-        .min((MAX_PIXELS / area(&layout, cols, 1)) as usize)
-        .max(1);
-    (layout, cols, rows)
-}
+use super::super::coverage::{dashes, Mask};
+use super::super::text;
+use super::view::curve_runs;
+use super::{PanelLayout, SpherePanel, SphereView};
 
 // ---------------------------------------------------------------------------
 // Style
 
-const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
+pub(super) const WHITE: Rgb<u8> = Rgb([255, 255, 255]);
 const TITLE: Rgb<u8> = Rgb([20, 20, 28]);
 const LABEL: Rgb<u8> = Rgb([25, 25, 35]);
 const LABEL_BACK: Rgb<u8> = Rgb([120, 126, 140]);
@@ -251,120 +66,6 @@ impl Style {
             sample_edge: (0.9 * s).max(0.5),
         }
     }
-}
-
-// ---------------------------------------------------------------------------
-// Geometry
-
-/// `p` normalised if it is finite and within 1e-3 of unit length.
-fn unit(p: [f64; 3]) -> Option<Vector3<f64>> {
-    let p = Vector3::from(p);
-    let n = p.norm();
-    if n.is_finite() && (n - 1.0).abs() <= 1e-3 {
-        Some(p / n)
-    } else {
-        None
-    }
-}
-
-/// Largest angle between consecutive points after densification.
-const MAX_STEP_RAD: f64 = 0.75 * std::f64::consts::PI / 180.0;
-
-/// Split a polyline into runs of valid points and subdivide each step along
-/// the great circle so no step exceeds [`MAX_STEP_RAD`]. Invalid points and
-/// (near-)antipodal steps, whose geodesic is undefined, break the line.
-fn densify(points: &[[f64; 3]]) -> Vec<Vec<[f64; 3]>> {
-    let mut pieces = Vec::new();
-    let mut cur: Vec<[f64; 3]> = Vec::new();
-    for &p in points {
-        let Some(b) = unit(p) else {
-            if cur.len() > 1 {
-                pieces.push(std::mem::take(&mut cur));
-            }
-            cur.clear();
-            continue;
-        };
-        if let Some(&a) = cur.last() {
-            let a = Vector3::from(a);
-            let theta = a.dot(&b).clamp(-1.0, 1.0).acos();
-            if theta > std::f64::consts::PI - 1e-3 {
-                if cur.len() > 1 {
-                    pieces.push(std::mem::take(&mut cur));
-                }
-                cur.clear();
-            } else if theta > MAX_STEP_RAD {
-                let n = (theta / MAX_STEP_RAD).ceil() as usize;
-                let st = theta.sin();
-                for k in 1..n {
-                    let t = k as f64 / n as f64;
-                    let wa = ((1.0 - t) * theta).sin() / st;
-                    let wb = (t * theta).sin() / st;
-                    cur.push((a * wa + b * wb).into());
-                }
-            }
-        }
-        cur.push(b.into());
-    }
-    if cur.len() > 1 {
-        pieces.push(cur);
-    }
-    pieces
-}
-
-/// A polyline in camera coordinates, split at the horizon into runs that lie
-/// on the near (depth ≥ 0) and far hemisphere; crossings are put on the rim.
-#[derive(Default)]
-struct Runs {
-    front: Vec<Vec<[f64; 2]>>,
-    back: Vec<Vec<[f64; 2]>>,
-}
-
-fn split_at_horizon(view: &SphereView, piece: &[[f64; 3]], runs: &mut Runs) {
-    let [r, u, t] = view.frame();
-    let cam: Vec<[f64; 3]> = piece
-        .iter()
-        .map(|&p| {
-            let p = Vector3::from(p);
-            [p.dot(&r), p.dot(&u), p.dot(&t)]
-        })
-        .collect();
-    let Some(first) = cam.first() else { return };
-    let mut front = first[2] >= 0.0;
-    let mut cur = vec![[first[0], first[1]]];
-    for w in cam.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let b_front = b[2] >= 0.0;
-        if b_front != front {
-            let s = a[2] / (a[2] - b[2]);
-            let (x, y) = (a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]));
-            let n = x.hypot(y);
-            let c = if n > 1e-12 { [x / n, y / n] } else { [x, y] };
-            cur.push(c);
-            let done = std::mem::replace(&mut cur, vec![c]);
-            if front {
-                runs.front.push(done);
-            } else {
-                runs.back.push(done);
-            }
-            front = b_front;
-        }
-        cur.push([b[0], b[1]]);
-    }
-    if cur.len() > 1 {
-        if front {
-            runs.front.push(cur);
-        } else {
-            runs.back.push(cur);
-        }
-    }
-}
-
-fn curve_runs(view: &SphereView, points: &[[f64; 3]]) -> Runs {
-    let mut runs = Runs::default();
-    for piece in densify(points) {
-        split_at_horizon(view, &piece, &mut runs);
-    }
-    runs
 }
 
 // ---------------------------------------------------------------------------
@@ -561,7 +262,11 @@ impl Painter<'_> {
     }
 }
 
-fn render_panel(panel: &SpherePanel, view: &SphereView, layout: &PanelLayout) -> RgbImage {
+pub(super) fn render_panel(
+    panel: &SpherePanel,
+    view: &SphereView,
+    layout: &PanelLayout,
+) -> RgbImage {
     let (w, h) = layout.cell();
     let st = Style::new(layout);
     let mut p = Painter {
@@ -609,103 +314,9 @@ fn mix(img: &mut RgbImage, layer: &RgbImage, alpha: f32) {
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_support::{brightness, is_green, marker_panel, sph};
+    use super::super::{render_sphere_panels, title_band_height};
     use super::*;
-
-    const EPS: f64 = 1e-12;
-
-    fn is_green(p: &Rgb<u8>) -> bool {
-        let [r, g, b] = p.0.map(i32::from);
-        g > r + 50 && g > b + 50
-    }
-
-    fn brightness(p: &Rgb<u8>) -> i32 {
-        p.0.iter().map(|&c| i32::from(c)).sum()
-    }
-
-    fn marker_panel(m: [f64; 3]) -> SpherePanel {
-        SpherePanel {
-            markers: vec![m],
-            ..SpherePanel::default()
-        }
-    }
-
-    fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-        Vector3::from(a).dot(&Vector3::from(b))
-    }
-
-    fn sph(lon_deg: f64, lat_deg: f64) -> [f64; 3] {
-        let (so, co) = lon_deg.to_radians().sin_cos();
-        let (sl, cl) = lat_deg.to_radians().sin_cos();
-        [cl * co, cl * so, sl]
-    }
-
-    #[test]
-    fn frame_is_orthonormal_and_right_handed() {
-        for (a, e) in [(0.0, 0.0), (30.0, 25.0), (-120.0, 89.0), (400.0, -90.0)] {
-            let [r, u, t] = SphereView {
-                azimuth_deg: a,
-                elevation_deg: e,
-            }
-            .frame();
-            for (x, y, want) in [
-                (r, r, 1.0),
-                (u, u, 1.0),
-                (t, t, 1.0),
-                (r, u, 0.0),
-                (r, t, 0.0),
-                (u, t, 0.0),
-            ] {
-                assert!((x.dot(&y) - want).abs() < 1e-12, "az {a} el {e}");
-            }
-            assert!((r.cross(&u).dot(&t) - 1.0).abs() < 1e-12);
-        }
-    }
-
-    #[test]
-    fn projection_maps_view_direction_to_centre_and_90_degrees_to_rim() {
-        // Camera on +x: the view direction goes to the centre, +y to the right
-        // rim, +z to the top rim.
-        let v = SphereView {
-            azimuth_deg: 0.0,
-            elevation_deg: 0.0,
-        };
-        let c = v.project([1.0, 0.0, 0.0]).unwrap();
-        assert!(c[0].abs() < EPS && c[1].abs() < EPS && (c[2] - 1.0).abs() < EPS);
-        let right = v.project([0.0, 1.0, 0.0]).unwrap();
-        assert!((right[0] - 1.0).abs() < EPS && right[1].abs() < EPS && right[2].abs() < EPS);
-        let top = v.project([0.0, 0.0, 1.0]).unwrap();
-        assert!(top[0].abs() < EPS && (top[1] - 1.0).abs() < EPS && top[2].abs() < EPS);
-        let behind = v.project([-1.0, 0.0, 0.0]).unwrap();
-        assert!(behind[0].abs() < EPS && behind[1].abs() < EPS && (behind[2] + 1.0).abs() < EPS);
-
-        // A general view: the camera direction is the centre, and every point
-        // 90° away from it (a great circle) lands on the rim at depth 0.
-        let v = SphereView {
-            azimuth_deg: 35.0,
-            elevation_deg: 20.0,
-        };
-        let d = sph(35.0, 20.0);
-        let c = v.project(d).unwrap();
-        assert!(c[0].abs() < 1e-12 && c[1].abs() < 1e-12 && (c[2] - 1.0).abs() < 1e-12);
-        let e1 = sph(35.0 + 90.0, 0.0); // horizontal, perpendicular to d
-        let e2 = sph(35.0 + 180.0, 70.0); // "up" in the camera plane
-        assert!(dot(d, e1).abs() < 1e-12 && dot(d, e2).abs() < 1e-12);
-        for k in 0..12 {
-            let (s, co) = (f64::from(k) * 30.0_f64).to_radians().sin_cos();
-            let p = [
-                co * e1[0] + s * e2[0],
-                co * e1[1] + s * e2[1],
-                co * e1[2] + s * e2[2],
-            ];
-            let q = v.project(p).unwrap();
-            assert!((q[0].hypot(q[1]) - 1.0).abs() < 1e-12 && q[2].abs() < 1e-12);
-        }
-        // And in pixels: centre of the sphere area, and radius away.
-        let l = PanelLayout::new(300);
-        assert_eq!(l.pixel(0.0, 0.0), (150.0, f64::from(l.band) + 150.0));
-        let (x, y) = l.pixel(0.0, 1.0);
-        assert!((x - 150.0).abs() < EPS && (f64::from(l.band) + 150.0 - y - l.radius).abs() < EPS);
-    }
 
     #[test]
     fn shaded_disc_has_the_layout_radius() {
@@ -727,21 +338,6 @@ mod tests {
                 .0,
             [255, 255, 255]
         );
-    }
-
-    #[test]
-    fn invalid_points_do_not_project() {
-        let v = SphereView::default();
-        for p in [
-            [f64::NAN, 0.0, 1.0],
-            [f64::INFINITY, 0.0, 0.0],
-            [0.0, 0.0, 0.0],
-            [2.0, 0.0, 0.0],
-            [0.5, 0.0, 0.0],
-        ] {
-            assert!(v.project(p).is_none(), "{p:?}");
-        }
-        assert!(v.project([1.0 + 1e-4, 0.0, 0.0]).is_some());
     }
 
     #[test]
@@ -876,58 +472,6 @@ mod tests {
     }
 
     #[test]
-    fn output_size_is_columns_by_rows_of_cells() {
-        let view = SphereView::default();
-        let size = 120;
-        let band = title_band_height(size);
-        let panels: Vec<SpherePanel> = (0..5)
-            .map(|i| SpherePanel {
-                title: format!("({i})"),
-                ..SpherePanel::default()
-            })
-            .collect();
-        let img = render_sphere_panels(&panels, &view, size, 2);
-        assert_eq!(img.dimensions(), (2 * size, 3 * (size + band)));
-        let img = render_sphere_panels(&panels, &view, size, 5);
-        assert_eq!(img.dimensions(), (5 * size, size + band));
-        // 0 and too many columns mean one row.
-        for cols in [0, 9] {
-            let img = render_sphere_panels(&panels[..3], &view, size, cols);
-            assert_eq!(img.dimensions(), (3 * size, size + band));
-        }
-        let img = render_sphere_panels(&panels[..1], &view, size, 1);
-        assert_eq!(img.dimensions(), (size, size + band));
-        assert!(band >= 16);
-        assert_eq!(title_band_height(400), 32);
-    }
-
-    #[test]
-    fn zero_panels_and_tiny_sizes_do_not_panic() {
-        let view = SphereView::default();
-        let img = render_sphere_panels(&[], &view, 100, 3);
-        assert_eq!(img.dimensions(), (100, 100 + title_band_height(100)));
-        assert!(img.pixels().all(|p| p.0 == [255, 255, 255]));
-        let img = render_sphere_panels(&[SpherePanel::default()], &view, 0, 0);
-        assert_eq!(img.width(), MIN_PANEL_SIZE);
-        // A huge grid is shrunk to the pixel budget instead of aborting.
-        for (n, size, cols) in [
-            (64, u32::MAX, 0),
-            (1_000_000, 400, 0),
-            (1_000_000, 400, 1000),
-        ] {
-            let (l, c, r) = grid(n, size, cols);
-            let (cw, ch) = l.cell();
-            let px = u64::from(cw) * u64::from(ch) * c as u64 * r as u64;
-            assert!(
-                px <= MAX_PIXELS && px > MAX_PIXELS / 8,
-                "{n} {size} {cols}: {px}"
-            );
-        }
-        assert_eq!(grid(5, 400, 2).1, 2);
-        assert_eq!(grid(5, 400, 2).2, 3);
-    }
-
-    #[test]
     fn garbage_input_is_skipped_without_panicking() {
         let nan = f64::NAN;
         let bad = vec![
@@ -1004,51 +548,5 @@ mod tests {
         };
         assert_eq!(dark_near_label(&a), 0);
         assert!(dark_near_label(&b) > 15);
-    }
-
-    #[test]
-    fn densify_breaks_at_invalid_and_antipodal_points_and_bounds_steps() {
-        let pieces = densify(&[
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [f64::NAN, 0.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-            [1.0, 0.0, 0.0],
-        ]);
-        assert_eq!(pieces.len(), 2);
-        for piece in &pieces {
-            for w in piece.windows(2) {
-                assert!(dot(w[0], w[1]).clamp(-1.0, 1.0).acos() <= MAX_STEP_RAD + 1e-12);
-            }
-            for p in piece {
-                assert!((dot(*p, *p) - 1.0).abs() < 1e-12);
-            }
-        }
-    }
-
-    #[test]
-    fn horizon_split_puts_crossings_on_the_rim() {
-        let view = SphereView {
-            azimuth_deg: 0.0,
-            elevation_deg: 0.0,
-        };
-        // Equator seen from +x: front half y∈[-1,1] through +x, back half through -x.
-        let eq: Vec<[f64; 3]> = (0..=360).map(|i| sph(f64::from(i), 0.0)).collect();
-        let runs = curve_runs(&view, &eq);
-        assert_eq!(runs.back.len(), 1);
-        assert_eq!(runs.front.len(), 2); // starts and ends in front, at lon 0
-        for run in runs.front.iter().chain(&runs.back) {
-            for &[u, v] in run {
-                assert!(u.hypot(v) <= 1.0 + 1e-12);
-            }
-        }
-        let b = &runs.back[0];
-        for end in [b[0], b[b.len() - 1]] {
-            assert!(
-                (end[0].abs() - 1.0).abs() < 1e-9 && end[1].abs() < 1e-9,
-                "{end:?}"
-            );
-        }
     }
 }
