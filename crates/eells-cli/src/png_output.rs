@@ -1,5 +1,5 @@
 //! The one PNG writer of the CLI: every picture a command writes is encoded by [`encode`]
-//! and reaches its file through [`write`] (or, for a whole output directory, through
+//! and reaches its file through [`write()`] (or, for a whole output directory, through
 //! [`crate::output_dir::OutputDir`]), so that a file is either complete or untouched.
 
 use std::path::Path;

@@ -19,7 +19,7 @@ pub struct Spinner {
 
 impl Spinner {
     /// A spinner for a solve, hidden if `quiet` or if standard error is not a terminal. It
-    /// appears after [`SHOW_AFTER`] whether or not an iteration has been reported by then (the
+    /// appears after `SHOW_AFTER` whether or not an iteration has been reported by then (the
     /// first report of a megapixel fit comes after its free solution: symbolic analysis and
     /// factorisation, several seconds), saying what runs and for how long.
     pub fn new(quiet: bool) -> Self {

@@ -284,7 +284,7 @@ fn is_header(fields: &[String]) -> bool {
     !fields.iter().all(|f| csv_input::is_number(f))
 }
 
-/// Parse `x,y,hue` records (hue in degrees; header optional, see [`is_header`]).
+/// Parse `x,y,hue` records (hue in degrees; header optional, see `is_header`).
 pub fn parse_hints_csv(
     text: &str,
     name: &str,

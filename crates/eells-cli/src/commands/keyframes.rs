@@ -65,9 +65,9 @@ pub enum EnergyArg {
 /// `--frame`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FrameArg {
-    /// Spatial frame: dR/dt = [w]x R.
+    /// Spatial frame: dR/dt = ω× R.
     World,
-    /// Body frame: dR/dt = R [w]x.
+    /// Body frame: dR/dt = R ω×.
     Body,
 }
 

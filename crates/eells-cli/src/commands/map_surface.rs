@@ -82,7 +82,7 @@ pub struct MapSurfaceArgs {
     /// (a file named "sphere" is `./sphere`).
     #[arg(long, value_name = "MESH")]
     pub mesh: PathBuf,
-    /// Markers: CSV lines u,v,x,y,z[,name] ((u, v) in [0, 1]^2, target in R^3; header optional).
+    /// Markers: CSV lines u,v,x,y,z with an optional name ((u, v) in [0, 1]^2, target in R^3; header optional).
     #[arg(long, value_name = "MARKERS.csv")]
     pub markers: PathBuf,
     /// Grid nodes per side of the unit square (3 to 1001).
