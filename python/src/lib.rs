@@ -181,7 +181,7 @@ fn fit(
             init,
             ..SolverOptions::default()
         };
-        let samples = xs.into_iter().zip(ys).map(|(x, y)| Sample { x, y });
+        let samples = xs.into_iter().zip(ys).map(|(x, y)| Sample { x, y, w: 1.0 });
         Problem::with_shared(grid, man)
             .energy(energy)
             .differences(differences)
@@ -311,7 +311,6 @@ fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
 
 #[pymodule]
 fn _eells(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add("DEFAULT_WEIGHT", eells::DEFAULT_WEIGHT)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<FittedSpline>()?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;

@@ -83,6 +83,7 @@ pub mod problems {
                 eells::Sample {
                     x: vec![x, y],
                     y: vec![angle.cos(), angle.sin()],
+                    w: 1.0,
                 }
             })
             .collect();

@@ -193,6 +193,7 @@ pub fn fill_hue(
         .samples(samples.iter().map(|s| Sample {
             x: vec![s.x, s.y],
             y: natural(s.hue),
+            w: 1.0,
         }));
     if method.uses_edges() {
         if let Some(m) = metric {

@@ -184,6 +184,7 @@ fn data(v: &Value, path: &str) -> Result<Vec<Sample>> {
             Ok(Sample {
                 x: point(required(obj, &p, "x")?, &join(&p, "x"))?,
                 y: point(required(obj, &p, "y")?, &join(&p, "y"))?,
+                w: 1.0,
             })
         })
         .collect()

@@ -62,6 +62,8 @@ pub enum Field {
     Values,
     /// The data weight C.
     Weight,
+    /// The smoothing control ([`crate::Smoothing`]).
+    Smoothing,
     /// How stencils combine values ([`crate::Differences`]).
     Differences,
     /// The metric on M (`Some(k)`: its value at node k).
@@ -130,6 +132,8 @@ pub enum SamplePart {
     },
     /// Its value on N.
     Y,
+    /// Its weight w_i.
+    W,
 }
 
 impl Error {

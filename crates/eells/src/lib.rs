@@ -45,6 +45,7 @@ pub mod manifold;
 #[cfg(feature = "mesh")]
 pub mod mesh;
 pub mod problem;
+mod rng;
 pub mod solver;
 pub mod spec;
 
@@ -54,7 +55,10 @@ pub use error::{Error, Result};
 pub use manifold::Manifold;
 #[cfg(feature = "mesh")]
 pub use mesh::{MeshError, TriangleMesh};
-pub use problem::{Objective, Problem, Sample, Spline, DEFAULT_WEIGHT};
+pub use problem::{
+    GridReport, Objective, Problem, Sample, Smoothing, SmoothingReport, Spline,
+    INTERPOLATION_TOLERANCE,
+};
 pub use solver::{
     AdvancedOptions, FactorReuse, Init, LinearPath, LinearSolver, MultigridOptions, Progress,
     SolveReport, SolverOptions, Stage, StepModel, StopReason,

@@ -291,6 +291,7 @@ fn fit_methods(args: &MapSurfaceArgs, input: &Inputs) -> Result<Fits, CliError> 
         .map(|s| Sample {
             x: s.marker.uv.to_vec(),
             y: s.target.to_vec(),
+            w: 1.0,
         })
         .collect();
     let options = SolverOptions {

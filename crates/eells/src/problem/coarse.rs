@@ -71,6 +71,10 @@ impl Fit<'_> {
         Ok(Problem {
             grid: coarse_grid.clone(),
             metric,
+            // the weight this fit resolved its smoothing to, on the same data
+            weight: Some(self.data.c),
+            smoothing: None,
+            nodes_from_data: false,
             options: SolverOptions {
                 tolerance: o.tolerance.max(COARSE_TOLERANCE),
                 max_iterations: if problem.differences == Differences::LogMap {

@@ -14,7 +14,7 @@ use crate::solver::setup::Solver;
 use crate::solver::{homotopy, DataTerm, Progress, SolveReport, SolverOptions, Stage, Stages};
 
 /// The real line, the manifold of each component of the free solution.
-static SCALAR: Euclidean = Euclidean::new(1);
+pub(super) static SCALAR: Euclidean = Euclidean::new(1);
 
 impl Fit<'_> {
     /// The fit from the free solution: the free solution itself on affine N, else the Newton

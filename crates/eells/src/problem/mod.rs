@@ -7,11 +7,17 @@
 
 mod coarse;
 mod free;
+mod gcv;
+mod grid_choice;
+mod interpolate;
 mod plan;
+mod smoothing;
 mod spline;
 
 use std::sync::{Arc, OnceLock};
 
+pub use grid_choice::GridReport;
+pub use smoothing::{Smoothing, SmoothingReport, INTERPOLATION_TOLERANCE};
 pub use spline::Spline;
 
 use crate::domain::Grid;
@@ -28,19 +34,39 @@ use crate::solver::{
 };
 use plan::{FitPlan, PlanInput, Start};
 
-/// Default data weight C of eq. (3). With the energy integrated over a unit domain, C = 1000
-/// makes the spline pass within a few thousandths of smooth data while still smoothing noise;
-/// use 1e6 and more for practical interpolation. C scales like 1/L³ (intervals) or 1/L²
-/// (rectangles) when the domain is stretched by L.
-pub const DEFAULT_WEIGHT: f64 = 1000.0;
-
-/// One data pair (x_i, y_i): a point of M and a value on N in natural coordinates.
+/// One datum (x_i, y_i, w_i): a point of M, a value on N in natural coordinates, and the
+/// sample's weight in the data term C Σ_i w_i d²(y_i, Ψ(x_i)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     /// Point of the domain (one coordinate per axis).
     pub x: Vec<f64>,
     /// Value in the manifold's natural coordinates.
     pub y: Vec<f64>,
+    /// Weight w_i ≥ 0 (1 unless given; 0 ignores the sample).
+    pub w: f64,
+}
+
+impl Sample {
+    /// A sample of weight 1.
+    pub fn new(x: impl AsRef<[f64]>, y: impl AsRef<[f64]>) -> Self {
+        Sample {
+            x: x.as_ref().to_vec(),
+            y: y.as_ref().to_vec(),
+            w: 1.0,
+        }
+    }
+
+    /// The same sample with weight `w`.
+    pub fn weighted(self, w: f64) -> Self {
+        Sample { w, ..self }
+    }
+}
+
+/// How the data term is weighted: a raw C of eq. (3), or a [`Smoothing`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Request {
+    Weight(f64),
+    Smoothing(Smoothing),
 }
 
 /// The two parts of the objective (3) of some grid values, and the weight that combines them.
@@ -48,31 +74,33 @@ pub struct Sample {
 pub struct Objective {
     /// The Eells or harmonic energy S(Ψ).
     pub energy: f64,
-    /// Σ_i d²(y_i, Ψ(x_i)), without the weight.
+    /// Σ_i w_i d²(y_i, Ψ(x_i)), without the weight C.
     pub misfit: f64,
     /// The data weight C.
     pub weight: f64,
 }
 
 impl Objective {
-    /// S(Ψ) + C Σ_i d²(y_i, Ψ(x_i)).
+    /// S(Ψ) + C Σ_i w_i d²(y_i, Ψ(x_i)).
     pub fn value(&self) -> f64 {
         self.energy + self.weight * self.misfit
     }
 }
 
-/// A manifold-valued thin-plate spline problem, eq. (3): minimise S(Ψ) + C Σ d²(y_i, Ψ(x_i)).
+/// A manifold-valued thin-plate spline problem, eq. (3): minimise
+/// S(Ψ) + C Σ_i w_i d²(y_i, Ψ(x_i)), with C given directly ([`Problem::weight`]) or through a
+/// [`Smoothing`] (default [`Smoothing::Auto`]).
 ///
 /// ```
-/// use eells::{Grid, Problem, manifold::Sphere};
+/// use eells::{Grid, Problem, Smoothing, manifold::Sphere};
 /// let spline = Problem::new(Grid::interval(0.0, 1.0, 101)?, Sphere::new(2))
-///     .weight(1e4)
+///     .smoothing(Smoothing::Interpolate)
 ///     .sample([0.2], [1.0, 0.0, 0.0])
 ///     .sample([0.5], [0.0, 1.0, 0.0])
 ///     .sample([0.8], [0.0, 0.0, 1.0])
 ///     .fit()?;
 /// let y = spline.eval(&[0.5])?;
-/// assert!((y[1] - 1.0).abs() < 0.05);
+/// assert!((y[1] - 1.0).abs() < 1e-8);
 /// assert!(spline.report().converged());
 /// # Ok::<(), eells::Error>(())
 /// ```
@@ -83,7 +111,9 @@ pub struct Problem {
     energy: Energy,
     metric: Option<Arc<Metric>>,
     differences: Differences,
-    weight: f64,
+    weight: Option<f64>,
+    smoothing: Option<Smoothing>,
+    nodes_from_data: bool,
     samples: Vec<Sample>,
     options: SolverOptions,
     progress: Option<ProgressFn>,
@@ -97,6 +127,8 @@ impl std::fmt::Debug for Problem {
             .field("manifold", &self.manifold)
             .field("energy", &self.energy)
             .field("weight", &self.weight)
+            .field("smoothing", &self.smoothing)
+            .field("nodes_from_data", &self.nodes_from_data)
             .field("samples", &self.samples.len())
             .field("options", &self.options)
             .field("progress", &self.progress.is_some())
@@ -105,7 +137,7 @@ impl std::fmt::Debug for Problem {
 }
 
 impl Problem {
-    /// A problem on `grid` with values in `manifold`, Eells energy, weight [`DEFAULT_WEIGHT`].
+    /// A problem on `grid` with values in `manifold`, Eells energy, smoothing chosen by GCV.
     pub fn new(grid: Grid, manifold: impl Manifold + 'static) -> Self {
         Self::with_shared(grid, Arc::new(manifold))
     }
@@ -118,7 +150,9 @@ impl Problem {
             energy: Energy::Eells,
             metric: None,
             differences: Differences::Embedded,
-            weight: DEFAULT_WEIGHT,
+            weight: None,
+            smoothing: None,
+            nodes_from_data: false,
             samples: Vec::new(),
             options: SolverOptions::default(),
             progress: None,
@@ -167,18 +201,40 @@ impl Problem {
         self
     }
 
-    /// Set the data weight C (checked by [`Problem::fit`]: finite and positive).
+    /// Set the raw data weight C of eq. (3) (checked by [`Problem::fit`]: finite and positive;
+    /// not together with [`Problem::smoothing`]). Its meaning depends on the units of M and
+    /// on the number of data; [`Smoothing::Lambda`] is the scale-free form.
     pub fn weight(mut self, c: f64) -> Self {
-        self.weight = c;
+        self.weight = Some(c);
         self
     }
 
-    /// Add one data pair.
+    /// How closely to follow the data (default [`Smoothing::Auto`]; not together with
+    /// [`Problem::weight`]).
+    pub fn smoothing(mut self, smoothing: Smoothing) -> Self {
+        self.smoothing = Some(smoothing);
+        self
+    }
+
+    /// Keep the grid's bounds and periodicity but choose its node counts from the data (see
+    /// [`GridReport`]): at least 3 nodes per gap between consecutive distinct data in 1-D, and
+    /// on every domain enough that the discretisation error, estimated against a twice coarser
+    /// grid, is below 1e-3 of the data's spread or the fit's residual, within the memory
+    /// available.
+    pub fn grid_from_data(mut self) -> Self {
+        self.nodes_from_data = true;
+        self
+    }
+
+    /// Add one datum of weight 1.
     pub fn sample(mut self, x: impl AsRef<[f64]>, y: impl AsRef<[f64]>) -> Self {
-        self.samples.push(Sample {
-            x: x.as_ref().to_vec(),
-            y: y.as_ref().to_vec(),
-        });
+        self.samples.push(Sample::new(x, y));
+        self
+    }
+
+    /// Add one datum of weight `w` (checked by [`Problem::fit`]: finite and ≥ 0).
+    pub fn weighted_sample(mut self, x: impl AsRef<[f64]>, y: impl AsRef<[f64]>, w: f64) -> Self {
+        self.samples.push(Sample::new(x, y).weighted(w));
         self
     }
 
@@ -205,7 +261,8 @@ impl Problem {
     }
 
     /// The two parts of the objective at grid values in the embedding (node-major, p per node,
-    /// first axis fastest), e.g. to verify a solution independently.
+    /// first axis fastest), e.g. to verify a solution independently. It needs a weight C or a
+    /// λ (a fitted spline's C is [`SmoothingReport::weight`]).
     pub fn objective(&self, values: &[f64]) -> Result<Objective> {
         let p = self.manifold.ambient_dim();
         if values.len() != self.grid.len() * p {
@@ -218,12 +275,25 @@ impl Problem {
                 ),
             ));
         }
-        let data = self.data_term()?;
+        let mut data = self.data_term()?;
+        data.c = match self.request()? {
+            Request::Weight(c) => c,
+            Request::Smoothing(Smoothing::Lambda(l)) => self.scale(&data).weight_of(l),
+            Request::Smoothing(other) => {
+                return Err(Error::invalid(
+                    Field::Smoothing,
+                    format!(
+                        "the objective needs a weight C or a λ, not {other:?}; a fitted \
+                         spline reports its C in smoothing().weight"
+                    ),
+                ))
+            }
+        };
         self.check_terms()?;
         Ok(Objective {
             energy: self.build_terms().energy(self.manifold.as_ref(), values),
             misfit: data.misfit(self.manifold.as_ref(), values),
-            weight: self.weight,
+            weight: data.c,
         })
     }
 
@@ -266,9 +336,20 @@ impl Problem {
     }
 
     /// Solve: Algorithm 1 (a start — the projected free solution, a coarser grid's solution, or
-    /// the gradual approach — then Riemannian Newton steps on N).
+    /// the gradual approach — then Riemannian Newton steps on N), with the data weight the
+    /// smoothing asks for: one fit for a weight or a λ, refits with moved targets for
+    /// interpolation, a search over λ for GCV; on a grid chosen from the data if asked.
     pub fn fit(&self) -> Result<Spline> {
-        let fit = self.validate()?;
+        let request = self.request()?;
+        if self.nodes_from_data {
+            return grid_choice::fit_on_data_grid(self, request);
+        }
+        self.fit_on_grid(request, None)
+    }
+
+    /// The fit on this problem's grid, from `warm` (grid values on N) if given.
+    fn fit_on_grid(&self, request: Request, warm: Option<Vec<f64>>) -> Result<Spline> {
+        let mut fit = self.validate()?;
         let plan = plan::plan(PlanInput {
             grid: &self.grid,
             manifold: self.manifold.as_ref(),
@@ -278,11 +359,64 @@ impl Problem {
             samples: self.samples.len(),
             options: &self.options,
         });
-        let (values, report) = match &plan.start {
-            Start::CoarseToFine { grid } => fit.coarse_to_fine(grid, &plan)?,
-            Start::FreeIsSolution | Start::Free { .. } => fit.fit_from_free_solution(&plan)?,
+        let scale = self.scale(&fit.data);
+        let (values, report, smoothing) = match request {
+            Request::Weight(c) => fit.at_weight(c, &plan, warm, request)?,
+            Request::Smoothing(Smoothing::Lambda(l)) => {
+                fit.at_weight(scale.weight_of(l), &plan, warm, request)?
+            }
+            Request::Smoothing(Smoothing::Interpolate) => fit.interpolate(&plan, warm)?,
+            Request::Smoothing(Smoothing::Auto) => fit.gcv(&plan, warm, &scale)?,
         };
-        self.finish(values, report)
+        let smoothing = SmoothingReport {
+            lambda: scale.lambda_of(smoothing.weight),
+            ..smoothing
+        };
+        self.finish(values, report, smoothing, fit.crowded_cells())
+    }
+
+    /// The weighting asked for: a raw C or a smoothing (default GCV), not both.
+    fn request(&self) -> Result<Request> {
+        match (self.weight, self.smoothing) {
+            (Some(_), Some(_)) => Err(Error::invalid(
+                Field::Smoothing,
+                "give either a weight C or a smoothing, not both",
+            )),
+            (Some(c), None) if !(c.is_finite() && c > 0.0) => Err(Error::invalid(
+                Field::Weight,
+                format!(
+                    "must be a positive finite number, got {}",
+                    crate::domain::show(c)
+                ),
+            )),
+            (Some(c), None) => Ok(Request::Weight(c)),
+            (None, s) => {
+                let s = s.unwrap_or(Smoothing::Auto);
+                s.validate()?;
+                Ok(Request::Smoothing(s))
+            }
+        }
+    }
+
+    /// C ↔ λ for this problem's data (those of positive weight).
+    fn scale(&self, data: &DataTerm) -> smoothing::Scale {
+        let (d, order) = (self.grid.dim(), self.energy_order());
+        let points: Vec<f64> = self
+            .samples
+            .iter()
+            .zip(&data.w)
+            .filter(|(_, &w)| w > 0.0)
+            .flat_map(|(s, _)| s.x.iter().copied().take(d))
+            .collect();
+        smoothing::Scale::new(&self.grid, &points, order, data.w.iter().sum())
+    }
+
+    /// The order k of the energy: the derivatives it squares.
+    fn energy_order(&self) -> usize {
+        match self.energy {
+            Energy::Eells => 2,
+            Energy::Harmonic => 1,
+        }
     }
 
     /// Check everything a fit needs and build the data term; nothing large is allocated.
@@ -345,61 +479,78 @@ impl Problem {
         Ok(())
     }
 
-    /// Check the weight and the samples and build the data term (targets embedded in R^p).
+    /// Check the samples and build the data term (targets embedded in R^p, C = 1 until a fit
+    /// sets it).
     fn data_term(&self) -> Result<DataTerm> {
-        if !(self.weight.is_finite() && self.weight > 0.0) {
-            return Err(Error::invalid(
-                Field::Weight,
-                format!(
-                    "must be a positive finite number, got {}",
-                    crate::domain::show(self.weight)
-                ),
-            ));
-        }
         if self.samples.is_empty() {
             return Err(Error::invalid(Field::Data, "needs at least one data point"));
         }
         let man = self.manifold.as_ref();
         let p = man.ambient_dim();
         let corners = 1usize << self.grid.dim();
+        let n = self.samples.len();
         let mut data = DataTerm {
             corners,
-            nodes: Vec::with_capacity(self.samples.len() * corners),
-            weights: Vec::with_capacity(self.samples.len() * corners),
-            y: vec![0.0; self.samples.len() * p],
-            c: self.weight,
+            nodes: Vec::with_capacity(n * corners),
+            weights: Vec::with_capacity(n * corners),
+            y: vec![0.0; n * p],
+            w: Vec::with_capacity(n),
+            c: 1.0,
         };
         for (i, s) in self.samples.iter().enumerate() {
+            let field = |part| Field::Sample { index: i, part };
+            if !(s.w.is_finite() && s.w >= 0.0) {
+                return Err(Error::invalid(
+                    field(SamplePart::W),
+                    format!(
+                        "must be a finite number ≥ 0, got {}",
+                        crate::domain::show(s.w)
+                    ),
+                ));
+            }
             let st = self.grid.locate(&s.x).map_err(|e| {
                 e.map_field(|f| match f {
-                    Field::Point { axis } => Field::Sample {
-                        index: i,
-                        part: SamplePart::X { axis },
-                    },
+                    Field::Point { axis } => field(SamplePart::X { axis }),
                     other => other,
                 })
             })?;
             data.nodes.extend_from_slice(&st.nodes);
             data.weights.extend_from_slice(&st.weights);
-            let field = || Field::Sample {
-                index: i,
-                part: SamplePart::Y,
-            };
-            check_natural_len(man, &s.y).map_err(|msg| Error::invalid(field(), msg))?;
+            data.w.push(s.w);
+            check_natural_len(man, &s.y)
+                .map_err(|msg| Error::invalid(field(SamplePart::Y), msg))?;
             man.from_natural(&s.y, &mut data.y[i * p..(i + 1) * p])
-                .map_err(|msg| Error::invalid(field(), msg))?;
+                .map_err(|msg| Error::invalid(field(SamplePart::Y), msg))?;
+        }
+        if !data.w.iter().any(|&w| w > 0.0) {
+            return Err(Error::invalid(
+                Field::Data,
+                "every sample has weight 0: at least one must be positive",
+            ));
         }
         Ok(data)
     }
 
     /// The spline of a finished fit; non-finite values are a numerical failure, never a result.
-    fn finish(&self, values: Vec<f64>, report: SolveReport) -> Result<Spline> {
+    fn finish(
+        &self,
+        values: Vec<f64>,
+        report: SolveReport,
+        smoothing: SmoothingReport,
+        crowded_cells: usize,
+    ) -> Result<Spline> {
         if report.energy.is_nan() || values.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical(
                 "the iteration produced non-finite values".into(),
             ));
         }
-        Ok(Spline::new(self.clone(), values, report))
+        Ok(Spline::new(
+            self.clone(),
+            values,
+            report,
+            smoothing,
+            GridReport::given(&self.grid, crowded_cells),
+        ))
     }
 }
 
@@ -416,6 +567,95 @@ struct Fit<'p> {
 }
 
 impl<'p> Fit<'p> {
+    /// The fit at the current C, from `warm` (grid values) if given: on curved N the Newton
+    /// iteration from it, on affine N the free solution (exact whatever the start).
+    fn solve(&self, plan: &FitPlan, warm: Option<Vec<f64>>) -> Result<(Vec<f64>, SolveReport)> {
+        match (&plan.start, warm) {
+            (Start::FreeIsSolution, _) => self.fit_from_free_solution(plan),
+            (_, Some(mut values)) => {
+                project_onto(self.manifold(), &mut values);
+                let mut solver = self.newton_solver(plan)?;
+                let report = solver.minimise(&mut values, self.options(), self.scale)?;
+                Ok((values, report))
+            }
+            (Start::CoarseToFine { grid }, None) => self.coarse_to_fine(grid, plan),
+            (Start::Free { .. }, None) => self.fit_from_free_solution(plan),
+        }
+    }
+
+    /// The fit at weight `c`, with its edf.
+    fn at_weight(
+        &mut self,
+        c: f64,
+        plan: &FitPlan,
+        warm: Option<Vec<f64>>,
+        requested: Request,
+    ) -> Result<(Vec<f64>, SolveReport, SmoothingReport)> {
+        self.data.c = c;
+        let (values, report) = self.solve(plan, warm)?;
+        let trace = self.hat_trace(&gcv::Probes::for_data(&self.data))?;
+        let max_residual = self.max_residual(&values);
+        Ok((
+            values,
+            report,
+            SmoothingReport {
+                requested: match requested {
+                    Request::Smoothing(s) => Some(s),
+                    Request::Weight(_) => None,
+                },
+                lambda: 0.0,
+                weight: c,
+                edf: self.manifold().dim() as f64 * trace.value,
+                gcv: None,
+                fits: 1,
+                max_residual,
+                trace_estimated: trace.estimated,
+                at_search_limit: false,
+            },
+        ))
+    }
+
+    /// h^(d−2k)/w̄: the data weight at which a datum is held as stiffly as a one-node bump of
+    /// the energy costs (h the geometric mean of the grid spacings, w̄ the mean positive
+    /// sample weight).
+    fn node_stiffness(&self) -> f64 {
+        let grid = &self.problem.grid;
+        let d = grid.dim();
+        let h = (grid.axes().iter().map(|a| a.spacing().ln()).sum::<f64>() / d as f64).exp();
+        let positive: Vec<f64> = self.data.w.iter().copied().filter(|&w| w > 0.0).collect();
+        let mean_w = positive.iter().sum::<f64>() / positive.len().max(1) as f64;
+        h.powi(d as i32 - 2 * self.problem.energy_order() as i32) / mean_w
+    }
+
+    /// Largest distance of the spline from a datum of positive weight, relative to
+    /// max(1, |y_i|).
+    fn max_residual(&self, values: &[f64]) -> f64 {
+        self.max_residual_to(values, &self.data.y)
+    }
+
+    /// [`Fit::max_residual`] to `targets` (p per datum).
+    fn max_residual_to(&self, values: &[f64], targets: &[f64]) -> f64 {
+        let man = self.manifold();
+        let p = man.ambient_dim();
+        let (mut z, mut q) = (vec![0.0; p], vec![0.0; p]);
+        (0..self.data.len())
+            .filter(|&i| self.data.w[i] > 0.0)
+            .map(|i| {
+                let y = &targets[i * p..(i + 1) * p];
+                self.data.interpolate(i, values, p, &mut z);
+                man.project(&z, &mut q);
+                let size = y.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+                man.dist2(&q, y).sqrt() / size
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Grid cells holding two or more distinct data points of positive weight: there the
+    /// grid is coarser than the data.
+    fn crowded_cells(&self) -> usize {
+        grid_choice::crowded_cells(&self.problem.grid, &self.problem.samples)
+    }
+
     fn terms(&self) -> &Terms {
         self.terms.get_or_init(|| self.problem.build_terms())
     }

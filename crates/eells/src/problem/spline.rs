@@ -1,6 +1,6 @@
 //! A fitted spline: grid values on N, the solver's report, and evaluation anywhere in M.
 
-use super::Problem;
+use super::{GridReport, Problem, SmoothingReport, INTERPOLATION_TOLERANCE};
 use crate::domain::Grid;
 use crate::error::Result;
 use crate::manifold::Manifold;
@@ -12,15 +12,34 @@ pub struct Spline {
     problem: Problem,
     values: Vec<f64>,
     report: SolveReport,
+    smoothing: SmoothingReport,
+    grid_report: GridReport,
 }
 
 impl Spline {
     /// The spline of `problem` with grid `values` (p per node, on N) and the solver's `report`.
-    pub(super) fn new(problem: Problem, values: Vec<f64>, report: SolveReport) -> Self {
+    pub(super) fn new(
+        problem: Problem,
+        values: Vec<f64>,
+        report: SolveReport,
+        smoothing: SmoothingReport,
+        grid_report: GridReport,
+    ) -> Self {
         Spline {
             problem,
             values,
             report,
+            smoothing,
+            grid_report,
+        }
+    }
+
+    /// The same spline with other smoothing and grid reports.
+    pub(super) fn with_reports(self, smoothing: SmoothingReport, grid_report: GridReport) -> Self {
+        Spline {
+            smoothing,
+            grid_report,
+            ..self
         }
     }
 
@@ -68,6 +87,71 @@ impl Spline {
     /// The solver's report (iterations, energy, misfit, convergence, history).
     pub fn report(&self) -> &SolveReport {
         &self.report
+    }
+
+    /// What the fit chose for the smoothing (λ, C, edf, GCV score, fits).
+    pub fn smoothing(&self) -> SmoothingReport {
+        self.smoothing
+    }
+
+    /// How the grid was chosen and how well it resolves the data.
+    pub fn grid_report(&self) -> &GridReport {
+        &self.grid_report
+    }
+
+    /// What a user should know about this fit, one line each (the command line prints them as
+    /// `warning:` lines, Python raises them as warnings): a fit that did not converge, an
+    /// interpolation that missed its tolerance, GCV at the end of its range, a grid coarser
+    /// than the data or than its discretisation target.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let r = &self.report;
+        if !r.converged() {
+            out.push(format!(
+                "the fit did not converge: stopped by {} after {} Newton steps, gradient norm {:.3e}",
+                r.stop.as_str(),
+                r.iterations,
+                r.gradient_norm
+            ));
+        }
+        let s = &self.smoothing;
+        if s.requested == Some(super::Smoothing::Interpolate)
+            && s.max_residual > INTERPOLATION_TOLERANCE
+        {
+            out.push(format!(
+                "interpolation missed a datum by {:.3e} (relative), more than {:.0e}: the grid is \
+                 too coarse for the data ({} crowded cells)",
+                s.max_residual, INTERPOLATION_TOLERANCE, self.grid_report.crowded_cells
+            ));
+        }
+        if s.at_search_limit {
+            out.push(format!(
+                "GCV chose λ = {:.3e} at the end of its search range: the data may be too few, \
+                 noise-free or correlated for GCV; give a smoothing λ",
+                s.lambda
+            ));
+        }
+        let g = &self.grid_report;
+        if g.crowded_cells > 0 {
+            out.push(format!(
+                "the grid is coarser than the data: {} cells hold two or more distinct data \
+                 points (use more nodes)",
+                g.crowded_cells
+            ));
+        }
+        if let (Some(e), Some(t)) = (g.discretisation_error, g.target) {
+            if e > t {
+                out.push(format!(
+                    "discretisation error {e:.3e} above its target {t:.3e}{}",
+                    if g.capped_by_memory {
+                        " (grid limited by the memory available)"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+        }
+        out
     }
 
     /// The problem this spline solves.

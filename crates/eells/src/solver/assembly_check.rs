@@ -50,6 +50,8 @@ fn data(grid: &Grid, man: &dyn Manifold, factors: usize, embed: Embed) -> DataTe
         nodes: Vec::new(),
         weights: Vec::new(),
         y: vec![0.0; xs.len() * p],
+        // unequal sample weights: the checks cover C·w_i in every term
+        w: vec![1.0, 0.5, 2.0, 1.5],
         c: 7.0,
     };
     for (i, x) in xs.iter().enumerate() {

@@ -1,4 +1,4 @@
-//! The data term C Σ_i d²(π(Σ_j s_ij Ψ_j), y_i) of eq. (3), with Ψ(x_i) the projection onto N
+//! The data term C Σ_i w_i d²(π(Σ_j s_ij Ψ_j), y_i) of eq. (3), with Ψ(x_i) the projection onto N
 //! of the multilinear interpolant of the grid values.
 
 use crate::manifold::Manifold;
@@ -14,6 +14,8 @@ pub(crate) struct DataTerm {
     pub weights: Vec<f64>,
     /// Targets in the embedding, p per datum.
     pub y: Vec<f64>,
+    /// The sample weights w_i ≥ 0, one per datum.
+    pub w: Vec<f64>,
     /// The data weight C.
     pub c: f64,
 }
@@ -32,6 +34,11 @@ impl DataTerm {
     /// The interpolation weights of datum i.
     pub fn weights_of(&self, i: usize) -> &[f64] {
         &self.weights[i * self.corners..(i + 1) * self.corners]
+    }
+
+    /// C·w_i: the weight of datum i's term.
+    pub fn weight_of(&self, i: usize) -> f64 {
+        self.c * self.w[i]
     }
 
     /// Whether `other` interpolates at the same cells (the same system pattern).
@@ -54,7 +61,7 @@ impl DataTerm {
         }
     }
 
-    /// Σ_i d²(π(z_i), y_i).
+    /// Σ_i w_i d²(π(z_i), y_i).
     pub fn misfit(&self, m: &dyn Manifold, psi: &[f64]) -> f64 {
         let p = m.ambient_dim();
         let mut z = vec![0.0; p];
@@ -63,7 +70,7 @@ impl DataTerm {
             .map(|i| {
                 self.interpolate(i, psi, p, &mut z);
                 m.project(&z, &mut q);
-                m.dist2(&q, &self.y[i * p..(i + 1) * p])
+                self.w[i] * m.dist2(&q, &self.y[i * p..(i + 1) * p])
             })
             .sum()
     }

@@ -185,13 +185,13 @@ impl Quadratic<'_> {
             self.man.log(&qz, &data.y[i * p..(i + 1) * p], &mut lg);
             for (aj, &j) in ns.iter().enumerate() {
                 for e in 0..p {
-                    rhs[j * p + e] += 2.0 * data.c * ws[aj] * (z[e] + lg[e]);
+                    rhs[j * p + e] += 2.0 * data.weight_of(i) * ws[aj] * (z[e] + lg[e]);
                 }
                 for (al, &l) in ns.iter().enumerate() {
                     if j < l {
                         continue;
                     }
-                    let cc = 2.0 * data.c * ws[aj] * ws[al];
+                    let cc = 2.0 * data.weight_of(i) * ws[aj] * ws[al];
                     for e in 0..p * p {
                         blk[e] = if e % (p + 1) == 0 { cc } else { 0.0 };
                     }

@@ -162,7 +162,7 @@ pub struct SolveReport {
     pub coarse_iterations: usize,
     /// Eells or harmonic energy of the result.
     pub energy: f64,
-    /// Σ_i d²(y_i, Ψ(x_i)) (without the weight C).
+    /// Σ_i w_i d²(y_i, Ψ(x_i)) (without the weight C).
     pub misfit: f64,
     /// energy + C · misfit.
     pub objective: f64,

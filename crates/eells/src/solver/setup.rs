@@ -231,8 +231,10 @@ impl<'a> Solver<'a> {
     pub fn set_data(&mut self, data: &'a DataTerm) {
         debug_assert!(data.same_cells(self.system.data));
         let old = self.system.data;
-        let same_matrix =
-            self.system.manifold.is_affine() && data.c == old.c && data.weights == old.weights;
+        let same_matrix = self.system.manifold.is_affine()
+            && data.c == old.c
+            && data.w == old.w
+            && data.weights == old.weights;
         if let Some(direct) = self.path.direct_mut() {
             direct.set_data(same_matrix);
         }

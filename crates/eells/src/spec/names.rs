@@ -48,10 +48,12 @@ impl fmt::Display for Field {
             Field::Sample { index: i, part } => match part {
                 SamplePart::X { axis } => write!(f, "data[{i}].x{}", index(*axis)),
                 SamplePart::Y => write!(f, "data[{i}].y"),
+                SamplePart::W => write!(f, "data[{i}].w"),
             },
             Field::Point { axis } => write!(f, "x{}", index(*axis)),
             Field::Values => f.write_str("values"),
             Field::Weight => f.write_str("weight"),
+            Field::Smoothing => f.write_str("smoothing"),
             Field::Differences => f.write_str("differences"),
             Field::Metric(k) => write!(f, "metric{}", index(*k)),
             Field::EdgeGain => f.write_str("edge_gain"),

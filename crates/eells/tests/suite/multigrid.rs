@@ -106,6 +106,7 @@ fn periodic_samples(n: usize) -> Vec<Sample> {
             Sample {
                 x: vec![t, s],
                 y: vec![r * a.cos(), r * a.sin(), z],
+                w: 1.0,
             }
         })
         .collect()
@@ -144,6 +145,7 @@ fn multigrid_reaches_the_direct_minimiser_on_a_circle_and_an_interval() {
         .map(|s| Sample {
             x: vec![s.x[0]],
             y: s.y,
+            w: s.w,
         })
         .collect();
     let circle = Problem::new(Grid::circle(400).unwrap(), Sphere::new(2))
@@ -205,6 +207,7 @@ fn multigrid_reaches_the_direct_minimiser_with_log_map_differences_and_an_edge_m
             Sample {
                 x: vec![x, y],
                 y: vec![a.sin().atan2(a.cos())],
+                w: 1.0,
             }
         })
         .collect();

@@ -82,8 +82,9 @@ fn gradient_and_frames(input: &Input<'_, '_>, i: usize, s: &mut Scratch) {
         let bj = input.geo.basis(j, p, m);
         let la = s.local.slot(j);
         for a in 0..m {
-            s.local.g[la * m + a] +=
-                data.c * ws[al] * (0..p).map(|k| bj[k * m + a] * s.gamma[k]).sum::<f64>();
+            s.local.g[la * m + a] += data.weight_of(i)
+                * ws[al]
+                * (0..p).map(|k| bj[k * m + a] * s.gamma[k]).sum::<f64>();
         }
         for e in 0..p * m {
             let (r0, c0) = (e / m, e % m);
@@ -111,7 +112,7 @@ fn blocks(input: &Input<'_, '_>, i: usize, s: &mut Scratch) {
         let la = s.local.slot(nodes[al]);
         for be in 0..nodes.len() {
             let lb = s.local.slot(nodes[be]);
-            let cc = 2.0 * data.c * ws[al] * ws[be];
+            let cc = 2.0 * data.weight_of(i) * ws[al] * ws[be];
             if cc == 0.0 {
                 continue;
             }
@@ -143,7 +144,7 @@ fn retraction(input: &Input<'_, '_>, i: usize, s: &mut Scratch) {
         for a in 0..m {
             for b in 0..m {
                 let val: f64 = (0..p).map(|k| s.gamma[k] * sff[(a * m + b) * p + k]).sum();
-                s.local.add(la, la, a, b, data.c * ws[al] * val);
+                s.local.add(la, la, a, b, data.weight_of(i) * ws[al] * val);
             }
         }
     }

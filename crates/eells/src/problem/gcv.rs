@@ -1,0 +1,254 @@
+//! Generalised cross-validation: the hat matrix's trace and the search over λ (the formulas
+//! are in the [smoothing docs](super::smoothing)).
+
+use super::free::SCALAR;
+use super::plan::{retraction, FitPlan};
+use super::smoothing::{Scale, Smoothing, SmoothingReport};
+use super::Fit;
+use crate::error::Result;
+use crate::rng::Rng;
+use crate::solver::{DataTerm, SolveReport, SolverOptions, StepModel};
+
+/// Up to this many data (of positive weight) the trace is computed exactly, one solve each.
+const EXACT_TRACE_DATA: usize = 100;
+/// Rademacher probes of the Hutchinson estimate beyond [`EXACT_TRACE_DATA`]: the trace matters
+/// in V(λ) through n − tr A, whose relative error with m probes is about
+/// √(2 tr A²/m)/(n − tr A), below 1 % for n above the exact limit.
+const HUTCHINSON_PROBES: usize = 10;
+/// Seed of the probes (fixed: the same λ on every run).
+const PROBE_SEED: u64 = 0x6763_762d_7072_6f62;
+/// Points of the coarse scan over log C, from the smoothest end to the stiffest.
+const SCAN_POINTS: usize = 7;
+/// Golden-section steps around the scan's best point.
+const REFINE_STEPS: usize = 5;
+/// The smoothest λ searched: the fit is then within a fraction of the energy's null space.
+const LAMBDA_SMOOTHEST: f64 = 1e2;
+/// The stiffest C searched, in units of h^(d−2k)/w̄: beyond it the data between nodes are
+/// interpolated and V(λ) is 0/0.
+const STIFFEST_NODE_WEIGHT: f64 = 10.0;
+
+/// The probe vectors of the trace, over the data (zero at data of weight 0).
+pub(super) struct Probes {
+    vectors: Vec<Vec<f64>>,
+    /// Unit vectors (the exact trace), not Rademacher probes.
+    exact: bool,
+}
+
+/// tr A of one component, and whether it was estimated.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Trace {
+    pub value: f64,
+    pub estimated: bool,
+}
+
+impl Probes {
+    /// The exact probes for few data, fixed Rademacher probes otherwise.
+    pub fn for_data(data: &DataTerm) -> Probes {
+        let active: Vec<usize> = (0..data.len()).filter(|&i| data.w[i] > 0.0).collect();
+        let n = data.len();
+        if active.len() <= EXACT_TRACE_DATA {
+            let vectors = active
+                .iter()
+                .map(|&i| {
+                    let mut e = vec![0.0; n];
+                    e[i] = 1.0;
+                    e
+                })
+                .collect();
+            return Probes {
+                vectors,
+                exact: true,
+            };
+        }
+        let mut rng = Rng::new(PROBE_SEED);
+        let vectors = (0..HUTCHINSON_PROBES)
+            .map(|_| {
+                (0..n)
+                    .map(|i| match (data.w[i] > 0.0, rng.next_u64() >> 63) {
+                        (false, _) => 0.0,
+                        (true, 0) => -1.0,
+                        (true, _) => 1.0,
+                    })
+                    .collect()
+            })
+            .collect();
+        Probes {
+            vectors,
+            exact: false,
+        }
+    }
+}
+
+impl Fit<'_> {
+    /// tr A at the current C: A z is the fitted values at the data of the scalar problem
+    /// S(f) + C Σ w_i (f(x_i) − z_i)² (one solve per probe, one factorisation).
+    pub(super) fn hat_trace(&self, probes: &Probes) -> Result<Trace> {
+        let problem = self.problem;
+        let terms: Vec<DataTerm> = probes
+            .vectors
+            .iter()
+            .map(|z| self.data.with_targets(z.clone()))
+            .collect();
+        let free_retraction =
+            retraction(&problem.grid, &SCALAR, problem.energy, problem.differences);
+        let mut solver = self.solver(&SCALAR, &terms[0], free_retraction)?;
+        let o = self.options();
+        let mut options = SolverOptions { ..*o };
+        options.max_iterations = o.max_iterations.max(1);
+        options.advanced.step = StepModel::Newton;
+        let mut f = vec![0.0; problem.grid.len()];
+        let mut fitted = [0.0];
+        let mut sum = 0.0;
+        for (term, z) in terms.iter().zip(&probes.vectors) {
+            solver.set_data(term);
+            f.iter_mut().for_each(|v| *v = 0.0);
+            solver.minimise(&mut f, &options, 1.0)?;
+            for (i, &zi) in z.iter().enumerate() {
+                if zi != 0.0 {
+                    term.interpolate(i, &f, 1, &mut fitted);
+                    sum += zi * fitted[0];
+                }
+            }
+        }
+        let value = if probes.exact {
+            sum
+        } else {
+            sum / probes.vectors.len() as f64
+        };
+        Ok(Trace {
+            value,
+            estimated: !probes.exact,
+        })
+    }
+
+    /// The fit at λ chosen by GCV: a scan over log C from the smoothest λ to the stiffest the
+    /// grid resolves, then golden-section steps around the best; every fit after the first
+    /// starts from the best so far.
+    pub(super) fn gcv(
+        &mut self,
+        plan: &FitPlan,
+        warm: Option<Vec<f64>>,
+        scale: &Scale,
+    ) -> Result<(Vec<f64>, SolveReport, SmoothingReport)> {
+        let probes = Probes::for_data(&self.data);
+        let lo = scale.weight_of(LAMBDA_SMOOTHEST).ln();
+        let hi = (STIFFEST_NODE_WEIGHT * self.node_stiffness())
+            .ln()
+            .max(lo + 1.0);
+        let mut search = Search {
+            best: None,
+            fits: 0,
+            warm,
+        };
+        let step = (hi - lo) / (SCAN_POINTS - 1) as f64;
+        let mut scores = Vec::with_capacity(SCAN_POINTS);
+        for k in 0..SCAN_POINTS {
+            let u = lo + step * k as f64;
+            scores.push((u, self.gcv_at(u, plan, &probes, &mut search)?));
+        }
+        let ib = (0..SCAN_POINTS)
+            .min_by(|&a, &b| scores[a].1.total_cmp(&scores[b].1))
+            .unwrap_or(0);
+        // golden section on [a, b] around the best scan point
+        let (mut a, mut b) = (
+            scores[ib.saturating_sub(1)].0,
+            scores[(ib + 1).min(SCAN_POINTS - 1)].0,
+        );
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (
+            self.gcv_at(c, plan, &probes, &mut search)?,
+            self.gcv_at(d, plan, &probes, &mut search)?,
+        );
+        for _ in 2..REFINE_STEPS {
+            if fc < fd {
+                (b, d, fd) = (d, c, fc);
+                c = b - g * (b - a);
+                fc = self.gcv_at(c, plan, &probes, &mut search)?;
+            } else {
+                (a, c, fc) = (c, d, fd);
+                d = a + g * (b - a);
+                fd = self.gcv_at(d, plan, &probes, &mut search)?;
+            }
+        }
+        let fits = search.fits;
+        let best = search.best.expect("the scan evaluated at least one λ");
+        let at_limit = (best.u - lo).abs() < 1e-9 * step.abs().max(1.0)
+            || (best.u - hi).abs() < 1e-9 * step.abs().max(1.0)
+            || (ib == 0 && best.u <= scores[0].0 + 0.5 * step)
+            || (ib + 1 == SCAN_POINTS && best.u >= scores[SCAN_POINTS - 1].0 - 0.5 * step);
+        self.data.c = best.u.exp();
+        let max_residual = self.max_residual(&best.values);
+        Ok((
+            best.values,
+            best.report,
+            SmoothingReport {
+                requested: Some(Smoothing::Auto),
+                lambda: 0.0,
+                weight: best.u.exp(),
+                edf: best.edf,
+                gcv: Some(best.score),
+                fits,
+                max_residual,
+                trace_estimated: !probes.exact,
+                at_search_limit: at_limit,
+            },
+        ))
+    }
+
+    /// V at C = e^u (one fit and one trace), keeping the best fit in `search`.
+    fn gcv_at(
+        &mut self,
+        u: f64,
+        plan: &FitPlan,
+        probes: &Probes,
+        search: &mut Search,
+    ) -> Result<f64> {
+        self.data.c = u.exp();
+        let warm = match &search.best {
+            Some(b) => Some(b.values.clone()),
+            None => search.warm.take(),
+        };
+        let (values, report) = self.solve(plan, warm)?;
+        search.fits += 1;
+        let trace = self.hat_trace(probes)?;
+        let m = self.manifold().dim() as f64;
+        let n = m * self.data.w.iter().filter(|&&w| w > 0.0).count() as f64;
+        let mean_w = self.data.w.iter().sum::<f64>() / (n / m);
+        let rss = report.misfit / mean_w;
+        let edf = m * trace.value;
+        let score = if n - edf > 1e-6 * n {
+            n * rss / (n - edf).powi(2)
+        } else {
+            f64::INFINITY
+        };
+        if search.best.as_ref().is_none_or(|b| score < b.score) {
+            search.best = Some(Evaluated {
+                u,
+                score,
+                edf,
+                values,
+                report,
+            });
+        }
+        Ok(score)
+    }
+}
+
+/// The state of the search over λ.
+struct Search {
+    best: Option<Evaluated>,
+    fits: usize,
+    /// The caller's start, for the first fit.
+    warm: Option<Vec<f64>>,
+}
+
+/// One evaluated λ.
+struct Evaluated {
+    /// log C.
+    u: f64,
+    score: f64,
+    edf: f64,
+    values: Vec<f64>,
+    report: SolveReport,
+}
