@@ -81,7 +81,10 @@ impl Probes {
 
 impl Fit<'_> {
     /// tr A at the current C: A z is the fitted values at the data of the scalar problem
-    /// S(f) + C Σ w_i (f(x_i) − z_i)² (one solve per probe, one factorisation).
+    /// S(f) + C Σ w_i (f(x_i) − z_i)². The first probe is one Newton step from f = 0 (which
+    /// factors the matrix H); on the direct path the others are solves with that factor of
+    /// H f = 2C Sᵀ W z (the step's right-hand side), once the first probe confirms that
+    /// this reproduces the step.
     pub(super) fn hat_trace(&self, probes: &Probes) -> Result<Trace> {
         let problem = self.problem;
         let terms: Vec<DataTerm> = probes
@@ -94,21 +97,28 @@ impl Fit<'_> {
         let mut solver = self.solver(&SCALAR, &terms[0], free_retraction)?;
         let o = self.options();
         let mut options = SolverOptions { ..*o };
-        options.max_iterations = o.max_iterations.max(1);
+        // one exact step on the direct path; a few inexact ones on a Krylov path
+        options.max_iterations = if solver.is_krylov() { 4 } else { 1 };
         options.advanced.step = StepModel::Newton;
-        let mut f = vec![0.0; problem.grid.len()];
-        let mut fitted = [0.0];
+        let nodes = problem.grid.len();
+        let mut held = false;
         let mut sum = 0.0;
-        for (term, z) in terms.iter().zip(&probes.vectors) {
-            solver.set_data(term);
-            f.iter_mut().for_each(|v| *v = 0.0);
-            solver.minimise(&mut f, &options, 1.0)?;
-            for (i, &zi) in z.iter().enumerate() {
-                if zi != 0.0 {
-                    term.interpolate(i, &f, 1, &mut fitted);
-                    sum += zi * fitted[0];
+        for (k, (term, z)) in terms.iter().zip(&probes.vectors).enumerate() {
+            let mut f = vec![0.0; nodes];
+            if held {
+                f = self.step_rhs(z);
+                solver.solve_held(&mut f);
+            } else {
+                solver.set_data(term);
+                solver.minimise(&mut f, &options, 1.0)?;
+                if k == 0 && !solver.is_krylov() {
+                    let mut g = self.step_rhs(z);
+                    let scale = f.iter().fold(f64::MIN_POSITIVE, |a, v| a.max(v.abs()));
+                    held = solver.solve_held(&mut g)
+                        && g.iter().zip(&f).all(|(a, b)| (a - b).abs() <= 1e-6 * scale);
                 }
             }
+            sum += self.fitted_dot(&f, z);
         }
         let value = if probes.exact {
             sum
@@ -119,6 +129,34 @@ impl Fit<'_> {
             value,
             estimated: !probes.exact,
         })
+    }
+
+    /// 2C Sᵀ W z: minus the scalar objective's gradient at f = 0 for targets z.
+    fn step_rhs(&self, z: &[f64]) -> Vec<f64> {
+        let mut rhs = vec![0.0; self.problem.grid.len()];
+        for (i, &zi) in z.iter().enumerate() {
+            if zi == 0.0 {
+                continue;
+            }
+            let c = 2.0 * self.data.weight_of(i) * zi;
+            for (&j, &s) in self.data.corners_of(i).iter().zip(self.data.weights_of(i)) {
+                rhs[j] += c * s;
+            }
+        }
+        rhs
+    }
+
+    /// Σ_i z_i (S f)_i: the probe against the fitted values at the data.
+    fn fitted_dot(&self, f: &[f64], z: &[f64]) -> f64 {
+        let mut fitted = [0.0];
+        z.iter()
+            .enumerate()
+            .filter(|(_, &zi)| zi != 0.0)
+            .map(|(i, &zi)| {
+                self.data.interpolate(i, f, 1, &mut fitted);
+                zi * fitted[0]
+            })
+            .sum()
     }
 
     /// The fit at λ chosen by GCV: a scan over log C from the smoothest λ to the stiffest the
@@ -139,6 +177,7 @@ impl Fit<'_> {
             best: None,
             fits: 0,
             warm,
+            scores: Vec::new(),
         };
         let step = (hi - lo) / (SCAN_POINTS - 1) as f64;
         let mut scores = Vec::with_capacity(SCAN_POINTS);
@@ -170,6 +209,10 @@ impl Fit<'_> {
                 d = a + g * (b - a);
                 fd = self.gcv_at(d, plan, &probes, &mut search)?;
             }
+        }
+        // a parabola through the best point and its neighbours in u, evaluated at its vertex
+        if let Some(u) = search.parabola_vertex() {
+            self.gcv_at(u, plan, &probes, &mut search)?;
         }
         let fits = search.fits;
         let best = search.best.expect("the scan evaluated at least one λ");
@@ -222,6 +265,7 @@ impl Fit<'_> {
         } else {
             f64::INFINITY
         };
+        search.scores.push((u, score));
         if search.best.as_ref().is_none_or(|b| score < b.score) {
             search.best = Some(Evaluated {
                 u,
@@ -241,6 +285,35 @@ struct Search {
     fits: usize,
     /// The caller's start, for the first fit.
     warm: Option<Vec<f64>>,
+    /// Every (log C, V) evaluated.
+    scores: Vec<(f64, f64)>,
+}
+
+impl Search {
+    /// The vertex of the parabola through the best score and its nearest evaluated neighbours
+    /// on either side in log C, if it is a minimum strictly between them.
+    fn parabola_vertex(&self) -> Option<f64> {
+        let mut s: Vec<(f64, f64)> = self
+            .scores
+            .iter()
+            .copied()
+            .filter(|p| p.1.is_finite())
+            .collect();
+        s.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let i = (0..s.len()).min_by(|&a, &b| s[a].1.total_cmp(&s[b].1))?;
+        if i == 0 || i + 1 == s.len() {
+            return None;
+        }
+        let ((a, fa), (b, fb), (c, fc)) = (s[i - 1], s[i], s[i + 1]);
+        let num = (b - a).powi(2) * (fb - fc) - (b - c).powi(2) * (fb - fa);
+        let den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
+        if den.abs() <= f64::MIN_POSITIVE {
+            return None;
+        }
+        let u = b - 0.5 * num / den;
+        let tooclose = (u - b).abs() < 1e-3 * (c - a);
+        (u > a && u < c && !tooclose).then_some(u)
+    }
 }
 
 /// One evaluated λ.

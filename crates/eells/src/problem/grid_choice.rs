@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use super::smoothing::Smoothing;
 use super::{Problem, Request, Sample, Spline};
-use crate::domain::{Axis, Grid};
+use crate::domain::{Axis, Grid, MAX_NODES};
 use crate::error::{Error, Result};
 
 /// Nodes per gap between consecutive distinct data in 1-D.
@@ -81,6 +81,8 @@ pub(super) fn crowded_cells(grid: &Grid, samples: &[Sample]) -> usize {
 /// The fit on a grid chosen from the data, refined until the discretisation error meets its
 /// target or memory runs out.
 pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Spline> {
+    // the samples' own errors first (a negative weight is named, not skipped)
+    problem.data_term()?;
     let mut points = first_points(problem)?;
     let mut capped = false;
     while problem.on_points(&points)?.check_memory().is_err() {
@@ -195,13 +197,14 @@ fn first_points(problem: &Problem) -> Result<Vec<usize>> {
         } else {
             0.0
         };
-        let cells = cells.clamp(0.0, 1e12) as usize;
+        let cells = cells.clamp(0.0, (MAX_NODES - 1) as f64) as usize;
         let points = if a.periodic { cells } else { cells + 1 };
         return Ok(vec![points.max(MIN_POINTS)]);
     }
     let d = axes.len() as f64;
     let log_volume: f64 = axes.iter().map(|a| (a.hi - a.lo).ln()).sum();
-    let cell = ((log_volume - (CELLS_PER_DATUM * xs.len() as f64).ln()) / d).exp();
+    let cells = (CELLS_PER_DATUM * xs.len() as f64).min(MAX_NODES as f64 / 2f64.powf(d));
+    let cell = ((log_volume - cells.ln()) / d).exp();
     Ok(axes
         .iter()
         .map(|a| {

@@ -33,7 +33,9 @@ impl Fit<'_> {
             let (v, r) = self.solve(plan, Some(values.clone()))?;
             fits += 1;
             let next = self.max_residual_to(&v, &targets);
-            if !(next < residual) {
+            // a residual that stopped shrinking (or NaN) ends the refits
+            let improved = next < residual;
+            if !improved {
                 break;
             }
             (values, report, residual) = (v, r, next);

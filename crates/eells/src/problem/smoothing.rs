@@ -112,8 +112,8 @@ impl FromStr for Smoothing {
                     return Err(Error::invalid(
                         Field::Smoothing,
                         format!(
-                            "must be \"interpolate\", \"auto\" or a positive number λ, got \
-                             {text:?}"
+                            "must be \"interpolate\", \"auto\" or a positive number λ, got {}",
+                            crate::spec::quote(text)
                         ),
                     ))
                 }
@@ -190,7 +190,8 @@ impl Scale {
                 });
             let extent = hi - lo;
             let axis_length = axis.hi - axis.lo;
-            let length = if axis.periodic || !(extent > 1e-12 * axis_length) {
+            let resolved = extent > 1e-12 * axis_length;
+            let length = if axis.periodic || !resolved {
                 axis_length
             } else {
                 extent

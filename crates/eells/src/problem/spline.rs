@@ -134,9 +134,14 @@ impl Spline {
         let g = &self.grid_report;
         if g.crowded_cells > 0 {
             out.push(format!(
-                "the grid is coarser than the data: {} cells hold two or more distinct data \
-                 points (use more nodes)",
-                g.crowded_cells
+                "the grid is coarser than the data: {} {} two or more distinct data points \
+                 (use more nodes)",
+                g.crowded_cells,
+                if g.crowded_cells == 1 {
+                    "cell holds"
+                } else {
+                    "cells hold"
+                }
             ));
         }
         if let (Some(e), Some(t)) = (g.discretisation_error, g.target) {

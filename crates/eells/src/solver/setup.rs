@@ -241,6 +241,17 @@ impl<'a> Solver<'a> {
         self.system.data = data;
     }
 
+    /// Solve with the factorisation of the last system, in place, on the direct path; false
+    /// where there is none (another path, or nothing factored yet).
+    pub fn solve_held(&mut self, rhs: &mut [f64]) -> bool {
+        self.path.direct_mut().is_some_and(|d| d.solve_held(rhs))
+    }
+
+    /// Whether the linear systems are solved by a Krylov method (inexact steps).
+    pub fn is_krylov(&self) -> bool {
+        self.path.is_krylov()
+    }
+
     /// (energy, misfit) at grid values `psi`.
     pub fn evaluate(&self, psi: &[f64]) -> (f64, f64) {
         (

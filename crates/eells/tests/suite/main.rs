@@ -16,5 +16,6 @@ mod multigrid;
 mod properties;
 mod rotations_and_angles;
 mod scipy_smoothing;
+mod smoothing;
 mod solver_paths;
 mod sphere;

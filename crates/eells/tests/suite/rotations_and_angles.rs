@@ -93,6 +93,7 @@ fn distance_is_the_embedding_metric_two_theta_squared() {
     let a = mat(&Rotation3::identity());
     let b = mat(&Rotation3::from_scaled_axis(Vector3::new(0.0, 0.0, 1.25)));
     let s = Problem::new(Grid::interval(0.0, 1.0, 3).unwrap(), SO3::new())
+        .weight(1.0)
         .sample([0.0], a)
         .sample([1.0], b);
     // a 3-node grid whose end values are the data: misfit 0; check the objective's misfit at a

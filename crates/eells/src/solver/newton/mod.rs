@@ -112,7 +112,8 @@ impl Solver<'_> {
             iterations: 0,
             history: Vec::new(),
             damping: Damping::default(),
-            stop: StopRule::new(options.tolerance * scale),
+            stop: StopRule::new(options.tolerance * scale)
+                .for_quadratic(self.system.manifold.is_affine()),
             ratio: 1.0,
             last_gnorm: f64::INFINITY,
             inherited: inherited.is_some(),

@@ -11,8 +11,8 @@
 //! objective is 1e-29; a kink of a piecewise smooth N).
 
 use crate::solver::tuning::{
-    PREDICTED_STOP_MARGIN, QUADRATIC_CONTRACTION, ROUND_OFF_DECREASE, ROUND_OFF_GRADIENT,
-    STALL_STEPS,
+    PREDICTED_STOP_MARGIN, QUADRATIC_CONTRACTION, ROUND_OFF_CONTRACTION, ROUND_OFF_DECREASE,
+    ROUND_OFF_GRADIENT, STALL_STEPS,
 };
 use crate::solver::StopReason;
 
@@ -47,6 +47,8 @@ pub(crate) struct StopRule {
     last_change: f64,
     last_loosened: bool,
     predicted: Option<f64>,
+    /// The objective is quadratic (affine N): a full Newton step lands on the minimiser.
+    quadratic: bool,
 }
 
 impl StopRule {
@@ -60,7 +62,16 @@ impl StopRule {
             last_change: f64::INFINITY,
             last_loosened: false,
             predicted: None,
+            quadratic: false,
         }
+    }
+
+    /// The same rule for a quadratic objective (affine N): there a full Newton step after a
+    /// full step that contracts by less than [`ROUND_OFF_CONTRACTION`] only refines round-off
+    /// (the linear solve's accuracy, κ·ε, which on fine biharmonic grids exceeds any
+    /// tolerance), and the iteration has converged.
+    pub fn for_quadratic(self, quadratic: bool) -> Self {
+        StopRule { quadratic, ..self }
     }
 
     /// The change threshold.
@@ -104,6 +115,14 @@ impl StopRule {
         // K·change² with K = change / last_change². A step solved to the loosened forcing, and
         // the step after it, do not count (their changes need not be quadratic in the last).
         let full = s.t >= 1.0 && s.newton && !s.next_damped;
+        if self.quadratic
+            && full
+            && self.last_full
+            && !s.loosened
+            && s.change >= ROUND_OFF_CONTRACTION * self.last_change
+        {
+            return Some(StopReason::Tolerance);
+        }
         self.predicted = None;
         let quadratic = !(s.loosened || self.last_loosened);
         self.last_loosened = s.loosened;
@@ -181,6 +200,23 @@ mod tests {
             ..step(1.0, 1e-11)
         };
         assert_eq!(rule.after_step(damped), None);
+    }
+
+    /// On a quadratic objective, a second full step that hardly contracts is the round-off
+    /// floor: converged; on a curved N the same steps go on.
+    #[test]
+    fn a_quadratic_objective_stops_at_the_round_off_floor() {
+        let mut rule = StopRule::new(1e-10).for_quadratic(true);
+        assert_eq!(rule.after_step(step(1.0, 1.0)), None);
+        assert_eq!(rule.after_step(step(1.0, 1e-6)), None);
+        assert_eq!(
+            rule.after_step(step(1.0, 0.8e-6)),
+            Some(StopReason::Tolerance)
+        );
+        let mut rule = StopRule::new(1e-10);
+        for change in [1.0, 1e-6, 0.8e-6, 0.9e-6] {
+            assert_eq!(rule.after_step(step(1.0, change)), None);
+        }
     }
 
     /// Changes 1e-1, 1e-4 (contraction 1e-3, K = 10): the prediction 1e-7 is kept; then

@@ -90,6 +90,17 @@ impl Direct {
         self.first_system_reusable = same_matrix && self.first_system_factored;
     }
 
+    /// Solve with the held factorisation in place; false if none is held.
+    pub fn solve_held(&mut self, rhs: &mut [f64]) -> bool {
+        match &mut self.chol {
+            Some(chol) if chol.is_valid() => {
+                chol.solve(rhs);
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// Solve the system in place (see [`super::SystemPath::solve`]).
     pub fn solve(
         &mut self,
