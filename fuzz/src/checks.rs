@@ -55,7 +55,9 @@ pub fn problem_json(data: &[u8], fit: bool) {
         .and_then(|v| v["data"].as_array().map(Vec::len))
         .unwrap_or(0);
     let size = grid.len() * file.problem.manifold().ambient_dim();
-    if !fit || grid.len() > FIT_NODES || size > 4 * FIT_NODES || samples > 64 {
+    // a grid chosen from the data can be as fine as memory allows: not fitted here
+    let small = grid.len() <= FIT_NODES && size <= 4 * FIT_NODES && !file.grid_from_data;
+    if !fit || !small || samples > 64 {
         return;
     }
     let mut options = file.options;
@@ -352,8 +354,32 @@ pub fn result_json(r: &ResultFile) {
         }
     };
     rows(&v["eval"], &r.eval, "eval");
+    same(
+        &v["smoothing"]["lambda"],
+        r.smoothing.lambda,
+        "smoothing.lambda",
+    );
+    same(
+        &v["smoothing"]["weight"],
+        r.smoothing.weight,
+        "smoothing.weight",
+    );
+    let points: Vec<usize> = v["grid"]["points"]
+        .as_array()
+        .expect("grid.points")
+        .iter()
+        .map(|n| n.as_u64().expect("a count") as usize)
+        .collect();
+    assert_eq!(points, r.grid_report.points);
+    let warnings: Vec<&str> = v["warnings"]
+        .as_array()
+        .expect("warnings")
+        .iter()
+        .map(|w| w.as_str().expect("a string"))
+        .collect();
+    assert_eq!(warnings, r.warnings);
     match &r.grid {
-        None => assert!(v.get("grid").is_none()),
+        None => assert!(v["grid"].get("values").is_none()),
         Some(g) => {
             let shape: Vec<usize> = v["grid"]["shape"]
                 .as_array()

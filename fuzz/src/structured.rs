@@ -3,6 +3,7 @@
 //! the first syntax check — with a few knobs that break one thing at a time.
 
 use arbitrary::{Arbitrary, Result, Unstructured};
+use eells::{GridReport, Smoothing, SmoothingReport};
 use eells_cli::container::Compressed;
 use eells_cli::result_file::{GridValues, ResultFile};
 use serde_json::{json, Value};
@@ -317,6 +318,7 @@ impl<'a> Arbitrary<'a> for ResultSpec {
         } else {
             None
         };
+        let requested = [None, Some(Smoothing::Auto), Some(Smoothing::Interpolate)];
         Ok(ResultSpec(ResultFile {
             eval,
             energy: Num::arbitrary(u)?.0,
@@ -328,7 +330,27 @@ impl<'a> Arbitrary<'a> for ResultSpec {
             coarse_iterations: usize::arbitrary(u)?,
             gradient_norm: Num::arbitrary(u)?.0,
             seconds: Num::arbitrary(u)?.0,
+            smoothing: SmoothingReport {
+                requested: requested[u.choose_index(3)?],
+                lambda: Num::arbitrary(u)?.0,
+                weight: Num::arbitrary(u)?.0,
+                edf: Num::arbitrary(u)?.0,
+                gcv: Option::<Num>::arbitrary(u)?.map(|n| n.0),
+                fits: usize::arbitrary(u)?,
+                max_residual: Num::arbitrary(u)?.0,
+                trace_estimated: bool::arbitrary(u)?,
+                at_search_limit: bool::arbitrary(u)?,
+            },
+            grid_report: GridReport {
+                points: vec![u.int_in_range(2usize..=9)?],
+                from_data: bool::arbitrary(u)?,
+                discretisation_error: Option::<Num>::arbitrary(u)?.map(|n| n.0),
+                target: Option::<Num>::arbitrary(u)?.map(|n| n.0),
+                crowded_cells: usize::arbitrary(u)?,
+                capped_by_memory: bool::arbitrary(u)?,
+            },
             grid,
+            warnings: Vec::<String>::arbitrary(u)?,
         }))
     }
 }

@@ -4,13 +4,17 @@
 //! error names the offending field with a JSON path (`domain.lo[1]`, `data[2].y`, `eval[3]`)
 //! and reads `path: what is wrong`. The domain and the manifold are read into the library's
 //! specs ([`eells::spec`]), which name the kinds, check them against the limits and build
-//! them; checks the library does itself (grid sizes, data values, the weight) are left to it,
-//! and its messages are passed through under their JSON paths. This module only adds what
-//! the library cannot know: the shape of the JSON, and unknown and missing fields.
+//! them; checks the library does itself (grid sizes, data values, sample weights, the weight
+//! C and the smoothing, and that not both of those are given) are left to it, and its
+//! messages are passed through under their JSON paths. This module only adds what the
+//! library cannot know: the shape of the JSON, and unknown and missing fields.
 
 use eells::error::Field;
-use eells::spec::{field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
-use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions};
+use eells::spec::{
+    field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MIN_INTERVAL_POINTS,
+    MIN_PERIODIC_POINTS,
+};
+use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, Smoothing, SolverOptions};
 use serde_json::{Map, Value};
 
 use crate::commands::quote;
@@ -18,8 +22,12 @@ use crate::commands::quote;
 /// A problem file, checked.
 #[derive(Debug, Clone)]
 pub struct ProblemFile {
-    /// Domain, manifold, energy, weight and data (solver options not yet applied).
+    /// Domain, manifold, energy, weight or smoothing, and data (solver options not yet
+    /// applied); [`Problem::grid_from_data`] is set when the domain gives no `points`.
     pub problem: Problem,
+    /// Whether the node counts are left to the fit ([`Problem::grid_from_data`]): the
+    /// problem's grid then has the domain's bounds and the fewest nodes allowed, a placeholder.
+    pub grid_from_data: bool,
     /// Solver settings from the optional `"solver"` object (defaults otherwise).
     pub options: SolverOptions,
     /// Query points, each already checked to lie in the domain.
@@ -58,15 +66,20 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
             "energy",
             "differences",
             "weight",
+            "smoothing",
             "data",
             "eval",
             "solver",
         ],
     )?;
 
-    let grid = domain(required(top, "", field::DOMAIN)?, field::DOMAIN)?.build()?;
+    let (domain, grid_from_data) = domain(required(top, "", field::DOMAIN)?, field::DOMAIN)?;
+    let grid = domain.build()?;
     let manifold = manifold(required(top, "", field::MANIFOLD)?, field::MANIFOLD)?.build()?;
     let mut problem = Problem::with_shared(grid, manifold);
+    if grid_from_data {
+        problem = problem.grid_from_data();
+    }
     // refused before the data are read (the fit checks the same before allocating)
     problem.check_memory()?;
     if let Some(v) = top.get("energy") {
@@ -77,6 +90,9 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
     }
     if let Some(v) = top.get("weight") {
         problem = problem.weight(number(v, "weight")?);
+    }
+    if let Some(v) = top.get("smoothing") {
+        problem = problem.smoothing(smoothing(v, "smoothing")?);
     }
     let samples = data(required(top, "", "data")?, "data")?;
     problem = problem.samples(samples);
@@ -93,6 +109,7 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
 
     Ok(ProblemFile {
         problem,
+        grid_from_data,
         options,
         eval,
     })
@@ -101,39 +118,50 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
 // ---------------------------------------------------------------------------------------------
 // The sections of the file.
 
-/// `"domain"`: interval, rectangle, circle or cuboid.
-fn domain(v: &Value, path: &str) -> Result<DomainSpec> {
+/// `"domain"`: interval, rectangle, circle or cuboid, and whether its `points` were left out
+/// (then the spec has the fewest nodes allowed, and the fit chooses them from the data).
+fn domain(v: &Value, path: &str) -> Result<(DomainSpec, bool)> {
     use field::{HI, LO, POINTS};
     let obj = object(v, path)?;
     let kind = kind(obj, path, DomainKind::parse)?;
     check_fields(obj, path, kind.fields())?;
+    let from_data = !obj.contains_key(POINTS);
     let numbers_of = |key| numbers(required(obj, path, key)?, &join(path, key));
-    Ok(match kind {
+    let points_of = |fewest| match obj.get(POINTS) {
+        Some(v) => count(v, &join(path, POINTS)),
+        None => Ok(fewest),
+    };
+    let spec = match kind {
         DomainKind::Interval => DomainSpec::Interval {
             lo: number(required(obj, path, LO)?, &join(path, LO))?,
             hi: number(required(obj, path, HI)?, &join(path, HI))?,
-            points: count(required(obj, path, POINTS)?, &join(path, POINTS))?,
+            points: points_of(MIN_INTERVAL_POINTS)?,
         },
         DomainKind::Rectangle => DomainSpec::Rectangle {
             lo: fixed(numbers_of(LO)?, &join(path, LO))?,
             hi: fixed(numbers_of(HI)?, &join(path, HI))?,
-            points: fixed(counts(obj, path)?, &join(path, POINTS))?,
+            points: fixed(counts(obj, path, 2)?, &join(path, POINTS))?,
         },
         DomainKind::Circle => DomainSpec::Circle {
-            points: count(required(obj, path, POINTS)?, &join(path, POINTS))?,
+            points: points_of(MIN_PERIODIC_POINTS)?,
         },
         DomainKind::Cuboid => DomainSpec::Cuboid {
             lo: fixed(numbers_of(LO)?, &join(path, LO))?,
             hi: fixed(numbers_of(HI)?, &join(path, HI))?,
-            points: fixed(counts(obj, path)?, &join(path, POINTS))?,
+            points: fixed(counts(obj, path, 3)?, &join(path, POINTS))?,
         },
-    })
+    };
+    Ok((spec, from_data))
 }
 
-/// The `"points"` array of a domain object: node counts per axis.
-fn counts(obj: &Map<String, Value>, path: &str) -> Result<Vec<usize>> {
+/// The `"points"` array of a domain object: node counts per axis (the fewest allowed on each
+/// of `axes` axes when it is left out).
+fn counts(obj: &Map<String, Value>, path: &str, axes: usize) -> Result<Vec<usize>> {
     let pts_path = join(path, field::POINTS);
-    array(required(obj, path, field::POINTS)?, &pts_path)?
+    let Some(v) = obj.get(field::POINTS) else {
+        return Ok(vec![MIN_INTERVAL_POINTS; axes]);
+    };
+    array(v, &pts_path)?
         .iter()
         .enumerate()
         .map(|(i, p)| count(p, &index(&pts_path, i)))
@@ -172,7 +200,8 @@ fn differences(v: &Value, path: &str) -> Result<Differences> {
     }
 }
 
-/// `"data"`: a list of `{"x": …, "y": …}`. Values are checked by the library when it fits.
+/// `"data"`: a list of `{"x": …, "y": …}` with an optional weight `"w"` (default 1). Values
+/// and weights are checked by the library when it fits.
 fn data(v: &Value, path: &str) -> Result<Vec<Sample>> {
     array(v, path)?
         .iter()
@@ -180,14 +209,47 @@ fn data(v: &Value, path: &str) -> Result<Vec<Sample>> {
         .map(|(i, item)| {
             let p = index(path, i);
             let obj = object(item, &p)?;
-            check_fields(obj, &p, &["x", "y"])?;
+            check_fields(obj, &p, &["x", "y", "w"])?;
             Ok(Sample {
                 x: point(required(obj, &p, "x")?, &join(&p, "x"))?,
                 y: point(required(obj, &p, "y")?, &join(&p, "y"))?,
-                w: 1.0,
+                w: match obj.get("w") {
+                    Some(w) => number(w, &join(&p, "w"))?,
+                    None => 1.0,
+                },
             })
         })
         .collect()
+}
+
+/// `"smoothing"`: `"interpolate"`, `"auto"` or a positive number λ, as a JSON number or as a
+/// string (read by the library's parser, so the messages are its own).
+fn smoothing(v: &Value, path: &str) -> Result<Smoothing> {
+    match v {
+        Value::String(s) => parse_smoothing(s),
+        Value::Number(_) => {
+            let s = Smoothing::Lambda(number(v, path)?);
+            s.validate()?;
+            Ok(s)
+        }
+        _ => Err(expected(
+            path,
+            "\"interpolate\", \"auto\" or a positive number λ",
+            v,
+        )),
+    }
+}
+
+/// A smoothing from text (PROBLEM.json's string form, `--smoothing`): the library's parser,
+/// with the echoed text quoted (and cut) as every message quotes user input.
+pub fn parse_smoothing(text: &str) -> Result<Smoothing> {
+    text.parse::<Smoothing>().map_err(|e| match e {
+        Error::Invalid { field, message } => {
+            let message = message.replace(&format!("{text:?}"), &quote(text));
+            Error::invalid(field, message)
+        }
+        other => other,
+    })
 }
 
 /// `"eval"`: a list of points, each checked to lie in the domain.
@@ -481,6 +543,59 @@ mod tests {
             e,
             "domain.kind: unknown kind \"box\" (expected one of: interval, rectangle, circle, cuboid)"
         );
+    }
+
+    #[test]
+    fn points_may_be_left_out_on_every_kind() {
+        let domains = [
+            (r#"{"kind": "interval", "lo": 0, "hi": 1}"#, "0.5"),
+            (
+                r#"{"kind": "rectangle", "lo": [0, 0], "hi": [1, 1]}"#,
+                "[0.5, 0.5]",
+            ),
+            (r#"{"kind": "circle"}"#, "0.5"),
+            (
+                r#"{"kind": "cuboid", "lo": [0, 0, 0], "hi": [1, 1, 1]}"#,
+                "[0.5, 0.5, 0.5]",
+            ),
+        ];
+        for (domain, x) in domains {
+            let text = OK
+                .replace(
+                    r#"{"kind": "interval", "lo": 0, "hi": 1, "points": 11}"#,
+                    domain,
+                )
+                .replace("\"x\": 0.5", &format!("\"x\": {x}"));
+            let f = parse_str(text.as_bytes(), "p.json").unwrap();
+            assert!(f.grid_from_data, "{domain}");
+            let fewest = if domain.contains("circle") { 3 } else { 2 };
+            assert!(f.problem.grid().shape().iter().all(|&n| n == fewest));
+        }
+        assert!(!parse_str(OK.as_bytes(), "p.json").unwrap().grid_from_data);
+        let e = err(&OK.replace(", \"hi\": 1", ""));
+        assert_eq!(e, "domain.hi: missing");
+    }
+
+    #[test]
+    fn smoothing_and_sample_weights() {
+        let with = |s: &str| OK.replace("\"data\"", &format!("\"smoothing\": {s}, \"data\""));
+        for s in ["\"auto\"", "\"interpolate\"", "1e-3", "\"1e-3\""] {
+            parse_str(with(s).as_bytes(), "p.json").unwrap();
+        }
+        assert_eq!(
+            err(&with("0")),
+            "smoothing: λ must be a positive finite number, got 0"
+        );
+        assert_eq!(
+            err(&with("false")),
+            "smoothing: expected \"interpolate\", \"auto\" or a positive number λ, got false"
+        );
+        let long = err(&with(&format!("\"{}\"", "y".repeat(400))));
+        assert!(long.len() < 150 && long.ends_with("…\""), "{long}");
+        let e = err(&OK.replace("\"y\": [1, 0, 0]", "\"y\": [1, 0, 0], \"w\": \"2\""));
+        assert_eq!(e, "data[0].w: expected a number, got the string \"2\"");
+        let w = OK.replace("\"y\": [1, 0, 0]", "\"y\": [1, 0, 0], \"w\": 2.5");
+        parse_str(w.as_bytes(), "p.json").unwrap();
     }
 
     #[test]

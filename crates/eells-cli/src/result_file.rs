@@ -1,9 +1,11 @@
-//! RESULT.json: evaluated values, the solver's report and optionally the grid values.
+//! RESULT.json: evaluated values, the solver's report, the smoothing and grid reports, the
+//! fit's warnings and optionally the grid values.
 //!
 //! The document is one JSON object with its keys in a fixed order, one key per line, and
-//! one line per evaluated value or grid node, so that it is both easy to parse and to read.
+//! one line per evaluated value, grid node or warning, so that it is both easy to parse and
+//! to read.
 
-use eells::Spline;
+use eells::{GridReport, Smoothing, SmoothingReport, Spline};
 
 /// Everything written to RESULT.json.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,8 +30,14 @@ pub struct ResultFile {
     pub gradient_norm: f64,
     /// Wall time of the fit, in seconds.
     pub seconds: f64,
-    /// Grid shape and node values, with `--grid`.
+    /// What the fit chose for the smoothing ([`Spline::smoothing`]).
+    pub smoothing: SmoothingReport,
+    /// How the grid was chosen and how well it resolves the data ([`Spline::grid_report`]).
+    pub grid_report: GridReport,
+    /// Grid shape and node values, with `--grid` (written inside the `grid` block).
     pub grid: Option<GridValues>,
+    /// [`Spline::warnings`], one line each.
+    pub warnings: Vec<String>,
 }
 
 /// The grid part of RESULT.json.
@@ -56,10 +64,13 @@ impl ResultFile {
             coarse_iterations: r.coarse_iterations,
             gradient_norm: r.gradient_norm,
             seconds,
+            smoothing: spline.smoothing(),
+            grid_report: spline.grid_report().clone(),
             grid: with_grid.then(|| GridValues {
                 shape: spline.grid().shape(),
                 values: spline.grid_values_natural(),
             }),
+            warnings: spline.warnings(),
         }
     }
 
@@ -75,17 +86,76 @@ impl ResultFile {
         s += &format!("  \"free_iterations\": {},\n", self.free_iterations);
         s += &format!("  \"coarse_iterations\": {},\n", self.coarse_iterations);
         s += &format!("  \"gradient_norm\": {},\n", num(self.gradient_norm));
-        s += &format!("  \"seconds\": {}", num(self.seconds));
-        if let Some(g) = &self.grid {
-            let shape: Vec<String> = g.shape.iter().map(|n| n.to_string()).collect();
-            s += ",\n  \"grid\": {\n";
-            s += &format!("    \"shape\": [{}],\n", shape.join(", "));
-            s += &format!("    \"values\": {}\n", rows(&g.values, "    "));
-            s += "  }";
-        }
-        s += "\n}\n";
+        s += &format!("  \"seconds\": {},\n", num(self.seconds));
+        s += &self.smoothing_json();
+        s += &self.grid_json();
+        let warnings: Vec<String> = self.warnings.iter().map(|w| string(w)).collect();
+        s += &format!("  \"warnings\": {}\n", lines(&warnings, "  "));
+        s += "}\n";
         s
     }
+
+    /// The `smoothing` block (with its trailing comma and newline).
+    fn smoothing_json(&self) -> String {
+        let r = &self.smoothing;
+        let requested = match r.requested {
+            None => "null".to_string(),
+            Some(Smoothing::Lambda(l)) => num(l),
+            Some(s) => string(&s.to_string()),
+        };
+        let fields = [
+            format!("\"lambda\": {}", num(r.lambda)),
+            format!("\"weight\": {}", num(r.weight)),
+            format!("\"edf\": {}", num(r.edf)),
+            format!("\"gcv\": {}", optional(r.gcv)),
+            format!("\"fits\": {}", r.fits),
+            format!("\"max_residual\": {}", num(r.max_residual)),
+            format!("\"requested\": {requested}"),
+        ];
+        format!("  \"smoothing\": {},\n", block(&fields))
+    }
+
+    /// The `grid` block, with the node values under `--grid` (trailing comma and newline).
+    fn grid_json(&self) -> String {
+        let g = &self.grid_report;
+        let mut fields = vec![
+            format!("\"points\": {}", counts(&g.points)),
+            format!("\"from_data\": {}", g.from_data),
+            format!(
+                "\"discretisation_error\": {}",
+                optional(g.discretisation_error)
+            ),
+            format!("\"target\": {}", optional(g.target)),
+            format!("\"crowded_cells\": {}", g.crowded_cells),
+            format!("\"capped_by_memory\": {}", g.capped_by_memory),
+        ];
+        if let Some(v) = &self.grid {
+            fields.push(format!("\"shape\": {}", counts(&v.shape)));
+            fields.push(format!("\"values\": {}", rows(&v.values, "    ")));
+        }
+        format!("  \"grid\": {},\n", block(&fields))
+    }
+}
+
+/// An object of `fields` (`"key": value` each), one per line, nested one level.
+fn block(fields: &[String]) -> String {
+    format!("{{\n    {}\n  }}", fields.join(",\n    "))
+}
+
+/// A list of counts on one line.
+fn counts(n: &[usize]) -> String {
+    let v: Vec<String> = n.iter().map(|n| n.to_string()).collect();
+    format!("[{}]", v.join(", "))
+}
+
+/// A string as JSON.
+fn string(s: &str) -> String {
+    serde_json::to_string(s).unwrap_or_else(|_| "null".into())
+}
+
+/// An optional number as JSON (`null` when absent).
+fn optional(x: Option<f64>) -> String {
+    x.map_or_else(|| "null".into(), num)
 }
 
 /// A number as JSON (`null` for a non-finite value, which JSON cannot represent).
@@ -95,16 +165,22 @@ fn num(x: f64) -> String {
 
 /// A list of lists of numbers, one inner list per line.
 fn rows(rows: &[Vec<f64>], indent: &str) -> String {
-    if rows.is_empty() {
-        return "[]".into();
-    }
-    let lines: Vec<String> = rows
+    let items: Vec<String> = rows
         .iter()
         .map(|r| {
             let v: Vec<String> = r.iter().map(|&x| num(x)).collect();
-            format!("{indent}  [{}]", v.join(", "))
+            format!("[{}]", v.join(", "))
         })
         .collect();
+    lines(&items, indent)
+}
+
+/// A list of JSON values, one per line (`[]` when empty).
+fn lines(items: &[String], indent: &str) -> String {
+    if items.is_empty() {
+        return "[]".into();
+    }
+    let lines: Vec<String> = items.iter().map(|x| format!("{indent}  {x}")).collect();
     format!("[\n{}\n{indent}]", lines.join(",\n"))
 }
 
@@ -112,9 +188,8 @@ fn rows(rows: &[Vec<f64>], indent: &str) -> String {
 mod tests {
     use super::*;
 
-    #[test]
-    fn json_parses_and_keeps_key_order() {
-        let r = ResultFile {
+    fn example() -> ResultFile {
+        ResultFile {
             eval: vec![vec![1.0, 0.0], vec![0.5, f64::NAN]],
             energy: 1.5,
             misfit: 1e-12,
@@ -125,34 +200,76 @@ mod tests {
             coarse_iterations: 0,
             gradient_norm: 0.0,
             seconds: 0.25,
+            smoothing: SmoothingReport {
+                requested: Some(Smoothing::Auto),
+                lambda: 1e-4,
+                weight: 2.5e3,
+                edf: 4.5,
+                gcv: Some(0.125),
+                fits: 17,
+                max_residual: 0.01,
+                trace_estimated: false,
+                at_search_limit: false,
+            },
+            grid_report: GridReport {
+                points: vec![2],
+                from_data: true,
+                discretisation_error: Some(1e-6),
+                target: None,
+                crowded_cells: 0,
+                capped_by_memory: false,
+            },
             grid: Some(GridValues {
                 shape: vec![2],
                 values: vec![vec![1.0], vec![2.0]],
             }),
-        };
+            warnings: vec!["a \"quoted\" line".into()],
+        }
+    }
+
+    #[test]
+    fn json_parses_and_keeps_key_order() {
+        let r = example();
         let text = r.to_json();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(v["eval"][1][1], serde_json::Value::Null);
         assert_eq!(v["grid"]["shape"][0], 2);
+        assert_eq!(v["grid"]["values"][1][0], 2.0);
         assert_eq!(v["stop"], "tolerance");
+        assert_eq!(v["smoothing"]["requested"], "auto");
+        assert_eq!(v["smoothing"]["gcv"], 0.125);
+        assert_eq!(v["smoothing"]["fits"], 17);
+        assert_eq!(v["grid"]["from_data"], true);
+        assert_eq!(v["grid"]["target"], serde_json::Value::Null);
+        assert_eq!(v["warnings"][0], "a \"quoted\" line");
         let keys: Vec<usize> = [
             "\"eval\"",
             "\"energy\"",
             "\"misfit\"",
             "\"seconds\"",
+            "\"smoothing\"",
             "\"grid\"",
+            "\"warnings\"",
         ]
         .iter()
         .map(|k| text.find(k).unwrap())
         .collect();
         assert!(keys.windows(2).all(|w| w[0] < w[1]));
-        let empty = ResultFile {
+        let mut empty = ResultFile {
             eval: vec![],
             grid: None,
+            warnings: vec![],
             ..r
         };
+        empty.smoothing.requested = Some(Smoothing::Lambda(0.5));
         let v: serde_json::Value = serde_json::from_str(&empty.to_json()).unwrap();
         assert_eq!(v["eval"], serde_json::json!([]));
-        assert!(v.get("grid").is_none());
+        assert_eq!(v["warnings"], serde_json::json!([]));
+        assert_eq!(v["smoothing"]["requested"], 0.5);
+        assert!(v["grid"].get("values").is_none());
+        assert_eq!(v["grid"]["points"], serde_json::json!([2]));
+        empty.smoothing.requested = None;
+        let v: serde_json::Value = serde_json::from_str(&empty.to_json()).unwrap();
+        assert_eq!(v["smoothing"]["requested"], serde_json::Value::Null);
     }
 }

@@ -4,7 +4,10 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::{write_atomically, CliError};
+use eells::error::Field;
+use eells::Smoothing;
+
+use super::{one_line, write_atomically, CliError};
 use crate::problem_file;
 use crate::progress::Spinner;
 use crate::result_file::ResultFile;
@@ -25,6 +28,10 @@ pub struct FitArgs {
     /// Maximum number of Newton iterations (overrides `solver.max_iterations`).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub max_iterations: Option<usize>,
+    /// How closely to follow the data: `interpolate`, `auto` (GCV) or a positive number λ
+    /// (overrides `smoothing`; not together with a `weight` in the problem).
+    #[arg(long, value_name = "VALUE", allow_negative_numbers = true)]
+    pub smoothing: Option<String>,
     /// Convergence tolerance, a positive number (overrides `solver.tolerance`).
     #[arg(long, value_name = "T", value_parser = parse_tolerance, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
@@ -40,8 +47,28 @@ fn parse_tolerance(s: &str) -> Result<f64, String> {
         .map_err(|_| "must be a positive finite number".to_string())
 }
 
-/// Run `eells fit`.
+/// `--smoothing`, read by the library's parser; its errors name the flag.
+fn smoothing_flag(args: &FitArgs) -> Result<Option<Smoothing>, CliError> {
+    let Some(text) = &args.smoothing else {
+        return Ok(None);
+    };
+    problem_file::parse_smoothing(text)
+        .map(Some)
+        .map_err(|e| CliError::from(as_flag(e)))
+}
+
+/// An error about the smoothing, as one about `--smoothing`.
+fn as_flag(e: eells::Error) -> eells::Error {
+    e.map_field(|f| match f {
+        Field::Smoothing => Field::Input("--smoothing".into()),
+        other => other,
+    })
+}
+
+/// Run `eells fit`: fit, write RESULT.json, then print the fit's warnings as `warning:` lines
+/// on stderr (they do not change the exit status).
 pub fn run(args: &FitArgs) -> Result<(), CliError> {
+    let smoothing = smoothing_flag(args)?;
     let stdin = args.problem.as_os_str() == "-";
     let root = if stdin {
         "<stdin>".to_string()
@@ -60,6 +87,9 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         options.tolerance = t;
     }
     let mut problem = file.problem.options(options);
+    if let Some(s) = smoothing {
+        problem = problem.smoothing(s);
+    }
     let spinner = Spinner::new(args.quiet);
     if let Some(callback) = spinner.callback() {
         problem = problem.on_progress(callback);
@@ -68,7 +98,9 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let fitted = problem.fit();
     spinner.finish();
-    let spline = fitted?;
+    // with the flag given, an error about the smoothing (the file's weight C against it) is
+    // about the flag
+    let spline = fitted.map_err(|e| if smoothing.is_some() { as_flag(e) } else { e })?;
     let seconds = start.elapsed().as_secs_f64();
 
     let eval = file
@@ -81,17 +113,22 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
                 .map_err(|e| crate::problem_file::at_point(e, &format!("eval[{i}]")))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let json = ResultFile::new(&spline, eval, seconds, args.grid).to_json();
+    let result = ResultFile::new(&spline, eval, seconds, args.grid);
+    let json = result.to_json();
 
     match &args.out {
-        Some(path) => write_atomically(path, json.as_bytes()),
+        Some(path) => write_atomically(path, json.as_bytes())?,
         None => {
             let mut out = std::io::stdout().lock();
             out.write_all(json.as_bytes())
                 .and_then(|()| out.flush())
-                .map_err(|e| CliError::new("stdout", format!("cannot write: {e}")))
+                .map_err(|e| CliError::new("stdout", format!("cannot write: {e}")))?;
         }
     }
+    for w in &result.warnings {
+        eprintln!("warning: {}", one_line(w));
+    }
+    Ok(())
 }
 
 fn read_input(path: &Path, stdin: bool) -> std::io::Result<Vec<u8>> {

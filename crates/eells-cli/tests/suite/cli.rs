@@ -6,33 +6,33 @@ use std::process::{Command, Output, Stdio};
 
 use serde_json::{json, Value};
 
-const S: f64 = std::f64::consts::FRAC_1_SQRT_2;
+pub(crate) const S: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
-fn eells() -> Command {
+pub(crate) fn eells() -> Command {
     Command::new(env!("CARGO_BIN_EXE_eells"))
 }
 
 /// A temporary directory holding `problem.json`.
-struct Case {
+pub(crate) struct Case {
     dir: tempfile::TempDir,
 }
 
 impl Case {
-    fn new(problem: &str) -> Self {
+    pub(crate) fn new(problem: &str) -> Self {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("problem.json"), problem).unwrap();
         Case { dir }
     }
-    fn json(problem: &Value) -> Self {
+    pub(crate) fn json(problem: &Value) -> Self {
         Self::new(&problem.to_string())
     }
-    fn problem(&self) -> PathBuf {
+    pub(crate) fn problem(&self) -> PathBuf {
         self.dir.path().join("problem.json")
     }
-    fn path(&self, name: &str) -> PathBuf {
+    pub(crate) fn path(&self, name: &str) -> PathBuf {
         self.dir.path().join(name)
     }
-    fn fit(&self, extra: &[&str]) -> Output {
+    pub(crate) fn fit(&self, extra: &[&str]) -> Output {
         eells()
             .arg("fit")
             .arg(self.problem())
@@ -40,7 +40,7 @@ impl Case {
             .output()
             .unwrap()
     }
-    fn files(&self) -> Vec<String> {
+    pub(crate) fn files(&self) -> Vec<String> {
         let mut v: Vec<String> = std::fs::read_dir(self.dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -50,7 +50,7 @@ impl Case {
     }
 }
 
-fn stdout_json(out: &Output) -> Value {
+pub(crate) fn stdout_json(out: &Output) -> Value {
     assert!(
         out.status.success(),
         "status {:?}, stderr {}",
@@ -61,7 +61,7 @@ fn stdout_json(out: &Output) -> Value {
 }
 
 /// Three directions on a great circle at x = 0.25, 0.5, 0.75 (with a scalar x and a list x).
-fn sphere_problem() -> Value {
+pub(crate) fn sphere_problem() -> Value {
     json!({
         "domain": {"kind": "interval", "lo": 0.0, "hi": 1.0, "points": 41},
         "manifold": {"kind": "sphere", "dim": 2},
@@ -115,7 +115,9 @@ fn interval_sphere_problem_fits_to_stdout() {
     for key in ["iterations", "free_iterations"] {
         assert!(r[key].as_u64().is_some(), "{key}");
     }
-    assert!(r.get("grid").is_none());
+    assert!(r["grid"].get("values").is_none(), "{}", r["grid"]);
+    assert_eq!(r["grid"]["points"], json!([41]));
+    assert_eq!(r["warnings"], json!([]));
     assert_eq!(case.files(), ["problem.json"]);
 }
 
@@ -141,6 +143,7 @@ fn grid_gives_shape_and_one_value_per_node() {
     let case = Case::json(&json!({
         "domain": {"kind": "rectangle", "lo": [0, 0], "hi": [1, 2], "points": [6, 5]},
         "manifold": {"kind": "sphere", "dim": 2},
+        "weight": 1000,
         "data": [
             {"x": [0.2, 0.2], "y": [1, 0, 0]},
             {"x": [0.8, 0.4], "y": [0, 1, 0]},
@@ -194,6 +197,7 @@ fn euclidean_with_scalar_values_and_grid_values_match_eval() {
         "domain": {"kind": "interval", "lo": -1, "hi": 1, "points": 5},
         "manifold": {"kind": "euclidean", "dim": 1},
         "energy": "harmonic",
+        "weight": 1000,
         "data": [{"x": -1, "y": 2.0}, {"x": 1, "y": [4.0]}],
         "eval": [-1, 0.5]
     }));
@@ -287,7 +291,7 @@ fn circle_domain_and_stdin() {
 // Invalid input: status 2, one line `error: <path>: …`, nothing on stdout, no result file.
 
 /// Run `fit PROBLEM --out result.json` and check the error contract; returns the line.
-fn fails_with(case: &Case, extra: &[&str], prefix: &str) -> String {
+pub(crate) fn fails_with(case: &Case, extra: &[&str], prefix: &str) -> String {
     let target = case.path("result.json");
     let before = case.files();
     let out = eells()
@@ -499,11 +503,12 @@ fn unknown_field() {
 
 #[test]
 fn missing_field() {
+    // (`points` may be left out: the fit then chooses them, see fit_smoothing.rs)
     let line = invalid(
-        |p| drop(p["domain"].as_object_mut().unwrap().remove("points")),
-        "domain.points",
+        |p| drop(p["domain"].as_object_mut().unwrap().remove("hi")),
+        "domain.hi",
     );
-    assert_eq!(line, "error: domain.points: missing");
+    assert_eq!(line, "error: domain.hi: missing");
     invalid(
         |p| drop(p.as_object_mut().unwrap().remove("domain")),
         "domain",
@@ -653,7 +658,7 @@ fn command_line_errors_are_one_line_too() {
 // ---------------------------------------------------------------------------------------------
 // The CLI passes the library's messages through unchanged.
 
-fn cli_line(p: &Value) -> String {
+pub(crate) fn cli_line(p: &Value) -> String {
     let out = Case::json(p).fit(&[]);
     assert_eq!(out.status.code(), Some(2));
     String::from_utf8(out.stderr)
@@ -760,6 +765,7 @@ fn torus_values_are_k_angles() {
     let case = Case::json(&json!({
         "domain": {"kind": "rectangle", "lo": [0, 0], "hi": [1, 1], "points": [6, 6]},
         "manifold": {"kind": "torus", "dim": 3},
+        "weight": 1000,
         "data": [
             {"x": [0.2, 0.2], "y": [0, 1, 2]},
             {"x": [0.8, 0.8], "y": [0.5, 1.5, 2.5]}
