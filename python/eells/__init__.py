@@ -8,11 +8,17 @@ graphics* (Eurographics 2008). The solver is the Rust library ``eells`` (the sam
 
 A spline Ψ from a grid domain M into N minimises
 
-    S(Ψ) + C · Σ_i d²(y_i, Ψ(x_i)),
+    S(Ψ) + C · Σ_i w_i d²(y_i, Ψ(x_i)),
 
 the Eells energy S (squared second derivatives projected onto N's tangent spaces) plus the
-squared geodesic distances to the data, weighted by C (``weight``). For N = R^p this is the
-classical cubic smoothing spline with λ = 1/C (``scipy.interpolate.make_smoothing_spline``).
+squared geodesic distances to the data, with sample weights w_i (``w``, default 1) and a data
+weight C. ``smoothing`` chooses C: ``"auto"`` (the default: generalised cross-validation),
+``"interpolate"`` (through every datum), or a scale-free λ > 0 that means the same in any
+unit of M and on any grid fine enough (C = L^(d−2k) / (λ Σ w_i), L the data's extent);
+``weight`` gives the raw C instead. For N = R^p this is the classical cubic smoothing spline
+(``scipy.interpolate.make_smoothing_spline`` with ``lam = 1/C``). What a fit chose is in
+:attr:`Spline.smoothing`; what a user should know about it (a fit that did not converge, a
+grid coarser than the data) is raised as :class:`EellsWarning`.
 
 Example::
 
@@ -20,13 +26,13 @@ Example::
     >>> s = np.sqrt(0.5)
     >>> spline = eells.Spline(eells.Interval(0, 1, 201), eells.Sphere(2),
     ...                       x=[0.25, 0.5, 0.75],
-    ...                       y=[[1, 0, 0], [s, s, 0], [0, 1, 0]], weight=1e6)
+    ...                       y=[[1, 0, 0], [s, s, 0], [0, 1, 0]], smoothing="interpolate")
     >>> spline([0.0, 1.0]).round(3)          # the great circle, continued
     array([[ 0.707, -0.707,  0.   ],
            [-0.707,  0.707,  0.   ]])
 
 Domains: :class:`Interval`, :class:`Rectangle`, :class:`Cuboid`, :class:`Circle` (periodic
-parameter in [0, 1]). Value manifolds: :class:`Euclidean`, :class:`Sphere`,
+parameter in [0, 1]); without ``points`` the fit chooses the node counts from the data. Value manifolds: :class:`Euclidean`, :class:`Sphere`,
 :class:`CircleValues` (angles), :class:`Torus`, :class:`SO3`. Errors: invalid input raises
 ``ValueError`` (or ``TypeError`` for the wrong kind of object) whose message is the CLI's
 ``field: message``, e.g.
@@ -35,9 +41,11 @@ parameter in [0, 1]). Value manifolds: :class:`Euclidean`, :class:`Sphere`,
 
 from __future__ import annotations
 
+import copy
 import math
 import numbers
-from typing import Any, Sequence, Tuple, Union
+import warnings
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -56,16 +64,18 @@ __all__ = [
     "SO3",
     "Manifold",
     "Spline",
-    "DEFAULT_WEIGHT",
+    "EellsWarning",
 ]
 
 __version__: str = _eells.__version__
 
-#: Default data weight C: with the energy integrated over a unit domain, the spline passes
-#: within a few thousandths of smooth data while still smoothing noise. Use 1e6 and more to
-#: interpolate. C scales like 1/L³ (intervals) or 1/L² (rectangles) when the domain is
-#: stretched by L.
-DEFAULT_WEIGHT: float = _eells.DEFAULT_WEIGHT
+
+class EellsWarning(UserWarning):
+    """What a user should know about a fit, raised once per line of the library's
+    ``Spline::warnings()`` when the fit returns (the CLI prints the same lines as
+    ``warning: …``): a fit that did not converge, an interpolation that missed a datum, GCV
+    at the end of its search range, a grid coarser than the data or than its
+    discretisation target. The lines are kept in :attr:`Spline.warnings`."""
 
 
 # ------------------------------------------------------------------------------------------
@@ -125,10 +135,13 @@ def _per_axis(v: Any, field: str, item, n: int) -> list:
     return [item(x, f"{field}[{i}]") for i, x in enumerate(values)]
 
 
-def _box(lo: Any, hi: Any, points: Any, n: int) -> Tuple[list, list, list]:
-    """The ends and node counts of an ``n``-axis box; ``points`` may be one number for all."""
+def _box(lo: Any, hi: Any, points: Any, n: int) -> Tuple[list, list, Optional[list]]:
+    """The ends and node counts of an ``n``-axis box; ``points`` may be one number for all,
+    or None (chosen from the data)."""
     lo = _per_axis(lo, "domain.lo", _number, n)
     hi = _per_axis(hi, "domain.hi", _number, n)
+    if points is None:
+        return lo, hi, None
     if isinstance(points, numbers.Real) and not isinstance(points, bool):
         points = [_count(points, "domain.points")] * n
     else:
@@ -157,26 +170,54 @@ def _shape(shape: Tuple[int, ...]) -> str:
 
 class Domain:
     """Base class of the grid domains M. Use :class:`Interval`, :class:`Rectangle`,
-    :class:`Cuboid`, :class:`Circle`."""
+    :class:`Cuboid`, :class:`Circle`.
+
+    A domain made without ``points`` has its bounds (and periodicity) only: a fit on it
+    chooses the node counts from the data (the library's ``Problem::grid_from_data``: at least
+    3 nodes per gap between consecutive data in 1-D, refined until the discretisation error is
+    below 1e-3 of the data's spread or residual, within the memory available), and
+    :attr:`Spline.domain` is the domain with the counts chosen."""
 
     _kind: str
     _lo: list
     _hi: list
-    _points: list
+    _points: Optional[list]
+    _dim: int
+
+    def _init(self, kind: str, lo: list, hi: list, points: Optional[list]) -> None:
+        self._kind, self._lo, self._hi, self._points = kind, lo, hi, points
+        self._dim = len(lo)
+        _eells.check_domain(*self._spec())
 
     @property
     def dim(self) -> int:
         """Number of axes (1 for intervals and circles, 2 for rectangles, 3 for cuboids)."""
-        return len(self._points)
+        return self._dim
+
+    @property
+    def from_data(self) -> bool:
+        """Whether the node counts are left to the fit (no ``points`` given)."""
+        return self._points is None
+
+    def _counts(self) -> list:
+        if self._points is None:
+            raise ValueError(
+                "domain.points: not given, so chosen from the data by the fit "
+                "(use Spline.domain, which has them)"
+            )
+        return self._points
 
     @property
     def shape(self) -> Tuple[int, ...]:
-        """Node counts per axis: the leading shape of :attr:`Spline.grid_values`."""
-        return tuple(self._points)
+        """Node counts per axis: the leading shape of :attr:`Spline.grid_values`
+        (``ValueError`` on a domain without ``points``)."""
+        return tuple(self._counts())
 
     @property
     def axes(self) -> Tuple[np.ndarray, ...]:
-        """The node coordinates of each axis (1-D arrays), in :attr:`shape` order."""
+        """The node coordinates of each axis (1-D arrays), in :attr:`shape` order
+        (``ValueError`` on a domain without ``points``)."""
+        self._counts()
         out = []
         for lo, hi, n in zip(self._lo, self._hi, self._points):
             if self._kind == "circle":
@@ -186,28 +227,49 @@ class Domain:
         return tuple(out)
 
     def _spec(self):
-        return (self._kind, list(self._lo), list(self._hi), list(self._points))
+        """The library's domain spec; without ``points``, the bounds on the smallest grid
+        every kind accepts (3 nodes per axis), which the fit replaces by one chosen from the
+        data."""
+        points = [3] * self._dim if self._points is None else list(self._points)
+        return (self._kind, list(self._lo), list(self._hi), points)
+
+    def _with_points(self, points: Sequence[int]) -> "Domain":
+        """The same domain with ``points`` nodes per axis."""
+        out = copy.copy(self)
+        out._points = list(points)
+        return out
+
+    def _key(self):
+        points = None if self._points is None else tuple(self._points)
+        return (self._kind, tuple(self._lo), tuple(self._hi), points)
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Domain) and self._spec() == other._spec()
+        return isinstance(other, Domain) and self._key() == other._key()
 
     def __hash__(self) -> int:
-        return hash(repr(self._spec()))
+        return hash(self._key())
+
+    def _points_repr(self) -> str:
+        if self._points is None:
+            return ""
+        return f", {self.points!r}"
 
 
 class Interval(Domain):
-    """The interval [lo, hi] sampled at ``points`` equally spaced nodes (both ends included).
+    """The interval [lo, hi] sampled at ``points`` equally spaced nodes (both ends included;
+    None: chosen from the data by the fit).
 
     >>> Interval(0, 1, 201).shape
     (201,)
     """
 
-    def __init__(self, lo: float, hi: float, points: int) -> None:
-        self._kind = "interval"
-        self._lo = [_number(lo, "domain.lo")]
-        self._hi = [_number(hi, "domain.hi")]
-        self._points = [_count(points, "domain.points")]
-        _eells.check_domain(*self._spec())
+    def __init__(self, lo: float, hi: float, points: Optional[int] = None) -> None:
+        self._init(
+            "interval",
+            [_number(lo, "domain.lo")],
+            [_number(hi, "domain.hi")],
+            None if points is None else [_count(points, "domain.points")],
+        )
 
     @property
     def lo(self) -> float:
@@ -218,17 +280,17 @@ class Interval(Domain):
         return self._hi[0]
 
     @property
-    def points(self) -> int:
-        return self._points[0]
+    def points(self) -> Optional[int]:
+        return None if self._points is None else self._points[0]
 
     def __repr__(self) -> str:
-        return f"Interval({self.lo!r}, {self.hi!r}, {self.points!r})"
+        return f"Interval({self.lo!r}, {self.hi!r}{self._points_repr()})"
 
 
 class Rectangle(Domain):
     """The rectangle [lo[0], hi[0]] × [lo[1], hi[1]] with ``points = (n0, n1)`` nodes per axis.
 
-    ``points`` may be one number for both axes. Grid values have shape ``(n0, n1, ...)``:
+    ``points`` may be one number for both axes, or None (chosen from the data). Grid values have shape ``(n0, n1, ...)``:
     index ``[i, j]`` is the node ``(axes[0][i], axes[1][j])`` ("ij" indexing, as
     ``np.meshgrid(*domain.axes, indexing="ij")``). For an image of height H and width W with
     x to the right and y down, use ``Rectangle((0, 0), (W - 1, H - 1), (W, H))`` and
@@ -239,11 +301,9 @@ class Rectangle(Domain):
         self,
         lo: Sequence[float],
         hi: Sequence[float],
-        points: Union[int, Sequence[int]],
+        points: Union[int, Sequence[int], None] = None,
     ) -> None:
-        self._kind = "rectangle"
-        self._lo, self._hi, self._points = _box(lo, hi, points, 2)
-        _eells.check_domain(*self._spec())
+        self._init("rectangle", *_box(lo, hi, points, 2))
 
     @property
     def lo(self) -> Tuple[float, float]:
@@ -254,16 +314,17 @@ class Rectangle(Domain):
         return tuple(self._hi)
 
     @property
-    def points(self) -> Tuple[int, int]:
-        return tuple(self._points)
+    def points(self) -> Optional[Tuple[int, int]]:
+        return None if self._points is None else tuple(self._points)
 
     def __repr__(self) -> str:
-        return f"Rectangle({self.lo!r}, {self.hi!r}, {self.points!r})"
+        return f"Rectangle({self.lo!r}, {self.hi!r}{self._points_repr()})"
 
 
 class Cuboid(Domain):
     """The box [lo[0], hi[0]] × [lo[1], hi[1]] × [lo[2], hi[2]] with
-    ``points = (n0, n1, n2)`` nodes per axis (or one number for all three).
+    ``points = (n0, n1, n2)`` nodes per axis (or one number for all three; None: chosen from
+    the data).
 
     Grid values have shape ``(n0, n1, n2, ...)`` with "ij" indexing, as for
     :class:`Rectangle`: index ``[i, j, k]`` is the node ``(axes[0][i], axes[1][j], axes[2][k])``.
@@ -276,11 +337,9 @@ class Cuboid(Domain):
         self,
         lo: Sequence[float],
         hi: Sequence[float],
-        points: Union[int, Sequence[int]],
+        points: Union[int, Sequence[int], None] = None,
     ) -> None:
-        self._kind = "cuboid"
-        self._lo, self._hi, self._points = _box(lo, hi, points, 3)
-        _eells.check_domain(*self._spec())
+        self._init("cuboid", *_box(lo, hi, points, 3))
 
     @property
     def lo(self) -> Tuple[float, float, float]:
@@ -291,33 +350,31 @@ class Cuboid(Domain):
         return tuple(self._hi)
 
     @property
-    def points(self) -> Tuple[int, int, int]:
-        return tuple(self._points)
+    def points(self) -> Optional[Tuple[int, int, int]]:
+        return None if self._points is None else tuple(self._points)
 
     def __repr__(self) -> str:
-        return f"Cuboid({self.lo!r}, {self.hi!r}, {self.points!r})"
+        return f"Cuboid({self.lo!r}, {self.hi!r}{self._points_repr()})"
 
 
 class Circle(Domain):
     """The circle as a *domain*: a periodic parameter t ∈ [0, 1] (1 is identified with 0)
-    sampled at ``points`` nodes t_k = k / points.
+    sampled at ``points`` nodes t_k = k / points (None: chosen from the data by the fit).
 
     For circle-*valued* data (angles) use :class:`CircleValues`.
     """
 
-    def __init__(self, points: int) -> None:
-        self._kind = "circle"
-        self._lo = [0.0]
-        self._hi = [1.0]
-        self._points = [_count(points, "domain.points")]
-        _eells.check_domain(*self._spec())
+    def __init__(self, points: Optional[int] = None) -> None:
+        self._init(
+            "circle", [0.0], [1.0], None if points is None else [_count(points, "domain.points")]
+        )
 
     @property
-    def points(self) -> int:
-        return self._points[0]
+    def points(self) -> Optional[int]:
+        return None if self._points is None else self._points[0]
 
     def __repr__(self) -> str:
-        return f"Circle({self.points!r})"
+        return "Circle()" if self._points is None else f"Circle({self.points!r})"
 
 
 # ------------------------------------------------------------------------------------------
@@ -422,21 +479,45 @@ _ENERGIES = ("eells", "harmonic")
 _INITS = ("auto", "free", "homotopy")
 
 
+def _smoothing_arg(v: Any) -> Union[str, float, None]:
+    """``smoothing=`` as the library takes it: a string for its parser, a number λ; the
+    values are the library's to check (``smoothing: must be "interpolate", …``)."""
+    if v is None or isinstance(v, str):
+        return v
+    if isinstance(v, bool) or not isinstance(v, numbers.Real):
+        raise TypeError(
+            f'smoothing: expected "interpolate", "auto" or a number, got {_describe(v)}'
+        )
+    return float(v)
+
+
 class Spline:
     """A manifold-valued thin-plate spline, fitted on construction (like scipy.interpolate).
 
     Parameters
     ----------
     domain : Interval, Rectangle, Cuboid or Circle
-        The grid on which Ψ is solved for (its resolution is the discretisation).
+        The grid on which Ψ is solved for (its resolution is the discretisation). Without
+        ``points`` the node counts are chosen from the data (see :class:`Domain`).
     manifold : Euclidean, Sphere, CircleValues, Torus or SO3
         Where the values live.
     x : array_like, shape (n,) or (n, 1) for 1-D domains, (n, d) otherwise
         Data sites, inside the domain.
     y : array_like, shape (n,) + manifold.value_shape
         Data values in natural coordinates.
-    weight : float, default DEFAULT_WEIGHT (1000)
-        Data weight C (λ = 1/C in scipy's smoothing-spline terms). Larger: closer to the data.
+    smoothing : "auto", "interpolate" or float, default "auto"
+        How closely to follow the data: ``"auto"`` chooses λ by generalised cross-validation,
+        ``"interpolate"`` passes through every datum (to 1e-8 relative), a number λ > 0 is the
+        scale-free smoothing parameter (larger: smoother; about 1e-2 strong to 1e-9 close to
+        interpolation; the same λ gives the same curve in any unit of the domain). A string
+        with a number (``"1e-3"``) is read as λ, as on the command line. Default: ``"auto"``
+        unless ``weight`` is given.
+    weight : float, optional
+        The raw data weight C of the objective instead of a smoothing (not both: ValueError).
+        Its meaning depends on the units of the domain and on the number of data; for
+        Euclidean values it is ``1 / lam`` of ``scipy.interpolate.make_smoothing_spline``.
+    w : array_like, shape (n,), optional
+        Per-sample weights w_i ≥ 0 (default 1 each); 0 ignores a sample.
     energy : {"eells", "harmonic"}, default "eells"
         Second-order Eells energy (smooth, geodesic extrapolation) or first-order harmonic
         energy (piecewise geodesic).
@@ -455,19 +536,28 @@ class Spline:
     Raises
     ------
     ValueError
-        Invalid values, with the CLI's message (``data[3].y: is not a unit vector …``).
+        Invalid values, with the CLI's message (``data[3].y: is not a unit vector …``,
+        ``data[2].w: must be a finite number ≥ 0, got -1``).
     TypeError
         Arguments of the wrong kind (a list where a domain is expected, strings as data).
     RuntimeError
         The solver failed numerically (or an internal error: please report it).
+
+    Warns
+    -----
+    EellsWarning
+        Once per line of :attr:`warnings` (a fit that did not converge, a grid coarser than
+        the data, …), when the fit returns.
 
     The fit runs with the GIL released, so several fits can run in threads.
     """
 
     _domain: Domain
     _manifold: Manifold
-    _weight: float
     _fitted: _eells.FittedSpline
+    _smoothing: Dict[str, Any]
+    _grid_report: Dict[str, Any]
+    _warnings: List[str]
 
     def __init__(
         self,
@@ -476,7 +566,9 @@ class Spline:
         x: Any,
         y: Any,
         *,
-        weight: float = DEFAULT_WEIGHT,
+        smoothing: Union[str, float, None] = None,
+        weight: Optional[float] = None,
+        w: Any = None,
         energy: str = "eells",
         max_iterations: int = 100,
         tolerance: float = 1e-10,
@@ -493,7 +585,11 @@ class Spline:
                 "manifold: expected eells.Euclidean, eells.Sphere, eells.CircleValues, "
                 f"eells.Torus or eells.SO3, got {_describe(manifold)}"
             )
-        weight = _number(weight, "weight")
+        smoothing = _smoothing_arg(smoothing)
+        if weight is not None:
+            if isinstance(weight, bool) or not isinstance(weight, numbers.Real):
+                raise TypeError(f"weight: expected a number, got {_describe(weight)}")
+            weight = float(weight)  # checked by the library (positive, finite)
         if not isinstance(energy, str):
             raise TypeError(f"energy: expected a string, got {_describe(energy)}")
         if not isinstance(init, str):
@@ -536,22 +632,39 @@ class Spline:
             )
         # a wrong vector length is left to the library: `data[0].y: expected 3 numbers …`
         y2 = ya.reshape(n, int(np.prod(ya.shape[1:], dtype=np.int64)))
+        w1 = None
+        if w is not None:
+            w1 = _float_array(w, "w")
+            if w1.shape != (n,):
+                raise ValueError(
+                    f"w: expected {n} weights (one per point of x), got shape {_shape(w1.shape)}"
+                )
+            # the values (finite, ≥ 0) are the library's to check: `data[2].w: …`
 
-        self._domain = domain
-        self._manifold = manifold
-        self._weight = weight
         self._fitted = _eells.fit(
             domain._spec(),
             manifold._spec(),
             x2,
             y2,
+            w1,
+            smoothing,
             weight,
+            domain.from_data,
             energy,
             max_iterations,
             float(tolerance),
             init,
             differences,
         )
+        self._manifold = manifold
+        self._smoothing = self._fitted.smoothing
+        self._grid_report = self._fitted.grid_report
+        self._grid_report["points"] = tuple(self._grid_report["points"])
+        points = self._grid_report["points"]
+        self._domain = domain._with_points(points) if domain.from_data else domain
+        self._warnings = list(self._fitted.warnings)
+        for line in self._warnings:
+            warnings.warn(line, EellsWarning, stacklevel=2)
 
     def __call__(self, x: Any) -> np.ndarray:
         """Evaluate at ``x`` of any leading shape.
@@ -593,7 +706,8 @@ class Spline:
 
     @property
     def domain(self) -> Domain:
-        """The domain the spline was fitted on."""
+        """The domain the spline was fitted on, with the node counts of its grid (those
+        chosen from the data if the domain given had no ``points``)."""
         return self._domain
 
     @property
@@ -603,8 +717,40 @@ class Spline:
 
     @property
     def weight(self) -> float:
-        """The data weight C."""
-        return self._weight
+        """The data weight C of the fit (the one given, or the one the smoothing chose)."""
+        return self._smoothing["weight"]
+
+    @property
+    def smoothing(self) -> Dict[str, Any]:
+        """What the fit chose for the smoothing (the library's ``SmoothingReport``), a fresh
+        dict:
+
+        - ``requested``: ``"auto"``, ``"interpolate"``, the λ given, or None (``weight`` given);
+        - ``lambda``: the scale-free λ of the fit; pass it back as ``smoothing=`` to reproduce
+          the fit (for interpolation, the λ of the stiff weight used);
+        - ``weight``: the data weight C; ``edf``: effective degrees of freedom;
+        - ``gcv``: the GCV score (None unless ``"auto"``); ``fits``: fits solved to get there;
+        - ``max_residual``: largest distance from a datum, relative to max(1, |y_i|);
+        - ``trace_estimated``: edf estimated (Hutchinson) rather than exact;
+          ``at_search_limit``: GCV's minimum at the end of the searched range of λ.
+        """
+        return dict(self._smoothing)
+
+    @property
+    def grid_report(self) -> Dict[str, Any]:
+        """How the grid was chosen and how well it resolves the data (the library's
+        ``GridReport``), a fresh dict: ``points`` (nodes per axis), ``from_data`` (chosen from
+        the data), ``discretisation_error`` and ``target`` (the estimated error against a
+        twice coarser grid and what it was held to; None on a given grid), ``crowded_cells``
+        (cells holding two or more distinct data: the grid is coarser than the data),
+        ``capped_by_memory`` (refinement stopped by the memory available)."""
+        return dict(self._grid_report)
+
+    @property
+    def warnings(self) -> List[str]:
+        """What a user should know about the fit, one line each (raised as
+        :class:`EellsWarning` when the fit returned; empty if all is well)."""
+        return list(self._warnings)
 
     @property
     def energy(self) -> float:
@@ -613,7 +759,7 @@ class Spline:
 
     @property
     def misfit(self) -> float:
-        """Σ_i d²(y_i, Ψ(x_i)), without the weight (SO(3): d² = 2 θ²)."""
+        """Σ_i w_i d²(y_i, Ψ(x_i)), without the weight C (SO(3): d² = 2 θ²)."""
         return self._fitted.misfit
 
     @property
@@ -643,7 +789,8 @@ class Spline:
 
     def __repr__(self) -> str:
         return (
-            f"Spline({self._domain!r}, {self._manifold!r}, weight={self._weight!r}, "
+            f"Spline({self._domain!r}, {self._manifold!r}, "
+            f"lambda={self._smoothing['lambda']:.6g}, weight={self.weight:.6g}, "
             f"energy={self.energy:.6g}, misfit={self.misfit:.3g}, "
             f"iterations={self.iterations}, converged={self.converged})"
         )

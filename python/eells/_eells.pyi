@@ -1,11 +1,10 @@
 """Type stubs of the compiled core ``eells._eells`` (use the wrappers in ``eells`` instead)."""
 
-from typing import List, Tuple
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
-DEFAULT_WEIGHT: float
 __version__: str
 
 DomainSpec = Tuple[str, List[float], List[float], List[int]]
@@ -36,20 +35,36 @@ class FittedSpline:
     def stop(self) -> str: ...
     @property
     def gradient_norm(self) -> float: ...
+    @property
+    def smoothing(self) -> Dict[str, Any]:
+        """The library's SmoothingReport: requested, lambda, weight, edf, gcv, fits,
+        max_residual, trace_estimated, at_search_limit."""
+    @property
+    def grid_report(self) -> Dict[str, Any]:
+        """The library's GridReport: points (a list), from_data, discretisation_error, target,
+        crowded_cells, capped_by_memory."""
+    @property
+    def warnings(self) -> List[str]:
+        """The library's Spline::warnings(), one line each."""
 
 def fit(
     domain: DomainSpec,
     manifold_spec: ManifoldSpec,
     x: npt.NDArray[np.float64],
     y: npt.NDArray[np.float64],
-    weight: float,
+    w: Optional[npt.NDArray[np.float64]],
+    smoothing: Union[str, float, None],
+    weight: Optional[float],
+    grid_from_data: bool,
     energy: str,
     max_iterations: int,
     tolerance: float,
     init: str,
     differences: str,
 ) -> FittedSpline:
-    """Fit (GIL released). Raises ValueError with the library's ``field: message``."""
+    """Fit (GIL released). Raises ValueError with the library's ``field: message``.
+    ``grid_from_data``: the node counts of ``domain`` are replaced by ones chosen from the
+    data."""
 
 def check_domain(kind: str, lo: List[float], hi: List[float], points: List[int]) -> None: ...
 def check_manifold(kind: str, dim: int) -> Tuple[int, str]:

@@ -16,11 +16,14 @@ use std::sync::Arc;
 use eells::error::Field;
 use eells::manifold::Manifold;
 use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
-use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, SolverOptions, Spline};
+use eells::{
+    Differences, Energy, Error, Grid, Init, Problem, Sample, Smoothing, SolverOptions, Spline,
+};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 /// The library's error as a Python exception: invalid input → `ValueError`, everything else
 /// → `RuntimeError`; the text is the library's `Display`, exactly what the CLI prints.
@@ -121,9 +124,37 @@ struct FittedSpline {
     spline: Arc<Spline>,
 }
 
-/// Fit a spline. `x` is (n, d), `y` is (n, k) in natural coordinates.
+/// How closely to follow the data, as Python gives it: the library's spelling
+/// (`"interpolate"`, `"auto"`, `"1e-3"`) or a number λ.
+#[derive(FromPyObject)]
+enum SmoothingArg {
+    Text(String),
+    Lambda(f64),
+}
+
+impl SmoothingArg {
+    /// The library's smoothing, checked by the library (so the message is the CLI's).
+    fn parse(self) -> eells::Result<Smoothing> {
+        match self {
+            SmoothingArg::Text(text) => text.parse(),
+            SmoothingArg::Lambda(l) => {
+                let s = Smoothing::Lambda(l);
+                s.validate()?;
+                Ok(s)
+            }
+        }
+    }
+}
+
+/// Fit a spline. `x` is (n, d), `y` is (n, k) in natural coordinates, `w` (n,) the sample
+/// weights (1 if `None`). `smoothing` and `weight` are passed to the library as given
+/// (neither: its default, GCV); `grid_from_data` asks the library to choose the node counts
+/// (the domain's own counts are then ignored).
 #[pyfunction]
-#[pyo3(signature = (domain, manifold_spec, x, y, weight, energy, max_iterations, tolerance, init, differences))]
+#[pyo3(signature = (
+    domain, manifold_spec, x, y, w, smoothing, weight, grid_from_data,
+    energy, max_iterations, tolerance, init, differences
+))]
 // one parameter per keyword of `eells.Spline`, which calls this private function
 #[allow(clippy::too_many_arguments)]
 fn fit(
@@ -132,7 +163,10 @@ fn fit(
     manifold_spec: (String, usize),
     x: PyReadonlyArray2<'_, f64>,
     y: PyReadonlyArray2<'_, f64>,
-    weight: f64,
+    w: Option<PyReadonlyArray1<'_, f64>>,
+    smoothing: Option<SmoothingArg>,
+    weight: Option<f64>,
+    grid_from_data: bool,
     energy: String,
     max_iterations: usize,
     tolerance: f64,
@@ -141,57 +175,89 @@ fn fit(
 ) -> PyResult<FittedSpline> {
     let xs = rows(&x);
     let ys = rows(&y);
+    let ws: Vec<f64> = match &w {
+        Some(w) => w.as_array().to_vec(),
+        None => vec![1.0; xs.len()],
+    };
+    if ws.len() != xs.len() || ys.len() != xs.len() {
+        // the wrapper checks the shapes with its own messages; this only guards the zip
+        return Err(PyValueError::new_err(format!(
+            "x, y, w: expected as many values each, got {}, {}, {}",
+            xs.len(),
+            ys.len(),
+            ws.len()
+        )));
+    }
     let spline = guarded(py, move || {
         let (kind, lo, hi, points) = domain;
         let grid = grid(&kind, &lo, &hi, &points)?;
         let man = manifold(&manifold_spec.0, manifold_spec.1)?;
         Problem::with_shared(grid.clone(), man.clone()).check_memory()?;
-        let energy = match energy.as_str() {
-            "eells" => Energy::Eells,
-            "harmonic" => Energy::Harmonic,
-            other => return Err(unknown_value("energy", other, &["eells", "harmonic"])),
-        };
-        let differences = match differences.as_str() {
-            "embedded" => Differences::Embedded,
-            "log-map" => Differences::LogMap,
-            other => {
-                return Err(unknown_value(
-                    "differences",
-                    other,
-                    &["embedded", "log-map"],
-                ))
-            }
-        };
-        // the CLI's check_tolerance message, under the Python argument's name
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(Error::invalid(
-                Field::Tolerance,
-                format!("must be a positive finite number, got {tolerance}"),
-            ));
+        let mut problem = Problem::with_shared(grid, man)
+            .energy(energy_of(&energy)?)
+            .differences(differences_of(&differences)?)
+            .options(options_of(max_iterations, tolerance, &init)?);
+        if let Some(s) = smoothing {
+            problem = problem.smoothing(s.parse()?);
         }
-        let init = match init.as_str() {
-            "auto" => Init::Auto,
-            "free" => Init::FreeSolution,
-            "homotopy" => Init::gradual(),
-            other => return Err(unknown_value("init", other, &["auto", "free", "homotopy"])),
-        };
-        let options = SolverOptions {
-            max_iterations,
-            tolerance,
-            init,
-            ..SolverOptions::default()
-        };
-        let samples = xs.into_iter().zip(ys).map(|(x, y)| Sample { x, y, w: 1.0 });
-        Problem::with_shared(grid, man)
-            .energy(energy)
-            .differences(differences)
-            .weight(weight)
-            .samples(samples)
-            .options(options)
-            .fit()
+        if let Some(c) = weight {
+            problem = problem.weight(c);
+        }
+        if grid_from_data {
+            problem = problem.grid_from_data();
+        }
+        let samples = xs
+            .into_iter()
+            .zip(ys)
+            .zip(ws)
+            .map(|((x, y), w)| Sample { x, y, w });
+        problem.samples(samples).fit()
     })?;
     Ok(FittedSpline {
         spline: Arc::new(spline),
+    })
+}
+
+fn energy_of(name: &str) -> eells::Result<Energy> {
+    match name {
+        "eells" => Ok(Energy::Eells),
+        "harmonic" => Ok(Energy::Harmonic),
+        other => Err(unknown_value("energy", other, &["eells", "harmonic"])),
+    }
+}
+
+fn differences_of(name: &str) -> eells::Result<Differences> {
+    match name {
+        "embedded" => Ok(Differences::Embedded),
+        "log-map" => Ok(Differences::LogMap),
+        other => Err(unknown_value(
+            "differences",
+            other,
+            &["embedded", "log-map"],
+        )),
+    }
+}
+
+/// The solver options of the Python keywords, with the CLI's messages under their names.
+fn options_of(max_iterations: usize, tolerance: f64, init: &str) -> eells::Result<SolverOptions> {
+    // the CLI's check_tolerance message, under the Python argument's name
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(Error::invalid(
+            Field::Tolerance,
+            format!("must be a positive finite number, got {tolerance}"),
+        ));
+    }
+    let init = match init {
+        "auto" => Init::Auto,
+        "free" => Init::FreeSolution,
+        "homotopy" => Init::gradual(),
+        other => return Err(unknown_value("init", other, &["auto", "free", "homotopy"])),
+    };
+    Ok(SolverOptions {
+        max_iterations,
+        tolerance,
+        init,
+        ..SolverOptions::default()
     })
 }
 
@@ -298,6 +364,45 @@ impl FittedSpline {
     #[getter]
     fn gradient_norm(&self) -> f64 {
         self.spline.report().gradient_norm
+    }
+    /// The library's `SmoothingReport` as a dict (`requested`: None for a raw weight C,
+    /// `"auto"`, `"interpolate"` or the λ given).
+    #[getter]
+    fn smoothing<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.spline.smoothing();
+        let d = PyDict::new(py);
+        match s.requested {
+            None => d.set_item("requested", py.None())?,
+            Some(Smoothing::Lambda(l)) => d.set_item("requested", l)?,
+            Some(other) => d.set_item("requested", other.to_string())?,
+        }
+        d.set_item("lambda", s.lambda)?;
+        d.set_item("weight", s.weight)?;
+        d.set_item("edf", s.edf)?;
+        d.set_item("gcv", s.gcv)?;
+        d.set_item("fits", s.fits)?;
+        d.set_item("max_residual", s.max_residual)?;
+        d.set_item("trace_estimated", s.trace_estimated)?;
+        d.set_item("at_search_limit", s.at_search_limit)?;
+        Ok(d)
+    }
+    /// The library's `GridReport` as a dict.
+    #[getter]
+    fn grid_report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let g = self.spline.grid_report();
+        let d = PyDict::new(py);
+        d.set_item("points", g.points.clone())?;
+        d.set_item("from_data", g.from_data)?;
+        d.set_item("discretisation_error", g.discretisation_error)?;
+        d.set_item("target", g.target)?;
+        d.set_item("crowded_cells", g.crowded_cells)?;
+        d.set_item("capped_by_memory", g.capped_by_memory)?;
+        Ok(d)
+    }
+    /// What the user should know about the fit, one line each (the CLI's `warning:` lines).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.spline.warnings()
     }
 }
 
