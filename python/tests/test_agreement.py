@@ -44,11 +44,28 @@ def test_euclidean_1d_matches_make_smoothing_spline():
     assert spline.objective == pytest.approx(spline.energy + C * spline.misfit)
 
 
+def test_scale_free_lambda_and_sample_weights_match_make_smoothing_spline():
+    # λ is scale-free: C = 1 / (λ W L³) with W = Σ w_i and L the data's extent, so scipy's
+    # lam = 1/C = λ W L³ (eells' smoothing docs). Here on [0, 2] (L = 2) with uneven weights;
+    # 1601 nodes: the O(h²) grid error of the test above (2e-6 there), allowed 1e-5.
+    x, y = _noisy_sine()
+    x = 2.0 * x
+    w = np.random.default_rng(7).uniform(0.2, 3.0, len(x))
+    lam = 1e-4
+    ref = scipy_interpolate.make_smoothing_spline(x, y, w=w, lam=lam * w.sum() * 2.0**3)
+    spline = eells.Spline(eells.Interval(0, 2, 1601), eells.Euclidean(1), x, y[:, None],
+                          smoothing=lam, w=w)
+    assert spline.weight == pytest.approx(1.0 / (lam * w.sum() * 8.0), rel=1e-12)
+    t = np.linspace(0, 2, 1001)
+    assert np.abs(spline(t)[:, 0] - ref(t)).max() < 1e-5
+
+
 def test_euclidean_vector_values_are_componentwise():
     x, y = _noisy_sine()
     _, z = _noisy_sine(seed=1)
-    both = eells.Spline(eells.Interval(0, 1, 401), eells.Euclidean(2), x, np.stack([y, z], -1))
-    one = eells.Spline(eells.Interval(0, 1, 401), eells.Euclidean(1), x, y[:, None])
+    both = eells.Spline(eells.Interval(0, 1, 401), eells.Euclidean(2), x, np.stack([y, z], -1),
+                        weight=1000.0)
+    one = eells.Spline(eells.Interval(0, 1, 401), eells.Euclidean(1), x, y[:, None], weight=1000.0)
     t = np.linspace(0, 1, 57)
     np.testing.assert_allclose(both(t)[:, 0], one(t)[:, 0], atol=1e-10)
 

@@ -113,7 +113,8 @@ def test_harmonic_energy_and_options():
     harmonic = eells.Spline(eells.Interval(0, 1, 101), eells.Sphere(2), energy="harmonic", **kw)
     # harmonic: constant beyond the data
     np.testing.assert_allclose(harmonic(0.0), [1, 0, 0], atol=1e-3)
-    capped = eells.Spline(eells.Interval(0, 1, 101), eells.Sphere(2), max_iterations=0, **kw)
+    with pytest.warns(eells.EellsWarning, match="did not converge"):
+        capped = eells.Spline(eells.Interval(0, 1, 101), eells.Sphere(2), max_iterations=0, **kw)
     assert not capped.converged and capped.stop == "max_iterations"
 
 
@@ -147,7 +148,7 @@ def test_value_shapes_and_names():
     assert eells.CircleValues().value_shape == ()
     assert eells.Torus(3).value_shape == (3,) and eells.Torus(3).name == "torus T^3"
     assert eells.Euclidean(4).name == "euclidean R^4"
-    assert eells.DEFAULT_WEIGHT == 1000.0
+    assert not hasattr(eells, "DEFAULT_WEIGHT")  # the default is smoothing="auto"
     assert eells.Rectangle((0, 0), (1, 1), 5).points == (5, 5)
 
 

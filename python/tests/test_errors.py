@@ -1,17 +1,14 @@
 """Bad inputs: ValueError / TypeError with the CLI's `field: message` text; no panics."""
 
 import json
-import os
-import shutil
-import subprocess
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import eells
+from cli import cli, cli_message
 
 S = np.sqrt(0.5)
 LINE = eells.Interval(0, 1, 11)
@@ -171,31 +168,10 @@ def test_value_errors_carry_the_cli_message(call, message, _problem):
     assert str(e.value) == message
 
 
-def _cli():
-    """The CLI binary if it has been built (cargo build / cargo test), else None."""
-    if os.environ.get("EELLS_CLI"):
-        return os.environ["EELLS_CLI"]
-    root = Path(__file__).resolve().parents[2] / "target"
-    for profile in ("release", "debug"):
-        exe = root / profile / "eells"
-        if exe.is_file():
-            return str(exe)
-    return shutil.which("eells")
-
-
-@pytest.mark.skipif(_cli() is None, reason="the eells CLI binary is not built")
+@pytest.mark.skipif(cli() is None, reason="the eells CLI binary is not built")
 @pytest.mark.parametrize("_call,message,problem", VALUE_ERRORS)
 def test_cli_prints_the_same_message(tmp_path, _call, message, problem):
-    path = tmp_path / "p.json"
-    path.write_text(json.dumps(problem))
-    run = subprocess.run(
-        [_cli(), "fit", str(path), "--out", str(tmp_path / "r.json")],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert run.returncode != 0
-    assert run.stderr.strip() == f"error: {message}"
+    assert cli_message(tmp_path, problem) == f"error: {message}"
 
 
 def test_tolerance_message_is_the_clis_under_the_argument_name():
@@ -247,12 +223,12 @@ def test_nan_inputs():
 
 
 def test_evaluation_outside_the_domain_names_the_point():
-    spline = fit()
+    spline = fit(weight=1000.0)
     with pytest.raises(ValueError, match=r"^x\[1, 0\]: 1\.5 is outside the domain \[0, 1\]$"):
         spline([[0.1, 0.2], [1.5, 0.3]])
     with pytest.raises(ValueError, match=r"^x: -1 is outside the domain \[0, 1\]$"):
         spline(-1.0)
-    square = fit(domain=eells.Rectangle((0, 0), (1, 1), 5), x=[[0.2, 0.2], [0.8, 0.8]])
+    square = fit(domain=eells.Rectangle((0, 0), (1, 1), 5), x=[[0.2, 0.2], [0.8, 0.8]], weight=1000.0)
     with pytest.raises(ValueError, match=r"^x\[2\]\[1\]: 2 is outside the domain \[0, 1\]$"):
         square([[0, 0], [1, 1], [0.5, 2]])
     with pytest.raises(ValueError, match=r"^x: expected shape \(\.\.\., 2\) for a 2-D domain, got \(3,\)$"):
