@@ -89,4 +89,84 @@ pub mod problems {
             .collect();
         p.samples(samples)
     }
+
+    /// A pseudo-random number in [0, 1) from `state` (the LCG of [`hue`]).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// `n` noisy samples of a smooth curve on [0, 1] → R¹ (noise 0.1 on an amplitude 1,
+    /// irregular times), smoothed as `smoothing` says, on a grid chosen from the data: the
+    /// 1-D rows of the smoothing benchmarks.
+    pub fn noisy_line(n: usize, smoothing: eells::Smoothing) -> Problem {
+        let mut state = 7u64;
+        let samples: Vec<eells::Sample> = (0..n)
+            .map(|i| {
+                let t = (i as f64 + 0.8 * uniform(&mut state)) / n as f64;
+                let y =
+                    (6.0 * t).sin() + 0.3 * (17.0 * t).cos() + 0.1 * (uniform(&mut state) - 0.5);
+                eells::Sample::new([t], [y])
+            })
+            .collect();
+        Problem::new(
+            Grid::interval(0.0, 1.0, 2).expect("2 nodes"),
+            eells::manifold::Euclidean::new(1),
+        )
+        .grid_from_data()
+        .smoothing(smoothing)
+        .samples(samples)
+    }
+
+    /// `data` noisy scattered samples of a smooth surface on an n × n grid of [0, 1]² → R¹:
+    /// the 2-D rows of the smoothing benchmarks.
+    pub fn noisy_square(n: usize, data: usize, smoothing: eells::Smoothing) -> Problem {
+        let mut state = 11u64;
+        let samples: Vec<eells::Sample> = (0..data)
+            .map(|_| {
+                let (x, y) = (uniform(&mut state), uniform(&mut state));
+                let z = (3.0 * x).sin() * (2.0 * y).cos() + 0.1 * (uniform(&mut state) - 0.5);
+                eells::Sample::new([x, y], [z])
+            })
+            .collect();
+        Problem::new(
+            Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).expect("at least 2 nodes per axis"),
+            eells::manifold::Euclidean::new(1),
+        )
+        .smoothing(smoothing)
+        .samples(samples)
+    }
+
+    /// `n` orientation samples at 100 Hz with ±30 % timing jitter (seconds) of a smooth
+    /// rotation with 0.6° noise per axis, on SO(3), on a grid chosen from the data: the rows
+    /// of the 1-D scale benchmarks (10⁵ and 10⁶ samples).
+    pub fn imu_rotations(n: usize, smoothing: eells::Smoothing) -> Problem {
+        let mut state = 3u64;
+        let dt = 0.01;
+        let noise = 0.6f64.to_radians();
+        let samples: Vec<eells::Sample> = (0..n)
+            .map(|i| {
+                let t = (i as f64 + 0.6 * (uniform(&mut state) - 0.5)) * dt;
+                let mut w = [
+                    1.4 * (0.3 * t).sin(),
+                    0.8 * (0.5 * t).cos(),
+                    0.4 * (0.11 * t).sin(),
+                ];
+                for v in &mut w {
+                    *v += noise * (uniform(&mut state) - 0.5) * 12f64.sqrt();
+                }
+                eells::Sample::new([t], eells::manifold::SO3::from_scaled_axis(w))
+            })
+            .collect();
+        let end = n as f64 * dt;
+        Problem::new(
+            Grid::interval(-dt, end, 2).expect("2 nodes"),
+            eells::manifold::SO3::new(),
+        )
+        .grid_from_data()
+        .smoothing(smoothing)
+        .samples(samples)
+    }
 }

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
-use eells::{Differences, Problem};
+use eells::{Differences, Problem, Smoothing};
 use eells_apps::datasets::problems;
 use serde::{Deserialize, Serialize};
 
@@ -105,6 +105,54 @@ fn cases(quick: bool) -> Vec<Case> {
             build: || problems::hue(133, 100, 266).differences(Differences::LogMap),
         },
     ];
+    // smoothing: GCV against one fit at a given λ of the same size (the λ GCV finds for
+    // these data), interpolation and GCV of 10⁵ and 10⁶ rotation samples
+    v.extend([
+        Case {
+            name: "line_10k_R1_lambda",
+            series: false,
+            build: || problems::noisy_line(10_000, Smoothing::Lambda(1e-6)),
+        },
+        Case {
+            name: "line_10k_R1_auto",
+            series: false,
+            build: || problems::noisy_line(10_000, Smoothing::Auto),
+        },
+    ]);
+    if !quick {
+        v.extend([
+            Case {
+                name: "square_200x200_R1_lambda",
+                series: false,
+                build: || problems::noisy_square(200, 2000, Smoothing::Lambda(1e-4)),
+            },
+            Case {
+                name: "square_200x200_R1_auto",
+                series: false,
+                build: || problems::noisy_square(200, 2000, Smoothing::Auto),
+            },
+            Case {
+                name: "imu_100k_SO3_interp",
+                series: false,
+                build: || problems::imu_rotations(100_000, Smoothing::Interpolate),
+            },
+            Case {
+                name: "imu_100k_SO3_auto",
+                series: false,
+                build: || problems::imu_rotations(100_000, Smoothing::Auto),
+            },
+            Case {
+                name: "imu_1M_SO3_interp",
+                series: false,
+                build: || problems::imu_rotations(1_000_000, Smoothing::Interpolate),
+            },
+            Case {
+                name: "imu_1M_SO3_auto",
+                series: false,
+                build: || problems::imu_rotations(1_000_000, Smoothing::Auto),
+            },
+        ]);
+    }
     // hue images with 2 % of the pixels as data (1000²: 20 000 data, the target problem)
     if quick {
         v.extend([
@@ -177,6 +225,9 @@ struct Row {
     steps: usize,
     coarse_steps: usize,
     converged: bool,
+    /// Fits of the smoothing choice (GCV evaluations, interpolation refits, grid checks).
+    #[serde(default)]
+    fits: usize,
     runs: usize,
     /// Median wall-clock seconds of a whole fit.
     seconds: f64,
@@ -347,12 +398,13 @@ fn print_growth(series: &[&Row]) {
 
 fn header() -> String {
     format!(
-        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6} {:>4}",
+        "{:<24} {:>9} {:>9} {:>10} {:>6} {:>4} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6} {:>4}",
         "case",
         "points",
         "unknowns",
         "nnz",
         "steps",
+        "fits",
         "seconds",
         "cpu",
         "coarse",
@@ -369,7 +421,7 @@ fn header() -> String {
 
 fn format_row(r: &Row) -> String {
     format!(
-        "{:<20} {:>9} {:>9} {:>10} {:>6} {:>9.4} {:>8.2} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1} {:>6} {:>4}",
+        "{:<24} {:>9} {:>9} {:>10} {:>6} {:>4} {:>9.4} {:>8.2} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1} {:>6} {:>4}",
         r.name,
         r.points,
         r.unknowns,
@@ -379,6 +431,7 @@ fn format_row(r: &Row) -> String {
             r.steps,
             if r.converged { "" } else { "!" }
         ),
+        r.fits,
         r.seconds,
         r.cpu_seconds,
         r.coarse_seconds,
@@ -460,18 +513,26 @@ fn run_case(
         let (start, cpu) = (Instant::now(), cpu_seconds());
         let spline = problem.fit()?;
         let seconds = start.elapsed().as_secs_f64();
-        fits.push((seconds, cpu_seconds() - cpu, spline.report().clone()));
+        fits.push((
+            seconds,
+            cpu_seconds() - cpu,
+            spline.report().clone(),
+            spline.grid().len(),
+            spline.smoothing().fits,
+        ));
         let wanted = runs.unwrap_or(if fits[0].0 < 1.0 { 5 } else { 1 });
         if fits.len() >= wanted {
             break;
         }
     }
     fits.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (seconds, cpu_seconds, report) = fits[fits.len() / 2].clone();
+    let (seconds, cpu_seconds, report, points, fits_of_choice) = fits[fits.len() / 2].clone();
+    let fits = fits_of_choice;
     let t = &report.timings;
     Ok(Row {
         name: case.name.to_string(),
-        points: problem.grid().len(),
+        points,
+        fits,
         unknowns: t.unknowns,
         nnz: t.nnz,
         factor_nnz: t.factor_nnz,

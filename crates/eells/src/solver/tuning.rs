@@ -42,9 +42,10 @@ pub(crate) const PREDICTED_STOP_MARGIN: f64 = 0.1;
 /// A failed or stalled iteration whose gradient is below this fraction of the objective has
 /// converged to round-off.
 pub(crate) const ROUND_OFF_GRADIENT: f64 = 1e-9;
-/// On a quadratic objective, a full Newton step contracting by less than this after a full
-/// step is refining the linear solve's round-off (exact steps contract by far more).
-pub(crate) const ROUND_OFF_CONTRACTION: f64 = 0.1;
+/// On a quadratic objective, a full Newton step at least this large relative to the full step
+/// before made no progress: the iterative refinement of the linear solve is at its round-off
+/// floor (a slow contraction, κ·ε near 1, still converges and is not stopped).
+pub(crate) const ROUND_OFF_CONTRACTION: f64 = 1.0;
 
 /// A stalled run of cut steps that lowered the objective by at most this fraction has reached
 /// a point where the objective no longer changes along any proposed step (a kink of a mesh).

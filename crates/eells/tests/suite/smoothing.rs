@@ -47,17 +47,16 @@ fn max_distance(
 }
 
 /// GCV on R¹ chooses what scipy's `make_smoothing_spline(x, y, w, lam=None)` chooses: fitted
-/// values within 1 % of the data's range (the bound; the grid's discretisation error
-/// at 3 nodes per smallest gap is far below it, so what remains is where each finds the flat
-/// minimum of V). λ itself is compared through scipy's lam = λ·W·L³.
+/// values within 1 % of the data's range (the bound; the discretisation error of 2001
+/// nodes is far below it, so what remains is where each finds the flat minimum of V). λ itself
+/// is compared through scipy's lam = λ·W·L³.
 #[test]
 fn gcv_on_the_line_matches_scipy() {
     let fixture: Fixture =
         serde_json::from_str(include_str!("../fixtures/gcv_1d.json")).expect("fixture parses");
     for case in fixture.cases {
         let (lo, hi) = (case.x[0], case.x[case.x.len() - 1]);
-        let mut problem = Problem::new(Grid::interval(lo, hi, 2).unwrap(), Euclidean::new(1))
-            .grid_from_data()
+        let mut problem = Problem::new(Grid::interval(lo, hi, 2001).unwrap(), Euclidean::new(1))
             .smoothing(Smoothing::Auto);
         for ((x, y), w) in case.x.iter().zip(&case.y).zip(&case.w) {
             problem = problem.weighted_sample([*x], [*y], *w);
@@ -83,7 +82,7 @@ fn gcv_on_the_line_matches_scipy() {
             case.name, case.lam, s.edf, s.fits
         );
         assert!(worst < 0.01, "{}: {worst}", case.name);
-        assert!(s.gcv.is_some() && s.fits <= 14, "{}: {s:?}", case.name);
+        assert!(s.gcv.is_some() && s.fits <= 13, "{}: {s:?}", case.name);
         assert!(spline.report().converged());
     }
 }

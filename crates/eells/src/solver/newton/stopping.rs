@@ -66,10 +66,10 @@ impl StopRule {
         }
     }
 
-    /// The same rule for a quadratic objective (affine N): there a full Newton step after a
-    /// full step that contracts by less than [`ROUND_OFF_CONTRACTION`] only refines round-off
-    /// (the linear solve's accuracy, κ·ε, which on fine biharmonic grids exceeds any
-    /// tolerance), and the iteration has converged.
+    /// The same rule for a quadratic objective (affine N): there a full Newton step no smaller
+    /// than the full step before ([`ROUND_OFF_CONTRACTION`]) made no progress — the iterative
+    /// refinement of the linear solve is at its round-off floor, κ·ε, which on fine biharmonic
+    /// grids exceeds any tolerance — and the iteration has converged.
     pub fn for_quadratic(self, quadratic: bool) -> Self {
         StopRule { quadratic, ..self }
     }
@@ -206,15 +206,18 @@ mod tests {
     /// floor: converged; on a curved N the same steps go on.
     #[test]
     fn a_quadratic_objective_stops_at_the_round_off_floor() {
+        // contractions 0.05 (too weak for the quadratic prediction), 0.8 (slow, still
+        // progress), then none
         let mut rule = StopRule::new(1e-10).for_quadratic(true);
         assert_eq!(rule.after_step(step(1.0, 1.0)), None);
-        assert_eq!(rule.after_step(step(1.0, 1e-6)), None);
+        assert_eq!(rule.after_step(step(1.0, 0.05)), None);
+        assert_eq!(rule.after_step(step(1.0, 0.04)), None);
         assert_eq!(
-            rule.after_step(step(1.0, 0.8e-6)),
+            rule.after_step(step(1.0, 0.045)),
             Some(StopReason::Tolerance)
         );
         let mut rule = StopRule::new(1e-10);
-        for change in [1.0, 1e-6, 0.8e-6, 0.9e-6] {
+        for change in [1.0, 0.05, 0.04, 0.045, 0.05] {
             assert_eq!(rule.after_step(step(1.0, change)), None);
         }
     }
