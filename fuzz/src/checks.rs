@@ -102,9 +102,10 @@ pub fn keys_csv(data: &[u8]) {
     let times: Vec<f64> = if mode & 2 == 0 {
         match keys_csv::parse_rotation_keys(text, "k.csv", closed) {
             Ok(keys) => {
-                for (t, q) in &keys {
+                for (t, q, w) in &keys {
                     let n = q.quaternion().norm();
                     assert!((n - 1.0).abs() < 1e-12, "t = {t}: |q| = {n}");
+                    assert!(w.is_finite() && *w >= 0.0, "t = {t}: w = {w}");
                 }
                 keys.iter().map(|k| k.0).collect()
             }
@@ -113,12 +114,13 @@ pub fn keys_csv(data: &[u8]) {
     } else {
         match keys_csv::parse_sphere_keys(text, "k.csv", closed) {
             Ok(keys) => {
-                for (t, y) in &keys {
+                for (t, y, w) in &keys {
                     assert!(
                         (y.norm() - 1.0).abs() < 1e-12,
                         "t = {t}: |y| = {}",
                         y.norm()
                     );
+                    assert!(w.is_finite() && *w >= 0.0, "t = {t}: w = {w}");
                 }
                 keys.iter().map(|k| k.0).collect()
             }

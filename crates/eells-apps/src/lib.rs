@@ -16,7 +16,38 @@ pub mod robotics;
 pub mod rotations;
 
 use eells::error::Field;
-use eells::Error;
+use eells::{Error, Problem, Smoothing};
+
+/// How an application's spline weighs its data: a [`Smoothing`] (scale-free λ, GCV or
+/// interpolation) or a raw data weight C of eq. (3), in the units of the application's
+/// domain. The library refuses both at once; one value of this type is one of the two.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Weighting {
+    /// [`Problem::smoothing`].
+    Smoothing(Smoothing),
+    /// [`Problem::weight`]: the raw C.
+    Weight(f64),
+}
+
+impl Weighting {
+    /// `problem` with this weighting.
+    pub fn apply(self, problem: Problem) -> Problem {
+        match self {
+            Weighting::Smoothing(s) => problem.smoothing(s),
+            Weighting::Weight(c) => problem.weight(c),
+        }
+    }
+}
+
+impl std::fmt::Display for Weighting {
+    /// `smoothing interpolate`, `smoothing 0.0001`, `weight 10000`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Weighting::Smoothing(s) => write!(f, "smoothing {s}"),
+            Weighting::Weight(c) => write!(f, "weight {c}"),
+        }
+    }
+}
 
 /// The field of an application's own input, by the application's name for it (`keys[3].t`).
 pub(crate) fn input(name: impl Into<String>) -> Field {

@@ -152,8 +152,21 @@ pub struct HueSample {
 /// A hue H ∈ [0, 1) in the natural coordinates of the method's manifold.
 type ToNatural = Box<dyn Fn(f64) -> Vec<f64>>;
 
-/// Fill in the hue of every pixel of a `width` × `height` image from `samples`; also returns
-/// the solver's report (iterations, which stop applied).
+/// A filled-in hue and what the fit reports about itself.
+#[derive(Debug, Clone)]
+pub struct HueFill {
+    /// The hue of every pixel, row-major, in [0, 1).
+    pub hue: Vec<f64>,
+    /// The solver's report (iterations, which stop applied).
+    pub report: eells::SolveReport,
+    /// The smoothing of the fit (λ, C, residual).
+    pub smoothing: eells::SmoothingReport,
+    /// [`eells::Spline::warnings`].
+    pub warnings: Vec<String>,
+}
+
+/// Fill in the hue of every pixel of a `width` × `height` image from `samples`, the data term
+/// weighted by `weighting` (the commands' default: [`DEFAULT_WEIGHT`]).
 /// `metric` is used by the methods that take the edge metric (ignored by `s1`).
 pub fn fill_hue(
     width: usize,
@@ -161,9 +174,9 @@ pub fn fill_hue(
     samples: &[HueSample],
     method: Method,
     metric: Option<&Metric>,
-    weight: f64,
+    weighting: eells_apps::Weighting,
     solve: &HueSolve,
-) -> Result<(Vec<f64>, eells::SolveReport), CliError> {
+) -> Result<HueFill, CliError> {
     if samples.is_empty() {
         return Err(CliError::new("hints", "no hue samples"));
     }
@@ -186,9 +199,9 @@ pub fn fill_hue(
         max_iterations: solve.max_iterations,
         ..Default::default()
     };
-    let mut problem = Problem::with_shared(grid, manifold)
+    let mut problem = weighting
+        .apply(Problem::with_shared(grid, manifold))
         .differences(solve.differences.library())
-        .weight(weight)
         .options(options)
         .samples(samples.iter().map(|s| Sample {
             x: vec![s.x, s.y],
@@ -236,7 +249,12 @@ pub fn fill_hue(
             .map(|z| hue(z[1].atan2(z[0]) / tau))
             .collect(),
     };
-    Ok((hue, report))
+    Ok(HueFill {
+        hue,
+        report,
+        smoothing: spline.smoothing(),
+        warnings: spline.warnings(),
+    })
 }
 
 /// The iteration trace of a fill on stderr: one line per Newton step of the finest grid.

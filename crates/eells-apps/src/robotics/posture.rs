@@ -14,6 +14,7 @@ use eells::manifold::{Euclidean, Torus};
 use eells::{Error, Grid, Problem, Result, SolverOptions, Spline};
 
 use crate::robotics::kinematics::{torus_distance, wrap, PlanarChain};
+use crate::Weighting;
 
 /// One example posture: the tip position it was recorded at and its joint angles.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,8 +43,9 @@ pub struct PostureOptions {
     pub hi: [f64; 2],
     /// Grid nodes per axis.
     pub nodes: [usize; 2],
-    /// Data weight C of eq. (3).
-    pub weight: f64,
+    /// How the examples are weighed: a raw C of eq. (3) (the default, see
+    /// [`PostureOptions::for_chain`]) or a smoothing.
+    pub weighting: Weighting,
     /// Solver settings of the fits (stops: `tolerance`, `max_iterations`).
     pub solver: SolverOptions,
 }
@@ -58,14 +60,14 @@ pub const POSTURE_WEIGHT: f64 = 1e4;
 
 impl PostureOptions {
     /// The square [−1.1 R, 1.1 R]² around the base (R = reach), 41 × 41 nodes,
-    /// weight [`POSTURE_WEIGHT`] / R².
+    /// raw weight C = [`POSTURE_WEIGHT`] / R².
     pub fn for_chain(chain: &PlanarChain) -> Self {
         let r = 1.1 * chain.reach();
         PostureOptions {
             lo: [-r, -r],
             hi: [r, r],
             nodes: [41, 41],
-            weight: POSTURE_WEIGHT / (chain.reach() * chain.reach()),
+            weighting: Weighting::Weight(POSTURE_WEIGHT / (chain.reach() * chain.reach())),
             solver: SolverOptions::default(),
         }
     }
@@ -113,12 +115,12 @@ impl PostureModel {
             }
         }
         let grid = Grid::rectangle(options.lo, options.hi, options.nodes)?;
-        let mut problem = match space {
+        let problem = match space {
             AngleSpace::Torus => Problem::new(grid, Torus::new(n)),
             AngleSpace::Raw => Problem::new(grid, Euclidean::new(n)),
         }
-        .weight(options.weight)
         .options(options.solver);
+        let mut problem = options.weighting.apply(problem);
         for e in examples {
             // raw angles are taken as given in (−π, π], as a recording would store them
             let q: Vec<f64> = e.q.iter().map(|&a| wrap(a)).collect();

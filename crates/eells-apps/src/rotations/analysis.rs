@@ -66,14 +66,16 @@ pub struct Metrics {
     pub integral_squared_acceleration: f64,
     /// Mean angular speed over the same range (rad per unit t), for scale.
     pub mean_speed: f64,
-    /// Largest angle between the curve at a key time and the key (degrees).
+    /// Largest angle between the curve at a key time and the key (degrees), over the keys of
+    /// positive weight.
     pub max_key_error_deg: f64,
-    /// Behaviour beyond the first and last key (open motions only).
+    /// Behaviour beyond the first and last key (open motions with an extension only).
     pub extrapolation: Option<Extrapolation>,
 }
 
 /// How the curve continues beyond the first and last key, over a margin of
-/// `EXTRAPOLATION_MARGIN` times the keys' time span on each side.
+/// `EXTRAPOLATION_MARGIN` times the keys' time span on each side, or the whole extension of
+/// the domain where that is shorter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extrapolation {
     /// The margin, in units of t.
@@ -89,7 +91,7 @@ pub struct Extrapolation {
 
 /// Number of equal steps of the acceleration integral.
 pub const INTEGRAL_STEPS: usize = 2000;
-/// Margin beyond the end keys for [`Extrapolation`], as a fraction of the keys' span.
+/// Longest margin beyond the end keys for [`Extrapolation`], as a fraction of the keys' span.
 pub const EXTRAPOLATION_MARGIN: f64 = 0.1;
 
 /// Everything the metrics need to know about a curve.
@@ -97,7 +99,10 @@ pub(crate) struct Subject<'a> {
     pub f: CurveFn<'a>,
     pub times: &'a [f64],
     pub keys: &'a [Vec<f64>],
+    pub weights: &'a [f64],
     pub closed: bool,
+    /// How far the curve is defined beyond either end key (units of t).
+    pub extension: f64,
 }
 
 pub(crate) fn metrics<G: Geometry>(s: &Subject) -> Metrics {
@@ -152,10 +157,12 @@ pub(crate) fn metrics<G: Geometry>(s: &Subject) -> Metrics {
         .times
         .iter()
         .zip(s.keys)
-        .map(|(&t, y)| G::log(&(s.f)(t), y).norm().to_degrees())
+        .zip(s.weights)
+        .filter(|(_, &w)| w > 0.0)
+        .map(|((&t, y), _)| G::log(&(s.f)(t), y).norm().to_degrees())
         .fold(0.0, f64::max);
-    let extrapolation = (!s.closed).then(|| {
-        let m = EXTRAPOLATION_MARGIN * span;
+    let extrapolation = (!s.closed && s.extension > 0.0).then(|| {
+        let m = (EXTRAPOLATION_MARGIN * span).min(s.extension);
         let mut dev = 0.0f64;
         let mut ratio = f64::INFINITY;
         for (t, dir) in [(t0, -1.0), (t1, 1.0)] {

@@ -15,14 +15,25 @@
 //! | [`Method::Embed`] | the same spline in the flat embedding R⁹ (R³), then the closest-point projection | C² but not intrinsic |
 //!
 //! Curves from the grid-based methods (Eells, Embed) are evaluated by a C² cubic through the
-//! grid values followed by the projection (not by [`eells::Spline::eval`], whose multilinear
-//! interpolation has velocity kinks at the nodes).
+//! grid values, corrected smoothly to take the spline's own values at the keys, followed by
+//! the projection (not by [`eells::Spline::eval`], whose multilinear interpolation has
+//! velocity kinks at the nodes; see the `cubic` source). So an interpolating curve passes
+//! through its keys to the library's [`eells::INTERPOLATION_TOLERANCE`].
 //!
-//! **Time.** An open motion's keys may use any time unit. Internally time is normalised to
-//! s = (t − t_first)/(t_last − t_first) and the spline is solved on s ∈ [−¼, 1¼]
-//! ([`GRID_MARGIN`]), so the weight means the same whatever the unit and the curve is defined
-//! a quarter of the keys' span beyond either end (where the Eells spline continues
-//! geodesically). A closed motion uses t ∈ [0, 1) directly, with period 1.
+//! **Time.** Keys use any time unit, and the curve lives on the keys' own time axis: an
+//! open motion is solved on [t_first − e·T, t_last + e·T], T = t_last − t_first and
+//! e = [`Settings::extend`] (default [`DEFAULT_EXTENSION`]), so that it is defined a little
+//! beyond either end key (where the Eells spline continues geodesically). Nothing is rescaled:
+//! a raw weight C ([`Weighting::Weight`]) means what eq. (3) says for this time axis, and the
+//! scale-free [`Smoothing`] (default: interpolation) gives the same curve in seconds or in
+//! milliseconds. A closed motion uses t ∈ [0, 1) directly, with period 1.
+//!
+//! **Grid.** [`Settings::nodes`] nodes, or (default) as many as the keys need
+//! ([`eells::Problem::grid_from_data`]: at least 3 per gap between keys, refined until the
+//! discretisation error is small against the keys' spread).
+//!
+//! **Weights.** Keys may carry weights w ≥ 0 ([`RotationKeys::weighted`]), the sample
+//! weights of the data term (0 ignores a key); they matter to the spline methods only.
 //!
 //! **Derivatives** are central differences through the log map (see the `analysis` source):
 //! the angular velocity ω in radians per unit t — in the **world (spatial) frame**, Ṙ = \[ω\]×R,
@@ -42,7 +53,7 @@
 //! ])?;
 //! let path = interpolate_rotations(&keys, Motion::Open, Method::Eells, &Settings::default())?;
 //! let m = path.metrics();
-//! assert!(m.max_key_error_deg < 0.1 && m.max_velocity_jump < 0.05 * m.mean_speed);
+//! assert!(m.max_key_error_deg < 1e-6 && m.max_velocity_jump < 0.05 * m.mean_speed);
 //! let q: UnitQuaternion<f64> = path.quaternion(0.45);
 //! # let _ = q;
 //! # Ok::<(), eells::Error>(())
@@ -62,19 +73,23 @@ pub use so3::{
 };
 pub use sphere::{interpolate_sphere, SphereKeys, SpherePath, SphereSample, UNIT_TOLERANCE};
 
+pub use crate::Weighting;
+pub use eells::Smoothing;
+
 use eells::manifold::{Euclidean, Manifold};
-use eells::{Energy, Error, Grid, Problem, Result, SolveReport, SolverOptions};
+use eells::{Energy, Error, Grid, Problem, Result, SolverOptions, Spline};
 
-use cubic::CubicGrid;
+use cubic::{Cubic, SplineCurve};
 
-/// Open motions are solved on s ∈ [−GRID_MARGIN, 1 + GRID_MARGIN] (s = normalised time).
-pub const GRID_MARGIN: f64 = 0.25;
+/// Default extension e of an open motion's domain beyond the end keys, as a fraction of the
+/// keys' span: on a few hundred recorded keys it reaches a few key intervals, where the
+/// extrapolation beats holding the last key, without more Newton steps or a much larger grid;
+/// 0.1 and more cost up to 30 times the time, and with a fixed λ many more Newton steps
+/// (docs/decisions/0021-keyframe-extension.md).
+pub const DEFAULT_EXTENSION: f64 = 0.02;
 
-/// Default data weight C: interpolation to a few hundredths of a degree.
-pub const DEFAULT_KEY_WEIGHT: f64 = 1e6;
-
-/// Default number of grid nodes.
-pub const DEFAULT_NODES: usize = 300;
+/// Fewest grid nodes [`Settings::nodes`] may ask for.
+pub const MIN_NODES: usize = 3;
 
 /// An open motion (over an interval of time) or a closed, periodic one (t ∈ [0, 1)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -125,15 +140,20 @@ pub enum Frame {
     Body,
 }
 
-/// Settings of the grid-based methods ([`Method::Eells`], [`Method::Embed`]).
+/// Settings of the grid-based methods ([`Method::Eells`], [`Method::Embed`]); the extension
+/// applies to every method.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// Energy of the spline (Eells: smooth; harmonic: piecewise geodesic).
     pub energy: Energy,
-    /// Data weight C of eq. (3), for the normalised time of the module docs.
-    pub weight: f64,
-    /// Grid nodes (over s ∈ [−¼, 1¼] for open motions, over the period for closed ones).
-    pub nodes: usize,
+    /// How closely the curve follows the keys (default: through every key).
+    pub weighting: Weighting,
+    /// Grid nodes (over the extended domain of an open motion, over the period of a closed
+    /// one), at least [`MIN_NODES`]; `None` (default): chosen from the keys.
+    pub nodes: Option<usize>,
+    /// The extension e of an open motion's domain on either side, as a fraction of the keys'
+    /// span (finite, ≥ 0; default [`DEFAULT_EXTENSION`]; ignored by closed motions).
+    pub extend: f64,
     /// Solver settings.
     pub options: SolverOptions,
 }
@@ -142,10 +162,46 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             energy: Energy::Eells,
-            weight: DEFAULT_KEY_WEIGHT,
-            nodes: DEFAULT_NODES,
+            weighting: Weighting::Smoothing(Smoothing::Interpolate),
+            nodes: None,
+            extend: DEFAULT_EXTENSION,
             options: SolverOptions::default(),
         }
+    }
+}
+
+impl Settings {
+    /// Check the node count and the extension.
+    pub(crate) fn check(&self) -> Result<()> {
+        if let Some(n) = self.nodes {
+            if n < MIN_NODES {
+                return Err(Error::invalid(
+                    crate::input("settings.nodes"),
+                    format!("must be at least {MIN_NODES}, got {n}"),
+                ));
+            }
+        }
+        if !(self.extend.is_finite() && self.extend >= 0.0) {
+            return Err(Error::invalid(
+                crate::input("settings.extend"),
+                format!(
+                    "must be a finite number ≥ 0, got {}",
+                    eells::spec::show(self.extend)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The domain of a motion with key times `times`: the keys' range extended by e·T on
+    /// either side (open), [0, 1) (closed).
+    pub(crate) fn domain(&self, times: &[f64], closed: bool) -> (f64, f64) {
+        if closed {
+            return (0.0, 1.0);
+        }
+        let (a, b) = (times[0], times[times.len() - 1]);
+        let m = self.extend * (b - a);
+        (a - m, b + m)
     }
 }
 
@@ -175,9 +231,13 @@ pub(crate) type RawSample = (f64, Vec<f64>, Vector3<f64>, Vector3<f64>);
 pub(crate) struct Curve {
     pub f: Eval,
     pub closed: bool,
+    /// Where the curve is defined (open: the keys' range and the extension).
+    pub domain: (f64, f64),
     pub times: Vec<f64>,
     pub keys: Vec<Vec<f64>>,
-    pub report: Option<SolveReport>,
+    pub weights: Vec<f64>,
+    /// The fitted spline (grid-based methods).
+    pub spline: Option<Spline>,
 }
 
 impl std::fmt::Debug for Curve {
@@ -192,12 +252,7 @@ impl std::fmt::Debug for Curve {
 impl Curve {
     /// Range of t on which the curve is defined (closed: one period).
     pub fn domain(&self) -> (f64, f64) {
-        if self.closed {
-            return (0.0, 1.0);
-        }
-        let (a, b) = (self.times[0], self.times[self.times.len() - 1]);
-        let m = GRID_MARGIN * (b - a);
-        (a - m, b + m)
+        self.domain
     }
 
     /// The keys' own range (closed: one period).
@@ -216,11 +271,14 @@ impl Curve {
 
     pub fn metrics<G: Geometry>(&self) -> Metrics {
         let f = |t: f64| self.eval(t);
+        let (lo, _) = self.domain;
         analysis::metrics::<G>(&analysis::Subject {
             f: &f,
             times: &self.times,
             keys: &self.keys,
+            weights: &self.weights,
             closed: self.closed,
+            extension: if self.closed { 0.0 } else { self.times[0] - lo },
         })
     }
 
@@ -279,44 +337,79 @@ pub(crate) fn check_times(times: &[f64], closed: bool) -> Result<()> {
     Ok(())
 }
 
-/// Fit the spline (on N, or on the flat embedding for `flat`) and return its C² evaluator as a
-/// function of the user's time.
+/// Check key weights: finite and ≥ 0.
+pub(crate) fn check_weight(i: usize, w: f64) -> Result<()> {
+    if w.is_finite() && w >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            crate::input(format!("keys[{i}].w")),
+            format!("must be a finite number ≥ 0, got {}", eells::spec::show(w)),
+        ))
+    }
+}
+
+/// Fit the spline (on N, or on the flat embedding for `flat`) on the motion's own time axis
+/// and return its C² evaluator (see the `cubic` source) and the spline.
 pub(crate) fn fit_grid<G: Geometry>(
-    times: &[f64],
-    keys: &[Vec<f64>],
+    keys: (&[f64], &[Vec<f64>], &[f64]),
     closed: bool,
     flat: bool,
     settings: &Settings,
-) -> Result<(Eval, SolveReport)> {
-    let (t0, span) = if closed {
-        (0.0, 1.0)
-    } else {
-        (times[0], times[times.len() - 1] - times[0])
-    };
+) -> Result<(Eval, Spline)> {
+    let (times, values, weights) = keys;
+    let (lo, hi) = settings.domain(times, closed);
+    let points = settings.nodes.unwrap_or(MIN_NODES);
     let grid = if closed {
-        Grid::circle(settings.nodes)
+        Grid::circle(points)
     } else {
-        Grid::interval(-GRID_MARGIN, 1.0 + GRID_MARGIN, settings.nodes)
+        Grid::interval(lo, hi, points)
     }
     .map_err(|e| e.map_field(|_| crate::input("settings.nodes")))?;
-    let h = grid.axes()[0].spacing();
-    let lo = grid.axes()[0].lo;
     let manifold: Arc<dyn Manifold> = if flat {
         Arc::new(Euclidean::new(G::P))
     } else {
         G::manifold()
     };
-    let mut problem = Problem::with_shared(grid, manifold)
-        .energy(settings.energy)
-        .weight(settings.weight)
-        .options(settings.options);
-    for (t, y) in times.iter().zip(keys) {
-        problem = problem.sample([(t - t0) / span], y);
+    let mut problem = settings.weighting.apply(
+        Problem::with_shared(grid, manifold)
+            .energy(settings.energy)
+            .options(settings.options),
+    );
+    if settings.nodes.is_none() {
+        problem = problem.grid_from_data();
     }
-    let spline = problem.fit()?;
-    let cubic = CubicGrid::new(spline.grid_values(), G::P, lo, h, closed);
-    let f: Eval = Arc::new(move |t: f64| G::project(&cubic.eval((t - t0) / span)));
-    Ok((f, spline.report().clone()))
+    for ((t, y), w) in times.iter().zip(values).zip(weights) {
+        problem = problem.weighted_sample([*t], y, *w);
+    }
+    // the data are the keys: `data[3].w` is `keys[3].w`
+    let spline = problem.fit().map_err(|e| {
+        e.map_field(|f| match f {
+            eells::error::Field::Sample { .. } => {
+                crate::input(f.to_string().replacen("data", "keys", 1))
+            }
+            other => other,
+        })
+    })?;
+    let axis = spline.grid().axes()[0];
+    // the curve takes the spline's values where its residuals are measured: at the keys of
+    // positive weight
+    let at_keys = times
+        .iter()
+        .zip(weights)
+        .filter(|(_, &w)| w > 0.0)
+        .map(|(&t, _)| Ok((t, spline.eval_embedded(&[t])?)))
+        .collect::<Result<Vec<_>>>()?;
+    let period = closed.then_some(axis.hi - axis.lo);
+    let grid = Cubic::on_grid(
+        spline.grid_values(),
+        G::P,
+        (axis.lo, axis.spacing()),
+        period,
+    );
+    let curve = SplineCurve::new(grid, &at_keys);
+    let f: Eval = Arc::new(move |t: f64| G::project(&curve.eval(t)));
+    Ok((f, spline))
 }
 
 /// Index of the segment [t_i, t_{i+1}] containing t and the fraction h ∈ [0, 1] in it.

@@ -5,10 +5,11 @@ use std::sync::Arc;
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
 use super::{
-    check_times, fit_grid, segment, Curve, Eval, Frame, Geometry, Method, Metrics, Motion, Settings,
+    check_times, check_weight, fit_grid, segment, Curve, Eval, Frame, Geometry, Method, Metrics,
+    Motion, Settings,
 };
 use eells::manifold::{Manifold, SO3};
-use eells::{Error, Result, SolveReport};
+use eells::{Error, Result, SolveReport, Spline};
 
 /// The representative of ±q with w > 0 (ties broken by the first non-zero of x, y, z), with
 /// signed zeros cleared: q and −q map to bit-identical quaternions.
@@ -97,6 +98,7 @@ impl Geometry for So3Geom {
 pub struct RotationKeys {
     times: Vec<f64>,
     quats: Vec<UnitQuaternion<f64>>,
+    weights: Vec<f64>,
 }
 
 impl RotationKeys {
@@ -105,9 +107,20 @@ impl RotationKeys {
     /// same rotation (within 1e-9 rad) is one key; with different rotations it is an error, as
     /// are unsorted or non-finite times, fewer than two keys and non-finite quaternions.
     pub fn new(keys: impl IntoIterator<Item = (f64, UnitQuaternion<f64>)>) -> Result<Self> {
+        Self::weighted(keys.into_iter().map(|(t, q)| (t, q, 1.0)))
+    }
+
+    /// Keys from (time, unit quaternion, weight) triples, as [`RotationKeys::new`]; weights
+    /// are finite and ≥ 0 (`keys[i].w` otherwise), and a key given twice has the sum of its
+    /// weights.
+    pub fn weighted(
+        keys: impl IntoIterator<Item = (f64, UnitQuaternion<f64>, f64)>,
+    ) -> Result<Self> {
         let mut times: Vec<f64> = Vec::new();
         let mut quats: Vec<UnitQuaternion<f64>> = Vec::new();
-        for (i, (t, q)) in keys.into_iter().enumerate() {
+        let mut weights: Vec<f64> = Vec::new();
+        for (i, (t, q, w)) in keys.into_iter().enumerate() {
+            check_weight(i, w)?;
             if q.coords.iter().any(|v| !v.is_finite()) {
                 return Err(Error::invalid(
                     crate::input(format!("keys[{i}].q")),
@@ -127,14 +140,20 @@ impl RotationKeys {
                             ),
                         ));
                     }
+                    *weights.last_mut().expect("a key before") += w;
                     continue;
                 }
             }
             times.push(t);
             quats.push(q);
+            weights.push(w);
         }
         check_times(&times, false)?;
-        Ok(RotationKeys { times, quats })
+        Ok(RotationKeys {
+            times,
+            quats,
+            weights,
+        })
     }
 
     /// Keys from (time, rotation matrix) pairs (see [`RotationKeys::new`]).
@@ -153,6 +172,11 @@ impl RotationKeys {
     /// Key rotations (canonical quaternions).
     pub fn quaternions(&self) -> &[UnitQuaternion<f64>] {
         &self.quats
+    }
+
+    /// Key weights (1 unless given).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
     }
 
     /// Number of keys.
@@ -224,7 +248,8 @@ fn squad_curve(times: Vec<f64>, q: Vec<Quaternion<f64>>, closed: bool) -> Eval {
     })
 }
 
-/// Interpolate rotation keys with `method` (the settings matter only for Eells and Embed).
+/// Interpolate rotation keys with `method` (the settings' energy, weighting and nodes matter
+/// only for Eells and Embed; slerp and SQUAD pass through every key whatever its weight).
 pub fn interpolate_rotations(
     keys: &RotationKeys,
     motion: Motion,
@@ -233,14 +258,19 @@ pub fn interpolate_rotations(
 ) -> Result<RotationPath> {
     let closed = motion == Motion::Closed;
     check_times(&keys.times, closed)?;
+    settings.check()?;
     let embedded = keys.embedded();
     let q: Vec<Quaternion<f64>> = keys.quats.iter().map(|q| q.into_inner()).collect();
     let times = keys.times.clone();
-    let (f, report): (Eval, Option<SolveReport>) = match method {
+    let (f, spline): (Eval, Option<Spline>) = match method {
         Method::Eells | Method::Embed => {
-            let (f, r) =
-                fit_grid::<So3Geom>(&times, &embedded, closed, method == Method::Embed, settings)?;
-            (f, Some(r))
+            let data = (
+                times.as_slice(),
+                embedded.as_slice(),
+                keys.weights.as_slice(),
+            );
+            let (f, s) = fit_grid::<So3Geom>(data, closed, method == Method::Embed, settings)?;
+            (f, Some(s))
         }
         Method::Slerp => (slerp_curve(times.clone(), q, closed), None),
         Method::Squad => (squad_curve(times.clone(), q, closed), None),
@@ -249,9 +279,11 @@ pub fn interpolate_rotations(
         curve: Curve {
             f,
             closed,
+            domain: settings.domain(&times, closed),
             times,
             keys: embedded,
-            report,
+            weights: keys.weights.clone(),
+            spline,
         },
         method,
     })
@@ -290,8 +322,8 @@ impl RotationPath {
         canonical_quaternion(&UnitQuaternion::from_rotation_matrix(&self.rotation(t)))
     }
 
-    /// Range of t the path is defined on: the keys' range plus [`super::GRID_MARGIN`] times
-    /// its length on either side (open), [0, 1) (closed).
+    /// Range of t the path is defined on: the keys' range plus [`Settings::extend`] times its
+    /// length on either side (open), [0, 1) (closed).
     pub fn domain(&self) -> (f64, f64) {
         self.curve.domain()
     }
@@ -308,7 +340,20 @@ impl RotationPath {
 
     /// The solver's report (grid-based methods only).
     pub fn solve_report(&self) -> Option<&SolveReport> {
-        self.curve.report.as_ref()
+        self.curve.spline.as_ref().map(|s| s.report())
+    }
+
+    /// The fitted spline (grid-based methods only): its smoothing, grid and solver reports.
+    pub fn spline(&self) -> Option<&Spline> {
+        self.curve.spline.as_ref()
+    }
+
+    /// The spline's [`Spline::warnings`] (none for slerp and SQUAD).
+    pub fn warnings(&self) -> Vec<String> {
+        self.curve
+            .spline
+            .as_ref()
+            .map_or(Vec::new(), |s| s.warnings())
     }
 
     /// `n` equally spaced samples over [lo, hi] (open: both ends included; closed:

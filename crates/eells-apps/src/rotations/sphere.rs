@@ -5,10 +5,11 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use super::{
-    check_times, fit_grid, Curve, Eval, Frame, Geometry, Method, Metrics, Motion, Settings,
+    check_times, check_weight, fit_grid, Curve, Eval, Frame, Geometry, Method, Metrics, Motion,
+    Settings,
 };
 use eells::manifold::{Manifold, Sphere};
-use eells::{Error, Result, SolveReport};
+use eells::{Error, Result, SolveReport, Spline};
 
 pub(crate) struct S2Geom;
 
@@ -39,6 +40,7 @@ impl Geometry for S2Geom {
 pub struct SphereKeys {
     times: Vec<f64>,
     points: Vec<Vector3<f64>>,
+    weights: Vec<f64>,
 }
 
 /// How far from unit length a key may be before it is rejected (it is normalised otherwise).
@@ -49,9 +51,18 @@ impl SphereKeys {
     /// [`UNIT_TOLERANCE`] of 1 (and are then normalised); a time given twice with the same
     /// direction is one key, with different directions an error; times must increase.
     pub fn new(keys: impl IntoIterator<Item = (f64, Vector3<f64>)>) -> Result<Self> {
+        Self::weighted(keys.into_iter().map(|(t, p)| (t, p, 1.0)))
+    }
+
+    /// Keys from (time, direction, weight) triples, as [`SphereKeys::new`]; weights are
+    /// finite and ≥ 0 (`keys[i].w` otherwise), and a key given twice has the sum of its
+    /// weights.
+    pub fn weighted(keys: impl IntoIterator<Item = (f64, Vector3<f64>, f64)>) -> Result<Self> {
         let mut times: Vec<f64> = Vec::new();
         let mut points: Vec<Vector3<f64>> = Vec::new();
-        for (i, (t, p)) in keys.into_iter().enumerate() {
+        let mut weights: Vec<f64> = Vec::new();
+        for (i, (t, p, w)) in keys.into_iter().enumerate() {
+            check_weight(i, w)?;
             let len = p.norm();
             if !len.is_finite() || (len - 1.0).abs() > UNIT_TOLERANCE {
                 return Err(Error::invalid(
@@ -72,14 +83,20 @@ impl SphereKeys {
                             ),
                         ));
                     }
+                    *weights.last_mut().expect("a key before") += w;
                     continue;
                 }
             }
             times.push(t);
             points.push(p);
+            weights.push(w);
         }
         check_times(&times, false)?;
-        Ok(SphereKeys { times, points })
+        Ok(SphereKeys {
+            times,
+            points,
+            weights,
+        })
     }
 
     /// Key times.
@@ -90,6 +107,11 @@ impl SphereKeys {
     /// Key directions (unit vectors).
     pub fn points(&self) -> &[Vector3<f64>] {
         &self.points
+    }
+
+    /// Key weights (1 unless given).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
     }
 }
 
@@ -103,7 +125,8 @@ fn slerp_curve(times: Vec<f64>, points: Vec<Vec<f64>>, closed: bool) -> Eval {
     })
 }
 
-/// Interpolate direction keys with `method` ([`Method::Squad`] is for rotations only).
+/// Interpolate direction keys with `method` ([`Method::Squad`] is for rotations only; see
+/// [`super::interpolate_rotations`] for the settings).
 pub fn interpolate_sphere(
     keys: &SphereKeys,
     motion: Motion,
@@ -112,13 +135,18 @@ pub fn interpolate_sphere(
 ) -> Result<SpherePath> {
     let closed = motion == Motion::Closed;
     check_times(&keys.times, closed)?;
+    settings.check()?;
     let embedded: Vec<Vec<f64>> = keys.points.iter().map(|p| vec![p.x, p.y, p.z]).collect();
     let times = keys.times.clone();
-    let (f, report): (Eval, Option<SolveReport>) = match method {
+    let (f, spline): (Eval, Option<Spline>) = match method {
         Method::Eells | Method::Embed => {
-            let (f, r) =
-                fit_grid::<S2Geom>(&times, &embedded, closed, method == Method::Embed, settings)?;
-            (f, Some(r))
+            let data = (
+                times.as_slice(),
+                embedded.as_slice(),
+                keys.weights.as_slice(),
+            );
+            let (f, s) = fit_grid::<S2Geom>(data, closed, method == Method::Embed, settings)?;
+            (f, Some(s))
         }
         Method::Slerp => (slerp_curve(times.clone(), embedded.clone(), closed), None),
         Method::Squad => {
@@ -132,9 +160,11 @@ pub fn interpolate_sphere(
         curve: Curve {
             f,
             closed,
+            domain: settings.domain(&times, closed),
             times,
             keys: embedded,
-            report,
+            weights: keys.weights.clone(),
+            spline,
         },
         method,
     })
@@ -184,7 +214,20 @@ impl SpherePath {
 
     /// The solver's report (grid-based methods only).
     pub fn solve_report(&self) -> Option<&SolveReport> {
-        self.curve.report.as_ref()
+        self.curve.spline.as_ref().map(|s| s.report())
+    }
+
+    /// The fitted spline (grid-based methods only).
+    pub fn spline(&self) -> Option<&Spline> {
+        self.curve.spline.as_ref()
+    }
+
+    /// The spline's [`Spline::warnings`] (none for slerp).
+    pub fn warnings(&self) -> Vec<String> {
+        self.curve
+            .spline
+            .as_ref()
+            .map_or(Vec::new(), |s| s.warnings())
     }
 
     /// Samples as in [`super::RotationPath::sample`]; the frame does not matter on S².

@@ -3,7 +3,7 @@
 
 use eells_apps::rotations::{
     interpolate_rotations, interpolate_sphere, Frame, Method, Motion, RotationKeys, RotationPath,
-    Settings, SphereKeys,
+    Settings, Smoothing, SphereKeys, Weighting,
 };
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
@@ -77,8 +77,15 @@ fn keys_on_one_geodesic_give_that_geodesic_for_every_method() {
                 assert!(m.max_velocity_jump < 1e-3 * speed, "{method:?}: {m:?}");
             }
         }
-        // Eells extrapolates the geodesic beyond the keys; slerp holds the end key
-        let eells = fit(&motion_keys, Motion::Open, Method::Eells);
+        // Eells extrapolates the geodesic beyond the keys (over a domain extended by a
+        // quarter of the keys' span); slerp holds the end key
+        let keys = RotationKeys::new(motion_keys.iter().copied()).unwrap();
+        let wide = Settings {
+            extend: 0.25,
+            ..Settings::default()
+        };
+        let eells = interpolate_rotations(&keys, Motion::Open, Method::Eells, &wide).unwrap();
+        assert_eq!(eells.domain(), (-0.25, 1.25));
         let e = angle(&eells.quaternion(1.2), &at(1.2)).to_degrees();
         assert!(e < 0.1, "Eells at t = 1.2 is {e}° off the geodesic");
         let slerp = fit(&motion_keys, Motion::Open, Method::Slerp);
@@ -268,4 +275,103 @@ fn keys_are_validated() {
     let e = interpolate_rotations(&keys, Motion::Closed, Method::Eells, &Settings::default())
         .unwrap_err();
     assert!(e.to_string().starts_with("keys[1].t"), "{e}");
+}
+
+#[test]
+fn the_curve_passes_through_the_keys_on_their_own_time_axis() {
+    // times in seconds and in milliseconds: the same curve at corresponding times
+    let keys = open_keys();
+    let ms: Vec<_> = keys.iter().map(|(t, q)| (1000.0 * t, *q)).collect();
+    for smoothing in [Smoothing::Interpolate, Smoothing::Lambda(1e-4)] {
+        let s = Settings {
+            weighting: Weighting::Smoothing(smoothing),
+            ..Settings::default()
+        };
+        let a = interpolate_rotations(
+            &RotationKeys::new(keys.iter().copied()).unwrap(),
+            Motion::Open,
+            Method::Eells,
+            &s,
+        )
+        .unwrap();
+        let b = interpolate_rotations(
+            &RotationKeys::new(ms.clone()).unwrap(),
+            Motion::Open,
+            Method::Eells,
+            &s,
+        )
+        .unwrap();
+        assert_eq!(b.domain(), (-20.0, 1020.0));
+        for k in 0..=104 {
+            let t = -0.02 + k as f64 / 100.0;
+            let e = angle(&a.quaternion(t), &b.quaternion(1000.0 * t));
+            assert!(e < 1e-6, "{smoothing:?} at {t}: {e} rad");
+        }
+        if smoothing == Smoothing::Interpolate {
+            for (t, q) in &keys {
+                let e = angle(&a.quaternion(*t), q);
+                assert!(e < 1e-8, "key at {t}: {e} rad");
+            }
+            assert!(a.warnings().is_empty(), "{:?}", a.warnings());
+        }
+    }
+}
+
+#[test]
+fn weights_are_sample_weights_and_zero_ignores_a_key() {
+    let keys = open_keys();
+    let odd = rot(2.0, -1.0, 0.5);
+    let with = |w: f64| {
+        let mut k: Vec<_> = keys.iter().map(|(t, q)| (*t, *q, 1.0)).collect();
+        k.insert(3, (0.6, odd, w));
+        RotationKeys::weighted(k).unwrap()
+    };
+    let plain = fit(&keys, Motion::Open, Method::Eells);
+    let ignored = interpolate_rotations(
+        &with(0.0),
+        Motion::Open,
+        Method::Eells,
+        &Settings::default(),
+    )
+    .unwrap();
+    for k in 0..=20 {
+        let t = k as f64 / 20.0;
+        assert!(
+            angle(&plain.quaternion(t), &ignored.quaternion(t)) < 1e-6,
+            "{t}"
+        );
+    }
+    // a key of weight 0 is not a key the metrics measure
+    assert!(ignored.metrics().max_key_error_deg < 1e-6);
+    let e = RotationKeys::weighted([(0.0, odd, 1.0), (1.0, odd, -1.0)]).unwrap_err();
+    assert!(e.to_string().starts_with("keys[1].w: "), "{e}");
+    // a key given twice counts twice
+    let twice =
+        RotationKeys::weighted([(0.0, odd, 1.0), (0.0, odd, 2.0), (1.0, odd, 1.0)]).unwrap();
+    assert_eq!(twice.weights(), [3.0, 1.0]);
+}
+
+#[test]
+fn settings_are_checked() {
+    let keys = RotationKeys::new(open_keys()).unwrap();
+    let bad = |s: Settings| {
+        interpolate_rotations(&keys, Motion::Open, Method::Eells, &s)
+            .unwrap_err()
+            .to_string()
+    };
+    let nodes = bad(Settings {
+        nodes: Some(2),
+        ..Settings::default()
+    });
+    assert_eq!(nodes, "settings.nodes: must be at least 3, got 2");
+    let extend = bad(Settings {
+        extend: -0.1,
+        ..Settings::default()
+    });
+    assert!(extend.starts_with("settings.extend: "), "{extend}");
+    let both = bad(Settings {
+        weighting: Weighting::Weight(0.0),
+        ..Settings::default()
+    });
+    assert!(both.starts_with("weight: "), "{both}");
 }

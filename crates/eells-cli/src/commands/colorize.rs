@@ -17,19 +17,25 @@
 //! hint"), or a CSV file with lines `x,y,hue`: pixel column and row (0-based, may be
 //! fractional) and the hue in degrees, by the rules of [`crate::csv_input`]; a first record
 //! that is not all numbers is a header and skipped.
+//!
+//! The hints are weighted by `--weight C` (default [`crate::hue::DEFAULT_WEIGHT`]) or a
+//! `--smoothing`; the fit's warnings are printed as `warning: …` lines on stderr.
 
 use std::path::{Path, PathBuf};
 
 use image::{Rgb, RgbImage};
 
+use super::smoothing_args::{self, print_warnings};
 use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, CliError};
 use crate::csv_input::{self, Header};
 use crate::hue::{
-    fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueDifferences, HueSample, HueSolve, Method,
+    fill_hue, hsv_to_rgb, rgb_to_hsv, wrap_turn, HueDifferences, HueFill, HueSample, HueSolve,
+    Method, DEFAULT_WEIGHT,
 };
 use crate::png_output;
 use eells::Metric;
+use eells_apps::Weighting;
 
 /// Which metric the domain carries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -72,10 +78,14 @@ pub struct ColorizeArgs {
     #[arg(long, value_name = "PIXELS", default_value_t = crate::hue::DEFAULT_EDGE_BLUR,
           value_parser = parse_non_negative, allow_negative_numbers = true)]
     pub edge_blur: f64,
-    /// Data weight C of the hints.
-    #[arg(long, value_name = "C", default_value_t = crate::hue::DEFAULT_WEIGHT,
-          value_parser = parse_positive, allow_negative_numbers = true)]
-    pub weight: f64,
+    /// Raw data weight C of eq. (3) of the hints (positive; default 100, a pixel being the
+    /// unit of length).
+    #[arg(long, value_name = "C", value_parser = parse_positive, allow_negative_numbers = true)]
+    pub weight: Option<f64>,
+    /// How closely the hue follows the hints, instead of --weight: `interpolate`, `auto`
+    /// (λ by generalised cross-validation) or a scale-free λ > 0.
+    #[arg(long, value_name = "interpolate|auto|λ", allow_negative_numbers = true)]
+    pub smoothing: Option<String>,
     /// V channel of the output.
     #[arg(long, value_enum, default_value = "gray")]
     pub value: ValueMode,
@@ -135,19 +145,27 @@ pub fn colorize(
         differences: HueDifferences::Embedded,
         ..HueSolve::default()
     };
-    Ok(colorize_with(gray, hints, metric, edge_gain, edge_blur, weight, &solve)?.0)
+    let weighting = Weighting::Weight(weight);
+    Ok(colorize_with(
+        gray,
+        hints,
+        metric,
+        (edge_gain, edge_blur),
+        weighting,
+        &solve,
+    )?
+    .hue)
 }
 
-/// [`colorize`] with the solver's stops; also returns its report.
+/// [`colorize`] with any weighting and the solver's stops; also returns what the fit reports.
 pub fn colorize_with(
     gray: &Gray,
     hints: &[HueSample],
     metric: MetricKind,
-    edge_gain: f64,
-    edge_blur: f64,
-    weight: f64,
+    (edge_gain, edge_blur): (f64, f64),
+    weighting: Weighting,
     solve: &HueSolve,
-) -> Result<(Vec<f64>, eells::SolveReport), CliError> {
+) -> Result<HueFill, CliError> {
     let (method, metric) = match metric {
         MetricKind::Uniform => (Method::S1, None),
         MetricKind::Edges => (
@@ -167,7 +185,7 @@ pub fn colorize_with(
         hints,
         method,
         metric.as_ref(),
-        weight,
+        weighting,
         solve,
     )
 }
@@ -192,6 +210,11 @@ pub fn to_u8(v: f64) -> u8 {
 
 /// Run `eells colorize`.
 pub fn run(args: &ColorizeArgs) -> Result<(), CliError> {
+    let weighting = smoothing_args::weighting(
+        args.weight,
+        args.smoothing.as_deref(),
+        Weighting::Weight(DEFAULT_WEIGHT),
+    )?;
     let img = read_image(&args.gray)?.to_luma8();
     let gray = Gray {
         width: img.width() as usize,
@@ -208,21 +231,21 @@ pub fn run(args: &ColorizeArgs) -> Result<(), CliError> {
         ));
     }
     let hints = read_hints(&args.hints, gray.width, gray.height)?;
-    let (hue, report) = colorize_with(
+    let fill = colorize_with(
         &gray,
         &hints,
         args.metric,
-        args.edge_gain,
-        args.edge_blur,
-        args.weight,
+        (args.edge_gain, args.edge_blur),
+        weighting,
         &HueSolve {
             differences: args.differences,
             trace: args.trace,
             ..HueSolve::from_args(&args.stops, args.quiet)
         },
     )?;
-    png_output::write(&args.out, &render(&gray, &hue, args.value))?;
-    println!("hue spline: {}", describe_stop(&report));
+    print_warnings("", &fill.warnings);
+    png_output::write(&args.out, &render(&gray, &fill.hue, args.value))?;
+    println!("hue spline: {}", describe_stop(&fill.report));
     Ok(())
 }
 

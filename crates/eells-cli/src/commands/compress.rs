@@ -10,8 +10,10 @@
 //! `eells compress --report IN.png` prints a JSON table instead: the RGB RMSE (RGB in
 //! [0, 1], over all pixels and channels) of every method after the round trip through the
 //! container, its decompression seconds, and the container's bytes against the input PNG
-//! file and a JPEG (quality 90) of the input. `--figure FIG.png` also draws original,
-//! samples and reconstructions.
+//! file and a JPEG (quality 90) of the input, with each fit's smoothing and warnings.
+//! `--figure FIG.png` also draws original, samples and reconstructions. The hue samples are
+//! weighted by `--weight C` (default [`crate::hue::DEFAULT_WEIGHT`]) or a `--smoothing`; every
+//! line of a fit's warnings is printed as `warning: …` on stderr.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -20,12 +22,17 @@ use image::{Rgb, RgbImage};
 use serde::Serialize;
 
 use super::colorize::{parse_non_negative, parse_positive, to_u8};
+use super::smoothing_args::{self, print_warnings, requested_json};
 use super::stop_args::{describe_stop, StopArgs};
 use super::{read_image, write_atomically, CliError};
 use crate::container::Compressed;
-use crate::hue::{fill_hue, hsv_to_rgb, rgb_to_hsv, HueDifferences, HueSample, HueSolve, Method};
+use crate::hue::{
+    fill_hue, hsv_to_rgb, rgb_to_hsv, HueDifferences, HueFill, HueSample, HueSolve, Method,
+    DEFAULT_WEIGHT,
+};
 use crate::png_output;
 use crate::render::text;
+use eells_apps::Weighting;
 
 /// Arguments of `eells compress`.
 #[derive(Debug, Clone, clap::Args)]
@@ -82,10 +89,14 @@ pub struct RebuildArgs {
     #[arg(long, value_name = "PIXELS", default_value_t = crate::hue::COMPRESS_EDGE_BLUR,
           value_parser = parse_non_negative, allow_negative_numbers = true)]
     pub edge_blur: f64,
-    /// Data weight C of the hue samples.
-    #[arg(long, value_name = "C", default_value_t = crate::hue::DEFAULT_WEIGHT,
-          value_parser = parse_positive, allow_negative_numbers = true)]
-    pub weight: f64,
+    /// Raw data weight C of eq. (3) of the hue samples (positive; default 100, a pixel being
+    /// the unit of length).
+    #[arg(long, value_name = "C", value_parser = parse_positive, allow_negative_numbers = true)]
+    pub weight: Option<f64>,
+    /// How closely the hue follows the samples, instead of --weight: `interpolate`, `auto`
+    /// (λ by generalised cross-validation) or a scale-free λ > 0.
+    #[arg(long, value_name = "interpolate|auto|λ", allow_negative_numbers = true)]
+    pub smoothing: Option<String>,
     /// The solver's stops (default tolerance 1e-6, see `hue::HUE_TOLERANCE`).
     #[command(flatten)]
     pub stops: StopArgs,
@@ -182,13 +193,25 @@ fn compress(img: &Rgbf, keep: f64, seed: u64) -> Compressed {
     }
 }
 
+impl RebuildArgs {
+    /// The weighting asked for (default: the raw weight [`DEFAULT_WEIGHT`]).
+    fn weighting(&self) -> Result<Weighting, CliError> {
+        smoothing_args::weighting(
+            self.weight,
+            self.smoothing.as_deref(),
+            Weighting::Weight(DEFAULT_WEIGHT),
+        )
+    }
+}
+
 /// The hue of every pixel rebuilt by `method`.
 fn rebuild_hue(
     c: &Compressed,
     method: Method,
     rebuild: &RebuildArgs,
-) -> Result<(Vec<f64>, eells::SolveReport), CliError> {
-    let (edge_gain, edge_blur, weight) = (rebuild.edge_gain, rebuild.edge_blur, rebuild.weight);
+    weighting: Weighting,
+) -> Result<HueFill, CliError> {
+    let (edge_gain, edge_blur) = (rebuild.edge_gain, rebuild.edge_blur);
     let solve = HueSolve {
         differences: rebuild.differences,
         trace: rebuild.trace,
@@ -223,7 +246,7 @@ fn rebuild_hue(
         &samples,
         method,
         metric.as_ref(),
-        weight,
+        weighting,
         &solve,
     )
 }
@@ -264,6 +287,10 @@ pub struct MethodRow {
     pub stop: &'static str,
     /// Whether the tolerance was reached.
     pub converged: bool,
+    /// The fit's smoothing (as in RESULT.json).
+    pub smoothing: serde_json::Value,
+    /// The fit's warnings, one line each.
+    pub warnings: Vec<String>,
 }
 
 /// The JSON report of `eells compress --report`.
@@ -277,7 +304,10 @@ pub struct Report {
     pub samples: usize,
     pub edge_gain: f64,
     pub edge_blur: f64,
-    pub weight: f64,
+    /// How the fits were weighted: the raw C asked for (`null` with a smoothing).
+    pub weight: Option<f64>,
+    /// The smoothing asked for (`interpolate`, `auto`, λ; `null` with a raw weight).
+    pub smoothing: serde_json::Value,
     /// Stencils of the S¹ methods (`log-map` or `embedded`, `--differences`).
     pub differences: &'static str,
     pub bytes: Bytes,
@@ -297,6 +327,7 @@ pub struct Bytes {
 
 /// Run `eells compress`.
 pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
+    let weighting = args.rebuild.weighting()?;
     let (img, rgb8) = load_rgb(&args.input)?;
     let c = compress(&img, args.keep, args.seed);
     let bytes = c.encode();
@@ -332,8 +363,10 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
     ));
     for method in Method::ALL {
         let start = Instant::now();
-        let (hue, solve) = rebuild_hue(&c, method, &args.rebuild)?;
-        let out = to_rgb(&c, &hue);
+        let fill = rebuild_hue(&c, method, &args.rebuild, weighting)?;
+        let (hue, solve) = (&fill.hue, &fill.report);
+        print_warnings(&format!("{}: ", method.name()), &fill.warnings);
+        let out = to_rgb(&c, hue);
         let seconds = start.elapsed().as_secs_f64();
         let e = rmse(&img, &out);
         methods.push(MethodRow {
@@ -344,12 +377,14 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
             coarse_iterations: solve.coarse_iterations,
             stop: solve.stop.as_str(),
             converged: solve.converged(),
+            smoothing: smoothing_args::smoothing_json(&fill.smoothing),
+            warnings: fill.warnings.clone(),
         });
         if args.figure.is_some() {
             panels.push((format!("{} {:.3}", method.name(), e), out));
             hue_panels.push((
                 format!("H {}", method.name()),
-                hue_image(c.width, c.height, &hue),
+                hue_image(c.width, c.height, hue),
             ));
         }
     }
@@ -362,7 +397,14 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
         samples: c.index.len(),
         edge_gain: args.rebuild.edge_gain,
         edge_blur: args.rebuild.edge_blur,
-        weight: args.rebuild.weight,
+        weight: match weighting {
+            Weighting::Weight(c) => Some(c),
+            Weighting::Smoothing(_) => None,
+        },
+        smoothing: match weighting {
+            Weighting::Weight(_) => serde_json::Value::Null,
+            Weighting::Smoothing(s) => requested_json(Some(s)),
+        },
         differences: args.rebuild.differences.name(),
         bytes: Bytes {
             container: bytes.len(),
@@ -385,6 +427,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
 
 /// Run `eells decompress`.
 pub fn run_decompress(args: &DecompressArgs) -> Result<(), CliError> {
+    let weighting = args.rebuild.weighting()?;
     let name = args.input.display().to_string();
     let bytes = std::fs::read(&args.input)
         .map_err(|e| CliError::new(&name, format!("cannot read: {e}")))?;
@@ -395,9 +438,10 @@ pub fn run_decompress(args: &DecompressArgs) -> Result<(), CliError> {
             format!("needs at least 2×2 pixels, got {}×{}", c.width, c.height),
         ));
     }
-    let (hue, report) = rebuild_hue(&c, args.method, &args.rebuild)?;
-    png_output::write(&args.out, &to_rgb(&c, &hue))?;
-    println!("hue spline: {}", describe_stop(&report));
+    let fill = rebuild_hue(&c, args.method, &args.rebuild, weighting)?;
+    print_warnings("", &fill.warnings);
+    png_output::write(&args.out, &to_rgb(&c, &fill.hue))?;
+    println!("hue spline: {}", describe_stop(&fill.report));
     Ok(())
 }
 

@@ -4,7 +4,9 @@
 //! Fits the posture model q_pred (Eells spline into the torus) and, for comparison, a
 //! thin-plate spline on the raw angles; follows the desired tip path with the posture
 //! controller of eq. (8) and with resolved motion rate control; writes `DIR/report.json`
-//! and the figures `fig3d.png`, `fig3e.png`, `fig3fg.png`, `fig3h.png`.
+//! and the figures `fig3d.png`, `fig3e.png`, `fig3fg.png`, `fig3h.png`. The splines weigh the
+//! postures by `--weight C` (default [`posture::POSTURE_WEIGHT`]/R², R the arm's reach) or a
+//! `--smoothing`; their warnings are printed as `warning: …` lines on stderr.
 //!
 //! CSV files: comma-separated numbers by the rules of [`crate::csv_input`]; the header is
 //! optional (a first record without any number is taken as one). Errors name the file and
@@ -22,6 +24,7 @@ use eells_apps::robotics::{torus_distance, PlanarChain};
 use image::RgbImage;
 use serde_json::{json, Value};
 
+use super::smoothing_args::{self, print_warnings, smoothing_json};
 use super::stop_args::StopArgs;
 use super::{write_atomically, CliError};
 use crate::csv_input::{self, Header, Record};
@@ -60,6 +63,15 @@ pub struct IkArgs {
     /// Longest pull towards q_pred per step (radians).
     #[arg(long, value_name = "RAD", allow_negative_numbers = true, default_value_t = PostureGains::default().max_pull)]
     pub max_pull: f64,
+    /// Raw data weight C of eq. (3) of the posture splines (positive; default 1e4/R², R the
+    /// arm's reach).
+    #[arg(long, value_name = "C", value_parser = super::colorize::parse_positive,
+          allow_negative_numbers = true)]
+    pub weight: Option<f64>,
+    /// How closely the posture splines follow the postures, instead of --weight:
+    /// `interpolate`, `auto` (λ by generalised cross-validation) or a scale-free λ > 0.
+    #[arg(long, value_name = "interpolate|auto|λ", allow_negative_numbers = true)]
+    pub smoothing: Option<String>,
     /// The stops of the posture spline's solver (report: `posture_model.stop`).
     #[command(flatten)]
     pub stops: StopArgs,
@@ -100,6 +112,8 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
     };
     let mut options = PostureOptions::for_chain(&arm);
     options.solver = args.stops.apply(options.solver);
+    options.weighting =
+        smoothing_args::weighting(args.weight, args.smoothing.as_deref(), options.weighting)?;
     let examples = training_examples(args, &arm, &options)?;
     let (path, source) = desired_path(args, &arm, &options)?;
     let gains = checked_gains(args)?;
@@ -111,6 +125,11 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
         paper: args.links.is_none() && args.postures.is_none() && args.trajectory.is_none(),
     };
     let outcome = compute(arm, &examples, &options, &path, (&source, setup), gains)?;
+    print_warnings("", &outcome.model.spline().warnings());
+    print_warnings(
+        "raw angles (comparison): ",
+        &outcome.raw.spline().warnings(),
+    );
     let (json_path, figures) = write_outputs(&args.out, &outcome)?;
     print_summary(&outcome.report, &json_path, &figures);
     Ok(())
@@ -319,7 +338,8 @@ pub fn compute(
             "manifold": format!("torus (S^1)^{}", arm.joints()),
             "domain": { "lo": lo, "hi": hi },
             "nodes": options.nodes,
-            "weight": options.weight,
+            "smoothing": smoothing_json(&model.spline().smoothing()),
+            "warnings": model.spline().warnings(),
             "examples": examples.len(),
             "max_training_posture_error_rad": training_error,
             "solver_iterations": sr.iterations,
@@ -340,7 +360,9 @@ pub fn compute(
             }))?,
         },
         "raw_angle_spline": {
-            "description": "thin-plate spline on raw angles (euclidean R^n), same data, grid and weight",
+            "description": "thin-plate spline on raw angles (euclidean R^n), same data, grid and weighting",
+            "smoothing": smoothing_json(&raw.spline().smoothing()),
+            "warnings": raw.spline().warnings(),
             "max_first_joint_gap_to_eells_along_path_rad": first_joint_gap,
             "max_tip_error_of_q_pred_along_path": {
                 "eells": tip_error(&model)?,

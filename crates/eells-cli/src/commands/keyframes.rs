@@ -1,28 +1,38 @@
 //! `eells rotations KEYS.csv` and `eells sphere-curve POINTS.csv`: keyframe interpolation
 //! on SO(3) and S² with the baselines side by side (library: `eells_apps::rotations`).
 //!
+//! The curve lives on the keys' own time axis (any unit): an open motion is defined on
+//! [t_first − e·T, t_last + e·T] (T = t_last − t_first, e = `--extend`), a closed one on
+//! t ∈ [0, 1) with period 1. `--smoothing` (default `interpolate`: through every key) or a raw
+//! `--weight C` decide how closely the spline follows the keys; `--nodes N` fixes its grid
+//! (default: chosen from the keys). A `weight` column in the keys gives each key a sample
+//! weight w ≥ 0 (see [`super::keys_csv`]).
+//!
 //! Output CSV (`--out`): `t,w,x,y,z,wx,wy,wz,alpha` for rotations (quaternion with continuous
 //! sign along the samples), `t,x,y,z,wx,wy,wz,alpha` for S² curves; ω = (wx, wy, wz) is the
 //! angular velocity in rad per unit t (world frame unless `--frame body`; on S² ω = x × ẋ) and
 //! alpha the magnitude of the angular (covariant) acceleration in rad per unit t². Samples:
 //! N points from the first to the last key (open) or t = k/N, k < N (closed).
 //!
-//! `--report REPORT.json` writes the settings, the chosen method's metrics and a comparison
-//! of every method on the same keys, and prints that comparison as a Markdown table.
-//! `--figure PNG` draws the motion (rotations: frames of a body plus the angular speed of
-//! Eells, slerp and SQUAD; S²: one sphere panel per method). All files are written only
+//! `--report REPORT.json` writes the settings, the chosen method's smoothing, grid, metrics and
+//! warnings and a comparison of every method on the same keys, and prints that comparison as
+//! a Markdown table. `--figure PNG` draws the motion (rotations: frames of a body plus the
+//! angular speed of Eells, slerp and SQUAD; S²: one sphere panel per method). Every line of
+//! the splines' warnings is printed as `warning: …` on stderr. All files are written only
 //! after everything has been computed, each atomically.
 
 use std::path::PathBuf;
 
-use eells::Energy;
+use eells::{Energy, Smoothing, Spline};
 use eells_apps::rotations::{
     interpolate_rotations, interpolate_sphere, Frame, Method, Metrics, Motion, RotationKeys,
-    RotationPath, Settings, SphereKeys, SpherePath,
+    RotationPath, Settings, SphereKeys, SpherePath, DEFAULT_EXTENSION, MIN_NODES,
 };
+use eells_apps::Weighting;
 use serde_json::{json, Value};
 
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
+use super::smoothing_args::{self, grid_json, print_warnings, smoothing_json};
 use super::stop_args::StopArgs;
 use super::write_atomically;
 use super::CliError;
@@ -86,7 +96,12 @@ pub struct KeyframeArgs {
     /// Number of output samples.
     #[arg(long, value_name = "N", default_value_t = 200)]
     pub samples: usize,
-    /// Data weight C (positive; default 1e6: interpolation).
+    /// How closely the spline follows the keys: `interpolate` (default: through every key),
+    /// `auto` (λ by generalised cross-validation) or a scale-free λ > 0 (the same curve in
+    /// any time unit).
+    #[arg(long, value_name = "interpolate|auto|λ", allow_negative_numbers = true)]
+    pub smoothing: Option<String>,
+    /// Raw data weight C of eq. (3) on the keys' time axis (positive), instead of --smoothing.
     #[arg(long, value_name = "C", value_parser = parse_weight, allow_negative_numbers = true)]
     pub weight: Option<f64>,
     /// Energy of the spline methods (eells, embed).
@@ -98,9 +113,14 @@ pub struct KeyframeArgs {
     /// Frame of the angular velocity columns.
     #[arg(long, value_enum, default_value = "world")]
     pub frame: FrameArg,
-    /// Grid nodes of the spline methods.
-    #[arg(long, value_name = "N", default_value_t = eells_apps::rotations::DEFAULT_NODES)]
-    pub nodes: usize,
+    /// Grid nodes of the spline methods, at least 3 (default: as many as the keys need).
+    #[arg(long, value_name = "N")]
+    pub nodes: Option<usize>,
+    /// Define an open motion this fraction of the keys' time span beyond the first and the
+    /// last key (a number ≥ 0).
+    #[arg(long, value_name = "FRACTION", default_value_t = DEFAULT_EXTENSION,
+          value_parser = parse_extension, allow_negative_numbers = true)]
+    pub extend: f64,
     /// Write a JSON summary comparing all methods (and print it as a table).
     #[arg(long, value_name = "REPORT.json")]
     pub report: Option<PathBuf>,
@@ -121,14 +141,22 @@ fn parse_weight(s: &str) -> Result<f64, String> {
     }
 }
 
+fn parse_extension(s: &str) -> Result<f64, String> {
+    let e: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
+    if e.is_finite() && e >= 0.0 {
+        Ok(e)
+    } else {
+        Err("must be a finite number ≥ 0".into())
+    }
+}
+
 impl KeyframeArgs {
-    fn settings(&self, energy: Energy) -> Settings {
+    fn settings(&self, weighting: Weighting, energy: Energy) -> Settings {
         Settings {
             energy,
-            weight: self
-                .weight
-                .unwrap_or(eells_apps::rotations::DEFAULT_KEY_WEIGHT),
+            weighting,
             nodes: self.nodes,
+            extend: self.extend,
             options: self.stops.apply(Settings::default().options),
         }
     }
@@ -151,7 +179,8 @@ impl KeyframeArgs {
             FrameArg::Body => Frame::Body,
         }
     }
-    fn check(&self) -> Result<(), CliError> {
+    /// Check the flags before anything is read; returns the weighting asked for.
+    fn check(&self) -> Result<Weighting, CliError> {
         let min = if self.closed { 3 } else { 2 };
         if self.samples < min || self.samples > 10_000_000 {
             return Err(CliError::new(
@@ -159,7 +188,17 @@ impl KeyframeArgs {
                 format!("must be between {min} and 10000000, got {}", self.samples),
             ));
         }
-        Ok(())
+        if let Some(n) = self.nodes.filter(|&n| n < MIN_NODES) {
+            return Err(CliError::new(
+                "--nodes",
+                format!("must be at least {MIN_NODES}, got {n}"),
+            ));
+        }
+        smoothing_args::weighting(
+            self.weight,
+            self.smoothing.as_deref(),
+            Weighting::Smoothing(Smoothing::Interpolate),
+        )
     }
     fn sample_range(&self, key_range: (f64, f64)) -> (f64, f64) {
         if self.closed {
@@ -194,11 +233,12 @@ fn metrics_json(m: &Metrics) -> Value {
     })
 }
 
-fn table(rows: &[(String, Metrics)]) -> String {
+fn table(rows: &[Fitted]) -> String {
     let mut s = String::from(
         "| method | max velocity jump (rad/t) | max accel. jump (rad/t²) | ∫\\|accel\\|² | key error (°) | extrapolation deviation (°) | extrapolation speed ratio |\n|---|---|---|---|---|---|---|\n",
     );
-    for (name, m) in rows {
+    for f in rows {
+        let (name, m) = (&f.label, &f.metrics);
         let (dev, ratio) = match m.extrapolation {
             Some(x) => (
                 format!("{:.3}", x.deviation_deg),
@@ -217,37 +257,61 @@ fn table(rows: &[(String, Metrics)]) -> String {
     s
 }
 
+/// The label of a fit in the comparison (and of its warnings).
+fn label(method: Method, energy: Energy) -> String {
+    match (method, energy) {
+        (Method::Eells, Energy::Harmonic) => "harmonic".into(),
+        (Method::Embed, Energy::Harmonic) => "embed (harmonic)".into(),
+        (m, _) => m.name().into(),
+    }
+}
+
+/// What the report says about one fit.
+struct Fitted<'a> {
+    label: String,
+    metrics: Metrics,
+    spline: Option<&'a Spline>,
+    warnings: Vec<String>,
+}
+
 fn report_json(
     args: &KeyframeArgs,
     kind: &str,
-    chosen: &Metrics,
-    solver: Option<&eells::SolveReport>,
-    rows: &[(String, Metrics)],
+    (chosen, domain): (&Fitted, (f64, f64)),
+    settings: &Settings,
+    rows: &[Fitted],
 ) -> String {
+    let spline = chosen.spline;
     let v = json!({
         "keys": args.keys.display().to_string(),
         "kind": kind,
         "motion": if args.closed { "closed" } else { "open" },
         "method": Method::from(args.method).name(),
         "energy": if args.energy == EnergyArg::Eells { "eells" } else { "harmonic" },
-        "weight": args.weight.unwrap_or(eells_apps::rotations::DEFAULT_KEY_WEIGHT),
-        "nodes": args.nodes,
+        "smoothing": spline.map(|s| smoothing_json(&s.smoothing())),
+        "extend": if args.closed { Value::Null } else { json!(args.extend) },
+        "domain": [domain.0, domain.1],
+        "nodes": spline.map(|s| s.grid().axes()[0].points),
+        "grid": spline.map(|s| grid_json(s.grid_report())),
         "samples": args.samples,
         "frame": if args.frame == FrameArg::World { "world" } else { "body" },
         "units": "angles in rad, times in the keys' unit t (key error and extrapolation deviation in degrees)",
-        "solver": solver.map(|r| json!({
+        "solver": spline.map(|s| s.report()).map(|r| json!({
             "iterations": r.iterations,
             "converged": r.converged(),
             "stop": r.stop.as_str(),
-            "max_iterations": args.settings(Energy::Eells).options.max_iterations,
-            "tolerance": args.settings(Energy::Eells).options.tolerance,
+            "max_iterations": settings.options.max_iterations,
+            "tolerance": settings.options.tolerance,
             "energy": r.energy,
             "misfit": r.misfit,
         })),
-        "metrics": metrics_json(chosen),
-        "comparison": rows.iter().map(|(name, m)| {
-            let mut o = metrics_json(m);
-            o["method"] = json!(name);
+        "metrics": metrics_json(&chosen.metrics),
+        "warnings": chosen.warnings,
+        "comparison": rows.iter().map(|f| {
+            let mut o = metrics_json(&f.metrics);
+            o["method"] = json!(f.label);
+            o["smoothing"] = json!(f.spline.map(|s| smoothing_json(&s.smoothing())));
+            o["warnings"] = json!(f.warnings);
             o
         }).collect::<Vec<_>>(),
     });
@@ -258,21 +322,53 @@ fn num(v: f64) -> String {
     format!("{v}")
 }
 
+/// Paths fitted once each, by (method, energy): the chosen one first, then whatever the
+/// report and the figure need.
+struct Cache<P> {
+    paths: Vec<((Method, Energy), P)>,
+}
+
+impl<P: Clone> Cache<P> {
+    fn get(
+        &mut self,
+        key: (Method, Energy),
+        fit: impl Fn(Method, Energy) -> Result<P, CliError>,
+    ) -> Result<P, CliError> {
+        if let Some((_, p)) = self.paths.iter().find(|(k, _)| *k == key) {
+            return Ok(p.clone());
+        }
+        let p = fit(key.0, key.1)?;
+        self.paths.push((key, p.clone()));
+        Ok(p)
+    }
+
+    /// Print every fit's warnings: the chosen one's as they are, the others' after their label.
+    fn print_warnings(&self, warnings: impl Fn(&P) -> Vec<String>) {
+        for (i, ((method, energy), p)) in self.paths.iter().enumerate() {
+            let prefix = if i == 0 {
+                String::new()
+            } else {
+                format!("{} (comparison): ", label(*method, *energy))
+            };
+            print_warnings(&prefix, &warnings(p));
+        }
+    }
+}
+
 /// Run `eells rotations`.
 pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
-    args.check()?;
-    let keys = RotationKeys::new(read_rotation_keys(&args.keys, args.closed)?)
+    let weighting = args.check()?;
+    let keys = RotationKeys::weighted(read_rotation_keys(&args.keys, args.closed)?)
         .map_err(|e| CliError::new(args.keys.display(), e))?;
     let motion = args.motion();
+    let settings = args.settings(weighting, args.energy());
     let fit = |method: Method, energy: Energy| -> Result<RotationPath, CliError> {
-        Ok(interpolate_rotations(
-            &keys,
-            motion,
-            method,
-            &args.settings(energy),
-        )?)
+        let s = Settings { energy, ..settings };
+        Ok(interpolate_rotations(&keys, motion, method, &s)?)
     };
-    let path = fit(args.method.into(), args.energy())?;
+    let chosen = (args.method.into(), args.energy());
+    let mut cache = Cache { paths: Vec::new() };
+    let path = cache.get(chosen, fit)?;
     let (lo, hi) = args.sample_range(path.key_range());
     let mut csv = String::from("t,w,x,y,z,wx,wy,wz,alpha\n");
     for s in path.sample(lo, hi, args.samples, args.frame()) {
@@ -294,29 +390,39 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
     }
     let mut outputs: Vec<(PathBuf, Vec<u8>)> = vec![(args.out.clone(), csv.into_bytes())];
     if let Some(report) = &args.report {
-        let mut rows = Vec::new();
-        for (name, method, energy) in ROWS {
-            rows.push((name.to_string(), fit(method, energy)?.metrics()));
+        let mut paths = Vec::new();
+        for (_, method, energy) in ROWS {
+            paths.push(((method, energy), cache.get((method, energy), fit)?));
         }
-        let text = report_json(
-            args,
-            "rotations",
-            &path.metrics(),
-            path.solve_report(),
-            &rows,
-        );
+        let rows: Vec<Fitted> = paths
+            .iter()
+            .map(|((method, energy), p)| Fitted {
+                label: label(*method, *energy),
+                metrics: p.metrics(),
+                spline: p.spline(),
+                warnings: p.warnings(),
+            })
+            .collect();
+        let main = Fitted {
+            label: label(chosen.0, chosen.1),
+            metrics: path.metrics(),
+            spline: path.spline(),
+            warnings: path.warnings(),
+        };
+        let text = report_json(args, "rotations", (&main, path.domain()), &settings, &rows);
         outputs.push((report.clone(), text.into_bytes()));
         print!("{}", table(&rows));
     }
     if let Some(png) = &args.figure {
         let paths = [
-            ("Eells", fit(Method::Eells, Energy::Eells)?),
-            ("slerp", fit(Method::Slerp, Energy::Eells)?),
-            ("SQUAD", fit(Method::Squad, Energy::Eells)?),
+            ("Eells", cache.get((Method::Eells, Energy::Eells), fit)?),
+            ("slerp", cache.get((Method::Slerp, Energy::Eells), fit)?),
+            ("SQUAD", cache.get((Method::Squad, Energy::Eells), fit)?),
         ];
         let img = render::frames::motion_figure(&paths, keys.times(), (lo, hi), args.closed);
         outputs.push((png.clone(), png_output::encode(&img)));
     }
+    cache.print_warnings(RotationPath::warnings);
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;
     }
@@ -325,25 +431,24 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
 
 /// Run `eells sphere-curve`.
 pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
-    args.check()?;
+    let weighting = args.check()?;
     if args.method == MethodArg::Squad {
         return Err(CliError::new(
             "--method",
             "squad interpolates rotations; for S^2 use eells, slerp or embed",
         ));
     }
-    let keys = SphereKeys::new(read_sphere_keys(&args.keys, args.closed)?)
+    let keys = SphereKeys::weighted(read_sphere_keys(&args.keys, args.closed)?)
         .map_err(|e| CliError::new(args.keys.display(), e))?;
     let motion = args.motion();
+    let settings = args.settings(weighting, args.energy());
     let fit = |method: Method, energy: Energy| -> Result<SpherePath, CliError> {
-        Ok(interpolate_sphere(
-            &keys,
-            motion,
-            method,
-            &args.settings(energy),
-        )?)
+        let s = Settings { energy, ..settings };
+        Ok(interpolate_sphere(&keys, motion, method, &s)?)
     };
-    let path = fit(args.method.into(), args.energy())?;
+    let chosen = (args.method.into(), args.energy());
+    let mut cache = Cache { paths: Vec::new() };
+    let path = cache.get(chosen, fit)?;
     let (lo, hi) = args.sample_range(path.key_range());
     let mut csv = String::from("t,x,y,z,wx,wy,wz,alpha\n");
     for s in path.sample(lo, hi, args.samples, args.frame()) {
@@ -354,17 +459,30 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
     }
     let mut outputs: Vec<(PathBuf, Vec<u8>)> = vec![(args.out.clone(), csv.into_bytes())];
     if let Some(report) = &args.report {
-        let mut rows = Vec::new();
-        for (name, method, energy) in ROWS {
-            if method != Method::Squad {
-                rows.push((name.to_string(), fit(method, energy)?.metrics()));
-            }
+        let mut paths = Vec::new();
+        for (_, method, energy) in ROWS.into_iter().filter(|r| r.1 != Method::Squad) {
+            paths.push(((method, energy), cache.get((method, energy), fit)?));
         }
+        let rows: Vec<Fitted> = paths
+            .iter()
+            .map(|((method, energy), p)| Fitted {
+                label: label(*method, *energy),
+                metrics: p.metrics(),
+                spline: p.spline(),
+                warnings: p.warnings(),
+            })
+            .collect();
+        let main = Fitted {
+            label: label(chosen.0, chosen.1),
+            metrics: path.metrics(),
+            spline: path.spline(),
+            warnings: path.warnings(),
+        };
         let text = report_json(
             args,
             "sphere-curve",
-            &path.metrics(),
-            path.solve_report(),
+            (&main, path.domain()),
+            &settings,
             &rows,
         );
         outputs.push((report.clone(), text.into_bytes()));
@@ -378,25 +496,8 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
             ("harmonic", Method::Eells, Energy::Harmonic),
             ("Eells", Method::Eells, Energy::Eells),
         ] {
-            let p = fit(method, energy)?;
-            let (a, b) = p.domain();
-            let at = |t: f64| {
-                let v = p.point(t);
-                [v.x, v.y, v.z]
-            };
-            let k = 20;
-            panels.push(render::sphere::SpherePanel {
-                title: title.into(),
-                curve: (0..=400)
-                    .map(|i| at(a + (b - a) * i as f64 / 400.0))
-                    .collect(),
-                samples: (0..=k)
-                    .map(|i| at(lo + (hi - lo) * i as f64 / k as f64))
-                    .collect(),
-                fitted: keys.times().iter().map(|&t| at(t)).collect(),
-                markers: keys.points().iter().map(|v| [v.x, v.y, v.z]).collect(),
-                labels: keys.times().iter().map(|t| format!("{t}")).collect(),
-            });
+            let p = cache.get((method, energy), fit)?;
+            panels.push(sphere_panel(title, &p, &keys, (lo, hi)));
         }
         let mean = keys.points().iter().sum::<nalgebra::Vector3<f64>>();
         let view = if mean.norm() > 1e-9 {
@@ -411,8 +512,37 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
         let img = render::sphere::render_sphere_panels(&panels, &view, 360, 4);
         outputs.push((png.clone(), png_output::encode(&img)));
     }
+    cache.print_warnings(SpherePath::warnings);
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;
     }
     Ok(())
+}
+
+/// One panel of the S² figure: the curve over its domain, samples over the sampled range, the
+/// keys and where the curve is at the key times.
+fn sphere_panel(
+    title: &str,
+    p: &SpherePath,
+    keys: &SphereKeys,
+    (lo, hi): (f64, f64),
+) -> render::sphere::SpherePanel {
+    let (a, b) = p.domain();
+    let at = |t: f64| {
+        let v = p.point(t);
+        [v.x, v.y, v.z]
+    };
+    let k = 20;
+    render::sphere::SpherePanel {
+        title: title.into(),
+        curve: (0..=400)
+            .map(|i| at(a + (b - a) * i as f64 / 400.0))
+            .collect(),
+        samples: (0..=k)
+            .map(|i| at(lo + (hi - lo) * i as f64 / k as f64))
+            .collect(),
+        fitted: keys.times().iter().map(|&t| at(t)).collect(),
+        markers: keys.points().iter().map(|v| [v.x, v.y, v.z]).collect(),
+        labels: keys.times().iter().map(|t| format!("{t}")).collect(),
+    }
 }

@@ -1,7 +1,9 @@
 //! Keyframe CSV files: `t,w,x,y,z` (unit quaternions), `t,r00,r01,…,r22` (row-major rotation
-//! matrices) or, for S² curves, `t,x,y,z`. The header is required (case-insensitive) and its
-//! columns may come in any order; otherwise the rules of [`crate::csv_input`] apply. Every
-//! problem is reported as `FILE:LINE: message`.
+//! matrices) or, for S² curves, `t,x,y,z`, each with an optional column `weight` (a key's
+//! sample weight w ≥ 0, default 1; in the matrix and S² layouts it may also be called `w`,
+//! which in the quaternion layout is the quaternion's scalar part). The header is required
+//! (case-insensitive) and its columns may come in any order; otherwise the rules of
+//! [`crate::csv_input`] apply. Every problem is reported as `FILE:LINE: message`.
 
 use std::path::Path;
 
@@ -20,14 +22,52 @@ const MATRIX: [&str; 9] = [
     "r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22",
 ];
 
-/// A parsed row: its line number and values in the column order asked for.
+/// A parsed row: its line number, values in the column order asked for and weight.
 struct Row {
     line: usize,
     values: Vec<f64>,
+    weight: f64,
+}
+
+/// The column of the key weights in the header `cols` of a file with columns `layout`, if
+/// any: `weight`, or `w` where the layout has no `w` of its own.
+fn weight_column(cols: &[String], layout: &[&str], at: &str) -> Result<Option<usize>, CliError> {
+    let find = |c: &str| cols.iter().position(|h| h == c);
+    let w = if layout.contains(&"w") {
+        None
+    } else {
+        find("w")
+    };
+    match (find("weight"), w) {
+        (Some(_), Some(_)) => Err(CliError::new(
+            at,
+            "has both a \"w\" and a \"weight\" column (one weight column, please)",
+        )),
+        (a, b) => Ok(a.or(b)),
+    }
+}
+
+/// A key's weight from its field: a finite number ≥ 0.
+fn parse_weight(field: &str, col: &str, at: &str) -> Result<f64, CliError> {
+    let w: f64 = field
+        .parse()
+        .map_err(|_| CliError::new(at, format!("{col}: not a number: {}", super::quote(field))))?;
+    if w.is_finite() && w >= 0.0 {
+        Ok(w)
+    } else {
+        Err(CliError::new(
+            at,
+            format!(
+                "{col}: a weight must be a finite number ≥ 0, got {}",
+                show(w)
+            ),
+        ))
+    }
 }
 
 /// Parse the text of the file `name` (header required) and return the rows' values for the
-/// first of `layouts` whose columns are all in the header (plus which layout matched).
+/// first of `layouts` whose columns are all in the header (plus which layout matched), with
+/// their weights (1 without a weight column).
 fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Vec<Row>), CliError> {
     let table = csv_input::parse(text, Header::Required);
     let Some(header) = table.header else {
@@ -65,6 +105,7 @@ fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Ve
         .iter()
         .map(|c| cols.iter().position(|h| h == c).expect("checked"))
         .collect();
+    let weight = weight_column(&cols, layouts[k], &header.at(name))?;
     let mut rows = Vec::new();
     for record in table.rows {
         let at = record.at(name);
@@ -95,27 +136,33 @@ fn parse_table(text: &str, name: &str, layouts: &[&[&str]]) -> Result<(usize, Ve
             }
             values.push(v);
         }
+        let weight = match weight {
+            Some(i) => parse_weight(&fields[i], &cols[i], &at)?,
+            None => 1.0,
+        };
         rows.push(Row {
             line: record.line,
             values,
+            weight,
         });
     }
     Ok((k, rows))
 }
 
 /// Check the time column: sorted, repeats only with the same value (`same`), closed motions
-/// in [0, 1). Returns the indices of the rows to keep.
+/// in [0, 1). Returns the indices of the rows to keep; a kept row's weight becomes the sum of
+/// the weights of its repeats.
 fn check_times<T>(
     name: &str,
-    rows: &[Row],
+    rows: &mut [Row],
     values: &[T],
     closed: bool,
     angle: impl Fn(&T, &T) -> f64,
 ) -> Result<Vec<usize>, CliError> {
     let mut keep: Vec<usize> = Vec::new();
-    for (i, row) in rows.iter().enumerate() {
-        let at = format!("{name}:{}", row.line);
-        let t = row.values[0];
+    for i in 0..rows.len() {
+        let at = format!("{name}:{}", rows[i].line);
+        let t = rows[i].values[0];
         if closed && !(0.0..1.0).contains(&t) {
             return Err(CliError::new(
                 at,
@@ -151,6 +198,7 @@ fn check_times<T>(
                         ),
                     ));
                 }
+                rows[j].weight += rows[i].weight;
                 continue;
             }
         }
@@ -168,11 +216,13 @@ fn check_times<T>(
     Ok(keep)
 }
 
+/// A rotation key: time, rotation, weight.
+pub type RotationKey = (f64, UnitQuaternion<f64>, f64);
+/// A direction key: time, unit vector, weight.
+pub type SphereKey = (f64, Vector3<f64>, f64);
+
 /// Rotation keys from the file `path` (see [`parse_rotation_keys`]).
-pub fn read_rotation_keys(
-    path: &Path,
-    closed: bool,
-) -> Result<Vec<(f64, UnitQuaternion<f64>)>, CliError> {
+pub fn read_rotation_keys(path: &Path, closed: bool) -> Result<Vec<RotationKey>, CliError> {
     parse_rotation_keys(
         &csv_input::read_text(path)?,
         &path.display().to_string(),
@@ -181,7 +231,7 @@ pub fn read_rotation_keys(
 }
 
 /// Direction keys from the file `path` (see [`parse_sphere_keys`]).
-pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<(f64, Vector3<f64>)>, CliError> {
+pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<SphereKey>, CliError> {
     parse_sphere_keys(
         &csv_input::read_text(path)?,
         &path.display().to_string(),
@@ -189,15 +239,16 @@ pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<(f64, Vector3<f
     )
 }
 
-/// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22` text; errors name `name` and the line.
+/// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22` text (and an optional weight column);
+/// errors name `name` and the line.
 pub fn parse_rotation_keys(
     text: &str,
     name: &str,
     closed: bool,
-) -> Result<Vec<(f64, UnitQuaternion<f64>)>, CliError> {
+) -> Result<Vec<RotationKey>, CliError> {
     let mut mat: Vec<&str> = vec!["t"];
     mat.extend(MATRIX);
-    let (layout, rows) = parse_table(text, name, &[&["t", "w", "x", "y", "z"], &mat])?;
+    let (layout, mut rows) = parse_table(text, name, &[&["t", "w", "x", "y", "z"], &mat])?;
     let mut quats = Vec::with_capacity(rows.len());
     for row in &rows {
         let at = format!("{name}:{}", row.line);
@@ -225,20 +276,17 @@ pub fn parse_rotation_keys(
         };
         quats.push(q);
     }
-    let keep = check_times(name, &rows, &quats, closed, |a, b| a.angle_to(b))?;
+    let keep = check_times(name, &mut rows, &quats, closed, |a, b| a.angle_to(b))?;
     Ok(keep
         .into_iter()
-        .map(|i| (rows[i].values[0], quats[i]))
+        .map(|i| (rows[i].values[0], quats[i], rows[i].weight))
         .collect())
 }
 
-/// Direction keys from `t,x,y,z` text; errors name `name` and the line.
-pub fn parse_sphere_keys(
-    text: &str,
-    name: &str,
-    closed: bool,
-) -> Result<Vec<(f64, Vector3<f64>)>, CliError> {
-    let (_, rows) = parse_table(text, name, &[&["t", "x", "y", "z"]])?;
+/// Direction keys from `t,x,y,z` text (and an optional weight column); errors name `name` and
+/// the line.
+pub fn parse_sphere_keys(text: &str, name: &str, closed: bool) -> Result<Vec<SphereKey>, CliError> {
+    let (_, mut rows) = parse_table(text, name, &[&["t", "x", "y", "z"]])?;
     let mut points = Vec::with_capacity(rows.len());
     for row in &rows {
         let v = &row.values;
@@ -255,9 +303,9 @@ pub fn parse_sphere_keys(
         }
         points.push(p / len);
     }
-    let keep = check_times(name, &rows, &points, closed, |a, b| a.angle(b))?;
+    let keep = check_times(name, &mut rows, &points, closed, |a, b| a.angle(b))?;
     Ok(keep
         .into_iter()
-        .map(|i| (rows[i].values[0], points[i]))
+        .map(|i| (rows[i].values[0], points[i], rows[i].weight))
         .collect())
 }

@@ -9,7 +9,10 @@
 //!
 //! Between grid nodes the map is π(bilinear interpolant of the node values), π the closest
 //! point projection onto N. `--mesh sphere` is the analytic unit sphere. The marker targets
-//! are snapped to N (closest point) and the snap distances reported.
+//! are snapped to N (closest point) and the snap distances reported. `--smoothing` (default
+//! `interpolate`: through every marker) or a raw `--weight C` decide how closely the map
+//! follows the markers; a `w` column in the markers file weighs them. Every line of the fits'
+//! warnings is printed as `warning: …` on stderr.
 //!
 //! Output (written into a temporary directory renamed to DIR at the end, so a failure leaves
 //! no partial output): `map.obj` + `map.mtl` + `texture.png` (the mapped grid as a triangle
@@ -23,12 +26,17 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use eells::manifold::{Euclidean, Manifold};
-use eells::{Energy, Grid, Problem, Sample, SolveReport, SolverOptions};
+use eells::{
+    Energy, Grid, GridReport, Problem, Sample, Smoothing, SmoothingReport, SolveReport,
+    SolverOptions,
+};
+use eells_apps::Weighting;
 use image::{Rgb, RgbImage};
 use nalgebra::{distance, Point3, Vector3};
 use serde_json::{json, Value};
 
 use super::markers_csv::{read_markers, Marker};
+use super::smoothing_args::{self, grid_json, print_warnings, smoothing_json};
 use super::{read_image, CliError};
 use crate::output_dir::OutputDir;
 use crate::png_output;
@@ -41,8 +49,6 @@ use crate::surface_target::{normalize_or, Target};
 
 /// Written into every report; an existing DIR whose report.json contains it is replaced.
 const REPORT_TAG: &str = "\"command\": \"eells map-surface\"";
-/// Default data weight: near-interpolation of the markers on the unit square.
-pub const DEFAULT_MAP_WEIGHT: f64 = 1e4;
 /// Mapped-grid subdivision for drawing: about this many sub-cells per side.
 const DRAW_CELLS: usize = 160;
 
@@ -94,9 +100,13 @@ pub struct MapSurfaceArgs {
     /// The map.
     #[arg(long, value_enum, default_value = "eells")]
     pub method: MapMethod,
-    /// Data weight C (positive).
-    #[arg(long, value_name = "C", default_value_t = DEFAULT_MAP_WEIGHT, value_parser = parse_positive, allow_negative_numbers = true)]
-    pub weight: f64,
+    /// How closely the map follows the markers: `interpolate` (default: through every
+    /// marker), `auto` (λ by generalised cross-validation) or a scale-free λ > 0.
+    #[arg(long, value_name = "interpolate|auto|λ", allow_negative_numbers = true)]
+    pub smoothing: Option<String>,
+    /// Raw data weight C of eq. (3) (positive), instead of --smoothing.
+    #[arg(long, value_name = "C", value_parser = parse_positive, allow_negative_numbers = true)]
+    pub weight: Option<f64>,
     /// View direction towards the viewer, `auto` (mean normal at the markers) or DX,DY,DZ.
     #[arg(long, value_name = "auto|DX,DY,DZ", default_value = "auto")]
     pub view: String,
@@ -168,6 +178,9 @@ struct Fitted {
     nodes: Vec<[f64; 3]>,
     solver: Option<SolveReport>,
     free_solver: Option<SolveReport>,
+    smoothing: SmoothingReport,
+    grid: GridReport,
+    warnings: Vec<String>,
     seconds: f64,
 }
 
@@ -187,9 +200,22 @@ impl Fitted {
 
 /// Run `eells map-surface`.
 pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
+    let weighting = smoothing_args::weighting(
+        args.weight,
+        args.smoothing.as_deref(),
+        Weighting::Smoothing(Smoothing::Interpolate),
+    )?;
     let input = read_inputs(args)?;
-    let fits = fit_methods(args, &input)?;
+    let fits = fit_methods(args, &input, weighting)?;
     let files = outputs(args, &input, &fits)?;
+    for (i, f) in fits.maps.iter().enumerate() {
+        let prefix = if i == 0 {
+            String::new()
+        } else {
+            format!("{} (comparison): ", f.method.name())
+        };
+        print_warnings(&prefix, &f.warnings);
+    }
     input.out.write(&files)
 }
 
@@ -283,7 +309,11 @@ struct Fits {
 }
 
 /// Fit `--method`, and with `--compare` the other two methods, behind one spinner.
-fn fit_methods(args: &MapSurfaceArgs, input: &Inputs) -> Result<Fits, CliError> {
+fn fit_methods(
+    args: &MapSurfaceArgs,
+    input: &Inputs,
+    weighting: Weighting,
+) -> Result<Fits, CliError> {
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [args.grid, args.grid])?;
     let samples: Vec<Sample> = input
         .snaps
@@ -291,7 +321,7 @@ fn fit_methods(args: &MapSurfaceArgs, input: &Inputs) -> Result<Fits, CliError> 
         .map(|s| Sample {
             x: s.marker.uv.to_vec(),
             y: s.target.to_vec(),
-            w: 1.0,
+            w: s.marker.weight,
         })
         .collect();
     let options = SolverOptions {
@@ -322,7 +352,7 @@ fn fit_methods(args: &MapSurfaceArgs, input: &Inputs) -> Result<Fits, CliError> 
             &input.target,
             &manifold,
             &samples,
-            args.weight,
+            weighting,
             options,
             &spinner,
         )?;
@@ -381,7 +411,6 @@ fn outputs(
                 &fits.manifold,
                 &fits.samples,
                 &input.snaps,
-                args.weight,
             )
         })
         .collect::<Result<_, CliError>>()?;
@@ -434,8 +463,6 @@ fn report_json(
         "mesh": args.mesh.display().to_string(),
         "markers_file": input.markers_name,
         "texture": input.texture_name,
-        "grid": args.grid,
-        "weight": args.weight,
         "tolerance": fits.options.tolerance,
         "max_iterations": fits.options.max_iterations,
         "view": { "toward_viewer": toward, "up": up },
@@ -510,7 +537,7 @@ fn fit(
     target: &Target,
     manifold: &Arc<dyn Manifold>,
     samples: &[Sample],
-    weight: f64,
+    weighting: Weighting,
     options: SolverOptions,
     spinner: &Spinner,
 ) -> Result<Fitted, CliError> {
@@ -522,8 +549,8 @@ fn fit(
             Problem::with_shared(grid.clone(), manifold.clone()).energy(Energy::Harmonic)
         }
     };
-    let mut problem = problem
-        .weight(weight)
+    let mut problem = weighting
+        .apply(problem)
         .samples(samples.iter().cloned())
         .options(options);
     if let Some(cb) = spinner.callback() {
@@ -546,6 +573,9 @@ fn fit(
         nodes,
         solver,
         free_solver,
+        smoothing: spline.smoothing(),
+        grid: spline.grid_report().clone(),
+        warnings: spline.warnings(),
         seconds: start.elapsed().as_secs_f64(),
     })
 }
@@ -558,13 +588,13 @@ fn summary(
     manifold: &Arc<dyn Manifold>,
     samples: &[Sample],
     snaps: &[Snap],
-    weight: f64,
 ) -> Result<Value, CliError> {
     let flat: Vec<f64> = f.nodes.iter().flatten().copied().collect();
+    // the parts of the objective do not depend on C; the fit's own C is given for its value
     let energy = |e: Energy| -> Result<eells::Objective, CliError> {
         Ok(Problem::with_shared(grid.clone(), manifold.clone())
             .energy(e)
-            .weight(weight)
+            .weight(f.smoothing.weight)
             .samples(samples.iter().cloned())
             .objective(&flat)?)
     };
@@ -633,6 +663,9 @@ fn summary(
         "hull": hull_json,
         "solver": f.solver.as_ref().map(solver),
         "r3_solver": f.free_solver.as_ref().map(solver),
+        "smoothing": smoothing_json(&f.smoothing),
+        "grid": grid_json(&f.grid),
+        "warnings": f.warnings,
         "seconds": f.seconds,
     }))
 }

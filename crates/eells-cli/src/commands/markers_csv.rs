@@ -3,8 +3,10 @@
 //! (any text without commas, e.g. `nose_tip`).
 //!
 //! The header is optional: a first record whose first field is not a number is taken as the
-//! header and must be `u,v,x,y,z` or `u,v,x,y,z,name` (case-insensitive). Otherwise the
-//! rules of [`crate::csv_input`] apply. Every problem is reported as `FILE:LINE: message`.
+//! header and must start with `u,v,x,y,z` (case-insensitive), followed by any of `name` and a
+//! weight column `w` (or `weight`: the marker's sample weight w ≥ 0, default 1) in either
+//! order; a file without a header has no weights. Otherwise the rules of [`crate::csv_input`]
+//! apply. Every problem is reported as `FILE:LINE: message`.
 
 use std::path::Path;
 
@@ -22,9 +24,45 @@ pub struct Marker {
     pub target: [f64; 3],
     /// Optional name (empty if none).
     pub name: String,
+    /// Sample weight w ≥ 0 (1 unless the file has a weight column).
+    pub weight: f64,
 }
 
 const COLUMNS: [&str; 5] = ["u", "v", "x", "y", "z"];
+
+/// Where the optional columns are: the name and the weight (field indices), and the weight
+/// column's name as the header spells it.
+#[derive(Debug, Clone, Default)]
+struct Layout {
+    /// The header's column names, lower case.
+    columns: Vec<String>,
+    name: Option<usize>,
+    weight: Option<(usize, String)>,
+}
+
+impl Layout {
+    /// The layout of a header, or None if it is not one of this format's.
+    fn of(header: &[String]) -> Option<Layout> {
+        let lower: Vec<String> = header.iter().map(|f| f.to_ascii_lowercase()).collect();
+        if lower.len() < 5 || lower[..5].iter().zip(COLUMNS).any(|(h, c)| h != c) {
+            return None;
+        }
+        let mut layout = Layout {
+            columns: lower.clone(),
+            ..Layout::default()
+        };
+        for (i, h) in lower.iter().enumerate().skip(5) {
+            match h.as_str() {
+                "name" if layout.name.is_none() => layout.name = Some(i),
+                "w" | "weight" if layout.weight.is_none() => {
+                    layout.weight = Some((i, header[i].clone()))
+                }
+                _ => return None,
+            }
+        }
+        Some(layout)
+    }
+}
 
 /// Read and check a marker file: at least one marker, (u, v) inside [0, 1]², finite numbers,
 /// no two markers at the same (u, v).
@@ -40,25 +78,22 @@ fn is_header(fields: &[String]) -> bool {
 /// Parse the text of a marker file named `name` (used in messages).
 pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
     let table = csv_input::parse(text, Header::Optional(is_header));
-    if let Some(h) = &table.header {
-        let header: Vec<String> = h.fields.iter().map(|f| f.to_ascii_lowercase()).collect();
-        let ok = header.len() >= 5
-            && header.len() <= 6
-            && header[..5].iter().zip(COLUMNS).all(|(h, c)| h == c)
-            && (header.len() == 5 || header[5] == "name");
-        if !ok {
-            return Err(CliError::new(
+    let layout = match &table.header {
+        None => None,
+        Some(h) => Some(Layout::of(&h.fields).ok_or_else(|| {
+            CliError::new(
                 h.at(name),
                 format!(
-                    "expected the header u,v,x,y,z (or u,v,x,y,z,name) or a marker u,v,x,y,z, got {}",
+                    "expected the header u,v,x,y,z (then optionally name and w) or a marker \
+                     u,v,x,y,z, got {}",
                     super::quote(&h.fields.join(","))
                 ),
-            ));
-        }
-    }
+            )
+        })?),
+    };
     let mut markers: Vec<Marker> = Vec::new();
     for record in &table.rows {
-        let marker = parse_marker(record, name)?;
+        let marker = parse_marker(record, name, layout.as_ref())?;
         if let Some(m) = markers.iter().find(|m| m.uv == marker.uv) {
             return Err(CliError::new(
                 record.at(name),
@@ -78,15 +113,28 @@ pub fn parse_markers(text: &str, name: &str) -> Result<Vec<Marker>, CliError> {
     Ok(markers)
 }
 
-/// One record `u,v,x,y,z[,name]`: finite numbers, (u, v) in [0, 1]².
-fn parse_marker(record: &Record, name: &str) -> Result<Marker, CliError> {
+/// One record `u,v,x,y,z[,name]` (or as the header's `layout` says): finite numbers, (u, v) in
+/// [0, 1]², a weight ≥ 0.
+fn parse_marker(record: &Record, name: &str, layout: Option<&Layout>) -> Result<Marker, CliError> {
     let at = record.at(name);
     let fields = &record.fields;
-    if fields.len() != 5 && fields.len() != 6 {
+    // a header without a name column still allows a name after the last column
+    let (columns, named) = match layout {
+        Some(l) => (l.columns.clone(), l.name.is_some()),
+        None => (COLUMNS.map(String::from).to_vec(), false),
+    };
+    let n = columns.len();
+    if fields.len() != n && (named || fields.len() != n + 1) {
+        let how = if named {
+            "as in the header"
+        } else {
+            "and optionally a name"
+        };
         return Err(CliError::new(
             at,
             format!(
-                "expected 5 values u,v,x,y,z (and optionally a name), got {}",
+                "expected {n} values {} ({how}), got {}",
+                columns.join(","),
                 fields.len()
             ),
         ));
@@ -115,11 +163,37 @@ fn parse_marker(record: &Record, name: &str) -> Result<Marker, CliError> {
             ));
         }
     }
+    let name_field = match layout.and_then(|l| l.name) {
+        Some(i) => Some(i),
+        None => (fields.len() == n + 1).then_some(n),
+    };
+    let weight = match layout.and_then(|l| l.weight.as_ref()) {
+        None => 1.0,
+        Some((i, col)) => {
+            let w: f64 = fields[*i].parse().map_err(|_| {
+                CliError::new(
+                    &at,
+                    format!("{col}: not a number: {}", super::quote(&fields[*i])),
+                )
+            })?;
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(CliError::new(
+                    &at,
+                    format!(
+                        "{col}: a weight must be a finite number ≥ 0, got {}",
+                        super::show(w)
+                    ),
+                ));
+            }
+            w
+        }
+    };
     Ok(Marker {
         line: record.line,
         uv: [v[0], v[1]],
         target: [v[2], v[3], v[4]],
-        name: fields.get(5).cloned().unwrap_or_default(),
+        name: name_field.map(|i| fields[i].clone()).unwrap_or_default(),
+        weight,
     })
 }
 
@@ -135,6 +209,35 @@ mod tests {
         assert_eq!(b[0].line, 3);
         let c = parse_markers("U,V,X,Y,Z,name\n0.5,0.5,0,0,1,nose\n", "m").unwrap();
         assert_eq!(c[0].name, "nose");
+        assert_eq!(c[0].weight, 1.0);
+        let d = parse_markers("u,v,x,y,z,w,name\n0.5,0.5,0,0,1,2.5,nose\n", "m").unwrap();
+        assert_eq!((d[0].weight, d[0].name.as_str()), (2.5, "nose"));
+        let e = parse_markers("u,v,x,y,z,name,weight\n0.5,0.5,0,0,1,nose,0\n", "m").unwrap();
+        assert_eq!((e[0].weight, e[0].name.as_str()), (0.0, "nose"));
+    }
+
+    #[test]
+    fn weights_are_checked() {
+        let e = |t: &str| parse_markers(t, "m.csv").unwrap_err().to_string();
+        assert_eq!(
+            e("u,v,x,y,z,w\n0.1,0.2,1,0,0,1\n0.3,0.2,1,0,0,-1\n"),
+            "m.csv:3: w: a weight must be a finite number ≥ 0, got -1"
+        );
+        assert_eq!(
+            e("u,v,x,y,z,w\n0.1,0.2,1,0,0,heavy\n"),
+            "m.csv:2: w: not a number: \"heavy\""
+        );
+        assert_eq!(
+            e("u,v,x,y,z,w\n0.1,0.2,1,0,0\n"),
+            "m.csv:2: expected 6 values u,v,x,y,z,w (and optionally a name), got 5"
+        );
+        assert_eq!(
+            e("u,v,x,y,z,w,name\n0.1,0.2,1,0,0,1\n"),
+            "m.csv:2: expected 7 values u,v,x,y,z,w,name (as in the header), got 6"
+        );
+        let named = parse_markers("u,v,x,y,z,w\n0.1,0.2,1,0,0,3,tip\n", "m").unwrap();
+        assert_eq!((named[0].weight, named[0].name.as_str()), (3.0, "tip"));
+        assert!(e("u,v,x,y,z,w,weight\n").starts_with("m.csv:1: expected the header"));
     }
 
     #[test]
@@ -143,6 +246,10 @@ mod tests {
         assert_eq!(
             e("u,v,x,y,z\n0.1,0.2,1,0\n"),
             "m.csv:2: expected 5 values u,v,x,y,z (and optionally a name), got 4"
+        );
+        assert_eq!(
+            e("0.1,0.2,1,0\n"),
+            "m.csv:1: expected 5 values u,v,x,y,z (and optionally a name), got 4"
         );
         assert_eq!(e("1.5,0.2,1,0,0\n"), "m.csv:1: u = 1.5 is outside [0, 1]");
         assert_eq!(

@@ -10,6 +10,7 @@ pub mod keyframes;
 pub mod keys_csv;
 pub mod map_surface;
 pub mod markers_csv;
+pub mod smoothing_args;
 pub mod stop_args;
 
 use std::fmt;

@@ -212,3 +212,76 @@ fn colorize_csv_hints_and_errors() {
     assert!(e.contains("h.csv:2: pixel (99, 2) is outside"), "{e}");
     assert!(!dir.path().join("x.png").exists());
 }
+
+/// `--smoothing` and `--weight` on the hue commands: the default stays the raw C = 100, both
+/// at once or a bad smoothing is one error line and no output, a smoothing is reported.
+#[test]
+fn smoothing_and_weight_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let gray = dir.path().join("g.png");
+    let img =
+        image::GrayImage::from_fn(24, 16, |x, _| image::Luma([if x < 12 { 40 } else { 220 }]));
+    img.save(&gray).unwrap();
+    let hints = dir.path().join("h.csv");
+    std::fs::write(&hints, "x,y,hue\n3,8,0\n20,8,240\n5,3,20\n").unwrap();
+    let out = dir.path().join("o.png");
+    let colorize = |extra: &[&str]| {
+        eells()
+            .arg("colorize")
+            .arg(&gray)
+            .arg(&hints)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (extra, message) in [
+        (
+            &["--weight", "100", "--smoothing", "auto"][..],
+            "error: smoothing: give either a weight C or a smoothing, not both\n",
+        ),
+        (
+            &["--smoothing", "much"][..],
+            "error: smoothing: must be \"interpolate\", \"auto\" or a positive number λ, got \"much\"\n",
+        ),
+    ] {
+        assert_eq!(fails(&colorize(extra)), message);
+        assert!(!out.exists());
+    }
+    // the default is the former one: the same picture as --weight 100
+    ok(&colorize(&[]));
+    let default = std::fs::read(&out).unwrap();
+    ok(&colorize(&["--weight", "100"]));
+    assert_eq!(std::fs::read(&out).unwrap(), default);
+    let o = colorize(&["--smoothing", "interpolate"]);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .lines()
+        .all(|l| l.starts_with("warning: ")));
+
+    // compress --report: the weighting asked for and each fit's smoothing and warnings
+    let report = |extra: &[&str]| -> serde_json::Value {
+        let o = eells()
+            .args(["compress", "--report", "--keep", "0.05", "--quiet"])
+            .args(extra)
+            .arg(&gray)
+            .output()
+            .unwrap();
+        serde_json::from_str(&ok(&o)).unwrap()
+    };
+    let r = report(&[]);
+    assert_eq!(r["weight"], 100.0);
+    assert_eq!(r["smoothing"], serde_json::Value::Null);
+    for m in r["methods"].as_array().unwrap() {
+        assert_eq!(m["smoothing"]["weight"], 100.0, "{m}");
+        assert_eq!(m["smoothing"]["requested"], serde_json::Value::Null);
+        assert!(m["warnings"].is_array());
+    }
+    let r = report(&["--smoothing", "1e-3"]);
+    assert_eq!(r["weight"], serde_json::Value::Null);
+    assert_eq!(r["smoothing"], 1e-3);
+    for m in r["methods"].as_array().unwrap() {
+        assert_eq!(m["smoothing"]["requested"], 1e-3, "{m}");
+    }
+}

@@ -94,3 +94,37 @@ fn missing_files_and_bad_links_are_one_line_errors() {
     );
     assert!(!dir.path().join("out").exists());
 }
+
+#[test]
+fn smoothing_and_weight_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = ik(dir.path(), &["--weight", "1e4", "--smoothing", "1e-3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8(out.stderr).unwrap(),
+        "error: smoothing: give either a weight C or a smoothing, not both\n"
+    );
+    let out = ik(dir.path(), &["--smoothing", "nan"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8(out.stderr).unwrap(),
+        "error: smoothing: λ must be a positive finite number, got NaN\n"
+    );
+    assert!(!dir.path().join("out").exists());
+    // the default: the raw weight 1e4/R² of the paper's arm (R = 1), reported with the fit
+    let out = ik(dir.path(), &[]);
+    assert!(out.status.success(), "{out:?}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/report.json")).unwrap())
+            .unwrap();
+    let model = &report["posture_model"];
+    assert_eq!(model["smoothing"]["weight"], 1e4, "{model}");
+    assert_eq!(model["smoothing"]["requested"], serde_json::Value::Null);
+    assert!(model["warnings"].is_array());
+    assert!(
+        report["raw_angle_spline"]["smoothing"]["lambda"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+}

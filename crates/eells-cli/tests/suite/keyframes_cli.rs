@@ -247,3 +247,265 @@ fn sphere_curve_writes_samples() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).starts_with("error: --method: "));
 }
+
+/// The rows of an output CSV (header skipped).
+fn rows(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+/// The rotation angle between unit quaternions (w, x, y, z), accurate near 0.
+fn angle(a: &[f64], b: &[f64]) -> f64 {
+    // b⁻¹ a: its vector part has length sin(θ/2), its scalar part ±cos(θ/2)
+    let (w, v) = (
+        b[0] * a[0] + b[1] * a[1] + b[2] * a[2] + b[3] * a[3],
+        [
+            b[0] * a[1] - b[1] * a[0] - b[2] * a[3] + b[3] * a[2],
+            b[0] * a[2] + b[1] * a[3] - b[2] * a[0] - b[3] * a[1],
+            b[0] * a[3] - b[1] * a[2] + b[2] * a[1] - b[3] * a[0],
+        ],
+    );
+    2.0 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        .sqrt()
+        .atan2(w.abs())
+}
+
+/// The keys of a `t,w,x,y,z` file.
+fn keys_of(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+/// Run, expect success; returns stderr.
+fn ok(sub: &str, keys: &Path, out: &Path, extra: &[&str]) -> String {
+    let o = run(sub, keys, out, extra);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{err}");
+    err
+}
+
+#[test]
+fn by_default_the_rotations_pass_through_every_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("o.csv"), dir.path().join("r.json"));
+    let keys = data("keys_open.csv");
+    // keys at t = 0, 0.5, 1.2, 2, 3: 31 samples over [0, 3] include every key time
+    let err = ok(
+        "rotations",
+        &keys,
+        &out,
+        &["--samples", "31", "--report", report.to_str().unwrap()],
+    );
+    // (the harmonic comparison, piecewise geodesic, may miss its discretisation target)
+    let own: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.contains("(comparison)"))
+        .collect();
+    assert!(own.is_empty(), "{err}");
+    let samples = rows(&out);
+    for key in keys_of(&keys) {
+        let s = samples
+            .iter()
+            .find(|s| (s[0] - key[0]).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no sample at t = {}", key[0]));
+        let e = angle(&s[1..5], &key[1..5]);
+        assert!(e <= 1e-8, "t = {}: {e} rad from the key", key[0]);
+    }
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["smoothing"]["requested"], "interpolate");
+    assert!(r["smoothing"]["max_residual"].as_f64().unwrap() <= 1e-8);
+    assert!(r["metrics"]["max_key_error_deg"].as_f64().unwrap() < 1e-6);
+    assert_eq!(r["warnings"], serde_json::json!([]));
+    assert_eq!(r["grid"]["from_data"], true);
+    // the domain: the keys' range and 2 % of it on either side
+    assert_eq!(r["extend"], 0.02);
+    let domain: Vec<f64> = serde_json::from_value(r["domain"].clone()).unwrap();
+    assert!((domain[0] + 0.06).abs() < 1e-12 && (domain[1] - 3.06).abs() < 1e-12);
+}
+
+#[test]
+fn the_time_unit_does_not_matter() {
+    let dir = tempfile::tempdir().unwrap();
+    let seconds = data("keys_open.csv");
+    let ms = dir.path().join("ms.csv");
+    let mut text = String::from("t,w,x,y,z\n");
+    for k in keys_of(&seconds) {
+        text += &format!("{},{},{},{},{}\n", 1000.0 * k[0], k[1], k[2], k[3], k[4]);
+    }
+    std::fs::write(&ms, text).unwrap();
+    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    for extra in [&["--smoothing", "1e-4"][..], &["--extend", "0.2"][..]] {
+        ok("rotations", &seconds, &a, extra);
+        ok("rotations", &ms, &b, extra);
+        let (a, b) = (rows(&a), rows(&b));
+        assert_eq!(a.len(), b.len());
+        for (p, q) in a.iter().zip(&b) {
+            assert!((1000.0 * p[0] - q[0]).abs() < 1e-9 * q[0].abs().max(1.0));
+            let e = angle(&p[1..5], &q[1..5]);
+            assert!(e <= 1e-6, "{extra:?} at t = {}: {e} rad", p[0]);
+            // angular velocity per second is 1000 times that per millisecond
+            for c in 5..8 {
+                assert!(
+                    (p[c] - 1000.0 * q[c]).abs() < 1e-4 * (1.0 + p[c].abs()),
+                    "{p:?} {q:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn sphere_curve_passes_through_its_points_and_takes_weights() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("o.csv"), dir.path().join("r.json"));
+    // points at t = 0.1, 0.25, …, 0.9: 17 samples over [0.1, 0.9] include every one
+    let points = data("sphere_points.csv");
+    ok(
+        "sphere-curve",
+        &points,
+        &out,
+        &["--samples", "17", "--report", report.to_str().unwrap()],
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(r["smoothing"]["max_residual"].as_f64().unwrap() <= 1e-8);
+    let plain = rows(&out);
+    let keys = keys_of(&points);
+    for key in &keys {
+        let s = plain.iter().find(|s| (s[0] - key[0]).abs() < 1e-9).unwrap();
+        let d: f64 = (1..4).map(|c| (s[c] - key[c]).powi(2)).sum::<f64>().sqrt();
+        assert!(d <= 1e-8, "t = {}: {d}", key[0]);
+    }
+    // a `w` column: weight 0 ignores a point
+    let weighted = dir.path().join("w.csv");
+    let mut text = String::from("t,x,y,z,w\n");
+    for k in &keys {
+        text += &format!("{},{},{},{},1\n", k[0], k[1], k[2], k[3]);
+        if k[0] == 0.4 {
+            text += "0.5,0,0,-1,0\n";
+        }
+    }
+    std::fs::write(&weighted, text).unwrap();
+    let w_out = dir.path().join("w_out.csv");
+    ok("sphere-curve", &weighted, &w_out, &["--samples", "17"]);
+    for (p, q) in plain.iter().zip(&rows(&w_out)) {
+        let d: f64 = (1..4).map(|c| (p[c] - q[c]).powi(2)).sum::<f64>().sqrt();
+        assert!(d < 1e-9, "t = {}: {d}", p[0]);
+    }
+}
+
+/// Run with the flags `extra` on a good keys file; expect exit status 2, exactly one line
+/// `error: <message>` and no output file.
+fn flag_fails(sub: &str, keys: &Path, extra: &[&str], message: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.csv");
+    let o = run(sub, keys, &out, extra);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert_eq!(err.trim_end(), format!("error: {message}"));
+    assert!(o.stdout.is_empty());
+    assert!(!out.exists(), "no output");
+}
+
+#[test]
+fn bad_smoothing_nodes_and_weights_are_refused() {
+    for (sub, keys) in [
+        ("rotations", data("keys_open.csv")),
+        ("sphere-curve", data("sphere_points.csv")),
+    ] {
+        flag_fails(
+            sub,
+            &keys,
+            &["--weight", "1e6", "--smoothing", "1e-4"],
+            "smoothing: give either a weight C or a smoothing, not both",
+        );
+        flag_fails(
+            sub,
+            &keys,
+            &["--smoothing", "gcv"],
+            "smoothing: must be \"interpolate\", \"auto\" or a positive number λ, got \"gcv\"",
+        );
+        flag_fails(
+            sub,
+            &keys,
+            &["--smoothing", "0"],
+            "smoothing: λ must be a positive finite number, got 0",
+        );
+        flag_fails(
+            sub,
+            &keys,
+            &["--nodes", "2"],
+            "--nodes: must be at least 3, got 2",
+        );
+        flag_fails(
+            sub,
+            &keys,
+            &["--extend", "-0.1"],
+            "--extend: invalid value \"-0.1\": must be a finite number ≥ 0",
+        );
+    }
+    // a negative weight, named with its line
+    let csv = "t,w,x,y,z,weight\n0,1,0,0,0,1\n1,0,1,0,0,-1\n";
+    fails(
+        "rotations",
+        csv,
+        3,
+        "weight: a weight must be a finite number ≥ 0, got -1",
+        &[],
+    );
+    fails(
+        "sphere-curve",
+        "t,x,y,z,w\n0,1,0,0,1\n1,0,1,0,-1\n",
+        3,
+        "w: a weight must be a finite number ≥ 0, got -1",
+        &[],
+    );
+    fails(
+        "sphere-curve",
+        "t,x,y,z,w,weight\n0,1,0,0,1,1\n1,0,1,0,1,1\n",
+        1,
+        "both a \"w\" and a \"weight\" column",
+        &[],
+    );
+}
+
+#[test]
+fn warnings_are_printed_and_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, report) = (dir.path().join("o.csv"), dir.path().join("r.json"));
+    let err = ok(
+        "rotations",
+        &data("keys_open.csv"),
+        &out,
+        &[
+            "--max-iterations",
+            "1",
+            "--tolerance",
+            "1e-14",
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
+    let first = err.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("warning: the fit did not converge: stopped by max_iterations"),
+        "{err}"
+    );
+    assert!(err.lines().all(|l| l.starts_with("warning: ")), "{err}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let listed = r["warnings"].as_array().unwrap();
+    assert!(!listed.is_empty());
+    assert_eq!(format!("warning: {}", listed[0].as_str().unwrap()), first);
+    assert!(out.exists());
+}

@@ -29,10 +29,13 @@ fn sphere_markers() -> String {
     repo("examples/data/sphere_markers.csv")
 }
 
-fn run_ok(args: &[&str]) {
+/// Run, expect success and at most `warning:` lines on stderr; returns those lines.
+fn run_ok(args: &[&str]) -> Vec<String> {
     let out = eells(args);
     assert!(out.status.success(), "{out:?}");
-    assert!(out.stderr.is_empty(), "{out:?}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.lines().all(|l| l.starts_with("warning: ")), "{err}");
+    err.lines().map(String::from).collect()
 }
 
 fn report(dir: &Path) -> Value {
@@ -368,6 +371,109 @@ fn bad_flags_are_named() {
         fails(None, &["--weight", "-1"]),
         "error: --weight: invalid value \"-1\": must be a positive finite number"
     );
+    assert_eq!(
+        fails(None, &["--weight", "1e4", "--smoothing", "interpolate"]),
+        "error: smoothing: give either a weight C or a smoothing, not both"
+    );
+    assert_eq!(
+        fails(None, &["--smoothing", "-3"]),
+        "error: smoothing: λ must be a positive finite number, got -3"
+    );
+    assert_eq!(
+        fails(None, &["--smoothing", "smooth"]),
+        "error: smoothing: must be \"interpolate\", \"auto\" or a positive number λ, got \"smooth\""
+    );
+}
+
+#[test]
+fn by_default_the_map_passes_through_the_markers() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let base = [
+        "--mesh",
+        "sphere",
+        "--markers",
+        &sphere_markers(),
+        "--grid",
+        "12",
+    ];
+    let warnings = run_ok(&[&base[..], &["--size", "64", "--quiet", "--out", o]].concat());
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let r = report(&out);
+    assert_eq!(r["smoothing"]["requested"], "interpolate");
+    assert!(num(&r, "smoothing.max_residual") < 1e-8);
+    assert!(
+        num(&r, "marker_errors.max_geodesic") < 1e-8,
+        "{}",
+        r["marker_errors"]
+    );
+    assert_eq!(r["warnings"], serde_json::json!([]));
+    assert_eq!(r["grid"]["points"], serde_json::json!([12, 12]));
+    // a smoothing λ follows the markers less closely
+    run_ok(
+        &[
+            &base[..],
+            &["--smoothing", "1e-2", "--size", "64", "--quiet", "--out", o],
+        ]
+        .concat(),
+    );
+    let r = report(&out);
+    assert_eq!(r["smoothing"]["requested"], 1e-2);
+    assert!(num(&r, "marker_errors.max_geodesic") > 1e-4);
+}
+
+#[test]
+fn marker_weights_are_sample_weights() {
+    let dir = tempfile::tempdir().unwrap();
+    let fig4 = std::fs::read_to_string(sphere_markers()).unwrap();
+    let rows: Vec<&str> = fig4
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .filter(|l| l.as_bytes()[0].is_ascii_digit())
+        .collect();
+    let weighted = |extra: &str| -> String {
+        let mut t = String::from("u,v,x,y,z,w\n");
+        for r in &rows {
+            t += &format!("{},1\n", r.trim());
+        }
+        t + extra
+    };
+    let run = |name: &str, text: String| {
+        let m = dir.path().join(format!("{name}.csv"));
+        std::fs::write(&m, text).unwrap();
+        let out = dir.path().join(name);
+        run_ok(&[
+            "--mesh",
+            "sphere",
+            "--markers",
+            m.to_str().unwrap(),
+            "--grid",
+            "12",
+            "--size",
+            "64",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        obj_vertices(&out.join("map.obj"))
+    };
+    // a marker of weight 0 is no marker
+    let plain = run("plain", weighted(""));
+    let ignored = run("ignored", weighted("0.5,0.5,0,0,-1,0\n"));
+    let diff = plain
+        .iter()
+        .zip(&ignored)
+        .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0, f64::max);
+    assert!(diff < 1e-9, "{diff}");
+    assert_eq!(
+        fails(Some(&weighted("0.5,0.5,0,0,-1,-1\n")), &[]),
+        format!(
+            "error: TMP/markers.csv:{}: w: a weight must be a finite number ≥ 0, got -1",
+            rows.len() + 2
+        )
+    );
 }
 
 /// A 9 × 9-vertex triangulated square [-2, 2]² in the plane z = 0, as OBJ text.
@@ -437,6 +543,10 @@ fn on_a_plane_mesh_the_eells_map_is_the_thin_plate_spline() {
             "9",
             "--method",
             method,
+            // the quadratic problem of eq. (3) with the raw weight (an interpolation on the
+            // mesh stops at the precision of its closest points)
+            "--weight",
+            "1e4",
             "--size",
             "64",
             "--out",
@@ -497,6 +607,8 @@ fn on_the_bunny_each_method_minimises_its_own_energy() {
         &repo("examples/data/bunny_markers.csv"),
         "--grid",
         "11",
+        "--weight",
+        "1e4",
         "--compare",
         "--size",
         "64",
