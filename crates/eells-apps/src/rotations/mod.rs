@@ -84,8 +84,8 @@ use cubic::{Cubic, SplineCurve};
 /// Default extension e of an open motion's domain beyond the end keys, as a fraction of the
 /// keys' span: on a few hundred recorded keys it reaches a few key intervals, where the
 /// extrapolation beats holding the last key, without more Newton steps or a much larger grid;
-/// 0.1 and more cost up to 30 times the time, and with a fixed λ many more Newton steps
-/// (docs/decisions/0021-keyframe-extension.md).
+/// 0.1 and 0.25 cost up to 12 and 125 times the time, and with a fixed λ many more Newton
+/// steps (docs/decisions/0021-keyframe-extension.md).
 pub const DEFAULT_EXTENSION: f64 = 0.02;
 
 /// Fewest grid nodes [`Settings::nodes`] may ask for.
