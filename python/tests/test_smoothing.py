@@ -246,7 +246,7 @@ def test_the_same_lambda_means_the_same_curve_in_any_time_unit(manifold):
 def test_a_grid_coarser_than_the_data_warns():
     t = np.array([0.1, 0.12, 0.5, 0.9])
     y = np.stack([np.cos(t), np.sin(t), 0 * t], -1)
-    with pytest.warns(eells.EellsWarning, match=r"^the grid is coarser than the data: 1 cells") as record:
+    with pytest.warns(eells.EellsWarning, match=r"^the grid is coarser than the data: 1 cell holds") as record:
         spline = eells.Spline(eells.Interval(0, 1, 5), eells.Sphere(2), t, y, smoothing=1e-3)
     assert spline.grid_report["crowded_cells"] == 1
     lines = [str(r.message) for r in record if r.category is eells.EellsWarning]

@@ -105,22 +105,20 @@ fn cases(quick: bool) -> Vec<Case> {
             build: || problems::hue(133, 100, 266).differences(Differences::LogMap),
         },
     ];
-    // smoothing: GCV against one fit at a given λ of the same size (the λ GCV finds for
-    // these data), interpolation and GCV of 10⁵ and 10⁶ rotation samples
-    v.extend([
-        Case {
-            name: "line_10k_R1_lambda",
-            series: false,
-            build: || problems::noisy_line(10_000, Smoothing::Lambda(1e-6)),
-        },
-        Case {
-            name: "line_10k_R1_auto",
-            series: false,
-            build: || problems::noisy_line(10_000, Smoothing::Auto),
-        },
-    ]);
+    // smoothing: GCV against one fit at a given λ of the same size, interpolation and GCV of
+    // 10⁵ and 10⁶ rotation samples
     if !quick {
         v.extend([
+            Case {
+                name: "line_10k_R1_lambda",
+                series: false,
+                build: || problems::noisy_line(10_000, Smoothing::Lambda(1e-6)),
+            },
+            Case {
+                name: "line_10k_R1_auto",
+                series: false,
+                build: || problems::noisy_line(10_000, Smoothing::Auto),
+            },
             Case {
                 name: "square_200x200_R1_lambda",
                 series: false,
@@ -526,13 +524,12 @@ fn run_case(
         }
     }
     fits.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let (seconds, cpu_seconds, report, points, fits_of_choice) = fits[fits.len() / 2].clone();
-    let fits = fits_of_choice;
+    let (seconds, cpu_seconds, report, points, choice_fits) = fits[fits.len() / 2].clone();
     let t = &report.timings;
     Ok(Row {
         name: case.name.to_string(),
         points,
-        fits,
+        fits: choice_fits,
         unknowns: t.unknowns,
         nnz: t.nnz,
         factor_nnz: t.factor_nnz,

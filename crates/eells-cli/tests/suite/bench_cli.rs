@@ -26,8 +26,8 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
     assert_eq!(
         header,
         [
-            "case", "points", "unknowns", "nnz", "steps", "seconds", "cpu", "coarse", "setup",
-            "assembly", "factor", "solve", "search", "peak", "MiB", "linear", "cg"
+            "case", "points", "unknowns", "nnz", "steps", "fits", "seconds", "cpu", "coarse",
+            "setup", "assembly", "factor", "solve", "search", "peak", "MiB", "linear", "cg"
         ]
     );
     let rows: Vec<Vec<&str>> = lines[1..]
@@ -52,9 +52,11 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
         ]
     );
     for r in &rows {
-        assert_eq!(r.len(), 16, "{r:?}");
+        assert_eq!(r.len(), 17, "{r:?}");
         // the default linear solver is the direct one at these sizes (and at every size)
-        assert_eq!(r[14], "direct", "{r:?}");
+        assert_eq!(r[15], "direct", "{r:?}");
+        // one fit each: a given weight, a given grid
+        assert_eq!(r[5], "1", "{r:?}");
         let points: usize = r[1].parse().unwrap();
         let unknowns: usize = r[2].parse().unwrap();
         assert!(unknowns == points || unknowns == 2 * points, "{r:?}");
@@ -63,15 +65,15 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
             .parse()
             .unwrap_or_else(|_| panic!("not converged: {r:?}"));
         assert!(steps <= 4, "{r:?}");
-        for v in &r[5..14] {
+        for v in &r[6..15] {
             let x: f64 = v.parse().unwrap();
             assert!(x.is_finite() && x >= 0.0, "{r:?}");
         }
-        r[15]
+        r[16]
             .parse::<usize>()
             .unwrap_or_else(|_| panic!("CG iterations: {r:?}"));
         assert!(
-            r[13].parse::<f64>().unwrap() > 0.0,
+            r[14].parse::<f64>().unwrap() > 0.0,
             "peak memory read: {r:?}"
         );
     }

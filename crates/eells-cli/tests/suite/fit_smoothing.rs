@@ -333,7 +333,7 @@ fn a_grid_coarser_than_the_data_is_a_warning() {
     assert!(
         warnings
             .iter()
-            .any(|w| w.starts_with("the grid is coarser than the data: 1 cells")),
+            .any(|w| w.starts_with("the grid is coarser than the data: 1 cell holds")),
         "{warnings:?}"
     );
     // every warning of RESULT.json is one `warning:` line on stderr, nothing else

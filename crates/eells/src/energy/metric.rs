@@ -43,7 +43,7 @@
 //! **Constant Ω.** All Γ vanish and every Eells term is scaled by Ω^{m/2−2}: the spline for
 //! (Ω, C) is exactly the uniform spline for C·Ω^{2−m/2} — C·Ω on a rectangle, C·Ω^{3/2} on an
 //! interval — the same as stretching the domain by √Ω (the scaling law of
-//! [`crate::DEFAULT_WEIGHT`]).
+//! the raw weight C, which [`crate::Smoothing::Lambda`] makes scale-free).
 //!
 //! **Edges** ([`Metric::from_gradients`]). Sec. 4.4 uses "the norm of the image gradients as
 //! multiplier in the metric" without a formula. We use Ω = 1 + gain·(g_σ ∗ |∇I|²), |∇I|²

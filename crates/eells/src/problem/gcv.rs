@@ -160,8 +160,8 @@ impl Fit<'_> {
     }
 
     /// The fit at λ chosen by GCV: a scan over log C from the smoothest λ to the stiffest the
-    /// grid resolves, then golden-section steps around the best; every fit after the first
-    /// starts from the best so far.
+    /// grid resolves, each started as the plan says, then golden-section steps around the best,
+    /// each started from the best so far.
     pub(super) fn gcv(
         &mut self,
         plan: &FitPlan,
@@ -178,12 +178,15 @@ impl Fit<'_> {
             fits: 0,
             warm,
             scores: Vec::new(),
+            scanning: false,
         };
         let step = (hi - lo) / (SCAN_POINTS - 1) as f64;
         let mut scores = Vec::with_capacity(SCAN_POINTS);
         for k in 0..SCAN_POINTS {
             let u = lo + step * k as f64;
+            search.scanning = true;
             scores.push((u, self.gcv_at(u, plan, &probes, &mut search)?));
+            search.scanning = false;
         }
         let ib = (0..SCAN_POINTS)
             .min_by(|&a, &b| scores[a].1.total_cmp(&scores[b].1))
@@ -248,9 +251,11 @@ impl Fit<'_> {
         search: &mut Search,
     ) -> Result<f64> {
         self.data.c = u.exp();
+        // the scan's points lie decades apart: each starts as the plan says (a stiff fit from
+        // a much smoother one can take Newton many steps); the refinement starts from the best
         let warm = match &search.best {
-            Some(b) => Some(b.values.clone()),
-            None => search.warm.take(),
+            Some(b) if !search.scanning => Some(b.values.clone()),
+            _ => search.warm.take(),
         };
         let (values, report) = self.solve(plan, warm)?;
         search.fits += 1;
@@ -287,6 +292,8 @@ struct Search {
     warm: Option<Vec<f64>>,
     /// Every (log C, V) evaluated.
     scores: Vec<(f64, f64)>,
+    /// Whether the fit is one of the scan's.
+    scanning: bool,
 }
 
 impl Search {

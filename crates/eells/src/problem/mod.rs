@@ -11,7 +11,7 @@ mod gcv;
 mod grid_choice;
 mod interpolate;
 mod plan;
-mod smoothing;
+pub mod smoothing;
 mod spline;
 
 use std::sync::{Arc, OnceLock};
