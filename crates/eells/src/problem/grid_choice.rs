@@ -26,8 +26,9 @@ pub struct GridReport {
     pub points: Vec<usize>,
     /// Whether the node counts were chosen from the data.
     pub from_data: bool,
-    /// The estimated discretisation error: the largest distance, over the nodes, between
-    /// this grid's spline and the spline on a twice coarser grid (on N; chosen grids only).
+    /// The estimated discretisation error: a third of the largest distance, over the nodes of
+    /// a twice coarser grid, between this grid's spline and that grid's (the Richardson
+    /// estimate for the second-order discretisation; on N; chosen grids only).
     pub discretisation_error: Option<f64>,
     /// What it was held to: 1e-3 of the larger of the data's spread (RMS deviation from their
     /// mean in the embedding) and the fit's RMS residual.
@@ -108,7 +109,8 @@ pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Sp
         let coarse_points = coarser(problem.grid.axes(), spline.grid().shape().as_slice());
         let coarse = problem.on_points(&coarse_points)?.fit_on_grid(keep, None)?;
         fits += coarse.smoothing().fits;
-        estimate = distance_between(&spline, &coarse)?;
+        // second order: the fine grid's error is about a third of the change (Richardson)
+        estimate = distance_between(&spline, &coarse)? / 3.0;
         target = RELATIVE_ERROR * spread(problem).max(rms_residual(&spline));
         if estimate <= target || doublings == MAX_DOUBLINGS {
             break;
@@ -236,25 +238,19 @@ fn finer(axes: &[Axis], points: &[usize]) -> Vec<usize> {
         .collect()
 }
 
-/// The largest distance on N between `fine` at its nodes and `coarse` there.
+/// The largest distance on N between `coarse` at its nodes and `fine` there: every node of the
+/// twice coarser grid is a node of the fine one, so this is the change of the discrete
+/// solution, not the interpolation error between coarse nodes.
 fn distance_between(fine: &Spline, coarse: &Spline) -> Result<f64> {
     let man = fine.manifold();
     let p = man.ambient_dim();
-    let grid = fine.grid();
-    let mut other = vec![0.0; grid.len() * p];
-    coarse
-        .grid()
-        .interpolate_onto(coarse.grid_values(), p, grid, &mut other)?;
-    let mut q = vec![0.0; p];
-    Ok(fine
-        .grid_values()
-        .chunks(p)
-        .zip(other.chunks(p))
-        .map(|(a, z)| {
-            man.project(z, &mut q);
-            man.dist2(a, &q).sqrt()
-        })
-        .fold(0.0, f64::max))
+    let grid = coarse.grid();
+    let mut worst = 0.0f64;
+    for (k, y) in coarse.grid_values().chunks(p).enumerate() {
+        let f = fine.eval_embedded(&grid.node(k))?;
+        worst = worst.max(man.dist2(&f, y).sqrt());
+    }
+    Ok(worst)
 }
 
 /// RMS deviation of the data (of positive weight) from their mean, in the embedding.

@@ -118,10 +118,13 @@ impl Spline {
         if s.requested == Some(super::Smoothing::Interpolate)
             && s.max_residual > INTERPOLATION_TOLERANCE
         {
+            let cause = match self.grid_report.crowded_cells {
+                0 => "the refits stopped getting closer (see the solver's stop)".to_string(),
+                n => format!("the grid is too coarse for the data ({n} crowded cells)"),
+            };
             out.push(format!(
-                "interpolation missed a datum by {:.3e} (relative), more than {:.0e}: the grid is \
-                 too coarse for the data ({} crowded cells)",
-                s.max_residual, INTERPOLATION_TOLERANCE, self.grid_report.crowded_cells
+                "interpolation missed a datum by {:.3e} (relative), more than {:.0e}: {cause}",
+                s.max_residual, INTERPOLATION_TOLERANCE
             ));
         }
         if s.at_search_limit {
