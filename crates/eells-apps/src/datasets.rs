@@ -70,12 +70,7 @@ pub mod problems {
         )
         .weight(1e3);
         let mut state = 12345u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = || uniform(&mut state);
         let samples: Vec<eells::Sample> = (0..data)
             .map(|_| {
                 let (x, y) = (next(), aspect * next());

@@ -44,7 +44,7 @@ pub(super) struct Trace {
 impl Probes {
     /// The exact probes for few data, fixed Rademacher probes otherwise.
     pub fn for_data(data: &DataTerm) -> Probes {
-        let active: Vec<usize> = (0..data.len()).filter(|&i| data.w[i] > 0.0).collect();
+        let active: Vec<usize> = data.active().collect();
         let n = data.len();
         if active.len() <= EXACT_TRACE_DATA {
             let vectors = active
@@ -219,9 +219,8 @@ impl Fit<'_> {
         }
         let fits = search.fits;
         let best = search.best.expect("the scan evaluated at least one λ");
-        let at_limit = (best.u - lo).abs() < 1e-9 * step.abs().max(1.0)
-            || (best.u - hi).abs() < 1e-9 * step.abs().max(1.0)
-            || (ib == 0 && best.u <= scores[0].0 + 0.5 * step)
+        // the refinement stays inside the scan's range: a best point at an end is a scan point
+        let at_limit = (ib == 0 && best.u <= scores[0].0 + 0.5 * step)
             || (ib + 1 == SCAN_POINTS && best.u >= scores[SCAN_POINTS - 1].0 - 0.5 * step);
         self.data.c = best.u.exp();
         let max_residual = self.max_residual(&best.values);
@@ -261,9 +260,8 @@ impl Fit<'_> {
         search.fits += 1;
         let trace = self.hat_trace(probes)?;
         let m = self.manifold().dim() as f64;
-        let n = m * self.data.w.iter().filter(|&&w| w > 0.0).count() as f64;
-        let mean_w = self.data.w.iter().sum::<f64>() / (n / m);
-        let rss = report.misfit / mean_w;
+        let n = m * self.data.active().count() as f64;
+        let rss = report.misfit / self.data.mean_active_weight();
         let edf = m * trace.value;
         let score = if n - edf > 1e-6 * n {
             n * rss / (n - edf).powi(2)

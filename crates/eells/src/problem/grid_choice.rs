@@ -7,6 +7,7 @@ use super::smoothing::Smoothing;
 use super::{Problem, Request, Sample, Spline};
 use crate::domain::{Axis, Grid, MAX_NODES};
 use crate::error::{Error, Result};
+use crate::solver::DataTerm;
 
 /// Nodes per gap between consecutive distinct data in 1-D.
 const NODES_PER_GAP: f64 = 3.0;
@@ -82,8 +83,9 @@ pub(super) fn crowded_cells(grid: &Grid, samples: &[Sample]) -> usize {
 /// The fit on a grid chosen from the data, refined until the discretisation error meets its
 /// target or memory runs out.
 pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Spline> {
-    // the samples' own errors first (a negative weight is named, not skipped)
-    problem.data_term()?;
+    // the samples' own errors first (a negative weight is named, not skipped); the spread of
+    // the data is the same on every grid
+    let spread = spread(&problem.data_term()?, problem.manifold.ambient_dim());
     let mut points = first_points(problem)?;
     let mut capped = false;
     while problem.on_points(&points)?.check_memory().is_err() {
@@ -111,7 +113,7 @@ pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Sp
         fits += coarse.smoothing().fits;
         // second order: the fine grid's error is about a third of the change (Richardson)
         estimate = distance_between(&spline, &coarse)? / 3.0;
-        target = RELATIVE_ERROR * spread(problem).max(rms_residual(&spline));
+        target = RELATIVE_ERROR * spread.max(rms_residual(&spline));
         if estimate <= target || doublings == MAX_DOUBLINGS {
             break;
         }
@@ -253,13 +255,10 @@ fn distance_between(fine: &Spline, coarse: &Spline) -> Result<f64> {
     Ok(worst)
 }
 
-/// RMS deviation of the data (of positive weight) from their mean, in the embedding.
-fn spread(problem: &Problem) -> f64 {
-    let Ok(data) = problem.data_term() else {
-        return 0.0;
-    };
-    let p = problem.manifold.ambient_dim();
-    let active: Vec<usize> = (0..data.len()).filter(|&i| data.w[i] > 0.0).collect();
+/// RMS deviation of the data (of positive weight) from their mean, in the embedding (p
+/// coordinates per datum).
+fn spread(data: &DataTerm, p: usize) -> f64 {
+    let active: Vec<usize> = data.active().collect();
     let n = active.len().max(1) as f64;
     let mut mean = vec![0.0; p];
     for &i in &active {

@@ -45,7 +45,7 @@ impl Fit<'_> {
         report.energy = self.terms().energy(self.manifold(), &values);
         report.misfit = self.data.misfit(self.manifold(), &values);
         report.objective = report.energy + self.data.c * report.misfit;
-        let active = self.data.w.iter().filter(|&&w| w > 0.0).count();
+        let active = self.data.active().count();
         Ok((
             values,
             report,
@@ -86,9 +86,7 @@ impl Fit<'_> {
     /// Data at one point of M must agree: otherwise no spline passes through both.
     fn check_coincident(&self) -> Result<()> {
         let samples = &self.problem.samples;
-        let mut order: Vec<usize> = (0..samples.len())
-            .filter(|&i| self.data.w[i] > 0.0)
-            .collect();
+        let mut order: Vec<usize> = self.data.active().collect();
         order.sort_by(|&a, &b| {
             samples[a]
                 .x

@@ -622,9 +622,7 @@ impl<'p> Fit<'p> {
         let grid = &self.problem.grid;
         let d = grid.dim();
         let h = (grid.axes().iter().map(|a| a.spacing().ln()).sum::<f64>() / d as f64).exp();
-        let positive: Vec<f64> = self.data.w.iter().copied().filter(|&w| w > 0.0).collect();
-        let mean_w = positive.iter().sum::<f64>() / positive.len().max(1) as f64;
-        h.powi(d as i32 - 2 * self.problem.energy_order() as i32) / mean_w
+        h.powi(d as i32 - 2 * self.problem.energy_order() as i32) / self.data.mean_active_weight()
     }
 
     /// Largest distance of the spline from a datum of positive weight, relative to
@@ -638,8 +636,8 @@ impl<'p> Fit<'p> {
         let man = self.manifold();
         let p = man.ambient_dim();
         let (mut z, mut q) = (vec![0.0; p], vec![0.0; p]);
-        (0..self.data.len())
-            .filter(|&i| self.data.w[i] > 0.0)
+        self.data
+            .active()
             .map(|i| {
                 let y = &targets[i * p..(i + 1) * p];
                 self.data.interpolate(i, values, p, &mut z);

@@ -41,6 +41,16 @@ impl DataTerm {
         self.c * self.w[i]
     }
 
+    /// The data of positive weight (the others are ignored).
+    pub fn active(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.len()).filter(|&i| self.w[i] > 0.0)
+    }
+
+    /// The mean weight w̄ of the data of positive weight.
+    pub fn mean_active_weight(&self) -> f64 {
+        self.w.iter().sum::<f64>() / self.active().count().max(1) as f64
+    }
+
     /// Whether `other` interpolates at the same cells (the same system pattern).
     pub fn same_cells(&self, other: &DataTerm) -> bool {
         self.corners == other.corners && self.nodes == other.nodes
