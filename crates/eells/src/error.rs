@@ -58,6 +58,8 @@ pub enum Field {
         /// The coordinate, on grids with more than one axis.
         axis: Option<usize>,
     },
+    /// The order ν of a derivative asked of a spline (one entry per domain axis).
+    Derivative,
     /// Grid values given for an objective.
     Values,
     /// The data weight C.

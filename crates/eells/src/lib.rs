@@ -41,6 +41,7 @@
 pub mod domain;
 pub mod energy;
 pub mod error;
+mod interpolant;
 pub mod manifold;
 #[cfg(feature = "mesh")]
 pub mod mesh;

@@ -9,9 +9,10 @@
 //! Only the user-facing coordinate differs: one number, an angle in **radians**. Any finite
 //! angle is accepted (7.0 and 7.0 − 2π are the same point); [`Manifold::to_natural`] returns
 //! the representative atan2(x₁, x₀) in (−π, π]. This is the natural output space for hue
-//! (Sec. 4.4 of the paper), phases and headings.
+//! (Sec. 4.4 of the paper), phases and headings. Derivatives along curves are angle rates
+//! in natural coordinates: θ' = x₀ x₁' − x₁ x₀' and θ'' = x₀ x₁'' − x₁ x₀''.
 
-use super::{check_finite, KnownGeometry, Manifold, ParallelFrame, Sphere};
+use super::{check_finite, Jet, KnownGeometry, Manifold, ParallelFrame, Sphere};
 
 /// The unit circle S^1 ⊂ R^2; values are single angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -105,6 +106,20 @@ impl Manifold for Circle {
     }
     fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
         self.sphere.project_jacobian(z, out)
+    }
+    fn project_jet(&self, z: &Jet) -> Jet {
+        self.sphere.project_jet(z)
+    }
+    fn geodesic_jet(&self, x: &[f64], v: &[f64], t: f64) -> Jet {
+        self.sphere.geodesic_jet(x, v, t)
+    }
+    /// θ = atan2(x₁, x₀) on the unit circle: θ' = x₀ v₁ − x₁ v₀.
+    fn tangent_to_natural(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        out[0] = x[0] * v[1] - x[1] * v[0];
+    }
+    /// θ'' = x₀ a₁ − x₁ a₀ (the derivative of x₀ x₁' − x₁ x₀'; the velocity terms cancel).
+    fn acceleration_to_natural(&self, x: &[f64], _v: &[f64], a: &[f64], out: &mut [f64]) {
+        out[0] = x[0] * a[1] - x[1] * a[0];
     }
     fn half_dist2_hessian(&self, x: &[f64], y: &[f64], basis: &[f64], out: &mut [f64]) {
         self.sphere.half_dist2_hessian(x, y, basis, out)

@@ -1,6 +1,6 @@
 //! N = R^p, the flat case: the Eells energy (1) is the classical thin-plate energy.
 
-use super::{check_finite, KnownGeometry, Manifold, ParallelFrame};
+use super::{check_finite, Jet, KnownGeometry, Manifold, ParallelFrame};
 
 /// Euclidean space R^p. Values are p plain numbers; every operation is the identity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -90,6 +90,15 @@ impl Manifold for Euclidean {
         for i in 0..p {
             out[i * p + i] = 1.0;
         }
+    }
+    /// π is the identity: the jet itself.
+    fn project_jet(&self, z: &Jet) -> Jet {
+        z.clone()
+    }
+    /// The straight line x + t v.
+    fn geodesic_jet(&self, x: &[f64], v: &[f64], t: f64) -> Jet {
+        let point = x.iter().zip(v).map(|(x, v)| x + t * v).collect();
+        Jet::new(point, v.to_vec(), vec![0.0; v.len()])
     }
 }
 

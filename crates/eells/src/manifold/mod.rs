@@ -29,6 +29,7 @@
 mod capabilities;
 mod circle;
 mod euclidean;
+mod jet;
 #[cfg(feature = "mesh")]
 mod mesh_surface;
 mod product;
@@ -41,6 +42,7 @@ mod torus;
 pub use capabilities::{Boundary, KnownGeometry, ParallelFrame};
 pub use circle::Circle;
 pub use euclidean::Euclidean;
+pub use jet::Jet;
 #[cfg(feature = "mesh")]
 pub use mesh_surface::{MeshSurface, SurfacePoint, SNAP_TOLERANCE};
 pub use product::Product;
@@ -182,6 +184,56 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
             for i in 0..p {
                 out[i * p + j] = (yp[i] - ym[i]) / (2.0 * eps);
             }
+        }
+    }
+
+    /// The jet of π along a curve z(t) in R^p with jet `z` = (z, ż, z̈): the point π(z), the
+    /// velocity Dπ(z) ż and the acceleration D²π(z)[ż, ż] + Dπ(z) z̈ of t ↦ π(z(t)) (the chain
+    /// rule through the closest-point projection; see [`Jet`]).
+    ///
+    /// Default: central differences of π along z + t ż + t² z̈ / 2 (accuracy in the docs of
+    /// [`Jet`]'s module: about 1e-8 relative for the velocity, 1e-7 for the acceleration).
+    fn project_jet(&self, z: &Jet) -> Jet {
+        jet::fd_project_jet(self, z)
+    }
+
+    /// The jet of the geodesic t ↦ exp_x(t v) at time `t`, for x on N and v ∈ T_xN: its point,
+    /// velocity (the parallel transport of v) and acceleration in R^p (normal to N: a geodesic
+    /// has no covariant acceleration).
+    ///
+    /// Default: [`Manifold::exp`] and central differences of it in t (the default `exp` is the
+    /// projection retraction, not a geodesic: a manifold without closed-form geodesics should
+    /// override `exp`).
+    fn geodesic_jet(&self, x: &[f64], v: &[f64], t: f64) -> Jet {
+        jet::fd_geodesic_jet(self, x, v, t)
+    }
+
+    /// The rate of change of the natural coordinates along a curve through x on N with
+    /// velocity `v` (written to `out`, length `natural_dim()`): dθ/dt for angles, v itself
+    /// where the natural coordinates are the embedding's.
+    ///
+    /// Default: `v` when `natural_dim() == ambient_dim()` (the natural coordinates are the
+    /// embedding), else central differences of [`Manifold::to_natural`] along π(x + t v).
+    fn tangent_to_natural(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        if self.natural_dim() == self.ambient_dim() {
+            out.copy_from_slice(v);
+        } else {
+            let zero = vec![0.0; v.len()];
+            out.copy_from_slice(&jet::fd_natural_jet(self, x, v, &zero).velocity);
+        }
+    }
+
+    /// The second derivative of the natural coordinates along a curve through x on N with
+    /// velocity `v` and acceleration `a` in R^p (written to `out`): d²θ/dt² for angles, `a`
+    /// itself where the natural coordinates are the embedding's.
+    ///
+    /// Default: `a` when `natural_dim() == ambient_dim()`, else central second differences of
+    /// [`Manifold::to_natural`] along π(x + t v + t² a / 2).
+    fn acceleration_to_natural(&self, x: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
+        if self.natural_dim() == self.ambient_dim() {
+            out.copy_from_slice(a);
+        } else {
+            out.copy_from_slice(&jet::fd_natural_jet(self, x, v, a).acceleration);
         }
     }
 

@@ -12,6 +12,8 @@
 //!   Hessian of ½d²(·, y) is Σ_i (the factor Hessian ⊕ 0), expressed in whichever basis of
 //!   the product the caller passes (so it is exact for any orthonormal basis, not only the
 //!   block diagonal one);
+//! * jets of π and of geodesics, and derivatives in natural coordinates, are the factors'
+//!   side by side;
 //! * natural coordinates are concatenated; a rejected value names the factor and the range
 //!   of its numbers.
 //!
@@ -20,7 +22,7 @@
 
 use std::ops::Range;
 
-use super::{check_finite, Boundary, KnownGeometry, Manifold, ParallelFrame};
+use super::{check_finite, Boundary, Jet, KnownGeometry, Manifold, ParallelFrame};
 
 /// The product N₁ × … × N_k of boxed manifolds.
 #[derive(Debug)]
@@ -301,6 +303,34 @@ impl Manifold for Product {
             let r = self.ambient_range(i);
             self.factors[i].project_jacobian(&z[r], m)
         });
+    }
+    fn project_jet(&self, z: &Jet) -> Jet {
+        let mut out = Jet::zeros(self.p());
+        for (i, f) in self.factors.iter().enumerate() {
+            let r = self.ambient_range(i);
+            out.set_slice(r.clone(), &f.project_jet(&z.slice(r)));
+        }
+        out
+    }
+    fn geodesic_jet(&self, x: &[f64], v: &[f64], t: f64) -> Jet {
+        let mut out = Jet::zeros(self.p());
+        for (i, f) in self.factors.iter().enumerate() {
+            let r = self.ambient_range(i);
+            out.set_slice(r.clone(), &f.geodesic_jet(&x[r.clone()], &v[r], t));
+        }
+        out
+    }
+    fn tangent_to_natural(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        for (i, f) in self.factors.iter().enumerate() {
+            let (r, q) = (self.ambient_range(i), self.natural_range(i));
+            f.tangent_to_natural(&x[r.clone()], &v[r], &mut out[q]);
+        }
+    }
+    fn acceleration_to_natural(&self, x: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
+        for (i, f) in self.factors.iter().enumerate() {
+            let (r, q) = (self.ambient_range(i), self.natural_range(i));
+            f.acceleration_to_natural(&x[r.clone()], &v[r.clone()], &a[r], &mut out[q]);
+        }
     }
     fn half_dist2_hessian(&self, x: &[f64], y: &[f64], basis: &[f64], out: &mut [f64]) {
         // H = Σ_i Cᵢᵀ Hᵢ Cᵢ with Cᵢ = Bᵢᵀ basis[rows of factor i] (nᵢ × n), Bᵢ and Hᵢ the

@@ -42,6 +42,12 @@
 //!   Ω = [ω]× reads ((tr S) I − S) ω = 2 vee(skew(Rᵀdz)) (a 3 × 3 solve per column; the matrix
 //!   has eigenvalues λ_i + λ_j, λ the eigenvalues of S, positive where π is smooth). Where it
 //!   is singular (π not differentiable) the column is set to 0.
+//! * **jet of π** along z(t): with C = Rᵀż, R' = RΩ solves ΩS + SΩ = C − Cᵀ as above, and
+//!   S' = C − ΩS (from Rᵀż = ΩS + S'). Differentiating once more, Ω'S + SΩ' = D − Dᵀ − ΩS' − S'Ω
+//!   with D = C' = −ΩC + Rᵀz̈, solved for Ω' by the same 3 × 3 system; then
+//!   R'' = R(Ω² + Ω'). (This is the "polar factor" rule: R'' is exact, not a difference.)
+//! * **geodesics** are one-parameter subgroups (bi-invariant metric): exp_R(tRΩ) = R exp(tΩ),
+//!   velocity R exp(tΩ) Ω, acceleration R exp(tΩ) Ω².
 //! * **Hessian of ½d²(·, Y)** at R: SO(3) is a symmetric space, so the Hessian of ½r² at
 //!   distance r along a unit-speed geodesic with tangent T is 1 along T and √κ r cot(√κ r) on
 //!   each eigenspace of the Jacobi operator X ↦ R(X, T)T = −¼[[X, T], T] (bi-invariant
@@ -54,7 +60,7 @@
 
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 
-use super::{check_finite, Manifold};
+use super::{check_finite, Jet, Manifold};
 
 /// The rotation group SO(3), embedded in R^9 as row-major 3 × 3 matrices with the
 /// Frobenius metric (d² = 2θ², see the module docs). Values are nine matrix entries.
@@ -399,6 +405,42 @@ impl Manifold for SO3 {
                 }
             }
         }
+    }
+    fn project_jet(&self, z: &Jet) -> Jet {
+        let mut point = vec![0.0; 9];
+        let Some(r) = closest_rotation(&z.point) else {
+            self.project(&z.point, &mut point);
+            return Jet::at_rest(point);
+        };
+        store(&r, &mut point);
+        let s = r.tr_mul(&matrix(&z.point));
+        // R' = RΩ: ((tr S) I − S) ω = vee(C − Cᵀ) = 2 vee(skew C), C = Rᵀż
+        let c = r.tr_mul(&matrix(&z.velocity));
+        let Some(w) = sylvester_solve(&s, &(vee(&c) * 2.0)) else {
+            return Jet::at_rest(point);
+        };
+        let o = w.cross_matrix();
+        let ds = c - o * s;
+        let d = -o * c + r.tr_mul(&matrix(&z.acceleration));
+        let rhs = d - d.transpose() - o * ds - ds * o;
+        // rhs is skew: vee(rhs) is its vector
+        let dw = sylvester_solve(&s, &vee(&rhs)).unwrap_or_else(Vector3::zeros);
+        let (mut velocity, mut acceleration) = (vec![0.0; 9], vec![0.0; 9]);
+        store(&(r * o), &mut velocity);
+        store(&(r * (o * o + dw.cross_matrix())), &mut acceleration);
+        Jet::new(point, velocity, acceleration)
+    }
+    fn geodesic_jet(&self, x: &[f64], v: &[f64], t: f64) -> Jet {
+        let r = matrix(x);
+        let w = vee(&r.tr_mul(&matrix(v)));
+        let o = w.cross_matrix();
+        let rt = r * exp_vec(&(w * t));
+        let (mut point, mut velocity, mut acceleration) =
+            (vec![0.0; 9], vec![0.0; 9], vec![0.0; 9]);
+        store(&rt, &mut point);
+        store(&(rt * o), &mut velocity);
+        store(&(rt * o * o), &mut acceleration);
+        Jet::new(point, velocity, acceleration)
     }
     fn half_dist2_hessian(&self, x: &[f64], y: &[f64], basis: &[f64], out: &mut [f64]) {
         let r = matrix(x);

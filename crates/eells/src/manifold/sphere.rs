@@ -11,9 +11,14 @@
 //!   minimising geodesic: log returns π times the first tangent basis vector;
 //! * curvature: Π(u, v) = −(u·v) x, dP[u] = −(u xᵀ + x uᵀ),
 //!   d²P[u, v] = −(u vᵀ + v uᵀ) + 2 (u·v) x xᵀ, Dπ(z) = (I − ẑ ẑᵀ) / |z|;
-//! * Riemannian Hessian of ½d²(·, y): e eᵀ + θ cot θ (P − e eᵀ), e = log_x(y)/θ.
+//! * Riemannian Hessian of ½d²(·, y): e eᵀ + θ cot θ (P − e eᵀ), e = log_x(y)/θ;
+//! * jet of π along z(t): with r = |z|, y = z/r, z = r y differentiates to ż = ṙ y + r ẏ and
+//!   z̈ = r̈ y + 2 ṙ ẏ + r ÿ, so ṙ = y·ż, ẏ = (ż − ṙ y)/r, r̈ = ẏ·ż + y·z̈ and
+//!   ÿ = (z̈ − r̈ y − 2 ṙ ẏ)/r;
+//! * geodesics: with w = |v|, exp_x(t v) = cos(wt) x + sin(wt) v/w, velocity
+//!   −w sin(wt) x + cos(wt) v, acceleration −w² exp_x(t v).
 
-use super::{check_finite, norm, KnownGeometry, Manifold, ParallelFrame};
+use super::{check_finite, norm, Jet, KnownGeometry, Manifold, ParallelFrame};
 
 /// The unit sphere S^n in R^(n+1); values are unit vectors of n + 1 numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -214,6 +219,34 @@ impl Manifold for Sphere {
                 out[i * p + j] = -(u[i] * v[j] + v[i] * u[j]) + c * x[i] * x[j];
             }
         }
+    }
+    fn project_jet(&self, z: &Jet) -> Jet {
+        let r = norm(&z.point);
+        if !(r > 1e-300 && r.is_finite()) {
+            let mut y = vec![0.0; z.point.len()];
+            self.project(&z.point, &mut y);
+            return Jet::at_rest(y);
+        }
+        let y: Vec<f64> = z.point.iter().map(|v| v / r).collect();
+        let dr = dot(&y, &z.velocity);
+        let dy: Vec<f64> = (0..y.len())
+            .map(|i| (z.velocity[i] - dr * y[i]) / r)
+            .collect();
+        let ddr = dot(&dy, &z.velocity) + dot(&y, &z.acceleration);
+        let ddy = (0..y.len())
+            .map(|i| (z.acceleration[i] - ddr * y[i] - 2.0 * dr * dy[i]) / r)
+            .collect();
+        Jet::new(y, dy, ddy)
+    }
+    fn geodesic_jet(&self, x: &[f64], v: &[f64], t: f64) -> Jet {
+        let w = norm(v);
+        let (c, s) = ((w * t).cos(), (w * t).sin());
+        // sin(wt)/w, stable as w → 0
+        let sinc = if w * t.abs() < 1e-8 { t } else { s / w };
+        let point: Vec<f64> = x.iter().zip(v).map(|(x, v)| c * x + sinc * v).collect();
+        let velocity = x.iter().zip(v).map(|(x, v)| -w * s * x + c * v).collect();
+        let acceleration = point.iter().map(|y| -w * w * y).collect();
+        Jet::new(point, velocity, acceleration)
     }
     fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
         let p = z.len();

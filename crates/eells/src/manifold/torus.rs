@@ -10,7 +10,7 @@
 //! Angles are in radians; any finite angles are accepted and [`Manifold::to_natural`]
 //! returns each in (−π, π].
 
-use super::{Circle, Manifold, ParallelFrame, Product};
+use super::{Circle, Jet, Manifold, ParallelFrame, Product};
 
 /// The torus (S^1)^k; values are k angles in radians.
 #[derive(Debug)]
@@ -107,6 +107,18 @@ impl Manifold for Torus {
     }
     fn project_jacobian(&self, z: &[f64], out: &mut [f64]) {
         self.product.project_jacobian(z, out)
+    }
+    fn project_jet(&self, z: &Jet) -> Jet {
+        self.product.project_jet(z)
+    }
+    fn geodesic_jet(&self, x: &[f64], v: &[f64], t: f64) -> Jet {
+        self.product.geodesic_jet(x, v, t)
+    }
+    fn tangent_to_natural(&self, x: &[f64], v: &[f64], out: &mut [f64]) {
+        self.product.tangent_to_natural(x, v, out)
+    }
+    fn acceleration_to_natural(&self, x: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
+        self.product.acceleration_to_natural(x, v, a, out)
     }
     fn half_dist2_hessian(&self, x: &[f64], y: &[f64], basis: &[f64], out: &mut [f64]) {
         self.product.half_dist2_hessian(x, y, basis, out)

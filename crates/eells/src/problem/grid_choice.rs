@@ -249,7 +249,7 @@ fn distance_between(fine: &Spline, coarse: &Spline) -> Result<f64> {
     let grid = coarse.grid();
     let mut worst = 0.0f64;
     for (k, y) in coarse.grid_values().chunks(p).enumerate() {
-        let f = fine.eval_embedded(&grid.node(k))?;
+        let f = fine.eval_multilinear_embedded(&grid.node(k))?;
         worst = worst.max(man.dist2(&f, y).sqrt());
     }
     Ok(worst)

@@ -1,12 +1,43 @@
 //! A fitted spline: grid values on N, the solver's report, and evaluation anywhere in M.
+//!
+//! What users evaluate is the **C² evaluator** ([`Spline::eval`], [`Spline::derivative`]): the
+//! closest-point projection onto N of the tensor-product cubic spline through the grid values
+//! (natural on interval axes, periodic on periodic ones), corrected in 1-D so that an
+//! interpolating fit meets its data, and continued along a geodesic beyond an interval's
+//! ends (see `docs/evaluation.md` and decision 0023). The multilinear interpolant that the
+//! fit's data term measures stays available as [`Spline::eval_multilinear`].
 
-use super::{GridReport, Problem, SmoothingReport, INTERPOLATION_TOLERANCE};
+use std::sync::{Arc, OnceLock};
+
+use super::{GridReport, Problem, Smoothing, SmoothingReport, INTERPOLATION_TOLERANCE};
 use crate::domain::Grid;
 use crate::error::Result;
+use crate::interpolant::Interpolant;
 use crate::manifold::Manifold;
 use crate::solver::SolveReport;
 
 /// A fitted spline: grid values on N, the solver's report, and evaluation anywhere in M.
+///
+/// ```
+/// use eells::{Grid, Problem, Smoothing, manifold::Sphere};
+/// let spline = Problem::new(Grid::interval(0.0, 1.0, 101)?, Sphere::new(2))
+///     .smoothing(Smoothing::Interpolate)
+///     .sample([0.2], [1.0, 0.0, 0.0])
+///     .sample([0.5], [0.0, 1.0, 0.0])
+///     .sample([0.8], [0.0, 0.0, 1.0])
+///     .fit()?;
+/// // the value, the velocity and the acceleration (in R^3) at t = 0.4
+/// let y = spline.eval(&[0.4])?;
+/// let v = spline.derivative(&[0.4], &[1])?;
+/// let a = spline.derivative(&[0.4], &[2])?;
+/// // the velocity is tangent: y · v = 0
+/// assert!((y[0] * v[0] + y[1] * v[1] + y[2] * v[2]).abs() < 1e-9);
+/// // beyond the domain's end the curve continues along a great circle
+/// let far = spline.eval(&[1.3])?;
+/// assert!((far.iter().map(|c| c * c).sum::<f64>() - 1.0).abs() < 1e-12);
+/// # let _ = a;
+/// # Ok::<(), eells::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Spline {
     problem: Problem,
@@ -14,6 +45,10 @@ pub struct Spline {
     report: SolveReport,
     smoothing: SmoothingReport,
     grid_report: GridReport,
+    /// The C² evaluator, built on first use.
+    interpolant: OnceLock<Arc<Interpolant>>,
+    /// Largest distance of the C² evaluator from Ψ at the data, built on first use.
+    deviation: OnceLock<f64>,
 }
 
 impl Spline {
@@ -31,6 +66,8 @@ impl Spline {
             report,
             smoothing,
             grid_report,
+            interpolant: OnceLock::new(),
+            deviation: OnceLock::new(),
         }
     }
 
@@ -43,16 +80,53 @@ impl Spline {
         }
     }
 
-    /// Value at a point of M in natural coordinates: π of the multilinear interpolant.
+    /// Value at a point of M in natural coordinates, from the C² evaluator (see the module
+    /// docs): inside the domain π of the cubic through the grid values; on an interval also
+    /// beyond its ends (geodesic continuation); periodic axes wrap.
+    ///
+    /// Errors ([`crate::Field::Point`]): `x` of the wrong length, a non-finite coordinate, a
+    /// point outside a rectangle or box.
     pub fn eval(&self, x: &[f64]) -> Result<Vec<f64>> {
         let y = self.eval_embedded(x)?;
-        let mut out = vec![0.0; self.manifold().natural_dim()];
-        self.manifold().to_natural(&y, &mut out);
-        Ok(out)
+        Ok(self.natural(&y))
     }
 
-    /// Value at a point of M as a point of N ⊂ R^p.
+    /// [`Spline::eval`] as a point of N ⊂ R^p.
     pub fn eval_embedded(&self, x: &[f64]) -> Result<Vec<f64>> {
+        self.interpolant().value(self.manifold(), x)
+    }
+
+    /// The partial derivative ∂^ν of the C² evaluator at x, in natural coordinates: the
+    /// embedding's for R^p, spheres, SO(3) (nine matrix entries) and meshes, angle rates
+    /// dθ/dx for circles and tori, the factors' side by side for products. `nu` has one entry
+    /// per domain axis, of total order 1 or 2 (`[1]` the velocity, `[2]` the acceleration on
+    /// an interval; `[1, 1]` the mixed second partial on a rectangle).
+    ///
+    /// Second derivatives are those of the curve in R^p (for a curve on N they have a normal
+    /// part; its covariant acceleration is their tangential part). Beyond an interval's ends
+    /// they are the geodesic continuation's. Errors: those of [`Spline::eval`], and
+    /// [`crate::Field::Derivative`] for a `nu` of the wrong length or order.
+    pub fn derivative(&self, x: &[f64], nu: &[usize]) -> Result<Vec<f64>> {
+        self.interpolant().derivative(self.manifold(), x, nu, true)
+    }
+
+    /// [`Spline::derivative`] in the embedding R^p (tangent vectors at the value for first
+    /// derivatives).
+    pub fn derivative_embedded(&self, x: &[f64], nu: &[usize]) -> Result<Vec<f64>> {
+        self.interpolant().derivative(self.manifold(), x, nu, false)
+    }
+
+    /// Value at a point of M in natural coordinates from the multilinear interpolant
+    /// Ψ = π(z_lin) of the grid values: what the fit's data term measures (eq. 3), continuous
+    /// but with velocity kinks at every node. Defined on the domain only (periodic axes accept
+    /// [lo, hi]).
+    pub fn eval_multilinear(&self, x: &[f64]) -> Result<Vec<f64>> {
+        let y = self.eval_multilinear_embedded(x)?;
+        Ok(self.natural(&y))
+    }
+
+    /// [`Spline::eval_multilinear`] as a point of N ⊂ R^p.
+    pub fn eval_multilinear_embedded(&self, x: &[f64]) -> Result<Vec<f64>> {
         let st = self.problem.grid.locate(x)?;
         let p = self.manifold().ambient_dim();
         let mut z = vec![0.0; p];
@@ -64,6 +138,56 @@ impl Spline {
         let mut y = vec![0.0; p];
         self.manifold().project(&z, &mut y);
         Ok(y)
+    }
+
+    /// Largest distance, relative to max(1, |y_i|), of the C² evaluator from the multilinear
+    /// interpolant Ψ at the data points (weight > 0). In 1-D an interpolating fit is corrected
+    /// to meet Ψ there (round-off); elsewhere this is the O(h²) gap between the cubic and the
+    /// multilinear interpolant, which an interpolating fit reports in [`Spline::warnings`] when
+    /// it exceeds [`INTERPOLATION_TOLERANCE`].
+    pub fn evaluator_deviation(&self) -> f64 {
+        *self.deviation.get_or_init(|| {
+            let m = self.manifold();
+            let mut worst: f64 = 0.0;
+            for s in self.problem.samples.iter().filter(|s| s.w > 0.0) {
+                let (Ok(a), Ok(b)) = (
+                    self.eval_embedded(&s.x),
+                    self.eval_multilinear_embedded(&s.x),
+                ) else {
+                    continue;
+                };
+                let d = m.dist2(&a, &b).max(0.0).sqrt();
+                let scale = crate::manifold::norm(&s.y).max(1.0);
+                worst = worst.max(d / scale);
+            }
+            worst
+        })
+    }
+
+    /// The C² evaluator, built on first use.
+    fn interpolant(&self) -> &Interpolant {
+        self.interpolant.get_or_init(|| {
+            let interpolating = self.smoothing.requested == Some(Smoothing::Interpolate);
+            let keys: Vec<f64> = if interpolating && self.grid().dim() == 1 {
+                let samples = self.problem.samples.iter().filter(|s| s.w > 0.0);
+                samples.map(|s| s.x[0]).collect()
+            } else {
+                Vec::new()
+            };
+            Arc::new(Interpolant::new(
+                self.grid(),
+                &self.values,
+                self.manifold().ambient_dim(),
+                &keys,
+            ))
+        })
+    }
+
+    /// A point of N in natural coordinates.
+    fn natural(&self, y: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.manifold().natural_dim()];
+        self.manifold().to_natural(y, &mut out);
+        out
     }
 
     /// Grid values in the embedding, node-major (p per node, first axis fastest).
@@ -126,6 +250,18 @@ impl Spline {
                 "interpolation missed a datum by {:.3e} (relative), more than {:.0e}: {cause}",
                 s.max_residual, INTERPOLATION_TOLERANCE
             ));
+        }
+        if s.requested == Some(Smoothing::Interpolate) && self.grid().dim() > 1 {
+            let d = self.evaluator_deviation();
+            if d > INTERPOLATION_TOLERANCE {
+                out.push(format!(
+                    "the C² evaluator (eval) passes the data within {d:.3e} (relative), more \
+                     than {:.0e}: on rectangles and boxes it is the cubic through the grid \
+                     values, the fit's own values at the data are eval_multilinear (use more \
+                     nodes to bring the two closer)",
+                    INTERPOLATION_TOLERANCE
+                ));
+            }
         }
         if s.at_search_limit {
             out.push(format!(

@@ -51,6 +51,7 @@ impl fmt::Display for Field {
                 SamplePart::W => write!(f, "data[{i}].w"),
             },
             Field::Point { axis } => write!(f, "x{}", index(*axis)),
+            Field::Derivative => f.write_str("nu"),
             Field::Values => f.write_str("values"),
             Field::Weight => f.write_str("weight"),
             Field::Smoothing => f.write_str("smoothing"),

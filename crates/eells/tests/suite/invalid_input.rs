@@ -117,18 +117,28 @@ fn a_grid_too_large_for_memory_is_refused_before_allocating() {
     }
 }
 
+/// The multilinear interpolant (what the data term measures) is defined on the domain only;
+/// the C² evaluator continues an interval geodesically and wraps a circle
+/// (`evaluation.rs` tests that), so only its wrong-length input is an error here.
 #[test]
-fn evaluation_outside_the_domain_is_an_error() {
+fn multilinear_evaluation_outside_the_domain_is_an_error() {
     let s = Problem::new(line(), Euclidean::new(1))
         .sample([0.5], [1.0])
         .fit()
         .unwrap();
-    assert!(s.eval(&[1.2]).unwrap_err().to_string().starts_with("x:"));
-    assert!(s.eval(&[0.2, 0.3]).is_err());
+    let e = s.eval_multilinear(&[1.2]).unwrap_err();
+    assert!(e.to_string().starts_with("x:"));
+    assert!(s.eval_multilinear(&[0.2, 0.3]).is_err());
+    assert!(s
+        .eval(&[0.2, 0.3])
+        .unwrap_err()
+        .to_string()
+        .starts_with("x:"));
     let c = Problem::new(Grid::circle(16).unwrap(), Circle::new())
         .sample([0.5], [1.0])
         .fit()
         .unwrap();
-    assert!(c.eval(&[-0.1]).is_err());
-    assert!(c.eval(&[1.0]).is_ok());
+    assert!(c.eval_multilinear(&[-0.1]).is_err());
+    assert!(c.eval_multilinear(&[1.0]).is_ok());
+    assert!(c.eval(&[-0.1]).is_ok());
 }

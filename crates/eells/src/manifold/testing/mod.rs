@@ -33,7 +33,9 @@
 //! * d²P with the central difference of the closed-form dP along π(x ± εv), transporting u
 //!   by Dπ(x ± εv) (∂_s π(x + su + tv) = Dπ(x + tv)u);
 //! * Dπ at points off N with central differences of π (that *is* the default);
-//! * the Hessian of ½d²(·, y) with second differences of ½d²(exp_x(tBc), y).
+//! * the Hessian of ½d²(·, y) with second differences of ½d²(exp_x(tBc), y);
+//! * the curve jets (π along a curve, geodesics, natural-coordinate rates) with central
+//!   differences of π, exp and the chart ([`check_jets`]).
 //!
 //! Derivatives of d² are only checked at y' = exp_x(0.8 log_x y), which keeps y' away from the
 //! cut locus of x (where d² is not smooth) on the built-in manifolds; the value checks
@@ -45,6 +47,7 @@
 mod boundary;
 mod curvature;
 mod finite_differences;
+mod jets;
 mod linalg;
 mod methods;
 mod pairs;
@@ -59,6 +62,7 @@ pub use finite_differences::{
     fd_half_dist2_hessian, fd_project_jacobian, fd_projector_derivative,
     fd_projector_second_derivative, fd_second_fundamental_form,
 };
+pub use jets::check_jets;
 pub use pairs::{check_pairs, check_pairs_with};
 pub use points::{check_points, check_points_with};
 pub use rng::{random_rotation, Rng};
@@ -95,6 +99,7 @@ pub fn check_manifold_with(
 ) {
     check_points_with(m, sample, cases, tol);
     check_pairs_with(m, &|rng: &mut Rng| (sample(rng), sample(rng)), cases, tol);
+    check_jets(m, sample, cases, tol);
 }
 
 /// Tolerances of the checks that a *discretised* manifold can only meet up to its resolution.
