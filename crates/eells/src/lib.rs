@@ -31,6 +31,15 @@
 //! # Ok::<(), eells::Error>(())
 //! ```
 //!
+//! A fitted [`Spline`] is evaluated by a **C² evaluator**: [`Spline::eval`] is the
+//! closest-point projection onto N of the cubic spline through the grid values (natural on
+//! intervals, periodic on circles, tensor products on rectangles and boxes; in 1-D corrected
+//! so that an interpolating fit meets its data), with analytic derivatives
+//! ([`Spline::derivative`]: velocities, accelerations, mixed partials, by the chain rule
+//! through the projection) and, on an interval, the geodesic continuation beyond its ends.
+//! [`Spline::eval_multilinear`] is the piecewise-multilinear interpolant that the data term
+//! measures. See `docs/evaluation.md` and decision 0023.
+//!
 //! The pieces: [`domain`] (grids), [`manifold`] (the output manifolds and their three
 //! operations of Sec. 3.3), [`energy`] (the discrete energies), [`solver`] (Algorithm 1 with
 //! an exact Riemannian Newton step), [`problem`] (the user-facing [`Problem`] → [`Spline`]).
