@@ -113,7 +113,12 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
                 .map_err(|e| crate::problem_file::at_point(e, &format!("eval[{i}]")))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let result = ResultFile::new(&spline, eval, seconds, args.grid);
+    let mut result = ResultFile::new(&spline, eval, seconds, args.grid);
+    // the eval points come from the C² evaluator, which on rectangles and boxes may miss
+    // interpolated data by more than the tolerance: say so when it is used
+    if !file.eval.is_empty() {
+        result.warnings.extend(spline.evaluator_warning());
+    }
     let json = result.to_json();
 
     match &args.out {

@@ -68,7 +68,7 @@ impl TensorCubic {
         for corner in 0..(1usize << d) {
             let node: usize = (0..d)
                 .map(|a| {
-                    if corner >> a & 1 == 1 {
+                    if (corner >> a) & 1 == 1 {
                         cells[a].1
                     } else {
                         cells[a].0
@@ -78,8 +78,8 @@ impl TensorCubic {
             for (t, array) in self.arrays.iter().enumerate() {
                 let w: f64 = (0..d)
                     .map(|a| {
-                        let upper = corner >> a & 1;
-                        let moment = t >> a & 1;
+                        let upper = (corner >> a) & 1;
+                        let moment = (t >> a) & 1;
                         cells[a].2[2 * moment + upper]
                     })
                     .product();

@@ -143,8 +143,8 @@ impl Spline {
     /// Largest distance, relative to max(1, |y_i|), of the C² evaluator from the multilinear
     /// interpolant Ψ at the data points (weight > 0). In 1-D an interpolating fit is corrected
     /// to meet Ψ there (round-off); elsewhere this is the O(h²) gap between the cubic and the
-    /// multilinear interpolant, which an interpolating fit reports in [`Spline::warnings`] when
-    /// it exceeds [`INTERPOLATION_TOLERANCE`].
+    /// multilinear interpolant, which [`Spline::evaluator_warning`] reports for an
+    /// interpolating fit when it exceeds [`INTERPOLATION_TOLERANCE`].
     pub fn evaluator_deviation(&self) -> f64 {
         *self.deviation.get_or_init(|| {
             let m = self.manifold();
@@ -161,6 +161,26 @@ impl Spline {
                 worst = worst.max(d / scale);
             }
             worst
+        })
+    }
+
+    /// What a caller of [`Spline::eval`] should know that [`Spline::warnings`] does not say,
+    /// one line: an interpolating fit on a rectangle or box whose C² evaluator passes the data
+    /// only within [`Spline::evaluator_deviation`] > [`INTERPOLATION_TOLERANCE`]. (The fit
+    /// itself, its grid values and [`Spline::eval_multilinear`], meet the data; applications
+    /// that use those need not report it, and `warnings()` does not.)
+    pub fn evaluator_warning(&self) -> Option<String> {
+        if self.smoothing.requested != Some(Smoothing::Interpolate) || self.grid().dim() == 1 {
+            return None;
+        }
+        let d = self.evaluator_deviation();
+        (d > INTERPOLATION_TOLERANCE).then(|| {
+            format!(
+                "the C² evaluator (eval) passes the data within {d:.3e} (relative), more than \
+                 {INTERPOLATION_TOLERANCE:.0e}: on rectangles and boxes it is the cubic through \
+                 the grid values, the fit's own values at the data are eval_multilinear (use \
+                 more nodes to bring the two closer)"
+            )
         })
     }
 
@@ -251,18 +271,7 @@ impl Spline {
                 s.max_residual, INTERPOLATION_TOLERANCE
             ));
         }
-        if s.requested == Some(Smoothing::Interpolate) && self.grid().dim() > 1 {
-            let d = self.evaluator_deviation();
-            if d > INTERPOLATION_TOLERANCE {
-                out.push(format!(
-                    "the C² evaluator (eval) passes the data within {d:.3e} (relative), more \
-                     than {:.0e}: on rectangles and boxes it is the cubic through the grid \
-                     values, the fit's own values at the data are eval_multilinear (use more \
-                     nodes to bring the two closer)",
-                    INTERPOLATION_TOLERANCE
-                ));
-            }
-        }
+
         if s.at_search_limit {
             out.push(format!(
                 "GCV chose λ = {:.3e} at the end of its search range: the data may be too few, \

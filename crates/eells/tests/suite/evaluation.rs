@@ -494,11 +494,12 @@ fn rectangle_interpolation_reports_the_evaluators_distance_from_the_data() {
         .fold(0.0, f64::max);
     assert!((d - direct).abs() < 1e-8, "{d} vs {direct}");
     assert!(d > INTERPOLATION_TOLERANCE);
-    assert!(
-        s.warnings().iter().any(|w| w.contains("C² evaluator")),
-        "{:?}",
-        s.warnings()
-    );
+    // reported to callers of eval, not among the fit's warnings (the fit meets its data)
+    let w = s.evaluator_warning().expect("a warning for eval's callers");
+    assert!(w.contains("C² evaluator"), "{w}");
+    assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+    // 1-D interpolating fits are corrected: nothing to report
+    assert_eq!(sphere_curve(41).evaluator_warning(), None);
 }
 
 #[test]
