@@ -84,7 +84,7 @@ impl Spline {
     /// docs): inside the domain π of the cubic through the grid values; on an interval also
     /// beyond its ends (geodesic continuation); periodic axes wrap.
     ///
-    /// Errors ([`crate::Field::Point`]): `x` of the wrong length, a non-finite coordinate, a
+    /// Errors ([`crate::error::Field::Point`]): `x` of the wrong length, a non-finite coordinate, a
     /// point outside a rectangle or box.
     pub fn eval(&self, x: &[f64]) -> Result<Vec<f64>> {
         let y = self.eval_embedded(x)?;
@@ -105,7 +105,7 @@ impl Spline {
     /// Second derivatives are those of the curve in R^p (for a curve on N they have a normal
     /// part; its covariant acceleration is their tangential part). Beyond an interval's ends
     /// they are the geodesic continuation's. Errors: those of [`Spline::eval`], and
-    /// [`crate::Field::Derivative`] for a `nu` of the wrong length or order.
+    /// [`crate::error::Field::Derivative`] for a `nu` of the wrong length or order.
     pub fn derivative(&self, x: &[f64], nu: &[usize]) -> Result<Vec<f64>> {
         self.interpolant().derivative(self.manifold(), x, nu, true)
     }
