@@ -128,6 +128,7 @@ fn run(
             return f64::NAN;
         }
         path.quaternion((t - t0) * scale)
+            .expect("a finite time")
             .angle_to(&truth(t))
             .to_degrees()
     });

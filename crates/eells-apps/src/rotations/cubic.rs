@@ -97,6 +97,55 @@ impl Cubic {
             .collect()
     }
 
+    /// The interpolant and its first two derivatives at `s` (open curves: inside the knots'
+    /// span; periodic curves wrap): on [x₀, x₁] with b = (s − x₀)/h, a = 1 − b,
+    /// y′ = (y₁ − y₀)/h + ((3b² − 1) M₁ − (3a² − 1) M₀) h/6 and y″ = a M₀ + b M₁.
+    pub(crate) fn jet(&self, s: f64) -> [Vec<f64>; 3] {
+        let (k, k1, x0, x1, s) = self.locate(s);
+        let p = self.p;
+        let h = x1 - x0;
+        let b = ((s - x0) / h).clamp(0.0, 1.0);
+        let a = 1.0 - b;
+        let (ca, cb) = ((a * a * a - a) * h * h / 6.0, (b * b * b - b) * h * h / 6.0);
+        let (da, db) = ((3.0 * a * a - 1.0) * h / 6.0, (3.0 * b * b - 1.0) * h / 6.0);
+        let (y, m) = (&self.values, &self.second);
+        let mut out = [vec![0.0; p], vec![0.0; p], vec![0.0; p]];
+        for c in 0..p {
+            let (y0, y1, m0, m1) = (y[k * p + c], y[k1 * p + c], m[k * p + c], m[k1 * p + c]);
+            out[0][c] = a * y0 + b * y1 + ca * m0 + cb * m1;
+            out[1][c] = (y1 - y0) / h - da * m0 + db * m1;
+            out[2][c] = a * m0 + b * m1;
+        }
+        out
+    }
+
+    /// The knot interval containing `s`: (k, k + 1 or 0 when wrapping, x_k, x_{k+1}, s), with
+    /// s clamped to the span (open) or wrapped into the period.
+    fn locate(&self, s: f64) -> (usize, usize, f64, f64, f64) {
+        let n = self.x.len();
+        match self.period {
+            Some(span) => {
+                let s = self.x[0] + (s - self.x[0]).rem_euclid(span);
+                let k = self.x.partition_point(|&x| x <= s).saturating_sub(1);
+                let (k1, x1) = if k + 1 < n {
+                    (k + 1, self.x[k + 1])
+                } else {
+                    (0, self.x[0] + span)
+                };
+                (k, k1, self.x[k], x1, s)
+            }
+            None => {
+                let s = s.clamp(self.x[0], self.x[n - 1]);
+                let k = self
+                    .x
+                    .partition_point(|&x| x <= s)
+                    .saturating_sub(1)
+                    .min(n - 2);
+                (k, k + 1, self.x[k], self.x[k + 1], s)
+            }
+        }
+    }
+
     /// The first derivative at the first and at the last knot (open curves).
     fn end_slopes(&self) -> (Vec<f64>, Vec<f64>) {
         let (n, p) = (self.x.len(), self.p);
@@ -174,25 +223,43 @@ impl SplineCurve {
         }
     }
 
-    /// The curve at `t` in the embedding (clamped to the grid's span; periodic curves wrap).
-    pub(crate) fn eval(&self, t: f64) -> Vec<f64> {
-        let mut z = self.grid.eval(t);
+    /// The curve and its first two derivatives at `t` in the embedding (inside the grid's
+    /// span; periodic curves wrap).
+    pub(crate) fn jet(&self, t: f64) -> [Vec<f64>; 3] {
+        let mut z = self.grid.jet(t);
         let Some(correction) = &self.correction else {
             return z;
         };
         let r = match &self.ends {
-            Some([first, _]) if t < first.t => first.level_off(t),
-            Some([_, last]) if t > last.t => last.level_off(t),
-            _ => correction.eval(t),
+            Some([first, _]) if t < first.t => first.level_off_jet(t),
+            Some([_, last]) if t > last.t => last.level_off_jet(t),
+            _ => correction.jet(t),
         };
         for (z, r) in z.iter_mut().zip(r) {
-            *z += r;
+            for (z, r) in z.iter_mut().zip(r) {
+                *z += r;
+            }
         }
         z
     }
 }
 
 impl End {
+    /// [`End::level_off`] and its derivatives: with u = (t − t_end)/g, r′ = r′(t_end) sech² u
+    /// and r″ = −(2/g) r′(t_end) tanh u sech² u.
+    fn level_off_jet(&self, t: f64) -> [Vec<f64>; 3] {
+        let th = ((t - self.t) / self.gap).tanh();
+        let sech2 = 1.0 - th * th;
+        [
+            self.level_off(t),
+            self.slope.iter().map(|d| d * sech2).collect(),
+            self.slope
+                .iter()
+                .map(|d| -2.0 / self.gap * d * th * sech2)
+                .collect(),
+        ]
+    }
+
     /// r(t_end) + r'(t_end)·g·tanh((t − t_end)/g): C² at the key, bounded beyond it.
     fn level_off(&self, t: f64) -> Vec<f64> {
         let s = self.gap * ((t - self.t) / self.gap).tanh();
@@ -294,10 +361,10 @@ mod tests {
             .collect();
         let curve = SplineCurve::new(Cubic::on_grid(&vals, 1, (lo, h), None), &keys);
         for (t, v) in &keys {
-            assert!((curve.eval(*t)[0] - v[0]).abs() < 1e-14, "{t}");
+            assert!((curve.jet(*t)[0][0] - v[0]).abs() < 1e-14, "{t}");
         }
         // second differences are continuous across the end keys and bounded beyond them
-        let g = |t: f64| curve.eval(t)[0];
+        let g = |t: f64| curve.jet(t)[0][0];
         let d = 1e-4;
         for t in [0.0, 1.0] {
             let left = (g(t - 2.0 * d) - 2.0 * g(t - d) + g(t)) / (d * d);

@@ -35,15 +35,23 @@
 //! **Weights.** Keys may carry weights w ≥ 0 ([`RotationKeys::weighted`]), the sample
 //! weights of the data term (0 ignores a key); they matter to the spline methods only.
 //!
-//! **Derivatives** are central differences through the log map (see the `analysis` source):
-//! the angular velocity ω in radians per unit t — in the **world (spatial) frame**, Ṙ = \[ω\]×R,
-//! by default, or the body frame Ṙ = R\[ω\]× ([`Frame`]) — and the magnitude of the covariant
-//! acceleration |D_t Ṙ| = |ω̇| (the same in either frame for SO(3)'s bi-invariant metric),
-//! in radians per unit t². All angles here are rotation angles θ, not the √2 θ of
-//! SO(3)'s Frobenius distance (see [`eells::manifold::SO3`]).
+//! **Evaluation** ([`RotationPath::at`], [`SpherePath::at`]) gives the value and its exact
+//! derivatives at any time, independent of any other time asked for: the angular velocity ω
+//! in radians per unit t — in the **world (spatial) frame**, Ṙ = \[ω\]×R, by default, or the
+//! body frame Ṙ = R\[ω\]× ([`Frame`]) — and the angular acceleration ω̇ in radians per unit
+//! t² in the same frame (ω̇_world = R ω̇_body, and |ω̇| = |D_t Ṙ|, the covariant acceleration,
+//! in either frame for SO(3)'s bi-invariant metric). On S²: ẋ, ω = x × ẋ and D_t ẋ. All
+//! angles here are rotation angles θ, not the √2 θ of SO(3)'s Frobenius distance (see
+//! [`eells::manifold::SO3`]). Times are never clamped: beyond [`RotationPath::domain`] the
+//! spline methods continue along the geodesic of the end velocity; slerp and SQUAD hold the
+//! end keys (zero velocity) before the first and after the last key. The comparison
+//! [`Metrics`] are finite differences of the values (see the `analysis` source), so they
+//! measure every method the same way.
 //!
 //! ```
-//! use eells_apps::rotations::{interpolate_rotations, Method, Motion, RotationKeys, Settings};
+//! use eells_apps::rotations::{
+//!     interpolate_rotations, Frame, Method, Motion, RotationKeys, Settings,
+//! };
 //! use nalgebra::{UnitQuaternion, Vector3};
 //! let keys = RotationKeys::new([
 //!     (0.0, UnitQuaternion::identity()),
@@ -54,13 +62,16 @@
 //! let path = interpolate_rotations(&keys, Motion::Open, Method::Eells, &Settings::default())?;
 //! let m = path.metrics();
 //! assert!(m.max_key_error_deg < 1e-6 && m.max_velocity_jump < 0.05 * m.mean_speed);
-//! let q: UnitQuaternion<f64> = path.quaternion(0.45);
+//! let q: UnitQuaternion<f64> = path.quaternion(0.45)?;
+//! let s = path.at(1.2, Frame::World)?; // beyond the last key: geodesic, constant ω
+//! assert!(s.angular_acceleration.norm() < 1e-9);
 //! # let _ = q;
 //! # Ok::<(), eells::Error>(())
 //! ```
 
 mod analysis;
 mod cubic;
+mod jet;
 mod so3;
 mod sphere;
 
@@ -218,13 +229,25 @@ pub(crate) trait Geometry {
     fn project(z: &[f64]) -> Vec<f64>;
     /// The manifold for the solver.
     fn manifold() -> Arc<dyn Manifold>;
+    /// The jet of the projected curve π(z(t)) from the embedded z, ż, z̈ (z near N).
+    fn rates(z: &[f64], dz: &[f64], ddz: &[f64]) -> Jet;
+    /// The geodesic through `end` along its velocity, `dt` later: exp_x(dt·v), with the
+    /// velocity carried along and zero covariant acceleration.
+    fn geodesic(end: &Jet, dt: f64) -> Jet;
 }
 
-/// A curve as a function of the user's time t (embedded values).
-pub(crate) type Eval = Arc<dyn Fn(f64) -> Vec<f64> + Send + Sync>;
+/// A point of a curve with its velocity and covariant acceleration D_t ẋ in tangent
+/// coordinates at the point (SO(3): the body angular velocity ω and its rate ω̇; S²: ẋ and
+/// D_t ẋ in R³).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Jet {
+    pub x: Vec<f64>,
+    pub v: Vector3<f64>,
+    pub a: Vector3<f64>,
+}
 
-/// (t, embedded value, velocity, covariant acceleration), tangent coordinates at the value.
-pub(crate) type RawSample = (f64, Vec<f64>, Vector3<f64>, Vector3<f64>);
+/// A curve as a function of the user's time t (embedded values and their rates).
+pub(crate) type Eval = Arc<dyn Fn(f64) -> Result<Jet> + Send + Sync>;
 
 /// A fitted curve and what the metrics need.
 #[derive(Clone)]
@@ -264,13 +287,20 @@ impl Curve {
         }
     }
 
-    pub fn eval(&self, t: f64) -> Vec<f64> {
-        let (lo, hi) = self.domain();
-        (self.f)(if self.closed { t } else { t.clamp(lo, hi) })
+    /// The curve and its rates at any finite t (`t` otherwise).
+    pub fn at(&self, t: f64) -> Result<Jet> {
+        if !t.is_finite() {
+            return Err(Error::invalid(
+                crate::input("t"),
+                format!("is not a finite number, got {}", eells::spec::show(t)),
+            ));
+        }
+        (self.f)(t)
     }
 
     pub fn metrics<G: Geometry>(&self) -> Metrics {
-        let f = |t: f64| self.eval(t);
+        // the metrics evaluate at finite times inside the domain, where no evaluator fails
+        let f = |t: f64| self.at(t).map(|j| j.x).expect("a finite time");
         let (lo, _) = self.domain;
         analysis::metrics::<G>(&analysis::Subject {
             f: &f,
@@ -282,26 +312,31 @@ impl Curve {
         })
     }
 
-    /// Uniform samples over [lo, hi] (closed: t_k = lo + k (hi − lo)/n, k < n; open:
-    /// n points including both ends), with central differences at the sample spacing.
-    pub fn sample<G: Geometry>(&self, lo: f64, hi: f64, n: usize) -> Vec<RawSample> {
-        let f = |t: f64| self.eval(t);
+    /// Uniform sample times over [lo, hi] (closed: t_k = lo + k (hi − lo)/n, k < n; open:
+    /// n points including both ends; `lo`, `hi` finite).
+    pub fn sample_times(&self, lo: f64, hi: f64, n: usize) -> Result<Vec<f64>> {
+        for (name, v) in [("lo", lo), ("hi", hi)] {
+            if !v.is_finite() {
+                return Err(Error::invalid(
+                    crate::input(name),
+                    format!("is not a finite number, got {}", eells::spec::show(v)),
+                ));
+            }
+        }
         let h = if self.closed {
             (hi - lo) / n as f64
         } else {
             (hi - lo) / (n.max(2) - 1) as f64
         };
-        (0..n)
+        Ok((0..n)
             .map(|k| {
-                let t = if !self.closed && k + 1 == n && n > 1 {
+                if !self.closed && k + 1 == n && n > 1 {
                     hi
                 } else {
                     lo + k as f64 * h
-                };
-                let (x, v, a) = analysis::central::<G>(&f, t, h);
-                (t, x, v, a)
+                }
             })
-            .collect()
+            .collect())
     }
 }
 
@@ -408,14 +443,46 @@ pub(crate) fn fit_grid<G: Geometry>(
         period,
     );
     let curve = SplineCurve::new(grid, &at_keys);
-    let f: Eval = Arc::new(move |t: f64| G::project(&curve.eval(t)));
+    let (lo, hi) = (axis.lo, axis.hi);
+    let rates = move |t: f64| {
+        let [z, dz, ddz] = curve.jet(t);
+        G::rates(&z, &dz, &ddz)
+    };
+    let f: Eval = if closed {
+        Arc::new(move |t| Ok(rates(t)))
+    } else {
+        // beyond the grid: the geodesic continuation of the end point along its velocity
+        Arc::new(move |t| {
+            Ok(if t < lo {
+                G::geodesic(&rates(lo), t - lo)
+            } else if t > hi {
+                G::geodesic(&rates(hi), t - hi)
+            } else {
+                rates(t)
+            })
+        })
+    };
     Ok((f, spline))
 }
 
-/// Index of the segment [t_i, t_{i+1}] containing t and the fraction h ∈ [0, 1] in it.
-/// Open: t is clamped to the keys' range. Closed: the last segment wraps from t_{n−1} to
-/// t_0 + 1, and i + 1 is taken mod n.
-pub(crate) fn segment(times: &[f64], closed: bool, t: f64) -> (usize, f64) {
+/// Where a time falls among the keys (see [`segment`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Segment {
+    /// The segment [t_i, t_{i+1}] (closed: i + 1 taken mod n).
+    pub i: usize,
+    /// The fraction h ∈ [0, 1] of the way through it.
+    pub h: f64,
+    /// Its length t_{i+1} − t_i (closed, last segment: t_0 + 1 − t_{n−1}).
+    pub length: f64,
+    /// The time is before the first or after the last key of an open motion (h clamped).
+    pub held: bool,
+}
+
+/// The segment containing t: the one that starts at or before t (so a key time belongs to the
+/// segment it starts; the last key of an open motion to the last segment). Open: t outside
+/// the keys' range is held at the end key (`held`). Closed: periodic, the last segment wraps
+/// from t_{n−1} to t_0 + 1.
+pub(crate) fn segment(times: &[f64], closed: bool, t: f64) -> Segment {
     let n = times.len();
     if closed {
         let mut t = t.rem_euclid(1.0);
@@ -428,16 +495,26 @@ pub(crate) fn segment(times: &[f64], closed: bool, t: f64) -> (usize, f64) {
         } else {
             times[0] + 1.0
         };
-        (i, ((t - times[i]) / (end - times[i])).clamp(0.0, 1.0))
+        let length = end - times[i];
+        Segment {
+            i,
+            h: ((t - times[i]) / length).clamp(0.0, 1.0),
+            length,
+            held: false,
+        }
     } else {
+        let held = t < times[0] || t > times[n - 1];
         let t = t.clamp(times[0], times[n - 1]);
         let i = times
             .partition_point(|&x| x <= t)
             .saturating_sub(1)
             .min(n - 2);
-        (
+        let length = times[i + 1] - times[i];
+        Segment {
             i,
-            ((t - times[i]) / (times[i + 1] - times[i])).clamp(0.0, 1.0),
-        )
+            h: ((t - times[i]) / length).clamp(0.0, 1.0),
+            length,
+            held,
+        }
     }
 }

@@ -4,9 +4,10 @@ use std::sync::Arc;
 
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
+use super::jet::{self, J};
 use super::{
-    check_times, check_weight, fit_grid, segment, Curve, Eval, Frame, Geometry, Method, Metrics,
-    Motion, Settings,
+    check_times, check_weight, fit_grid, segment, Curve, Eval, Frame, Geometry, Jet, Method,
+    Metrics, Motion, Settings,
 };
 use eells::manifold::{Manifold, SO3};
 use eells::{Error, Result, SolveReport, Spline};
@@ -90,6 +91,43 @@ impl Geometry for So3Geom {
     }
     fn manifold() -> Arc<dyn Manifold> {
         Arc::new(SO3)
+    }
+    fn rates(z: &[f64], dz: &[f64], ddz: &[f64]) -> Jet {
+        let x = Self::project(z);
+        let (v, a) = jet::polar_rates(
+            &SO3::matrix(&x),
+            &SO3::matrix(z),
+            &SO3::matrix(dz),
+            &SO3::matrix(ddz),
+        );
+        Jet { x, v, a }
+    }
+    fn geodesic(end: &Jet, dt: f64) -> Jet {
+        // R(t) = R_end exp(dt [ω]×): the body angular velocity stays ω
+        Jet {
+            x: Self::exp(&end.x, end.v * dt),
+            v: end.v,
+            a: Vector3::zeros(),
+        }
+    }
+}
+
+/// A quaternion curve's jet as a [`Jet`] (body rates).
+fn quat_jet(q: &jet::QJ) -> Jet {
+    let (value, v, a) = jet::body_rates(q);
+    Jet {
+        x: quat_to_embedded(&value),
+        v,
+        a,
+    }
+}
+
+/// The time parameter h of a segment as a jet in t (constant where the end key is held).
+fn fraction(s: &super::Segment) -> J {
+    J {
+        v: s.h,
+        d: if s.held { 0.0 } else { 1.0 / s.length },
+        dd: 0.0,
     }
 }
 
@@ -197,13 +235,26 @@ impl RotationKeys {
     }
 }
 
+/// Piecewise slerp R(t) = R_i exp(h ξ_i), h = (t − t_i)/(t_{i+1} − t_i), ξ_i the body rotation
+/// vector from key i to key i + 1: ω = ξ_i/(t_{i+1} − t_i) (body frame), ω̇ = 0 on each
+/// segment; at a key the segment it starts (the last key: the segment it ends); held end keys
+/// have ω = 0.
 fn slerp_curve(times: Vec<f64>, q: Vec<Quaternion<f64>>, closed: bool) -> Eval {
     Arc::new(move |t| {
         let n = q.len();
-        let (i, h) = segment(&times, closed, t);
-        let a = &q[i];
-        let b = align(q[(i + 1) % n], a);
-        quat_to_embedded(&slerp_raw(a, &b, h))
+        let seg = segment(&times, closed, t);
+        let a = &q[seg.i];
+        let b = align(q[(seg.i + 1) % n], a);
+        let xi = qlog(&(a.conjugate() * b)) * 2.0;
+        Ok(Jet {
+            x: quat_to_embedded(&slerp_raw(a, &b, seg.h)),
+            v: if seg.held {
+                Vector3::zeros()
+            } else {
+                xi / seg.length
+            },
+            a: Vector3::zeros(),
+        })
     })
 }
 
@@ -224,12 +275,14 @@ fn squad_control(q: &[Quaternion<f64>], i: usize, closed: bool) -> Quaternion<f6
     a * qexp(&(-(lp + ln) / 4.0))
 }
 
+/// SQUAD on segment i: slerp(slerp(q_i, q_{i+1}, h), slerp(s_i, s_{i+1}, h), 2h(1 − h)),
+/// evaluated on jets in t for its exact rates; at keys and beyond the ends as [`slerp_curve`].
 fn squad_curve(times: Vec<f64>, q: Vec<Quaternion<f64>>, closed: bool) -> Eval {
     let n = q.len();
     let s: Vec<Quaternion<f64>> = (0..n).map(|i| squad_control(&q, i, closed)).collect();
     Arc::new(move |t| {
-        let (i, h) = segment(&times, closed, t);
-        let j = (i + 1) % n;
+        let seg = segment(&times, closed, t);
+        let (i, j) = (seg.i, (seg.i + 1) % n);
         let a = &q[i];
         // align the far key and carry its control point along (s_j belongs to ±q_j alike)
         let (b, sb) = if qdot(a, &q[j]) < 0.0 {
@@ -238,13 +291,17 @@ fn squad_curve(times: Vec<f64>, q: Vec<Quaternion<f64>>, closed: bool) -> Eval {
             (q[j], s[j])
         };
         let sa = &s[i];
-        let outer = slerp_raw(a, &b, h);
-        let inner = slerp_raw(sa, &align(sb, sa), h);
-        quat_to_embedded(&slerp_raw(
-            &outer,
-            &align(inner, &outer),
-            2.0 * h * (1.0 - h),
-        ))
+        let sb = align(sb, sa);
+        let h = fraction(&seg);
+        let u = h * (J::constant(1.0) - h) * 2.0;
+        let outer = jet::slerp(&jet::qconst(a), &jet::qconst(&b), h);
+        let inner = jet::slerp(&jet::qconst(sa), &jet::qconst(&sb), h);
+        let inner = if jet::qdot_value(&outer, &inner) < 0.0 {
+            inner.map(|c| -c)
+        } else {
+            inner
+        };
+        Ok(quat_jet(&jet::slerp(&outer, &inner, u)))
     })
 }
 
@@ -294,13 +351,18 @@ pub fn interpolate_rotations(
 pub struct RotationSample {
     /// Time.
     pub t: f64,
-    /// Orientation. Signs are continuous along a sampled sequence (each sample's quaternion
-    /// has a non-negative dot product with the previous one; the first is canonical).
+    /// Orientation: canonical ([`canonical_quaternion`]) from [`RotationPath::at`]; along a
+    /// [`RotationPath::sample`] sequence signs are continuous instead (each sample's
+    /// quaternion has a non-negative dot product with the previous one; the first is
+    /// canonical).
     pub rotation: UnitQuaternion<f64>,
-    /// Angular velocity ω (rad per unit t) in the requested frame.
+    /// Angular velocity ω (rad per unit t) in the requested frame: Ṙ = \[ω\]× R (world) or
+    /// Ṙ = R \[ω\]× (body), ω_world = R ω_body.
     pub angular_velocity: Vector3<f64>,
-    /// Magnitude of the angular (covariant) acceleration |ω̇| (rad per unit t²).
-    pub angular_acceleration: f64,
+    /// Angular acceleration ω̇ (rad per unit t²) in the same frame: ω̇_world = R ω̇_body (the
+    /// term Ṙ ω_body = ω_world × ω_world vanishes), so |ω̇| is the same in both frames and is
+    /// the size of the covariant acceleration D_t Ṙ.
+    pub angular_acceleration: Vector3<f64>,
 }
 
 /// A rotation as a function of time.
@@ -311,15 +373,44 @@ pub struct RotationPath {
 }
 
 impl RotationPath {
-    /// The rotation at time t (open motions: clamped to [`RotationPath::domain`]; closed:
-    /// any t, periodic).
-    pub fn rotation(&self, t: f64) -> Rotation3<f64> {
-        SO3::to_rotation(&self.curve.eval(t))
+    /// The rotation, angular velocity and angular acceleration at time t (finite; `t`
+    /// otherwise), all exact for the curve evaluated, independent of any other time asked for.
+    ///
+    /// * Eells and Embed: the spline's C² evaluator and its analytic derivatives; beyond
+    ///   [`RotationPath::domain`] the geodesic continuation of the end rotation along its end
+    ///   angular velocity (constant ω, ω̇ = 0).
+    /// * Slerp: constant ω on each segment between keys and ω̇ = 0; at a key time the
+    ///   segment that starts there (the last key: the segment that ends there), so ω jumps
+    ///   at the keys.
+    /// * SQUAD: the exact derivatives of Shoemake's formula; at keys as slerp.
+    /// * Both baselines hold the end keys of an open motion: before the first and after the
+    ///   last key the rotation is the end key with ω = ω̇ = 0.
+    ///
+    /// Closed motions are periodic in t with period 1.
+    pub fn at(&self, t: f64, frame: Frame) -> Result<RotationSample> {
+        let j = self.curve.at(t)?;
+        let r = SO3::to_rotation(&j.x);
+        let q = canonical_quaternion(&UnitQuaternion::from_rotation_matrix(&r));
+        let (w, a) = match frame {
+            Frame::Body => (j.v, j.a),
+            Frame::World => (r * j.v, r * j.a),
+        };
+        Ok(RotationSample {
+            t,
+            rotation: q,
+            angular_velocity: w,
+            angular_acceleration: a,
+        })
+    }
+
+    /// The rotation at time t (see [`RotationPath::at`]).
+    pub fn rotation(&self, t: f64) -> Result<Rotation3<f64>> {
+        Ok(SO3::to_rotation(&self.curve.at(t)?.x))
     }
 
     /// The rotation at time t as a canonical unit quaternion.
-    pub fn quaternion(&self, t: f64) -> UnitQuaternion<f64> {
-        canonical_quaternion(&UnitQuaternion::from_rotation_matrix(&self.rotation(t)))
+    pub fn quaternion(&self, t: f64) -> Result<UnitQuaternion<f64>> {
+        Ok(self.at(t, Frame::World)?.rotation)
     }
 
     /// Range of t the path is defined on: the keys' range plus [`Settings::extend`] times its
@@ -356,33 +447,29 @@ impl RotationPath {
             .map_or(Vec::new(), |s| s.warnings())
     }
 
-    /// `n` equally spaced samples over [lo, hi] (open: both ends included; closed:
-    /// t_k = lo + k (hi − lo)/n, k < n), velocities and accelerations by central differences
-    /// at the sample spacing through the log map.
-    pub fn sample(&self, lo: f64, hi: f64, n: usize, frame: Frame) -> Vec<RotationSample> {
+    /// `n` equally spaced samples over [lo, hi] (finite; open: both ends included; closed:
+    /// t_k = lo + k (hi − lo)/n, k < n), each [`RotationPath::at`] its time, with quaternion
+    /// signs made continuous along the sequence.
+    pub fn sample(
+        &self,
+        lo: f64,
+        hi: f64,
+        n: usize,
+        frame: Frame,
+    ) -> Result<Vec<RotationSample>> {
         let mut prev: Option<UnitQuaternion<f64>> = None;
         self.curve
-            .sample::<So3Geom>(lo, hi, n)
+            .sample_times(lo, hi, n)?
             .into_iter()
-            .map(|(t, x, v, a)| {
-                let r = SO3::to_rotation(&x);
-                let mut q = canonical_quaternion(&UnitQuaternion::from_rotation_matrix(&r));
+            .map(|t| {
+                let mut s = self.at(t, frame)?;
                 if let Some(p) = prev {
-                    if q.coords.dot(&p.coords) < 0.0 {
-                        q = UnitQuaternion::new_unchecked(-q.into_inner());
+                    if s.rotation.coords.dot(&p.coords) < 0.0 {
+                        s.rotation = UnitQuaternion::new_unchecked(-s.rotation.into_inner());
                     }
                 }
-                prev = Some(q);
-                let w = match frame {
-                    Frame::Body => v,
-                    Frame::World => r * v,
-                };
-                RotationSample {
-                    t,
-                    rotation: q,
-                    angular_velocity: w,
-                    angular_acceleration: a.norm(),
-                }
+                prev = Some(s.rotation);
+                Ok(s)
             })
             .collect()
     }

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use super::{
-    check_times, check_weight, fit_grid, Curve, Eval, Frame, Geometry, Method, Metrics, Motion,
+    check_times, check_weight, fit_grid, Curve, Eval, Frame, Geometry, Jet, Method, Metrics, Motion,
     Settings,
 };
 use eells::manifold::{Manifold, Sphere};
@@ -33,6 +33,36 @@ impl Geometry for S2Geom {
     fn manifold() -> Arc<dyn Manifold> {
         Arc::new(Sphere::new(2))
     }
+    fn rates(z: &[f64], dz: &[f64], ddz: &[f64]) -> Jet {
+        let v3 = |s: &[f64]| Vector3::new(s[0], s[1], s[2]);
+        let (x, v, a) = super::jet::sphere_rates(&v3(z), &v3(dz), &v3(ddz));
+        Jet {
+            x: vec![x.x, x.y, x.z],
+            v,
+            a,
+        }
+    }
+    fn geodesic(end: &Jet, dt: f64) -> Jet {
+        let x0 = Vector3::new(end.x[0], end.x[1], end.x[2]);
+        let (x, v) = great_circle(&x0, &end.v, dt);
+        Jet {
+            x: vec![x.x, x.y, x.z],
+            v,
+            a: Vector3::zeros(),
+        }
+    }
+}
+
+/// The great circle x(s) = cos(sθ) x₀ + sin(sθ) n through x₀ with velocity v (θ = |v|,
+/// n = v/θ) and its velocity θ (−sin(sθ) x₀ + cos(sθ) n), at s.
+fn great_circle(x0: &Vector3<f64>, v: &Vector3<f64>, s: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let theta = v.norm();
+    if theta == 0.0 {
+        return (*x0, Vector3::zeros());
+    }
+    let n = v / theta;
+    let (sn, cs) = (s * theta).sin_cos();
+    ((x0 * cs + n * sn).normalize(), (n * cs - x0 * sn) * theta)
 }
 
 /// Validated direction keyframes (unit vectors; times strictly increasing).
@@ -115,13 +145,22 @@ impl SphereKeys {
     }
 }
 
+/// Piecewise slerp: on segment i the great circle from key i to key i + 1 at constant speed
+/// (covariant acceleration 0); at keys and beyond the ends as the rotations' slerp
+/// ([`super::RotationPath::at`]).
 fn slerp_curve(times: Vec<f64>, points: Vec<Vec<f64>>, closed: bool) -> Eval {
     Arc::new(move |t| {
         let n = points.len();
-        let (i, h) = super::segment(&times, closed, t);
-        let a = &points[i];
-        let v = S2Geom::log(a, &points[(i + 1) % n]);
-        S2Geom::exp(a, v * h)
+        let seg = super::segment(&times, closed, t);
+        let a = &points[seg.i];
+        let v = S2Geom::log(a, &points[(seg.i + 1) % n]);
+        let x0 = Vector3::new(a[0], a[1], a[2]);
+        let (x, dx) = great_circle(&x0, &(v / seg.length), seg.h * seg.length);
+        Ok(Jet {
+            x: vec![x.x, x.y, x.z],
+            v: if seg.held { Vector3::zeros() } else { dx },
+            a: Vector3::zeros(),
+        })
     })
 }
 
@@ -175,12 +214,14 @@ pub fn interpolate_sphere(
 pub struct SphereSample {
     /// Time.
     pub t: f64,
-    /// The direction.
+    /// The direction x.
     pub point: Vector3<f64>,
+    /// Its velocity ẋ (tangent at x; |ẋ| in rad per unit t).
+    pub velocity: Vector3<f64>,
     /// Angular velocity ω = x × ẋ (rad per unit t; |ω| = |ẋ|).
     pub angular_velocity: Vector3<f64>,
-    /// Magnitude of the covariant acceleration |D_t ẋ| (rad per unit t²).
-    pub angular_acceleration: f64,
+    /// The covariant acceleration D_t ẋ = ẍ − (x · ẍ) x (tangent at x; rad per unit t²).
+    pub acceleration: Vector3<f64>,
 }
 
 /// A curve on S² as a function of time.
@@ -191,10 +232,25 @@ pub struct SpherePath {
 }
 
 impl SpherePath {
-    /// The direction at time t (open motions: clamped to the domain; closed: periodic).
-    pub fn point(&self, t: f64) -> Vector3<f64> {
-        let x = self.curve.eval(t);
-        Vector3::new(x[0], x[1], x[2])
+    /// The direction, its velocity and covariant acceleration at time t (finite; `t`
+    /// otherwise), as [`super::RotationPath::at`]: the spline methods extrapolate along the
+    /// great circle of the end velocity beyond [`SpherePath::domain`]; slerp holds the end
+    /// keys (ẋ = 0) and takes at a key the segment that starts there.
+    pub fn at(&self, t: f64) -> Result<SphereSample> {
+        let j = self.curve.at(t)?;
+        let p = Vector3::new(j.x[0], j.x[1], j.x[2]);
+        Ok(SphereSample {
+            t,
+            point: p,
+            velocity: j.v,
+            angular_velocity: p.cross(&j.v),
+            acceleration: j.a,
+        })
+    }
+
+    /// The direction at time t (see [`SpherePath::at`]).
+    pub fn point(&self, t: f64) -> Result<Vector3<f64>> {
+        Ok(self.at(t)?.point)
     }
 
     /// See [`super::RotationPath::domain`].
@@ -230,20 +286,13 @@ impl SpherePath {
             .map_or(Vec::new(), |s| s.warnings())
     }
 
-    /// Samples as in [`super::RotationPath::sample`]; the frame does not matter on S².
-    pub fn sample(&self, lo: f64, hi: f64, n: usize, _frame: Frame) -> Vec<SphereSample> {
+    /// Samples as in [`super::RotationPath::sample`], each [`SpherePath::at`] its time (the
+    /// frame does not matter on S²).
+    pub fn sample(&self, lo: f64, hi: f64, n: usize, _frame: Frame) -> Result<Vec<SphereSample>> {
         self.curve
-            .sample::<S2Geom>(lo, hi, n)
+            .sample_times(lo, hi, n)?
             .into_iter()
-            .map(|(t, x, v, a)| {
-                let p = Vector3::new(x[0], x[1], x[2]);
-                SphereSample {
-                    t,
-                    point: p,
-                    angular_velocity: p.cross(&v),
-                    angular_acceleration: a.norm(),
-                }
-            })
+            .map(|t| self.at(t))
             .collect()
     }
 

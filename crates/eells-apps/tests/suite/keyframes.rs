@@ -57,7 +57,7 @@ fn keys_on_one_geodesic_give_that_geodesic_for_every_method() {
             for k in 0..=100 {
                 let t = k as f64 / 100.0;
                 // the curve stays on the geodesic: r0⁻¹ R(t) rotates about `axis`
-                let rel = r0.inverse() * path.quaternion(t);
+                let rel = r0.inverse() * path.quaternion(t).unwrap();
                 let w = rel.scaled_axis();
                 worst_off = worst_off.max((w - axis * axis.dot(&w)).norm());
             }
@@ -71,7 +71,7 @@ fn keys_on_one_geodesic_give_that_geodesic_for_every_method() {
                 // … with the geodesic's constant speed
                 for k in 0..=20 {
                     let t = k as f64 / 20.0;
-                    let e = angle(&path.quaternion(t), &at(t)).to_degrees();
+                    let e = angle(&path.quaternion(t).unwrap(), &at(t)).to_degrees();
                     assert!(e < 0.05, "{method:?} at t = {t}: {e}°");
                 }
                 assert!(m.max_velocity_jump < 1e-3 * speed, "{method:?}: {m:?}");
@@ -86,7 +86,7 @@ fn keys_on_one_geodesic_give_that_geodesic_for_every_method() {
         };
         let eells = interpolate_rotations(&keys, Motion::Open, Method::Eells, &wide).unwrap();
         assert_eq!(eells.domain(), (-0.25, 1.25));
-        let e = angle(&eells.quaternion(1.2), &at(1.2)).to_degrees();
+        let e = angle(&eells.quaternion(1.2).unwrap(), &at(1.2)).to_degrees();
         assert!(e < 0.1, "Eells at t = 1.2 is {e}° off the geodesic");
         let slerp = fit(&motion_keys, Motion::Open, Method::Slerp);
         assert!(slerp.metrics().extrapolation.unwrap().speed_ratio < 1e-9);
@@ -107,7 +107,7 @@ fn sphere_keys_on_a_great_circle_give_that_great_circle() {
     for method in [Method::Eells, Method::Slerp, Method::Embed] {
         let path = interpolate_sphere(&keys, Motion::Open, method, &Settings::default()).unwrap();
         for k in 0..=90 {
-            let off = path.point(k as f64 / 100.0).dot(&normal).abs();
+            let off = path.point(k as f64 / 100.0).unwrap().dot(&normal).abs();
             assert!(off < 1e-9, "{method:?}: {off}");
         }
         assert!(path.metrics().max_key_error_deg < 0.05, "{method:?}");
@@ -185,8 +185,8 @@ fn q_and_minus_q_give_identical_results() {
         })
         .collect();
     for method in Method::ALL {
-        let a = fit(&keys, Motion::Open, method).sample(0.0, 1.0, 50, Frame::World);
-        let b = fit(&flipped, Motion::Open, method).sample(0.0, 1.0, 50, Frame::World);
+        let a = fit(&keys, Motion::Open, method).sample(0.0, 1.0, 50, Frame::World).unwrap();
+        let b = fit(&flipped, Motion::Open, method).sample(0.0, 1.0, 50, Frame::World).unwrap();
         assert_eq!(a, b, "{method:?}");
     }
 }
@@ -202,7 +202,7 @@ fn left_and_right_multiplication_commute_with_interpolation() {
             let b = fit(&moved, motion, method);
             for k in 0..40 {
                 let t = k as f64 / 40.0;
-                let e = angle(&(l * a.quaternion(t) * r), &b.quaternion(t));
+                let e = angle(&(l * a.quaternion(t).unwrap() * r), &b.quaternion(t).unwrap());
                 assert!(e < 1e-5, "{motion:?} {method:?} at {t}: {e} rad");
             }
         }
@@ -224,8 +224,8 @@ fn closed_motions_are_c2_across_t_0() {
         let path = fit(&keys, Motion::Closed, Method::Eells);
         let n = 400;
         // samples on a window across the seam, expressed in the body frame
-        let s = path.sample(0.0, 1.0, n, Frame::World);
-        let acc = |k: usize| s[k % n].angular_acceleration;
+        let s = path.sample(0.0, 1.0, n, Frame::World).unwrap();
+        let acc = |k: usize| s[k % n].angular_acceleration.norm();
         let vel = |k: usize| s[k % n].angular_velocity;
         // first and second differences across the seam (k = n−1 → 0) against the interior
         let dv = |k: usize| (vel(k + 1) - vel(k)).norm();
@@ -243,7 +243,7 @@ fn closed_motions_are_c2_across_t_0() {
             da(n - 1)
         );
         // periodic: t and t + 1 are the same
-        assert!(angle(&path.quaternion(0.3), &path.quaternion(1.3)) < 1e-12);
+        assert!(angle(&path.quaternion(0.3).unwrap(), &path.quaternion(1.3).unwrap()) < 1e-12);
         // and the one-sided limits at t = 0 agree
         let m = path.metrics();
         assert!(
@@ -304,12 +304,12 @@ fn the_curve_passes_through_the_keys_on_their_own_time_axis() {
         assert_eq!(b.domain(), (-20.0, 1020.0));
         for k in 0..=104 {
             let t = -0.02 + k as f64 / 100.0;
-            let e = angle(&a.quaternion(t), &b.quaternion(1000.0 * t));
+            let e = angle(&a.quaternion(t).unwrap(), &b.quaternion(1000.0 * t).unwrap());
             assert!(e < 1e-6, "{smoothing:?} at {t}: {e} rad");
         }
         if smoothing == Smoothing::Interpolate {
             for (t, q) in &keys {
-                let e = angle(&a.quaternion(*t), q);
+                let e = angle(&a.quaternion(*t).unwrap(), q);
                 assert!(e < 1e-8, "key at {t}: {e} rad");
             }
             assert!(a.warnings().is_empty(), "{:?}", a.warnings());
@@ -337,7 +337,7 @@ fn weights_are_sample_weights_and_zero_ignores_a_key() {
     for k in 0..=20 {
         let t = k as f64 / 20.0;
         assert!(
-            angle(&plain.quaternion(t), &ignored.quaternion(t)) < 1e-6,
+            angle(&plain.quaternion(t).unwrap(), &ignored.quaternion(t).unwrap()) < 1e-6,
             "{t}"
         );
     }

@@ -32,6 +32,7 @@ use eells_apps::Weighting;
 use serde_json::{json, Value};
 
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
+use super::times_csv::read_times;
 use super::smoothing_args::{self, grid_json, print_warnings, smoothing_json};
 use super::stop_args::StopArgs;
 use super::write_atomically;
@@ -93,9 +94,14 @@ pub struct KeyframeArgs {
     /// Periodic motion over t in [0, 1) (the circle domain).
     #[arg(long)]
     pub closed: bool,
-    /// Number of output samples.
-    #[arg(long, value_name = "N", default_value_t = 200)]
-    pub samples: usize,
+    /// Number of equally spaced output samples (default 200): from the first to the last key
+    /// (open), t = k/N (closed).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Evaluate at the times of this file instead of --samples, in the order given, in the
+    /// keys' time unit: a CSV with a column `t`, or one number per line without a header.
+    #[arg(long, value_name = "TIMES.csv")]
+    pub at: Option<PathBuf>,
     /// How closely the spline follows the keys: `interpolate` (default: through every key),
     /// `auto` (λ by generalised cross-validation) or a scale-free λ > 0 (the same curve in
     /// any time unit).
@@ -182,10 +188,17 @@ impl KeyframeArgs {
     /// Check the flags before anything is read; returns the weighting asked for.
     fn check(&self) -> Result<Weighting, CliError> {
         let min = if self.closed { 3 } else { 2 };
-        if self.samples < min || self.samples > 10_000_000 {
+        if let (Some(_), Some(_)) = (&self.at, self.samples) {
+            return Err(CliError::new(
+                "--at",
+                "cannot be used with --samples (give either the times or their number)",
+            ));
+        }
+        let samples = self.samples();
+        if samples < min || samples > 10_000_000 {
             return Err(CliError::new(
                 "--samples",
-                format!("must be between {min} and 10000000, got {}", self.samples),
+                format!("must be between {min} and 10000000, got {samples}"),
             ));
         }
         if let Some(n) = self.nodes.filter(|&n| n < MIN_NODES) {
@@ -200,6 +213,16 @@ impl KeyframeArgs {
             Weighting::Smoothing(Smoothing::Interpolate),
         )
     }
+    fn samples(&self) -> usize {
+        self.samples.unwrap_or(DEFAULT_SAMPLES)
+    }
+    /// The output times: those of `--at` (read and checked) or `--samples` over `range`.
+    fn times(&self, range: (f64, f64)) -> Result<Times, CliError> {
+        match &self.at {
+            Some(path) => Ok(Times::At(read_times(path)?)),
+            None => Ok(Times::Samples(range, self.samples())),
+        }
+    }
     fn sample_range(&self, key_range: (f64, f64)) -> (f64, f64) {
         if self.closed {
             (0.0, 1.0)
@@ -207,6 +230,61 @@ impl KeyframeArgs {
             key_range
         }
     }
+}
+
+/// `--samples` when neither it nor `--at` is given.
+const DEFAULT_SAMPLES: usize = 200;
+
+/// Where the output CSV evaluates.
+enum Times {
+    /// `--samples N` over a range (see [`KeyframeArgs::sample_range`]).
+    Samples((f64, f64), usize),
+    /// `--at`: these times, in this order.
+    At(Vec<f64>),
+}
+
+/// The `warning:` line about `--at` times outside the keys' range of an open motion (none for
+/// closed motions, which are periodic), saying what the method does there.
+fn outside_warning(
+    times: &Times,
+    closed: bool,
+    (key_range, domain): ((f64, f64), (f64, f64)),
+    method: Method,
+) -> Option<String> {
+    let Times::At(times) = times else { return None };
+    if closed {
+        return None;
+    }
+    let outside: Vec<f64> = times
+        .iter()
+        .copied()
+        .filter(|&t| t < key_range.0 || t > key_range.1)
+        .collect();
+    if outside.is_empty() {
+        return None;
+    }
+    let lo = outside.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = outside.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let what = match method {
+        Method::Eells | Method::Embed => format!(
+            "the spline is defined on [{}, {}] and continues along the geodesic of its end \
+             velocity beyond",
+            num(domain.0),
+            num(domain.1)
+        ),
+        Method::Slerp | Method::Squad => {
+            format!("{} holds the end keys (zero velocity)", method.name())
+        }
+    };
+    Some(format!(
+        "{} of {} --at times outside the keys' range [{}, {}] (from {} to {}): {what}",
+        outside.len(),
+        times.len(),
+        num(key_range.0),
+        num(key_range.1),
+        num(lo),
+        num(hi),
+    ))
 }
 
 /// The rows of the comparison: (label, method, energy).
@@ -293,7 +371,8 @@ fn report_json(
         "domain": [domain.0, domain.1],
         "nodes": spline.map(|s| s.grid().axes()[0].points),
         "grid": spline.map(|s| grid_json(s.grid_report())),
-        "samples": args.samples,
+        "samples": if args.at.is_some() { Value::Null } else { json!(args.samples()) },
+        "at": args.at.as_ref().map(|p| p.display().to_string()),
         "frame": if args.frame == FrameArg::World { "world" } else { "body" },
         "units": "angles in rad, times in the keys' unit t (key error and extrapolation deviation in degrees)",
         "solver": spline.map(|s| s.report()).map(|r| json!({
@@ -370,8 +449,22 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
     let mut cache = Cache { paths: Vec::new() };
     let path = cache.get(chosen, fit)?;
     let (lo, hi) = args.sample_range(path.key_range());
+    let times = args.times((lo, hi))?;
+    let samples = match &times {
+        Times::Samples((lo, hi), n) => path.sample(*lo, *hi, *n, args.frame())?,
+        Times::At(ts) => ts
+            .iter()
+            .map(|&t| path.at(t, args.frame()))
+            .collect::<Result<_, _>>()?,
+    };
+    let outside = outside_warning(
+        &times,
+        args.closed,
+        (path.key_range(), path.domain()),
+        chosen.0,
+    );
     let mut csv = String::from("t,w,x,y,z,wx,wy,wz,alpha\n");
-    for s in path.sample(lo, hi, args.samples, args.frame()) {
+    for s in samples {
         let q = s.rotation;
         let w = s.angular_velocity;
         let fields = [
@@ -383,7 +476,7 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
             w.x,
             w.y,
             w.z,
-            s.angular_acceleration,
+            s.angular_acceleration.norm(),
         ];
         csv += &fields.map(num).join(",");
         csv.push('\n');
@@ -423,6 +516,7 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
         outputs.push((png.clone(), png_output::encode(&img)));
     }
     cache.print_warnings(RotationPath::warnings);
+    print_warnings("", &Vec::from_iter(outside));
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;
     }
@@ -450,10 +544,21 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
     let mut cache = Cache { paths: Vec::new() };
     let path = cache.get(chosen, fit)?;
     let (lo, hi) = args.sample_range(path.key_range());
+    let times = args.times((lo, hi))?;
+    let samples = match &times {
+        Times::Samples((lo, hi), n) => path.sample(*lo, *hi, *n, args.frame())?,
+        Times::At(ts) => ts.iter().map(|&t| path.at(t)).collect::<Result<_, _>>()?,
+    };
+    let outside = outside_warning(
+        &times,
+        args.closed,
+        (path.key_range(), path.domain()),
+        chosen.0,
+    );
     let mut csv = String::from("t,x,y,z,wx,wy,wz,alpha\n");
-    for s in path.sample(lo, hi, args.samples, args.frame()) {
+    for s in samples {
         let (p, w) = (s.point, s.angular_velocity);
-        let fields = [s.t, p.x, p.y, p.z, w.x, w.y, w.z, s.angular_acceleration];
+        let fields = [s.t, p.x, p.y, p.z, w.x, w.y, w.z, s.acceleration.norm()];
         csv += &fields.map(num).join(",");
         csv.push('\n');
     }
@@ -513,6 +618,7 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
         outputs.push((png.clone(), png_output::encode(&img)));
     }
     cache.print_warnings(SpherePath::warnings);
+    print_warnings("", &Vec::from_iter(outside));
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;
     }
@@ -528,8 +634,9 @@ fn sphere_panel(
     (lo, hi): (f64, f64),
 ) -> render::sphere::SpherePanel {
     let (a, b) = p.domain();
+    // finite times: the evaluator cannot fail
     let at = |t: f64| {
-        let v = p.point(t);
+        let v = p.point(t).expect("a finite time");
         [v.x, v.y, v.z]
     };
     let k = 20;

@@ -12,6 +12,7 @@ pub mod map_surface;
 pub mod markers_csv;
 pub mod smoothing_args;
 pub mod stop_args;
+pub mod times_csv;
 
 use std::fmt;
 use std::io::Write;

@@ -120,6 +120,7 @@ pub fn motion_figure(
         .map(|(label, p)| {
             let points = p
                 .sample(range.0, range.1, 600, Frame::World)
+                .expect("a finite range")
                 .iter()
                 .map(|s| (s.t, s.angular_velocity.norm()))
                 .collect();
@@ -172,7 +173,7 @@ fn frame_strip(
         draw_body(
             img,
             &mut mask,
-            &path.rotation(t),
+            &path.rotation(t).expect("a finite time"),
             centre,
             0.42 * cell,
             &view,

@@ -7,6 +7,7 @@ mod colour;
 mod fit_smoothing;
 mod fuzz_regressions;
 mod ik;
+mod keyframes_at;
 mod keyframes_cli;
 mod map_surface;
 mod stops;
