@@ -265,13 +265,15 @@ mod tests {
             * Rotation3::from_scaled_axis(Vector3::new(0.5, 0.2, -0.4) * (t * t))
     }
 
-    /// Body rates by central differences of the log map (step 1e-4: truncation O(h²) ≈ 1e-8,
-    /// round-off ≈ 1e-16/h² ≈ 1e-8 in the acceleration).
+    /// Body rates by central differences of the log map (through quaternions, accurate to
+    /// 1e-12 rad near the identity). Step 1e-3: truncation O(h²) ≈ 1e-6 times third
+    /// derivatives of order 1, round-off 1e-12/h² ≈ 1e-6 in the acceleration.
     fn fd(t: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let h = 1e-4;
+        let h = 1e-3;
         let r = curve(t);
-        let up = (r.transpose() * curve(t + h)).scaled_axis();
-        let um = (r.transpose() * curve(t - h)).scaled_axis();
+        let log = |m: Rotation3<f64>| UnitQuaternion::from_rotation_matrix(&m).scaled_axis();
+        let up = log(r.transpose() * curve(t + h));
+        let um = log(r.transpose() * curve(t - h));
         ((up - um) / (2.0 * h), (up + um) / (h * h))
     }
 
@@ -289,8 +291,8 @@ mod tests {
         let want = UnitQuaternion::from_rotation_matrix(&curve(t));
         assert!(UnitQuaternion::new_unchecked(value).angle_to(&want) < 1e-12);
         let (fw, fa) = fd(t);
-        assert!((w - fw).norm() < 1e-7, "{w} {fw}");
-        assert!((a - fa).norm() < 1e-6, "{a} {fa}");
+        assert!((w - fw).norm() < 1e-5, "{w} {fw}");
+        assert!((a - fa).norm() < 1e-5, "{a} {fa}");
         // the log of the jet inverts its exp, also on the series branch
         for scale in [1.0, 1e-6] {
             let v = half(Vector3::new(0.3, -0.7, 1.1) * scale, tj);
@@ -317,8 +319,8 @@ mod tests {
         let ddz = (z(t + h) - z(t) * 2.0 + z(t - h)) / (h * h);
         let (w, a) = polar_rates(&curve(t).into_inner(), &z(t), &dz, &ddz);
         let (fw, fa) = fd(t);
-        // Ż and Z̈ themselves are O(h²) ≈ 1e-8 differences
-        assert!((w - fw).norm() < 1e-6, "{w} {fw}");
+        // Ż and Z̈ here are O(h²) ≈ 1e-8 differences; the reference is fd's (1e-6)
+        assert!((w - fw).norm() < 1e-5, "{w} {fw}");
         assert!((a - fa).norm() < 1e-5, "{a} {fa}");
     }
 
