@@ -8,12 +8,16 @@
 //! (default: chosen from the keys). A `weight` column in the keys gives each key a sample
 //! weight w ≥ 0 (see [`super::keys_csv`]).
 //!
-//! Output CSV (`--out`): `t,w,x,y,z,wx,wy,wz,alpha` for rotations (quaternion with continuous
-//! sign along the samples), `t,x,y,z,wx,wy,wz,alpha` for S² curves; ω = (wx, wy, wz) is the
-//! angular velocity in rad per unit t (world frame unless `--frame body`; on S² ω = x × ẋ) and
-//! alpha the magnitude of the angular (covariant) acceleration in rad per unit t². Samples:
-//! N points from the first to the last key (open) or t = k/N, k < N (closed).
-//!
+//! Output CSV (`--out`): `t,w,x,y,z,wx,wy,wz,alpha` for rotations, `t,x,y,z,wx,wy,wz,alpha`
+//! for S² curves, at `--samples N` times (N points from the first to the last key (open) or
+//! t = k/N, k < N (closed); quaternion signs continuous along the samples) or at the times of
+//! `--at TIMES.csv` in their order (see [`super::times_csv`]; each quaternion canonical,
+//! w ≥ 0). ω = (wx, wy, wz) is the angular velocity in rad per unit t (world frame unless
+//! `--frame body`; on S² ω = x × ẋ) and alpha the magnitude |ω̇| of the angular (covariant)
+//! acceleration in rad per unit t², both the exact derivatives of the curve at the row's time
+//! ([`RotationPath::at`], [`SpherePath::at`]). `--at` times beyond the keys of an open motion
+//! are evaluated as the method continues there, with one `warning:` line saying how many.
+
 //! `--report REPORT.json` writes the settings, the chosen method's smoothing, grid, metrics and
 //! warnings and a comparison of every method on the same keys, and prints that comparison as
 //! a Markdown table. `--figure PNG` draws the motion (rotations: frames of a body plus the
