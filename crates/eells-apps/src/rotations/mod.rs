@@ -14,11 +14,11 @@
 //! | [`Method::Squad`] | Shoemake's spherical quadrangle interpolation (rotations only); holds the end keys | C¹ for equally spaced keys, C⁰ otherwise |
 //! | [`Method::Embed`] | the same spline in the flat embedding R⁹ (R³), then the closest-point projection | C² but not intrinsic |
 //!
-//! Curves from the grid-based methods (Eells, Embed) are evaluated by a C² cubic through the
-//! grid values, corrected smoothly to take the spline's own values at the keys, followed by
-//! the projection (not by [`eells::Spline::eval`], whose multilinear interpolation has
-//! velocity kinks at the nodes; see the `cubic` source). So an interpolating curve passes
-//! through its keys to the library's [`eells::INTERPOLATION_TOLERANCE`].
+//! Curves from the grid-based methods (Eells, Embed) are the library's C² evaluator
+//! ([`eells::Spline::eval_embedded`], with [`eells::Spline::derivative_embedded`] for the
+//! rates; Embed's flat spline is then projected onto N, its rates by the chain rule), so an
+//! interpolating curve passes through its keys to the library's
+//! [`eells::INTERPOLATION_TOLERANCE`].
 //!
 //! **Time.** Keys use any time unit, and the curve lives on the keys' own time axis: an
 //! open motion is solved on [t_first − e·T, t_last + e·T], T = t_last − t_first and
@@ -70,7 +70,6 @@
 //! ```
 
 mod analysis;
-mod cubic;
 mod jet;
 mod so3;
 mod sphere;
@@ -90,7 +89,6 @@ pub use eells::Smoothing;
 use eells::manifold::{Euclidean, Manifold};
 use eells::{Energy, Error, Grid, Problem, Result, SolverOptions, Spline};
 
-use cubic::{Cubic, SplineCurve};
 
 /// Default extension e of an open motion's domain beyond the end keys, as a fraction of the
 /// keys' span: on a few hundred recorded keys it reaches a few key intervals, where the
@@ -229,11 +227,8 @@ pub(crate) trait Geometry {
     fn project(z: &[f64]) -> Vec<f64>;
     /// The manifold for the solver.
     fn manifold() -> Arc<dyn Manifold>;
-    /// The jet of the projected curve π(z(t)) from the embedded z, ż, z̈ (z near N).
+    /// The jet of the projected curve π(z(t)) from the embedded z, ż, z̈ (z on or near N).
     fn rates(z: &[f64], dz: &[f64], ddz: &[f64]) -> Jet;
-    /// The geodesic through `end` along its velocity, `dt` later: exp_x(dt·v), with the
-    /// velocity carried along and zero covariant acceleration.
-    fn geodesic(end: &Jet, dt: f64) -> Jet;
 }
 
 /// A point of a curve with its velocity and covariant acceleration D_t ẋ in tangent
@@ -385,7 +380,7 @@ pub(crate) fn check_weight(i: usize, w: f64) -> Result<()> {
 }
 
 /// Fit the spline (on N, or on the flat embedding for `flat`) on the motion's own time axis
-/// and return its C² evaluator (see the `cubic` source) and the spline.
+/// and return its C² evaluator ([`Spline::eval_embedded`] and its derivatives) and the spline.
 pub(crate) fn fit_grid<G: Geometry>(
     keys: (&[f64], &[Vec<f64>], &[f64]),
     closed: bool,
@@ -426,42 +421,15 @@ pub(crate) fn fit_grid<G: Geometry>(
             other => other,
         })
     })?;
-    let axis = spline.grid().axes()[0];
-    // the curve takes the spline's values where its residuals are measured: at the keys of
-    // positive weight
-    let at_keys = times
-        .iter()
-        .zip(weights)
-        .filter(|(_, &w)| w > 0.0)
-        .map(|(&t, _)| Ok((t, spline.eval_embedded(&[t])?)))
-        .collect::<Result<Vec<_>>>()?;
-    let period = closed.then_some(axis.hi - axis.lo);
-    let grid = Cubic::on_grid(
-        spline.grid_values(),
-        G::P,
-        (axis.lo, axis.spacing()),
-        period,
-    );
-    let curve = SplineCurve::new(grid, &at_keys);
-    let (lo, hi) = (axis.lo, axis.hi);
-    let rates = move |t: f64| {
-        let [z, dz, ddz] = curve.jet(t);
-        G::rates(&z, &dz, &ddz)
-    };
-    let f: Eval = if closed {
-        Arc::new(move |t| Ok(rates(t)))
-    } else {
-        // beyond the grid: the geodesic continuation of the end point along its velocity
-        Arc::new(move |t| {
-            Ok(if t < lo {
-                G::geodesic(&rates(lo), t - lo)
-            } else if t > hi {
-                G::geodesic(&rates(hi), t - hi)
-            } else {
-                rates(t)
-            })
-        })
-    };
+    // the library's C² evaluator and its analytic derivatives; beyond an interval's ends its
+    // geodesic continuation, periodic on the circle
+    let curve = spline.clone();
+    let f: Eval = Arc::new(move |t: f64| {
+        let z = curve.eval_embedded(&[t])?;
+        let dz = curve.derivative_embedded(&[t], &[1])?;
+        let ddz = curve.derivative_embedded(&[t], &[2])?;
+        Ok(G::rates(&z, &dz, &ddz))
+    });
     Ok((f, spline))
 }
 

@@ -102,14 +102,6 @@ impl Geometry for So3Geom {
         );
         Jet { x, v, a }
     }
-    fn geodesic(end: &Jet, dt: f64) -> Jet {
-        // R(t) = R_end exp(dt [ω]×): the body angular velocity stays ω
-        Jet {
-            x: Self::exp(&end.x, end.v * dt),
-            v: end.v,
-            a: Vector3::zeros(),
-        }
-    }
 }
 
 /// A quaternion curve's jet as a [`Jet`] (body rates).

@@ -42,15 +42,6 @@ impl Geometry for S2Geom {
             a,
         }
     }
-    fn geodesic(end: &Jet, dt: f64) -> Jet {
-        let x0 = Vector3::new(end.x[0], end.x[1], end.x[2]);
-        let (x, v) = great_circle(&x0, &end.v, dt);
-        Jet {
-            x: vec![x.x, x.y, x.z],
-            v,
-            a: Vector3::zeros(),
-        }
-    }
 }
 
 /// The great circle x(s) = cos(sθ) x₀ + sin(sθ) n through x₀ with velocity v (θ = |v|,

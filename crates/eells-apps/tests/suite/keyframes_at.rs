@@ -126,8 +126,9 @@ fn beyond_the_domain_the_spline_continues_geodesically_and_nothing_is_clamped() 
         // R(hi + dt) = R(hi) exp(dt ω_body), with ω_body constant and ω̇ = 0
         let want = end.rotation * UnitQuaternion::from_scaled_axis(end.angular_velocity * dt);
         assert!(s.rotation.angle_to(&want) < 1e-9, "{dt}");
-        assert!((s.angular_velocity - end.angular_velocity).norm() < 1e-12);
-        assert_eq!(s.angular_acceleration, Vector3::zeros());
+        // the library's geodesic jet has zero acceleration up to round-off
+        assert!((s.angular_velocity - end.angular_velocity).norm() < 1e-9);
+        assert!(s.angular_acceleration.norm() < 1e-12);
     }
     // not clamped: far beyond the end the rotation keeps moving
     let a = p.quaternion(hi + 0.1).unwrap();
