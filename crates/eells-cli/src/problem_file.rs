@@ -32,6 +32,9 @@ pub struct ProblemFile {
     pub options: SolverOptions,
     /// Query points, each already checked to lie in the domain.
     pub eval: Vec<Vec<f64>>,
+    /// `"derivatives"`: the order (0, 1 or 2) of the partial derivatives wanted at the query
+    /// points (0 when absent).
+    pub derivatives: usize,
 }
 
 type Result<T> = std::result::Result<T, Error>;
@@ -69,6 +72,7 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
             "smoothing",
             "data",
             "eval",
+            "derivatives",
             "solver",
         ],
     )?;
@@ -107,11 +111,17 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
         None => Vec::new(),
     };
 
+    let derivatives = match top.get("derivatives") {
+        Some(v) => derivative_order(count(v, "derivatives")?, "derivatives")?,
+        None => 0,
+    };
+
     Ok(ProblemFile {
         problem,
         grid_from_data,
         options,
         eval,
+        derivatives,
     })
 }
 
@@ -264,6 +274,15 @@ fn eval_points(v: &Value, path: &str, grid: &Grid) -> Result<Vec<Vec<f64>>> {
             Ok(x)
         })
         .collect()
+}
+
+/// The order of the derivatives at the query points: 0, 1 or 2 (`path` otherwise).
+pub fn derivative_order(n: usize, path: &str) -> Result<usize> {
+    if n <= 2 {
+        Ok(n)
+    } else {
+        Err(invalid(path, format!("must be 0, 1 or 2, got {n}")))
+    }
 }
 
 /// `"solver"`: `max_iterations`, `tolerance`, `init`.

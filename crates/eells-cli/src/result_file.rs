@@ -12,6 +12,8 @@ use eells::{GridReport, Smoothing, SmoothingReport, Spline};
 pub struct ResultFile {
     /// The spline at each query point, natural coordinates (empty without query points).
     pub eval: Vec<Vec<f64>>,
+    /// Its partial derivatives there, when asked for (`"derivatives"`, `--derivatives`).
+    pub derivatives: Option<Derivatives>,
     /// Smoothness energy S(Ψ) of the solution.
     pub energy: f64,
     /// Data misfit Σ d²(y_i, Ψ(x_i)).
@@ -40,6 +42,91 @@ pub struct ResultFile {
     pub warnings: Vec<String>,
 }
 
+/// The `derivatives` block: partial derivatives of the C² evaluator ([`Spline::derivative`])
+/// at each query point, in natural coordinates, one list per domain axis (first) or per pair
+/// of axes α ≤ β in the order of `pairs` (second).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derivatives {
+    /// 1 or 2.
+    pub order: usize,
+    /// (α, β), α ≤ β: (0, 0), (0, 1), …, (0, d − 1), (1, 1), …
+    pub pairs: Vec<[usize; 2]>,
+    /// Per point, per axis α: ∂Ψ/∂x^α.
+    pub first: Vec<Vec<Vec<f64>>>,
+    /// Per point, per pair: ∂²Ψ/∂x^α∂x^β (empty for order 1).
+    pub second: Vec<Vec<Vec<f64>>>,
+}
+
+impl Derivatives {
+    /// The derivatives of `spline` of order `order` (1 or 2) at the points `eval`; an error
+    /// names the point (`eval[3]`).
+    pub fn at(spline: &Spline, eval: &[Vec<f64>], order: usize) -> eells::Result<Self> {
+        let d = spline.grid().axes().len();
+        let pairs: Vec<[usize; 2]> = (0..d).flat_map(|a| (a..d).map(move |b| [a, b])).collect();
+        let (mut first, mut second) = (Vec::new(), Vec::new());
+        for (i, x) in eval.iter().enumerate() {
+            let at = |nu: Vec<usize>| {
+                spline
+                    .derivative(x, &nu)
+                    .map_err(|e| crate::problem_file::at_point(e, &format!("eval[{i}]")))
+            };
+            let unit = |a: usize| (0..d).map(|k| usize::from(k == a)).collect::<Vec<_>>();
+            first.push(
+                (0..d)
+                    .map(|a| at(unit(a)))
+                    .collect::<eells::Result<Vec<_>>>()?,
+            );
+            if order >= 2 {
+                let row = pairs.iter().map(|&[a, b]| {
+                    let mut nu = unit(a);
+                    nu[b] += 1;
+                    at(nu)
+                });
+                second.push(row.collect::<eells::Result<Vec<_>>>()?);
+            }
+        }
+        Ok(Derivatives {
+            order,
+            pairs,
+            first,
+            second,
+        })
+    }
+
+    /// The block (with its trailing comma and newline).
+    fn json(&self) -> String {
+        let nested = |per_point: &[Vec<Vec<f64>>]| -> Vec<String> {
+            per_point
+                .iter()
+                .map(|lists| {
+                    let v: Vec<String> = lists
+                        .iter()
+                        .map(|r| {
+                            format!(
+                                "[{}]",
+                                r.iter().map(|&x| num(x)).collect::<Vec<_>>().join(", ")
+                            )
+                        })
+                        .collect();
+                    format!("[{}]", v.join(", "))
+                })
+                .collect()
+        };
+        let pairs: Vec<String> = self
+            .pairs
+            .iter()
+            .map(|[a, b]| format!("[{a}, {b}]"))
+            .collect();
+        let fields = [
+            format!("\"order\": {}", self.order),
+            format!("\"pairs\": [{}]", pairs.join(", ")),
+            format!("\"first\": {}", lines(&nested(&self.first), "    ")),
+            format!("\"second\": {}", lines(&nested(&self.second), "    ")),
+        ];
+        format!("  \"derivatives\": {},\n", block(&fields))
+    }
+}
+
 /// The grid part of RESULT.json.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridValues {
@@ -55,6 +142,7 @@ impl ResultFile {
         let r = spline.report();
         ResultFile {
             eval,
+            derivatives: None,
             energy: r.energy,
             misfit: r.misfit,
             iterations: r.iterations,
@@ -78,6 +166,9 @@ impl ResultFile {
     pub fn to_json(&self) -> String {
         let mut s = String::from("{\n");
         s += &format!("  \"eval\": {},\n", rows(&self.eval, "  "));
+        if let Some(d) = &self.derivatives {
+            s += &d.json();
+        }
         s += &format!("  \"energy\": {},\n", num(self.energy));
         s += &format!("  \"misfit\": {},\n", num(self.misfit));
         s += &format!("  \"iterations\": {},\n", self.iterations);
@@ -191,6 +282,7 @@ mod tests {
     fn example() -> ResultFile {
         ResultFile {
             eval: vec![vec![1.0, 0.0], vec![0.5, f64::NAN]],
+            derivatives: None,
             energy: 1.5,
             misfit: 1e-12,
             iterations: 3,
@@ -257,6 +349,7 @@ mod tests {
         assert!(keys.windows(2).all(|w| w[0] < w[1]));
         let mut empty = ResultFile {
             eval: vec![],
+            derivatives: None,
             grid: None,
             warnings: vec![],
             ..r

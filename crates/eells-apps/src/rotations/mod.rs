@@ -89,7 +89,6 @@ pub use eells::Smoothing;
 use eells::manifold::{Euclidean, Manifold};
 use eells::{Energy, Error, Grid, Problem, Result, SolverOptions, Spline};
 
-
 /// Default extension e of an open motion's domain beyond the end keys, as a fraction of the
 /// keys' span: on a few hundred recorded keys it reaches a few key intervals, where the
 /// extrapolation beats holding the last key, without more Newton steps or a much larger grid;

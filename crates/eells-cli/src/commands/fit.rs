@@ -10,7 +10,7 @@ use eells::Smoothing;
 use super::{one_line, write_atomically, CliError};
 use crate::problem_file;
 use crate::progress::Spinner;
-use crate::result_file::ResultFile;
+use crate::result_file::{Derivatives, ResultFile};
 
 /// Arguments of `eells fit`.
 #[derive(Debug, Clone, clap::Args)]
@@ -35,6 +35,10 @@ pub struct FitArgs {
     /// Convergence tolerance, a positive number (overrides `solver.tolerance`).
     #[arg(long, value_name = "T", value_parser = parse_tolerance, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
+    /// Also write the partial derivatives of order 1 (or 1 and 2) at the `eval` points, per
+    /// domain axis, in natural coordinates (overrides `derivatives`; 0: none).
+    #[arg(long, value_name = "0|1|2", value_parser = clap::value_parser!(u8).range(0..=2))]
+    pub derivatives: Option<u8>,
     /// No progress bar (it is shown on a terminal for solves longer than a second).
     #[arg(long, short)]
     pub quiet: bool,
@@ -113,7 +117,11 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
                 .map_err(|e| crate::problem_file::at_point(e, &format!("eval[{i}]")))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let result = ResultFile::new(&spline, eval, seconds, args.grid);
+    let order = args.derivatives.map_or(file.derivatives, usize::from);
+    let mut result = ResultFile::new(&spline, eval, seconds, args.grid);
+    if order > 0 {
+        result.derivatives = Some(Derivatives::at(&spline, &file.eval, order)?);
+    }
     let json = result.to_json();
 
     match &args.out {
