@@ -4,9 +4,11 @@
 mod bench_cli;
 mod cli;
 mod colour;
+mod fit_derivatives;
 mod fit_smoothing;
 mod fuzz_regressions;
 mod ik;
+mod keyframes_at;
 mod keyframes_cli;
 mod map_surface;
 mod stops;
