@@ -65,6 +65,9 @@ __all__ = [
     "Manifold",
     "Spline",
     "EellsWarning",
+    "RotationSpline",
+    "SphereSpline",
+    "PoseSpline",
 ]
 
 __version__: str = _eells.__version__
@@ -491,6 +494,27 @@ def _smoothing_arg(v: Any) -> Union[str, float, None]:
     return float(v)
 
 
+def _nu(nu: Any, d: int) -> list:
+    """The derivative order per axis: an int on 1-D domains, a tuple of d ints otherwise,
+    total order at most 2."""
+    if d == 1 and isinstance(nu, numbers.Integral) and not isinstance(nu, bool):
+        orders = [int(nu)]
+    elif d > 1 and isinstance(nu, numbers.Integral) and not isinstance(nu, bool) and nu == 0:
+        orders = [0] * d
+    elif isinstance(nu, (tuple, list)) and all(
+        isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in nu
+    ):
+        orders = [int(v) for v in nu]
+        if len(orders) != d:
+            raise ValueError(f"nu: expected {d} orders (one per domain axis), got {len(orders)}")
+    else:
+        what = "an int" if d == 1 else f"a tuple of {d} ints (one per domain axis)"
+        raise TypeError(f"nu: expected {what}, got {_describe(nu)}")
+    if any(v < 0 for v in orders) or sum(orders) > 2:
+        raise ValueError(f"nu: orders must be ≥ 0 and add up to 0, 1 or 2, got {nu!r}")
+    return orders
+
+
 class Spline:
     """A manifold-valued thin-plate spline, fitted on construction (like scipy.interpolate).
 
@@ -616,6 +640,12 @@ class Spline:
 
         ya = _float_array(y, "y")
         vs = manifold.value_shape
+        # Euclidean(1) takes y (n,) as scipy's 1-D splines do, and then gives values (m,)
+        self._value_shape = vs
+        scalar_values = isinstance(manifold, Euclidean) and vs == (1,) and ya.ndim == 1
+        if scalar_values:
+            vs = self._value_shape = ()
+            ya = ya.reshape(-1, 1)
         if ya.ndim == 0 or ya.shape[0] != n:
             raise ValueError(
                 f"y: expected {n} values (one per point of x), got shape {_shape(ya.shape)}"
@@ -625,7 +655,7 @@ class Spline:
                 f"y: expected shape {_shape((n,) + vs)} for {manifold.name}, "
                 f"got {_shape(ya.shape)}"
             )
-        if len(vs) <= 1 and ya.ndim != 1 + len(vs):
+        if len(vs) <= 1 and ya.ndim != 1 + len(vs) and not scalar_values:
             raise ValueError(
                 f"y: expected shape {_shape((n,) + vs)} for {manifold.name}, "
                 f"got {_shape(ya.shape)}"
@@ -666,16 +696,24 @@ class Spline:
         for line in self._warnings:
             warnings.warn(line, EellsWarning, stacklevel=2)
 
-    def __call__(self, x: Any) -> np.ndarray:
-        """Evaluate at ``x`` of any leading shape.
+    def __call__(self, x: Any, nu: Any = 0) -> np.ndarray:
+        """Evaluate at ``x`` of any leading shape, or a partial derivative of order ``nu``.
 
         ``x`` has shape ``(...)`` (or ``(..., 1)``) for 1-D domains and ``(..., d)`` otherwise;
-        the result has shape ``(...) + manifold.value_shape``. Points outside the domain
-        raise ``ValueError`` naming the point (``x[2]: 1.5 is outside the domain [0, 1]``).
-        The value between grid nodes is the projection onto N of the (multi)linear
-        interpolant of the grid values.
+        the result has shape ``(...) + value_shape`` (``value_shape`` is the manifold's, or
+        ``()`` for ``Euclidean(1)`` fitted with y of shape (n,)). Points outside the domain
+        raise ``ValueError`` naming the point (``x[2]: 1.5 is outside the domain [0, 1]``),
+        except on an interval, where the spline continues geodesically (the natural boundary
+        conditions). Values are the library's C² evaluator (``Spline::eval``).
+
+        ``nu`` is the order of differentiation, as scipy's ``BSpline(x, nu)`` and
+        ``RectBivariateSpline(x, y, dx, dy)``: an int (0, 1 or 2) on 1-D domains, a tuple of
+        one int per axis otherwise (``(1, 0)`` = ∂/∂x⁰, ``(1, 1)``, ``(0, 2)``; total order 0, 1
+        or 2). Derivatives are in the natural coordinates of the values: tangent vectors in
+        R^(n+1) for a sphere, dR for SO(3) (3 × 3), angle rates for circles and tori.
         """
         d = self._domain.dim
+        order = _nu(nu, d)
         xa = _float_array(x, "x")
         if d == 1:
             lead = xa.shape
@@ -687,8 +725,12 @@ class Spline:
                 )
             lead = xa.shape[:-1]
             x2 = xa.reshape(-1, d)
-        out = self._fitted.eval(x2, list(lead))
-        return out.reshape(lead + self._manifold.value_shape)
+        x2 = np.ascontiguousarray(x2)
+        if sum(order) == 0:
+            out = self._fitted.eval(x2, list(lead))
+        else:
+            out = self._fitted.derivative(x2, order, list(lead))
+        return out.reshape(lead + self._value_shape)
 
     @property
     def grid_values(self) -> np.ndarray:
@@ -702,7 +744,7 @@ class Spline:
         # the library numbers nodes first axis fastest (Fortran order)
         a = flat.reshape(tuple(reversed(shape)) + (-1,))
         a = np.transpose(a, tuple(reversed(range(len(shape)))) + (len(shape),))
-        return np.ascontiguousarray(a).reshape(shape + self._manifold.value_shape)
+        return np.ascontiguousarray(a).reshape(shape + self._value_shape)
 
     @property
     def domain(self) -> Domain:
@@ -794,3 +836,8 @@ class Spline:
             f"energy={self.energy:.6g}, misfit={self.misfit:.3g}, "
             f"iterations={self.iterations}, converged={self.converged})"
         )
+
+
+# The keyframe splines in the style of scipy.spatial.transform (imported last: they use the
+# helpers above).
+from .transform import PoseSpline, RotationSpline, SphereSpline  # noqa: E402

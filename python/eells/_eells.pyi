@@ -15,6 +15,10 @@ class FittedSpline:
 
     def eval(self, x: npt.NDArray[np.float64], shape: List[int]) -> npt.NDArray[np.float64]:
         """Values at the rows of ``x`` ((m, d) → (m, k)); ``shape`` names bad points."""
+    def derivative(
+        self, x: npt.NDArray[np.float64], nu: List[int], shape: List[int]
+    ) -> npt.NDArray[np.float64]:
+        """∂^ν at the rows of ``x`` ((m, d) → (m, k)); ``nu`` one order per axis."""
     def grid_values(self) -> npt.NDArray[np.float64]:
         """(nodes, k), first grid axis fastest."""
     @property
@@ -72,3 +76,48 @@ def check_manifold(kind: str, dim: int) -> Tuple[int, str]:
 
 def _panic_for_tests() -> None:
     """Panics inside the guard: raises RuntimeError."""
+
+Array = npt.NDArray[np.float64]
+FitArgs = Dict[str, Any]
+"""smoothing, weight, nodes, extend, closed, energy, method, max_iterations, tolerance, strict"""
+
+class RotationFit:
+    """A rotation path of eells_apps::rotations (the CLI's `eells rotations`)."""
+
+    def at(self, t: Array, frame: str) -> Tuple[Array, Array, Array]:
+        """(m, 4) canonical quaternions (w, x, y, z), (m, 3) ω, (m, 3) ω̇ in ``frame``."""
+    times: List[float]
+    domain: Tuple[float, float]
+    spline: Optional[FittedSpline]
+    warnings: List[str]
+
+class SphereFit:
+    """A curve on S² of eells_apps::rotations (the CLI's `eells sphere-curve`)."""
+
+    def at(self, t: Array) -> Tuple[Array, Array, Array]:
+        """(m, 3) points, velocities, covariant accelerations."""
+    times: List[float]
+    domain: Tuple[float, float]
+    spline: Optional[FittedSpline]
+    warnings: List[str]
+
+class PoseFit:
+    """A spline into R³ × SO(3)."""
+
+    def at(self, t: Array, frame: str) -> List[Array]:
+        """positions (m, 3), quaternions (m, 4) (w, x, y, z), velocities, angular velocities,
+        accelerations, angular accelerations (each (m, 3))."""
+    times: List[float]
+    domain: Tuple[float, float]
+    spline: FittedSpline
+    warnings: List[str]
+
+def fit_rotations(
+    times: Array, rotations: Array, weights: Optional[Array], args: FitArgs
+) -> RotationFit:
+    """``rotations``: (n, 4) quaternions (w, x, y, z) or (n, 9) row-major matrices."""
+
+def fit_sphere(times: Array, points: Array, weights: Optional[Array], args: FitArgs) -> SphereFit: ...
+def fit_pose(
+    times: Array, positions: Array, rotations: Array, weights: Optional[Array], args: FitArgs
+) -> PoseFit: ...

@@ -10,6 +10,11 @@
 //! [`std::panic::catch_unwind`], so that a bug in the library surfaces as a `RuntimeError`
 //! rather than as pyo3's `PanicException` (a `BaseException` that `except Exception` misses).
 
+mod evaluate;
+mod keys;
+mod pose;
+mod rotations;
+
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
@@ -124,9 +129,18 @@ struct FittedSpline {
     spline: Arc<Spline>,
 }
 
+impl FittedSpline {
+    /// A Python handle on a copy of `spline` (its reports and values).
+    fn of(spline: &Spline) -> Self {
+        FittedSpline {
+            spline: Arc::new(spline.clone()),
+        }
+    }
+}
+
 /// How closely to follow the data, as Python gives it: the library's spelling
 /// (`"interpolate"`, `"auto"`, `"1e-3"`) or a number λ.
-#[derive(FromPyObject)]
+#[derive(FromPyObject, Clone)]
 enum SmoothingArg {
     Text(String),
     Lambda(f64),
@@ -263,52 +277,30 @@ fn options_of(max_iterations: usize, tolerance: f64, init: &str) -> eells::Resul
 
 #[pymethods]
 impl FittedSpline {
-    /// Values at the points `x` ((m, d)), in natural coordinates ((m, k)). `shape` is the
-    /// caller's leading shape, used only to name a bad point (`x[2, 5]`).
+    /// Values at the points `x` ((m, d)), in natural coordinates ((m, k)): the library's C²
+    /// evaluator [`Spline::eval`]. `shape` is the caller's leading shape, used only to name a
+    /// bad point (`x[2, 5]`).
     fn eval<'py>(
         &self,
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f64>,
         shape: Vec<usize>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let xs = rows(&x);
-        let spline = Arc::clone(&self.spline);
-        let k = spline.manifold().natural_dim();
-        let m = xs.len();
-        let flat = guarded(py, move || {
-            let grid = spline.grid();
-            let p = spline.manifold().ambient_dim();
-            let mut out = Vec::with_capacity(m * k);
-            let mut z = vec![0.0; p];
-            let mut q = vec![0.0; p];
-            let mut nat = vec![0.0; k];
-            for (i, x) in xs.iter().enumerate() {
-                let st = grid.locate(x).map_err(|e| {
-                    e.map_field(|f| match f {
-                        Field::Point { axis } => {
-                            let a = axis.map(|a| format!("[{a}]")).unwrap_or_default();
-                            Field::Input(format!("{}{a}", indexed("x", &shape, i)))
-                        }
-                        other => other,
-                    })
-                })?;
-                // π of the multilinear interpolant, as Spline::eval, without its allocations
-                z.iter_mut().for_each(|v| *v = 0.0);
-                let values = spline.grid_values();
-                for (&j, &s) in st.nodes.iter().zip(&st.weights) {
-                    for a in 0..p {
-                        z[a] += s * values[j * p + a];
-                    }
-                }
-                spline.manifold().project(&z, &mut q);
-                spline.manifold().to_natural(&q, &mut nat);
-                out.extend_from_slice(&nat);
-            }
-            Ok(out)
-        })?;
-        let a = Array2::from_shape_vec((m, k), flat)
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        Ok(a.into_pyarray(py))
+        evaluate::at_points(py, &self.spline, &x, &shape, |s, x| s.eval(x))
+    }
+
+    /// The partial derivative ∂^ν (`nu`: one order per domain axis, |ν| = 1 or 2) at the
+    /// points `x` ((m, d)), in natural coordinates ((m, k)): [`Spline::derivative`].
+    fn derivative<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+        nu: Vec<usize>,
+        shape: Vec<usize>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        evaluate::at_points(py, &self.spline, &x, &shape, move |s, x| {
+            s.derivative(x, &nu)
+        })
     }
 
     /// Grid values in natural coordinates, (nodes, k), first grid axis fastest.
@@ -422,5 +414,11 @@ fn _eells(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_domain, m)?)?;
     m.add_function(wrap_pyfunction!(check_manifold, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add_class::<rotations::RotationFit>()?;
+    m.add_class::<rotations::SphereFit>()?;
+    m.add_class::<pose::PoseFit>()?;
+    m.add_function(wrap_pyfunction!(rotations::fit_rotations, m)?)?;
+    m.add_function(wrap_pyfunction!(rotations::fit_sphere, m)?)?;
+    m.add_function(wrap_pyfunction!(pose::fit_pose, m)?)?;
     Ok(())
 }
