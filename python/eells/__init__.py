@@ -31,6 +31,17 @@ Example::
     array([[ 0.707, -0.707,  0.   ],
            [-0.707,  0.707,  0.   ]])
 
+Derivatives: ``spline(x, nu)`` with ``nu`` an int (1-D domains) or one order per axis, as
+scipy's ``BSpline``; same shape as the values.
+
+Keyframes in the style of ``scipy.spatial.transform`` (:mod:`eells.transform`, the CLI's
+``rotations`` and ``sphere-curve``): :class:`RotationSpline` (``times`` (n,), a scipy
+``Rotation``, (n, 4) quaternions or (n, 3, 3) matrices; ``s(t)`` → ``Rotation``, ``s(t, 1)``
+and ``s(t, 2)`` → (m, 3) angular rate and acceleration, body frame as scipy),
+:class:`SphereSpline` ((n, 3) unit vectors → (m, 3) points, velocities, covariant
+accelerations) and :class:`PoseSpline` ((n, 3) positions and rotations, or a scipy
+``RigidTransform``; R³ × SO(3)).
+
 Domains: :class:`Interval`, :class:`Rectangle`, :class:`Cuboid`, :class:`Circle` (periodic
 parameter in [0, 1]); without ``points`` the fit chooses the node counts from the data. Value manifolds: :class:`Euclidean`, :class:`Sphere`,
 :class:`CircleValues` (angles), :class:`Torus`, :class:`SO3`. Errors: invalid input raises

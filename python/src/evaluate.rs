@@ -40,7 +40,7 @@ pub fn at_points<'py>(
         }
         Ok(out)
     })?;
-    let a = Array2::from_shape_vec((m, k), flat)
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let a =
+        Array2::from_shape_vec((m, k), flat).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     Ok(a.into_pyarray(py))
 }

@@ -77,7 +77,7 @@ impl Normalised {
     /// Record one value's deviation; `Err(())` when it is too far off.
     fn record(&mut self, deviation: f64) -> std::result::Result<(), ()> {
         self.total += 1;
-        if !(deviation <= self.tolerance()) {
+        if deviation.is_nan() || deviation > self.tolerance() {
             return Err(());
         }
         if deviation > STRICT_TOLERANCE {

@@ -171,9 +171,8 @@ impl PoseFit {
             };
             let mut cols: [Vec<f64>; 6] = Default::default();
             for (i, &t) in ts.iter().enumerate() {
-                let s = pose_at(&spline, t, world).map_err(|e| {
-                    e.map_field(|_| eells::error::Field::Input(format!("t[{i}]")))
-                })?;
+                let s = pose_at(&spline, t, world)
+                    .map_err(|e| e.map_field(|_| eells::error::Field::Input(format!("t[{i}]"))))?;
                 cols[0].extend(s.0);
                 cols[1].extend(s.1);
                 cols[2].extend(s.2);

@@ -64,15 +64,15 @@ impl FitArgs {
             (None, None) => Weighting::Smoothing(eells::Smoothing::Interpolate),
         };
         let energy: Energy = energy_of(&self.energy)?;
+        // the CLI's default options (SolverOptions::default()) with the two stops given
         let options: SolverOptions = options_of(self.max_iterations, self.tolerance, "auto")?;
-        let settings = Settings {
+        Ok(Settings {
             energy,
             weighting,
             nodes: self.nodes,
             extend: self.extend.unwrap_or(DEFAULT_EXTENSION),
             options,
-        };
-        Ok(settings)
+        })
     }
 
     pub fn motion(&self) -> Motion {
@@ -215,7 +215,11 @@ impl RotationFit {
             }
             Ok((q, w, a))
         })?;
-        Ok((array(py, m, 4, q)?, array(py, m, 3, w)?, array(py, m, 3, a)?))
+        Ok((
+            array(py, m, 4, q)?,
+            array(py, m, 3, w)?,
+            array(py, m, 3, a)?,
+        ))
     }
 
     /// Key times after merging repeats (n,).
@@ -322,7 +326,11 @@ impl SphereFit {
             }
             Ok((x, v, a))
         })?;
-        Ok((array(py, m, 3, x)?, array(py, m, 3, v)?, array(py, m, 3, a)?))
+        Ok((
+            array(py, m, 3, x)?,
+            array(py, m, 3, v)?,
+            array(py, m, 3, a)?,
+        ))
     }
 
     #[getter]

@@ -227,9 +227,20 @@ def test_bad_keys_are_value_errors_with_the_cli_message(case, message, tmp_path)
     with pytest.raises(ValueError) as e:
         eells.RotationSpline(times, q, **kw)
     assert str(e.value).startswith(message), str(e.value)
+    if "unit length" in message and not _cli_forgives():
+        return  # a CLI without the forgiving tolerance says "allowed 1 ± 1e-6"
     cli_text = _cli_error(tmp_path, times, q, **kw)
     if cli_text is not None:
         assert _as_python(cli_text) == str(e.value)
+
+
+def _cli_forgives():
+    """Whether the CLI normalises keys within 1e-2 (it then has `--strict`)."""
+    exe = cli()
+    if exe is None:
+        return False
+    run = subprocess.run([exe, "rotations", "--help"], capture_output=True, text=True, timeout=60)
+    return "--strict" in run.stdout
 
 
 def _cli_error(tmp_path, times, q, weights=None, closed=False):
@@ -323,9 +334,12 @@ def test_identical_to_the_cli(tmp_path, frame):
     times = np.array([0.0, 0.4, 1.1, 1.5, 2.6, 3.0])
     q = true_rotation(times).as_quat()
     _write_keys(tmp_path / "keys.csv", times, q)
+    # unsorted times, key times, and times in the extension and beyond the domain
+    at = np.concatenate([np.linspace(-0.3, 3.3, 31), times, [2.0, 0.1, -0.05, 3.05]])
+    (tmp_path / "at.csv").write_text("t\n" + "\n".join(repr(float(v)) for v in at) + "\n")
     run = subprocess.run(
         [exe, "rotations", str(tmp_path / "keys.csv"), "--out", str(tmp_path / "o.csv"),
-         "--samples", "37", "--frame", frame],
+         "--at", str(tmp_path / "at.csv"), "--frame", frame],
         capture_output=True, text=True, timeout=120,
     )
     assert run.returncode == 0, run.stderr
@@ -333,6 +347,7 @@ def test_identical_to_the_cli(tmp_path, frame):
     assert header[:9] == ["t", "w", "x", "y", "z", "wx", "wy", "wz", "alpha"]
     s = eells.RotationSpline(times, q, frame=frame)
     t = table[:, 0]
+    assert np.array_equal(t, at)
     ours = s.quat(t, scalar_first=True)
     sign = np.sign(np.sum(ours * table[:, 1:5], axis=1))[:, None]
     # the same code on the same keys: equal to round-off of the CSV's shortest round-trip
@@ -352,14 +367,18 @@ def test_sphere_identical_to_the_cli(tmp_path):
     pts /= np.linalg.norm(pts, axis=1, keepdims=True)
     rows = ["t,x,y,z"] + [",".join(repr(float(v)) for v in (t, *p)) for t, p in zip(times, pts)]
     (tmp_path / "p.csv").write_text("\n".join(rows) + "\n")
+    at = np.linspace(-0.2, 1.2, 23)
+    (tmp_path / "at.csv").write_text("\n".join(repr(float(v)) for v in at) + "\n")
     run = subprocess.run(
-        [exe, "sphere-curve", str(tmp_path / "p.csv"), "--out", str(tmp_path / "o.csv"), "--samples", "23"],
+        [exe, "sphere-curve", str(tmp_path / "p.csv"), "--out", str(tmp_path / "o.csv"),
+         "--at", str(tmp_path / "at.csv")],
         capture_output=True, text=True, timeout=120,
     )
     assert run.returncode == 0, run.stderr
     header, table = _read_csv(tmp_path / "o.csv")
     s = eells.SphereSpline(times, pts)
     t = table[:, 0]
+    assert np.array_equal(t, at)
     assert np.abs(s(t) - table[:, 1:4]).max() < 1e-12
     assert np.abs(s.angular_velocity(t) - table[:, 4:7]).max() < 1e-9
 
@@ -488,7 +507,7 @@ def test_nu_on_a_rectangle_is_per_axis():
     rng = np.random.default_rng(3)
     x = rng.uniform(0.1, 0.9, (30, 2))
     y = x[:, 0] ** 2 + np.sin(x[:, 1])
-    s = eells.Spline(eells.Rectangle((0, 0), (1, 1), 41), eells.Euclidean(1), x, y, smoothing=1e-4)
+    s = eells.Spline(eells.Rectangle((0, 0), (1, 1), 81), eells.Euclidean(1), x, y, smoothing=1e-4)
     p = np.array([[0.4, 0.5], [0.6, 0.3]])
     h = 1e-5
     e0 = np.array([h, 0])

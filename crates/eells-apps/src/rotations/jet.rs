@@ -281,7 +281,11 @@ mod tests {
     fn quaternion_jets_give_the_body_rates() {
         // q(t) = exp(t a/2) · exp(t² b/2) through the jet operations
         let t = 0.4;
-        let tj = J { v: t, d: 1.0, dd: 0.0 };
+        let tj = J {
+            v: t,
+            d: 1.0,
+            dd: 0.0,
+        };
         let half = |v: Vector3<f64>, s: J| [s * (0.5 * v.x), s * (0.5 * v.y), s * (0.5 * v.z)];
         let q = qmul(
             &qexp(&half(Vector3::new(0.3, -0.7, 1.1), tj)),
@@ -310,7 +314,17 @@ mod tests {
     fn polar_rates_match_differences_of_the_projected_curve() {
         // Z(t) = R(t) S(t) with S symmetric positive: polar(Z) = R
         let s = |t: f64| {
-            Matrix3::new(1.2, 0.1 * t, 0.0, 0.1 * t, 0.9, 0.05, 0.0, 0.05, 1.0 + 0.3 * t * t)
+            Matrix3::new(
+                1.2,
+                0.1 * t,
+                0.0,
+                0.1 * t,
+                0.9,
+                0.05,
+                0.0,
+                0.05,
+                1.0 + 0.3 * t * t,
+            )
         };
         let z = |t: f64| curve(t).into_inner() * s(t);
         let t = 0.7;
@@ -336,6 +350,9 @@ mod tests {
         let fv = (x(t + h) - x(t - h)) / (2.0 * h);
         let fa = (x(t + h) - x(t) * 2.0 + x(t - h)) / (h * h);
         let fa = fa - p * p.dot(&fa);
-        assert!((v - fv).norm() < 1e-6 && (a - fa).norm() < 1e-5, "{v} {fv} {a} {fa}");
+        assert!(
+            (v - fv).norm() < 1e-6 && (a - fa).norm() < 1e-5,
+            "{v} {fv} {a} {fa}"
+        );
     }
 }

@@ -450,13 +450,7 @@ impl RotationPath {
     /// `n` equally spaced samples over [lo, hi] (finite; open: both ends included; closed:
     /// t_k = lo + k (hi − lo)/n, k < n), each [`RotationPath::at`] its time, with quaternion
     /// signs made continuous along the sequence.
-    pub fn sample(
-        &self,
-        lo: f64,
-        hi: f64,
-        n: usize,
-        frame: Frame,
-    ) -> Result<Vec<RotationSample>> {
+    pub fn sample(&self, lo: f64, hi: f64, n: usize, frame: Frame) -> Result<Vec<RotationSample>> {
         let mut prev: Option<UnitQuaternion<f64>> = None;
         self.curve
             .sample_times(lo, hi, n)?

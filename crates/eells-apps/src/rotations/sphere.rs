@@ -5,8 +5,8 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use super::{
-    check_times, check_weight, fit_grid, Curve, Eval, Frame, Geometry, Jet, Method, Metrics, Motion,
-    Settings,
+    check_times, check_weight, fit_grid, Curve, Eval, Frame, Geometry, Jet, Method, Metrics,
+    Motion, Settings,
 };
 use eells::manifold::{Manifold, Sphere};
 use eells::{Error, Result, SolveReport, Spline};

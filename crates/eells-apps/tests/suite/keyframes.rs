@@ -185,8 +185,12 @@ fn q_and_minus_q_give_identical_results() {
         })
         .collect();
     for method in Method::ALL {
-        let a = fit(&keys, Motion::Open, method).sample(0.0, 1.0, 50, Frame::World).unwrap();
-        let b = fit(&flipped, Motion::Open, method).sample(0.0, 1.0, 50, Frame::World).unwrap();
+        let a = fit(&keys, Motion::Open, method)
+            .sample(0.0, 1.0, 50, Frame::World)
+            .unwrap();
+        let b = fit(&flipped, Motion::Open, method)
+            .sample(0.0, 1.0, 50, Frame::World)
+            .unwrap();
         assert_eq!(a, b, "{method:?}");
     }
 }
@@ -202,7 +206,10 @@ fn left_and_right_multiplication_commute_with_interpolation() {
             let b = fit(&moved, motion, method);
             for k in 0..40 {
                 let t = k as f64 / 40.0;
-                let e = angle(&(l * a.quaternion(t).unwrap() * r), &b.quaternion(t).unwrap());
+                let e = angle(
+                    &(l * a.quaternion(t).unwrap() * r),
+                    &b.quaternion(t).unwrap(),
+                );
                 assert!(e < 1e-5, "{motion:?} {method:?} at {t}: {e} rad");
             }
         }
@@ -243,7 +250,12 @@ fn closed_motions_are_c2_across_t_0() {
             da(n - 1)
         );
         // periodic: t and t + 1 are the same
-        assert!(angle(&path.quaternion(0.3).unwrap(), &path.quaternion(1.3).unwrap()) < 1e-12);
+        assert!(
+            angle(
+                &path.quaternion(0.3).unwrap(),
+                &path.quaternion(1.3).unwrap()
+            ) < 1e-12
+        );
         // and the one-sided limits at t = 0 agree
         let m = path.metrics();
         assert!(
@@ -304,7 +316,10 @@ fn the_curve_passes_through_the_keys_on_their_own_time_axis() {
         assert_eq!(b.domain(), (-20.0, 1020.0));
         for k in 0..=104 {
             let t = -0.02 + k as f64 / 100.0;
-            let e = angle(&a.quaternion(t).unwrap(), &b.quaternion(1000.0 * t).unwrap());
+            let e = angle(
+                &a.quaternion(t).unwrap(),
+                &b.quaternion(1000.0 * t).unwrap(),
+            );
             assert!(e < 1e-6, "{smoothing:?} at {t}: {e} rad");
         }
         if smoothing == Smoothing::Interpolate {
@@ -337,7 +352,10 @@ fn weights_are_sample_weights_and_zero_ignores_a_key() {
     for k in 0..=20 {
         let t = k as f64 / 20.0;
         assert!(
-            angle(&plain.quaternion(t).unwrap(), &ignored.quaternion(t).unwrap()) < 1e-6,
+            angle(
+                &plain.quaternion(t).unwrap(),
+                &ignored.quaternion(t).unwrap()
+            ) < 1e-6,
             "{t}"
         );
     }

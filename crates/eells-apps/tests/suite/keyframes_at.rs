@@ -76,7 +76,11 @@ fn spline_rates_agree_with_finite_differences_of_the_rotations() {
             let ew = (s.angular_velocity - w).norm();
             let ea = (s.angular_acceleration - a).norm();
             assert!(ew < 1e-6 * (1.0 + w.norm()), "{method:?} {t}: ω {ew}");
-            assert!(ea < 1e-4 * (1.0 + a.norm()), "{method:?} {t}: ω̇ {ea} of {}", a.norm());
+            assert!(
+                ea < 1e-4 * (1.0 + a.norm()),
+                "{method:?} {t}: ω̇ {ea} of {}",
+                a.norm()
+            );
             // the body frame is the world frame rotated back
             let b = p.at(t, Frame::Body).unwrap();
             let r = s.rotation;
@@ -170,7 +174,10 @@ fn sphere_rates_agree_with_finite_differences() {
             let acc = (x(t + h) - x(t) * 2.0 + x(t - h)) / (h * h);
             let acc = acc - s.point * s.point.dot(&acc);
             // O(h²) truncation (≈ 1e-8 × third derivatives ~ 1e2) and 1e-16/h² round-off
-            assert!((s.velocity - v).norm() < 1e-6 * (1.0 + v.norm()), "{method:?} {t}");
+            assert!(
+                (s.velocity - v).norm() < 1e-6 * (1.0 + v.norm()),
+                "{method:?} {t}"
+            );
             assert!(
                 (s.acceleration - acc).norm() < 1e-4 * (1.0 + acc.norm()),
                 "{method:?} {t}: {} vs {}",

@@ -32,9 +32,9 @@ use eells_apps::Weighting;
 use serde_json::{json, Value};
 
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
-use super::times_csv::read_times;
 use super::smoothing_args::{self, grid_json, print_warnings, smoothing_json};
 use super::stop_args::StopArgs;
+use super::times_csv::read_times;
 use super::write_atomically;
 use super::CliError;
 use crate::png_output;

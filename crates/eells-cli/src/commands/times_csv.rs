@@ -86,7 +86,10 @@ mod tests {
 
     #[test]
     fn header_or_bare_numbers_in_the_order_given() {
-        assert_eq!(parse_times("0.5\n0.1\n0.5\n", "a").unwrap(), [0.5, 0.1, 0.5]);
+        assert_eq!(
+            parse_times("0.5\n0.1\n0.5\n", "a").unwrap(),
+            [0.5, 0.1, 0.5]
+        );
         assert_eq!(
             parse_times("# c\nid,T\n7, 2\n8,-1e-3\n", "a").unwrap(),
             [2.0, -1e-3]
@@ -96,7 +99,10 @@ mod tests {
     #[test]
     fn every_bad_input_names_the_line() {
         assert_eq!(err(""), "at.csv: no times (an empty file)");
-        assert_eq!(err("t\n# only a header\n"), "at.csv: no times (an empty file)");
+        assert_eq!(
+            err("t\n# only a header\n"),
+            "at.csv: no times (an empty file)"
+        );
         assert!(err("time\n1\n").starts_with("at.csv:1: the header has no column \"t\""));
         assert!(err("t\n1\nNaN\n").starts_with("at.csv:3: t: not a finite number"));
         assert!(err("0\ninf\n").starts_with("at.csv:2: t: not a finite number"));

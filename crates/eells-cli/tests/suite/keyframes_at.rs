@@ -73,7 +73,10 @@ fn same_row(a: &[f64], b: &[f64], quaternion: bool) {
         } else {
             1.0
         };
-        assert!((a[k] - s * b[k]).abs() <= 1e-9, "column {k}: {a:?} vs {b:?}");
+        assert!(
+            (a[k] - s * b[k]).abs() <= 1e-9,
+            "column {k}: {a:?} vs {b:?}"
+        );
     }
 }
 
@@ -137,7 +140,10 @@ fn omega_and_alpha_agree_with_finite_differences_of_the_written_rotations() {
         let (r, _) = at("rotations", &keys, &times, &[]);
         let w = |k: usize| world_log(q(&r[k - 1]), q(&r[k + 1])).map(|v| v / (2.0 * h));
         let (wm, w0, wp) = (w(1), w(2), w(3));
-        let alpha = ((0..3).map(|i| ((wp[i] - wm[i]) / (2.0 * h)).powi(2)).sum::<f64>()).sqrt();
+        let alpha = ((0..3)
+            .map(|i| ((wp[i] - wm[i]) / (2.0 * h)).powi(2))
+            .sum::<f64>())
+        .sqrt();
         let speed = (0..3).map(|i| w0[i] * w0[i]).sum::<f64>().sqrt();
         // central differences: O(h²) = 1e-8 truncation against third derivatives of a few
         // hundred rad/s³, round-off 1e-16/h for ω and 1e-16/h² = 1e-8 for α (the written
@@ -208,7 +214,12 @@ fn sphere_curve_takes_times_with_a_t_column() {
     let dir = tempfile::tempdir().unwrap();
     let (file, out) = (dir.path().join("at.csv"), dir.path().join("o.csv"));
     std::fs::write(&file, "id,t\n1,0.5\n2,0.25\n3,0.5\n").unwrap();
-    let o = run("sphere-curve", &keys, &out, &["--at", file.to_str().unwrap()]);
+    let o = run(
+        "sphere-curve",
+        &keys,
+        &out,
+        &["--at", file.to_str().unwrap()],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.starts_with("t,x,y,z,wx,wy,wz,alpha\n"));
@@ -258,7 +269,10 @@ fn bad_time_files_are_refused_naming_the_line() {
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2));
-    assert!(err.starts_with("error: --at: cannot be used with --samples"), "{err}");
+    assert!(
+        err.starts_with("error: --at: cannot be used with --samples"),
+        "{err}"
+    );
     assert!(!out.exists());
     // a missing file
     let o = run(
