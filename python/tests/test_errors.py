@@ -223,13 +223,16 @@ def test_nan_inputs():
 
 
 def test_evaluation_outside_the_domain_names_the_point():
+    # an interval continues geodesically beyond its ends (the C² evaluator, Spline::eval):
+    # points there are values on N, not errors; NaN is an error naming the point
     spline = fit(weight=1000.0)
-    with pytest.raises(ValueError, match=r"^x\[1, 0\]: 1\.5 is outside the domain \[0, 1\]$"):
-        spline([[0.1, 0.2], [1.5, 0.3]])
-    with pytest.raises(ValueError, match=r"^x: -1 is outside the domain \[0, 1\]$"):
-        spline(-1.0)
+    beyond = spline([[0.1, 0.2], [1.5, 0.3]])
+    assert np.allclose(np.linalg.norm(beyond, axis=-1), 1.0)
+    assert np.allclose(np.linalg.norm(spline(-1.0)), 1.0)
+    with pytest.raises(ValueError, match=r"^x\[1, 0\]: "):
+        spline([[0.1, 0.2], [np.nan, 0.3]])
     square = fit(domain=eells.Rectangle((0, 0), (1, 1), 5), x=[[0.2, 0.2], [0.8, 0.8]], weight=1000.0)
-    with pytest.raises(ValueError, match=r"^x\[2\]\[1\]: 2 is outside the domain \[0, 1\]$"):
+    with pytest.raises(ValueError, match=r"^x\[2\]\[1\]: 2 is outside the domain \[0, 1\] \(only an interval's spline is continued beyond its ends\)$"):
         square([[0, 0], [1, 1], [0.5, 2]])
     with pytest.raises(ValueError, match=r"^x: expected shape \(\.\.\., 2\) for a 2-D domain, got \(3,\)$"):
         square([0.5, 0.5, 0.5])
