@@ -522,3 +522,24 @@ def test_nu_on_a_rectangle_is_per_axis():
         s(p, nu=(2, 1))
     with pytest.raises(ValueError, match=re.escape("nu: expected 2 orders (one per domain axis), got 3")):
         s(p, nu=(1, 0, 0))
+
+
+def test_closed_motion_is_periodic():
+    t = np.array([0.0, 0.2, 0.45, 0.7, 0.85])
+    r = Rotation.from_rotvec(np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t), 0.3 + 0 * t], 1))
+    s = eells.RotationSpline(t, r, closed=True)
+    assert s.domain == (0.0, 1.0)
+    # period 1: the same value and rates a period apart (to round-off of t + 1, 1e-9)
+    x = np.array([0.1, 0.5, 0.93])
+    assert angle_between(s(x), s(x + 1)).max() < 1e-9
+    assert np.abs(s(x, 1) - s(x - 1, 1)).max() < 1e-9
+    assert angle_between(s(t), r).max() < 1e-6
+
+
+def test_slerp_method_passes_through_the_keys_and_holds_the_ends():
+    s = eells.RotationSpline(KEY_T, true_rotation(KEY_T), method="slerp")
+    assert angle_between(s(KEY_T), true_rotation(KEY_T)).max() < 1e-12
+    assert s.smoothing is None and s.converged and s.stop is None
+    # beyond the keys the baselines hold the end keys (zero velocity)
+    assert angle_between(s(3.5), true_rotation(3.0)) < 1e-12
+    assert np.abs(s(3.5, 1)).max() == 0
