@@ -32,8 +32,11 @@ Example::
            [-0.707,  0.707,  0.   ]])
 
 Domains: :class:`Interval`, :class:`Rectangle`, :class:`Cuboid`, :class:`Circle` (periodic
-parameter in [0, 1]); without ``points`` the fit chooses the node counts from the data. Value manifolds: :class:`Euclidean`, :class:`Sphere`,
-:class:`CircleValues` (angles), :class:`Torus`, :class:`SO3`. Errors: invalid input raises
+parameter in [0, 1]); without ``points`` the fit chooses the node counts from the data. Value
+manifolds: :class:`Euclidean`, :class:`Sphere`, :class:`CircleValues` (angles), :class:`Torus`,
+:class:`SO3`, :class:`Product` of these, :class:`MeshSurface` (a triangle mesh). A
+:class:`Metric` on the domain (Appendix D) makes the spline vary slowly within regions and
+change across edges. Errors: invalid input raises
 ``ValueError`` (or ``TypeError`` for the wrong kind of object) whose message is the CLI's
 ``field: message``, e.g.
 ``data[3].y: is not a unit vector (norm 1.1, allowed 1 ± 0.000001)``.
@@ -44,6 +47,8 @@ from __future__ import annotations
 import copy
 import math
 import numbers
+import os
+import re
 import warnings
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -62,7 +67,10 @@ __all__ = [
     "CircleValues",
     "Torus",
     "SO3",
+    "Product",
+    "MeshSurface",
     "Manifold",
+    "Metric",
     "Spline",
     "EellsWarning",
 ]
@@ -393,17 +401,21 @@ class Manifold:
     def _init(self, kind: str, dim: int, value_shape: Tuple[int, ...]) -> None:
         self._kind = kind
         self._dim = dim
-        _natural, self.name = _eells.check_manifold(kind, dim)
+        self._natural_dim, self.name = _eells.check_manifold(self._spec())
         self.value_shape = value_shape
 
     def _spec(self):
+        """The library's spec, as nested tuples (see ``manifold_spec`` in python/src/lib.rs)."""
         return (self._kind, self._dim)
 
+    def _key(self):
+        return self._spec()
+
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Manifold) and self._spec() == other._spec()
+        return isinstance(other, Manifold) and self._key() == other._key()
 
     def __hash__(self) -> int:
-        return hash(self._spec())
+        return hash(self._key())
 
 
 class Euclidean(Manifold):
@@ -471,6 +483,211 @@ class SO3(Manifold):
         return "SO3()"
 
 
+class Product(Manifold):
+    """The product N₁ × … × N_k of value manifolds (``{"kind": "product", "factors": […]}`` in a
+    problem file), e.g. ``Product(Euclidean(3), SO3())`` for poses. Products nest (at most 8
+    deep) and are the flat product of their factors.
+
+    Values are the factors' natural coordinates concatenated, shape ``(k,)`` with k the sum of
+    the factors' sizes: an angle is 1 number, a point of S^n n + 1, a rotation 9 (its matrix
+    row by row), a mesh point 3. :meth:`split` cuts values back into the factors' shapes.
+    """
+
+    def __init__(self, *factors: Manifold) -> None:
+        for i, f in enumerate(factors):
+            if not isinstance(f, Manifold):
+                raise TypeError(
+                    f"manifold.factors[{i}]: expected an eells manifold, got {_describe(f)}"
+                )
+        self._factors = tuple(factors)
+        self._init("product", 0, ())
+        self.value_shape = (self._natural_dim,)
+
+    @property
+    def factors(self) -> Tuple[Manifold, ...]:
+        """The factors, in order."""
+        return self._factors
+
+    def _spec(self):
+        return ("product", tuple(f._spec() for f in self._factors))
+
+    def _key(self):
+        return ("product", tuple(f._key() for f in self._factors))
+
+    def split(self, values: Any) -> List[np.ndarray]:
+        """Values of shape ``(..., k)`` cut into one array per factor, each of shape
+        ``(...) + factor.value_shape``."""
+        a = _float_array(values, "values")
+        if a.ndim == 0 or a.shape[-1] != self._natural_dim:
+            raise ValueError(
+                f"values: expected shape (..., {self._natural_dim}), got {_shape(a.shape)}"
+            )
+        out, start = [], 0
+        for f in self._factors:
+            size = int(np.prod(f.value_shape, dtype=np.int64))
+            out.append(a[..., start : start + size].reshape(a.shape[:-1] + f.value_shape))
+            start += size
+        return out
+
+    def __repr__(self) -> str:
+        return "Product(" + ", ".join(repr(f) for f in self._factors) + ")"
+
+
+class MeshSurface(Manifold):
+    """The surface of a triangle mesh in R³ (``{"kind": "mesh", "path": …}`` in a problem file):
+    values are points on it, shape ``(3,)`` (data are snapped onto the surface; results lie on
+    it).
+
+    Give either ``path``, an OBJ or PLY file (relative to the working directory), or the
+    arrays ``vertices`` (n, 3) and ``faces`` (m, 3) of vertex indices, counter-clockwise
+    seen from outside. The mesh is validated and cleaned as the library's
+    ``TriangleMesh::new`` does (docs/mesh.md); errors name the file
+    (``manifold.path: bunny.obj: line 7: …``) or the face (``manifold: face 3: …``).
+    """
+
+    def __init__(
+        self, path: Any = None, *, vertices: Any = None, faces: Any = None
+    ) -> None:
+        if (path is None) == (vertices is None and faces is None):
+            raise TypeError("MeshSurface: expected either a path or vertices and faces")
+        if path is not None:
+            if not isinstance(path, (str, os.PathLike)):
+                raise TypeError(f"manifold.path: expected a file path, got {_describe(path)}")
+            self._path: Optional[str] = os.fspath(path)
+            self._arrays = None
+        else:
+            if vertices is None or faces is None:
+                raise TypeError("MeshSurface: expected both vertices and faces")
+            v = _float_array(vertices, "vertices")
+            if v.ndim != 2 or v.shape[1] != 3:
+                raise ValueError(f"vertices: expected shape (n, 3), got {_shape(v.shape)}")
+            f = np.asarray(faces)
+            if f.dtype.kind not in "iu":
+                raise TypeError(f"faces: expected an array of integers, got dtype {f.dtype}")
+            if f.ndim != 2 or f.shape[1] != 3:
+                raise ValueError(f"faces: expected shape (m, 3), got {_shape(f.shape)}")
+            if f.size and (f.min() < 0 or f.max() >= 2**32):
+                raise ValueError("faces: vertex indices must be in [0, 2^32)")
+            self._path = None
+            self._arrays = (v, np.ascontiguousarray(f, dtype=np.uint32))
+        self._init("mesh", 2, (3,))
+
+    @property
+    def path(self) -> Optional[str]:
+        """The file the mesh was read from (None for a mesh given by arrays)."""
+        return self._path
+
+    def _spec(self):
+        if self._path is not None:
+            return ("mesh", self._path)
+        return ("triangles", self._arrays[0], self._arrays[1])
+
+    def _key(self):
+        if self._path is not None:
+            return ("mesh", self._path)
+        return ("triangles", self._arrays[0].tobytes(), self._arrays[1].tobytes())
+
+    def __repr__(self) -> str:
+        if self._path is not None:
+            return f"MeshSurface({self._path!r})"
+        return f"MeshSurface(vertices=<{len(self._arrays[0])}>, faces=<{len(self._arrays[1])}>)"
+
+
+# ------------------------------------------------------------------------------------------
+# The metric on the domain.
+
+
+class Metric:
+    """A conformal metric Ω(x)·δ on the domain (Appendix D of the paper; ``"metric"`` in a
+    problem file): where Ω is large, distances in the domain are long, so the spline may change
+    quickly there (across edges) and varies slowly elsewhere. Give exactly one of:
+
+    values : array_like, shape ``domain.shape``
+        Ω > 0 at every grid node ("ij" indexing, as :attr:`Spline.grid_values`).
+    edge_image : array_like, shape (H, W) or (H, W, C)
+        An image with values in [0, 1] (uint8 images are divided by 255) on a
+        :class:`Rectangle` with ``points = (W, H)``, one node per pixel (pixel ``[j, i]`` at
+        node ``(i, j)``, as the CLI reads image files). Ω = 1 + edge_gain·(g_σ ∗ Σ_c |∇I_c|²),
+        gradients in pixel units summed over the channels, smoothed by a Gaussian of
+        σ = edge_blur pixels: the edge metric of ``eells colorize`` (which uses the luma of its
+        grey image; pass the luma for the same metric).
+    edge_gain : float, default 1e5
+    edge_blur : float, default 1.0
+        As ``--edge-gain`` and ``--edge-blur`` of ``eells colorize``; only with ``edge_image``.
+
+    The metric is given per node, so the domain needs its ``points``; errors are the CLI's
+    (``metric.values[4]: must be positive, got 0``, ``metric.edge_image: the image is 40×30
+    pixels, …``).
+    """
+
+    def __init__(
+        self,
+        values: Any = None,
+        *,
+        edge_image: Any = None,
+        edge_gain: Optional[float] = None,
+        edge_blur: Optional[float] = None,
+    ) -> None:
+        if (values is None) == (edge_image is None):
+            raise ValueError('metric: expected exactly one of "values" and "edge_image"')
+        self._values: Optional[np.ndarray] = None
+        self._image: Optional[np.ndarray] = None
+        if values is not None:
+            for key, v in (("edge_gain", edge_gain), ("edge_blur", edge_blur)):
+                if v is not None:
+                    raise ValueError(f'metric: "{key}" needs "edge_image"')
+            self._values = _float_array(values, "metric.values")
+            return
+        a = np.asarray(edge_image)
+        if a.dtype == np.uint8:
+            a = a / 255.0
+        a = _float_array(a, "metric.edge_image")
+        if a.ndim not in (2, 3):
+            raise ValueError(
+                f"metric.edge_image: expected shape (H, W) or (H, W, C), got {_shape(a.shape)}"
+            )
+        self._image = a if a.ndim == 3 else a[:, :, None]
+        self._edge_gain = 1e5 if edge_gain is None else _number(edge_gain, "metric.edge_gain")
+        self._edge_blur = 1.0 if edge_blur is None else _number(edge_blur, "metric.edge_blur")
+
+    @property
+    def values(self) -> Optional[np.ndarray]:
+        """The per-node values given (None for an edge metric)."""
+        return None if self._values is None else self._values.copy()
+
+    def _spec(self, domain: "Domain"):
+        """The library's metric spec for ``domain`` (see ``metric_spec`` in python/src/lib.rs)."""
+        if self._values is not None:
+            shape = tuple(domain._points) if domain._points is not None else None
+            v = self._values
+            # a wrong count is the library's message; the right count in another shape (a
+            # transposed image) is refused here, as flattening it would move the values
+            if shape is not None and v.shape != shape and v.size == math.prod(shape):
+                raise ValueError(
+                    f"metric.values: expected shape {_shape(shape)} (the domain's nodes), "
+                    f"got {_shape(self._values.shape)}"
+                )
+            # the library numbers nodes first axis fastest (Fortran order)
+            return ("values", np.ascontiguousarray(self._values.ravel(order="F")))
+        height, width, c = self._image.shape
+        channels = tuple(np.ascontiguousarray(self._image[:, :, k]).ravel() for k in range(c))
+        return ("edges", width, height, channels, self._edge_gain, self._edge_blur)
+
+    def _node_index(self, k: int, domain: "Domain") -> str:
+        """Node ``k`` of the library's order as an index into :attr:`values`."""
+        idx = np.unravel_index(k, tuple(domain._points), order="F")
+        return ", ".join(str(int(i)) for i in idx)
+
+    def __repr__(self) -> str:
+        if self._values is not None:
+            return f"Metric(values=<shape {_shape(self._values.shape)}>)"
+        h, w, _ = self._image.shape
+        return (
+            f"Metric(edge_image=<{w}×{h}>, edge_gain={self._edge_gain!r}, "
+            f"edge_blur={self._edge_blur!r})"
+        )
+
+
 # ------------------------------------------------------------------------------------------
 # The spline.
 
@@ -499,7 +716,7 @@ class Spline:
     domain : Interval, Rectangle, Cuboid or Circle
         The grid on which Ψ is solved for (its resolution is the discretisation). Without
         ``points`` the node counts are chosen from the data (see :class:`Domain`).
-    manifold : Euclidean, Sphere, CircleValues, Torus or SO3
+    manifold : Euclidean, Sphere, CircleValues, Torus, SO3, Product or MeshSurface
         Where the values live.
     x : array_like, shape (n,) or (n, 1) for 1-D domains, (n, d) otherwise
         Data sites, inside the domain.
@@ -532,6 +749,9 @@ class Spline:
         Σ c_j log_{Ψ_k}(Ψ_j) for flat manifolds (``CircleValues``, ``Torus``), under which the
         energy is quadratic in the lifted angles and Newton needs a few steps (the CLI's
         default for hue decompression). Refused on curved manifolds (ValueError).
+    metric : Metric, optional
+        A conformal metric on the domain (Appendix D): per-node values, or the edge metric of
+        an image (see :class:`Metric`); the domain needs its ``points``.
 
     Raises
     ------
@@ -574,6 +794,7 @@ class Spline:
         tolerance: float = 1e-10,
         init: str = "auto",
         differences: str = "embedded",
+        metric: Optional["Metric"] = None,
     ) -> None:
         if not isinstance(domain, Domain):
             raise TypeError(
@@ -583,8 +804,11 @@ class Spline:
         if not isinstance(manifold, Manifold):
             raise TypeError(
                 "manifold: expected eells.Euclidean, eells.Sphere, eells.CircleValues, "
-                f"eells.Torus or eells.SO3, got {_describe(manifold)}"
+                "eells.Torus, eells.SO3, eells.Product or eells.MeshSurface, "
+                f"got {_describe(manifold)}"
             )
+        if metric is not None and not isinstance(metric, Metric):
+            raise TypeError(f"metric: expected eells.Metric, got {_describe(metric)}")
         smoothing = _smoothing_arg(smoothing)
         if weight is not None:
             if isinstance(weight, bool) or not isinstance(weight, numbers.Real):
@@ -641,21 +865,30 @@ class Spline:
                 )
             # the values (finite, ≥ 0) are the library's to check: `data[2].w: …`
 
-        self._fitted = _eells.fit(
-            domain._spec(),
-            manifold._spec(),
-            x2,
-            y2,
-            w1,
-            smoothing,
-            weight,
-            domain.from_data,
-            energy,
-            max_iterations,
-            float(tolerance),
-            init,
-            differences,
-        )
+        try:
+            self._fitted = _eells.fit(
+                domain._spec(),
+                manifold._spec(),
+                x2,
+                y2,
+                w1,
+                smoothing,
+                weight,
+                domain.from_data,
+                energy,
+                max_iterations,
+                float(tolerance),
+                init,
+                differences,
+                None if metric is None else metric._spec(domain),
+            )
+        except ValueError as e:
+            # a metric value is named by the library's node number; name it as the array is
+            m = re.match(r"metric\.values\[(\d+)\]:(.*)", str(e), re.S)
+            if m is None or metric is None or metric._values is None or domain.dim == 1:
+                raise
+            at = metric._node_index(int(m.group(1)), domain)
+            raise ValueError(f"metric.values[{at}]:{m.group(2)}") from None
         self._manifold = manifold
         self._smoothing = self._fitted.smoothing
         self._grid_report = self._fitted.grid_report

@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use eells::error::Field;
 use eells::manifold::Manifold;
-use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
+use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MetricSpec};
 use eells::{
     Differences, Energy, Error, Grid, Init, Problem, Sample, Smoothing, SolverOptions, Spline,
 };
@@ -23,7 +23,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 /// The library's error as a Python exception: invalid input → `ValueError`, everything else
 /// → `RuntimeError`; the text is the library's `Display`, exactly what the CLI prints.
@@ -60,12 +60,69 @@ fn grid(kind: &str, lo: &[f64], hi: &[f64], points: &[usize]) -> eells::Result<G
         .and_then(|spec| spec.build())
 }
 
-/// The manifold of a spec (`kind`, `dim`; `dim` is ignored by circle and so3): the library's
-/// spec, so the checks and messages are the CLI's (`manifold.dim: …`).
-fn manifold(kind: &str, dim: usize) -> eells::Result<Arc<dyn Manifold>> {
-    ManifoldKind::parse(kind)
-        .and_then(|kind| ManifoldSpec::with_dim(kind, dim))
-        .and_then(|spec| spec.build())
+/// The library's manifold spec of the package's nested tuples: `(kind, dim)` (`dim` ignored
+/// by circle and so3), `("product", (factor, …))`, `("mesh", path)` or
+/// `("triangles", vertices (n, 3), faces (m, 3) as uint32)`. The library checks and builds
+/// it, so the checks and messages are the CLI's (`manifold.factors[1].dim: …`).
+fn manifold_spec(spec: &Bound<'_, PyAny>) -> PyResult<ManifoldSpec> {
+    let tuple = spec.cast::<PyTuple>()?;
+    let kind: String = tuple.get_item(0)?.extract()?;
+    let payload = tuple.get_item(1)?;
+    Ok(match kind.as_str() {
+        "product" => ManifoldSpec::Product(
+            payload
+                .try_iter()?
+                .map(|f| manifold_spec(&f?))
+                .collect::<PyResult<Vec<_>>>()?,
+        ),
+        "mesh" => ManifoldSpec::Mesh {
+            path: payload.extract::<String>()?.into(),
+        },
+        "triangles" => {
+            let vertices: PyReadonlyArray2<'_, f64> = payload.extract()?;
+            let faces: PyReadonlyArray2<'_, u32> = tuple.get_item(2)?.extract()?;
+            ManifoldSpec::Triangles {
+                vertices: triples(vertices.as_array()),
+                triangles: triples(faces.as_array()),
+            }
+        }
+        other => {
+            let kind = ManifoldKind::parse(other).map_err(to_py)?;
+            ManifoldSpec::with_dim(kind, payload.extract()?).map_err(to_py)?
+        }
+    })
+}
+
+/// The rows of an (n, 3) array (the package checks the shape).
+fn triples<T: Copy>(a: numpy::ndarray::ArrayView2<'_, T>) -> Vec<[T; 3]> {
+    a.outer_iter().map(|r| [r[0], r[1], r[2]]).collect()
+}
+
+/// The library's metric spec of the package's tuples: `("values", Ω (nodes,))` in the
+/// library's node order, or `("edges", width, height, (channel, …), edge_gain, edge_blur)`
+/// with each channel row-major (width·height,).
+fn metric_spec(spec: &Bound<'_, PyAny>) -> PyResult<MetricSpec> {
+    let tuple = spec.cast::<PyTuple>()?;
+    let kind: String = tuple.get_item(0)?.extract()?;
+    if kind == "values" {
+        let values: PyReadonlyArray1<'_, f64> = tuple.get_item(1)?.extract()?;
+        return Ok(MetricSpec::Values(values.as_array().to_vec()));
+    }
+    let channels = tuple
+        .get_item(3)?
+        .try_iter()?
+        .map(|c| -> PyResult<Vec<f64>> {
+            let channel: PyReadonlyArray1<'_, f64> = c?.extract()?;
+            Ok(channel.as_array().to_vec())
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(MetricSpec::Edges {
+        width: tuple.get_item(1)?.extract()?,
+        height: tuple.get_item(2)?.extract()?,
+        channels,
+        edge_gain: tuple.get_item(4)?.extract()?,
+        edge_blur: tuple.get_item(5)?.extract()?,
+    })
 }
 
 fn unknown_value(path: &str, value: &str, known: &[&str]) -> Error {
@@ -109,11 +166,13 @@ fn check_domain(
     guarded(py, move || grid(&kind, &lo, &hi, &points).map(|_| ()))
 }
 
-/// Check a manifold spec and return (natural_dim, name).
+/// Check a manifold spec (the nested tuples of [`manifold_spec`]) and return
+/// (natural_dim, name).
 #[pyfunction]
-fn check_manifold(py: Python<'_>, kind: String, dim: usize) -> PyResult<(usize, String)> {
+fn check_manifold(py: Python<'_>, spec: Bound<'_, PyAny>) -> PyResult<(usize, String)> {
+    let spec = manifold_spec(&spec)?;
     guarded(py, move || {
-        let m = manifold(&kind, dim)?;
+        let m = spec.build()?;
         Ok((m.natural_dim(), m.name()))
     })
 }
@@ -152,15 +211,15 @@ impl SmoothingArg {
 /// (the domain's own counts are then ignored).
 #[pyfunction]
 #[pyo3(signature = (
-    domain, manifold_spec, x, y, w, smoothing, weight, grid_from_data,
-    energy, max_iterations, tolerance, init, differences
+    domain, manifold, x, y, w, smoothing, weight, grid_from_data,
+    energy, max_iterations, tolerance, init, differences, metric = None
 ))]
 // one parameter per keyword of `eells.Spline`, which calls this private function
 #[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
     domain: (String, Vec<f64>, Vec<f64>, Vec<usize>),
-    manifold_spec: (String, usize),
+    manifold: Bound<'_, PyAny>,
     x: PyReadonlyArray2<'_, f64>,
     y: PyReadonlyArray2<'_, f64>,
     w: Option<PyReadonlyArray1<'_, f64>>,
@@ -172,7 +231,10 @@ fn fit(
     tolerance: f64,
     init: String,
     differences: String,
+    metric: Option<Bound<'_, PyAny>>,
 ) -> PyResult<FittedSpline> {
+    let manifold = manifold_spec(&manifold)?;
+    let metric = metric.map(|m| metric_spec(&m)).transpose()?;
     let xs = rows(&x);
     let ys = rows(&y);
     let ws: Vec<f64> = match &w {
@@ -191,7 +253,7 @@ fn fit(
     let spline = guarded(py, move || {
         let (kind, lo, hi, points) = domain;
         let grid = grid(&kind, &lo, &hi, &points)?;
-        let man = manifold(&manifold_spec.0, manifold_spec.1)?;
+        let man = manifold.build()?;
         Problem::with_shared(grid.clone(), man.clone()).check_memory()?;
         let mut problem = Problem::with_shared(grid, man)
             .energy(energy_of(&energy)?)
@@ -205,6 +267,9 @@ fn fit(
         }
         if grid_from_data {
             problem = problem.grid_from_data();
+        }
+        if let Some(m) = metric {
+            problem = m.apply(problem)?;
         }
         let samples = xs
             .into_iter()

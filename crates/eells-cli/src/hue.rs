@@ -51,9 +51,9 @@ impl Method {
 /// Default data weight C for hue splines on a pixel grid.
 pub const DEFAULT_WEIGHT: f64 = 100.0;
 /// Default edge gain G of Ω = 1 + G·(g_σ ∗ |∇I|²).
-pub const DEFAULT_EDGE_GAIN: f64 = 1e5;
+pub const DEFAULT_EDGE_GAIN: f64 = eells::Metric::DEFAULT_EDGE_GAIN;
 /// Default Gaussian σ (pixels) of the edge metric for `colorize` (drawn edges: sharp).
-pub const DEFAULT_EDGE_BLUR: f64 = 1.0;
+pub const DEFAULT_EDGE_BLUR: f64 = eells::Metric::DEFAULT_EDGE_BLUR;
 /// Default σ for `compress`/`decompress`: photo edges from S and V are noisier, and with
 /// σ = 1 the solver needs up to 100 iterations on them (with σ = 2 about 10) for an RGB
 /// error within 0.004 of it on the 133×100 flower.

@@ -9,12 +9,16 @@
 //! messages are passed through under their JSON paths. This module only adds what the
 //! library cannot know: the shape of the JSON, and unknown and missing fields.
 
+use std::path::{Path, PathBuf};
+
 use eells::error::Field;
 use eells::spec::{
-    field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MIN_INTERVAL_POINTS,
-    MIN_PERIODIC_POINTS,
+    field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MetricSpec,
+    MIN_INTERVAL_POINTS, MIN_PERIODIC_POINTS,
 };
-use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, Smoothing, SolverOptions};
+use eells::{
+    Differences, Energy, Error, Grid, Init, Metric, Problem, Sample, Smoothing, SolverOptions,
+};
 use serde_json::{Map, Value};
 
 use crate::commands::quote;
@@ -37,10 +41,17 @@ pub struct ProblemFile {
 type Result<T> = std::result::Result<T, Error>;
 
 /// Parse a problem from JSON text. `root` names the whole document in messages that concern
-/// it (a parse error, an unknown top-level field), usually the file name.
+/// it (a parse error, an unknown top-level field), usually the file name. The files it names
+/// (a mesh's `path`, a metric's `edge_image`) are read relative to the working directory.
 pub fn parse_str(text: &[u8], root: &str) -> Result<ProblemFile> {
+    parse_str_in(text, root, Path::new(""))
+}
+
+/// [`parse_str`] for a problem file in directory `dir`: the files it names are read relative
+/// to `dir` (absolute paths as they are).
+pub fn parse_str_in(text: &[u8], root: &str, dir: &Path) -> Result<ProblemFile> {
     let value: Value = serde_json::from_slice(text).map_err(|e| syntax_error(&e, root))?;
-    parse_value(&value, root)
+    parse_value_in(&value, root, dir)
 }
 
 /// `root:line:column: message` for a JSON syntax error.
@@ -54,8 +65,14 @@ fn syntax_error(e: &serde_json::Error, root: &str) -> Error {
     invalid(format!("{root}:{}:{}", e.line(), e.column()), message)
 }
 
-/// Parse a problem from an already parsed JSON document.
+/// Parse a problem from an already parsed JSON document (files relative to the working
+/// directory).
 pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
+    parse_value_in(value, root, Path::new(""))
+}
+
+/// [`parse_value`] with the files the document names relative to `dir`.
+pub fn parse_value_in(value: &Value, root: &str, dir: &Path) -> Result<ProblemFile> {
     let top = object(value, root)?;
     check_fields(
         top,
@@ -65,6 +82,7 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
             "manifold",
             "energy",
             "differences",
+            "metric",
             "weight",
             "smoothing",
             "data",
@@ -75,10 +93,13 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
 
     let (domain, grid_from_data) = domain(required(top, "", field::DOMAIN)?, field::DOMAIN)?;
     let grid = domain.build()?;
-    let manifold = manifold(required(top, "", field::MANIFOLD)?, field::MANIFOLD)?.build()?;
+    let manifold = manifold(required(top, "", field::MANIFOLD)?, field::MANIFOLD, dir)?.build()?;
     let mut problem = Problem::with_shared(grid, manifold);
     if grid_from_data {
         problem = problem.grid_from_data();
+    }
+    if let Some(v) = top.get(field::METRIC) {
+        problem = metric(v, field::METRIC, dir)?.apply(problem)?;
     }
     // refused before the data are read (the fit checks the same before allocating)
     problem.check_memory()?;
@@ -168,17 +189,115 @@ fn counts(obj: &Map<String, Value>, path: &str, axes: usize) -> Result<Vec<usize
         .collect()
 }
 
-/// `"manifold"`: euclidean, sphere, circle, torus or so3.
-fn manifold(v: &Value, path: &str) -> Result<ManifoldSpec> {
+/// `"manifold"` (or a factor of one at `path`): euclidean, sphere, circle, torus or so3, a
+/// `product` of such with its `factors` (nested products included), or a `mesh` read from
+/// the OBJ or PLY file at `path`, relative to `dir`. The library checks dimensions, the
+/// products' depth and the mesh, and names the factor in its messages
+/// (`manifold.factors[1].dim`).
+fn manifold(v: &Value, path: &str, dir: &Path) -> Result<ManifoldSpec> {
     let obj = object(v, path)?;
-    let kind = kind(obj, path, ManifoldKind::parse)?;
+    // the library names the kind of the top manifold; a factor's is under its own path
+    let kind = kind(obj, path, ManifoldKind::parse).map_err(|e| {
+        e.map_field(|f| match f {
+            Field::Manifold(part) => Field::Input(format!("{path}{part}")),
+            other => other,
+        })
+    })?;
     check_fields(obj, path, kind.fields())?;
-    let dim = if kind.takes_dim() {
-        count(required(obj, path, field::DIM)?, &join(path, field::DIM))?
-    } else {
-        0
+    match kind {
+        ManifoldKind::Product => {
+            let p = join(path, field::FACTORS);
+            let factors = array(required(obj, path, field::FACTORS)?, &p)?
+                .iter()
+                .enumerate()
+                .map(|(i, f)| manifold(f, &index(&p, i), dir))
+                .collect::<Result<Vec<_>>>()?;
+            Ok(ManifoldSpec::Product(factors))
+        }
+        ManifoldKind::Mesh => Ok(ManifoldSpec::Mesh {
+            path: file(obj, path, field::PATH, dir)?,
+        }),
+        _ => {
+            let dim = if kind.takes_dim() {
+                count(required(obj, path, field::DIM)?, &join(path, field::DIM))?
+            } else {
+                0
+            };
+            ManifoldSpec::with_dim(kind, dim)
+        }
+    }
+}
+
+/// `"metric"`: the conformal metric of Appendix D, either `{"values": [Ω₀, Ω₁, …]}` (one
+/// per grid node, first axis fastest) or `{"edge_image": "gray.png", "edge_gain": G,
+/// "edge_blur": σ}` (the edge metric of `colorize`, from the image's luma; the defaults of
+/// `--edge-gain` and `--edge-blur`), not both. The library checks it against the grid.
+fn metric(v: &Value, path: &str, dir: &Path) -> Result<MetricSpec> {
+    use field::{EDGE_BLUR, EDGE_GAIN, EDGE_IMAGE, VALUES};
+    let obj = object(v, path)?;
+    check_fields(obj, path, &[VALUES, EDGE_IMAGE, EDGE_GAIN, EDGE_BLUR])?;
+    match (obj.get(VALUES), obj.contains_key(EDGE_IMAGE)) {
+        (Some(values), false) => {
+            if let Some(k) = [EDGE_GAIN, EDGE_BLUR]
+                .into_iter()
+                .find(|k| obj.contains_key(k))
+            {
+                return Err(invalid(
+                    path,
+                    format!("{} needs \"{EDGE_IMAGE}\"", quote(k)),
+                ));
+            }
+            Ok(MetricSpec::Values(numbers(values, &join(path, VALUES))?))
+        }
+        (None, true) => {
+            let image = file(obj, path, EDGE_IMAGE, dir)?;
+            let setting = |key, default| match obj.get(key) {
+                Some(v) => number(v, &join(path, key)),
+                None => Ok(default),
+            };
+            let edge_gain = setting(EDGE_GAIN, Metric::DEFAULT_EDGE_GAIN)?;
+            let edge_blur = setting(EDGE_BLUR, Metric::DEFAULT_EDGE_BLUR)?;
+            let (width, height, luma) = read_luma(&image, &join(path, EDGE_IMAGE))?;
+            Ok(MetricSpec::Edges {
+                width,
+                height,
+                channels: vec![luma],
+                edge_gain,
+                edge_blur,
+            })
+        }
+        _ => Err(invalid(
+            path,
+            format!("expected exactly one of \"{VALUES}\" and \"{EDGE_IMAGE}\""),
+        )),
+    }
+}
+
+/// The file named by the string `obj[key]`, relative to `dir` unless absolute.
+fn file(obj: &Map<String, Value>, path: &str, key: &str, dir: &Path) -> Result<PathBuf> {
+    let p = join(path, key);
+    let name = string(required(obj, path, key)?, &p)?;
+    if name.is_empty() {
+        return Err(invalid(p, "expected a file name, got the empty string"));
+    }
+    Ok(dir.join(name))
+}
+
+/// The luma of the image at `file` in [0, 1], row-major, as `colorize` reads its grey image;
+/// errors about `path` name the file.
+fn read_luma(file: &Path, path: &str) -> Result<(usize, usize, Vec<f64>)> {
+    let fail = |what: &str, e: &dyn std::fmt::Display| {
+        invalid(path, format!("{}: {what}: {e}", file.display()))
     };
-    ManifoldSpec::with_dim(kind, dim)
+    let img = image::ImageReader::open(file)
+        .map_err(|e| fail("cannot read", &e))?
+        .with_guessed_format()
+        .map_err(|e| fail("cannot read", &e))?
+        .decode()
+        .map_err(|e| fail("not a readable image", &e))?
+        .to_luma8();
+    let luma = img.pixels().map(|p| f64::from(p.0[0]) / 255.0).collect();
+    Ok((img.width() as usize, img.height() as usize, luma))
 }
 
 /// `"energy"`: `"eells"` or `"harmonic"`.
@@ -486,7 +605,7 @@ mod tests {
         let e = err(&OK.replace("\"sphere\"", "\"sphear\""));
         assert_eq!(
             e,
-            "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3)"
+            "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3, product, mesh)"
         );
         let e = err(&OK.replace("\"dim\": 2", "\"dim\": 2.5"));
         assert_eq!(
@@ -603,7 +722,7 @@ mod tests {
         for kind in ["a\"b", "\u{18}\u{18}", &"long".repeat(20)] {
             let text = OK.replace("\"sphere\"", &serde_json::to_string(kind).unwrap());
             let want = format!(
-                "manifold.kind: unknown kind {} (expected one of: euclidean, sphere, circle, torus, so3)",
+                "manifold.kind: unknown kind {} (expected one of: euclidean, sphere, circle, torus, so3, product, mesh)",
                 quote(kind)
             );
             assert_eq!(err(&text), want);

@@ -1,4 +1,4 @@
-//! Domains and manifolds by name: the specs the command line and the Python package build
+//! Domains, manifolds and metrics by name: the specs the command line and the Python package build
 //! from, and the limits user input is held to.
 //!
 //! A problem file says `{"kind": "sphere", "dim": 2}`, a Python script `eells.Sphere(2)`; both
@@ -14,12 +14,14 @@
 
 mod domain_spec;
 mod manifold_spec;
+mod metric_spec;
 mod names;
 
 pub use domain_spec::{per_axis, DomainKind, DomainSpec};
 #[cfg(feature = "mesh")]
 pub use manifold_spec::read_mesh_surface;
 pub use manifold_spec::{ManifoldKind, ManifoldSpec};
+pub use metric_spec::MetricSpec;
 
 use crate::error::{Error, Field};
 
@@ -79,6 +81,16 @@ pub mod field {
     pub const DOMAIN: &str = "domain";
     /// A problem's manifold.
     pub const MANIFOLD: &str = "manifold";
+    /// A problem's metric on the domain (Appendix D).
+    pub const METRIC: &str = "metric";
+    /// A metric's values, one per grid node.
+    pub const VALUES: &str = "values";
+    /// The image of an edge metric.
+    pub const EDGE_IMAGE: &str = "edge_image";
+    /// The gain of an edge metric (the command line's `--edge-gain`).
+    pub const EDGE_GAIN: &str = "edge_gain";
+    /// The Gaussian blur of an edge metric, in pixels (the command line's `--edge-blur`).
+    pub const EDGE_BLUR: &str = "edge_blur";
 
     /// Factor `i` of a product: `factors[i]`.
     pub fn factor(i: usize) -> String {

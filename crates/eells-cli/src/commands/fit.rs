@@ -77,7 +77,12 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
     };
     let text = read_input(&args.problem, stdin)
         .map_err(|e| CliError::new(&root, format!("cannot read: {e}")))?;
-    let file = problem_file::parse_str(&text, &root)?;
+    // the files a problem names are relative to its directory (stdin: the working directory)
+    let dir = match args.problem.parent() {
+        Some(dir) if !stdin => dir,
+        _ => Path::new(""),
+    };
+    let file = problem_file::parse_str_in(&text, &root, dir)?;
 
     let mut options = file.options;
     if let Some(n) = args.max_iterations {

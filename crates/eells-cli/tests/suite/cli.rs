@@ -431,7 +431,7 @@ fn unknown_kind() {
     let line = invalid(|p| p["manifold"]["kind"] = json!("sphear"), "manifold.kind");
     assert_eq!(
         line,
-        "error: manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3)"
+        "error: manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3, product, mesh)"
     );
     invalid(|p| p["domain"]["kind"] = json!("box"), "domain.kind");
     invalid(|p| p["energy"] = json!("bending"), "energy");

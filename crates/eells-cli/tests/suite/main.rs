@@ -4,6 +4,7 @@
 mod bench_cli;
 mod cli;
 mod colour;
+mod features;
 mod fit_smoothing;
 mod fuzz_regressions;
 mod ik;

@@ -66,6 +66,13 @@ pub struct Metric {
 }
 
 impl Metric {
+    /// Default gain G of the edge metric ([`Metric::from_gradients`]): with gradients of
+    /// values in [0, 1] in pixel units, a sharp edge (|∇I|² ≈ 0.25) makes Ω ≈ 2.5·10⁴.
+    pub const DEFAULT_EDGE_GAIN: f64 = 1e5;
+    /// Default Gaussian σ of the edge metric, in pixels: a band of a few nodes around each
+    /// edge, enough room for the spline's transition (see the module docs).
+    pub const DEFAULT_EDGE_BLUR: f64 = 1.0;
+
     /// A metric from the values of Ω at the grid nodes; each must be finite and positive
     /// (errors name the offending `metric[k]`). The length is checked against the grid when
     /// the problem is fitted.

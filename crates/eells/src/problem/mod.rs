@@ -226,6 +226,11 @@ impl Problem {
         self
     }
 
+    /// Whether the node counts are chosen from the data ([`Problem::grid_from_data`]).
+    pub fn chooses_grid_from_data(&self) -> bool {
+        self.nodes_from_data
+    }
+
     /// Add one datum of weight 1.
     pub fn sample(mut self, x: impl AsRef<[f64]>, y: impl AsRef<[f64]>) -> Self {
         self.samples.push(Sample::new(x, y));
@@ -340,6 +345,9 @@ impl Problem {
     /// smoothing asks for: one fit for a weight or a λ, refits with moved targets for
     /// interpolation, a search over λ for GCV; on a grid chosen from the data if asked.
     pub fn fit(&self) -> Result<Spline> {
+        if self.nodes_from_data && self.metric.is_some() {
+            return Err(metric_needs_points());
+        }
         let request = self.request()?;
         if self.nodes_from_data {
             return grid_choice::fit_on_data_grid(self, request);
@@ -739,6 +747,14 @@ fn grid_edges(grid: &Grid) -> Vec<(usize, usize)> {
         }
     }
     edges
+}
+
+/// The error of a metric on a grid chosen from the data: a metric is given per node.
+pub(crate) fn metric_needs_points() -> Error {
+    Error::invalid(
+        Field::Metric(None),
+        "is given per grid node, so the domain needs its node counts (points)",
+    )
 }
 
 #[cfg(test)]

@@ -31,15 +31,16 @@ pub enum ManifoldKind {
 }
 
 impl ManifoldKind {
-    /// The kinds [`ManifoldKind::parse`] accepts, in the order messages list them: those the
-    /// command line and the Python package name today (products and meshes are built from
-    /// code; naming them in problems is a matter of adding them here).
-    pub const NAMED: [ManifoldKind; 5] = [
+    /// The kinds [`ManifoldKind::parse`] accepts, in the order messages list them: every
+    /// kind, as the command line's problem files and the Python package name them.
+    pub const NAMED: [ManifoldKind; 7] = [
         ManifoldKind::Euclidean,
         ManifoldKind::Sphere,
         ManifoldKind::Circle,
         ManifoldKind::Torus,
         ManifoldKind::So3,
+        ManifoldKind::Product,
+        ManifoldKind::Mesh,
     ];
 
     /// The kind's name (`"so3"`).
@@ -87,7 +88,7 @@ impl ManifoldKind {
 }
 
 /// A value manifold N; [`ManifoldSpec::build`] checks it and makes the manifold.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum ManifoldSpec {
     /// Flat R^dim.
     Euclidean {
@@ -113,8 +114,18 @@ pub enum ManifoldSpec {
     Product(Vec<ManifoldSpec>),
     /// The surface of a triangle mesh read from an OBJ or PLY file ([`read_mesh_surface`]).
     Mesh {
-        /// The file (a relative path is relative to the working directory).
+        /// The file (a relative path is relative to the working directory; a problem file
+        /// resolves its paths against its own directory first).
         path: PathBuf,
+    },
+    /// The surface of a triangle mesh given by its arrays, validated and cleaned as
+    /// [`TriangleMesh::new`](crate::TriangleMesh::new) does (kind [`ManifoldKind::Mesh`];
+    /// errors are about the manifold as a whole: `manifold: face 3: …`).
+    Triangles {
+        /// Vertex positions.
+        vertices: Vec<[f64; 3]>,
+        /// Counter-clockwise triangles, as indices into `vertices`.
+        triangles: Vec<[u32; 3]>,
     },
 }
 
@@ -147,7 +158,7 @@ impl ManifoldSpec {
             ManifoldSpec::Torus { .. } => ManifoldKind::Torus,
             ManifoldSpec::So3 => ManifoldKind::So3,
             ManifoldSpec::Product(_) => ManifoldKind::Product,
-            ManifoldSpec::Mesh { .. } => ManifoldKind::Mesh,
+            ManifoldSpec::Mesh { .. } | ManifoldSpec::Triangles { .. } => ManifoldKind::Mesh,
         }
     }
 
@@ -168,7 +179,7 @@ impl ManifoldSpec {
             | ManifoldSpec::Torus { dim } => check_dim(*dim),
             ManifoldSpec::Circle => Ok(1),
             ManifoldSpec::So3 => Ok(3),
-            ManifoldSpec::Mesh { .. } => Ok(2),
+            ManifoldSpec::Mesh { .. } | ManifoldSpec::Triangles { .. } => Ok(2),
             ManifoldSpec::Product(factors) => check_product(factors, depth),
         }
     }
@@ -191,8 +202,20 @@ impl ManifoldSpec {
             }
             #[cfg(feature = "mesh")]
             ManifoldSpec::Mesh { path } => Box::new(read_mesh_surface(path)?),
+            #[cfg(feature = "mesh")]
+            ManifoldSpec::Triangles {
+                vertices,
+                triangles,
+            } => {
+                let whole = || Field::Manifold(ManifoldPart::Whole);
+                let mesh = TriangleMesh::new(vertices.clone(), triangles.clone())
+                    .map_err(|e| Error::invalid(whole(), e.to_string()))?;
+                Box::new(
+                    MeshSurface::new(mesh).map_err(|e| Error::invalid(whole(), e.to_string()))?,
+                )
+            }
             #[cfg(not(feature = "mesh"))]
-            ManifoldSpec::Mesh { .. } => {
+            ManifoldSpec::Mesh { .. } | ManifoldSpec::Triangles { .. } => {
                 return Err(Error::invalid(
                     Field::Manifold(ManifoldPart::Path),
                     "mesh surfaces need eells' `mesh` feature",
@@ -296,6 +319,19 @@ mod tests {
             let mesh = ManifoldSpec::Mesh { path: spot() }.build().unwrap();
             assert!(mesh.name().starts_with("triangle mesh"), "{}", mesh.name());
             assert_eq!((mesh.dim(), mesh.ambient_dim()), (2, 3));
+            let ico = TriangleMesh::icosphere(1);
+            let arrays = ManifoldSpec::Triangles {
+                vertices: ico.vertices().to_vec(),
+                triangles: ico.triangles().to_vec(),
+            };
+            assert_eq!(arrays.kind(), ManifoldKind::Mesh);
+            assert_eq!(arrays.build().unwrap().dim(), 2);
+            let bad = ManifoldSpec::Triangles {
+                vertices: ico.vertices().to_vec(),
+                triangles: vec![[0, 1, 99]],
+            };
+            let e = err(ManifoldSpec::Product(vec![ManifoldSpec::Circle, bad]));
+            assert!(e.starts_with("manifold.factors[1]: "), "{e}");
         }
     }
 
@@ -303,17 +339,20 @@ mod tests {
     fn kinds_by_name() {
         for kind in ManifoldKind::NAMED {
             assert_eq!(ManifoldKind::parse(kind.name()), Ok(kind));
-            let spec = ManifoldSpec::with_dim(kind, 2).unwrap();
-            assert_eq!(spec.kind(), kind);
             assert_eq!(kind.fields().contains(&field::DIM), kind.takes_dim());
+            if let Ok(spec) = ManifoldSpec::with_dim(kind, 2) {
+                assert_eq!(spec.kind(), kind);
+            } else {
+                assert!(matches!(kind, ManifoldKind::Product | ManifoldKind::Mesh));
+            }
         }
         let e = ManifoldKind::parse("sphear").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3)"
+            "manifold.kind: unknown kind \"sphear\" (expected one of: euclidean, sphere, circle, torus, so3, product, mesh)"
         );
         assert!(ManifoldKind::parse("SO3").is_err());
-        assert!(ManifoldKind::parse("product").is_err());
+        assert_eq!(ManifoldKind::parse("product"), Ok(ManifoldKind::Product));
         assert_eq!(
             ManifoldSpec::with_dim(ManifoldKind::Circle, 7),
             Ok(ManifoldSpec::Circle)

@@ -4,6 +4,7 @@ mod common;
 
 mod ambient;
 mod angles_outside_pi;
+mod features;
 mod hard_cases;
 mod invalid_input;
 mod log_map;
