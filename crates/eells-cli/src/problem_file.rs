@@ -240,7 +240,7 @@ fn metric(v: &Value, path: &str, dir: &Path) -> Result<MetricSpec> {
         (Some(values), false) => {
             if let Some(k) = [EDGE_GAIN, EDGE_BLUR]
                 .into_iter()
-                .find(|k| obj.contains_key(k))
+                .find(|k| obj.contains_key(*k))
             {
                 return Err(invalid(
                     path,

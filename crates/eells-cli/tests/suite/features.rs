@@ -528,7 +528,8 @@ fn product_shapes_are_checked() {
     for _ in 0..9 {
         deep = json!({"kind": "product", "factors": [deep]});
     }
-    let e = refused(|p| p["manifold"] = deep, "manifold.factors[0]");
+    let depth = format!("manifold{}", ".factors[0]".repeat(8));
+    let e = refused(|p| p["manifold"] = deep, &depth);
     assert!(e.ends_with("products nest at most 8 deep"), "{e}");
     // S² × S¹ takes 3 + 1 numbers per value
     let e = refused(
