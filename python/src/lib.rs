@@ -14,7 +14,6 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
 use eells::error::Field;
-use eells::manifold::Manifold;
 use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MetricSpec};
 use eells::{
     Differences, Energy, Error, Grid, Init, Problem, Sample, Smoothing, SolverOptions, Spline,

@@ -111,6 +111,9 @@ def subgroup(x):
         w = np.array([0.6, -1.0, 1.6]) * t
         th = np.linalg.norm(w)
         k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+        if th == 0:
+            out.append(np.eye(3))
+            continue
         out.append(np.eye(3) + np.sin(th) / th * k + (1 - np.cos(th)) / th**2 * k @ k)
     return np.array(out)
 
@@ -196,8 +199,8 @@ def test_mesh_manifold(tmp_path):
     write_obj(tmp_path / "ico.obj", vertices, faces)
     from_file = eells.MeshSurface(tmp_path / "ico.obj")
     from_arrays = eells.MeshSurface(vertices=vertices, faces=faces)
-    markers = np.array([[1, -0.3, 0.2], [0.6, 0.6, 0.1], [0.7, -0.2, 0.8], [0.3, 0.4, 0.9]])
-    markers /= np.linalg.norm(markers, axis=1, keepdims=True)  # near the mesh; snapped onto it
+    towards = np.array([[1, -0.3, 0.2], [0.6, 0.6, 0.1], [0.7, -0.2, 0.8], [0.3, 0.4, 0.9]])
+    markers = vertices[np.argmax(towards @ vertices.T, axis=1)]  # vertices: on the mesh
     x = np.array([[0, 0], [1, 0], [0, 1], [1, 1]], float)
     domain = eells.Rectangle((0, 0), (1, 1), (7, 7))
     # a piecewise flat surface: tolerance 1e-4 (far below the markers' 0.05), as in Rust
@@ -223,7 +226,7 @@ NOISY_Y = np.array([0.1, 0.9, 0.4, 1.2, 0.3, 0.8])
 
 def noisy(weight, metric=None):
     return eells.Spline(
-        eells.Interval(0, 1, 31), eells.Euclidean(1), NOISY_X, NOISY_Y, weight=weight,
+        eells.Interval(0, 1, 31), eells.Euclidean(1), NOISY_X, NOISY_Y[:, None], weight=weight,
         metric=metric,
     )
 
@@ -241,7 +244,7 @@ def across_edge(metric=None):
     x = np.array([[i, j] for j in range(6) for i in (1, 10)], float)
     y = np.array([0.0 if i == 1 else 1.0 for j in range(6) for i in (1, 10)])
     s = eells.Spline(
-        eells.Rectangle((0, 0), (11, 5), (12, 6)), eells.Euclidean(1), x, y, weight=100.0,
+        eells.Rectangle((0, 0), (11, 5), (12, 6)), eells.Euclidean(1), x, y[:, None], weight=100.0,
         metric=metric,
     )
     return s([[3, 2], [8, 2]])[:, 0]
@@ -287,7 +290,7 @@ def test_differences():
 
 def test_smoothing_forms():
     def fit(**kw):
-        return eells.Spline(LINE, eells.Euclidean(1), NOISY_X, NOISY_Y, **kw)
+        return eells.Spline(LINE, eells.Euclidean(1), NOISY_X, NOISY_Y[:, None], **kw)
 
     assert fit(smoothing="interpolate").smoothing["max_residual"] < 1e-8
     tight, loose = fit(smoothing=1e-6), fit(smoothing="1e-2")
@@ -304,7 +307,9 @@ def test_sample_weights():
     x = np.append(NOISY_X, 0.6)
     y = np.append(NOISY_Y, 40.0)
     w = np.append(np.ones(6), 0.0)
-    ignored = eells.Spline(eells.Interval(0, 1, 31), eells.Euclidean(1), x, y, weight=50.0, w=w)
+    ignored = eells.Spline(
+        eells.Interval(0, 1, 31), eells.Euclidean(1), x, y[:, None], weight=50.0, w=w
+    )
     assert np.abs(ignored.grid_values - base.grid_values).max() < 1e-12
 
 
@@ -359,7 +364,7 @@ SHAPE_ERRORS = [
     ),
     (
         lambda: eells.Spline(
-            eells.Rectangle((0, 0), (1, 1), (4, 3)), eells.Euclidean(1), [[0.5, 0.5]], [1.0],
+            eells.Rectangle((0, 0), (1, 1), (4, 3)), eells.Euclidean(1), [[0.5, 0.5]], [[1.0]],
             metric=eells.Metric(np.ones((3, 4))),
         ),
         "metric.values: expected shape (4, 3) (the domain's nodes), got (3, 4)",
@@ -390,7 +395,7 @@ SHAPE_ERRORS = [
     ),
     (
         lambda: eells.Spline(
-            eells.Rectangle((0, 0), (4, 3), (4, 5)), eells.Euclidean(1), [[1, 1]], [0.5],
+            eells.Rectangle((0, 0), (4, 3), (4, 5)), eells.Euclidean(1), [[1, 1]], [[0.5]],
             metric=eells.Metric(edge_image=np.zeros((4, 5))),
         ),
         "metric.edge_image: the image is 5×4 pixels, so the domain needs points [5, 4] "
@@ -399,7 +404,7 @@ SHAPE_ERRORS = [
     ),
     (
         lambda: eells.Spline(
-            eells.Rectangle((0, 0), (4, 3), (5, 4)), eells.Euclidean(1), [[1, 1]], [0.5],
+            eells.Rectangle((0, 0), (4, 3), (5, 4)), eells.Euclidean(1), [[1, 1]], [[0.5]],
             metric=eells.Metric(edge_image=np.zeros((4, 5)), edge_gain=-1),
         ),
         "metric.edge_gain: must be a non-negative finite number, got -1",
@@ -447,6 +452,6 @@ def test_metric_value_errors_name_the_array_index():
     values[2, 1] = 0.0
     with pytest.raises(ValueError, match=r"^metric\.values\[2, 1\]: must be positive, got 0$"):
         eells.Spline(
-            eells.Rectangle((0, 0), (1, 1), (4, 3)), eells.Euclidean(1), [[0.5, 0.5]], [1.0],
+            eells.Rectangle((0, 0), (1, 1), (4, 3)), eells.Euclidean(1), [[0.5, 0.5]], [[1.0]],
             metric=eells.Metric(values),
         )

@@ -35,8 +35,10 @@ fn fit(problem: Value) -> Vec<Vec<f64>> {
     eval_of(&Case::json(&problem))
 }
 
+/// The largest difference (NaN anywhere fails: `f64::max` would skip it).
 fn max_gap(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len(), "{a:?} vs {b:?}");
+    assert!(a.iter().chain(b).all(|x| x.is_finite()), "{a:?} vs {b:?}");
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
@@ -215,6 +217,9 @@ fn fit_torus_manifold() {
 fn subgroup(x: f64) -> Vec<f64> {
     let w = [0.6 * x, -1.0 * x, 1.6 * x];
     let t = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    if t == 0.0 {
+        return vec![1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    }
     let k = [[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]];
     let (a, b) = (t.sin() / t, (1.0 - t.cos()) / (t * t));
     let mut r = vec![0.0; 9];

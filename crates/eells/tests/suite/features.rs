@@ -16,8 +16,10 @@ fn angle_gap(a: f64, b: f64) -> f64 {
     d.min(2.0 * PI - d)
 }
 
+/// The largest difference (NaN anywhere fails: `f64::max` would skip it).
 fn max_gap(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
+    assert!(a.iter().chain(b).all(|x| x.is_finite()), "{a:?} vs {b:?}");
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
