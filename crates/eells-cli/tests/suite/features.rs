@@ -215,7 +215,7 @@ fn fit_torus_manifold() {
 
 /// exp(x ω̂) row-major (Rodrigues), a one-parameter subgroup of SO(3).
 fn subgroup(x: f64) -> Vec<f64> {
-    let w = [0.6 * x, -1.0 * x, 1.6 * x];
+    let w = [0.6 * x, -x, 1.6 * x];
     let t = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
     if t == 0.0 {
         return vec![1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
