@@ -5,6 +5,7 @@ mod bench_cli;
 mod cli;
 mod colour;
 mod fit_derivatives;
+mod features;
 mod fit_smoothing;
 mod fuzz_regressions;
 mod ik;

@@ -5,6 +5,7 @@ mod common;
 mod ambient;
 mod angles_outside_pi;
 mod evaluation;
+mod features;
 mod hard_cases;
 mod invalid_input;
 mod log_map;
