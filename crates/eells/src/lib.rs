@@ -57,7 +57,7 @@ pub use manifold::Manifold;
 pub use mesh::{MeshError, TriangleMesh};
 pub use problem::{
     GridReport, Objective, Problem, Sample, Smoothing, SmoothingReport, Spline,
-    INTERPOLATION_TOLERANCE,
+    INTERPOLATION_TOLERANCE, MAX_VALUE_MAGNITUDE,
 };
 pub use solver::{
     AdvancedOptions, FactorReuse, Init, LinearPath, LinearSolver, MultigridOptions, Progress,

@@ -37,9 +37,43 @@ use nalgebra::{DMatrix, DVector};
 use crate::robotics::kinematics::{torus_distance, torus_log, wrap, PlanarChain};
 use crate::robotics::posture::PostureModel;
 
+/// How the posture controller combines tracking with the pull towards q_pred.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PostureLaw {
+    /// The pull acts in the Jacobian's null space only (the default):
+    /// δq = J⁺ (δx_d + κ [x_d − x]) + (I − J⁺ J) Δ, J⁺ = Jᵀ (J Jᵀ + μ² I)⁻¹, with Δ = log_q
+    /// q_pred shortened to `max_pull` and μ² = [`PostureGains::damping`]. The tip follows
+    /// x_d as with RMRC, and of the postures that do so the arm moves towards the learnt one
+    /// (eq. (7) in the limit λ₁, λ₂ → 0 with the task term as a constraint). The pull is a
+    /// descent of the distance along the arm's self-motion, so it settles in the nearest
+    /// local minimum: on the default path it tracks to 1.2e-4 RMS (RMRC 2.7e-4) but stays
+    /// on the right-bent branch, 1.5 rad from q_pred on average.
+    NullSpace,
+    /// Eq. (8) as printed (normal-equation form; the default): the pull competes with the
+    /// task term, so the arm can leave the right-bent branch for the left-bent one, and the
+    /// tip is pulled off the path wherever q_pred's own tip misses x_d (by up to 0.046 reach
+    /// on the default path): RMS 8.7e-3, mean distance to q_pred 0.056 rad.
+    #[default]
+    Eq8,
+}
+
+impl PostureLaw {
+    /// The name used by the command line (`null-space`, `eq8`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PostureLaw::NullSpace => "null-space",
+            PostureLaw::Eq8 => "eq8",
+        }
+    }
+}
+
 /// Gains of the posture controller, eq. (7).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PostureGains {
+    /// How tracking and the pull are combined.
+    pub law: PostureLaw,
+    /// Damping μ² of the pseudo-inverse of the null-space law (lengths², relative to reach²).
+    pub damping: f64,
     /// Feedback gain κ on the tip error (per step, 0 < κ ≤ 1).
     pub kappa: f64,
     /// λ₁: weight of small steps.
@@ -64,6 +98,8 @@ pub struct PostureGains {
 impl Default for PostureGains {
     fn default() -> Self {
         PostureGains {
+            law: PostureLaw::Eq8,
+            damping: 1e-4,
             kappa: 0.5,
             lambda1: 0.01,
             lambda2: 0.01,
@@ -139,26 +175,43 @@ impl Controller<'_> {
                 if len > gains.max_pull {
                     delta *= gains.max_pull / len;
                 }
-                let a =
-                    j.transpose() * &j + DMatrix::identity(n, n) * (gains.lambda1 + gains.lambda2);
-                let rhs = j.transpose() * b + delta * gains.lambda2;
-                a.cholesky()
-                    .ok_or_else(|| Error::Numerical("posture step: singular system".into()))?
-                    .solve(&rhs)
+                match gains.law {
+                    PostureLaw::NullSpace => {
+                        let (pinv, null) = pseudo_inverse(&j, gains.damping)?;
+                        &pinv * b + null * delta
+                    }
+                    PostureLaw::Eq8 => {
+                        let a = j.transpose() * &j
+                            + DMatrix::identity(n, n) * (gains.lambda1 + gains.lambda2);
+                        let rhs = j.transpose() * b + delta * gains.lambda2;
+                        a.cholesky()
+                            .ok_or_else(|| {
+                                Error::Numerical("posture step: singular system".into())
+                            })?
+                            .solve(&rhs)
+                    }
+                }
             }
             Controller::Rmrc(g) => {
-                let jjt = &j * j.transpose() + DMatrix::identity(2, 2) * g.damping;
-                let pinv = j.transpose()
-                    * jjt
-                        .try_inverse()
-                        .ok_or_else(|| Error::Numerical("RMRC step: singular J Jᵀ".into()))?;
-                let null = DMatrix::identity(n, n) - &pinv * &j;
+                let (pinv, null) = pseudo_inverse(&j, g.damping)?;
                 let rest = DVector::from_vec(torus_log(q, &g.rest));
                 &pinv * b + null * rest * g.null_gain
             }
         };
         Ok(dq.iter().copied().collect())
     }
+}
+
+/// The damped pseudo-inverse J⁺ = Jᵀ (J Jᵀ + μ² I)⁻¹ and the null-space projector I − J⁺ J.
+fn pseudo_inverse(j: &DMatrix<f64>, damping: f64) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    let (rows, n) = j.shape();
+    let jjt = j * j.transpose() + DMatrix::identity(rows, rows) * damping;
+    let pinv = j.transpose()
+        * jjt
+            .try_inverse()
+            .ok_or_else(|| Error::Numerical("singular J Jᵀ".into()))?;
+    let null = DMatrix::identity(n, n) - &pinv * j;
+    Ok((pinv, null))
 }
 
 /// The record of one tracking run.

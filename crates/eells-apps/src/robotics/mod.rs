@@ -31,6 +31,6 @@ pub mod control;
 pub mod kinematics;
 pub mod posture;
 
-pub use control::{simulate, Controller, PostureGains, RmrcGains, Run};
+pub use control::{simulate, Controller, PostureGains, PostureLaw, RmrcGains, Run};
 pub use kinematics::{torus_distance, wrap, JointLimit, PlanarChain};
 pub use posture::{training_postures, AngleSpace, PostureExample, PostureModel, PostureOptions};

@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 
 use eells::error::Field;
 use eells::manifold::{Euclidean, Torus};
-use eells::{Error, Grid, Problem, Result, SolverOptions, Spline};
+use eells::{Differences, Error, Grid, Problem, Result, SolverOptions, Spline};
 
 use crate::robotics::kinematics::{torus_distance, wrap, PlanarChain};
 use crate::Weighting;
@@ -54,7 +54,7 @@ pub struct PostureOptions {
 /// by 1/reach² for other chains, since C scales like 1/L² on rectangles). The examples of
 /// Fig. 3c conflict strongly at x = 0 (bent right next to bent left); with this weight the
 /// fitted spline reproduces every one of the 15 training postures within 0.05 rad (geodesic
-/// distance on (S¹)³; measured 0.014 rad, see the test
+/// distance on (S¹)³; measured 0.020 rad, see the test
 /// `spline_reproduces_training_postures`), while staying smooth between them.
 pub const POSTURE_WEIGHT: f64 = 1e4;
 
@@ -115,8 +115,10 @@ impl PostureModel {
             }
         }
         let grid = Grid::rectangle(options.lo, options.hi, options.nodes)?;
+        // log-map differences on the torus: the energy is quadratic in the lifted angles, so
+        // Newton needs a step or two where the embedded stencil's chord measure takes dozens
         let problem = match space {
-            AngleSpace::Torus => Problem::new(grid, Torus::new(n)),
+            AngleSpace::Torus => Problem::new(grid, Torus::new(n)).differences(Differences::LogMap),
             AngleSpace::Raw => Problem::new(grid, Euclidean::new(n)),
         }
         .options(options.solver);

@@ -6,7 +6,7 @@
 
 use std::sync::OnceLock;
 
-use eells_apps::robotics::control::{self, Controller, PostureGains, RmrcGains, Run};
+use eells_apps::robotics::control::{self, Controller, PostureGains, PostureLaw, RmrcGains, Run};
 use eells_apps::robotics::posture::{self, AngleSpace, PostureModel, PostureOptions};
 use eells_apps::robotics::{torus_distance, PlanarChain};
 
@@ -91,6 +91,43 @@ fn spline_reproduces_training_postures() {
         "tolerance of C = 1e4 is 0.05 rad, got {worst}"
     );
     assert!(s.model.spline().report().converged());
+    // log-map differences make the torus energy quadratic in the lifted angles: measured 4
+    // Newton steps (the embedded stencil took 58)
+    let steps = s.model.spline().report().iterations;
+    assert!(steps <= 10, "{steps} Newton steps");
+}
+
+#[test]
+fn the_null_space_law_tracks_like_rmrc() {
+    let s = setup();
+    let q0 = &s.rmrc.q[0];
+    let gains = PostureGains {
+        law: PostureLaw::NullSpace,
+        ..PostureGains::default()
+    };
+    let run = control::simulate(
+        &s.arm,
+        &Controller::Posture {
+            model: &s.model,
+            gains,
+        },
+        &s.path,
+        q0,
+    )
+    .unwrap();
+    let (n, r) = (run.rms_tracking_error(), s.rmrc.rms_tracking_error());
+    // the pull acts in the null space, so only the feedback's lag is left: measured 1.2e-4
+    // against RMRC's 2.7e-4; bound 1.5 × RMRC
+    assert!(n < 1.5 * r, "null-space {n:.2e}, RMRC {r:.2e}");
+    // and it does follow q_pred where the self-motion reaches it: closer than RMRC on
+    // average (measured 1.495 against 1.559 rad)
+    let near = |run: &Run| mean(&run.distances_to_prediction(&s.model).unwrap());
+    assert!(
+        near(&run) < near(&s.rmrc),
+        "{} vs {}",
+        near(&run),
+        near(&s.rmrc)
+    );
 }
 
 #[test]

@@ -16,7 +16,7 @@
 
 use std::path::{Path, PathBuf};
 
-use eells_apps::robotics::control::{self, Controller, PostureGains, RmrcGains, Run};
+use eells_apps::robotics::control::{self, Controller, PostureGains, PostureLaw, RmrcGains, Run};
 use eells_apps::robotics::posture::{
     self, AngleSpace, PostureExample, PostureModel, PostureOptions,
 };
@@ -33,6 +33,15 @@ use crate::png_output;
 
 /// Steps of the default path.
 pub const DEFAULT_STEPS: usize = 400;
+
+/// `--law`: the posture controller's law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LawArg {
+    /// The pull towards q_pred in the Jacobian's null space.
+    NullSpace,
+    /// Eq. (8) as printed.
+    Eq8,
+}
 
 /// Arguments of `eells ik`.
 #[derive(Debug, Clone, clap::Args)]
@@ -51,6 +60,12 @@ pub struct IkArgs {
     /// 0.45,0.35,0.2 with the elbow limited to ±2.5 rad). A custom arm has no joint limits.
     #[arg(long, value_name = "L1,L2,...", value_delimiter = ',', num_args = 1..)]
     pub links: Option<Vec<f64>>,
+    /// The posture controller's law: `eq8` (default: eq. (8), λ1 and λ2 weighting the pull
+    /// towards q_pred against tracking) or `null-space` (the pull acts in the Jacobian's null
+    /// space only: the tip tracks as with RMRC, the posture follows q_pred only as far as the
+    /// arm's self-motion reaches it by descent).
+    #[arg(long, value_enum, default_value = "eq8")]
+    pub law: LawArg,
     /// Feedback gain κ of both controllers (per step, in (0, 1]).
     #[arg(long, value_name = "K", allow_negative_numbers = true, default_value_t = PostureGains::default().kappa)]
     pub kappa: f64,
@@ -185,10 +200,15 @@ fn desired_path(
 /// positive pull).
 fn checked_gains(args: &IkArgs) -> Result<PostureGains, CliError> {
     let gains = PostureGains {
+        law: match args.law {
+            LawArg::NullSpace => PostureLaw::NullSpace,
+            LawArg::Eq8 => PostureLaw::Eq8,
+        },
         kappa: args.kappa,
         lambda1: args.lambda1,
         lambda2: args.lambda2,
         max_pull: args.max_pull,
+        ..PostureGains::default()
     };
     for (flag, v, ok) in [
         (
@@ -237,8 +257,12 @@ fn write_outputs(
 /// Both controllers' tracking errors and distances to q_pred, and what was written.
 fn print_summary(report: &Value, json_path: &Path, figures: &[(String, RgbImage)]) {
     let r = &report["controllers"];
+    let law = match r["posture"]["settings"]["law"].as_str() {
+        Some("null-space") => "null-space law",
+        _ => "eq. 8",
+    };
     println!(
-        "posture controller (eq. 8): RMS tracking error {:.2e}, mean distance to q_pred {:.3} rad",
+        "posture controller ({law}): RMS tracking error {:.2e}, mean distance to q_pred {:.3} rad",
         r["posture"]["rms_tracking_error"]
             .as_f64()
             .unwrap_or(f64::NAN),
@@ -351,8 +375,12 @@ pub fn compute(
         "path": { "source": source, "steps": path.len() },
         "controllers": {
             "posture": controller_report(&posture_run, &model, &arm, json!({
-                "law": "eq. (8): (J^T J + (lambda1 + lambda2) I) dq = J^T (dx_d + kappa (x_d - x)) + lambda2 D, D = log_q q_pred(x_d) shortened to max_pull",
-                "kappa": gains.kappa, "lambda1": gains.lambda1, "lambda2": gains.lambda2, "max_pull_rad": gains.max_pull,
+                "law": gains.law.name(),
+                "formula": match gains.law {
+                    PostureLaw::NullSpace => "dq = J+ (dx_d + kappa (x_d - x)) + (I - J+ J) D, J+ = J^T (J J^T + mu2 I)^-1, D = log_q q_pred(x_d) shortened to max_pull",
+                    PostureLaw::Eq8 => "eq. (8): (J^T J + (lambda1 + lambda2) I) dq = J^T (dx_d + kappa (x_d - x)) + lambda2 D, D = log_q q_pred(x_d) shortened to max_pull",
+                },
+                "kappa": gains.kappa, "lambda1": gains.lambda1, "lambda2": gains.lambda2, "max_pull_rad": gains.max_pull, "mu2": gains.damping,
             }))?,
             "rmrc": controller_report(&rmrc_run, &model, &arm, json!({
                 "law": "dq = J+ (dx_d + kappa (x_d - x)) + alpha (I - J+ J) log_q q_rest, J+ = J^T (J J^T + mu2 I)^-1, q_rest = start posture",

@@ -119,6 +119,12 @@ pub struct MapSurfaceArgs {
     /// Also fit the other two methods: compare.png and a "comparison" in the report.
     #[arg(long)]
     pub compare: bool,
+    /// Refuse a marker target farther from the surface than this fraction of the surface's
+    /// bounding-box diagonal (a target is snapped to its closest point; one far off is
+    /// usually given in other units or for another mesh).
+    #[arg(long, value_name = "FRACTION", default_value_t = DEFAULT_MAX_SNAP,
+          value_parser = parse_positive, allow_negative_numbers = true)]
+    pub max_snap: f64,
     /// Maximum Newton iterations.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub max_iterations: usize,
@@ -134,6 +140,11 @@ pub struct MapSurfaceArgs {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
+
+/// Default of `--max-snap`: 5 % of the bounding-box diagonal, far more than a marker placed
+/// on a rendering of the surface or read off a scan is off (10⁻³ or less), far less than a
+/// marker in the wrong units or of another model.
+pub const DEFAULT_MAX_SNAP: f64 = 0.05;
 
 fn parse_positive(s: &str) -> Result<f64, String> {
     let c: f64 = s.trim().parse().map_err(|e| format!("{e}"))?;
@@ -266,6 +277,7 @@ fn read_inputs(args: &MapSurfaceArgs) -> Result<Inputs, CliError> {
     let out = OutputDir::check(&args.out, "--out", REPORT_TAG)?;
     let markers_name = args.markers.display().to_string();
     let snaps = snap_markers(markers, &target, &markers_name)?;
+    check_snap_distances(&snaps, &target, args.max_snap, &markers_name)?;
     Ok(Inputs {
         view,
         up,
@@ -296,6 +308,31 @@ fn snap_markers(markers: Vec<Marker>, target: &Target, name: &str) -> Result<Vec
             })
         })
         .collect::<Result<Vec<_>, CliError>>()
+}
+
+/// Refuse the first marker whose target is farther from the surface than `fraction` of its
+/// bounding-box diagonal, naming its line.
+fn check_snap_distances(
+    snaps: &[Snap],
+    target: &Target,
+    fraction: f64,
+    name: &str,
+) -> Result<(), CliError> {
+    let (lo, hi) = target.bounding_box();
+    let diagonal = distance(&Point3::from(lo), &Point3::from(hi));
+    match snaps.iter().find(|s| !(s.distance <= fraction * diagonal)) {
+        Some(s) => Err(CliError::new(
+            format!("{name}:{}", s.marker.line),
+            format!(
+                "the target is {:.3e} from the surface, {:.1} % of its bounding-box diagonal \
+                 {diagonal:.3e}, more than --max-snap {fraction} allows (other units or \
+                 another model?)",
+                s.distance,
+                100.0 * s.distance / diagonal
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// The problem every method shares, and the fitted maps.

@@ -561,6 +561,29 @@ fn dimension_zero() {
 }
 
 #[test]
+fn overflowing_data_are_refused() {
+    // (1e308)² overflows: an error, never a result with "misfit": null
+    let line = invalid(
+        |p| {
+            p["manifold"] = json!({"kind": "euclidean", "dim": 1});
+            p["data"] = json!([{"x": 0.25, "y": [1e308]}, {"x": 0.75, "y": [-1e308]}]);
+        },
+        "data[0].y",
+    );
+    assert!(line.contains("too large"), "{line}");
+    // values that pass but whose weighted squares overflow: the objective is checked
+    let line = invalid(
+        |p| {
+            p["manifold"] = json!({"kind": "euclidean", "dim": 1});
+            p["weight"] = json!(1e300);
+            p["data"] = json!([{"x": 0.25, "y": [1e100]}, {"x": 0.75, "y": [-1e100]}]);
+        },
+        "data",
+    );
+    assert!(line.contains("overflowed"), "{line}");
+}
+
+#[test]
 fn empty_data() {
     invalid(|p| p["data"] = json!([]), "data");
 }

@@ -339,6 +339,43 @@ fn bad_marker_lines_are_named_with_file_and_line() {
         fails(Some("0.2,0.2,1,0,0\n0.5,0.5,0,0,0\n"), &[]),
         "error: TMP/markers.csv:2: the target is the centre of the sphere, which has no closest point on it"
     );
+    // sphere diagonal 2√3 = 3.464: 5 % is 0.173; a target at radius 1.5 is 0.5 off (14.4 %)
+    assert_eq!(
+        fails(Some("0.2,0.2,1,0,0\n0.5,0.5,0,1.5,0\n"), &[]),
+        "error: TMP/markers.csv:2: the target is 5.000e-1 from the surface, 14.4 % of its \
+         bounding-box diagonal 3.464e0, more than --max-snap 0.05 allows (other units or \
+         another model?)"
+    );
+    // an overflowing target is refused the same way, not collapsed onto one point
+    assert!(fails(Some("0.2,0.2,1,0,0\n0.5,0.5,1e308,0,0\n"), &[])
+        .starts_with("error: TMP/markers.csv:2: the target is inf from the surface"));
+    assert_eq!(
+        fails(
+            Some("0.2,0.2,1,0,0\n0.5,0.5,0,1.5,0\n"),
+            &["--max-snap", "0"]
+        ),
+        "error: --max-snap: invalid value \"0\": must be a positive finite number"
+    );
+    // a larger allowance takes the marker (snapped, as before)
+    let dir = tempfile::tempdir().unwrap();
+    let markers = dir.path().join("m.csv");
+    std::fs::write(&markers, "0.2,0.2,1,0,0\n0.5,0.5,0,1.5,0\n0.8,0.8,0,0,1\n").unwrap();
+    let out = dir.path().join("out");
+    let o = eells(&[
+        "--markers",
+        markers.to_str().unwrap(),
+        "--mesh",
+        "sphere",
+        "--grid",
+        "6",
+        "--size",
+        "64",
+        "--max-snap",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{o:?}");
     assert_eq!(
         fails(Some("# nothing\n"), &[]),
         "error: TMP/markers.csv: no markers (expected lines u,v,x,y,z)"

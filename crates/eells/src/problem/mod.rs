@@ -521,6 +521,8 @@ impl Problem {
                 .map_err(|msg| Error::invalid(field(SamplePart::Y), msg))?;
             man.from_natural(&s.y, &mut data.y[i * p..(i + 1) * p])
                 .map_err(|msg| Error::invalid(field(SamplePart::Y), msg))?;
+            check_magnitude(&data.y[i * p..(i + 1) * p])
+                .map_err(|msg| Error::invalid(field(SamplePart::Y), msg))?;
         }
         if !data.w.iter().any(|&w| w > 0.0) {
             return Err(Error::invalid(
@@ -539,9 +541,21 @@ impl Problem {
         smoothing: SmoothingReport,
         crowded_cells: usize,
     ) -> Result<Spline> {
-        if report.energy.is_nan() || values.iter().any(|v| !v.is_finite()) {
+        if values.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical(
                 "the iteration produced non-finite values".into(),
+            ));
+        }
+        if !(report.energy.is_finite() && report.misfit.is_finite() && report.objective.is_finite())
+        {
+            // the grid values are finite, so the data or the weight are too large to square
+            return Err(Error::invalid(
+                Field::Data,
+                format!(
+                    "the objective overflowed (energy {}, misfit {}): the data values or the \
+                     weight are too large; rescale them",
+                    report.energy, report.misfit
+                ),
             ));
         }
         Ok(Spline::new(
@@ -551,6 +565,23 @@ impl Problem {
             smoothing,
             GridReport::given(&self.grid, crowded_cells),
         ))
+    }
+}
+
+/// The largest magnitude of a data value's coordinate: squared differences of such values,
+/// summed over millions of data and multiplied by the weights in use, stay far below
+/// `f64::MAX` ≈ 1.8e308 (e.g. 10⁶ · (2e150)² = 4e306), so the objective cannot overflow.
+pub const MAX_VALUE_MAGNITUDE: f64 = 1e150;
+
+/// `Err(message)` if a coordinate of `y` exceeds [`MAX_VALUE_MAGNITUDE`] in magnitude.
+fn check_magnitude(y: &[f64]) -> std::result::Result<(), String> {
+    match y.iter().find(|v| v.abs() > MAX_VALUE_MAGNITUDE) {
+        Some(v) => Err(format!(
+            "{} is too large: values must be at most {MAX_VALUE_MAGNITUDE:e} in magnitude, \
+             so that their squared distances do not overflow (rescale the data)",
+            crate::domain::show(*v)
+        )),
+        None => Ok(()),
     }
 }
 

@@ -29,6 +29,10 @@ pub(crate) fn ensure_fits(needed: u64, available: u64) -> Result<()> {
     Ok(())
 }
 
+/// Cholesky factor values per node per log₂ N on a 2-D grid (measured 11.8 with faer's
+/// nested-dissection analysis of the 13-point bi-Laplacian pattern at 2500²), rounded up.
+pub(crate) const FILL_PER_LOG_NODES: f64 = 12.5;
+
 /// The parts of a Newton system that set its memory: grid size and dimension, tangent and
 /// ambient dimensions of N, and the block size of the matrix that is factored (m on the direct
 /// path, 1 on the ambient path, whose factor is the scalar matrix's).
@@ -47,11 +51,18 @@ pub(crate) struct SystemSize {
 }
 
 impl SystemSize {
-    /// Rough peak-memory estimate of a solve in bytes (saturating): the stencils and block
-    /// pattern, plus the measured Cholesky fill of grid bi-Laplacian systems with nested
-    /// dissection (about 90 b² log₂ N values per node in 2-D, N^{1/3} more in 3-D, little in
-    /// 1-D). At 1000² → S² it gives 3.7 GiB on the ambient path (measured peak 2.8 GiB) and
-    /// 8.7 GiB on the direct one (measured 8.4 GiB).
+    /// Peak-memory estimate of a fit in bytes (saturating), meant never to be below what the
+    /// fit will ask for, so that a problem too large is refused before anything is allocated:
+    /// - the stencils and block pattern, 25 m² · 16 + 200 + 40 p² bytes per node;
+    /// - the Cholesky factor of the grid bi-Laplacian with nested dissection, in doubles: in
+    ///   2-D about 12 b² log₂ N values per node (11.8 measured at 2500² with b = 1, the
+    ///   count faer's symbolic analysis gives), which the factorisation checks exactly (values and workspace) once the
+    ///   pattern is analysed; N^{1/3} more in 3-D; little in 1-D;
+    /// - the coarser grids of a coarse-to-fine start, whose solver may exist while the fine
+    ///   grid's is prepared: a factor 1 + 1/(2^d − 1) (the sum of the grid sizes 2^{-dk}).
+    ///
+    /// At 1000² → S² it gives 4.8 GiB on the ambient path (measured peak 2.8 GiB) and
+    /// 12.8 GiB on the direct one (measured 8.4 GiB).
     pub fn estimate(&self) -> u64 {
         let n = self.nodes;
         let (m, p) = (self.tangent_dim as f64, self.ambient_dim as f64);
@@ -59,9 +70,11 @@ impl SystemSize {
         let b2 = (self.factor_block * self.factor_block) as f64;
         let fill = match self.grid_dim {
             1 => 5.0 * b2 * 8.0,
-            2 => 90.0 * b2 * n.log2().max(1.0),
+            2 => FILL_PER_LOG_NODES * 8.0 * b2 * n.log2().max(1.0),
             _ => 40.0 * b2 * n.powf(1.0 / 3.0) * n.log2().max(1.0),
         };
+        let ladder = 1.0 + 1.0 / ((1u64 << self.grid_dim.min(3)) as f64 - 1.0);
+        let fill = fill * ladder;
         let bytes = n * (per_node_pattern + fill);
         if bytes >= u64::MAX as f64 {
             u64::MAX
@@ -94,6 +107,7 @@ mod tests {
         let ambient = gib(size(1).estimate());
         let direct = gib(size(2).estimate());
         assert!(ambient > 2.8 && ambient < 6.0, "{ambient}");
+        assert!(direct < 14.0, "{direct}");
         assert!(direct > 8.4, "{direct}");
         let huge = SystemSize {
             nodes: 1e300,

@@ -118,6 +118,52 @@ fn a_grid_too_large_for_memory_is_refused_before_allocating() {
 }
 
 #[test]
+fn a_problem_too_large_is_refused_before_any_work() {
+    // 12 000² nodes into S¹ (fine grid, coarse ladder and factor ~ 0.6 TB by the estimate):
+    // refused by the up-front check, before the coarse grids are solved. No solve starts
+    // (no progress is reported), and the refusal takes milliseconds: 1 s is a bound that
+    // only a solve (minutes) or an allocation of the grid (gigabytes) could exceed.
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [12_000, 12_000]).unwrap();
+    let started = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = started.clone();
+    let clock = std::time::Instant::now();
+    let e = Problem::new(grid, Circle::new())
+        .weight(1e3)
+        .sample([0.5, 0.5], [1.0])
+        .on_progress(move |_| flag.store(true, std::sync::atomic::Ordering::Relaxed))
+        .fit()
+        .unwrap_err();
+    assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
+    assert!(!started.load(std::sync::atomic::Ordering::Relaxed));
+    assert!(clock.elapsed().as_secs_f64() < 1.0, "{:?}", clock.elapsed());
+}
+
+#[test]
+fn data_too_large_to_square_are_refused() {
+    let e = Problem::new(line(), Euclidean::new(1))
+        .weight(1.0)
+        .sample([0.25], [1e308])
+        .sample([0.75], [-1.0])
+        .fit()
+        .unwrap_err();
+    assert!(
+        e.to_string().starts_with("data[0].y: 1e308 is too large"),
+        "{e}"
+    );
+    // within the limit, but the weighted squares overflow: the objective is checked
+    let e = Problem::new(line(), Euclidean::new(1))
+        .weight(1e300)
+        .sample([0.25], [1e100])
+        .sample([0.75], [-1e100])
+        .fit()
+        .unwrap_err();
+    assert!(
+        e.to_string().starts_with("data: the objective overflowed"),
+        "{e}"
+    );
+}
+
+#[test]
 fn evaluation_outside_the_domain_is_an_error() {
     let s = Problem::new(line(), Euclidean::new(1))
         .sample([0.5], [1.0])

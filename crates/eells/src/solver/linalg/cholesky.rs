@@ -70,7 +70,15 @@ impl Cholesky {
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| Error::Numerical(format!("symbolic factorisation failed: {e:?}")))?;
-        crate::solver::memory::ensure_fits(symbolic.len_val() as u64 * 8 * 2, available_bytes)?;
+        // the factor's values and the numeric factorisation's workspace, exactly
+        let scratch = symbolic
+            .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
+            .size_bytes() as u64;
+        crate::solver::memory::ensure_fits(
+            symbolic.len_val() as u64 * 8 + scratch,
+            available_bytes,
+        )?;
         Self::with_symbolic(symbolic, Vec::new())
     }
 
@@ -245,6 +253,48 @@ impl SingleFactor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The memory estimate's fill per node (`FILL_PER_LOG_NODES` values per log₂ N in 2-D)
+    /// is not below what faer's analysis of the Eells stencil's pattern (second differences
+    /// along each axis and the mixed 2 × 2 squares) with the nested-dissection order finds:
+    /// 8.7 at 160², 11.8 measured at 2500². It grows slowly with N; beyond the calibration the
+    /// factorisation's exact check still refuses a factor that does not fit.
+    #[test]
+    fn the_fill_estimate_bounds_the_analysed_fill() {
+        let side = 160usize;
+        let node = |i: usize, j: usize| i + side * j;
+        let mut groups = Vec::new();
+        for j in 0..side {
+            for i in 0..side {
+                if i + 2 < side {
+                    groups.push(vec![node(i, j), node(i + 1, j), node(i + 2, j)]);
+                }
+                if j + 2 < side {
+                    groups.push(vec![node(i, j), node(i, j + 1), node(i, j + 2)]);
+                }
+                if i + 1 < side && j + 1 < side {
+                    let square = [(i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1)];
+                    groups.push(square.iter().map(|&(a, b)| node(a, b)).collect());
+                }
+            }
+        }
+        let n = side * side;
+        let pattern = BlockPattern::new(n, 1, groups.into_iter()).unwrap();
+        let order = crate::solver::linalg::ordering::nested_dissection_of_shape(
+            &[side, side],
+            &[false, false],
+        )
+        .unwrap();
+        let chol = Cholesky::analyse(&pattern, u64::MAX, Some(&order)).unwrap();
+        let per_log = chol.symbolic.len_val() as f64 / (n as f64 * (n as f64).log2());
+        let bound = crate::solver::memory::FILL_PER_LOG_NODES;
+        // above half the bound too: a pattern or ordering change that moves the fill a lot
+        // should revisit the calibration
+        assert!(
+            per_log <= bound && per_log > 0.5 * bound,
+            "{per_log} values per node per log₂ N"
+        );
+    }
 
     #[test]
     fn block_pattern_solves_a_small_spd_system() {
