@@ -320,7 +320,11 @@ fn check_snap_distances(
 ) -> Result<(), CliError> {
     let (lo, hi) = target.bounding_box();
     let diagonal = distance(&Point3::from(lo), &Point3::from(hi));
-    match snaps.iter().find(|s| !(s.distance <= fraction * diagonal)) {
+    // NaN or infinite distances (overflowing targets) are refused too
+    match snaps
+        .iter()
+        .find(|s| !s.distance.is_finite() || s.distance > fraction * diagonal)
+    {
         Some(s) => Err(CliError::new(
             format!("{name}:{}", s.marker.line),
             format!(

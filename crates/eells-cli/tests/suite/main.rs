@@ -4,8 +4,8 @@
 mod bench_cli;
 mod cli;
 mod colour;
-mod fit_derivatives;
 mod features;
+mod fit_derivatives;
 mod fit_smoothing;
 mod fuzz_regressions;
 mod ik;
