@@ -101,9 +101,11 @@ pub fn keys_csv(data: &[u8]) {
         return; // the CLI reads files with read_to_string: not UTF-8 is an I/O error
     };
     let closed = mode & 1 == 1;
+    let tolerance = eells::InputTolerance::strict(mode & 4 == 4);
     let times: Vec<f64> = if mode & 2 == 0 {
-        match keys_csv::parse_rotation_keys(text, "k.csv", closed) {
-            Ok(keys) => {
+        match keys_csv::parse_rotation_keys(text, "k.csv", closed, tolerance) {
+            Ok((keys, input)) => {
+                assert!(input.largest_deviation <= tolerance.bound(), "{input:?}");
                 for (t, q, w) in &keys {
                     let n = q.quaternion().norm();
                     assert!((n - 1.0).abs() < 1e-12, "t = {t}: |q| = {n}");
@@ -114,8 +116,9 @@ pub fn keys_csv(data: &[u8]) {
             Err(e) => return error_names(&e.to_string(), "k.csv"),
         }
     } else {
-        match keys_csv::parse_sphere_keys(text, "k.csv", closed) {
-            Ok(keys) => {
+        match keys_csv::parse_sphere_keys(text, "k.csv", closed, tolerance) {
+            Ok((keys, input)) => {
+                assert!(input.largest_deviation <= tolerance.bound(), "{input:?}");
                 for (t, y, w) in &keys {
                     assert!(
                         (y.norm() - 1.0).abs() < 1e-12,
@@ -344,6 +347,11 @@ pub fn result_json(r: &ResultFile) {
     );
     assert_eq!(v["converged"].as_bool(), Some(r.converged));
     assert_eq!(v["stop"].as_str(), Some(r.stop));
+    same(
+        &v["input"]["largest_deviation"],
+        r.input.largest_deviation,
+        "input.largest_deviation",
+    );
     let rows = |json: &serde_json::Value, rows: &[Vec<f64>], what: &str| {
         let a = json.as_array().expect("a list");
         assert_eq!(a.len(), rows.len(), "{what}: number of rows");

@@ -3,7 +3,7 @@
 //! the first syntax check — with a few knobs that break one thing at a time.
 
 use arbitrary::{Arbitrary, Result, Unstructured};
-use eells::{GridReport, Smoothing, SmoothingReport};
+use eells::{GridReport, InputReport, InputTolerance, Smoothing, SmoothingReport};
 use eells_cli::container::Compressed;
 use eells_cli::result_file::{GridValues, ResultFile};
 use serde_json::{json, Value};
@@ -348,6 +348,12 @@ impl<'a> Arbitrary<'a> for ResultSpec {
                 target: Option::<Num>::arbitrary(u)?.map(|n| n.0),
                 crowded_cells: usize::arbitrary(u)?,
                 capped_by_memory: bool::arbitrary(u)?,
+            },
+            input: InputReport {
+                tolerance: InputTolerance::strict(bool::arbitrary(u)?),
+                values: usize::arbitrary(u)?,
+                normalised: usize::arbitrary(u)?,
+                largest_deviation: Num::arbitrary(u)?.0,
             },
             grid,
             warnings: Vec::<String>::arbitrary(u)?,

@@ -14,7 +14,10 @@ use eells::spec::{
     field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MIN_INTERVAL_POINTS,
     MIN_PERIODIC_POINTS,
 };
-use eells::{Differences, Energy, Error, Grid, Init, Problem, Sample, Smoothing, SolverOptions};
+use eells::{
+    Differences, Energy, Error, Grid, Init, InputTolerance, Problem, Sample, Smoothing,
+    SolverOptions,
+};
 use serde_json::{Map, Value};
 
 use crate::commands::quote;
@@ -70,6 +73,7 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
             "data",
             "eval",
             "solver",
+            "strict",
         ],
     )?;
 
@@ -93,6 +97,12 @@ pub fn parse_value(value: &Value, root: &str) -> Result<ProblemFile> {
     }
     if let Some(v) = top.get("smoothing") {
         problem = problem.smoothing(smoothing(v, "smoothing")?);
+    }
+    if let Some(v) = top.get("strict") {
+        let strict = v
+            .as_bool()
+            .ok_or_else(|| expected("strict", "true or false", v))?;
+        problem = problem.input_tolerance(InputTolerance::strict(strict));
     }
     let samples = data(required(top, "", "data")?, "data")?;
     problem = problem.samples(samples);

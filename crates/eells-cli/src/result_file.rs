@@ -5,7 +5,7 @@
 //! one line per evaluated value, grid node or warning, so that it is both easy to parse and
 //! to read.
 
-use eells::{GridReport, Smoothing, SmoothingReport, Spline};
+use eells::{GridReport, InputReport, InputTolerance, Smoothing, SmoothingReport, Spline};
 
 /// Everything written to RESULT.json.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +34,8 @@ pub struct ResultFile {
     pub smoothing: SmoothingReport,
     /// How the grid was chosen and how well it resolves the data ([`Spline::grid_report`]).
     pub grid_report: GridReport,
+    /// What converting the data's values onto N did ([`Spline::input_report`]).
+    pub input: InputReport,
     /// Grid shape and node values, with `--grid` (written inside the `grid` block).
     pub grid: Option<GridValues>,
     /// [`Spline::warnings`], one line each.
@@ -66,6 +68,7 @@ impl ResultFile {
             seconds,
             smoothing: spline.smoothing(),
             grid_report: spline.grid_report().clone(),
+            input: spline.input_report(),
             grid: with_grid.then(|| GridValues {
                 shape: spline.grid().shape(),
                 values: spline.grid_values_natural(),
@@ -89,6 +92,14 @@ impl ResultFile {
         s += &format!("  \"seconds\": {},\n", num(self.seconds));
         s += &self.smoothing_json();
         s += &self.grid_json();
+        let i = &self.input;
+        let fields = [
+            format!("\"strict\": {}", i.tolerance == InputTolerance::Strict),
+            format!("\"values\": {}", i.values),
+            format!("\"normalised\": {}", i.normalised),
+            format!("\"largest_deviation\": {}", num(i.largest_deviation)),
+        ];
+        s += &format!("  \"input\": {},\n", block(&fields));
         let warnings: Vec<String> = self.warnings.iter().map(|w| string(w)).collect();
         s += &format!("  \"warnings\": {}\n", lines(&warnings, "  "));
         s += "}\n";
@@ -219,6 +230,12 @@ mod tests {
                 crowded_cells: 0,
                 capped_by_memory: false,
             },
+            input: InputReport {
+                tolerance: InputTolerance::Forgiving,
+                values: 4,
+                normalised: 3,
+                largest_deviation: 1.7e-3,
+            },
             grid: Some(GridValues {
                 shape: vec![2],
                 values: vec![vec![1.0], vec![2.0]],
@@ -242,6 +259,9 @@ mod tests {
         assert_eq!(v["grid"]["from_data"], true);
         assert_eq!(v["grid"]["target"], serde_json::Value::Null);
         assert_eq!(v["warnings"][0], "a \"quoted\" line");
+        assert_eq!(v["input"]["normalised"], 3);
+        assert_eq!(v["input"]["largest_deviation"], 1.7e-3);
+        assert_eq!(v["input"]["strict"], false);
         let keys: Vec<usize> = [
             "\"eval\"",
             "\"energy\"",
@@ -249,6 +269,7 @@ mod tests {
             "\"seconds\"",
             "\"smoothing\"",
             "\"grid\"",
+            "\"input\"",
             "\"warnings\"",
         ]
         .iter()

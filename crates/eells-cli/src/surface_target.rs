@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use eells::manifold::{Manifold, MeshSurface, Sphere};
+use eells::manifold::{InputTolerance, Manifold, MeshSurface, Sphere, SNAP_TOLERANCE};
 use nalgebra::Vector3;
 
 /// The surface N ⊂ R³ a square is mapped onto.
@@ -38,6 +38,25 @@ impl Target {
         match self {
             Target::Sphere => Arc::new(Sphere::new(2)),
             Target::Mesh(m, _) => m.clone(),
+        }
+    }
+
+    /// The surface's size, the unit of a marker's snap deviation: 1 for the unit sphere, the
+    /// bounding-box diagonal of a mesh.
+    pub fn size(&self) -> f64 {
+        match self {
+            Target::Sphere => 1.0,
+            Target::Mesh(m, _) => m.diagonal(),
+        }
+    }
+
+    /// The largest snap deviation (distance / [`Target::size`]) taken silently: the
+    /// library's strict input rule on the sphere ([`InputTolerance::STRICT`]), its snap
+    /// tolerance on a mesh ([`SNAP_TOLERANCE`], as for a mesh value in a problem file).
+    pub fn silent_snap(&self) -> f64 {
+        match self {
+            Target::Sphere => InputTolerance::STRICT,
+            Target::Mesh(..) => SNAP_TOLERANCE,
         }
     }
 

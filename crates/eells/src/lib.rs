@@ -52,7 +52,7 @@ pub mod spec;
 pub use domain::Grid;
 pub use energy::{Differences, Energy, Metric};
 pub use error::{Error, Result};
-pub use manifold::Manifold;
+pub use manifold::{InputReport, InputTolerance, Manifold};
 #[cfg(feature = "mesh")]
 pub use mesh::{MeshError, TriangleMesh};
 pub use problem::{

@@ -35,6 +35,10 @@ pub struct FitArgs {
     /// Convergence tolerance, a positive number (overrides `solver.tolerance`).
     #[arg(long, value_name = "T", value_parser = parse_tolerance, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
+    /// Refuse data values further than 1e-6 off the manifold (as `"strict": true` in the
+    /// problem; by default values within 1e-2 are normalised, with a warning).
+    #[arg(long)]
+    pub strict: bool,
     /// No progress bar (it is shown on a terminal for solves longer than a second).
     #[arg(long, short)]
     pub quiet: bool,
@@ -87,6 +91,9 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         options.tolerance = t;
     }
     let mut problem = file.problem.options(options);
+    if args.strict {
+        problem = problem.input_tolerance(eells::InputTolerance::Strict);
+    }
     if let Some(s) = smoothing {
         problem = problem.smoothing(s);
     }

@@ -23,7 +23,7 @@
 
 use std::path::PathBuf;
 
-use eells::{Energy, Smoothing, Spline};
+use eells::{Energy, InputReport, InputTolerance, Smoothing, Spline};
 use eells_apps::rotations::{
     interpolate_rotations, interpolate_sphere, Frame, Method, Metrics, Motion, RotationKeys,
     RotationPath, Settings, SphereKeys, SpherePath, DEFAULT_EXTENSION, MIN_NODES,
@@ -32,7 +32,9 @@ use eells_apps::Weighting;
 use serde_json::{json, Value};
 
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
-use super::smoothing_args::{self, grid_json, print_warnings, smoothing_json};
+use super::smoothing_args::{
+    self, grid_json, input_json, print_input_warning, print_warnings, smoothing_json,
+};
 use super::stop_args::StopArgs;
 use super::write_atomically;
 use super::CliError;
@@ -130,6 +132,10 @@ pub struct KeyframeArgs {
     /// The solver's stops (spline methods; the report's `solver.stop` says which applied).
     #[command(flatten)]
     pub stops: StopArgs,
+    /// Refuse keys further than 1e-6 off unit length / orthonormality (by default keys
+    /// within 1e-2 are normalised, with a warning).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 fn parse_weight(s: &str) -> Result<f64, String> {
@@ -172,6 +178,9 @@ impl KeyframeArgs {
         } else {
             Motion::Open
         }
+    }
+    fn tolerance(&self) -> InputTolerance {
+        InputTolerance::strict(self.strict)
     }
     fn frame(&self) -> Frame {
         match self.frame {
@@ -276,7 +285,7 @@ struct Fitted<'a> {
 
 fn report_json(
     args: &KeyframeArgs,
-    kind: &str,
+    (kind, input): (&str, &InputReport),
     (chosen, domain): (&Fitted, (f64, f64)),
     settings: &Settings,
     rows: &[Fitted],
@@ -284,6 +293,7 @@ fn report_json(
     let spline = chosen.spline;
     let v = json!({
         "keys": args.keys.display().to_string(),
+        "input": input_json(input),
         "kind": kind,
         "motion": if args.closed { "closed" } else { "open" },
         "method": Method::from(args.method).name(),
@@ -358,8 +368,8 @@ impl<P: Clone> Cache<P> {
 /// Run `eells rotations`.
 pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
     let weighting = args.check()?;
-    let keys = RotationKeys::weighted(read_rotation_keys(&args.keys, args.closed)?)
-        .map_err(|e| CliError::new(args.keys.display(), e))?;
+    let (keys, input) = read_rotation_keys(&args.keys, args.closed, args.tolerance())?;
+    let keys = RotationKeys::weighted(keys).map_err(|e| CliError::new(args.keys.display(), e))?;
     let motion = args.motion();
     let settings = args.settings(weighting, args.energy());
     let fit = |method: Method, energy: Energy| -> Result<RotationPath, CliError> {
@@ -409,7 +419,13 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
             spline: path.spline(),
             warnings: path.warnings(),
         };
-        let text = report_json(args, "rotations", (&main, path.domain()), &settings, &rows);
+        let text = report_json(
+            args,
+            ("rotations", &input),
+            (&main, path.domain()),
+            &settings,
+            &rows,
+        );
         outputs.push((report.clone(), text.into_bytes()));
         print!("{}", table(&rows));
     }
@@ -422,6 +438,7 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
         let img = render::frames::motion_figure(&paths, keys.times(), (lo, hi), args.closed);
         outputs.push((png.clone(), png_output::encode(&img)));
     }
+    print_input_warning("keys", &input);
     cache.print_warnings(RotationPath::warnings);
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;
@@ -438,8 +455,8 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
             "squad interpolates rotations; for S^2 use eells, slerp or embed",
         ));
     }
-    let keys = SphereKeys::weighted(read_sphere_keys(&args.keys, args.closed)?)
-        .map_err(|e| CliError::new(args.keys.display(), e))?;
+    let (keys, input) = read_sphere_keys(&args.keys, args.closed, args.tolerance())?;
+    let keys = SphereKeys::weighted(keys).map_err(|e| CliError::new(args.keys.display(), e))?;
     let motion = args.motion();
     let settings = args.settings(weighting, args.energy());
     let fit = |method: Method, energy: Energy| -> Result<SpherePath, CliError> {
@@ -480,7 +497,7 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
         };
         let text = report_json(
             args,
-            "sphere-curve",
+            ("sphere-curve", &input),
             (&main, path.domain()),
             &settings,
             &rows,
@@ -512,6 +529,7 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
         let img = render::sphere::render_sphere_panels(&panels, &view, 360, 4);
         outputs.push((png.clone(), png_output::encode(&img)));
     }
+    print_input_warning("keys", &input);
     cache.print_warnings(SpherePath::warnings);
     for (p, bytes) in outputs {
         write_atomically(&p, &bytes)?;

@@ -4,17 +4,19 @@
 //! which in the quaternion layout is the quaternion's scalar part). The header is required
 //! (case-insensitive) and its columns may come in any order; otherwise the rules of
 //! [`crate::csv_input`] apply. Every problem is reported as `FILE:LINE: message`.
+//!
+//! Values off the manifold within the [`InputTolerance`] — | |q| − 1 | for a quaternion,
+//! max |RᵀR − I| for a matrix, | |y| − 1 | for a direction: 1e-2, or 1e-6 under `--strict` —
+//! are normalised and counted in an [`InputReport`]; a matrix of determinant −1 is an error.
 
 use std::path::Path;
 
-use eells::manifold::{Manifold, SO3};
+use eells::manifold::{InputReport, InputTolerance, Manifold, SO3};
 use eells_apps::rotations::{Rotation3, UnitQuaternion, Vector3};
 
 use super::{show, CliError};
 use crate::csv_input::{self, Header};
 
-/// How far a quaternion's length or a direction's length may be from 1 (then normalised).
-pub const UNIT_TOLERANCE: f64 = 1e-6;
 /// Two keys at the same time closer than this (radians) are one key.
 const SAME_KEY: f64 = 1e-6;
 
@@ -222,90 +224,120 @@ pub type RotationKey = (f64, UnitQuaternion<f64>, f64);
 pub type SphereKey = (f64, Vector3<f64>, f64);
 
 /// Rotation keys from the file `path` (see [`parse_rotation_keys`]).
-pub fn read_rotation_keys(path: &Path, closed: bool) -> Result<Vec<RotationKey>, CliError> {
+pub fn read_rotation_keys(
+    path: &Path,
+    closed: bool,
+    tolerance: InputTolerance,
+) -> Result<(Vec<RotationKey>, InputReport), CliError> {
     parse_rotation_keys(
         &csv_input::read_text(path)?,
         &path.display().to_string(),
         closed,
+        tolerance,
     )
 }
 
 /// Direction keys from the file `path` (see [`parse_sphere_keys`]).
-pub fn read_sphere_keys(path: &Path, closed: bool) -> Result<Vec<SphereKey>, CliError> {
+pub fn read_sphere_keys(
+    path: &Path,
+    closed: bool,
+    tolerance: InputTolerance,
+) -> Result<(Vec<SphereKey>, InputReport), CliError> {
     parse_sphere_keys(
         &csv_input::read_text(path)?,
         &path.display().to_string(),
         closed,
+        tolerance,
     )
 }
 
-/// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22` text (and an optional weight column);
-/// errors name `name` and the line.
+/// A unit vector's (or quaternion's) length `len` under `tolerance`: its deviation, or the
+/// message `WHAT is not of unit length (|SYMBOL| = …, allowed …)`.
+fn unit_length(
+    len: f64,
+    tolerance: InputTolerance,
+    what: &str,
+    symbol: &str,
+) -> Result<f64, String> {
+    let deviation = (len - 1.0).abs();
+    if tolerance.accepts(deviation) {
+        Ok(deviation)
+    } else {
+        Err(format!(
+            "{what} is not of unit length (|{symbol}| = {}, {})",
+            show(len),
+            tolerance.allowed("1 ± ")
+        ))
+    }
+}
+
+/// Rotation keys from `t,w,x,y,z` or `t,r00,…,r22` text (and an optional weight column),
+/// projected onto SO(3) within `tolerance`, and what that did (every row counted, repeats
+/// included); errors name `name` and the line.
 pub fn parse_rotation_keys(
     text: &str,
     name: &str,
     closed: bool,
-) -> Result<Vec<RotationKey>, CliError> {
+    tolerance: InputTolerance,
+) -> Result<(Vec<RotationKey>, InputReport), CliError> {
     let mut mat: Vec<&str> = vec!["t"];
     mat.extend(MATRIX);
     let (layout, mut rows) = parse_table(text, name, &[&["t", "w", "x", "y", "z"], &mat])?;
     let mut quats = Vec::with_capacity(rows.len());
+    let mut input = InputReport::new(tolerance);
     for row in &rows {
         let at = format!("{name}:{}", row.line);
         let v = &row.values;
-        let q = if layout == 0 {
+        let (q, deviation) = if layout == 0 {
             let q = nalgebra::Quaternion::new(v[1], v[2], v[3], v[4]);
-            let len = q.norm();
-            if (len - 1.0).abs() > UNIT_TOLERANCE {
-                return Err(CliError::new(
-                    at,
-                    format!(
-                        "quaternion is not of unit length (|q| = {}, allowed 1 ± {UNIT_TOLERANCE:e})",
-                        show(len)
-                    ),
-                ));
-            }
-            UnitQuaternion::new_normalize(q)
+            let deviation = unit_length(q.norm(), tolerance, "quaternion", "q")
+                .map_err(|msg| CliError::new(&at, msg))?;
+            (UnitQuaternion::new_normalize(q), deviation)
         } else {
             let mut r = [0.0; 9];
-            SO3.from_natural(&v[1..10], &mut r)
+            let deviation = SO3
+                .from_natural_within(&v[1..10], tolerance, &mut r)
                 .map_err(|msg| CliError::new(&at, format!("rotation matrix {msg}")))?;
-            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
                 nalgebra::Matrix3::from_row_slice(&r),
-            ))
+            ));
+            (q, deviation)
         };
+        input.add(deviation);
         quats.push(q);
     }
     let keep = check_times(name, &mut rows, &quats, closed, |a, b| a.angle_to(b))?;
-    Ok(keep
+    let keys = keep
         .into_iter()
         .map(|i| (rows[i].values[0], quats[i], rows[i].weight))
-        .collect())
+        .collect();
+    Ok((keys, input))
 }
 
-/// Direction keys from `t,x,y,z` text (and an optional weight column); errors name `name` and
-/// the line.
-pub fn parse_sphere_keys(text: &str, name: &str, closed: bool) -> Result<Vec<SphereKey>, CliError> {
+/// Direction keys from `t,x,y,z` text (and an optional weight column), normalised within
+/// `tolerance`, and what that did; errors name `name` and the line.
+pub fn parse_sphere_keys(
+    text: &str,
+    name: &str,
+    closed: bool,
+    tolerance: InputTolerance,
+) -> Result<(Vec<SphereKey>, InputReport), CliError> {
     let (_, mut rows) = parse_table(text, name, &[&["t", "x", "y", "z"]])?;
     let mut points = Vec::with_capacity(rows.len());
+    let mut input = InputReport::new(tolerance);
     for row in &rows {
         let v = &row.values;
         let p = Vector3::new(v[1], v[2], v[3]);
         let len = p.norm();
-        if (len - 1.0).abs() > UNIT_TOLERANCE {
-            return Err(CliError::new(
-                format!("{name}:{}", row.line),
-                format!(
-                    "point is not of unit length (|y| = {}, allowed 1 ± {UNIT_TOLERANCE:e})",
-                    show(len)
-                ),
-            ));
-        }
+        let deviation = unit_length(len, tolerance, "point", "y")
+            .map_err(|msg| CliError::new(format!("{name}:{}", row.line), msg))?;
+        input.add(deviation);
         points.push(p / len);
     }
     let keep = check_times(name, &mut rows, &points, closed, |a, b| a.angle(b))?;
-    Ok(keep
+    let keys = keep
         .into_iter()
         .map(|i| (rows[i].values[0], points[i], rows[i].weight))
-        .collect())
+        .collect();
+    Ok((keys, input))
 }

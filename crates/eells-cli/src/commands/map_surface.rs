@@ -27,8 +27,8 @@ use std::time::Instant;
 
 use eells::manifold::{Euclidean, Manifold};
 use eells::{
-    Energy, Grid, GridReport, Problem, Sample, Smoothing, SmoothingReport, SolveReport,
-    SolverOptions,
+    Energy, Grid, GridReport, InputReport, InputTolerance, Problem, Sample, Smoothing,
+    SmoothingReport, SolveReport, SolverOptions,
 };
 use eells_apps::Weighting;
 use image::{Rgb, RgbImage};
@@ -36,7 +36,7 @@ use nalgebra::{distance, Point3, Vector3};
 use serde_json::{json, Value};
 
 use super::markers_csv::{read_markers, Marker};
-use super::smoothing_args::{self, grid_json, print_warnings, smoothing_json};
+use super::smoothing_args::{self, grid_json, input_json, print_warnings, smoothing_json};
 use super::{read_image, CliError};
 use crate::output_dir::OutputDir;
 use crate::png_output;
@@ -127,6 +127,10 @@ pub struct MapSurfaceArgs {
     /// 1e-5 of its bounding-box diagonal, as the mesh objective is only piecewise smooth).
     #[arg(long, value_name = "T", value_parser = parse_positive, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
+    /// Refuse marker targets off the surface (further than 1e-6 from the unit sphere, 1e-4
+    /// of the bounding-box diagonal from a mesh) instead of snapping them with a warning.
+    #[arg(long)]
+    pub strict: bool,
     /// No progress spinner.
     #[arg(long, short)]
     pub quiet: bool,
@@ -208,6 +212,9 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
     let input = read_inputs(args)?;
     let fits = fit_methods(args, &input, weighting)?;
     let files = outputs(args, &input, &fits)?;
+    if let Some(line) = input.snapped.summary("markers snapped onto the surface") {
+        eprintln!("warning: {line}");
+    }
     for (i, f) in fits.maps.iter().enumerate() {
         let prefix = if i == 0 {
             String::new()
@@ -227,6 +234,8 @@ struct Inputs {
     target: Target,
     /// The markers, snapped onto the target.
     snaps: Vec<Snap>,
+    /// How far they were snapped (deviations relative to [`Target::size`]).
+    snapped: InputReport,
     texture: RgbImage,
     /// How the report names the texture and the markers file.
     texture_name: String,
@@ -265,12 +274,13 @@ fn read_inputs(args: &MapSurfaceArgs) -> Result<Inputs, CliError> {
     };
     let out = OutputDir::check(&args.out, "--out", REPORT_TAG)?;
     let markers_name = args.markers.display().to_string();
-    let snaps = snap_markers(markers, &target, &markers_name)?;
+    let (snaps, snapped) = snap_markers(markers, &target, &markers_name, args.strict)?;
     Ok(Inputs {
         view,
         up,
         target,
         snaps,
+        snapped,
         texture,
         texture_name,
         markers_name,
@@ -278,24 +288,50 @@ fn read_inputs(args: &MapSurfaceArgs) -> Result<Inputs, CliError> {
     })
 }
 
-/// Snap each marker's target onto the surface; errors name the line of the markers file.
-fn snap_markers(markers: Vec<Marker>, target: &Target, name: &str) -> Result<Vec<Snap>, CliError> {
-    markers
+/// Snap each marker's target onto the surface, and report how far: a marker further than
+/// [`Target::silent_snap`] of the surface's size counts as normalised (warned about), or is
+/// refused under `--strict`; errors name the line of the markers file.
+fn snap_markers(
+    markers: Vec<Marker>,
+    target: &Target,
+    name: &str,
+    strict: bool,
+) -> Result<(Vec<Snap>, InputReport), CliError> {
+    let silent = target.silent_snap();
+    let mut report = InputReport::new(InputTolerance::strict(strict));
+    let snaps = markers
         .into_iter()
         .map(|m| {
+            let at = format!("{name}:{}", m.line);
             let s = target.snap(m.target).ok_or_else(|| {
                 CliError::new(
-                    format!("{name}:{}", m.line),
+                    &at,
                     "the target is the centre of the sphere, which has no closest point on it",
                 )
             })?;
+            let deviation = s.distance / target.size();
+            if deviation > silent {
+                if strict {
+                    return Err(CliError::new(
+                        &at,
+                        format!(
+                            "the target is {deviation:.3e} off the surface (relative to its \
+                             size), allowed {silent:e} with --strict"
+                        ),
+                    ));
+                }
+                report.normalised += 1;
+            }
+            report.values += 1;
+            report.largest_deviation = report.largest_deviation.max(deviation);
             Ok(Snap {
                 target: s.position,
                 distance: s.distance,
                 marker: m,
             })
         })
-        .collect::<Result<Vec<_>, CliError>>()
+        .collect::<Result<Vec<_>, CliError>>()?;
+    Ok((snaps, report))
 }
 
 /// The problem every method shares, and the fitted maps.
@@ -462,6 +498,7 @@ fn report_json(
         "surface": input.target.describe(),
         "mesh": args.mesh.display().to_string(),
         "markers_file": input.markers_name,
+        "input": input_json(&input.snapped),
         "texture": input.texture_name,
         "tolerance": fits.options.tolerance,
         "max_iterations": fits.options.max_iterations,

@@ -7,7 +7,7 @@
 //! cross-validation, or a scale-free λ > 0. `--weight C`: the raw C of eq. (3). Giving both is
 //! an error; a command without either uses its own default.
 
-use eells::{GridReport, Smoothing, SmoothingReport};
+use eells::{GridReport, InputReport, InputTolerance, Smoothing, SmoothingReport};
 use eells_apps::Weighting;
 use serde_json::{json, Value};
 
@@ -67,6 +67,24 @@ pub fn grid_json(g: &GridReport) -> Value {
         "crowded_cells": g.crowded_cells,
         "capped_by_memory": g.capped_by_memory,
     })
+}
+
+/// The report's `input` object: how the values were read onto N (as RESULT.json's `input`).
+pub fn input_json(r: &InputReport) -> Value {
+    json!({
+        "strict": r.tolerance == InputTolerance::Strict,
+        "values": r.values,
+        "normalised": r.normalised,
+        "largest_deviation": r.largest_deviation,
+    })
+}
+
+/// Print `warning: N of M WHAT normalised, largest deviation D` on stderr if any value was
+/// normalised (`what`: `keys`, `markers`).
+pub fn print_input_warning(what: &str, r: &InputReport) {
+    if let Some(line) = r.summary(&format!("{what} normalised")) {
+        eprintln!("warning: {line}");
+    }
 }
 
 /// Print each line of a fit's warnings as `warning: <prefix><line>` on stderr.

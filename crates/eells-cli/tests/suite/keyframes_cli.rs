@@ -73,8 +73,10 @@ fn missing_column() {
 #[test]
 fn non_unit_quaternion() {
     let csv = format!("{HEADER}0,1,0,0,0\n0.5,1.00001,0,0,0\n");
+    fails("rotations", &csv, 3, "unit length", &["--strict"]);
+    let csv = format!("{HEADER}0,1,0,0,0\n0.5,1.011,0,0,0\n");
     fails("rotations", &csv, 3, "unit length", &[]);
-    // within the tolerance: normalised and accepted
+    // within the strict tolerance: normalised and accepted
     let dir = tempfile::tempdir().unwrap();
     let keys = dir.path().join("k.csv");
     std::fs::write(&keys, format!("{HEADER}0,1,0,0,0\n1,1.0000005,0,0,0\n")).unwrap();

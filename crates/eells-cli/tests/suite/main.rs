@@ -7,6 +7,7 @@ mod colour;
 mod fit_smoothing;
 mod fuzz_regressions;
 mod ik;
+mod input_and_warnings;
 mod keyframes_cli;
 mod map_surface;
 mod stops;

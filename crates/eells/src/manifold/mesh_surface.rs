@@ -253,6 +253,11 @@ impl MeshSurface {
         &self.mesh
     }
 
+    /// The bounding-box diagonal, the mesh's size (the unit of [`SNAP_TOLERANCE`]).
+    pub fn diagonal(&self) -> f64 {
+        self.diagonal
+    }
+
     /// Mean edge length (the resolution h of the mesh).
     pub fn mean_edge_length(&self) -> f64 {
         self.mean_edge

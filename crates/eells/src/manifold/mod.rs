@@ -36,6 +36,7 @@ mod so3;
 mod sphere;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
+mod tolerance;
 mod torus;
 
 pub use capabilities::{Boundary, KnownGeometry, ParallelFrame};
@@ -43,9 +44,11 @@ pub use circle::Circle;
 pub use euclidean::Euclidean;
 #[cfg(feature = "mesh")]
 pub use mesh_surface::{MeshSurface, SurfacePoint, SNAP_TOLERANCE};
+pub(crate) use product::symbol as short_name;
 pub use product::Product;
 pub use so3::SO3;
 pub use sphere::Sphere;
+pub use tolerance::{InputReport, InputTolerance};
 pub use torus::Torus;
 
 /// A Riemannian submanifold N of R^p, isometrically embedded.
@@ -99,7 +102,8 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
         v.iter().map(|a| a * a).sum()
     }
 
-    /// Convert a user value in natural coordinates to a point of N in R^p, checking it.
+    /// Convert a user value in natural coordinates to a point of N in R^p, checking it
+    /// strictly ([`InputTolerance::Strict`] for the built-in manifolds).
     ///
     /// Returns `Err(message)` (without field path) when the value is not (within the
     /// manifold's documented tolerance) a point of N, e.g. a sphere value whose norm is
@@ -107,6 +111,23 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     // a conversion that needs the manifold's parameters, hence `&self`
     #[allow(clippy::wrong_self_convention)]
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String>;
+
+    /// [`Manifold::from_natural`] under `tolerance`: accepts a value whose deviation from N,
+    /// in the manifold's own measure (see [`InputTolerance`]), is within
+    /// [`InputTolerance::bound`], projects it onto N and returns the deviation.
+    ///
+    /// Default: `from_natural`, deviation 0 — a manifold without a measure of its own keeps
+    /// its one rule under either tolerance (the mesh surface's snap distance).
+    #[allow(clippy::wrong_self_convention)]
+    fn from_natural_within(
+        &self,
+        natural: &[f64],
+        tolerance: InputTolerance,
+        out: &mut [f64],
+    ) -> Result<f64, String> {
+        let _ = tolerance;
+        self.from_natural(natural, out).map(|()| 0.0)
+    }
 
     /// Convert a point of N (in R^p) to natural coordinates (length `natural_dim()`).
     fn to_natural(&self, x: &[f64], out: &mut [f64]);

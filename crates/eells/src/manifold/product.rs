@@ -20,7 +20,7 @@
 
 use std::ops::Range;
 
-use super::{check_finite, Boundary, KnownGeometry, Manifold, ParallelFrame};
+use super::{check_finite, Boundary, InputTolerance, KnownGeometry, Manifold, ParallelFrame};
 
 /// The product N₁ × … × N_k of boxed manifolds.
 #[derive(Debug)]
@@ -42,7 +42,7 @@ fn offsets(factors: &[Box<dyn Manifold>], size: impl Fn(&dyn Manifold) -> usize)
 
 /// The short symbol of a factor in the product's name: `euclidean R^3` → `R^3`,
 /// `sphere S^2` → `S^2`; products are parenthesised.
-fn symbol(name: &str) -> String {
+pub(crate) fn symbol(name: &str) -> String {
     if name.contains(" × ") {
         return format!("({name})");
     }
@@ -256,11 +256,23 @@ impl Manifold for Product {
             .sum()
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
+        self.from_natural_within(natural, InputTolerance::Strict, out)
+            .map(drop)
+    }
+    /// The deviation is the largest of the factors'.
+    fn from_natural_within(
+        &self,
+        natural: &[f64],
+        tolerance: InputTolerance,
+        out: &mut [f64],
+    ) -> Result<f64, String> {
         // Check finiteness first so that the component index is the product's own.
         check_finite(natural)?;
+        let mut deviation: f64 = 0.0;
         for (i, f) in self.factors.iter().enumerate() {
             let (r, q) = (self.ambient_range(i), self.natural_range(i));
-            f.from_natural(&natural[q.clone()], &mut out[r])
+            let d = f
+                .from_natural_within(&natural[q.clone()], tolerance, &mut out[r])
                 .map_err(|e| {
                     let numbers = if q.len() == 1 {
                         format!("number {}", q.start)
@@ -269,8 +281,9 @@ impl Manifold for Product {
                     };
                     format!("{} factor ({numbers}) {e}", symbol(&f.name()))
                 })?;
+            deviation = deviation.max(d);
         }
-        Ok(())
+        Ok(deviation)
     }
     fn to_natural(&self, x: &[f64], out: &mut [f64]) {
         for (i, f) in self.factors.iter().enumerate() {

@@ -54,16 +54,13 @@
 
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 
-use super::{check_finite, Manifold};
+use super::{check_finite, InputTolerance, Manifold};
 
 /// The rotation group SO(3), embedded in R^9 as row-major 3 × 3 matrices with the
 /// Frobenius metric (d² = 2θ², see the module docs). Values are nine matrix entries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[allow(clippy::upper_case_acronyms)]
 pub struct SO3;
-
-/// How far from orthonormal a user value may be (max |RᵀR − I|) before it is rejected.
-pub const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
 
 /// The rotation matrix of nine row-major entries (the first nine of `x`), as stored.
 fn matrix(x: &[f64]) -> Matrix3<f64> {
@@ -324,19 +321,32 @@ impl Manifold for SO3 {
         2.0 * t * t
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
+        self.from_natural_within(natural, InputTolerance::Strict, out)
+            .map(drop)
+    }
+    /// The deviation is max_ij |(RᵀR − I)_ij|; a matrix of determinant −1 is refused under
+    /// either tolerance; an accepted one is replaced by its closest rotation (the polar
+    /// factor).
+    fn from_natural_within(
+        &self,
+        natural: &[f64],
+        tolerance: InputTolerance,
+        out: &mut [f64],
+    ) -> Result<f64, String> {
         check_finite(natural)?;
         let r = matrix(natural);
         let err = (r.tr_mul(&r) - Matrix3::identity()).abs().max();
-        if err > ORTHONORMAL_TOLERANCE {
+        if !tolerance.accepts(err) {
             return Err(format!(
-                "is not orthonormal (max |RᵀR − I| = {err:.3e}, allowed {ORTHONORMAL_TOLERANCE:e})"
+                "is not orthonormal (max |RᵀR − I| = {err:.3e}, {})",
+                tolerance.allowed("")
             ));
         }
         if r.determinant() < 0.0 {
             return Err("has determinant -1: a reflection, not a rotation".into());
         }
         self.project(natural, out);
-        Ok(())
+        Ok(err)
     }
     fn to_natural(&self, x: &[f64], out: &mut [f64]) {
         out[..9].copy_from_slice(&x[..9]);

@@ -13,16 +13,13 @@
 //!   d²P[u, v] = −(u vᵀ + v uᵀ) + 2 (u·v) x xᵀ, Dπ(z) = (I − ẑ ẑᵀ) / |z|;
 //! * Riemannian Hessian of ½d²(·, y): e eᵀ + θ cot θ (P − e eᵀ), e = log_x(y)/θ.
 
-use super::{check_finite, norm, KnownGeometry, Manifold, ParallelFrame};
+use super::{check_finite, norm, InputTolerance, KnownGeometry, Manifold, ParallelFrame};
 
 /// The unit sphere S^n in R^(n+1); values are unit vectors of n + 1 numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Sphere {
     n: usize,
 }
-
-/// How far from unit length a user value may be before it is rejected (it is then normalised).
-pub const UNIT_TOLERANCE: f64 = 1e-6;
 
 impl Sphere {
     /// S^n (n ≥ 1): the unit sphere in R^(n+1).
@@ -176,18 +173,30 @@ impl Manifold for Sphere {
         t * t
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
+        self.from_natural_within(natural, InputTolerance::Strict, out)
+            .map(drop)
+    }
+    /// The deviation is | |x| − 1 |.
+    fn from_natural_within(
+        &self,
+        natural: &[f64],
+        tolerance: InputTolerance,
+        out: &mut [f64],
+    ) -> Result<f64, String> {
         check_finite(natural)?;
         let r = norm(natural);
         if r == 0.0 {
             return Err("is the zero vector, not a point of the sphere".into());
         }
-        if (r - 1.0).abs() > UNIT_TOLERANCE {
+        let deviation = (r - 1.0).abs();
+        if !tolerance.accepts(deviation) {
             return Err(format!(
-                "is not a unit vector (norm {r}, allowed 1 ± {UNIT_TOLERANCE})"
+                "is not a unit vector (norm {r}, {})",
+                tolerance.allowed("1 ± ")
             ));
         }
         self.project(natural, out);
-        Ok(())
+        Ok(deviation)
     }
     fn to_natural(&self, x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);

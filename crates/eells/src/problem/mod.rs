@@ -23,7 +23,7 @@ pub use spline::Spline;
 use crate::domain::Grid;
 use crate::energy::{Differences, Energy, Metric, Terms};
 use crate::error::{Error, Field, ManifoldPart, Result, SamplePart};
-use crate::manifold::{check_natural_len, Manifold};
+use crate::manifold::{check_natural_len, InputReport, InputTolerance, Manifold};
 use crate::solver::memory;
 use crate::solver::newton::Retraction;
 use crate::solver::setup::{
@@ -115,6 +115,7 @@ pub struct Problem {
     smoothing: Option<Smoothing>,
     nodes_from_data: bool,
     samples: Vec<Sample>,
+    input_tolerance: InputTolerance,
     options: SolverOptions,
     progress: Option<ProgressFn>,
     observer: Option<SystemObserver>,
@@ -130,6 +131,7 @@ impl std::fmt::Debug for Problem {
             .field("smoothing", &self.smoothing)
             .field("nodes_from_data", &self.nodes_from_data)
             .field("samples", &self.samples.len())
+            .field("input_tolerance", &self.input_tolerance)
             .field("options", &self.options)
             .field("progress", &self.progress.is_some())
             .finish()
@@ -154,6 +156,7 @@ impl Problem {
             smoothing: None,
             nodes_from_data: false,
             samples: Vec::new(),
+            input_tolerance: InputTolerance::default(),
             options: SolverOptions::default(),
             progress: None,
             observer: None,
@@ -241,6 +244,14 @@ impl Problem {
     /// Add many data pairs.
     pub fn samples(mut self, samples: impl IntoIterator<Item = Sample>) -> Self {
         self.samples.extend(samples);
+        self
+    }
+
+    /// How far off N a datum's value may be (default [`InputTolerance::Forgiving`]: within
+    /// 1e-2 by the manifold's own measure, projected onto N and reported by
+    /// [`Spline::input_report`] and [`Spline::warnings`]; [`InputTolerance::Strict`]: 1e-6).
+    pub fn input_tolerance(mut self, tolerance: InputTolerance) -> Self {
+        self.input_tolerance = tolerance;
         self
     }
 
@@ -519,7 +530,7 @@ impl Problem {
             data.w.push(s.w);
             check_natural_len(man, &s.y)
                 .map_err(|msg| Error::invalid(field(SamplePart::Y), msg))?;
-            man.from_natural(&s.y, &mut data.y[i * p..(i + 1) * p])
+            man.from_natural_within(&s.y, self.input_tolerance, &mut data.y[i * p..(i + 1) * p])
                 .map_err(|msg| Error::invalid(field(SamplePart::Y), msg))?;
         }
         if !data.w.iter().any(|&w| w > 0.0) {
@@ -529,6 +540,19 @@ impl Problem {
             ));
         }
         Ok(data)
+    }
+
+    /// What converting the data's values onto N did (the values were checked by
+    /// [`Problem::data_term`]; a value that fails counts as not normalised).
+    fn input_report(&self) -> InputReport {
+        let man = self.manifold.as_ref();
+        let mut y = vec![0.0; man.ambient_dim()];
+        let mut report = InputReport::new(self.input_tolerance);
+        for s in &self.samples {
+            let d = man.from_natural_within(&s.y, self.input_tolerance, &mut y);
+            report.add(d.unwrap_or(0.0));
+        }
+        report
     }
 
     /// The spline of a finished fit; non-finite values are a numerical failure, never a result.
@@ -550,6 +574,7 @@ impl Problem {
             report,
             smoothing,
             GridReport::given(&self.grid, crowded_cells),
+            self.input_report(),
         ))
     }
 }

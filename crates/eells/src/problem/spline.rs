@@ -3,7 +3,7 @@
 use super::{GridReport, Problem, SmoothingReport, INTERPOLATION_TOLERANCE};
 use crate::domain::Grid;
 use crate::error::Result;
-use crate::manifold::Manifold;
+use crate::manifold::{short_name, InputReport, Manifold};
 use crate::solver::SolveReport;
 
 /// A fitted spline: grid values on N, the solver's report, and evaluation anywhere in M.
@@ -14,6 +14,7 @@ pub struct Spline {
     report: SolveReport,
     smoothing: SmoothingReport,
     grid_report: GridReport,
+    input: InputReport,
 }
 
 impl Spline {
@@ -24,6 +25,7 @@ impl Spline {
         report: SolveReport,
         smoothing: SmoothingReport,
         grid_report: GridReport,
+        input: InputReport,
     ) -> Self {
         Spline {
             problem,
@@ -31,6 +33,7 @@ impl Spline {
             report,
             smoothing,
             grid_report,
+            input,
         }
     }
 
@@ -99,12 +102,26 @@ impl Spline {
         &self.grid_report
     }
 
+    /// What converting the data's values onto N did: how many there were, how many were
+    /// normalised (further off N than [`crate::manifold::InputTolerance::STRICT`]) and the
+    /// largest deviation, in the manifold's own measure.
+    pub fn input_report(&self) -> InputReport {
+        self.input
+    }
+
     /// What a user should know about this fit, one line each (the command line prints them as
-    /// `warning:` lines, Python raises them as warnings): a fit that did not converge, an
+    /// `warning:` lines, Python raises them as warnings): data values normalised onto N
+    /// (`499 of 499 data values normalised onto SO(3), largest deviation 1.7e-3`), a fit that
+    /// did not converge, an
     /// interpolation that missed its tolerance, GCV at the end of its range, a grid coarser
     /// than the data or than its discretisation target.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
+        let onto = format!(
+            "data values normalised onto {}",
+            short_name(&self.manifold().name())
+        );
+        out.extend(self.input.summary(&onto));
         let r = &self.report;
         if !r.converged() {
             out.push(format!(
