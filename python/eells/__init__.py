@@ -73,9 +73,9 @@ __version__: str = _eells.__version__
 class EellsWarning(UserWarning):
     """What a user should know about a fit, raised once per line of the library's
     ``Spline::warnings()`` when the fit returns (the CLI prints the same lines as
-    ``warning: …``): a fit that did not converge, an interpolation that missed a datum, GCV
-    at the end of its search range, a grid coarser than the data or than its
-    discretisation target. The lines are kept in :attr:`Spline.warnings`."""
+    ``warning: …``): data values normalised onto the manifold, a fit that did not converge,
+    an interpolation that missed a datum, GCV at the end of its search range, a grid coarser
+    than the data or than its discretisation target. The lines are kept in :attr:`Spline.warnings`."""
 
 
 # ------------------------------------------------------------------------------------------
@@ -532,6 +532,13 @@ class Spline:
         Σ c_j log_{Ψ_k}(Ψ_j) for flat manifolds (``CircleValues``, ``Torus``), under which the
         energy is quadratic in the lifted angles and Newton needs a few steps (the CLI's
         default for hue decompression). Refused on curved manifolds (ValueError).
+    strict : bool, default False
+        How far off the manifold a value of ``y`` may be. By default values within 1e-2 by
+        the manifold's own measure (| |y| − 1 | on a sphere, max |RᵀR − I| for SO(3)) are
+        projected onto it, counted in :attr:`input_report` and announced by an
+        :class:`EellsWarning` (``3 of 5 data values normalised onto S^2, largest deviation
+        4.0e-3``); with ``strict=True`` anything beyond 1e-6 is a ValueError, as with the
+        CLI's ``--strict`` and ``"strict": true``. A reflection is refused either way.
 
     Raises
     ------
@@ -574,6 +581,7 @@ class Spline:
         tolerance: float = 1e-10,
         init: str = "auto",
         differences: str = "embedded",
+        strict: bool = False,
     ) -> None:
         if not isinstance(domain, Domain):
             raise TypeError(
@@ -597,6 +605,8 @@ class Spline:
         if not isinstance(differences, str):
             raise TypeError(f"differences: expected a string, got {_describe(differences)}")
         max_iterations = _count(max_iterations, "max_iterations")
+        if not isinstance(strict, bool):
+            raise TypeError(f"strict: expected True or False, got {_describe(strict)}")
         if isinstance(tolerance, bool) or not isinstance(tolerance, numbers.Real):
             raise TypeError(f"tolerance: expected a number, got {_describe(tolerance)}")
 
@@ -655,6 +665,7 @@ class Spline:
             float(tolerance),
             init,
             differences,
+            strict,
         )
         self._manifold = manifold
         self._smoothing = self._fitted.smoothing
@@ -745,6 +756,13 @@ class Spline:
         (cells holding two or more distinct data: the grid is coarser than the data),
         ``capped_by_memory`` (refinement stopped by the memory available)."""
         return dict(self._grid_report)
+
+    @property
+    def input_report(self) -> Dict[str, Any]:
+        """How the values of ``y`` were read onto the manifold (the CLI's ``input`` object):
+        ``strict``, ``values``, ``normalised`` (further off than 1e-6, projected) and
+        ``largest_deviation`` (in the manifold's own measure, see ``strict=``)."""
+        return dict(self._fitted.input_report)
 
     @property
     def warnings(self) -> List[str]:

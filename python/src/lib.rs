@@ -17,7 +17,8 @@ use eells::error::Field;
 use eells::manifold::Manifold;
 use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec};
 use eells::{
-    Differences, Energy, Error, Grid, Init, Problem, Sample, Smoothing, SolverOptions, Spline,
+    Differences, Energy, Error, Grid, Init, InputTolerance, Problem, Sample, Smoothing,
+    SolverOptions, Spline,
 };
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -153,7 +154,7 @@ impl SmoothingArg {
 #[pyfunction]
 #[pyo3(signature = (
     domain, manifold_spec, x, y, w, smoothing, weight, grid_from_data,
-    energy, max_iterations, tolerance, init, differences
+    energy, max_iterations, tolerance, init, differences, strict = false
 ))]
 // one parameter per keyword of `eells.Spline`, which calls this private function
 #[allow(clippy::too_many_arguments)]
@@ -172,6 +173,7 @@ fn fit(
     tolerance: f64,
     init: String,
     differences: String,
+    strict: bool,
 ) -> PyResult<FittedSpline> {
     let xs = rows(&x);
     let ys = rows(&y);
@@ -196,7 +198,8 @@ fn fit(
         let mut problem = Problem::with_shared(grid, man)
             .energy(energy_of(&energy)?)
             .differences(differences_of(&differences)?)
-            .options(options_of(max_iterations, tolerance, &init)?);
+            .options(options_of(max_iterations, tolerance, &init)?)
+            .input_tolerance(InputTolerance::strict(strict));
         if let Some(s) = smoothing {
             problem = problem.smoothing(s.parse()?);
         }
@@ -397,6 +400,17 @@ impl FittedSpline {
         d.set_item("target", g.target)?;
         d.set_item("crowded_cells", g.crowded_cells)?;
         d.set_item("capped_by_memory", g.capped_by_memory)?;
+        Ok(d)
+    }
+    /// The library's `InputReport` as a dict (RESULT.json's `input`).
+    #[getter]
+    fn input_report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = self.spline.input_report();
+        let d = PyDict::new(py);
+        d.set_item("strict", r.tolerance == InputTolerance::Strict)?;
+        d.set_item("values", r.values)?;
+        d.set_item("normalised", r.normalised)?;
+        d.set_item("largest_deviation", r.largest_deviation)?;
         Ok(d)
     }
     /// What the user should know about the fit, one line each (the CLI's `warning:` lines).

@@ -36,3 +36,23 @@ def cli_message(tmp_path: Path, problem: dict) -> Optional[str]:
     )
     assert run.returncode != 0, run.stderr
     return run.stderr.strip()
+
+
+def cli_fit(tmp_path: Path, problem: dict, *flags: str) -> Optional[tuple]:
+    """(RESULT.json as a dict, the `warning:` lines on stderr without their prefix) of
+    `eells fit` on `problem`, which it must accept; None without a CLI binary."""
+    exe = cli()
+    if exe is None:
+        return None
+    path = tmp_path / "p.json"
+    out = tmp_path / "r.json"
+    path.write_text(json.dumps(problem))
+    run = subprocess.run(
+        [exe, "fit", str(path), "--out", str(out), *flags],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert run.returncode == 0, run.stderr
+    lines = [l[len("warning: "):] for l in run.stderr.splitlines() if l.startswith("warning: ")]
+    return json.loads(out.read_text()), lines

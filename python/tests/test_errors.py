@@ -36,7 +36,7 @@ def _with(**changes):
 VALUE_ERRORS = [
     (
         lambda: fit(y=[[1, 0, 0], [0, 1.1, 0]]),
-        "data[1].y: is not a unit vector (norm 1.1, allowed 1 ± 0.000001)",
+        "data[1].y: is not a unit vector (norm 1.1, allowed 1 ± 1e-2, or 1 ± 1e-6 with strict)",
         _with(data=[{"x": 0.2, "y": [1, 0, 0]}, {"x": 0.5, "y": [0, 1.1, 0]}]),
     ),
     (

@@ -309,8 +309,8 @@ mod tests {
             m.from_natural(&[0.0, 0.0, 0.0], &mut out).unwrap_err(),
             "is the zero vector, not a point of the sphere"
         );
-        let e = m.from_natural(&[0.0, 1.01, 0.0], &mut out).unwrap_err();
-        assert!(e.starts_with("is not a unit vector (norm 1.01"), "{e}");
+        let e = m.from_natural(&[0.0, 1.02, 0.0], &mut out).unwrap_err();
+        assert!(e.starts_with("is not a unit vector (norm 1.02"), "{e}");
         assert!(m.from_natural(&[0.0, 0.0, 0.99], &mut out).is_err());
         assert!(m.from_natural(&[f64::NAN, 0.0, 1.0], &mut out).is_err());
         // within 1e-6: accepted and normalised exactly

@@ -45,7 +45,7 @@ fn data_errors_name_the_sample() {
             "zero vector",
         ),
         (
-            base().sample([0.1], [1.01, 0.0, 0.0]),
+            base().sample([0.1], [1.02, 0.0, 0.0]),
             "data[1].y",
             "not a unit vector",
         ),

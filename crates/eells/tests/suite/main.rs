@@ -5,6 +5,7 @@ mod common;
 mod ambient;
 mod angles_outside_pi;
 mod hard_cases;
+mod input_tolerance;
 mod invalid_input;
 mod log_map;
 #[cfg(feature = "mesh")]
