@@ -18,7 +18,9 @@
 //! warnings and a comparison of every method on the same keys, and prints that comparison as
 //! a Markdown table. `--figure PNG` draws the motion (rotations: frames of a body plus the
 //! angular speed of Eells, slerp and SQUAD; S²: one sphere panel per method). Every line of
-//! the splines' warnings is printed as `warning: …` on stderr. All files are written only
+//! the splines' warnings is printed as `warning: …` on stderr, after one line for keys that
+//! were normalised onto N (within 1e-2; `--strict` refuses anything beyond 1e-6, see
+//! [`super::keys_csv`]), which the report records as `input`. All files are written only
 //! after everything has been computed, each atomically.
 
 use std::path::PathBuf;

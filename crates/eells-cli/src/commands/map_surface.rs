@@ -9,7 +9,9 @@
 //!
 //! Between grid nodes the map is π(bilinear interpolant of the node values), π the closest
 //! point projection onto N. `--mesh sphere` is the analytic unit sphere. The marker targets
-//! are snapped to N (closest point) and the snap distances reported. `--smoothing` (default
+//! are snapped to N (closest point) and the snap distances reported; targets further off than
+//! [`Target::silent_snap`] are counted in a `warning:` line and the report's `input`, or
+//! refused under `--strict`. `--smoothing` (default
 //! `interpolate`: through every marker) or a raw `--weight C` decide how closely the map
 //! follows the markers; a `w` column in the markers file weighs them. Every line of the fits'
 //! warnings is printed as `warning: …` on stderr.
