@@ -391,8 +391,17 @@ fn wrong_number_of_coordinates() {
 
 #[test]
 fn value_not_on_the_manifold() {
-    let line = invalid(|p| p["data"][0]["y"] = json!([1, 0, 0.01]), "data[0].y");
+    let line = invalid(|p| p["data"][0]["y"] = json!([1, 0, 0.2]), "data[0].y");
     assert!(line.contains("unit"), "{line}");
+    // within 1e-2 of unit length: refused only when strict
+    let line = invalid(
+        |p| {
+            p["data"][0]["y"] = json!([1, 0, 0.01]);
+            p["strict"] = json!(true);
+        },
+        "data[0].y",
+    );
+    assert!(line.contains("allowed 1 ± 1e-6 with strict"), "{line}");
 }
 
 #[test]
@@ -678,9 +687,9 @@ fn messages_are_the_librarys() {
     };
 
     // a value off the sphere
-    let lib = base().sample([0.5], [S, S, 0.1]).fit().unwrap_err();
+    let lib = base().sample([0.5], [S, S, 0.2]).fit().unwrap_err();
     let mut p = sphere_problem();
-    p["data"] = json!([{"x": 0.25, "y": [1, 0, 0]}, {"x": 0.5, "y": [S, S, 0.1]}]);
+    p["data"] = json!([{"x": 0.25, "y": [1, 0, 0]}, {"x": 0.5, "y": [S, S, 0.2]}]);
     assert_eq!(cli_line(&p), format!("error: {lib}"));
 
     // a data point outside the domain
