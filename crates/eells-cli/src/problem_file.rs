@@ -17,7 +17,8 @@ use eells::spec::{
     MIN_INTERVAL_POINTS, MIN_PERIODIC_POINTS,
 };
 use eells::{
-    Differences, Energy, Error, Grid, Init, Metric, Problem, Sample, Smoothing, SolverOptions,
+    Differences, Energy, Error, Grid, Init, InputTolerance, Metric, Problem, Sample, Smoothing,
+    SolverOptions,
 };
 use serde_json::{Map, Value};
 
@@ -92,6 +93,7 @@ pub fn parse_value_in(value: &Value, root: &str, dir: &Path) -> Result<ProblemFi
             "eval",
             "derivatives",
             "solver",
+            "strict",
         ],
     )?;
 
@@ -118,6 +120,12 @@ pub fn parse_value_in(value: &Value, root: &str, dir: &Path) -> Result<ProblemFi
     }
     if let Some(v) = top.get("smoothing") {
         problem = problem.smoothing(smoothing(v, "smoothing")?);
+    }
+    if let Some(v) = top.get("strict") {
+        let strict = v
+            .as_bool()
+            .ok_or_else(|| expected("strict", "true or false", v))?;
+        problem = problem.input_tolerance(InputTolerance::strict(strict));
     }
     let samples = data(required(top, "", "data")?, "data")?;
     problem = problem.samples(samples);

@@ -39,6 +39,10 @@ pub struct FitArgs {
     /// domain axis, in natural coordinates (overrides `derivatives`; 0: none).
     #[arg(long, value_name = "0|1|2", value_parser = clap::value_parser!(u8).range(0..=2))]
     pub derivatives: Option<u8>,
+    /// Refuse data values further than 1e-6 off the manifold (as `"strict": true` in the
+    /// problem; by default values within 1e-2 are normalised, with a warning).
+    #[arg(long)]
+    pub strict: bool,
     /// No progress bar (it is shown on a terminal for solves longer than a second).
     #[arg(long, short)]
     pub quiet: bool,
@@ -96,6 +100,9 @@ pub fn run(args: &FitArgs) -> Result<(), CliError> {
         options.tolerance = t;
     }
     let mut problem = file.problem.options(options);
+    if args.strict {
+        problem = problem.input_tolerance(eells::InputTolerance::Strict);
+    }
     if let Some(s) = smoothing {
         problem = problem.smoothing(s);
     }

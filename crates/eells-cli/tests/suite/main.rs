@@ -10,6 +10,7 @@ mod fit_smoothing;
 mod fuzz_regressions;
 mod ik;
 mod keyframes_at;
+mod input_and_warnings;
 mod keyframes_cli;
 mod map_surface;
 mod stops;

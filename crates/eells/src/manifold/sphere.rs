@@ -18,16 +18,13 @@
 //! * geodesics: with w = |v|, exp_x(t v) = cos(wt) x + sin(wt) v/w, velocity
 //!   −w sin(wt) x + cos(wt) v, acceleration −w² exp_x(t v).
 
-use super::{check_finite, norm, Jet, KnownGeometry, Manifold, ParallelFrame};
+use super::{check_finite, norm, InputTolerance, Jet, KnownGeometry, Manifold, ParallelFrame};
 
 /// The unit sphere S^n in R^(n+1); values are unit vectors of n + 1 numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Sphere {
     n: usize,
 }
-
-/// How far from unit length a user value may be before it is rejected (it is then normalised).
-pub const UNIT_TOLERANCE: f64 = 1e-6;
 
 impl Sphere {
     /// S^n (n ≥ 1): the unit sphere in R^(n+1).
@@ -181,18 +178,30 @@ impl Manifold for Sphere {
         t * t
     }
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
+        self.from_natural_within(natural, InputTolerance::Strict, out)
+            .map(drop)
+    }
+    /// The deviation is | |x| − 1 |.
+    fn from_natural_within(
+        &self,
+        natural: &[f64],
+        tolerance: InputTolerance,
+        out: &mut [f64],
+    ) -> Result<f64, String> {
         check_finite(natural)?;
         let r = norm(natural);
         if r == 0.0 {
             return Err("is the zero vector, not a point of the sphere".into());
         }
-        if (r - 1.0).abs() > UNIT_TOLERANCE {
+        let deviation = (r - 1.0).abs();
+        if !tolerance.accepts(deviation) {
             return Err(format!(
-                "is not a unit vector (norm {r}, allowed 1 ± {UNIT_TOLERANCE})"
+                "is not a unit vector (norm {r}, {})",
+                tolerance.allowed("1 ± ")
             ));
         }
         self.project(natural, out);
-        Ok(())
+        Ok(deviation)
     }
     fn to_natural(&self, x: &[f64], out: &mut [f64]) {
         out.copy_from_slice(x);
@@ -333,8 +342,8 @@ mod tests {
             m.from_natural(&[0.0, 0.0, 0.0], &mut out).unwrap_err(),
             "is the zero vector, not a point of the sphere"
         );
-        let e = m.from_natural(&[0.0, 1.01, 0.0], &mut out).unwrap_err();
-        assert!(e.starts_with("is not a unit vector (norm 1.01"), "{e}");
+        let e = m.from_natural(&[0.0, 1.02, 0.0], &mut out).unwrap_err();
+        assert!(e.starts_with("is not a unit vector (norm 1.02"), "{e}");
         assert!(m.from_natural(&[0.0, 0.0, 0.99], &mut out).is_err());
         assert!(m.from_natural(&[f64::NAN, 0.0, 1.0], &mut out).is_err());
         // within 1e-6: accepted and normalised exactly

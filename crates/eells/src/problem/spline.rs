@@ -13,7 +13,7 @@ use super::{GridReport, Problem, Smoothing, SmoothingReport, INTERPOLATION_TOLER
 use crate::domain::Grid;
 use crate::error::Result;
 use crate::interpolant::Interpolant;
-use crate::manifold::Manifold;
+use crate::manifold::{short_name, InputReport, Manifold};
 use crate::solver::SolveReport;
 
 /// A fitted spline: grid values on N, the solver's report, and evaluation anywhere in M.
@@ -49,6 +49,7 @@ pub struct Spline {
     interpolant: OnceLock<Arc<Interpolant>>,
     /// Largest distance of the C² evaluator from Ψ at the data, built on first use.
     deviation: OnceLock<f64>,
+    input: InputReport,
 }
 
 impl Spline {
@@ -59,6 +60,7 @@ impl Spline {
         report: SolveReport,
         smoothing: SmoothingReport,
         grid_report: GridReport,
+        input: InputReport,
     ) -> Self {
         Spline {
             problem,
@@ -68,6 +70,7 @@ impl Spline {
             grid_report,
             interpolant: OnceLock::new(),
             deviation: OnceLock::new(),
+            input,
         }
     }
 
@@ -243,12 +246,26 @@ impl Spline {
         &self.grid_report
     }
 
+    /// What converting the data's values onto N did: how many there were, how many were
+    /// normalised (further off N than [`crate::manifold::InputTolerance::STRICT`]) and the
+    /// largest deviation, in the manifold's own measure.
+    pub fn input_report(&self) -> InputReport {
+        self.input
+    }
+
     /// What a user should know about this fit, one line each (the command line prints them as
-    /// `warning:` lines, Python raises them as warnings): a fit that did not converge, an
+    /// `warning:` lines, Python raises them as warnings): data values normalised onto N
+    /// (`499 of 499 data values normalised onto SO(3), largest deviation 1.7e-3`), a fit that
+    /// did not converge, an
     /// interpolation that missed its tolerance, GCV at the end of its range, a grid coarser
     /// than the data or than its discretisation target.
     pub fn warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
+        let onto = format!(
+            "data values normalised onto {}",
+            short_name(&self.manifold().name())
+        );
+        out.extend(self.input.summary(&onto));
         let r = &self.report;
         if !r.converged() {
             out.push(format!(

@@ -7,6 +7,7 @@ mod angles_outside_pi;
 mod evaluation;
 mod features;
 mod hard_cases;
+mod input_tolerance;
 mod invalid_input;
 mod log_map;
 #[cfg(feature = "mesh")]
