@@ -466,12 +466,7 @@ fn feature_table_names_tests_that_exist() {
             } else {
                 Vec::new()
             };
-            let pending = cell.contains("evaluator work");
-            assert!(
-                !names.is_empty() || pending,
-                "{}: a cell without a test",
-                cells[1]
-            );
+            assert!(!names.is_empty(), "{}: a cell without a test", cells[1]);
             for name in names {
                 let name = name.trim_end_matches("()");
                 assert!(
@@ -483,4 +478,34 @@ fn feature_table_names_tests_that_exist() {
         }
     }
     assert!(rows >= 18, "{rows} rows");
+}
+
+/// A fit stopped by its iteration cap is not converged and says so in its warnings, with the
+/// stop, the Newton steps and the gradient norm (the line every front end prints).
+#[test]
+fn feature_not_converged_warns() {
+    let s = Problem::new(
+        Grid::interval(0.0, 1.0, 41).unwrap(),
+        eells::manifold::Sphere::new(2),
+    )
+    .weight(1e4)
+    .sample([0.1], [1.0, 0.0, 0.0])
+    .sample([0.5], [0.0, 1.0, 0.0])
+    .sample([0.9], [0.0, 0.0, 1.0])
+    .options(eells::SolverOptions {
+        max_iterations: 1,
+        ..Default::default()
+    })
+    .fit()
+    .unwrap();
+    assert!(!s.report().converged());
+    let w = s.warnings();
+    let line = w
+        .iter()
+        .find(|l| l.starts_with("the fit did not converge"))
+        .unwrap_or_else(|| panic!("{w:?}"));
+    assert!(
+        line.contains("stopped by max_iterations after 1 Newton steps, gradient norm"),
+        "{line}"
+    );
 }
