@@ -146,6 +146,69 @@ fn a_recordings_quaternions_are_normalised_and_reported() {
     assert!(!out.exists());
 }
 
+/// A real recording nobody here made (examples/data/ngimu_quaternions.csv: an x-io NGIMU, 499
+/// quaternions with 7 significant digits, from scikit-kinematics): every key is off unit
+/// length by more than 1e-6 (largest 1.69e-3, computed with numpy when the file was added),
+/// so the default normalises all of them with one warning, the spline passes through the
+/// normalised keys, and `--strict` refuses the first.
+#[test]
+fn a_real_imu_recording_interpolates_with_one_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = examples("ngimu_quaternions.csv");
+    let text = std::fs::read_to_string(&keys).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 499);
+    // evaluate at every 7th key's time: the spline passes through the normalised keys
+    let picked: Vec<&Vec<f64>> = rows.iter().step_by(7).collect();
+    let at = dir.path().join("at.csv");
+    let times: String = picked.iter().map(|r| format!("{}\n", r[0])).collect();
+    std::fs::write(&at, format!("t\n{times}")).unwrap();
+    let out = dir.path().join("o.csv");
+    let err = ok(&eells(&[
+        "rotations",
+        s(&keys),
+        "--at",
+        s(&at),
+        "--out",
+        s(&out),
+    ]));
+    assert_eq!(
+        err.lines().next(),
+        Some("warning: 499 of 499 keys normalised, largest deviation 1.7e-3"),
+        "{err}"
+    );
+    let written = std::fs::read_to_string(&out).unwrap();
+    let mut worst = 0.0f64;
+    for (line, key) in written.lines().skip(1).zip(&picked) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let n = key[1..5].iter().map(|a| a * a).sum::<f64>().sqrt();
+        let dot: f64 = (0..4).map(|k| v[1 + k] * key[1 + k]).sum();
+        let sign = dot.signum();
+        let miss = (0..4)
+            .map(|k| (v[1 + k] - sign * key[1 + k] / n).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        worst = worst.max(miss);
+    }
+    // interpolation to the library's tolerance, 1e-8 relative in R⁹: |ΔR|_F = 2√2 |Δq| for
+    // small differences, so |Δq| ≤ 3.5e-9 (measured 1.4e-12)
+    assert!(worst < 3.5e-9, "worst key miss |Δq| = {worst:e}");
+    assert_eq!(written.lines().count(), picked.len() + 1);
+
+    std::fs::remove_file(&out).unwrap();
+    let strict = eells(&["rotations", s(&keys), "--out", s(&out), "--strict"]);
+    refused(
+        &strict,
+        &format!("{}:6", keys.display()),
+        "quaternion is not of unit length",
+    );
+    assert!(!out.exists());
+}
+
 #[test]
 fn matrices_written_with_six_decimals_pass_unless_strict() {
     let dir = tempfile::tempdir().unwrap();
