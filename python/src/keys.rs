@@ -13,23 +13,17 @@
 //! Unsorted times are an error, a time given twice with the same value (within 1e-6 rad)
 //! is one key with the sum of the weights, as in the CLI.
 //!
-//! **Unit length.** Values within [`STRICT_TOLERANCE`] of the manifold are projected onto it
-//! silently; with `strict = false` values within [`FORGIVING_TOLERANCE`] (quaternion length,
+//! **Unit length.** Values within [`InputTolerance::STRICT`] of the manifold are projected onto
+//! it silently; with `strict = false` values within [`InputTolerance::FORGIVING`] (quaternion length,
 //! max |RᵀR − I|, vector length) are projected too and counted in one warning line
 //! (`3 of 499 keys normalised, largest deviation 1.7e-3`); further off is an error.
 
 use eells::error::Field;
 use eells::manifold::{Manifold, SO3};
 use eells::spec::show;
-use eells::{Error, Result};
+use eells::{Error, InputReport, InputTolerance, Result};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
-/// How far a value may be from the manifold and be projected without a word (the CLI's
-/// `UNIT_TOLERANCE`, the library's orthonormality tolerance).
-pub const STRICT_TOLERANCE: f64 = 1e-6;
-/// How far a value may be from the manifold unless `strict`: recorded quaternions with 6–7
-/// digits and matrices written with 6 decimals are off by up to a few 1e-3.
-pub const FORGIVING_TOLERANCE: f64 = 1e-2;
 /// Two keys at the same time closer than this (radians, or length units for positions) are
 /// one key (the CLI's `SAME_KEY`).
 const SAME_KEY: f64 = 1e-6;
@@ -38,63 +32,34 @@ fn invalid(field: String, message: impl Into<String>) -> Error {
     Error::invalid(Field::Input(field), message)
 }
 
-/// Counts the values projected onto the manifold by more than [`STRICT_TOLERANCE`].
-#[derive(Debug, Default)]
-pub struct Normalised {
-    count: usize,
-    total: usize,
-    largest: f64,
-    strict: bool,
-}
+/// The library's [`InputReport`] of the keys read so far, under its [`InputTolerance`]: the
+/// same bounds, counts and words as the CLI's keyframe reader.
+#[derive(Debug)]
+pub struct Normalised(InputReport);
 
 impl Normalised {
     pub fn new(strict: bool) -> Self {
-        Normalised {
-            strict,
-            ..Normalised::default()
-        }
-    }
-
-    fn tolerance(&self) -> f64 {
-        if self.strict {
-            STRICT_TOLERANCE
-        } else {
-            FORGIVING_TOLERANCE
-        }
+        Normalised(InputReport::new(InputTolerance::strict(strict)))
     }
 
     /// What a refusal says is allowed, `centre` the exact value (`"1 ± "` for a length, `""`
-    /// for |RᵀR − I|): `allowed 1 ± 1e-2, or 1 ± 1e-6 with strict` (the library's words).
+    /// for |RᵀR − I|).
     fn allowed(&self, centre: &str) -> String {
-        let (f, s) = (FORGIVING_TOLERANCE, STRICT_TOLERANCE);
-        if self.strict {
-            format!("allowed {centre}{s:e} with strict, {centre}{f:e} without")
-        } else {
-            format!("allowed {centre}{f:e}, or {centre}{s:e} with strict")
-        }
+        self.0.tolerance.allowed(centre)
     }
 
     /// Record one value's deviation; `Err(())` when it is too far off.
     fn record(&mut self, deviation: f64) -> std::result::Result<(), ()> {
-        self.total += 1;
-        if deviation.is_nan() || deviation > self.tolerance() {
+        if !self.0.tolerance.accepts(deviation) {
             return Err(());
         }
-        if deviation > STRICT_TOLERANCE {
-            self.count += 1;
-        }
-        self.largest = self.largest.max(deviation);
+        self.0.add(deviation);
         Ok(())
     }
 
     /// The warning line, if any value was normalised by more than the strict tolerance.
     pub fn warning(&self) -> Option<String> {
-        (self.count > 0).then(|| {
-            format!(
-                "{} of {} keys normalised, largest deviation {:.1e}",
-                self.count, self.total, self.largest
-            )
-        })
+        self.0.summary("keys normalised")
     }
 }
 
