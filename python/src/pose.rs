@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use eells::manifold::{Euclidean, Manifold, Product, SO3};
 use eells::{Grid, Problem, Spline};
-use eells_apps::rotations::{canonical_quaternion, Rotation3, UnitQuaternion, MIN_NODES};
+use eells_apps::rotations::{canonical_quaternion, Frame, Rotation3, UnitQuaternion, MIN_NODES};
 use nalgebra::{Matrix3, Vector3};
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -163,24 +163,17 @@ impl PoseFit {
         let ts = t.as_array().to_vec();
         let m = ts.len();
         let spline = Arc::clone(&self.spline);
-        let columns = guarded(py, move || {
-            let world = match frame.as_str() {
-                "world" => true,
-                "body" => false,
-                other => return Err(crate::unknown_value("frame", other, &["world", "body"])),
-            };
-            let mut cols: [Vec<f64>; 6] = Default::default();
-            for (i, &t) in ts.iter().enumerate() {
-                let s = pose_at(&spline, t, world)
-                    .map_err(|e| e.map_field(|_| eells::error::Field::Input(format!("t[{i}]"))))?;
-                cols[0].extend(s.0);
-                cols[1].extend(s.1);
-                cols[2].extend(s.2);
-                cols[3].extend(s.3);
-                cols[4].extend(s.4);
-                cols[5].extend(s.5);
-            }
-            Ok(cols)
+        let world = crate::rotations::frame_of(&frame).map_err(crate::to_py)? == Frame::World;
+        let columns = crate::rotations::sample_columns(py, ts, |t| {
+            let s = pose_at(&spline, t, world)?;
+            Ok([
+                s.0.to_vec(),
+                s.1.to_vec(),
+                s.2.to_vec(),
+                s.3.to_vec(),
+                s.4.to_vec(),
+                s.5.to_vec(),
+            ])
         })?;
         columns
             .into_iter()

@@ -120,7 +120,7 @@ pub fn array<'py>(
     Ok(a.into_pyarray(py))
 }
 
-fn frame_of(name: &str) -> eells::Result<Frame> {
+pub(crate) fn frame_of(name: &str) -> eells::Result<Frame> {
     match name {
         "world" => Ok(Frame::World),
         "body" => Ok(Frame::Body),
@@ -179,6 +179,26 @@ pub fn fit_rotations(
     })
 }
 
+/// Evaluate `sample` at every time of `ts` without the GIL, appending its `N` pieces to `N`
+/// flat columns (row-major, one row per time); a failing time is named `t[i]`.
+pub fn sample_columns<const N: usize>(
+    py: Python<'_>,
+    ts: Vec<f64>,
+    sample: impl Fn(f64) -> eells::Result<[Vec<f64>; N]> + Send,
+) -> PyResult<[Vec<f64>; N]> {
+    guarded(py, move || {
+        let mut cols: [Vec<f64>; N] = std::array::from_fn(|_| Vec::new());
+        for (i, &t) in ts.iter().enumerate() {
+            let pieces = sample(t)
+                .map_err(|e| e.map_field(|_| eells::error::Field::Input(format!("t[{i}]"))))?;
+            for (c, piece) in cols.iter_mut().zip(pieces) {
+                c.extend(piece);
+            }
+        }
+        Ok(cols)
+    })
+}
+
 #[pymethods]
 impl RotationFit {
     /// Rotations (m, 4) as canonical quaternions (w, x, y, z; w ≥ 0), angular velocity (m, 3)
@@ -197,23 +217,15 @@ impl RotationFit {
         let ts = t.as_array().to_vec();
         let m = ts.len();
         let path = &self.path;
-        let (q, w, a) = guarded(py, move || {
-            let frame = frame_of(&frame)?;
-            let (mut q, mut w, mut a) = (
-                Vec::with_capacity(4 * m),
-                Vec::with_capacity(3 * m),
-                Vec::with_capacity(3 * m),
-            );
-            for (i, &t) in ts.iter().enumerate() {
-                let s = path
-                    .at(t, frame)
-                    .map_err(|e| e.map_field(|_| eells::error::Field::Input(format!("t[{i}]"))))?;
-                let c = canonical_quaternion(&s.rotation);
-                q.extend([c.w, c.i, c.j, c.k]);
-                w.extend(s.angular_velocity.iter());
-                a.extend(s.angular_acceleration.iter());
-            }
-            Ok((q, w, a))
+        let frame = frame_of(&frame).map_err(crate::to_py)?;
+        let [q, w, a] = sample_columns(py, ts, |t| {
+            let s = path.at(t, frame)?;
+            let c = canonical_quaternion(&s.rotation);
+            Ok([
+                vec![c.w, c.i, c.j, c.k],
+                s.angular_velocity.iter().copied().collect(),
+                s.angular_acceleration.iter().copied().collect(),
+            ])
         })?;
         Ok((
             array(py, m, 4, q)?,
@@ -310,21 +322,13 @@ impl SphereFit {
         let ts = t.as_array().to_vec();
         let m = ts.len();
         let path = &self.path;
-        let (x, v, a) = guarded(py, move || {
-            let (mut x, mut v, mut a) = (
-                Vec::with_capacity(3 * m),
-                Vec::with_capacity(3 * m),
-                Vec::with_capacity(3 * m),
-            );
-            for (i, &t) in ts.iter().enumerate() {
-                let s = path
-                    .at(t)
-                    .map_err(|e| e.map_field(|_| eells::error::Field::Input(format!("t[{i}]"))))?;
-                x.extend(s.point.iter());
-                v.extend(s.velocity.iter());
-                a.extend(s.acceleration.iter());
-            }
-            Ok((x, v, a))
+        let [x, v, a] = sample_columns(py, ts, |t| {
+            let s = path.at(t)?;
+            Ok([
+                s.point.iter().copied().collect(),
+                s.velocity.iter().copied().collect(),
+                s.acceleration.iter().copied().collect(),
+            ])
         })?;
         Ok((
             array(py, m, 3, x)?,
