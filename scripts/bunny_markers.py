@@ -3,6 +3,9 @@
 Stanford bunny's left flank, the side facing +z; the bunny looks towards -x, y is up).
 
     python3 scripts/bunny_markers.py /work/shared/data/meshes/bunny_5k.obj > examples/data/bunny_markers.csv
+    python3 scripts/bunny_markers.py /work/shared/data/meshes/bunny.obj > examples/data/bunny_full_markers.csv
+
+(the second for the full-resolution bunny of the mesh benchmark, scripts/mesh_convergence.py).
 
 The markers are the corners of a patch on the flank and its middle, chosen by (x, y) in
 metres; each target is the mesh vertex with the largest z (the outermost point of the +z
@@ -23,7 +26,7 @@ CHOSEN = [
 ]
 
 V = np.array([[float(t) for t in l.split()[1:4]] for l in open(sys.argv[1]) if l.startswith("v ")])
-print("# Fig. 1 markers on bunny_5k.obj, written by scripts/bunny_markers.py")
+print(f"# markers on {sys.argv[1].rsplit('/', 1)[-1]}, written by scripts/bunny_markers.py")
 print("u,v,x,y,z,name")
 for name, u, v, x, y in CHOSEN:
     near = (abs(V[:, 0] - x) < 0.006) & (abs(V[:, 1] - y) < 0.006)
