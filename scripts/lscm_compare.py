@@ -4,6 +4,7 @@
 
     pip install numpy scipy libigl
     python3 scripts/lscm_compare.py MESH.obj MARKERS.csv [--grid 21 41 101] [--report DIR/report.json ...]
+    python3 scripts/lscm_compare.py --selftest
 
 LSCM (Lévy, Petitjean, Ray, Maillot, "Least squares conformal maps for automatic texture atlas
 generation", SIGGRAPH 2002) through libigl's `igl.lscm` parametrises a disk-shaped patch of the
@@ -25,6 +26,10 @@ J = ∂(x, y, z)/∂(u, v) of the inverse of the parametrisation, constant on th
 containing that centre in the (u, v) plane; σ₁ ≥ σ₂ its singular values; `conformal` σ₁/σ₂ and
 `area` σ₁σ₂ / mean(σ₁σ₂) over the cells the patch covers (all cells, and those whose centre
 lies in the convex hull of the markers' (u, v)). Cells the patch does not reach are counted.
+
+`--selftest` checks the measurement on a case with a known answer: a flat, irregularly
+triangulated patch of the plane z = 0, markers at their own (x, y) = (u, v); LSCM reproduces
+the identity, so every σ₁/σ₂ and area ratio is 1 and every cell is covered.
 
 With `--report`, the same columns are printed for `eells map-surface` report.json files
 (their `distortion.all_cells` and `hull_cells`), for a table side by side.
@@ -203,7 +208,32 @@ def report_measures(path):
     return grid, res, extra
 
 
+def selftest():
+    """The identity on a jittered planar grid (module docs); raises if a measure is off."""
+    rng = np.random.default_rng(1)
+    k = 31
+    g = np.linspace(-0.2, 1.2, k)
+    X, Y = np.meshgrid(g, g)
+    h = g[1] - g[0]
+    inner = (np.abs(X - 0.5) < 0.69) & (np.abs(Y - 0.5) < 0.69)
+    X = X + inner * rng.uniform(-0.2, 0.2, X.shape) * h
+    Y = Y + inner * rng.uniform(-0.2, 0.2, Y.shape) * h
+    V = np.c_[X.ravel(), Y.ravel(), np.zeros(k * k)]
+    idx = np.arange(k * k).reshape(k, k)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
+    F = np.r_[np.c_[a, b, d], np.c_[a, d, c]].astype(np.int64)
+    uv_m = np.array([[0.2, 0.2], [0.8, 0.2], [0.2, 0.8], [0.8, 0.8], [0.5, 0.5]])
+    xyz_m = V[cKDTree(V[:, :2]).query(uv_m)[1]]
+    m = lscm_measures(V, F, xyz_m[:, :2], xyz_m, 21)
+    worst = max(np.abs(m[p][q] - 1).max() for p in ["all", "hull"] for q in ["conformal", "area"])
+    # LSCM reproduces an affine map exactly: round-off of the sparse solve
+    assert worst < 1e-8 and m["uncovered"] == 0 and m["flipped"] == 0, (worst, m)
+    print(f"selftest: identity recovered, largest |measure − 1| = {worst:.1e}")
+
+
 def main():
+    if "--selftest" in __import__("sys").argv:
+        return selftest()
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("mesh")
     ap.add_argument("markers")
