@@ -200,6 +200,12 @@ fn check_hint(h: &eells_cli::hue::HueSample, width: usize, height: usize) {
         h.y
     );
     assert!((0.0..1.0).contains(&h.hue), "hue {} outside [0, 1)", h.hue);
+    assert!(
+        (0.0..=1.0).contains(&h.saturation) && (0.0..=1.0).contains(&h.value),
+        "saturation {} or value {} outside [0, 1]",
+        h.saturation,
+        h.value
+    );
 }
 
 /// `eells colorize`'s hint CSV: bytes 0 and 1 are the image width and height, the rest is

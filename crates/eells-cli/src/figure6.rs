@@ -37,7 +37,7 @@ pub fn disc() -> Gray {
 
 /// One hint inside the disc near its left edge, five outside.
 pub fn hints() -> Vec<HueSample> {
-    let h = |x: f64, y: f64, hue: f64| HueSample { x, y, hue };
+    let h = HueSample::pure;
     vec![
         h(30.0, 48.0, HUE_IN),
         h(90.0, 48.0, HUE_OUT),
@@ -131,9 +131,9 @@ pub fn draw(fig: &Figure6) -> RgbImage {
     let panels = [
         ("(a) image", disc_img),
         ("(b) hints", hint_img),
-        ("(c) uniform", render(&gray, &fig.uniform, ValueMode::One)),
+        ("(c) uniform", render(&gray, &fig.uniform, None, ValueMode::One)),
         ("(d) log metric", omega_img),
-        ("(e) edge metric", render(&gray, &fig.edges, ValueMode::One)),
+        ("(e) edge metric", render(&gray, &fig.edges, None, ValueMode::One)),
     ];
     for (i, (name, img)) in panels.iter().enumerate() {
         let x0 = pad + i as u32 * (panel + pad);

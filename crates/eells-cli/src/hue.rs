@@ -1,8 +1,14 @@
-//! Hue splines on pixel grids (Sec. 4.4): HSV conversion and the four ways to fill in H.
+//! Hue splines on pixel grids (Sec. 4.4): HSV conversion and the six ways to fill in H.
 //!
 //! An image of w × h pixels is the grid [0, w−1] × [0, h−1] with one node per pixel centre
 //! (spacing one pixel; node index x + w·y, the image's row-major order). A hue H ∈ [0, 1) is
 //! the angle 2πH on S¹.
+//!
+//! A sample's **chroma** is S·V ∈ [0, 1] (the HSV cone's distance from the grey axis). Where
+//! it is small the hue is noise (8-bit RGB near grey rounds it to any angle), so the chroma
+//! methods let it say little: `s1-chroma` weights each S¹ sample's data term by its chroma
+//! (`Sample::w`), `chroma-vector` fits the point S·V·(cos 2πH, sin 2πH) of the colour disc,
+//! which is near 0 there and pulls on the angle only through its length.
 
 use std::sync::Arc;
 
@@ -26,11 +32,34 @@ pub enum Method {
     /// Euclidean spline of (cos 2πH, sin 2πH) (edge metric), normalised: the naive peer.
     #[value(name = "cossin")]
     CosSin,
+    /// S¹-valued spline with the edge metric, each sample weighted by its chroma S·V.
+    #[value(name = "s1-chroma")]
+    S1Chroma,
+    /// Euclidean spline of the chroma vector S·V·(cos 2πH, sin 2πH) (edge metric); H is its
+    /// angle.
+    #[value(name = "chroma-vector")]
+    ChromaVector,
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Method {
     /// All methods, in report order.
-    pub const ALL: [Method; 4] = [Method::Real, Method::CosSin, Method::S1, Method::S1Edges];
+    pub const ALL: [Method; 6] = [
+        Method::Real,
+        Method::CosSin,
+        Method::S1,
+        Method::S1Edges,
+        Method::S1Chroma,
+        Method::ChromaVector,
+    ];
+
+    /// The default of `eells decompress` (the best of the compression table, docs/colour.md).
+    pub const DECOMPRESS_DEFAULT: Method = Method::ChromaVector;
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -39,7 +68,14 @@ impl Method {
             Method::S1 => "s1",
             Method::Real => "real",
             Method::CosSin => "cossin",
+            Method::S1Chroma => "s1-chroma",
+            Method::ChromaVector => "chroma-vector",
         }
+    }
+
+    /// Whether each sample's data term is weighted by its chroma S·V.
+    pub fn chroma_weighted(self) -> bool {
+        matches!(self, Method::S1Chroma)
     }
 
     /// Whether the method uses the edge metric.
@@ -69,12 +105,12 @@ pub const HUE_TOLERANCE: f64 = 1e-6;
 /// tangent part Σ_j c_j sin(θ_j − θ_k) makes near-antipodal jumps almost free.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum HueDifferences {
-    /// Wrapped angle differences (few Newton steps; the default of `compress`/`decompress`).
+    /// Wrapped angle differences (few Newton steps; the default of every colour command).
     #[default]
     #[value(name = "log-map")]
     LogMap,
-    /// Embedded second differences projected onto the tangent (the paper's; the default of
-    /// `colorize`).
+    /// Embedded second differences projected onto the tangent (the paper's; on photos their
+    /// near-free jumps make Newton creep, see docs/colour.md).
     #[value(name = "embedded")]
     Embedded,
 }
@@ -111,6 +147,9 @@ pub struct HueSolve {
     pub differences: HueDifferences,
     /// Print the Newton iteration trace of the finest grid to stderr.
     pub trace: bool,
+    /// Weight every hue sample's data term by its chroma S·V, whatever the method (`colorize`;
+    /// [`Method::S1Chroma`] always does).
+    pub chroma_weights: bool,
 }
 
 impl Default for HueSolve {
@@ -121,6 +160,7 @@ impl Default for HueSolve {
             quiet: false,
             differences: HueDifferences::default(),
             trace: false,
+            chroma_weights: false,
         }
     }
 }
@@ -147,10 +187,32 @@ pub struct HueSample {
     pub y: f64,
     /// Hue in [0, 1).
     pub hue: f64,
+    /// Saturation S ∈ [0, 1] of the sampled colour.
+    pub saturation: f64,
+    /// Value V ∈ [0, 1] of the sampled colour.
+    pub value: f64,
 }
 
-/// A hue H ∈ [0, 1) in the natural coordinates of the method's manifold.
-type ToNatural = Box<dyn Fn(f64) -> Vec<f64>>;
+impl HueSample {
+    /// A sample of a fully saturated, bright colour (chroma 1).
+    pub fn pure(x: f64, y: f64, hue: f64) -> Self {
+        HueSample {
+            x,
+            y,
+            hue,
+            saturation: 1.0,
+            value: 1.0,
+        }
+    }
+
+    /// The chroma S·V ∈ [0, 1]: 0 for white, grey and black, 1 for a pure colour.
+    pub fn chroma(&self) -> f64 {
+        (self.saturation * self.value).clamp(0.0, 1.0)
+    }
+}
+
+/// (H, chroma S·V) in the natural coordinates of the method's manifold.
+type ToNatural = Box<dyn Fn(f64, f64) -> Vec<f64>>;
 
 /// A filled-in hue and what the fit reports about itself.
 #[derive(Debug, Clone)]
@@ -166,8 +228,12 @@ pub struct HueFill {
 }
 
 /// Fill in the hue of every pixel of a `width` × `height` image from `samples`, the data term
-/// weighted by `weighting` (the commands' default: [`DEFAULT_WEIGHT`]).
+/// weighted by `weighting` (the commands' default: [`DEFAULT_WEIGHT`]) times, where
+/// `chroma_weights` is set (always for [`Method::S1Chroma`]), each sample's chroma S·V.
 /// `metric` is used by the methods that take the edge metric (ignored by `s1`).
+///
+/// If no sample has chroma > 0 the hue carries no information anywhere (a grey image or grey
+/// hints): the chroma weights fall back to equal ones, with a warning in [`HueFill::warnings`].
 pub fn fill_hue(
     width: usize,
     height: usize,
@@ -180,20 +246,157 @@ pub fn fill_hue(
     if samples.is_empty() {
         return Err(CliError::new("hints", "no hue samples"));
     }
+    let tau = std::f64::consts::TAU;
+    let (manifold, natural): (Arc<dyn Manifold>, ToNatural) = match method {
+        Method::S1 | Method::S1Edges | Method::S1Chroma => {
+            (Arc::new(Circle::new()), Box::new(move |h, _| vec![tau * h]))
+        }
+        Method::Real => (Arc::new(Euclidean::new(1)), Box::new(|h, _| vec![h])),
+        Method::CosSin => (
+            Arc::new(Euclidean::new(2)),
+            Box::new(move |h, _| vec![(tau * h).cos(), (tau * h).sin()]),
+        ),
+        Method::ChromaVector => (
+            Arc::new(Euclidean::new(2)),
+            Box::new(move |h, c| vec![c * (tau * h).cos(), c * (tau * h).sin()]),
+        ),
+    };
+    let chroma_weights = solve.chroma_weights || method.chroma_weighted();
+    let any_chroma = samples.iter().any(|s| s.chroma() > 0.0);
+    let mut extra_warnings = Vec::new();
+    if chroma_weights && !any_chroma {
+        extra_warnings.push(format!(
+            "no hue sample has chroma S·V > 0 (all {} are white, grey or black): the hue \
+             samples are weighted equally",
+            samples.len()
+        ));
+    }
+    let data = samples.iter().map(|s| Sample {
+        x: vec![s.x, s.y],
+        y: natural(s.hue, s.chroma()),
+        w: if chroma_weights && any_chroma {
+            s.chroma()
+        } else {
+            1.0
+        },
+    });
+    let metric = metric.filter(|_| method.uses_edges());
+    let spline = fit_on_pixels(
+        (width, height),
+        manifold,
+        data,
+        metric,
+        weighting,
+        solve,
+    )?;
+    let values = spline.grid_values();
+    let report = spline.report().clone();
+    if solve.trace {
+        print_trace(method.name(), &report);
+    }
+    let hue = match method {
+        Method::Real => values.iter().map(|&v| wrap_turn(v)).collect(),
+        // S¹ values are (cos, sin) in the embedding; the R² values are normalised by atan2
+        _ => values
+            .chunks(2)
+            .map(|z| wrap_turn(z[1].atan2(z[0]) / tau))
+            .collect(),
+    };
+    let mut warnings = extra_warnings;
+    warnings.extend(spline.warnings());
+    Ok(HueFill {
+        hue,
+        report,
+        smoothing: spline.smoothing(),
+        warnings,
+    })
+}
+
+/// A filled-in saturation and what the fit reports about itself.
+#[derive(Debug, Clone)]
+pub struct SaturationFill {
+    /// The saturation of every pixel, row-major, in [0, 1].
+    pub saturation: Vec<f64>,
+    /// The solver's report.
+    pub report: eells::SolveReport,
+    /// The spline's warnings, and one line if values outside [0, 1] were clamped.
+    pub warnings: Vec<String>,
+}
+
+/// Fill in the saturation S of every pixel: the scalar (R¹) spline through the samples'
+/// saturations with the same grid, metric and weighting as the hue (every sample weighted
+/// equally: a white hint's S = 0 is as much a datum as a red hint's S = 1). A thin-plate spline
+/// overshoots between data, so the values are clamped to [0, 1]; a warning gives how many.
+pub fn fill_saturation(
+    width: usize,
+    height: usize,
+    samples: &[HueSample],
+    metric: Option<&Metric>,
+    weighting: eells_apps::Weighting,
+    solve: &HueSolve,
+) -> Result<SaturationFill, CliError> {
+    if samples.is_empty() {
+        return Err(CliError::new("hints", "no hue samples"));
+    }
+    let data = samples.iter().map(|s| Sample {
+        x: vec![s.x, s.y],
+        y: vec![s.saturation],
+        w: 1.0,
+    });
+    let spline = fit_on_pixels(
+        (width, height),
+        Arc::new(Euclidean::new(1)),
+        data,
+        metric,
+        weighting,
+        solve,
+    )?;
+    let report = spline.report().clone();
+    if solve.trace {
+        print_trace("saturation", &report);
+    }
+    let mut warnings = spline.warnings();
+    let (mut clamped, mut worst) = (0usize, 0.0f64);
+    let saturation = spline
+        .grid_values()
+        .iter()
+        .map(|&v| {
+            let c = v.clamp(0.0, 1.0);
+            if c != v {
+                clamped += 1;
+                worst = worst.max((c - v).abs());
+            }
+            c
+        })
+        .collect();
+    if clamped > 0 {
+        warnings.push(format!(
+            "saturation: {clamped} of {} pixels outside [0, 1] clamped (by up to {worst:.3})",
+            width * height
+        ));
+    }
+    Ok(SaturationFill {
+        saturation,
+        report,
+        warnings,
+    })
+}
+
+/// The spline through `data` on the `width` × `height` pixel grid, with the hue fills'
+/// solver settings, progress spinner and `--trace` lines.
+fn fit_on_pixels(
+    (width, height): (usize, usize),
+    manifold: Arc<dyn Manifold>,
+    data: impl IntoIterator<Item = Sample>,
+    metric: Option<&Metric>,
+    weighting: eells_apps::Weighting,
+    solve: &HueSolve,
+) -> Result<eells::Spline, CliError> {
     let grid = Grid::rectangle(
         [0.0, 0.0],
         [(width - 1) as f64, (height - 1) as f64],
         [width, height],
     )?;
-    let tau = std::f64::consts::TAU;
-    let (manifold, natural): (Arc<dyn Manifold>, ToNatural) = match method {
-        Method::S1 | Method::S1Edges => (Arc::new(Circle::new()), Box::new(move |h| vec![tau * h])),
-        Method::Real => (Arc::new(Euclidean::new(1)), Box::new(|h| vec![h])),
-        Method::CosSin => (
-            Arc::new(Euclidean::new(2)),
-            Box::new(move |h| vec![(tau * h).cos(), (tau * h).sin()]),
-        ),
-    };
     let options = eells::SolverOptions {
         tolerance: solve.tolerance,
         max_iterations: solve.max_iterations,
@@ -203,15 +406,9 @@ pub fn fill_hue(
         .apply(Problem::with_shared(grid, manifold))
         .differences(solve.differences.library())
         .options(options)
-        .samples(samples.iter().map(|s| Sample {
-            x: vec![s.x, s.y],
-            y: natural(s.hue),
-            w: 1.0,
-        }));
-    if method.uses_edges() {
-        if let Some(m) = metric {
-            problem = problem.metric(m.clone());
-        }
+        .samples(data);
+    if let Some(m) = metric {
+        problem = problem.metric(m.clone());
     }
     // progress on a terminal for fits longer than a second (megapixel images take minutes)
     let spinner = crate::progress::Spinner::new(solve.quiet);
@@ -234,41 +431,21 @@ pub fn fill_hue(
     }
     let fitted = problem.fit();
     spinner.finish();
-    let spline = fitted?;
-    let values = spline.grid_values();
-    let hue = wrap_turn;
-    let report = spline.report().clone();
-    if solve.trace {
-        print_trace(method, &report);
-    }
-    let hue = match method {
-        Method::Real => values.iter().map(|&v| hue(v)).collect(),
-        // S¹ values are (cos, sin) in the embedding; cos/sin values are normalised by atan2
-        Method::S1 | Method::S1Edges | Method::CosSin => values
-            .chunks(2)
-            .map(|z| hue(z[1].atan2(z[0]) / tau))
-            .collect(),
-    };
-    Ok(HueFill {
-        hue,
-        report,
-        smoothing: spline.smoothing(),
-        warnings: spline.warnings(),
-    })
+    Ok(fitted?)
 }
 
 /// The iteration trace of a fill on stderr: one line per Newton step of the finest grid.
-fn print_trace(method: Method, report: &eells::SolveReport) {
+fn print_trace(name: &str, report: &eells::SolveReport) {
     eprintln!(
         "{}: {} coarse iterations; finest grid: step objective |grad|_max length ratio \
          max_change model",
-        method.name(),
+        name,
         report.coarse_iterations
     );
     for (k, h) in report.history.iter().enumerate() {
         eprintln!(
             "{} {:3} {:.9e} {:.3e} {:.4} {:8.3} {:.3e} {}",
-            method.name(),
+            name,
             k + 1,
             h.objective,
             h.gradient_norm,
@@ -280,7 +457,7 @@ fn print_trace(method: Method, report: &eells::SolveReport) {
     }
     eprintln!(
         "{}: stop {}, final |grad|_max {:.3e}",
-        method.name(),
+        name,
         report.stop.as_str(),
         report.gradient_norm
     );
@@ -288,7 +465,7 @@ fn print_trace(method: Method, report: &eells::SolveReport) {
     eprintln!(
         "{}: seconds: before the finest Newton iteration {:.2}, setup {:.2}, assembly {:.2}, \
          factorisation {:.2} ({}), solve {:.2}, line search {:.2}; {} unknowns, factor {} values",
-        method.name(),
+        name,
         t.coarse_seconds,
         t.setup,
         t.assembly,
@@ -358,6 +535,95 @@ pub fn hue_distance(a: f64, b: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn quiet() -> HueSolve {
+        HueSolve {
+            quiet: true,
+            ..HueSolve::default()
+        }
+    }
+
+    /// Red samples at three corners, a grey one (S = 0, its 8-bit hue 0.4) between them.
+    fn red_and_grey(grey_saturation: f64) -> Vec<HueSample> {
+        vec![
+            HueSample::pure(1.0, 1.0, 0.0),
+            HueSample::pure(1.0, 6.0, 0.0),
+            HueSample::pure(10.0, 1.0, 0.0),
+            HueSample {
+                x: 6.0,
+                y: 4.0,
+                hue: 0.4,
+                saturation: grey_saturation,
+                value: 0.5,
+            },
+        ]
+    }
+
+    fn fill(samples: &[HueSample], method: Method) -> HueFill {
+        let weighting = eells_apps::Weighting::Weight(DEFAULT_WEIGHT);
+        fill_hue(12, 8, samples, method, None, weighting, &quiet()).unwrap()
+    }
+
+    /// `s1-chroma` gives a grey sample weight 0: the hue is the red samples' everywhere (three
+    /// non-collinear data with weight > 0 and the same value; a constant map has energy 0);
+    /// `s1-edges` follows the grey sample's noise hue to within a tenth of a turn.
+    #[test]
+    fn a_grey_sample_carries_no_hue() {
+        const GREY: usize = 4 * 12 + 6;
+        let samples = red_and_grey(0.0);
+        assert_eq!(samples[3].chroma(), 0.0);
+        let chroma = fill(&samples, Method::S1Chroma);
+        // the solver's tolerance 1e-6 (largest change of a value per step) bounds the error
+        let worst = chroma.hue.iter().map(|&h| hue_distance(h, 0.0)).fold(0.0, f64::max);
+        assert!(worst < 1e-6, "{worst}");
+        assert!(chroma.warnings.is_empty(), "{:?}", chroma.warnings);
+        let plain = fill(&samples, Method::S1Edges);
+        assert!(hue_distance(plain.hue[GREY], 0.4) < 0.1, "{}", plain.hue[GREY]);
+        // the chroma vector: the grey sample is the vector 0, the others (1, 0): the second
+        // component is 0 everywhere, so the hue is red wherever the first stays positive
+        let vector = fill(&samples, Method::ChromaVector);
+        assert!(hue_distance(vector.hue[GREY], 0.0) < 1e-9, "{}", vector.hue[GREY]);
+        // a weakly coloured sample pulls a little: weight S·V = 0.05
+        let weak = fill(&red_and_grey(0.1), Method::S1Chroma);
+        let at = hue_distance(weak.hue[GREY], 0.0);
+        assert!(at > 0.01 && at < hue_distance(plain.hue[GREY], 0.0), "{at}");
+    }
+
+    /// Only grey samples: the hue says nothing, the weights fall back to equal ones, with a
+    /// warning.
+    #[test]
+    fn only_grey_samples_warn() {
+        let mut samples = red_and_grey(0.0);
+        for s in &mut samples {
+            s.saturation = 0.0;
+        }
+        let f = fill(&samples, Method::S1Chroma);
+        assert_eq!(f.warnings.len(), 1, "{:?}", f.warnings);
+        assert!(f.warnings[0].starts_with("no hue sample has chroma"));
+    }
+
+    /// The saturation spline: a white hint (S = 0) and a red one (S = 1) on a uniform grid,
+    /// interpolated (C large), are 0 and 1 at their pixels and in [0, 1] everywhere.
+    #[test]
+    fn saturation_spline_follows_the_hints() {
+        let samples = red_and_grey(0.0);
+        let weighting = eells_apps::Weighting::Weight(1e6);
+        let f = fill_saturation(12, 8, &samples, None, weighting, &quiet()).unwrap();
+        // C = 1e6: the misfit is of order 1/C relative to the energy
+        assert!((f.saturation[12 + 1] - 1.0).abs() < 1e-3);
+        assert!(f.saturation[4 * 12 + 6].abs() < 1e-3);
+        assert!(f.saturation.iter().all(|s| (0.0..=1.0).contains(s)));
+    }
+
+    #[test]
+    fn method_names_parse() {
+        use clap::ValueEnum;
+        for m in Method::ALL {
+            assert_eq!(Method::from_str(m.name(), false), Ok(m));
+            assert_eq!(m.to_string(), m.name());
+        }
+        assert_eq!(Method::DECOMPRESS_DEFAULT, Method::ChromaVector);
+    }
 
     #[test]
     fn hsv_round_trip() {

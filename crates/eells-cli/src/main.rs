@@ -36,9 +36,15 @@ enum Command {
     SphereCurve(commands::keyframes::KeyframeArgs),
     /// Colour a grey image from a few hue hints (S^1-valued spline, edge metric; Fig. 6).
     Colorize(commands::colorize::ColorizeArgs),
-    /// Compress an image: full S and V, a few hue samples (Fig. 7); --report compares methods.
+    /// The paper's hue experiment (Fig. 7): keep full S and V, a few hues; --report compares.
+    ///
+    /// Not a competitive codec: the container keeps the full S and V channels (8 bits each, as
+    /// one PNG) and the hue of a random fraction of the pixels, and `eells decompress` rebuilds
+    /// the other hues with a spline. Full S and V dominate its size: it is larger than a JPEG
+    /// of the same photo at the same RGB error (`--report` gives both, as `bytes.container`
+    /// and `bytes.jpeg_matching`; the table of docs/colour.md for seven photos).
     Compress(commands::compress::CompressArgs),
-    /// Rebuild an image from `eells compress` output.
+    /// Rebuild an image from `eells compress` output (the hue by a spline).
     Decompress(commands::compress::DecompressArgs),
     /// Write the example figures.
     Demo {

@@ -1,16 +1,19 @@
-//! `eells compress` / `eells decompress`: HSV image compression with hue splines (Fig. 7).
+//! `eells compress` / `eells decompress`: the paper's hue experiment (Sec. 4.4, Fig. 7).
 //!
-//! Compression converts RGB to HSV, keeps the full S and V channels (8 bits each, PNG-coded)
-//! and the hue of a random fraction `--keep` of the pixels (16 bits each), in the container
-//! format of [`crate::container`]. Decompression rebuilds H at every pixel with a spline
-//! (`--method`, see [`Method`]) and converts back to RGB. The edge metric is
+//! This is an experiment, not a codec: compression converts RGB to HSV, keeps the **full** S
+//! and V channels (8 bits each, PNG-coded) and the hue of a random fraction `--keep` of the
+//! pixels (16 bits each), in the container format of [`crate::container`]; the container is
+//! 2–5× the bytes of a JPEG of the same photo at the same RGB error (`compress --report`).
+//! Decompression rebuilds H at every pixel with a spline (`--method`, see [`Method`]; default
+//! [`Method::DECOMPRESS_DEFAULT`]) and converts back to RGB. The edge metric is
 //! Ω = 1 + G·g_σ ∗ (|∇S|² + |∇V|²) of the stored channels (`--edge-gain G`,
 //! `--edge-blur σ`).
 //!
 //! `eells compress --report IN.png` prints a JSON table instead: the RGB RMSE (RGB in
 //! [0, 1], over all pixels and channels) of every method after the round trip through the
 //! container, its decompression seconds, and the container's bytes against the input PNG
-//! file and a JPEG (quality 90) of the input, with each fit's smoothing and warnings.
+//! file, a JPEG (quality 90) of the input and the smallest JPEG whose RMSE is at most that of
+//! the default method, with each fit's smoothing and warnings.
 //! `--figure FIG.png` also draws original, samples and reconstructions. The hue samples are
 //! weighted by `--weight C` (default [`crate::hue::DEFAULT_WEIGHT`]) or a `--smoothing`; every
 //! line of a fit's warnings is printed as `warning: …` on stderr.
@@ -70,8 +73,8 @@ pub struct DecompressArgs {
     /// Output PNG (written atomically).
     #[arg(long, value_name = "OUT.png")]
     pub out: PathBuf,
-    /// How the hue is rebuilt.
-    #[arg(long, value_enum, default_value = "s1-edges")]
+    /// How the hue is rebuilt (default: the best of the compression table, docs/colour.md).
+    #[arg(long, value_enum, default_value_t = Method::DECOMPRESS_DEFAULT)]
     pub method: Method,
     /// How the hue spline is set up.
     #[command(flatten)]
@@ -225,6 +228,8 @@ fn rebuild_hue(
             x: (k as usize % c.width) as f64,
             y: (k as usize / c.width) as f64,
             hue: h as f64 / 65536.0,
+            saturation: c.s[k as usize] as f64 / 255.0,
+            value: c.v[k as usize] as f64 / 255.0,
         })
         .collect();
     let metric = if method.uses_edges() {
@@ -323,6 +328,53 @@ pub struct Bytes {
     pub input_file: usize,
     pub png: usize,
     pub jpeg_q90: usize,
+    /// The smallest JPEG of the input as good as the container with `decompress`'s default.
+    pub jpeg_matching: JpegMatch,
+}
+
+/// The JPEG of the input (the `image` crate's encoder, qualities 1–100) with the fewest bytes
+/// whose RGB RMSE is at most `target`, the RMSE of `decompress`'s default method.
+#[derive(Debug, Clone, Serialize)]
+pub struct JpegMatch {
+    /// The RMSE to match.
+    pub target_rmse: f64,
+    /// Its quality, bytes and RMSE; `null` if even quality 100 is worse than the target.
+    pub quality: Option<u8>,
+    pub bytes: Option<usize>,
+    pub rmse: Option<f64>,
+}
+
+fn encode_jpeg(img: &RgbImage, quality: u8) -> Result<Vec<u8>, CliError> {
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, quality)
+        .encode_image(img)
+        .map_err(|e| CliError::new("jpeg", e))?;
+    Ok(jpeg)
+}
+
+/// The smallest JPEG with RMSE ≤ `target` (every quality tried: the error is not monotone in
+/// the quality at the last digit).
+fn matching_jpeg(img: &Rgbf, rgb8: &RgbImage, target: f64) -> Result<JpegMatch, CliError> {
+    let mut best: Option<(u8, usize, f64)> = None;
+    for quality in 1..=100u8 {
+        let jpeg = encode_jpeg(rgb8, quality)?;
+        if best.is_some_and(|(_, bytes, _)| jpeg.len() >= bytes) {
+            continue;
+        }
+        let decoded = image::load_from_memory_with_format(&jpeg, image::ImageFormat::Jpeg)
+            .map_err(|e| CliError::new("jpeg", e))?
+            .to_rgb8();
+        let e = rmse(img, &decoded);
+        if e <= target {
+            best = Some((quality, jpeg.len(), e));
+        }
+    }
+    Ok(JpegMatch {
+        target_rmse: target,
+        quality: best.map(|b| b.0),
+        bytes: best.map(|b| b.1),
+        rmse: best.map(|b| b.2),
+    })
 }
 
 /// Run `eells compress`.
@@ -341,10 +393,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
         .map(|m| m.len() as usize)
         .unwrap_or(0);
     let png = png_output::encode(&rgb8).len();
-    let mut jpeg = Vec::new();
-    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90)
-        .encode_image(&rgb8)
-        .map_err(|e| CliError::new("jpeg", e))?;
+    let jpeg = encode_jpeg(&rgb8, 90)?;
     // decompress from the container bytes, as `eells decompress` would
     let c = Compressed::decode(&bytes).map_err(|e| CliError::new("container", e))?;
     let truth: Vec<f64> = img
@@ -388,6 +437,11 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
             ));
         }
     }
+    let target = methods
+        .iter()
+        .find(|m| m.method == Method::DECOMPRESS_DEFAULT.name())
+        .map_or(0.0, |m| m.rmse);
+    let jpeg_matching = matching_jpeg(&img, &rgb8, target)?;
     let report = Report {
         image: args.input.display().to_string(),
         width: c.width,
@@ -411,6 +465,7 @@ pub fn run_compress(args: &CompressArgs) -> Result<(), CliError> {
             input_file,
             png,
             jpeg_q90: jpeg.len(),
+            jpeg_matching,
         },
         rmse_true_hue,
         methods,

@@ -58,9 +58,24 @@ fn report_on_flower_edge_metric_helps() {
     };
     eprintln!("{report}");
     assert!(rmse("s1-edges") < 0.9 * rmse("s1"), "{report}");
-    for m in ["real", "cossin", "s1", "s1-edges"] {
+    for m in ["real", "cossin", "s1", "s1-edges", "s1-chroma", "chroma-vector"] {
         assert!(rmse(m) < 0.05, "{m}: {report}");
     }
+    // the chroma vector is `decompress`'s default because it wins the table (docs/colour.md):
+    // here 0.0329 against 0.0348 (cossin) and 0.0379 (s1-edges); a 3 % margin is far above
+    // the run-to-run spread (the fits are deterministic) and below the measured 5 %
+    let best_other = ["real", "cossin", "s1", "s1-edges", "s1-chroma"]
+        .map(rmse)
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    assert!(rmse("chroma-vector") < 0.97 * best_other, "{report}");
+    // the smallest JPEG as good as the default method: quality and bytes, and its RMSE
+    let j = &report["bytes"]["jpeg_matching"];
+    assert_eq!(j["target_rmse"].as_f64().unwrap(), rmse("chroma-vector"));
+    assert!(j["rmse"].as_f64().unwrap() <= rmse("chroma-vector"), "{j}");
+    let q = j["quality"].as_u64().unwrap();
+    assert!((1..=100).contains(&q), "{j}");
+    assert!(j["bytes"].as_u64().unwrap() < report["bytes"]["container"].as_u64().unwrap());
     assert_eq!(report["rmse_true_hue"], 0.0);
     assert!(report["bytes"]["container"].as_u64().unwrap() > 0);
     assert_eq!(report["samples"], 333);
@@ -174,6 +189,119 @@ fn compress_decompress_round_trip_and_corruption() {
     assert!(!out_png.exists(), "no partial output");
 }
 
+/// `decompress` without `--method` is `--method chroma-vector`, byte for byte, and every
+/// method name parses.
+#[test]
+fn decompress_default_is_the_chroma_vector() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("f.eells");
+    ok(&eells()
+        .arg("compress")
+        .arg(flower())
+        .arg("--out")
+        .arg(&file)
+        .output()
+        .unwrap());
+    let decompress = |name: &str, method: &[&str]| {
+        let png = dir.path().join(format!("{name}.png"));
+        ok(&eells()
+            .arg("decompress")
+            .arg(&file)
+            .args(["--quiet", "--out"])
+            .arg(&png)
+            .args(method)
+            .output()
+            .unwrap());
+        std::fs::read(&png).unwrap()
+    };
+    let default = decompress("default", &[]);
+    for m in ["real", "cossin", "s1", "s1-edges", "s1-chroma", "chroma-vector"] {
+        let out = decompress(m, &["--method", m]);
+        assert_eq!(out == default, m == "chroma-vector", "{m}");
+    }
+    let e = fails(
+        &eells()
+            .arg("decompress")
+            .arg(&file)
+            .args(["--method", "chroma", "--out"])
+            .arg(dir.path().join("x.png"))
+            .output()
+            .unwrap(),
+    );
+    assert!(e.contains("chroma-vector"), "the valid names are listed: {e}");
+}
+
+/// HSV of pixel (x, y) of an RGB image, H in turns.
+fn hsv_at(img: &image::RgbImage, x: u32, y: u32) -> (f64, f64, f64) {
+    let [r, g, b] = img.get_pixel(x, y).0.map(|c| c as f64 / 255.0);
+    let max = r.max(g).max(b);
+    let d = max - r.min(g).min(b);
+    let h = if d == 0.0 {
+        0.0
+    } else if max == r {
+        ((g - b) / d).rem_euclid(6.0) / 6.0
+    } else if max == g {
+        ((b - r) / d + 2.0) / 6.0
+    } else {
+        ((r - g) / d + 4.0) / 6.0
+    };
+    (h, if max > 0.0 { d / max } else { 0.0 }, max)
+}
+
+/// A white hint keeps its region white: the saturation spline is 0 there and the hue is red
+/// where the red hint is; the output's luma is the grey input (`--value luma`); and
+/// `--saturation one` is the paper's S = 1, which turns the white region red.
+#[test]
+fn colorize_keeps_a_white_hint_white() {
+    let dir = tempfile::tempdir().unwrap();
+    let gray = dir.path().join("g.png");
+    // a dark left half and a light right half: the edge between them
+    let img =
+        image::GrayImage::from_fn(32, 20, |x, _| image::Luma([if x < 16 { 70 } else { 200 }]));
+    img.save(&gray).unwrap();
+    let hints = dir.path().join("h.png");
+    let hint = image::RgbaImage::from_fn(32, 20, |x, y| match (x, y) {
+        (3..=6, 8..=11) => image::Rgba([200, 20, 20, 255]),
+        (24..=27, 8..=11) => image::Rgba([250, 250, 250, 255]),
+        _ => image::Rgba([0, 0, 0, 0]),
+    });
+    hint.save(&hints).unwrap();
+    let out = dir.path().join("o.png");
+    let colorize = |extra: &[&str]| {
+        ok(&eells()
+            .arg("colorize")
+            .arg(&gray)
+            .arg(&hints)
+            .arg("--out")
+            .arg(&out)
+            .args(["--quiet"])
+            .args(extra)
+            .output()
+            .unwrap());
+        image::open(&out).unwrap().to_rgb8()
+    };
+    let rgb = colorize(&[]);
+    let (h, s, _) = hsv_at(&rgb, 5, 10);
+    // red hint S = 0.9: the spline passes within 0.1 of it (C = 100 does not interpolate)
+    assert!(s > 0.8 && (h < 0.02 || h > 0.98), "red stays red: h {h} s {s}");
+    for (x, y) in [(25, 9), (30, 2), (20, 18)] {
+        let (_, s, _) = hsv_at(&rgb, x, y);
+        // 8-bit rounding of a grey gives S ≤ 1/200; the spline's S there is ~0 (the white
+        // hint's S = 0 across the light half, the edge holding the red back)
+        assert!(s < 0.05, "white stays white at ({x}, {y}): s {s}");
+    }
+    for (x, y) in [(5, 10), (25, 9), (10, 2)] {
+        let [r, g, b] = rgb.get_pixel(x, y).0.map(|c| c as f64);
+        let luma = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+        let want = img.get_pixel(x, y).0[0] as f64;
+        // 8-bit rounding of each channel: at most 0.5 in luma
+        assert!((luma - want).abs() <= 0.6, "luma {luma} vs {want} at ({x}, {y})");
+    }
+    let one = colorize(&["--saturation", "one"]);
+    let (_, s, _) = hsv_at(&one, 25, 9);
+    assert!(s > 0.99, "S = 1 everywhere: {s}");
+}
+
 #[test]
 fn colorize_csv_hints_and_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -211,6 +339,36 @@ fn colorize_csv_hints_and_errors() {
     );
     assert!(e.contains("h.csv:2: pixel (99, 2) is outside"), "{e}");
     assert!(!dir.path().join("x.png").exists());
+    // a fourth field is the saturation: 0 is a white (grey) hint
+    std::fs::write(&hints, "3,8,0,1\n20,8,240,0\n").unwrap();
+    ok(&eells()
+        .arg("colorize")
+        .arg(&gray)
+        .arg(&hints)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap());
+    let rgb = image::open(&out).unwrap().to_rgb8();
+    let (_, s, _) = hsv_at(&rgb, 20, 8);
+    assert!(s < 0.05, "the S = 0 hint is grey: {s}");
+    for (text, message) in [
+        ("3,8,0,1.5\n", "h.csv:1: saturation 1.5 is outside [0, 1]"),
+        ("3,8,0,1,2\n", "h.csv:1: expected 3 or 4 fields x,y,hue[,saturation], got 5"),
+    ] {
+        std::fs::write(&hints, text).unwrap();
+        let e = fails(
+            &eells()
+                .arg("colorize")
+                .arg(&gray)
+                .arg(&hints)
+                .arg("--out")
+                .arg(dir.path().join("x.png"))
+                .output()
+                .unwrap(),
+        );
+        assert!(e.contains(message), "{e}");
+    }
 }
 
 /// `--smoothing` and `--weight` on the hue commands: the default stays the raw C = 100, both

@@ -492,7 +492,14 @@ fn every_fitting_command_warns_when_it_did_not_converge() {
     std::fs::write(&hints, "x,y,hue\n1,1,350\n10,8,120\n3,8,30\n").unwrap();
     let png = p("colour.png");
     let args = ["colorize", s(&gray), s(&hints), "--out", s(&png), "--quiet"];
-    not_converged(&ok(&eells(&[&args[..], &ONE[..]].concat())), 1);
+    // two fits: the hue, then the saturation (its line after its name)
+    let err = ok(&eells(&[&args[..], &ONE[..]].concat()));
+    not_converged(&err, 2);
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("warning: saturation spline: the fit did not converge")),
+        "{err}"
+    );
     assert!(png.exists());
 
     let rgb = image::RgbImage::from_fn(14, 11, |x, y| {
@@ -514,7 +521,7 @@ fn every_fitting_command_warns_when_it_did_not_converge() {
     let args = ["decompress", s(&container), "--out", s(&decoded), "--quiet"];
     not_converged(&ok(&eells(&[&args[..], &ONE[..]].concat())), 1);
     assert!(decoded.exists());
-    // the comparison fits each of the four methods: one line each, after its name
+    // the comparison fits each of the six methods: one line each, after its name
     let args = [
         "compress",
         s(&input),
@@ -528,8 +535,9 @@ fn every_fitting_command_warns_when_it_did_not_converge() {
         .lines()
         .filter(|l| l.contains("did not converge"))
         .collect();
-    assert_eq!(lines.len(), 4, "{err}");
-    for (line, m) in lines.iter().zip(["real", "cossin", "s1", "s1-edges"]) {
+    assert_eq!(lines.len(), 6, "{err}");
+    let methods = ["real", "cossin", "s1", "s1-edges", "s1-chroma", "chroma-vector"];
+    for (line, m) in lines.iter().zip(methods) {
         let prefix = format!("warning: {m}: the fit did not converge: stopped by max_iterations");
         assert!(line.starts_with(&prefix), "{err}");
     }
