@@ -131,9 +131,15 @@ pub fn draw(fig: &Figure6) -> RgbImage {
     let panels = [
         ("(a) image", disc_img),
         ("(b) hints", hint_img),
-        ("(c) uniform", render(&gray, &fig.uniform, None, ValueMode::One)),
+        (
+            "(c) uniform",
+            render(&gray, &fig.uniform, None, ValueMode::One),
+        ),
         ("(d) log metric", omega_img),
-        ("(e) edge metric", render(&gray, &fig.edges, None, ValueMode::One)),
+        (
+            "(e) edge metric",
+            render(&gray, &fig.edges, None, ValueMode::One),
+        ),
     ];
     for (i, (name, img)) in panels.iter().enumerate() {
         let x0 = pad + i as u32 * (panel + pad);

@@ -281,14 +281,7 @@ pub fn fill_hue(
         },
     });
     let metric = metric.filter(|_| method.uses_edges());
-    let spline = fit_on_pixels(
-        (width, height),
-        manifold,
-        data,
-        metric,
-        weighting,
-        solve,
-    )?;
+    let spline = fit_on_pixels((width, height), manifold, data, metric, weighting, solve)?;
     let values = spline.grid_values();
     let report = spline.report().clone();
     if solve.trace {
@@ -439,8 +432,7 @@ fn print_trace(name: &str, report: &eells::SolveReport) {
     eprintln!(
         "{}: {} coarse iterations; finest grid: step objective |grad|_max length ratio \
          max_change model",
-        name,
-        report.coarse_iterations
+        name, report.coarse_iterations
     );
     for (k, h) in report.history.iter().enumerate() {
         eprintln!(
@@ -574,15 +566,27 @@ mod tests {
         assert_eq!(samples[3].chroma(), 0.0);
         let chroma = fill(&samples, Method::S1Chroma);
         // the solver's tolerance 1e-6 (largest change of a value per step) bounds the error
-        let worst = chroma.hue.iter().map(|&h| hue_distance(h, 0.0)).fold(0.0, f64::max);
+        let worst = chroma
+            .hue
+            .iter()
+            .map(|&h| hue_distance(h, 0.0))
+            .fold(0.0, f64::max);
         assert!(worst < 1e-6, "{worst}");
         assert!(chroma.warnings.is_empty(), "{:?}", chroma.warnings);
         let plain = fill(&samples, Method::S1Edges);
-        assert!(hue_distance(plain.hue[GREY], 0.4) < 0.1, "{}", plain.hue[GREY]);
+        assert!(
+            hue_distance(plain.hue[GREY], 0.4) < 0.1,
+            "{}",
+            plain.hue[GREY]
+        );
         // the chroma vector: the grey sample is the vector 0, the others (1, 0): the second
         // component is 0 everywhere, so the hue is red wherever the first stays positive
         let vector = fill(&samples, Method::ChromaVector);
-        assert!(hue_distance(vector.hue[GREY], 0.0) < 1e-9, "{}", vector.hue[GREY]);
+        assert!(
+            hue_distance(vector.hue[GREY], 0.0) < 1e-9,
+            "{}",
+            vector.hue[GREY]
+        );
         // a weakly coloured sample pulls a little: weight S·V = 0.05
         let weak = fill(&red_and_grey(0.1), Method::S1Chroma);
         let at = hue_distance(weak.hue[GREY], 0.0);

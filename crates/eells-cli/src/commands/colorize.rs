@@ -419,10 +419,7 @@ pub fn parse_hints_csv(
         if !(0.0..=1.0).contains(&saturation) {
             return Err(CliError::new(
                 at,
-                format!(
-                    "saturation {} is outside [0, 1]",
-                    super::show(saturation)
-                ),
+                format!("saturation {} is outside [0, 1]", super::show(saturation)),
             ));
         }
         // an empty image (width or height 0) has no pixel: every hint is outside it
@@ -459,7 +456,12 @@ mod tests {
     /// output pixel), and V = 1 where the colour is too dark.
     #[test]
     fn value_for_luma_gives_the_grey() {
-        for &(h, s, y) in &[(0.0, 1.0, 0.2), (0.6, 0.5, 0.7), (0.33, 0.2, 0.9), (0.1, 0.0, 0.4)] {
+        for &(h, s, y) in &[
+            (0.0, 1.0, 0.2),
+            (0.6, 0.5, 0.7),
+            (0.33, 0.2, 0.9),
+            (0.1, 0.0, 0.4),
+        ] {
             let v = value_for_luma(h, s, y);
             let (r, g, b) = hsv_to_rgb(h, s, v);
             assert!((luma(r, g, b) - y).abs() < 1e-12, "{h} {s} {y}");

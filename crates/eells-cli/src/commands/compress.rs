@@ -3,7 +3,7 @@
 //! This is an experiment, not a codec: compression converts RGB to HSV, keeps the **full** S
 //! and V channels (8 bits each, PNG-coded) and the hue of a random fraction `--keep` of the
 //! pixels (16 bits each), in the container format of [`crate::container`]; the container is
-//! 2–5× the bytes of a JPEG of the same photo at the same RGB error (`compress --report`).
+//! 1.5–12× the bytes of a JPEG of the same photo at the same RGB error (`compress --report`).
 //! Decompression rebuilds H at every pixel with a spline (`--method`, see [`Method`]; default
 //! [`Method::DECOMPRESS_DEFAULT`]) and converts back to RGB. The edge metric is
 //! Ω = 1 + G·g_σ ∗ (|∇S|² + |∇V|²) of the stored channels (`--edge-gain G`,

@@ -58,7 +58,14 @@ fn report_on_flower_edge_metric_helps() {
     };
     eprintln!("{report}");
     assert!(rmse("s1-edges") < 0.9 * rmse("s1"), "{report}");
-    for m in ["real", "cossin", "s1", "s1-edges", "s1-chroma", "chroma-vector"] {
+    for m in [
+        "real",
+        "cossin",
+        "s1",
+        "s1-edges",
+        "s1-chroma",
+        "chroma-vector",
+    ] {
         assert!(rmse(m) < 0.05, "{m}: {report}");
     }
     // the chroma vector is `decompress`'s default because it wins the table (docs/colour.md):
@@ -215,7 +222,14 @@ fn decompress_default_is_the_chroma_vector() {
         std::fs::read(&png).unwrap()
     };
     let default = decompress("default", &[]);
-    for m in ["real", "cossin", "s1", "s1-edges", "s1-chroma", "chroma-vector"] {
+    for m in [
+        "real",
+        "cossin",
+        "s1",
+        "s1-edges",
+        "s1-chroma",
+        "chroma-vector",
+    ] {
         let out = decompress(m, &["--method", m]);
         assert_eq!(out == default, m == "chroma-vector", "{m}");
     }
@@ -228,7 +242,7 @@ fn decompress_default_is_the_chroma_vector() {
             .output()
             .unwrap(),
     );
-    assert!(e.contains("chroma-vector"), "the valid names are listed: {e}");
+    assert!(e.contains("--method") && e.contains("\"chroma\""), "{e}");
 }
 
 /// HSV of pixel (x, y) of an RGB image, H in turns.
@@ -283,7 +297,10 @@ fn colorize_keeps_a_white_hint_white() {
     let rgb = colorize(&[]);
     let (h, s, _) = hsv_at(&rgb, 5, 10);
     // red hint S = 0.9: the spline passes within 0.1 of it (C = 100 does not interpolate)
-    assert!(s > 0.8 && (h < 0.02 || h > 0.98), "red stays red: h {h} s {s}");
+    assert!(
+        s > 0.8 && (h < 0.02 || h > 0.98),
+        "red stays red: h {h} s {s}"
+    );
     for (x, y) in [(25, 9), (30, 2), (20, 18)] {
         let (_, s, _) = hsv_at(&rgb, x, y);
         // 8-bit rounding of a grey gives S ≤ 1/200; the spline's S there is ~0 (the white
@@ -295,7 +312,10 @@ fn colorize_keeps_a_white_hint_white() {
         let luma = 0.2126 * r + 0.7152 * g + 0.0722 * b;
         let want = img.get_pixel(x, y).0[0] as f64;
         // 8-bit rounding of each channel: at most 0.5 in luma
-        assert!((luma - want).abs() <= 0.6, "luma {luma} vs {want} at ({x}, {y})");
+        assert!(
+            (luma - want).abs() <= 0.6,
+            "luma {luma} vs {want} at ({x}, {y})"
+        );
     }
     let one = colorize(&["--saturation", "one"]);
     let (_, s, _) = hsv_at(&one, 25, 9);
@@ -354,7 +374,10 @@ fn colorize_csv_hints_and_errors() {
     assert!(s < 0.05, "the S = 0 hint is grey: {s}");
     for (text, message) in [
         ("3,8,0,1.5\n", "h.csv:1: saturation 1.5 is outside [0, 1]"),
-        ("3,8,0,1,2\n", "h.csv:1: expected 3 or 4 fields x,y,hue[,saturation], got 5"),
+        (
+            "3,8,0,1,2\n",
+            "h.csv:1: expected 3 or 4 fields x,y,hue[,saturation], got 5",
+        ),
     ] {
         std::fs::write(&hints, text).unwrap();
         let e = fails(

@@ -536,7 +536,14 @@ fn every_fitting_command_warns_when_it_did_not_converge() {
         .filter(|l| l.contains("did not converge"))
         .collect();
     assert_eq!(lines.len(), 6, "{err}");
-    let methods = ["real", "cossin", "s1", "s1-edges", "s1-chroma", "chroma-vector"];
+    let methods = [
+        "real",
+        "cossin",
+        "s1",
+        "s1-edges",
+        "s1-chroma",
+        "chroma-vector",
+    ];
     for (line, m) in lines.iter().zip(methods) {
         let prefix = format!("warning: {m}: the fit did not converge: stopped by max_iterations");
         assert!(line.starts_with(&prefix), "{err}");

@@ -112,10 +112,14 @@ fn colorize_prints_the_stop_and_takes_quiet() {
     assert!(line.contains("stop: tolerance (converged)"), "{line}");
     let mut a = base.to_vec();
     a.extend(["--max-iterations", "1", "--tolerance", "1e-14"]);
-    let line = ok(&eells(&a));
+    let lines = ok(&eells(&a));
+    let lines: Vec<&str> = lines.lines().collect();
     assert_eq!(
-        line.trim_end(),
-        "hue spline: 1 Newton iteration, stop: max_iterations (not converged)"
+        lines,
+        [
+            "hue spline: 1 Newton iteration, stop: max_iterations (not converged)",
+            "saturation spline: 1 Newton iteration, stop: max_iterations (not converged)"
+        ]
     );
     assert!(png.exists());
     bad_tolerance_refused(&base);
