@@ -783,7 +783,7 @@ class Spline:
         Second differences of the energy: the paper's embedded stencils, or log-map stencils
         Σ c_j log_{Ψ_k}(Ψ_j) for flat manifolds (``CircleValues``, ``Torus``), under which the
         energy is quadratic in the lifted angles and Newton needs a few steps (the CLI's
-        default for hue decompression). Refused on curved manifolds (ValueError).
+        default for every colour command). Refused on curved manifolds (ValueError).
     metric : Metric, optional
         A conformal metric on the domain (Appendix D): per-node values, or the edge metric of
         an image (see :class:`Metric`); the domain needs its ``points``.

@@ -298,7 +298,7 @@ fn colorize_keeps_a_white_hint_white() {
     let (h, s, _) = hsv_at(&rgb, 5, 10);
     // red hint S = 0.9: the spline passes within 0.1 of it (C = 100 does not interpolate)
     assert!(
-        s > 0.8 && (h < 0.02 || h > 0.98),
+        s > 0.8 && !(0.02..=0.98).contains(&h),
         "red stays red: h {h} s {s}"
     );
     for (x, y) in [(25, 9), (30, 2), (20, 18)] {
