@@ -34,15 +34,15 @@ enum Command {
     Rotations(commands::keyframes::KeyframeArgs),
     /// Interpolate direction keyframes on the sphere S^2 and write the samples as CSV.
     SphereCurve(commands::keyframes::KeyframeArgs),
-    /// Colour a grey image from a few hue hints (S^1-valued spline, edge metric; Fig. 6).
+    /// Colour a grey image from a few colour hints (hue on S^1 and saturation splines; Fig. 6).
     Colorize(commands::colorize::ColorizeArgs),
     /// The paper's hue experiment (Fig. 7): keep full S and V, a few hues; --report compares.
     ///
     /// Not a competitive codec: the container keeps the full S and V channels (8 bits each, as
     /// one PNG) and the hue of a random fraction of the pixels, and `eells decompress` rebuilds
-    /// the other hues with a spline. Full S and V dominate its size: it is larger than a JPEG
-    /// of the same photo at the same RGB error (`--report` gives both, as `bytes.container`
-    /// and `bytes.jpeg_matching`; the table of docs/colour.md for seven photos).
+    /// the other hues with a spline. Full S and V dominate its size: on the seven photos of
+    /// docs/colour.md it is 1.5-12x the bytes of a JPEG of the same photo with the same RGB
+    /// error (`--report` gives both, as `bytes.container` and `bytes.jpeg_matching`).
     Compress(commands::compress::CompressArgs),
     /// Rebuild an image from `eells compress` output (the hue by a spline).
     Decompress(commands::compress::DecompressArgs),
