@@ -355,6 +355,22 @@ fn power_of_ten(e: i64) -> String {
     format!("10{}", superscript(e))
 }
 
+/// The posture controller's law as the figures name it.
+fn law_name(o: &Outcome) -> &'static str {
+    match o.report["controllers"]["posture"]["settings"]["law"].as_str() {
+        Some("eq8") => "eq. (8)",
+        _ => "null-space law",
+    }
+}
+
+/// The posture controller's curve label.
+fn posture_label(o: &Outcome) -> &'static str {
+    match law_name(o) {
+        "eq. (8)" => "posture controller (8)",
+        _ => "posture controller (null space)",
+    }
+}
+
 /// The task-space panel of Fig. 3e: reachable workspace, desired path and both tips.
 fn tip_paths(root: &Area<'_>, o: &Outcome, size: u32) -> Result<(), AreaError> {
     let area = panel(root, (64, 96), (size, size));
@@ -370,7 +386,7 @@ fn tip_paths(root: &Area<'_>, o: &Outcome, size: u32) -> Result<(), AreaError> {
     for (pts, colour, width, label) in [
         (&o.posture.desired, RED, 7, "desired x_d(t)"),
         (&o.rmrc.tip, BLUE, 4, "RMRC"),
-        (&o.posture.tip, GREEN, 2, "posture controller (8)"),
+        (&o.posture.tip, GREEN, 2, posture_label(o)),
     ] {
         chart
             .draw_series(LineSeries::new(path(pts), colour.stroke_width(width)))?
@@ -518,7 +534,11 @@ fn fig3fg(o: &Outcome, root: &Area<'_>) -> Result<(), AreaError> {
         root,
         o,
         &o.posture,
-        (504, "(g) posture controller, eq. (8)", GREEN),
+        (
+            504,
+            &format!("(g) posture controller, {}", law_name(o)),
+            GREEN,
+        ),
     )
 }
 
@@ -620,11 +640,11 @@ fn fig3h(o: &Outcome, root: &Area<'_>) -> Result<(), AreaError> {
     for j in 0..n {
         angle_plot(root, o, j, &pred)?;
     }
-    angle_legend(root, 70, 66)
+    angle_legend(root, o, 70, 66)
 }
 
 /// The legend of Fig. 3h in one row from (x, y).
-fn angle_legend(root: &Area<'_>, mut x: i32, y: i32) -> Result<(), AreaError> {
+fn angle_legend(root: &Area<'_>, o: &Outcome, mut x: i32, y: i32) -> Result<(), AreaError> {
     let label = font(LABEL_PX, INK).pos(Pos::new(HPos::Left, VPos::Center));
     let dash = |x: i32| [(x, y), (x + 8, y)];
     root.draw(&PathElement::new(dash(x), ORANGE.stroke_width(2)))?;
@@ -637,7 +657,7 @@ fn angle_legend(root: &Area<'_>, mut x: i32, y: i32) -> Result<(), AreaError> {
     ))?;
     root.draw_text("training range on the current side", &label, (x + 30, y))?;
     x += 300;
-    for (colour, s, w) in [(BLUE, "RMRC", 90), (GREEN, "posture controller (8)", 0)] {
+    for (colour, s, w) in [(BLUE, "RMRC", 90), (GREEN, posture_label(o), 0)] {
         root.draw(&PathElement::new(
             [(x, y), (x + 22, y)],
             colour.stroke_width(3),

@@ -36,24 +36,33 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::robotics::kinematics::{torus_distance, torus_log, wrap, PlanarChain};
 use crate::robotics::posture::PostureModel;
+use crate::robotics::self_motion::SelfMotion;
 
 /// How the posture controller combines tracking with the pull towards q_pred.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PostureLaw {
-    /// The pull acts in the Jacobian's null space only (the default):
-    /// δq = J⁺ (δx_d + κ [x_d − x]) + (I − J⁺ J) Δ, J⁺ = Jᵀ (J Jᵀ + μ² I)⁻¹, with Δ = log_q
-    /// q_pred shortened to `max_pull` and μ² = [`PostureGains::damping`]. The tip follows
-    /// x_d as with RMRC, and of the postures that do so the arm moves towards the learnt one
-    /// (eq. (7) in the limit λ₁, λ₂ → 0 with the task term as a constraint). The pull is a
-    /// descent of the distance along the arm's self-motion, so it settles in the nearest
-    /// local minimum: on the default path it tracks to 1.2e-4 RMS (RMRC 2.7e-4) but stays
-    /// on the right-bent branch, 1.5 rad from q_pred on average.
-    NullSpace,
-    /// Eq. (8) as printed (normal-equation form; the default): the pull competes with the
-    /// task term, so the arm can leave the right-bent branch for the left-bent one, and the
-    /// tip is pulled off the path wherever q_pred's own tip misses x_d (by up to 0.046 reach
-    /// on the default path): RMS 8.7e-3, mean distance to q_pred 0.056 rad.
+    /// The pull acts in the Jacobian's null space only, routed along the self-motion (the
+    /// default): δq = J⁺ (δx_d + κ [x_d − x]) + (I − J⁺ J) Δ, J⁺ = Jᵀ (J Jᵀ + μ² I)⁻¹, then
+    /// [`CORRECTIONS`] Gauss–Newton corrections of the tip back to x + δx_d + κ [x_d − x]
+    /// (the null-space step of up to `max_pull` would otherwise drift the tip by O(max_pull²)).
+    /// The tip follows x_d as with RMRC; the posture moves along the arm's self-motion.
+    ///
+    /// Δ = log_q a, shortened to `max_pull`, aims at a = q_pred(x_d) only where that is a
+    /// descent to the nearest posture of the self-motion: for a three-joint arm the
+    /// self-motion manifold of x_d is sampled ([`SelfMotion`]) and, if the shortest way along
+    /// it from q to the posture nearest q_pred is longer than `max_pull`, a is the point
+    /// `max_pull` along that way. So the arm goes round its self-motion loop the short way
+    /// to the global nearest posture, where plain descent would stop in a local minimum on
+    /// the wrong bend. Postures on the other loop (where the two bends form separate loops)
+    /// are out of reach of self-motion; the arm then goes to the nearest posture of its own
+    /// loop and crosses when the loops meet. Arms with other than three joints use plain
+    /// descent (a = q_pred).
     #[default]
+    NullSpace,
+    /// Eq. (8) as printed (normal-equation form): the pull competes with the task term, so
+    /// the arm can leave the right-bent branch for the left-bent one, and the tip is pulled
+    /// off the path wherever q_pred's own tip misses x_d (by up to 0.043 reach on the default
+    /// path): RMS 9.1e-3, mean distance to q_pred 0.064 rad.
     Eq8,
 }
 
@@ -98,7 +107,7 @@ pub struct PostureGains {
 impl Default for PostureGains {
     fn default() -> Self {
         PostureGains {
-            law: PostureLaw::Eq8,
+            law: PostureLaw::NullSpace,
             damping: 1e-4,
             kappa: 0.5,
             lambda1: 0.01,
@@ -170,7 +179,11 @@ impl Controller<'_> {
         let dq = match self {
             Controller::Posture { model, gains } => {
                 let pred = model.predict(next)?;
-                let mut delta = DVector::from_vec(torus_log(q, &pred));
+                let aim = match gains.law {
+                    PostureLaw::NullSpace => pull_aim(chain, q, next, &pred, gains.max_pull),
+                    PostureLaw::Eq8 => pred,
+                };
+                let mut delta = DVector::from_vec(torus_log(q, &aim));
                 let len = delta.norm();
                 if len > gains.max_pull {
                     delta *= gains.max_pull / len;
@@ -178,7 +191,9 @@ impl Controller<'_> {
                 match gains.law {
                     PostureLaw::NullSpace => {
                         let (pinv, null) = pseudo_inverse(&j, gains.damping)?;
-                        &pinv * b + null * delta
+                        let dq = &pinv * &b + null * delta;
+                        let goal = [x[0] + b[0], x[1] + b[1]];
+                        corrected(chain, q, dq, goal, gains.damping)?
                     }
                     PostureLaw::Eq8 => {
                         let a = j.transpose() * &j
@@ -200,6 +215,43 @@ impl Controller<'_> {
         };
         Ok(dq.iter().copied().collect())
     }
+}
+
+/// Gauss–Newton corrections of the null-space law's step (see [`PostureLaw::NullSpace`]).
+pub const CORRECTIONS: usize = 2;
+
+/// Where the null-space law's pull aims (see [`PostureLaw::NullSpace`]): q_pred itself if
+/// plain descent reaches the nearest posture of the self-motion of `next` within one pull
+/// of `max_pull` (or the arm has other than three joints), else the point `max_pull` along
+/// the shortest way there.
+fn pull_aim(chain: &PlanarChain, q: &[f64], next: [f64; 2], pred: &[f64], max_pull: f64) -> Vec<f64> {
+    SelfMotion::sample(chain, next)
+        .and_then(|m| m.route(q, pred, max_pull))
+        .filter(|r| r.length > max_pull)
+        .map_or_else(|| pred.to_vec(), |r| r.waypoint.to_vec())
+}
+
+/// The step `dq` from `q`, followed by [`CORRECTIONS`] damped Gauss–Newton steps
+/// δ = J⁺ (goal − x(q + dq)) that bring the tip back to `goal`: a null-space motion is
+/// tangent to the self-motion, so a finite one moves the tip by O(|dq|²).
+fn corrected(
+    chain: &PlanarChain,
+    q: &[f64],
+    dq: DVector<f64>,
+    goal: [f64; 2],
+    damping: f64,
+) -> Result<DVector<f64>> {
+    let n = q.len();
+    let mut dq = dq;
+    for _ in 0..CORRECTIONS {
+        let moved: Vec<f64> = q.iter().zip(dq.iter()).map(|(a, d)| a + d).collect();
+        let x = chain.forward(&moved);
+        let e = DVector::from_vec(vec![goal[0] - x[0], goal[1] - x[1]]);
+        let j = DMatrix::from_row_slice(2, n, &chain.jacobian(&moved));
+        let (pinv, _) = pseudo_inverse(&j, damping)?;
+        dq += pinv * e;
+    }
+    Ok(dq)
 }
 
 /// The damped pseudo-inverse J⁺ = Jᵀ (J Jᵀ + μ² I)⁻¹ and the null-space projector I − J⁺ J.

@@ -9,6 +9,8 @@
 //!   forward kinematics, Jacobian, joint limits, and the planar PA-10 of Fig. 3a.
 //! - [`posture`]: [`PostureModel`] — the learnt q_pred, from any examples (x, y, q_1 … q_n),
 //!   and the 15 training postures of Fig. 3c.
+//! - [`self_motion`]: [`self_motion::SelfMotion`] — the postures of a three-joint arm with
+//!   the same tip, sampled, and shortest ways along them.
 //! - [`control`]: the controller of eqs. (7)/(8), resolved motion rate control with a
 //!   null-space pull to a rest posture, and the tracking simulation.
 //!
@@ -30,6 +32,7 @@
 pub mod control;
 pub mod kinematics;
 pub mod posture;
+pub mod self_motion;
 
 pub use control::{simulate, Controller, PostureGains, PostureLaw, RmrcGains, Run};
 pub use kinematics::{torus_distance, wrap, JointLimit, PlanarChain};

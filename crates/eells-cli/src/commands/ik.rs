@@ -20,6 +20,7 @@ use eells_apps::robotics::control::{self, Controller, PostureGains, PostureLaw, 
 use eells_apps::robotics::posture::{
     self, AngleSpace, PostureExample, PostureModel, PostureOptions,
 };
+use eells_apps::robotics::self_motion::SelfMotion;
 use eells_apps::robotics::{torus_distance, PlanarChain};
 use image::RgbImage;
 use serde_json::{json, Value};
@@ -37,7 +38,7 @@ pub const DEFAULT_STEPS: usize = 400;
 /// `--law`: the posture controller's law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum LawArg {
-    /// The pull towards q_pred in the Jacobian's null space.
+    /// The pull towards q_pred in the Jacobian's null space, routed along the self-motion.
     NullSpace,
     /// Eq. (8) as printed.
     Eq8,
@@ -60,21 +61,21 @@ pub struct IkArgs {
     /// 0.45,0.35,0.2 with the elbow limited to ±2.5 rad). A custom arm has no joint limits.
     #[arg(long, value_name = "L1,L2,...", value_delimiter = ',', num_args = 1..)]
     pub links: Option<Vec<f64>>,
-    /// The posture controller's law: `eq8` (default: eq. (8), λ1 and λ2 weighting the pull
-    /// towards q_pred against tracking) or `null-space` (the pull acts in the Jacobian's null
-    /// space only: the tip tracks as with RMRC, the posture follows q_pred only as far as the
-    /// arm's self-motion reaches it by descent).
-    #[arg(long, value_enum, default_value = "eq8")]
+    /// The posture controller's law: `null-space` (default: the tip tracks as with RMRC and
+    /// the pull towards q_pred acts in the Jacobian's null space, routed the short way along
+    /// the arm's self-motion to the posture nearest q_pred; --lambda1/--lambda2 are unused)
+    /// or `eq8` (eq. (8) as printed: λ1 and λ2 weigh the pull against tracking).
+    #[arg(long, value_enum, default_value = "null-space")]
     pub law: LawArg,
     /// Feedback gain κ of both controllers (per step, in (0, 1]).
     #[arg(long, value_name = "K", allow_negative_numbers = true, default_value_t = PostureGains::default().kappa)]
     pub kappa: f64,
-    /// λ1 of eq. (7): weight of small steps.
-    #[arg(long, value_name = "L", allow_negative_numbers = true, default_value_t = PostureGains::default().lambda1)]
-    pub lambda1: f64,
-    /// λ2 of eq. (7): weight of the distance to q_pred.
-    #[arg(long, value_name = "L", allow_negative_numbers = true, default_value_t = PostureGains::default().lambda2)]
-    pub lambda2: f64,
+    /// λ1 of eq. (7), `--law eq8` only: weight of small steps [default: 0.01].
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda1: Option<f64>,
+    /// λ2 of eq. (7), `--law eq8` only: weight of the distance to q_pred [default: 0.01].
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    pub lambda2: Option<f64>,
     /// Longest pull towards q_pred per step (radians).
     #[arg(long, value_name = "RAD", allow_negative_numbers = true, default_value_t = PostureGains::default().max_pull)]
     pub max_pull: f64,
@@ -132,6 +133,15 @@ pub fn run(args: &IkArgs) -> Result<(), CliError> {
     let examples = training_examples(args, &arm, &options)?;
     let (path, source) = desired_path(args, &arm, &options)?;
     let gains = checked_gains(args)?;
+    if gains.law == PostureLaw::NullSpace && (args.lambda1.is_some() || args.lambda2.is_some()) {
+        eprintln!("warning: --lambda1 and --lambda2 have no effect with --law null-space");
+    }
+    if gains.law == PostureLaw::NullSpace && arm.joints() != 3 {
+        eprintln!(
+            "warning: --law null-space routes along the self-motion only for 3-joint arms; this {}-joint arm pulls towards q_pred by descent and may stay on another bend (--law eq8 follows q_pred at the cost of tracking)",
+            arm.joints()
+        );
+    }
     let setup = Setup {
         arm: match args.links {
             None => "planar PA-10".into(),
@@ -205,8 +215,8 @@ fn checked_gains(args: &IkArgs) -> Result<PostureGains, CliError> {
             LawArg::Eq8 => PostureLaw::Eq8,
         },
         kappa: args.kappa,
-        lambda1: args.lambda1,
-        lambda2: args.lambda2,
+        lambda1: args.lambda1.unwrap_or(PostureGains::default().lambda1),
+        lambda2: args.lambda2.unwrap_or(PostureGains::default().lambda2),
         max_pull: args.max_pull,
         ..PostureGains::default()
     };
@@ -350,6 +360,7 @@ pub fn compute(
         }
         Ok(worst)
     };
+    let floor = distance_floor(&arm, &model, path)?;
     let report = json!({
         "arm": {
             "links": arm.links(),
@@ -372,15 +383,27 @@ pub fn compute(
             "max_iterations": options.solver.max_iterations,
             "tolerance": options.solver.tolerance,
         },
-        "path": { "source": source, "steps": path.len() },
+        "path": {
+            "source": source,
+            "steps": path.len(),
+            "distance_floor_rad": floor,
+        },
         "controllers": {
             "posture": controller_report(&posture_run, &model, &arm, json!({
                 "law": gains.law.name(),
                 "formula": match gains.law {
-                    PostureLaw::NullSpace => "dq = J+ (dx_d + kappa (x_d - x)) + (I - J+ J) D, J+ = J^T (J J^T + mu2 I)^-1, D = log_q q_pred(x_d) shortened to max_pull",
+                    PostureLaw::NullSpace => "dq = J+ (dx_d + kappa (x_d - x)) + (I - J+ J) D, J+ = J^T (J J^T + mu2 I)^-1, then 2 Gauss-Newton corrections of the tip to x + dx_d + kappa (x_d - x); D = log_q a shortened to max_pull, a = q_pred(x_d), or (3-joint arms) the point max_pull along the shortest way on the sampled self-motion of x_d to the posture nearest q_pred where that way is longer than max_pull",
                     PostureLaw::Eq8 => "eq. (8): (J^T J + (lambda1 + lambda2) I) dq = J^T (dx_d + kappa (x_d - x)) + lambda2 D, D = log_q q_pred(x_d) shortened to max_pull",
                 },
-                "kappa": gains.kappa, "lambda1": gains.lambda1, "lambda2": gains.lambda2, "max_pull_rad": gains.max_pull, "mu2": gains.damping,
+                "pull": match (gains.law, arm.joints()) {
+                    (PostureLaw::NullSpace, 3) => "routed along the self-motion",
+                    (PostureLaw::NullSpace, _) => "descent (self-motion routing needs 3 joints)",
+                    (PostureLaw::Eq8, _) => "weighted against tracking",
+                },
+                "kappa": gains.kappa,
+                "lambda1": (gains.law == PostureLaw::Eq8).then_some(gains.lambda1),
+                "lambda2": (gains.law == PostureLaw::Eq8).then_some(gains.lambda2),
+                "max_pull_rad": gains.max_pull, "mu2": gains.damping,
             }))?,
             "rmrc": controller_report(&rmrc_run, &model, &arm, json!({
                 "law": "dq = J+ (dx_d + kappa (x_d - x)) + alpha (I - J+ J) log_q q_rest, J+ = J^T (J J^T + mu2 I)^-1, q_rest = start posture",
@@ -407,6 +430,24 @@ pub fn compute(
         rmrc: rmrc_run,
         report,
     })
+}
+
+/// Per step, the distance from q_pred(x_d) to the nearest posture whose tip is x_d (sampled
+/// self-motion, three-joint arms only, else null): a lower bound on the distance to q_pred of
+/// any controller that tracks x_d exactly. Mean and max.
+fn distance_floor(
+    arm: &PlanarChain,
+    model: &PostureModel,
+    path: &[[f64; 2]],
+) -> Result<Value, CliError> {
+    let mut floor = Vec::with_capacity(path.len());
+    for &x in path {
+        match SelfMotion::sample(arm, x) {
+            Some(m) => floor.push(m.distance(&model.predict(x)?)),
+            None => return Ok(Value::Null),
+        }
+    }
+    Ok(stats(&floor))
 }
 
 /// Range [min, max] of joint `j` over the examples on the same side (sign of x) as `x`.
