@@ -420,7 +420,9 @@ fn fig3e(o: &Outcome, root: &Area<'_>) -> Result<(), AreaError> {
     let ep = o.posture.tracking_errors();
     let er = o.rmrc.tracking_errors();
     let steps = ep.len() as f64 - 1.0;
-    let lg = |v: f64| v.max(1e-7).log10();
+    // eight decades below the largest error; smaller errors (the corrected null-space law
+    // tracks to round-off) are left out of the curve, not drawn at a false floor
+    let lg = |v: f64| v.max(1e-300).log10();
     let top = ep
         .iter()
         .chain(&er)
@@ -428,9 +430,9 @@ fn fig3e(o: &Outcome, root: &Area<'_>) -> Result<(), AreaError> {
         .fold(-7.0, f64::max)
         .ceil()
         .max(-6.0);
-    let bottom = top - 5.0;
+    let bottom = top - 8.0;
     let area = panel(root, (580, 96), (310, size));
-    let ticks: Vec<f64> = (0..=5).map(|i| bottom + f64::from(i)).collect();
+    let ticks: Vec<f64> = (0..=8).map(|i| bottom + f64::from(i)).collect();
     let mut chart = build(&area, 0.0..steps, FixedTicks::new(bottom, top, ticks))?;
     chart
         .configure_mesh()

@@ -1,4 +1,5 @@
-//! Sec. 4.2 / Fig. 3: posture splines into the torus and the controller of eq. (8).
+//! Sec. 4.2 / Fig. 3: posture splines into the torus and the posture controllers (the
+//! routed null-space law, the default, and eq. (8)).
 //!
 //! The numbers these tests assert were measured with the default setup (planar PA-10,
 //! 15 training postures, 41 × 41 grid, C = 1e4, the 400-step default path); each bound
@@ -8,6 +9,7 @@ use std::sync::OnceLock;
 
 use eells_apps::robotics::control::{self, Controller, PostureGains, PostureLaw, RmrcGains, Run};
 use eells_apps::robotics::posture::{self, AngleSpace, PostureModel, PostureOptions};
+use eells_apps::robotics::self_motion::SelfMotion;
 use eells_apps::robotics::{torus_distance, PlanarChain};
 
 struct Setup {
@@ -97,12 +99,48 @@ fn spline_reproduces_training_postures() {
     assert!(steps <= 10, "{steps} Newton steps");
 }
 
+/// Mean over the path of the distance from q_pred(x_d) to the nearest posture that reaches
+/// x_d: no controller that tracks exactly can be closer to q_pred on average.
+fn floor(s: &Setup) -> f64 {
+    let d: Vec<f64> = s
+        .path
+        .iter()
+        .map(|&x| {
+            SelfMotion::sample(&s.arm, x)
+                .unwrap()
+                .distance(&s.model.predict(x).unwrap())
+        })
+        .collect();
+    mean(&d)
+}
+
 #[test]
-fn the_null_space_law_tracks_like_rmrc() {
+fn the_default_law_tracks_like_rmrc_and_follows_q_pred() {
     let s = setup();
-    let q0 = &s.rmrc.q[0];
+    assert_eq!(PostureGains::default().law, PostureLaw::NullSpace);
+    let (p, r) = (s.posture.rms_tracking_error(), s.rmrc.rms_tracking_error());
+    // Sec. 4.2's claim as issue 22 states it: RMS at most 1.5 × RMRC's. Measured 3.9e-7
+    // against 2.7e-4 (the Gauss–Newton corrections remove the step's second-order drift).
+    assert!(p <= 1.5 * r, "posture {p:.2e}, RMRC {r:.2e}");
+    let near = |run: &Run| mean(&run.distances_to_prediction(&s.model).unwrap());
+    let (dp, dr, lower) = (near(&s.posture), near(&s.rmrc), floor(s));
+    println!("mean distance to q_pred: posture {dp:.4}, RMRC {dr:.4}, floor {lower:.4}");
+    // The floor (measured 0.103 rad: q_pred's own tip misses x_d, most near the top where
+    // q_pred straightens between the two bends) bounds every exactly tracking controller; the
+    // routed pull stays within 0.006 of it on average (measured 0.109; the excess is the
+    // change of bend at the top). Bounds: 0.02 above the floor, 0.12 absolute, and a tenth of
+    // RMRC's 1.56.
+    assert!(dp < lower + 0.02 && dp < 0.12, "{dp} vs floor {lower}");
+    assert!(dp < 0.1 * dr, "{dp} vs RMRC {dr}");
+    // the floor sits where the sampled bound says (0.103, sampling error < 0.01)
+    assert!((0.09..0.11).contains(&lower), "floor {lower}");
+}
+
+#[test]
+fn eq8_stays_available_and_trades_tracking_for_posture() {
+    let s = setup();
     let gains = PostureGains {
-        law: PostureLaw::NullSpace,
+        law: PostureLaw::Eq8,
         ..PostureGains::default()
     };
     let run = control::simulate(
@@ -112,22 +150,17 @@ fn the_null_space_law_tracks_like_rmrc() {
             gains,
         },
         &s.path,
-        q0,
+        &s.rmrc.q[0],
     )
     .unwrap();
-    let (n, r) = (run.rms_tracking_error(), s.rmrc.rms_tracking_error());
-    // the pull acts in the null space, so only the feedback's lag is left: measured 1.2e-4
-    // against RMRC's 2.7e-4; bound 1.5 × RMRC
-    assert!(n < 1.5 * r, "null-space {n:.2e}, RMRC {r:.2e}");
-    // and it does follow q_pred where the self-motion reaches it: closer than RMRC on
-    // average (measured 1.495 against 1.559 rad)
-    let near = |run: &Run| mean(&run.distances_to_prediction(&s.model).unwrap());
-    assert!(
-        near(&run) < near(&s.rmrc),
-        "{} vs {}",
-        near(&run),
-        near(&s.rmrc)
-    );
+    // measured RMS 9.1e-3, mean distance to q_pred 0.064 rad: the pull drags the tip after
+    // q_pred's own tip, so eq. (8) is closer to q_pred than the floor of exact tracking
+    let d = mean(&run.distances_to_prediction(&s.model).unwrap());
+    let rms = run.rms_tracking_error();
+    assert!(rms > 5e-3 && rms < 0.015, "eq8 RMS {rms}");
+    assert!(d < floor(s), "eq8 distance {d} vs floor {}", floor(s));
+    let last = run.q.last().unwrap();
+    assert!(last[1] < 0.0 && last[2] < 0.0, "eq8 ends at {last:?}");
 }
 
 #[test]
@@ -167,8 +200,7 @@ fn both_controllers_track_the_path() {
     let s = setup();
     let (p, r) = (s.posture.rms_tracking_error(), s.rmrc.rms_tracking_error());
     println!("RMS tracking error: posture {p:.2e}, RMRC {r:.2e}");
-    // documented bound: 1.5 % of the reach (1). Measured: posture ~7e-3 (a transient of
-    // ~0.03 where the bend changes sign), RMRC ~3e-4.
+    // documented bound: 1.5 % of the reach (1). Measured: posture 3.9e-7, RMRC 2.7e-4.
     assert!(p < 0.015 && r < 0.015, "posture {p}, RMRC {r}");
 }
 
@@ -193,8 +225,8 @@ fn posture_controller_stays_closer_to_training_postures() {
         s.posture.limit_violations(&s.arm),
         s.rmrc.limit_violations(&s.arm)
     );
-    // The paper's claim (Fig. 3h). Measured means: nearest training posture 0.37 vs 0.86 rad,
-    // q_pred 0.05 vs 1.5 rad. Asserted margins: at most 60 % and 20 % of RMRC's.
+    // The paper's claim (Fig. 3h). Measured means: nearest training posture 0.38 vs 0.88 rad,
+    // q_pred 0.11 vs 1.56 rad. Asserted margins: at most 60 % and 20 % of RMRC's.
     assert!(
         mean(&dp) < 0.6 * mean(&dr),
         "{} vs {}",

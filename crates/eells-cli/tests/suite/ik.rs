@@ -128,3 +128,60 @@ fn smoothing_and_weight_flags() {
             > 0.0
     );
 }
+
+/// The default law (null-space, routed) and `--law eq8` on the default path, and the
+/// warnings for flags or arms the null-space law does not use. The bounds are issue 22's
+/// targets; see docs/decisions/0031 for the measurements quoted.
+#[test]
+fn the_default_law_and_eq8() {
+    let dir = tempfile::tempdir().unwrap();
+    let read = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/report.json")).unwrap())
+            .unwrap()
+    };
+    let out = ik(dir.path(), &["--lambda2", "0.02"]);
+    assert!(out.status.success(), "{out:?}");
+    assert_eq!(
+        String::from_utf8(out.stderr).unwrap(),
+        "warning: --lambda1 and --lambda2 have no effect with --law null-space\n"
+    );
+    let r = read();
+    let (p, rmrc) = (&r["controllers"]["posture"], &r["controllers"]["rmrc"]);
+    assert_eq!(p["settings"]["law"], "null-space");
+    assert_eq!(p["settings"]["pull"], "routed along the self-motion");
+    assert_eq!(p["settings"]["lambda2"], serde_json::Value::Null);
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    // measured RMS 3.9e-7 against RMRC's 2.7e-4; the target is 1.5 × RMRC's
+    assert!(f(&p["rms_tracking_error"]) <= 1.5 * f(&rmrc["rms_tracking_error"]));
+    // measured mean distance 0.109 against the floor 0.103 and RMRC's 1.56
+    let (d, floor) = (
+        f(&p["distance_to_q_pred"]["mean"]),
+        f(&r["path"]["distance_floor_rad"]["mean"]),
+    );
+    assert!(d < floor + 0.02 && d < 0.1 * f(&rmrc["distance_to_q_pred"]["mean"]));
+    assert!(r["posture_model"]["solver_iterations"].as_u64().unwrap() <= 10);
+
+    let out = ik(dir.path(), &["--law", "eq8", "--lambda2", "0.02"]);
+    assert!(out.status.success() && out.stderr.is_empty(), "{out:?}");
+    let p = &read()["controllers"]["posture"];
+    assert_eq!(p["settings"]["law"], "eq8");
+    assert_eq!(p["settings"]["lambda2"], 0.02);
+
+    // a four-joint arm: no routing, said on stderr and in the report (2-step path, quick)
+    let t = dir.path().join("t.csv");
+    std::fs::write(&t, "0.5,0.2\n0.45,0.25\n").unwrap();
+    let arm = ["--links", "0.3,0.3,0.2,0.2", "--trajectory", t.to_str().unwrap()];
+    let out = ik(dir.path(), &arm);
+    assert!(out.status.success(), "{out:?}");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.starts_with("warning: --law null-space routes along the self-motion only for 3-joint arms; this 4-joint arm"),
+        "{err}"
+    );
+    let r = read();
+    assert_eq!(r["path"]["distance_floor_rad"], serde_json::Value::Null);
+    assert!(r["controllers"]["posture"]["settings"]["pull"]
+        .as_str()
+        .unwrap()
+        .starts_with("descent"));
+}
