@@ -224,7 +224,13 @@ pub const CORRECTIONS: usize = 2;
 /// plain descent reaches the nearest posture of the self-motion of `next` within one pull
 /// of `max_pull` (or the arm has other than three joints), else the point `max_pull` along
 /// the shortest way there.
-fn pull_aim(chain: &PlanarChain, q: &[f64], next: [f64; 2], pred: &[f64], max_pull: f64) -> Vec<f64> {
+fn pull_aim(
+    chain: &PlanarChain,
+    q: &[f64],
+    next: [f64; 2],
+    pred: &[f64],
+    max_pull: f64,
+) -> Vec<f64> {
     SelfMotion::sample(chain, next)
         .and_then(|m| m.route(q, pred, max_pull))
         .filter(|r| r.length > max_pull)

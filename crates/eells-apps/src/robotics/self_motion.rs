@@ -72,7 +72,10 @@ impl SelfMotion {
                 }));
             }
         }
-        nodes.iter().any(Option::is_some).then_some(SelfMotion { nodes })
+        nodes
+            .iter()
+            .any(Option::is_some)
+            .then_some(SelfMotion { nodes })
     }
 
     /// The sampled postures (at most 2 · [`SAMPLES`]).
@@ -229,8 +232,9 @@ mod tests {
                 assert!(torus_distance(&r.goal, &left) < 0.05, "{r:?}");
                 // the way is a chain of small steps, longer than the straight distance
                 assert!(r.length > torus_distance(&right, &left), "{r:?}");
+                // 0.2 along the way (plus at most one sample step), a little less straight
                 let d = torus_distance(&r.waypoint, &right);
-                assert!((0.2..0.3).contains(&d), "waypoint {d} from the start");
+                assert!((0.15..0.3).contains(&d), "waypoint {d} from the start");
             } else {
                 assert!(r.goal[1] > 0.0, "stayed right-bent: {r:?}");
             }

@@ -170,7 +170,12 @@ fn the_default_law_and_eq8() {
     // a four-joint arm: no routing, said on stderr and in the report (2-step path, quick)
     let t = dir.path().join("t.csv");
     std::fs::write(&t, "0.5,0.2\n0.45,0.25\n").unwrap();
-    let arm = ["--links", "0.3,0.3,0.2,0.2", "--trajectory", t.to_str().unwrap()];
+    let arm = [
+        "--links",
+        "0.3,0.3,0.2,0.2",
+        "--trajectory",
+        t.to_str().unwrap(),
+    ];
     let out = ik(dir.path(), &arm);
     assert!(out.status.success(), "{out:?}");
     let err = String::from_utf8(out.stderr).unwrap();
