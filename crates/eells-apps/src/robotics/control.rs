@@ -18,7 +18,14 @@
 //!
 //! with Δ shortened to at most [`PostureGains::max_pull`] per step. This is eq. (8) written
 //! without the pseudo-inverse (the paper's printed form factors (J Jᵀ)⁻¹ Jᵀ out of both terms; this normal-equation form is the exact minimiser of the
-//! linearised cost and stays well defined at singular postures).
+//! linearised cost and stays well defined at singular postures). It is [`PostureLaw::Eq8`].
+//!
+//! # The default: the pull in the null space, routed along the self-motion
+//!
+//! Eq. (8) trades tracking for the pull wherever q_pred's own tip misses x_d. The default
+//! [`PostureLaw::NullSpace`] keeps the task term as a constraint (the limit λ₁, λ₂ → 0 of
+//! eq. (7)): δq = J⁺ (δx_d + κ [x_d − x]) + (I − J⁺ J) Δ, corrected back onto the path, with
+//! Δ aimed along the sampled self-motion ([`SelfMotion`]) at the posture nearest q_pred.
 //!
 //! # RMRC (λ₂ = 0)
 //!
@@ -96,14 +103,15 @@ pub struct PostureGains {
     pub max_pull: f64,
 }
 
-/// Default gains: κ = 0.5, λ₁ = 0.01, λ₂ = 0.01, pull capped at 0.2 rad per step
-/// (lengths in units of the reach).
+/// Default gains: the null-space law, κ = 0.5, μ² = 1e-4, pull capped at 0.2 rad per step
+/// (lengths in units of the reach); λ₁ = λ₂ = 0.01 for [`PostureLaw::Eq8`].
 ///
-/// The cap matters on the default path: where the preferred bend changes sign (x = 0) the
-/// arm has to leave the right-bent family of postures for the left-bent one, which is a
-/// barrier for a local controller. With caps of 0.1 rad and less (measured: 0.05, 0.1) the
-/// controller stays right-bent all the way, like RMRC; with 0.15–0.2 it crosses over,
-/// at the price of a transient tracking error of ~0.03 · reach during the crossing.
+/// For eq. (8) the cap matters on the default path: where the preferred bend changes sign
+/// (x = 0) the arm has to leave the right-bent family of postures for the left-bent one, a
+/// barrier for a local controller. With caps of 0.1 rad and less (measured: 0.05, 0.1) eq. (8)
+/// stays right-bent all the way, like RMRC; with 0.15–0.2 it crosses over, at the price of a
+/// transient tracking error of ~0.03 · reach. For the routed null-space law the cap is the
+/// longest move along the self-motion per step.
 impl Default for PostureGains {
     fn default() -> Self {
         PostureGains {
