@@ -37,8 +37,9 @@ pub struct BenchArgs {
     /// MatrixMarket format (for `scripts/cholmod_compare.py`).
     #[arg(long, value_name = "DIR")]
     pub export_matrix: Option<PathBuf>,
-    /// Linear solver of the Newton systems: `auto` (the library's choice: ambient on large
-    /// grids into S² and SO(3), else direct), `direct` (sparse Cholesky), `multigrid`
+    /// Linear solver of the Newton systems: `auto` (the library's choice: ambient on large 2-D
+    /// and 3-D grids into S² and SO(3), else direct), `direct` (sparse Cholesky, banded on
+    /// intervals and circles), `multigrid`
     /// (conjugate gradients preconditioned by a multigrid cycle, on every grid that can be
     /// coarsened) or `ambient` (conjugate gradients preconditioned by the scalar free-solution
     /// factor per ambient component, on N of dimension ≥ 2), to compare them on the same cases.
@@ -128,6 +129,16 @@ fn cases(quick: bool) -> Vec<Case> {
                 name: "square_200x200_R1_auto",
                 series: false,
                 build: || problems::noisy_square(200, 2000, Smoothing::Auto),
+            },
+            Case {
+                name: "imu_10k_SO3_interp",
+                series: false,
+                build: || problems::imu_rotations(10_000, Smoothing::Interpolate),
+            },
+            Case {
+                name: "imu_10k_SO3_auto",
+                series: false,
+                build: || problems::imu_rotations(10_000, Smoothing::Auto),
             },
             Case {
                 name: "imu_100k_SO3_interp",

@@ -107,10 +107,18 @@ pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Sp
     let mut estimate;
     let mut target;
     let mut doublings = 0;
+    // after a doubling, the twice coarser grid is the last one: its fit is the comparison
+    let mut previous: Option<Spline> = None;
     loop {
-        let coarse_points = coarser(problem.grid.axes(), spline.grid().shape().as_slice());
-        let coarse = problem.on_points(&coarse_points)?.fit_on_grid(keep, None)?;
-        fits += coarse.smoothing().fits;
+        let coarse = match previous.take() {
+            Some(coarse) => coarse,
+            None => {
+                let coarse_points = coarser(problem.grid.axes(), spline.grid().shape().as_slice());
+                let coarse = problem.on_points(&coarse_points)?.fit_on_grid(keep, None)?;
+                fits += coarse.smoothing().fits;
+                coarse
+            }
+        };
         // second order: the fine grid's error is about a third of the change (Richardson)
         estimate = distance_between(&spline, &coarse)? / 3.0;
         target = RELATIVE_ERROR * spread.max(rms_residual(&spline));
@@ -128,8 +136,9 @@ pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Sp
         spline
             .grid()
             .interpolate_onto(spline.grid_values(), p, &refined.grid, &mut warm)?;
-        spline = refined.fit_on_grid(keep, Some(warm))?;
-        fits += spline.smoothing().fits;
+        let fitted = refined.fit_on_grid(keep, Some(warm))?;
+        fits += fitted.smoothing().fits;
+        previous = Some(std::mem::replace(&mut spline, fitted));
         doublings += 1;
     }
     let mut smoothing = spline.smoothing();

@@ -57,7 +57,7 @@ pub(crate) fn homotopy(
     groups.extend((0..data.len()).map(|i| data.corners_of(i).to_vec()));
     let pattern = BlockPattern::new(grid.len(), p, groups.into_iter())?;
     let order = Ordering::Auto.node_order(grid);
-    let mut chol = Cholesky::analyse(&pattern, memory::available(), order.as_deref())?;
+    let mut chol = Cholesky::analyse(&pattern, memory::available(), &order)?;
     let q = Quadratic {
         man,
         terms,

@@ -210,9 +210,9 @@ impl FactorReuse {
 /// How the Newton systems are solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearSolver {
-    /// The fit plan's choice (default): the ambient path on grids of at least 150 000 nodes into
-    /// N of tangent dimension ≥ 2 without boundary, direct otherwise (multigrid never: it lost on
-    /// photos, docs/decisions/).
+    /// The fit plan's choice (default): the ambient path on 2-D and 3-D grids of at least
+    /// 150 000 nodes into N of tangent dimension ≥ 2 without boundary, direct otherwise (banded
+    /// on intervals and circles; multigrid never: it lost on photos, docs/decisions/).
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (with [`FactorReuse`]).

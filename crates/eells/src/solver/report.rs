@@ -127,8 +127,12 @@ pub struct Timings {
     pub unknowns: usize,
     /// Stored values of its lower triangle.
     pub nnz: usize,
-    /// Values of its Cholesky factor (on the ambient path: of the scalar factor).
+    /// Values of its Cholesky factor (on the ambient path: of the scalar factor; of the band's
+    /// storage where it is banded).
     pub factor_nnz: usize,
+    /// Whether that factor is banded (natural or folded node order, no symbolic analysis: the
+    /// default on intervals and circles, see [`crate::solver::Ordering::Auto`]) rather than sparse.
+    pub banded: bool,
     /// Linear systems factored (Newton and Gauss–Newton attempts), including a factorisation of
     /// the free solution that the Newton iteration took over (S¹ with log-map differences); its
     /// seconds are in `factorisation` and in `coarse_seconds` both.

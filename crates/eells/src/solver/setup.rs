@@ -62,7 +62,7 @@ pub(crate) fn estimate_memory_of(
         usize::MAX
     };
     let m = manifold.dim();
-    let factor_block = match intended_path(linear_solver, manifold, count) {
+    let factor_block = match intended_path(linear_solver, manifold, grid_dim, count) {
         LinearPath::Ambient => 1,
         _ => m,
     };
@@ -104,7 +104,7 @@ impl<'a> Solver<'a> {
         let clock = std::time::Instant::now();
         let system = System::new(grid.len(), manifold, terms, edges, data)?;
         let order = setup.ordering.node_order(grid);
-        let intended = intended_path(setup.linear_solver, manifold, grid.len());
+        let intended = intended_path(setup.linear_solver, manifold, grid.dim(), grid.len());
         let multigrid = match setup.linear_solver {
             LinearSolver::Multigrid(o) => o,
             _ => Default::default(),
@@ -207,7 +207,8 @@ impl<'a> Solver<'a> {
             return Ok(());
         };
         if !ambient.ensure_factor(&self.system, ridge)? {
-            let placeholder = SystemPath::Direct(super::path::Direct::new(None));
+            let placeholder =
+                SystemPath::Direct(super::path::Direct::new(super::linalg::NodeOrder::Amd));
             if let SystemPath::Ambient(ambient) = std::mem::replace(&mut self.path, placeholder) {
                 self.path = SystemPath::Direct(super::path::Direct::new(ambient.into_order()));
             }

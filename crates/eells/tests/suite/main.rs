@@ -4,6 +4,7 @@ mod common;
 
 mod ambient;
 mod angles_outside_pi;
+mod banded;
 mod evaluation;
 mod features;
 mod hard_cases;

@@ -185,7 +185,8 @@ mod tests {
         let n = 200;
         let (p, a0, _) = chain(n, 1e-2);
         let (_, a1, _) = chain(n, 1.01e-2);
-        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+        let mut chol =
+            Cholesky::analyse(&p, u64::MAX, &crate::solver::linalg::NodeOrder::Auto).unwrap();
         let b: Vec<f64> = (0..n).map(|k| ((k * 37 % 11) as f64) - 5.0).collect();
         let mut exact = b.clone();
         assert!(chol.factor_solve(&p, &a1, &mut exact));

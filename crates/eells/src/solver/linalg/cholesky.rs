@@ -1,6 +1,7 @@
-//! Sparse Cholesky factorisation of the Newton systems (faer, supernodal): one symbolic
-//! analysis per pattern, reused by the numeric factorisation of every Newton step, and a
-//! single-precision copy of a factor for use as a preconditioner.
+//! Cholesky factorisation of the Newton systems: sparse (faer, supernodal) with one symbolic
+//! analysis per pattern, reused by the numeric factorisation of every Newton step, or banded
+//! ([`super::banded`]) where the pattern is a narrow band (1-D grids); and a single-precision
+//! copy of a factor for use as a preconditioner.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -12,33 +13,67 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::SparseColMatRef;
 use faer::{Conj, MatMut, Par, Side};
 
-use super::{BlockPattern, Seconds};
+use super::banded::{band_order, Banded};
+use super::{BlockPattern, NodeOrder, Seconds};
 use crate::error::{Error, Result};
 
 /// A symbolic Cholesky analysis reused across numeric factorisations.
 pub(crate) struct Cholesky {
-    symbolic: SymbolicCholesky<usize>,
-    l_values: Vec<f64>,
-    buffer: MemBuffer,
-    /// Whether `l_values` holds a successful factorisation.
+    kernel: Kernel,
+    /// Whether the kernel holds a successful factorisation.
     valid: bool,
     /// Seconds of the last numeric factorisation and of the triangular solves since.
     pub(crate) last_seconds: Seconds,
 }
 
+/// How a factor is stored and computed.
+enum Kernel {
+    /// Supernodal sparse Cholesky (faer) with its analysis, values and workspace.
+    Sparse {
+        symbolic: SymbolicCholesky<usize>,
+        l_values: Vec<f64>,
+        buffer: MemBuffer,
+    },
+    /// A band in natural or folded node order, and the solves' workspace.
+    Banded(Banded<f64>, Vec<f64>),
+}
+
 impl std::fmt::Debug for Cholesky {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Cholesky")
-            .field("len_val", &self.symbolic.len_val())
+            .field("len_val", &self.factor_len())
+            .field("banded", &self.is_banded())
             .finish()
     }
 }
 
 impl Cholesky {
-    /// Symbolic analysis of the pattern, with the node elimination order `order`
-    /// (`order[new] = old`, expanded to the pattern's blocks) or AMD when `None`. Refuses, with
-    /// an estimate, a factor that would not fit in `available_bytes`.
+    /// Analysis of the pattern in `order`: a given node elimination order (`order[new] = old`,
+    /// expanded to the pattern's blocks), AMD, or ([`NodeOrder::Auto`]) a band where the
+    /// pattern is one in its natural or folded order ([`band_order`]: 1-D grids), else AMD.
+    /// Refuses, with an estimate, a factor that would not fit in `available_bytes`.
     pub(crate) fn analyse(
+        pattern: &BlockPattern,
+        available_bytes: u64,
+        order: &NodeOrder,
+    ) -> Result<Self> {
+        if *order == NodeOrder::Auto {
+            if let Some((band, width)) = band_order(pattern) {
+                let banded = Banded::new(pattern, band, width);
+                crate::solver::memory::ensure_fits(banded.bytes(), available_bytes)?;
+                return Ok(Cholesky {
+                    kernel: Kernel::Banded(banded, Vec::new()),
+                    valid: false,
+                    last_seconds: Seconds::default(),
+                });
+            }
+        }
+        Self::analyse_sparse(pattern, available_bytes, order.given())
+    }
+
+    /// [`Cholesky::analyse`] without the banded kernel: faer's symbolic analysis in `order`,
+    /// or AMD when `None`.
+    pub(crate) fn analyse_sparse(
         pattern: &BlockPattern,
         available_bytes: u64,
         order: Option<&[usize]>,
@@ -98,17 +133,27 @@ impl Cholesky {
             .map_err(|_| Error::Numerical("out of memory for the Cholesky factor".into()))?;
         l_values.resize(symbolic.len_val(), 0.0);
         Ok(Cholesky {
-            symbolic,
-            l_values,
-            buffer,
+            kernel: Kernel::Sparse {
+                symbolic,
+                l_values,
+                buffer,
+            },
             valid: false,
             last_seconds: Seconds::default(),
         })
     }
 
-    /// Number of values in the factor L.
+    /// Number of values in the factor L (the band's storage for a banded factor).
     pub(crate) fn factor_len(&self) -> usize {
-        self.symbolic.len_val()
+        match &self.kernel {
+            Kernel::Sparse { symbolic, .. } => symbolic.len_val(),
+            Kernel::Banded(b, _) => b.len(),
+        }
+    }
+
+    /// Whether the factor is a band ([`super::banded`]).
+    pub(crate) fn is_banded(&self) -> bool {
+        matches!(self.kernel, Kernel::Banded(..))
     }
 
     /// Factor the matrix with the pattern's layout and `values`, then solve A x = rhs in place.
@@ -130,21 +175,25 @@ impl Cholesky {
     /// Numeric factorisation of the matrix with the pattern's layout and `values`; `false` (and
     /// no usable factor) if it is not numerically positive definite.
     pub(crate) fn factor(&mut self, pattern: &BlockPattern, values: &[f64]) -> bool {
-        let a = SparseColMatRef::new(pattern.symbolic().as_ref(), values);
         let clock = std::time::Instant::now();
-        let stack = MemStack::new(&mut self.buffer);
-        let ok = self
-            .symbolic
-            .factorize_numeric_llt(
-                &mut self.l_values,
-                a,
-                Side::Lower,
-                LltRegularization::default(),
-                Par::Seq,
-                stack,
-                Default::default(),
-            )
-            .is_ok();
+        let ok = match &mut self.kernel {
+            Kernel::Sparse {
+                symbolic,
+                l_values,
+                buffer,
+            } => symbolic
+                .factorize_numeric_llt(
+                    l_values,
+                    SparseColMatRef::new(pattern.symbolic().as_ref(), values),
+                    Side::Lower,
+                    LltRegularization::default(),
+                    Par::Seq,
+                    MemStack::new(buffer),
+                    Default::default(),
+                )
+                .is_ok(),
+            Kernel::Banded(banded, _) => banded.factor(pattern, values),
+        };
         self.valid = ok;
         self.last_seconds.factor = clock.elapsed().as_secs_f64();
         ok
@@ -160,10 +209,19 @@ impl Cholesky {
     pub(crate) fn solve(&mut self, rhs: &mut [f64]) {
         debug_assert!(self.valid);
         let clock = std::time::Instant::now();
-        let llt = LltRef::new(&self.symbolic, &self.l_values);
-        let n = rhs.len();
-        let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
-        llt.solve_in_place_with_conj(Conj::No, rhs_mat, Par::Seq, MemStack::new(&mut self.buffer));
+        match &mut self.kernel {
+            Kernel::Sparse {
+                symbolic,
+                l_values,
+                buffer,
+            } => {
+                let llt = LltRef::new(symbolic, l_values);
+                let n = rhs.len();
+                let rhs_mat = MatMut::from_column_major_slice_mut(rhs, n, 1);
+                llt.solve_in_place_with_conj(Conj::No, rhs_mat, Par::Seq, MemStack::new(buffer));
+            }
+            Kernel::Banded(banded, work) => banded.solve_with(rhs, work),
+        }
         self.last_seconds.solve += clock.elapsed().as_secs_f64();
     }
 }
@@ -177,7 +235,12 @@ impl Cholesky {
     /// of page faults and copying at 500².
     pub(crate) fn into_single(self) -> SingleFactor {
         debug_assert!(self.valid);
-        let mut storage = self.l_values;
+        let (symbolic, mut storage) = match self.kernel {
+            Kernel::Sparse {
+                symbolic, l_values, ..
+            } => (symbolic, l_values),
+            Kernel::Banded(banded, _) => return SingleFactor::Banded(banded.to_single()),
+        };
         let len = storage.len();
         {
             let words: &mut [u32] = bytemuck::cast_slice_mut(&mut storage[..]);
@@ -193,10 +256,10 @@ impl Cholesky {
         }
         storage.truncate(len.div_ceil(2));
         storage.shrink_to_fit();
-        SingleFactor {
+        SingleFactor::Sparse {
             storage,
             len,
-            symbolic: self.symbolic,
+            symbolic,
         }
     }
 }
@@ -207,17 +270,23 @@ impl Cholesky {
 /// about 10⁶ for the bi-Laplacian on a 1000² grid (κ(A₀) ~ h⁻⁴): a perturbation of order
 /// 0.1, which conjugate gradients absorb in an iteration or two, never a solve that has to be
 /// accurate.
-pub(crate) struct SingleFactor {
-    symbolic: SymbolicCholesky<usize>,
-    /// The `len` single-precision values of L, two per element (see [`Cholesky::into_single`]).
-    storage: Vec<f64>,
-    len: usize,
+pub(crate) enum SingleFactor {
+    /// A sparse factor.
+    Sparse {
+        symbolic: SymbolicCholesky<usize>,
+        /// The `len` single-precision values of L, two per element (see
+        /// [`Cholesky::into_single`]).
+        storage: Vec<f64>,
+        len: usize,
+    },
+    /// A banded factor.
+    Banded(Banded<f32>),
 }
 
 impl std::fmt::Debug for SingleFactor {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SingleFactor")
-            .field("len_val", &self.symbolic.len_val())
+            .field("len_val", &self.factor_len())
             .finish()
     }
 }
@@ -225,13 +294,30 @@ impl std::fmt::Debug for SingleFactor {
 impl SingleFactor {
     /// Number of values in the factor L.
     pub(crate) fn factor_len(&self) -> usize {
-        self.symbolic.len_val()
+        match self {
+            SingleFactor::Sparse { symbolic, .. } => symbolic.len_val(),
+            SingleFactor::Banded(b) => b.len(),
+        }
+    }
+
+    /// Whether the factor is a band.
+    pub(crate) fn is_banded(&self) -> bool {
+        matches!(self, SingleFactor::Banded(_))
     }
 
     /// Back to a double-precision factorisation of the same analysis, for a new numeric
     /// factorisation (the rounded values are discarded; their allocation is grown in place).
     pub(crate) fn into_cholesky(self) -> Result<Cholesky> {
-        Cholesky::with_symbolic(self.symbolic, self.storage)
+        match self {
+            SingleFactor::Sparse {
+                symbolic, storage, ..
+            } => Cholesky::with_symbolic(symbolic, storage),
+            SingleFactor::Banded(b) => Ok(Cholesky {
+                kernel: Kernel::Banded(b.into_double(), Vec::new()),
+                valid: false,
+                last_seconds: Seconds::default(),
+            }),
+        }
     }
 
     /// Solve L̃ L̃ᵀ X = R in place for the `k` columns of `rhs` (column-major, n × k), reading
@@ -241,10 +327,22 @@ impl SingleFactor {
     pub(crate) fn solve_columns(&self, rhs: &mut [f32], k: usize) {
         debug_assert!(k > 0 && rhs.len() % k == 0);
         let n = rhs.len() / k;
+        let (symbolic, storage, len) = match self {
+            SingleFactor::Sparse {
+                symbolic,
+                storage,
+                len,
+            } => (symbolic, storage, *len),
+            SingleFactor::Banded(b) => {
+                let mut work = Vec::with_capacity(n);
+                rhs.chunks_mut(n).for_each(|c| b.solve_with(c, &mut work));
+                return;
+            }
+        };
         let par = Par::Seq;
-        let mut buffer = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f32>(k, par));
-        let l_values: &[f32] = &bytemuck::cast_slice(&self.storage[..])[..self.len];
-        let llt = LltRef::new(&self.symbolic, l_values);
+        let mut buffer = MemBuffer::new(symbolic.solve_in_place_scratch::<f32>(k, par));
+        let l_values: &[f32] = &bytemuck::cast_slice(&storage[..])[..len];
+        let llt = LltRef::new(symbolic, l_values);
         let mat = MatMut::from_column_major_slice_mut(rhs, n, k);
         llt.solve_in_place_with_conj(Conj::No, mat, par, MemStack::new(&mut buffer));
     }
@@ -285,8 +383,8 @@ mod tests {
             &[false, false],
         )
         .unwrap();
-        let chol = Cholesky::analyse(&pattern, u64::MAX, Some(&order)).unwrap();
-        let per_log = chol.symbolic.len_val() as f64 / (n as f64 * (n as f64).log2());
+        let chol = Cholesky::analyse(&pattern, u64::MAX, &NodeOrder::Given(order)).unwrap();
+        let per_log = chol.factor_len() as f64 / (n as f64 * (n as f64).log2());
         let bound = crate::solver::memory::FILL_PER_LOG_NODES;
         // above half the bound too: a pattern or ordering change that moves the fill a lot
         // should revisit the calibration
@@ -307,7 +405,7 @@ mod tests {
         }
         p.add_block(&mut values, 1, 0, &[-1.0, 0.5, 0.0, -1.0]);
         p.add_block(&mut values, 2, 1, &i2(-1.0));
-        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+        let mut chol = Cholesky::analyse(&p, u64::MAX, &NodeOrder::Auto).unwrap();
         let x_true = [1.0, -2.0, 0.5, 3.0, -1.0, 0.25];
         // A x by hand (dense)
         let mut a = [[0.0; 6]; 6];
@@ -354,9 +452,12 @@ mod tests {
                     p.add_block(&mut values, k + 2, k, &[0.3]);
                 }
             }
-            let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+            let mut chol = Cholesky::analyse_sparse(&p, u64::MAX, None).unwrap();
             assert!(chol.factor(&p, &values));
-            let rounded: Vec<f32> = chol.l_values.iter().map(|&v| v as f32).collect();
+            let Kernel::Sparse { l_values, .. } = &chol.kernel else {
+                unreachable!("analysed sparse")
+            };
+            let rounded: Vec<f32> = l_values.iter().map(|&v| v as f32).collect();
             let reference: Vec<Vec<f64>> = (0..3)
                 .map(|c| {
                     let mut x: Vec<f64> = (0..n).map(|i| ((i + 2 * c) as f64).sin()).collect();
@@ -365,7 +466,10 @@ mod tests {
                 })
                 .collect();
             let single = chol.into_single();
-            let stored: &[f32] = &bytemuck::cast_slice(&single.storage[..])[..single.len];
+            let SingleFactor::Sparse { storage, len, .. } = &single else {
+                unreachable!("analysed sparse")
+            };
+            let stored: &[f32] = &bytemuck::cast_slice(&storage[..])[..*len];
             assert_eq!(stored, &rounded[..], "n = {n}");
             for k in 1..=3 {
                 let mut rhs: Vec<f32> = (0..k)
@@ -399,7 +503,7 @@ mod tests {
         p.add_block(&mut values, 0, 0, &[1.0]);
         p.add_block(&mut values, 1, 1, &[1.0]);
         p.add_block(&mut values, 1, 0, &[2.0]);
-        let mut chol = Cholesky::analyse(&p, u64::MAX, None).unwrap();
+        let mut chol = Cholesky::analyse(&p, u64::MAX, &NodeOrder::Auto).unwrap();
         let mut rhs = vec![1.0, 1.0];
         assert!(!chol.factor_solve(&p, &values, &mut rhs));
     }

@@ -1,7 +1,8 @@
-//! Sparse linear algebra of the Newton systems: the block pattern, sparse Cholesky (and its
-//! single-precision copy), conjugate gradients, fill-reducing orderings, block CSR products and
+//! Sparse linear algebra of the Newton systems: the block pattern, sparse and banded Cholesky
+//! (and their single-precision copies), conjugate gradients, fill-reducing orderings, block CSR products and
 //! geometric multigrid.
 
+mod banded;
 pub(crate) mod block_sparse;
 mod cg;
 mod cholesky;
@@ -11,6 +12,7 @@ mod pattern;
 
 pub(crate) use cg::{pcg, pcg_with, sym_matvec};
 pub(crate) use cholesky::{Cholesky, SingleFactor};
+pub(crate) use ordering::NodeOrder;
 pub use ordering::Ordering;
 pub(crate) use pattern::BlockPattern;
 

@@ -56,7 +56,7 @@
 
 use super::block_sparse::{gemv_acc, BlockCsr};
 use super::ordering::{nested_dissection_of_shape, Ordering};
-use super::{BlockPattern, Cholesky, SingleFactor};
+use super::{BlockPattern, Cholesky, NodeOrder, SingleFactor};
 use crate::domain::Grid;
 use crate::error::Result;
 use crate::solver::{Interpolation, MultigridOptions};
@@ -194,7 +194,7 @@ impl Coarsening {
 pub(crate) struct Shape {
     steps: Vec<Coarsening>,
     /// Elimination order of the coarsest level's nodes for its factorisation (`None`: AMD).
-    coarsest_order: Option<Vec<usize>>,
+    coarsest_order: NodeOrder,
 }
 
 impl Shape {
@@ -255,9 +255,10 @@ impl Shape {
             });
         }
         let coarsest_order = match (ordering, options.interpolation) {
-            (Ordering::Amd, _) | (_, Interpolation::Cubic) => None,
-            _ if steps.is_empty() => None,
-            _ => nested_dissection_of_shape(&shape, &periodic),
+            (Ordering::Amd, _) | (_, Interpolation::Cubic) => NodeOrder::Amd,
+            _ if steps.is_empty() => NodeOrder::Amd,
+            _ => nested_dissection_of_shape(&shape, &periodic)
+                .map_or(NodeOrder::Amd, NodeOrder::Given),
         };
         Shape {
             steps,
@@ -275,7 +276,7 @@ impl Shape {
         Cholesky::analyse(
             pattern,
             crate::solver::memory::available(),
-            self.coarsest_order.as_deref(),
+            &self.coarsest_order,
         )
     }
 }
@@ -824,16 +825,18 @@ mod tests {
         };
         let shape = Shape::new(&grid, 1, &options, Ordering::Auto);
         assert!(shape.coarse_levels() >= 2);
-        assert!(shape.coarsest_order.is_some());
+        assert!(shape.coarsest_order.given().is_some());
         let cubic = MultigridOptions {
             interpolation: Interpolation::Cubic,
             ..options
         };
         assert!(Shape::new(&grid, 1, &cubic, Ordering::Auto)
             .coarsest_order
+            .given()
             .is_none());
         assert!(Shape::new(&grid, 1, &options, Ordering::Amd)
             .coarsest_order
+            .given()
             .is_none());
         let one = [1.0];
         let mut direct = Multigrid::new(options);

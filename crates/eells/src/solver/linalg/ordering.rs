@@ -14,21 +14,48 @@ use crate::domain::Grid;
 /// Which fill-reducing ordering the factorisations use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Ordering {
-    /// Nested dissection on rectangles and boxes, AMD otherwise (1-D and periodic grids).
+    /// Nested dissection on rectangles and boxes; on intervals and circles the natural (or
+    /// folded) node order with a banded factorisation; AMD otherwise (periodic 2-D and 3-D).
     #[default]
     Auto,
-    /// faer's approximate minimum degree on the scalar matrix.
+    /// faer's approximate minimum degree on the scalar matrix, with the sparse factorisation
+    /// (also on 1-D grids).
     Amd,
-    /// Geometric nested dissection of the grid (falls back to AMD where it does not apply).
+    /// Geometric nested dissection of the grid (falls back to [`Ordering::Auto`]'s choice
+    /// where it does not apply).
     NestedDissection,
 }
 
 impl Ordering {
-    /// The node elimination order to use, or `None` for AMD.
-    pub(crate) fn node_order(self, grid: &Grid) -> Option<Vec<usize>> {
+    /// The node elimination order to use.
+    pub(crate) fn node_order(self, grid: &Grid) -> NodeOrder {
         match self {
-            Ordering::Amd => None,
-            Ordering::Auto | Ordering::NestedDissection => nested_dissection(grid),
+            Ordering::Amd => NodeOrder::Amd,
+            Ordering::Auto | Ordering::NestedDissection => {
+                nested_dissection(grid).map_or(NodeOrder::Auto, NodeOrder::Given)
+            }
+        }
+    }
+}
+
+/// How a factorisation orders its unknowns.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) enum NodeOrder {
+    /// A band where the pattern is one in its natural or folded node order (1-D grids, see
+    /// [`super::banded`]), else AMD.
+    Auto,
+    /// faer's AMD, with the sparse factorisation.
+    Amd,
+    /// This node elimination order (`order[new] = old`), with the sparse factorisation.
+    Given(Vec<usize>),
+}
+
+impl NodeOrder {
+    /// The given order, if one is.
+    pub(crate) fn given(&self) -> Option<&[usize]> {
+        match self {
+            NodeOrder::Given(order) => Some(order),
+            _ => None,
         }
     }
 }

@@ -160,11 +160,13 @@ impl Solver<'_> {
             unknowns: self.system.pattern.dim(),
             nnz: self.system.pattern.nnz(),
             factor_nnz: self.path.direct_mut().map_or(0, |d| d.factor_len()),
+            banded: self.path.direct_mut().is_some_and(|d| d.is_banded()),
             linear_path: self.path.kind(),
             ..Timings::default()
         };
         if let super::path::SystemPath::Ambient(ambient) = &mut self.path {
             timings.factor_nnz = ambient.factor_len();
+            timings.banded = ambient.is_banded();
             if let Some(pending) = ambient.take_pending() {
                 timings.setup += pending.setup;
                 timings.factorisations += 1;

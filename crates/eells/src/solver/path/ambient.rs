@@ -20,7 +20,7 @@ use crate::error::Result;
 use crate::manifold::Euclidean;
 use crate::solver::assembly::{EnergyBlocks, Shifts};
 use crate::solver::geometry::Geometry;
-use crate::solver::linalg::{pcg_with, sym_matvec, Cholesky, Seconds, SingleFactor};
+use crate::solver::linalg::{pcg_with, sym_matvec, Cholesky, NodeOrder, Seconds, SingleFactor};
 use crate::solver::system::System;
 use crate::solver::tuning::{AMBIENT_FORCING, MULTIGRID_MAX_CG};
 use crate::solver::{memory, StepModel, Timings};
@@ -46,13 +46,13 @@ pub(crate) struct AmbientFactor {
 /// The ambient path's state.
 pub(crate) struct Ambient {
     /// Node elimination order of the scalar factorisation.
-    order: Option<Vec<usize>>,
+    order: NodeOrder,
     factor: Option<AmbientFactor>,
 }
 
 impl Ambient {
     /// No factor yet; the scalar matrix is factored in node order `order`.
-    pub fn new(order: Option<Vec<usize>>) -> Self {
+    pub fn new(order: NodeOrder) -> Self {
         Ambient {
             order,
             factor: None,
@@ -62,6 +62,11 @@ impl Ambient {
     /// Values of the scalar factor (0 before it exists).
     pub fn factor_len(&self) -> usize {
         self.factor.as_ref().map_or(0, |f| f.single.factor_len())
+    }
+
+    /// Whether the scalar factor is banded.
+    pub fn is_banded(&self) -> bool {
+        self.factor.as_ref().is_some_and(|f| f.single.is_banded())
     }
 
     /// The seconds of the factor not yet reported, once.
@@ -87,7 +92,7 @@ impl Ambient {
         if self.factor.is_some() {
             return Ok(true);
         }
-        let Some((chol, pending)) = scalar_factor(system, self.order.as_deref(), ridge)? else {
+        let Some((chol, pending)) = scalar_factor(system, &self.order, ridge)? else {
             return Ok(false);
         };
         self.factor = Some(AmbientFactor {
@@ -98,7 +103,7 @@ impl Ambient {
     }
 
     /// The node order, for a fallback to the direct path.
-    pub fn into_order(self) -> Option<Vec<usize>> {
+    pub fn into_order(self) -> NodeOrder {
         self.order
     }
 
@@ -165,7 +170,7 @@ impl Ambient {
 /// `ridge`) in node order `order`. `None` if it is not positive definite.
 fn scalar_factor(
     system: &System<'_>,
-    order: Option<&[usize]>,
+    order: &NodeOrder,
     ridge: f64,
 ) -> Result<Option<(Cholesky, PendingSeconds)>> {
     let clock = std::time::Instant::now();

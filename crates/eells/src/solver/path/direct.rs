@@ -3,7 +3,7 @@
 
 use super::{Outcome, Request};
 use crate::error::Result;
-use crate::solver::linalg::{pcg, Cholesky, Seconds};
+use crate::solver::linalg::{pcg, Cholesky, NodeOrder, Seconds};
 use crate::solver::memory;
 use crate::solver::system::System;
 use crate::solver::tuning::{REUSE_AUTO_CG, REUSE_MAX_CG, REUSE_MIN_UNKNOWNS};
@@ -13,8 +13,8 @@ use crate::solver::Timings;
 pub(crate) struct Direct {
     /// The symbolic analysis and the last factorisation (analysed on first use).
     chol: Option<Cholesky>,
-    /// Node elimination order of the analysis (`None`: AMD).
-    order: Option<Vec<usize>>,
+    /// Node order of the analysis.
+    order: NodeOrder,
     /// Whether the held factorisation is that of a first, undamped system.
     first_system_factored: bool,
     /// Whether the next first system is the held one (flat N, new data: see [`Direct::set_data`]).
@@ -26,8 +26,8 @@ pub(crate) struct Direct {
 }
 
 impl Direct {
-    /// Nothing analysed yet; factorisations in node order `order` (`None`: AMD).
-    pub fn new(order: Option<Vec<usize>>) -> Self {
+    /// Nothing analysed yet; factorisations in node order `order`.
+    pub fn new(order: NodeOrder) -> Self {
         Direct {
             chol: None,
             order,
@@ -43,7 +43,7 @@ impl Direct {
         self.chol = Some(Cholesky::analyse(
             &system.pattern,
             memory::available(),
-            self.order.as_deref(),
+            &self.order,
         )?);
         Ok(())
     }
@@ -51,6 +51,11 @@ impl Direct {
     /// Values of the factor (0 before the analysis).
     pub fn factor_len(&self) -> usize {
         self.chol.as_ref().map_or(0, Cholesky::factor_len)
+    }
+
+    /// Whether the factorisation is banded.
+    pub fn is_banded(&self) -> bool {
+        self.chol.as_ref().is_some_and(Cholesky::is_banded)
     }
 
     /// The held factorisation, if one succeeded, with its seconds.
@@ -118,7 +123,7 @@ impl Direct {
             slot => slot.insert(Cholesky::analyse(
                 &system.pattern,
                 memory::available(),
-                self.order.as_deref(),
+                &self.order,
             )?),
         };
         chol.last_seconds = Seconds::default();

@@ -18,18 +18,24 @@ use crate::domain::Grid;
 use crate::error::Result;
 use crate::manifold::Manifold;
 
-/// The path `linear_solver` asks for on a grid of `nodes` nodes into N (before the checks that
-/// may fall back to the direct path: a grid multigrid cannot coarsen, an ambient scalar matrix
-/// that is not positive definite). The ambient path needs tangent dimension ≥ 2 and no boundary.
+/// The path `linear_solver` asks for on a `grid_dim`-dimensional grid of `nodes` nodes into N
+/// (before the checks that may fall back to the direct path: a grid multigrid cannot coarsen,
+/// an ambient scalar matrix that is not positive definite). The ambient path needs tangent
+/// dimension ≥ 2 and no boundary; `Auto` never takes it on 1-D grids, whose m-block systems
+/// the direct path factors as a band at about the cost of the ambient path's scalar band
+/// (decision 0032).
 pub(crate) fn intended_path(
     linear_solver: LinearSolver,
     manifold: &dyn Manifold,
+    grid_dim: usize,
     nodes: usize,
 ) -> LinearPath {
     let ambient_fits = manifold.dim() >= 2 && manifold.boundary().is_none();
     match linear_solver {
         LinearSolver::Ambient if ambient_fits => LinearPath::Ambient,
-        LinearSolver::Auto if ambient_fits && nodes >= AMBIENT_MIN_NODES => LinearPath::Ambient,
+        LinearSolver::Auto if ambient_fits && grid_dim >= 2 && nodes >= AMBIENT_MIN_NODES => {
+            LinearPath::Ambient
+        }
         LinearSolver::Multigrid(_) => LinearPath::Multigrid,
         LinearSolver::Auto
             if MULTIGRID_MIN_UNKNOWNS.is_some_and(|min| nodes * manifold.dim() >= min) =>
@@ -78,14 +84,14 @@ pub(crate) enum SystemPath {
 
 impl SystemPath {
     /// The path for `system` on `grid`: `intended` (from [`intended_path`]), falling back to the
-    /// direct path where the grid cannot be coarsened. `order` is the node elimination order of
-    /// the factorisations (`None`: AMD).
+    /// direct path where the grid cannot be coarsened. `order` is the node order of
+    /// the factorisations.
     pub fn new(
         intended: LinearPath,
         grid: &Grid,
         system: &System<'_>,
         multigrid: MultigridOptions,
-        order: Option<Vec<usize>>,
+        order: super::linalg::NodeOrder,
         ordering: super::Ordering,
     ) -> Self {
         match intended {
