@@ -30,7 +30,7 @@ pub(crate) struct Cholesky {
 enum Kernel {
     /// Supernodal sparse Cholesky (faer) with its analysis, values and workspace.
     Sparse {
-        symbolic: SymbolicCholesky<usize>,
+        symbolic: Box<SymbolicCholesky<usize>>,
         l_values: Vec<f64>,
         buffer: MemBuffer,
     },
@@ -114,12 +114,12 @@ impl Cholesky {
             symbolic.len_val() as u64 * 8 + scratch,
             available_bytes,
         )?;
-        Self::with_symbolic(symbolic, Vec::new())
+        Self::with_symbolic(Box::new(symbolic), Vec::new())
     }
 
     /// A factorisation of the analysed pattern `symbolic`, not yet factored, whose values
     /// reuse the allocation `storage`.
-    fn with_symbolic(symbolic: SymbolicCholesky<usize>, storage: Vec<f64>) -> Result<Self> {
+    fn with_symbolic(symbolic: Box<SymbolicCholesky<usize>>, storage: Vec<f64>) -> Result<Self> {
         let req = symbolic
             .factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
@@ -273,7 +273,7 @@ impl Cholesky {
 pub(crate) enum SingleFactor {
     /// A sparse factor.
     Sparse {
-        symbolic: SymbolicCholesky<usize>,
+        symbolic: Box<SymbolicCholesky<usize>>,
         /// The `len` single-precision values of L, two per element (see
         /// [`Cholesky::into_single`]).
         storage: Vec<f64>,
