@@ -40,6 +40,48 @@ pub trait ParallelFrame: Send + Sync {
     fn chart_period(&self, a: usize) -> f64;
 }
 
+/// The derivatives of the logarithm in both arguments, for intrinsic (log-map) second
+/// differences Σ_j c_j log_{Ψ_k}(Ψ_j) on curved N ([`crate::Differences::LogMap`]), whose
+/// exact Newton model needs them: see [`LogJet`] for what is computed. Offered in closed form
+/// by the unit spheres, SO(3), R^p and products of them; the shared check suite compares it
+/// with central differences of [`Manifold::log`](super::Manifold::log) along geodesics.
+pub trait LogDerivatives: Send + Sync {
+    /// The [`LogJet`] of log at (x, y) (both on N, y not in the cut locus of x) for the vector
+    /// `a` (length p), into `out` (whose fields must have the lengths [`LogJet::new`] gives).
+    fn log_jet(&self, x: &[f64], y: &[f64], a: &[f64], out: &mut LogJet);
+}
+
+/// First and second derivatives of L(x, y) = log_x(y) ∈ R^p, in ambient form, along curves
+/// x(t), y(t) on N with x'(0) = u ∈ T_xN, y'(0) = v ∈ T_yN and normal accelerations
+/// x''(0) = Π_x(u, u), y''(0) = Π_y(v, v) (geodesics, or the projection retraction: every
+/// second-order retraction): with both p × p matrices and the 2p × 2p matrix row-major,
+///
+/// * d/dt L(x(t), y) = `jx` u and d/dt L(x, y(t)) = `jy` v at t = 0;
+/// * d²/dt² a·L(x(t), y(t)) = (u; v)ᵀ `hess` (u; v) at t = 0, `hess` symmetric.
+///
+/// Only the action on tangent vectors is specified (entries acting on normal directions are
+/// whatever the closed form gives).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogJet {
+    /// ∂L/∂x on T_xN (p × p).
+    pub jx: Vec<f64>,
+    /// ∂L/∂y on T_yN (p × p).
+    pub jy: Vec<f64>,
+    /// The Hessian of a·L on T_xN × T_yN (2p × 2p, x first).
+    pub hess: Vec<f64>,
+}
+
+impl LogJet {
+    /// Zeroed storage for N ⊂ R^p.
+    pub fn new(p: usize) -> Self {
+        LogJet {
+            jx: vec![0.0; p * p],
+            jy: vec![0.0; p * p],
+            hess: vec![0.0; 4 * p * p],
+        }
+    }
+}
+
 /// A manifold with boundary ∂N (an open mesh, a mesh with holes).
 ///
 /// The projection clamps points beyond ∂N onto it, so a grid node pushed outwards sticks there

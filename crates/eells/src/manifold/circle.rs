@@ -12,7 +12,7 @@
 //! (Sec. 4.4 of the paper), phases and headings. Derivatives along curves are angle rates
 //! in natural coordinates: θ' = x₀ x₁' − x₁ x₀' and θ'' = x₀ x₁'' − x₁ x₀''.
 
-use super::{check_finite, Jet, KnownGeometry, Manifold, ParallelFrame, Sphere};
+use super::{check_finite, Jet, KnownGeometry, LogDerivatives, Manifold, ParallelFrame, Sphere};
 
 /// The unit circle S^1 ⊂ R^2; values are single angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,6 +71,10 @@ impl Manifold for Circle {
     /// The frame (−x₁, x₀), parallel under rotation; the angle atan2(x₁, x₀) as chart.
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
         self.sphere.parallel_frame()
+    }
+    /// The unit sphere's (S¹ ⊂ R²).
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
+        self.sphere.log_derivatives()
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         self.sphere.project(x, out)

@@ -1,6 +1,6 @@
 //! N = R^p, the flat case: the Eells energy (1) is the classical thin-plate energy.
 
-use super::{check_finite, Jet, KnownGeometry, Manifold, ParallelFrame};
+use super::{check_finite, Jet, KnownGeometry, LogDerivatives, Manifold, ParallelFrame};
 
 /// Euclidean space R^p. Values are p plain numbers; every operation is the identity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -45,6 +45,10 @@ impl Manifold for Euclidean {
         KnownGeometry::Affine
     }
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        Some(self)
+    }
+    /// In closed form (see the `log_jet` module).
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
         Some(self)
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {

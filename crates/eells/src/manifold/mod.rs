@@ -30,6 +30,7 @@ mod capabilities;
 mod circle;
 mod euclidean;
 mod jet;
+mod log_jet;
 #[cfg(feature = "mesh")]
 mod mesh_surface;
 mod product;
@@ -40,7 +41,7 @@ pub mod testing;
 mod tolerance;
 mod torus;
 
-pub use capabilities::{Boundary, KnownGeometry, ParallelFrame};
+pub use capabilities::{Boundary, KnownGeometry, LogDerivatives, LogJet, ParallelFrame};
 pub use circle::Circle;
 pub use euclidean::Euclidean;
 pub use jet::Jet;
@@ -280,6 +281,13 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     /// The manifold's global parallel frame and chart, if it has one (default `None`); see
     /// [`ParallelFrame`] for the contract, which the shared check suite verifies.
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
+        None
+    }
+
+    /// The derivatives of the logarithm in both arguments, if the manifold offers them
+    /// (default `None`); see [`LogDerivatives`]. Log-map differences need them on N without a
+    /// [`Manifold::parallel_frame`].
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
         None
     }
 

@@ -22,7 +22,10 @@
 
 use std::ops::Range;
 
-use super::{check_finite, Boundary, InputTolerance, Jet, KnownGeometry, Manifold, ParallelFrame};
+use super::{
+    check_finite, Boundary, InputTolerance, Jet, KnownGeometry, LogDerivatives, LogJet, Manifold,
+    ParallelFrame,
+};
 
 /// The product N₁ × … × N_k of boxed manifolds.
 #[derive(Debug)]
@@ -175,6 +178,38 @@ impl Boundary for Product {
     }
 }
 
+/// Block diagonal: factor i's ∂_x L, ∂_y L in its rows and columns, and its Hessian's four
+/// blocks (xx, xy, yx, yy) at its ranges of x and of y.
+impl LogDerivatives for Product {
+    fn log_jet(&self, x: &[f64], y: &[f64], a: &[f64], out: &mut LogJet) {
+        let p = self.p();
+        out.jx.iter_mut().for_each(|v| *v = 0.0);
+        out.jy.iter_mut().for_each(|v| *v = 0.0);
+        out.hess.iter_mut().for_each(|v| *v = 0.0);
+        for (i, f) in self.factors.iter().enumerate() {
+            let r = self.ambient_range(i);
+            let pi = r.len();
+            let mut jet = LogJet::new(pi);
+            f.log_derivatives()
+                .expect("every factor offers log derivatives")
+                .log_jet(&x[r.clone()], &y[r.clone()], &a[r.clone()], &mut jet);
+            for row in 0..pi {
+                for col in 0..pi {
+                    out.jx[(r.start + row) * p + r.start + col] = jet.jx[row * pi + col];
+                    out.jy[(r.start + row) * p + r.start + col] = jet.jy[row * pi + col];
+                }
+            }
+            // local index k < pi is x's coordinate r.start + k, k ≥ pi is y's p + r.start + k − pi
+            let global = |k: usize| if k < pi { r.start + k } else { p + r.start + k - pi };
+            for row in 0..2 * pi {
+                for col in 0..2 * pi {
+                    out.hess[global(row) * 2 * p + global(col)] = jet.hess[row * 2 * pi + col];
+                }
+            }
+        }
+    }
+}
+
 impl Manifold for Product {
     fn ambient_dim(&self) -> usize {
         self.p()
@@ -233,6 +268,13 @@ impl Manifold for Product {
             .iter()
             .all(|f| f.parallel_frame().is_some())
             .then_some(self as &dyn ParallelFrame)
+    }
+    /// The factors' side by side (block diagonal), if every factor offers them.
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
+        self.factors
+            .iter()
+            .all(|f| f.log_derivatives().is_some())
+            .then_some(self as &dyn LogDerivatives)
     }
     /// The boundary of whichever factors have one (∂(N₁ × N₂) = ∂N₁ × N₂ ∪ N₁ × ∂N₂).
     fn boundary(&self) -> Option<&dyn Boundary> {

@@ -60,7 +60,7 @@
 
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 
-use super::{check_finite, InputTolerance, Jet, Manifold};
+use super::{check_finite, InputTolerance, Jet, LogDerivatives, Manifold};
 
 /// The rotation group SO(3), embedded in R^9 as row-major 3 × 3 matrices with the
 /// Frobenius metric (d² = 2θ², see the module docs). Values are nine matrix entries.
@@ -298,6 +298,10 @@ impl Manifold for SO3 {
     }
     fn name(&self) -> String {
         "rotations SO(3)".into()
+    }
+    /// In closed form (see the `log_jet` module).
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
+        Some(self)
     }
     fn project(&self, x: &[f64], out: &mut [f64]) {
         store(&closest_rotation(x).unwrap_or_else(Matrix3::identity), out);

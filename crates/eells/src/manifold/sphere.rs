@@ -18,7 +18,9 @@
 //! * geodesics: with w = |v|, exp_x(t v) = cos(wt) x + sin(wt) v/w, velocity
 //!   −w sin(wt) x + cos(wt) v, acceleration −w² exp_x(t v).
 
-use super::{check_finite, norm, InputTolerance, Jet, KnownGeometry, Manifold, ParallelFrame};
+use super::{
+    check_finite, norm, InputTolerance, Jet, KnownGeometry, LogDerivatives, Manifold, ParallelFrame,
+};
 
 /// The unit sphere S^n in R^(n+1); values are unit vectors of n + 1 numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,6 +84,10 @@ impl Manifold for Sphere {
     }
     fn known_geometry(&self) -> KnownGeometry {
         KnownGeometry::UnitSphere
+    }
+    /// In closed form (see the `log_jet` module).
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
+        Some(self)
     }
     /// On S¹ only, which is flat; S^n for n ≥ 2 is curved and has no parallel frame.
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {

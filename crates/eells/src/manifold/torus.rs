@@ -10,7 +10,7 @@
 //! Angles are in radians; any finite angles are accepted and [`Manifold::to_natural`]
 //! returns each in (−π, π].
 
-use super::{Circle, Jet, Manifold, ParallelFrame, Product};
+use super::{Circle, Jet, LogDerivatives, Manifold, ParallelFrame, Product};
 
 /// The torus (S^1)^k; values are k angles in radians.
 #[derive(Debug)]
@@ -84,6 +84,10 @@ impl Manifold for Torus {
     /// The circles' frames side by side; the k angles as chart.
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
         self.product.parallel_frame()
+    }
+    /// The circles' side by side.
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
+        self.product.log_derivatives()
     }
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         self.product.dist2(x, y)

@@ -196,9 +196,10 @@ impl Problem {
     }
 
     /// How stencils combine values on N (default [`Differences::Embedded`], the paper's).
-    /// [`Differences::LogMap`] is for flat N (circle, tori; see [`crate::energy`]): there the
-    /// energy is quadratic in the lifted values and Newton needs a few steps; [`Problem::fit`]
-    /// refuses it on N without a parallel frame.
+    /// [`Differences::LogMap`] (intrinsic second differences, see [`crate::energy`]) sees jumps
+    /// between neighbours that the embedded stencil misses; on flat N (circle, tori) its energy
+    /// is quadratic in the lifted values and Newton needs a few steps. [`Problem::fit`] refuses
+    /// it on N with neither a parallel frame nor log derivatives (a mesh surface).
     pub fn differences(mut self, differences: Differences) -> Self {
         self.differences = differences;
         self
@@ -485,12 +486,13 @@ impl Problem {
         if self.differences == Differences::LogMap
             && !man.is_affine()
             && man.parallel_frame().is_none()
+            && man.log_derivatives().is_none()
         {
             return Err(Error::invalid(
                 Field::Differences,
                 format!(
-                    "log-map differences need a flat manifold (circle, torus, products with \
-                     R^n); {} is curved",
+                    "log-map differences need the derivatives of log on N (spheres, circles, \
+                     tori, SO(3), R^n and products of them); {} has none",
                     man.name()
                 ),
             ));

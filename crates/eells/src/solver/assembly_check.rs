@@ -165,7 +165,7 @@ fn check_with(
     let system = System::new(grid.len(), man, &terms, &[], &data).unwrap();
     assert_eq!(
         system.constant_energy,
-        differences == Differences::LogMap,
+        differences == Differences::LogMap && man.parallel_frame().is_some(),
         "{}",
         man.name()
     );
@@ -426,5 +426,36 @@ fn closed_form_sphere_terms_match_the_generic_assembly() {
             // the two paths differ somewhere, or this compared a path with itself
             assert!(m1 != m0 || g1 != g0, "{name}");
         }
+    }
+}
+
+/// Log-map (intrinsic) terms on curved N, S² and SO(3), with and without a metric: the
+/// assembled gradient (C = 7 and C = 0) and the exact Newton matrix of the energy terms
+/// (C = 0) — Gauss–Newton blocks from the log's Jacobians in both arguments plus the Hessian of
+/// r·log with the retraction's curvature (`assembly::intrinsic`) — match central differences
+/// of the objective. Same values and tolerances as the embedded check; a missing second-order
+/// part of log is an O(1e-2 … 1) error here (neighbours 0.15–1.6 rad apart).
+#[test]
+fn intrinsic_assembly_matches_finite_differences() {
+    use crate::manifold::{Sphere, SO3};
+    let sphere = Sphere::new(2);
+    let so3 = SO3::new();
+    let cases: [(&dyn Manifold, usize, Embed, bool); 4] = [
+        (&sphere, 2, sphere_point, false),
+        (&sphere, 2, sphere_point, true),
+        (&so3, 3, rotation, false),
+        (&so3, 3, rotation, true),
+    ];
+    for (man, factors, embed, metric) in cases {
+        let run = |c| check_with(man, factors, embed, metric, c, false, Differences::LogMap);
+        let (g, _) = run(7.0);
+        let (g0, h) = run(0.0);
+        eprintln!(
+            "{} metric {metric}: relative gradient error {g:.2e} (energy only {g0:.2e}), \
+             energy Hessian {h:.2e}",
+            man.name()
+        );
+        assert!(g < 1e-6 && g0 < 1e-6, "{}: gradient {g}, {g0}", man.name());
+        assert!(h < 1e-6, "{}: Hessian {h}", man.name());
     }
 }

@@ -53,6 +53,7 @@ pub fn check_pairs_with(
         let y1 = exp(m, &x, &scale(&l, 0.8));
         check_distance_gradient(&pr, &mut rng, &bx, &y1, tol);
         check_distance_hessian(&pr, &mut rng, &bx, &y1, tol);
+        check_log_jet(&pr, &mut rng, &bx, &y1);
     }
 }
 
@@ -126,6 +127,75 @@ fn check_parallel_frame(pr: &PairCase) {
                 at,
             );
         }
+    }
+}
+
+/// Where log derivatives are offered ([`Manifold::log_derivatives`]), at (x, y'): ∂_x log u and
+/// ∂_y log v against central differences along the geodesics exp_x(±h u), exp_y'(±h v)
+/// (truncation h² ≈ 1e-10 relative), and the Hessian of a·log along (exp_x(t u), exp_y'(t v)),
+/// (u, 0), (0, v) and (u, v) (which pin the xx, yy and xy blocks), against the three-point
+/// second difference at h = 1e-4 (round-off ε|a·log|/h² ≈ 1e-8, truncation h² ≈ 1e-8): FD2
+/// relative to the largest of |a|·(1, |log|) and the exact value.
+fn check_log_jet(pr: &PairCase, rng: &mut Rng, bx: &[f64], y1: &[f64]) {
+    let (m, x, p, n) = (pr.m, pr.x, pr.p, pr.n);
+    let Some(ld) = m.log_derivatives() else {
+        return;
+    };
+    let by = basis_of(m, y1);
+    let u = random_tangent(rng, bx, p, n, 1.0);
+    let v = random_tangent(rng, &by, p, n, 1.0);
+    let a = rng.normal_vec(p);
+    let mut jet = crate::manifold::LogJet::new(p);
+    ld.log_jet(x, y1, &a, &mut jet);
+    let at = pr.at_near(y1);
+    let l0 = log(m, x, y1);
+    let size = norm(&a).max(1.0) * norm(&l0).max(1.0);
+    let h = 1e-5;
+    let matvec = |j: &[f64], w: &[f64]| -> Vec<f64> {
+        (0..p).map(|i| (0..p).map(|k| j[i * p + k] * w[k]).sum()).collect()
+    };
+    let diff = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| (x - y) * s).collect()
+    };
+    let dx = diff(
+        &log(m, &exp(m, x, &scale(&u, h)), y1),
+        &log(m, &exp(m, x, &scale(&u, -h)), y1),
+        0.5 / h,
+    );
+    let dy = diff(
+        &log(m, x, &exp(m, y1, &scale(&v, h))),
+        &log(m, x, &exp(m, y1, &scale(&v, -h))),
+        0.5 / h,
+    );
+    for (name, fd, exact) in [("∂_x log u", dx, matvec(&jet.jx, &u)), ("∂_y log v", dy, matvec(&jet.jy, &v))] {
+        let err = max_abs(&diff(&fd, &exact, 1.0));
+        expect(m, name, err, super::FD1 * size, || {
+            format!("{}
+  finite difference {fd:?}
+  jet {exact:?}", at())
+        });
+    }
+    let h = 1e-4;
+    let zero = vec![0.0; p];
+    for (du, dv) in [(&u, &zero), (&zero, &v), (&u, &v)] {
+        let phi = |t: f64| {
+            let xt = exp(m, x, &scale(du, t));
+            let yt = exp(m, y1, &scale(dv, t));
+            dot(&a, &log(m, &xt, &yt))
+        };
+        let fd = (phi(h) - 2.0 * phi(0.0) + phi(-h)) / (h * h);
+        let w: Vec<f64> = du.iter().chain(dv.iter()).copied().collect();
+        let exact: f64 = (0..2 * p)
+            .map(|i| w[i] * (0..2 * p).map(|k| jet.hess[i * 2 * p + k] * w[k]).sum::<f64>())
+            .sum();
+        expect(
+            m,
+            "the Hessian of a·log along both geodesics",
+            (fd - exact).abs(),
+            super::FD2 * size.max(exact.abs()),
+            || format!("{}
+  finite difference {fd}, jet {exact}", at()),
+        );
     }
 }
 

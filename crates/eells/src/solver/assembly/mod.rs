@@ -3,13 +3,14 @@
 //! Terms and data are split into contiguous ranges assembled on rayon's threads, each into its
 //! own value and gradient arrays, which are then added in order (deterministic): the system's
 //! pattern is fixed, so every thread scatters straight into the CSC value layout. Per term the
-//! work is in one of four kernels: [`flat`] (terms on R^p and log-map terms, blocks 2w c_α c_β
-//! I), [`sphere`] (the paper's embedded stencils on unit spheres in closed form), [`embedded`]
+//! work is in one of five kernels: [`flat`] (terms on R^p and log-map terms on N with a parallel
+//! frame, blocks 2w c_α c_β I), [`intrinsic`] (log-map terms on curved N), [`sphere`] (the paper's embedded stencils on unit spheres in closed form), [`embedded`]
 //! (embedded stencils on any N, through the projector's derivatives) and [`data`].
 
 mod data;
 mod embedded;
 mod flat;
+mod intrinsic;
 mod local;
 mod regulariser;
 
@@ -242,9 +243,14 @@ fn assemble_range_in<const P: usize, const M: usize>(
     let sphere = P == M + 1 && M > 0 && newton && man.known_geometry() == KnownGeometry::UnitSphere;
     let mut flat = flat::Scratch::new(p, m);
     let mut embedded = embedded::Scratch::new(p, m);
+    let mut intrinsic = intrinsic::Scratch::new(p, m, hessian_terms);
+    let chart_log_map = man.parallel_frame().is_some();
     for t in terms {
-        if man.is_affine() || system.terms.log_map(t, man) {
+        let log_map = system.terms.log_map(t, man);
+        if man.is_affine() || (log_map && chart_log_map) {
             flat::term::<M>(input, t, &mut flat, &mut out, hessian_terms);
+        } else if log_map {
+            intrinsic::term(input, t, &mut intrinsic, &mut out);
         } else if sphere && sphere::applies(system.terms, t) {
             sphere::term::<P, M>(input, t, &mut out, hessian_terms);
         } else {
