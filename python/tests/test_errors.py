@@ -125,12 +125,6 @@ VALUE_ERRORS = [
         _with(differences="intrinsic"),
     ),
     (
-        lambda: fit(differences="log-map"),
-        "differences: log-map differences need a flat manifold (circle, torus, products with "
-        "R^n); sphere S^2 is curved",
-        _with(differences="log-map"),
-    ),
-    (
         lambda: fit(x=[], y=np.zeros((0, 3))),
         "data: needs at least one data point",
         _with(data=[]),

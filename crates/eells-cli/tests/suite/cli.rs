@@ -450,9 +450,6 @@ fn unknown_kind() {
         line,
         "error: differences: unknown value \"intrinsic\" (expected one of: embedded, log-map)"
     );
-    // log-map stencils need a flat manifold: the sphere problem is refused by the library
-    let line = invalid(|p| p["differences"] = json!("log-map"), "differences");
-    assert!(line.contains("flat manifold"), "{line}");
 }
 
 #[test]

@@ -30,8 +30,9 @@
 //! first-order parts to the stencils and Ω-powers to the weights; see [`metric`] and
 //! `Terms::build_with_metric`.
 //!
-//! **Log-map second differences** ([`Differences::LogMap`], an option for flat N: the circle,
-//! tori, products with R^p). The embedded stencil P(Ψ_k) Σ_j c_j Ψ_j measures a turn between
+//! **Log-map second differences** ([`Differences::LogMap`], an option on every N that offers a
+//! parallel frame or the derivatives of log: circles, tori, spheres, SO(3), R^p and products of
+//! them). The embedded stencil P(Ψ_k) Σ_j c_j Ψ_j measures a turn between
 //! neighbours by the chord: on S¹ with Ψ_j = (cos θ_j, sin θ_j) its tangent coordinate is
 //! Σ_j c_j sin(θ_j − θ_k), which *falls* again beyond a quarter turn, so a jump of nearly π
 //! between two neighbours costs almost nothing, and an energy that is a sum of such terms has
@@ -54,8 +55,20 @@
 //! φ — the Gauss–Newton model of it is exact, and the Newton iteration on the (then only
 //! mildly nonlinear, through the data term) objective converges in a few steps. It is
 //! discontinuous only where a neighbour is exactly antipodal (the cut locus of log), which
-//! a minimiser avoids. On curved N (S², SO(3)) the log map's derivative needs Jacobi fields;
-//! the option is refused there (they have no [`Manifold::parallel_frame`]).
+//! a minimiser avoids.
+//!
+//! **On curved N** (S^n, SO(3)) the same stencil in normal coordinates at Ψ_k is an intrinsic
+//! second difference like the midpoint ones of Bačák, Bergmann, Steidl and Weinmann (SIAM J.
+//! Sci. Comput. 2016), which measure 2 d(mid(Ψ_{k−1}, Ψ_{k+1}), Ψ_k) and agree with
+//! |log_{Ψ_k}Ψ_{k−1} + log_{Ψ_k}Ψ_{k+1}| to leading order; it keeps every stencil of the
+//! paper's (mixed differences, the metric's Christoffel parts) without midpoints. Taylor expansion in normal coordinates gives ∇dΨ + O(h²) again (the
+//! curvature enters log_{Ψ_k}(Ψ_j) at third order in h), so it is consistent with the embedded
+//! stencil to O(h²). What it changes is what a **jump** costs: the embedded stencil vanishes
+//! on a step to the antipode (every value ±Ψ_k, so P(Ψ_k) Σ_j c_j Ψ_j = 0) and charges a jump to
+//! a near-antipode almost nothing, while |log| = d charges a jump of angle φ between neighbours
+//! h |φ/h²|² = φ²/h³ per node. The energy is no longer quadratic; its exact Newton model needs
+//! the Jacobians of log in both arguments and the Hessian of r·log
+//! ([`Manifold::log_derivatives`], closed forms in the manifold's `log_jet` module).
 //!
 //! **Data term** (eq. 3), C Σ_i d²(y_i, Ψ(x_i)) with Ψ(x_i) = π(Σ_j s_ij Ψ_j), the
 //! projection onto N of the multilinear interpolant of the grid values (the issue's
@@ -92,7 +105,8 @@ pub enum Differences {
     #[default]
     Embedded,
     /// Σ_j c_j log_{Ψ_k}(Ψ_j), the stencil in normal coordinates at the centre: quadratic in
-    /// the lifted values on flat N (circle, tori); only for manifolds with a parallel frame
-    /// ([`Manifold::parallel_frame`]).
+    /// the lifted values on flat N (circle, tori), and charging jumps between neighbours on
+    /// curved N (spheres, SO(3)); for manifolds with a parallel frame
+    /// ([`Manifold::parallel_frame`]) or log derivatives ([`Manifold::log_derivatives`]).
     LogMap,
 }

@@ -393,4 +393,34 @@ mod tests {
         harmonic.group(0, &mut group);
         assert_eq!(group, harmonic.stencil(0).0);
     }
+
+    /// A jump to the antipode on S² (e₀ up to node 10, −e₀ after it, 21 nodes): the paper's
+    /// stencil gives it energy 0 (P(Ψ_k)(Ψ_{k−1} − 2Ψ_k + Ψ_{k+1}) vanishes when every value is
+    /// ±Ψ_k), the log-map stencil charges each of the two nodes at the jump
+    /// h |π b / h²|² = π²/h³, while the geodesic half circle from e₀ at node 0 to −e₀ at node 20 has log-map
+    /// energy 0 (to round-off: its second differences cancel exactly).
+    #[test]
+    fn log_map_differences_charge_a_jump_to_the_antipode() {
+        use crate::manifold::Sphere;
+        let n = 21;
+        let g = Grid::interval(0.0, 1.0, n).unwrap();
+        let h = 1.0 / (n - 1) as f64;
+        let s2 = Sphere::new(2);
+        let jump: Vec<f64> = (0..n)
+            .flat_map(|k| if k <= 10 { [1.0, 0.0, 0.0] } else { [-1.0, 0.0, 0.0] })
+            .collect();
+        let arc: Vec<f64> = (0..n)
+            .flat_map(|k| {
+                let t = std::f64::consts::PI * k as f64 / 20.0;
+                [t.cos(), t.sin(), 0.0]
+            })
+            .collect();
+        let embedded = Terms::build(&g, Energy::Eells);
+        let log_map = embedded.clone().with_differences(Differences::LogMap);
+        assert!(embedded.energy(&s2, &jump).abs() < 1e-20);
+        let charged = log_map.energy(&s2, &jump);
+        let expected = 2.0 * std::f64::consts::PI.powi(2) / h.powi(3);
+        assert!((charged - expected).abs() < 1e-12 * expected, "{charged} vs {expected}");
+        assert!(log_map.energy(&s2, &arc) < 1e-18 * expected);
+    }
 }

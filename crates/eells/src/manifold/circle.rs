@@ -72,6 +72,10 @@ impl Manifold for Circle {
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
         self.sphere.parallel_frame()
     }
+    /// The angle between x and y.
+    fn turn(&self, x: &[f64], y: &[f64]) -> f64 {
+        self.sphere.turn(x, y)
+    }
     /// The unit sphere's (S¹ ⊂ R²).
     fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
         self.sphere.log_derivatives()

@@ -269,6 +269,15 @@ impl Manifold for Product {
             .all(|f| f.parallel_frame().is_some())
             .then_some(self as &dyn ParallelFrame)
     }
+    /// The largest factor's turn.
+    fn turn(&self, x: &[f64], y: &[f64]) -> f64 {
+        (0..self.factors.len())
+            .map(|i| {
+                let r = self.ambient_range(i);
+                self.factors[i].turn(&x[r.clone()], &y[r])
+            })
+            .fold(0.0, f64::max)
+    }
     /// The factors' side by side (block diagonal), if every factor offers them.
     fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
         self.factors

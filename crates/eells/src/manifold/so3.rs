@@ -299,6 +299,10 @@ impl Manifold for SO3 {
     fn name(&self) -> String {
         "rotations SO(3)".into()
     }
+    /// The rotation angle θ = d / √2 of x⁻¹y.
+    fn turn(&self, x: &[f64], y: &[f64]) -> f64 {
+        angle_of(&matrix(x).tr_mul(&matrix(y)))
+    }
     /// In closed form (see the `log_jet` module).
     fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
         Some(self)

@@ -85,6 +85,10 @@ impl Manifold for Sphere {
     fn known_geometry(&self) -> KnownGeometry {
         KnownGeometry::UnitSphere
     }
+    /// The geodesic distance.
+    fn turn(&self, x: &[f64], y: &[f64]) -> f64 {
+        self.dist2(x, y).max(0.0).sqrt()
+    }
     /// In closed form (see the `log_jet` module).
     fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
         Some(self)

@@ -85,6 +85,10 @@ impl Manifold for Torus {
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
         self.product.parallel_frame()
     }
+    /// The largest circle's.
+    fn turn(&self, x: &[f64], y: &[f64]) -> f64 {
+        self.product.turn(x, y)
+    }
     /// The circles' side by side.
     fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
         self.product.log_derivatives()

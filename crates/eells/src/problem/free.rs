@@ -7,7 +7,8 @@
 //! ill-conditioned, then projected.
 
 use super::plan::{retraction, FitPlan, Gradual, Handover, Start};
-use super::{project_onto, Fit};
+use super::jumps::project_start;
+use super::Fit;
 use crate::error::{Error, Result};
 use crate::manifold::{Euclidean, Manifold};
 use crate::solver::setup::Solver;
@@ -68,7 +69,7 @@ impl Fit<'_> {
                 progress,
             )?;
         }
-        project_onto(man, &mut values);
+        project_start(man, &self.problem.grid, &mut values);
         let mut report = solver.minimise(&mut values, self.options(), self.scale)?;
         report.timings.coarse_seconds = free_seconds;
         report.free_iterations = free_report.iterations;

@@ -10,6 +10,7 @@ mod free;
 mod gcv;
 mod grid_choice;
 mod interpolate;
+mod jumps;
 mod plan;
 pub mod smoothing;
 mod spline;
@@ -575,6 +576,8 @@ impl Problem {
         smoothing: SmoothingReport,
         crowded_cells: usize,
     ) -> Result<Spline> {
+        let mut report = report;
+        report.stop = jumps::resolved_stop(self.manifold(), &self.grid, &values, report.stop);
         if values.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical(
                 "the iteration produced non-finite values".into(),

@@ -253,6 +253,27 @@ impl Spline {
         self.input
     }
 
+    /// The warning of an [`crate::StopReason::Unresolved`] fit: the widest turn between
+    /// neighbouring grid values and where.
+    fn unresolved_warning(&self) -> String {
+        let grid = &self.problem.grid;
+        let (turn, (a, b)) = super::jumps::widest_turn(self.manifold(), grid, &self.values)
+            .unwrap_or((0.0, (0, 0)));
+        let at = |k: usize| {
+            let x = grid.node(k);
+            let parts: Vec<String> = x.iter().map(|v| format!("{v:.4}")).collect();
+            parts.join(", ")
+        };
+        format!(
+            "the fit is unresolved: neighbouring grid values turn by {:.1}° (more than a quarter \
+             turn) between nodes at ({}) and ({}); the grid does not resolve the map there: \
+             refine the grid, or add data between",
+            turn.to_degrees(),
+            at(a),
+            at(b)
+        )
+    }
+
     /// What a user should know about this fit, one line each (the command line prints them as
     /// `warning:` lines, Python raises them as warnings): data values normalised onto N
     /// (`499 of 499 data values normalised onto SO(3), largest deviation 1.7e-3`), a fit that
@@ -267,7 +288,9 @@ impl Spline {
         );
         out.extend(self.input.summary(&onto));
         let r = &self.report;
-        if !r.converged() {
+        if r.stop == crate::StopReason::Unresolved {
+            out.push(self.unresolved_warning());
+        } else if !r.converged() {
             out.push(format!(
                 "the fit did not converge: stopped by {} after {} Newton steps, gradient norm {:.3e}",
                 r.stop.as_str(),

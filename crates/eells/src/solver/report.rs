@@ -14,16 +14,22 @@ pub enum StopReason {
     /// less than the tolerance, while the gradient was not negligible: the iteration stalled (on
     /// a mesh: at kinks of the polyhedral surface), it did not converge.
     Stalled,
+    /// Newton met the tolerance, but neighbouring grid values are more than a quarter turn
+    /// apart ([`crate::Manifold::turn`]): a jump the grid does not resolve, whose energy the
+    /// discretisation cannot be trusted with. Not converged: refine the grid.
+    Unresolved,
 }
 
 impl StopReason {
-    /// Short name for reports: `tolerance`, `max_iterations`, `line_search`, `stalled`.
+    /// Short name for reports: `tolerance`, `max_iterations`, `line_search`, `stalled`,
+    /// `unresolved`.
     pub fn as_str(&self) -> &'static str {
         match self {
             StopReason::Tolerance => "tolerance",
             StopReason::MaxIterations => "max_iterations",
             StopReason::LineSearchFailed => "line_search",
             StopReason::Stalled => "stalled",
+            StopReason::Unresolved => "unresolved",
         }
     }
 

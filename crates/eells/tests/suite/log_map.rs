@@ -1,6 +1,6 @@
 //! Log-map (intrinsic) second differences on flat N (`Differences::LogMap`, see the module
 //! docs of `eells::energy`): checked against the Euclidean spline of the lifted angles, against
-//! the embedded discretisation under refinement, and refused on curved N.
+//! the embedded discretisation under refinement. Curved N: see `jumps`.
 
 use eells::manifold::{Circle, Euclidean, Sphere, Torus};
 use eells::{Differences, Grid, Metric, Problem, SolveReport};
@@ -135,22 +135,6 @@ fn torus_takes_log_map_differences() {
     assert!(r.converged(), "{:?}", r.stop);
     // a quadratic energy and a nearly quadratic data term: a handful of Newton steps
     assert!(r.iterations <= 6, "{} iterations", r.iterations);
-}
-
-/// Curved N: the log map's derivative is not a parallel transport, the option is refused.
-#[test]
-fn log_map_differences_are_refused_on_the_sphere() {
-    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [5, 5]).unwrap();
-    let err = Problem::new(grid, Sphere::new(2))
-        .differences(Differences::LogMap)
-        .sample([0.5, 0.5], [0.0, 0.0, 1.0])
-        .fit()
-        .unwrap_err()
-        .to_string();
-    assert!(
-        err.contains("differences") && err.contains("sphere"),
-        "{err}"
-    );
 }
 
 /// S¹ written as `Sphere::new(1)` (natural coordinates (cos θ, sin θ)) is the circle: it takes

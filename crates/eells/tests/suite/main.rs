@@ -9,6 +9,7 @@ mod features;
 mod hard_cases;
 mod input_tolerance;
 mod invalid_input;
+mod jumps;
 mod log_map;
 #[cfg(feature = "mesh")]
 mod mesh;

@@ -1,0 +1,165 @@
+//! Jumps between neighbours (issue: antipodal data gave a zero-energy step): log-map
+//! (intrinsic) differences on S² and SO(3) give the smooth geodesic through antipodal and
+//! near-antipodal data, S¹ data at ±π take the short way, and a fit whose grid cannot resolve
+//! a turn is reported `unresolved`, never converged.
+
+use eells::manifold::{Circle, Manifold, Sphere, SO3};
+use eells::{Differences, Grid, Problem, StopReason};
+
+/// The turns between neighbouring grid values of a fit on an interval (radians).
+fn turns(man: &dyn Manifold, values: &[f64]) -> Vec<f64> {
+    let p = man.ambient_dim();
+    values
+        .chunks(p)
+        .zip(values.chunks(p).skip(1))
+        .map(|(a, b)| man.turn(a, b))
+        .collect()
+}
+
+/// Two antipodal values on S² (201 nodes, C = 1e6): a half great circle, turning by
+/// π / 120 per edge between the data (120 edges from x = 0.2 to 0.8) and geodesically beyond
+/// them, in the plane of the first tangent basis vector at the first datum (the log's
+/// convention at the cut locus). The paper's stencil gave a step with energy 0 here.
+#[test]
+fn antipodal_data_on_the_sphere_give_a_half_great_circle() {
+    let grid = Grid::interval(0.0, 1.0, 201).unwrap();
+    let spline = Problem::new(grid, Sphere::new(2))
+        .differences(Differences::LogMap)
+        .weight(1e6)
+        .sample([0.2], [1.0, 0.0, 0.0])
+        .sample([0.8], [-1.0, 0.0, 0.0])
+        .fit()
+        .unwrap();
+    let r = spline.report();
+    assert!(r.converged(), "{:?}", r.stop);
+    let t = turns(&Sphere::new(2), spline.grid_values());
+    let step = std::f64::consts::PI / 120.0;
+    // uniform to 1 %: the data term pulls the ends by about 1/C relative
+    for (e, &v) in t.iter().enumerate() {
+        assert!((v - step).abs() < 0.01 * step, "edge {e}: {v} vs {step}");
+    }
+    // on one great circle: every value in the plane of the data and the midpoint
+    let mid = spline.eval(&[0.5]).unwrap();
+    assert!(mid[0].abs() < 1e-3, "{mid:?}");
+    let normal = [0.0, -mid[2], mid[1]];
+    for v in spline.grid_values().chunks(3) {
+        let d: f64 = v.iter().zip(&normal).map(|(a, b)| a * b).sum();
+        assert!(d.abs() < 1e-6, "{v:?} off the plane");
+    }
+}
+
+/// Random near-antipodal pairs on S² (seeded; 170°–179.9° apart): every fit converges to the
+/// minor arc, turning by d/60 per edge between the data (61 nodes, data 60 edges apart at
+/// the ends).
+#[test]
+fn near_antipodal_pairs_give_the_minor_arc() {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let s2 = Sphere::new(2);
+    for case in 0..6 {
+        let a = {
+            let (z, phi) = (2.0 * uniform() - 1.0, std::f64::consts::TAU * uniform());
+            let r = (1.0 - z * z).sqrt();
+            [r * phi.cos(), r * phi.sin(), z]
+        };
+        // b: a turned by an angle near π about an axis orthogonal to a
+        let angle = std::f64::consts::PI * (170.0 + 9.9 * uniform()) / 180.0;
+        let helper = if a[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let dot: f64 = helper.iter().zip(&a).map(|(h, x)| h * x).sum();
+        let mut u: Vec<f64> = (0..3).map(|i| helper[i] - dot * a[i]).collect();
+        let n = u.iter().map(|v| v * v).sum::<f64>().sqrt();
+        u.iter_mut().for_each(|v| *v /= n);
+        let b: Vec<f64> = (0..3)
+            .map(|i| angle.cos() * a[i] + angle.sin() * u[i])
+            .collect();
+        let grid = Grid::interval(0.0, 1.0, 61).unwrap();
+        let spline = Problem::new(grid, s2)
+            .differences(Differences::LogMap)
+            .weight(1e6)
+            .sample([0.0], a)
+            .sample([1.0], b.clone())
+            .fit()
+            .unwrap();
+        assert!(spline.report().converged(), "case {case}: {:?}", spline.report().stop);
+        let step = angle / 60.0;
+        for (e, &v) in turns(&s2, spline.grid_values()).iter().enumerate() {
+            assert!((v - step).abs() < 0.01 * step, "case {case} edge {e}: {v} vs {step}");
+        }
+    }
+}
+
+/// Keys at the identity and a half turn about z (the rotations command's case): a uniform
+/// turn about +z (the log's convention at θ = π: the rotation vector whose largest component
+/// is positive), the angle rising by π/40 per edge, no sign flip.
+#[test]
+fn a_half_turn_between_rotation_keys_is_a_uniform_turn() {
+    let grid = Grid::interval(0.0, 1.0, 41).unwrap();
+    let half_turn = [-1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0];
+    let identity = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let spline = Problem::new(grid, SO3::new())
+        .differences(Differences::LogMap)
+        .weight(1e6)
+        .sample([0.0], identity)
+        .sample([1.0], half_turn)
+        .fit()
+        .unwrap();
+    assert!(spline.report().converged(), "{:?}", spline.report().stop);
+    let step = std::f64::consts::PI / 40.0;
+    for (k, r) in spline.grid_values().chunks(9).enumerate() {
+        // a rotation about z by the angle atan2(R10, R00)
+        assert!((r[8] - 1.0).abs() < 1e-6, "node {k}: {r:?}");
+        let angle = r[3].atan2(r[0]);
+        let expected = step * k as f64;
+        // compared modulo 2π (the last node is the half turn, ±π)
+        let pi = std::f64::consts::PI;
+        let d = (angle - expected + pi).rem_euclid(std::f64::consts::TAU) - pi;
+        assert!(d.abs() < 0.01 * step, "node {k}: {angle} vs {expected}");
+    }
+}
+
+/// S¹ data at ±π (π − 0.05 and −π + 0.05): the short way through π, 0.1 rad in all, with
+/// either differences.
+#[test]
+fn circle_data_at_plus_and_minus_pi_take_the_short_way() {
+    for differences in [Differences::Embedded, Differences::LogMap] {
+        let grid = Grid::interval(0.0, 1.0, 41).unwrap();
+        let spline = Problem::new(grid, Circle::new())
+            .differences(differences)
+            .weight(1e6)
+            .sample([0.0], [std::f64::consts::PI - 0.05])
+            .sample([1.0], [-std::f64::consts::PI + 0.05])
+            .fit()
+            .unwrap();
+        assert!(spline.report().converged(), "{:?}", spline.report().stop);
+        let t = turns(&Circle::new(), spline.grid_values());
+        let total: f64 = t.iter().sum();
+        assert!((total - 0.1).abs() < 1e-4, "{differences:?}: {total}");
+    }
+}
+
+/// Data 170° apart on neighbouring nodes: no smooth map on this grid fits them, so the fit is
+/// `unresolved`, not converged, with one warning that says where.
+#[test]
+fn a_turn_the_grid_cannot_resolve_is_reported_unresolved() {
+    let angle = 170f64.to_radians();
+    let grid = Grid::interval(0.0, 1.0, 5).unwrap();
+    let spline = Problem::new(grid, Sphere::new(2))
+        .differences(Differences::LogMap)
+        .weight(1e6)
+        .sample([0.0], [1.0, 0.0, 0.0])
+        .sample([0.25], [angle.cos(), angle.sin(), 0.0])
+        .fit()
+        .unwrap();
+    let r = spline.report();
+    assert_eq!(r.stop, StopReason::Unresolved);
+    assert!(!r.converged());
+    let w = spline.warnings();
+    let unresolved: Vec<_> = w.iter().filter(|l| l.contains("unresolved")).collect();
+    assert_eq!(unresolved.len(), 1, "{w:?}");
+    assert!(unresolved[0].contains("quarter turn") && unresolved[0].contains("(0.0000)"), "{w:?}");
+}
