@@ -163,3 +163,62 @@ fn a_turn_the_grid_cannot_resolve_is_reported_unresolved() {
     assert_eq!(unresolved.len(), 1, "{w:?}");
     assert!(unresolved[0].contains("quarter turn") && unresolved[0].contains("(0.0000)"), "{w:?}");
 }
+
+/// Four markers on S² off any great circle (the spline bends): the fit on a 2-D grid with `differences`.
+fn four_markers(n: usize, differences: Differences) -> eells::Spline {
+    let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap();
+    let unit = |v: [f64; 3]| {
+        let r = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [v[0] / r, v[1] / r, v[2] / r]
+    };
+    Problem::new(grid, Sphere::new(2))
+        .differences(differences)
+        .weight(1e3)
+        .sample([0.2, 0.2], unit([1.0, 0.0, 0.2]))
+        .sample([0.8, 0.2], unit([0.0, 1.0, 0.1]))
+        .sample([0.2, 0.8], unit([0.3, 0.2, 1.0]))
+        .sample([0.8, 0.8], unit([-0.6, 0.7, 0.5]))
+        .fit()
+        .unwrap()
+}
+
+/// The exact Newton model of the log-map terms converges quadratically: from the first step
+/// whose gradient norm is below 1e-3, each next one is at most 10 g² (a linear rate would
+/// leave g_{k+1} / g_k bounded below; the data term's Newton model leaves out only the second
+/// derivative of π at the interpolated points, which the measured trace does not show).
+#[test]
+fn log_map_newton_converges_quadratically_on_the_sphere() {
+    let spline = four_markers(21, Differences::LogMap);
+    let r = spline.report();
+    assert!(r.converged(), "{:?}", r.stop);
+    let g: Vec<f64> = r.history.iter().map(|h| h.gradient_norm).collect();
+    eprintln!("gradient norms {g:?}");
+    assert!(r.iterations <= 8, "{} iterations: {g:?}", r.iterations);
+    for w in g.windows(2) {
+        if w[0] < 1e-3 && w[1] > 1e-12 {
+            assert!(w[1] <= 10.0 * w[0] * w[0], "{g:?}");
+        }
+    }
+}
+
+/// Consistency: on smooth data the log-map and the embedded splines are the same spline to
+/// O(h²): their largest distance at the grid's common points falls by about 4 per halving of
+/// h (at least 3 asked, for the O(h³) part and the data term's interpolation).
+#[test]
+fn log_map_and_embedded_splines_agree_to_second_order() {
+    let s2 = Sphere::new(2);
+    let points: Vec<[f64; 2]> = (0..5)
+        .flat_map(|i| (0..5).map(move |j| [i as f64 / 4.0, j as f64 / 4.0]))
+        .collect();
+    let mut previous = f64::INFINITY;
+    for n in [11usize, 21, 41] {
+        let (a, b) = (four_markers(n, Differences::LogMap), four_markers(n, Differences::Embedded));
+        let gap = points
+            .iter()
+            .map(|x| s2.dist2(&a.eval(x).unwrap(), &b.eval(x).unwrap()).sqrt())
+            .fold(0.0, f64::max);
+        eprintln!("n = {n}: largest distance {gap:.3e}");
+        assert!(gap < previous / 3.0, "n = {n}: {gap} after {previous}");
+        previous = gap;
+    }
+}
