@@ -781,9 +781,10 @@ class Spline:
         Initialisation of the Newton iteration (see the Rust docs of ``eells::Init``).
     differences : {"embedded", "log-map"}, default "embedded"
         Second differences of the energy: the paper's embedded stencils, or log-map stencils
-        Σ c_j log_{Ψ_k}(Ψ_j) for flat manifolds (``CircleValues``, ``Torus``), under which the
-        energy is quadratic in the lifted angles and Newton needs a few steps (the CLI's
-        default for hue decompression). Refused on curved manifolds (ValueError).
+        Σ c_j log_{Ψ_k}(Ψ_j): on flat manifolds (``CircleValues``, ``Torus``) the energy is
+        quadratic in the lifted angles and Newton needs a few steps (the CLI's default for hue
+        decompression); on spheres and ``SO3`` they charge a jump between neighbours that the
+        embedded stencils miss (antipodal data, half turns). Refused on meshes (ValueError).
     metric : Metric, optional
         A conformal metric on the domain (Appendix D): per-node values, or the edge metric of
         an image (see :class:`Metric`); the domain needs its ``points``.

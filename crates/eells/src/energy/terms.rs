@@ -407,7 +407,13 @@ mod tests {
         let h = 1.0 / (n - 1) as f64;
         let s2 = Sphere::new(2);
         let jump: Vec<f64> = (0..n)
-            .flat_map(|k| if k <= 10 { [1.0, 0.0, 0.0] } else { [-1.0, 0.0, 0.0] })
+            .flat_map(|k| {
+                if k <= 10 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [-1.0, 0.0, 0.0]
+                }
+            })
             .collect();
         let arc: Vec<f64> = (0..n)
             .flat_map(|k| {
@@ -420,7 +426,10 @@ mod tests {
         assert!(embedded.energy(&s2, &jump).abs() < 1e-20);
         let charged = log_map.energy(&s2, &jump);
         let expected = 2.0 * std::f64::consts::PI.powi(2) / h.powi(3);
-        assert!((charged - expected).abs() < 1e-12 * expected, "{charged} vs {expected}");
+        assert!(
+            (charged - expected).abs() < 1e-12 * expected,
+            "{charged} vs {expected}"
+        );
         assert!(log_map.energy(&s2, &arc) < 1e-18 * expected);
     }
 }

@@ -82,8 +82,14 @@ impl LogDerivatives for Sphere {
         let q = 2 * p;
         let (gc, gcc) = (f1 * h - f * beta, f2 * h - 2.0 * f1 * beta);
         let grad_c: Vec<f64> = y.iter().chain(x).copied().collect();
-        let grad_alpha: Vec<f64> = std::iter::repeat_n(0.0, p).chain(a.iter().copied()).collect();
-        let grad_beta: Vec<f64> = a.iter().copied().chain(std::iter::repeat_n(0.0, p)).collect();
+        let grad_alpha: Vec<f64> = std::iter::repeat_n(0.0, p)
+            .chain(a.iter().copied())
+            .collect();
+        let grad_beta: Vec<f64> = a
+            .iter()
+            .copied()
+            .chain(std::iter::repeat_n(0.0, p))
+            .collect();
         let hess = &mut out.hess;
         hess.iter_mut().for_each(|v| *v = 0.0);
         add_sym(hess, q, 0.5 * gcc, &grad_c, &grad_c);

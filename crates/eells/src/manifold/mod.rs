@@ -293,9 +293,9 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
 
     /// How far x and y on N are turned against each other, in radians: the geodesic distance
     /// on S^n, the rotation angle on SO(3), the largest factor's on products; 0 (the default)
-    /// where N does not turn (R^p, surfaces). Neighbouring grid values more than a quarter
-    /// turn (π/2) apart are a jump that the grid does not resolve: such a fit is reported as
-    /// [`crate::StopReason::Unresolved`].
+    /// where N does not turn (R^p, surfaces). Neighbouring grid values of a curve more than a
+    /// quarter turn (π/2) apart are a jump that the grid does not resolve: such a fit is
+    /// reported as [`crate::StopReason::Unresolved`].
     fn turn(&self, _x: &[f64], _y: &[f64]) -> f64 {
         0.0
     }

@@ -200,7 +200,13 @@ impl LogDerivatives for Product {
                 }
             }
             // local index k < pi is x's coordinate r.start + k, k ≥ pi is y's p + r.start + k − pi
-            let global = |k: usize| if k < pi { r.start + k } else { p + r.start + k - pi };
+            let global = |k: usize| {
+                if k < pi {
+                    r.start + k
+                } else {
+                    p + r.start + k - pi
+                }
+            };
             for row in 0..2 * pi {
                 for col in 0..2 * pi {
                     out.hess[global(row) * 2 * p + global(col)] = jet.hess[row * 2 * pi + col];

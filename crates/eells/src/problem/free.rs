@@ -6,8 +6,8 @@
 //! starting guess, solved exactly once, moved to N gradually where its projection would be
 //! ill-conditioned, then projected.
 
-use super::plan::{retraction, FitPlan, Gradual, Handover, Start};
 use super::jumps::project_start;
+use super::plan::{retraction, FitPlan, Gradual, Handover, Start};
 use super::Fit;
 use crate::error::{Error, Result};
 use crate::manifold::{Euclidean, Manifold};

@@ -4,8 +4,9 @@
 //! A turn of more than a quarter (π/2, [`Manifold::turn`]) between two neighbouring nodes is
 //! not a smooth map sampled finely enough: the embedded stencil P(Ψ_k) Σ_j c_j Ψ_j even
 //! vanishes on a jump to the antipode, so such a map can be a zero of the discrete energy. The
-//! log-map stencil charges it (|log| = π), but a result with such an edge is still not a
-//! resolved spline: the fit reports [`StopReason::Unresolved`].
+//! log-map stencil charges it (|log| = π), but a curve with such an edge is still not a
+//! resolved spline: the fit reports [`StopReason::Unresolved`] (on 1-D domains; see
+//! [`resolved_stop`] for why not on 2-D ones).
 //!
 //! **Start at antipodal data.** The free solution between antipodal data passes through (near)
 //! the centre of the sphere, or a singular matrix for SO(3), where the projection onto N has no
@@ -60,7 +61,11 @@ pub(crate) fn project_start(man: &dyn Manifold, grid: &Grid, values: &mut [f64])
     }
     let p = man.ambient_dim();
     let mut v = vec![0.0; p];
-    man.log(&values[a * p..(a + 1) * p], &values[b * p..(b + 1) * p], &mut v);
+    man.log(
+        &values[a * p..(a + 1) * p],
+        &values[b * p..(b + 1) * p],
+        &mut v,
+    );
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let size = free
         .chunks(p)
@@ -82,13 +87,21 @@ pub(crate) fn project_start(man: &dyn Manifold, grid: &Grid, values: &mut [f64])
 }
 
 /// The stop of a fit whose Newton iteration stopped with `stop` at `values`: a converged
-/// result with a jump is [`StopReason::Unresolved`].
+/// result on a one-dimensional domain with a jump is [`StopReason::Unresolved`].
+///
+/// Only curves are checked: a map from a 2-D domain into S¹ (or one from a 3-D domain into S²) can be
+/// forced by its data to wind around a point, a topological defect (hue around a grey pixel)
+/// near which neighbouring values differ by up to a half turn at every resolution, so there
+/// a wide turn is not a sign of a grid that is too coarse.
 pub(crate) fn resolved_stop(
     man: &dyn Manifold,
     grid: &Grid,
     values: &[f64],
     stop: StopReason,
 ) -> StopReason {
+    if grid.axes().len() != 1 {
+        return stop;
+    }
     match widest_turn(man, grid, values) {
         Some((t, _)) if stop.is_converged() && t > QUARTER_TURN => StopReason::Unresolved,
         _ => stop,

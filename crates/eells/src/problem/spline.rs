@@ -257,8 +257,8 @@ impl Spline {
     /// neighbouring grid values and where.
     fn unresolved_warning(&self) -> String {
         let grid = &self.problem.grid;
-        let (turn, (a, b)) = super::jumps::widest_turn(self.manifold(), grid, &self.values)
-            .unwrap_or((0.0, (0, 0)));
+        let (turn, (a, b)) =
+            super::jumps::widest_turn(self.manifold(), grid, &self.values).unwrap_or((0.0, (0, 0)));
         let at = |k: usize| {
             let x = grid.node(k);
             let parts: Vec<String> = x.iter().map(|v| format!("{v:.4}")).collect();

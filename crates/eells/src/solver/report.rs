@@ -14,9 +14,10 @@ pub enum StopReason {
     /// less than the tolerance, while the gradient was not negligible: the iteration stalled (on
     /// a mesh: at kinks of the polyhedral surface), it did not converge.
     Stalled,
-    /// Newton met the tolerance, but neighbouring grid values are more than a quarter turn
-    /// apart ([`crate::Manifold::turn`]): a jump the grid does not resolve, whose energy the
-    /// discretisation cannot be trusted with. Not converged: refine the grid.
+    /// Newton met the tolerance, but neighbouring grid values of a curve (a 1-D domain) are
+    /// more than a quarter turn apart ([`crate::Manifold::turn`]): a jump the grid does not
+    /// resolve, whose energy the discretisation cannot be trusted with. Not converged: refine
+    /// the grid.
     Unresolved,
 }
 

@@ -4,7 +4,7 @@ use crate::common;
 
 use common::max_distance_from_manifold;
 use eells::manifold::{Euclidean, Sphere};
-use eells::{Energy, Grid, Problem};
+use eells::{Energy, Grid, Problem, StopReason};
 
 #[test]
 fn two_markers_at_the_same_x_with_different_values_give_their_mean() {
@@ -30,7 +30,9 @@ fn two_markers_at_the_same_x_with_different_values_give_their_mean() {
 #[test]
 fn markers_closer_than_the_grid_spacing_are_both_honoured_on_average() {
     // 11 nodes (h = 0.1), two markers 0.01 apart inside one cell: the cell's two nodes carry
-    // both; the fit is finite, converged and between the two values
+    // both; the fit is finite and between the two values. To turn by a quarter within a tenth
+    // of the cell the cell's nodes must be more than a quarter turn apart: the grid does not
+    // resolve the data, and the fit says so (`unresolved`, not converged)
     let s = Problem::new(Grid::interval(0.0, 1.0, 11).unwrap(), Sphere::new(2))
         .weight(1e4)
         .sample([0.52], [1.0, 0.0, 0.0])
@@ -38,7 +40,14 @@ fn markers_closer_than_the_grid_spacing_are_both_honoured_on_average() {
         .sample([0.1], [0.0, 0.0, 1.0])
         .fit()
         .unwrap();
-    assert!(s.report().converged());
+    let stop = s.report().stop;
+    assert!(
+        matches!(stop, StopReason::Tolerance | StopReason::Unresolved),
+        "{stop:?}"
+    );
+    if stop == StopReason::Unresolved {
+        assert!(s.warnings().iter().any(|w| w.contains("unresolved")));
+    }
     assert!(max_distance_from_manifold(&s) < 1e-12);
 }
 

@@ -69,7 +69,11 @@ fn near_antipodal_pairs_give_the_minor_arc() {
         };
         // b: a turned by an angle near π about an axis orthogonal to a
         let angle = std::f64::consts::PI * (170.0 + 9.9 * uniform()) / 180.0;
-        let helper = if a[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let helper = if a[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
         let dot: f64 = helper.iter().zip(&a).map(|(h, x)| h * x).sum();
         let mut u: Vec<f64> = (0..3).map(|i| helper[i] - dot * a[i]).collect();
         let n = u.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -85,10 +89,17 @@ fn near_antipodal_pairs_give_the_minor_arc() {
             .sample([1.0], b.clone())
             .fit()
             .unwrap();
-        assert!(spline.report().converged(), "case {case}: {:?}", spline.report().stop);
+        assert!(
+            spline.report().converged(),
+            "case {case}: {:?}",
+            spline.report().stop
+        );
         let step = angle / 60.0;
         for (e, &v) in turns(&s2, spline.grid_values()).iter().enumerate() {
-            assert!((v - step).abs() < 0.01 * step, "case {case} edge {e}: {v} vs {step}");
+            assert!(
+                (v - step).abs() < 0.01 * step,
+                "case {case} edge {e}: {v} vs {step}"
+            );
         }
     }
 }
@@ -161,7 +172,10 @@ fn a_turn_the_grid_cannot_resolve_is_reported_unresolved() {
     let w = spline.warnings();
     let unresolved: Vec<_> = w.iter().filter(|l| l.contains("unresolved")).collect();
     assert_eq!(unresolved.len(), 1, "{w:?}");
-    assert!(unresolved[0].contains("quarter turn") && unresolved[0].contains("(0.0000)"), "{w:?}");
+    assert!(
+        unresolved[0].contains("quarter turn") && unresolved[0].contains("(0.0000)"),
+        "{w:?}"
+    );
 }
 
 /// Four markers on S² off any great circle (the spline bends): the fit on a 2-D grid with `differences`.
@@ -212,7 +226,10 @@ fn log_map_and_embedded_splines_agree_to_second_order() {
         .collect();
     let mut previous = f64::INFINITY;
     for n in [11usize, 21, 41] {
-        let (a, b) = (four_markers(n, Differences::LogMap), four_markers(n, Differences::Embedded));
+        let (a, b) = (
+            four_markers(n, Differences::LogMap),
+            four_markers(n, Differences::Embedded),
+        );
         let gap = points
             .iter()
             .map(|x| s2.dist2(&a.eval(x).unwrap(), &b.eval(x).unwrap()).sqrt())

@@ -330,16 +330,29 @@ fn single_marker_gives_a_constant_map() {
 
 #[test]
 fn antipodal_consecutive_markers_still_give_a_valid_spline() {
-    // no unique geodesic between them: the result depends on the free solution's projection,
-    // but it must be a converged point of N, never NaN
-    let spline = Problem::new(Grid::interval(0.0, 1.0, 51).unwrap(), Sphere::new(2))
-        .sample([0.3], [1.0, 0.0, 0.0])
-        .sample([0.7], [-1.0, 0.0, 0.0])
-        .fit()
-        .unwrap();
-    assert!(spline.grid_values().iter().all(|v| v.is_finite()));
-    assert!(max_distance_from_manifold(&spline) < 1e-12);
-    assert!(spline.report().converged(), "{:?}", spline.report());
+    // no unique geodesic between them. The paper's stencil vanishes on the step to the
+    // antipode, which fits both markers exactly at energy 0: that result is a point of N, never
+    // NaN, but it is reported `unresolved`, not converged. Log-map differences charge the step
+    // and converge to a half great circle (see the `jumps` tests).
+    for (differences, stop) in [
+        (eells::Differences::Embedded, eells::StopReason::Unresolved),
+        (eells::Differences::LogMap, eells::StopReason::Tolerance),
+    ] {
+        let spline = Problem::new(Grid::interval(0.0, 1.0, 51).unwrap(), Sphere::new(2))
+            .differences(differences)
+            .sample([0.3], [1.0, 0.0, 0.0])
+            .sample([0.7], [-1.0, 0.0, 0.0])
+            .fit()
+            .unwrap();
+        assert!(spline.grid_values().iter().all(|v| v.is_finite()));
+        assert!(max_distance_from_manifold(&spline) < 1e-12);
+        assert_eq!(
+            spline.report().stop,
+            stop,
+            "{differences:?}: {:?}",
+            spline.report()
+        );
+    }
 }
 
 #[test]

@@ -152,7 +152,9 @@ fn check_log_jet(pr: &PairCase, rng: &mut Rng, bx: &[f64], y1: &[f64]) {
     let size = norm(&a).max(1.0) * norm(&l0).max(1.0);
     let h = 1e-5;
     let matvec = |j: &[f64], w: &[f64]| -> Vec<f64> {
-        (0..p).map(|i| (0..p).map(|k| j[i * p + k] * w[k]).sum()).collect()
+        (0..p)
+            .map(|i| (0..p).map(|k| j[i * p + k] * w[k]).sum())
+            .collect()
     };
     let diff = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
         a.iter().zip(b).map(|(x, y)| (x - y) * s).collect()
@@ -167,12 +169,18 @@ fn check_log_jet(pr: &PairCase, rng: &mut Rng, bx: &[f64], y1: &[f64]) {
         &log(m, x, &exp(m, y1, &scale(&v, -h))),
         0.5 / h,
     );
-    for (name, fd, exact) in [("∂_x log u", dx, matvec(&jet.jx, &u)), ("∂_y log v", dy, matvec(&jet.jy, &v))] {
+    for (name, fd, exact) in [
+        ("∂_x log u", dx, matvec(&jet.jx, &u)),
+        ("∂_y log v", dy, matvec(&jet.jy, &v)),
+    ] {
         let err = max_abs(&diff(&fd, &exact, 1.0));
         expect(m, name, err, super::FD1 * size, || {
-            format!("{}
+            format!(
+                "{}
   finite difference {fd:?}
-  jet {exact:?}", at())
+  jet {exact:?}",
+                at()
+            )
         });
     }
     let h = 1e-4;
@@ -186,15 +194,24 @@ fn check_log_jet(pr: &PairCase, rng: &mut Rng, bx: &[f64], y1: &[f64]) {
         let fd = (phi(h) - 2.0 * phi(0.0) + phi(-h)) / (h * h);
         let w: Vec<f64> = du.iter().chain(dv.iter()).copied().collect();
         let exact: f64 = (0..2 * p)
-            .map(|i| w[i] * (0..2 * p).map(|k| jet.hess[i * 2 * p + k] * w[k]).sum::<f64>())
+            .map(|i| {
+                w[i] * (0..2 * p)
+                    .map(|k| jet.hess[i * 2 * p + k] * w[k])
+                    .sum::<f64>()
+            })
             .sum();
         expect(
             m,
             "the Hessian of a·log along both geodesics",
             (fd - exact).abs(),
             super::FD2 * size.max(exact.abs()),
-            || format!("{}
-  finite difference {fd}, jet {exact}", at()),
+            || {
+                format!(
+                    "{}
+  finite difference {fd}, jet {exact}",
+                    at()
+                )
+            },
         );
     }
 }
