@@ -15,8 +15,9 @@
 //! v = log_a(b) / |log_a(b)| (on S^n π times the first tangent basis vector at a; on SO(3) the
 //! rotation vector whose largest component is positive), the start is π(z + η |z|_max v) with
 //! η = [`TIE_BREAK`]: on S² between e₀ and −e₀ the half great circle through v, on SO(3)
-//! between I and a half turn about z the turn about +z. It replaces the plain projection only
-//! if its widest turn is smaller; a start without a jump is left alone.
+//! between I and a half turn about z a turn about ±z (the sign of log at that edge). It
+//! replaces the plain projection only if its widest turn is smaller; a start without a jump is
+//! left alone.
 
 use super::{grid_edges, project_onto};
 use crate::manifold::Manifold;
