@@ -30,6 +30,7 @@ mod capabilities;
 mod circle;
 mod euclidean;
 mod jet;
+mod log_jet;
 #[cfg(feature = "mesh")]
 mod mesh_surface;
 mod product;
@@ -40,7 +41,7 @@ pub mod testing;
 mod tolerance;
 mod torus;
 
-pub use capabilities::{Boundary, KnownGeometry, ParallelFrame};
+pub use capabilities::{Boundary, KnownGeometry, LogDerivatives, LogJet, ParallelFrame};
 pub use circle::Circle;
 pub use euclidean::Euclidean;
 pub use jet::Jet;
@@ -281,6 +282,22 @@ pub trait Manifold: Send + Sync + std::fmt::Debug {
     /// [`ParallelFrame`] for the contract, which the shared check suite verifies.
     fn parallel_frame(&self) -> Option<&dyn ParallelFrame> {
         None
+    }
+
+    /// The derivatives of the logarithm in both arguments, if the manifold offers them
+    /// (default `None`); see [`LogDerivatives`]. Log-map differences need them on N without a
+    /// [`Manifold::parallel_frame`].
+    fn log_derivatives(&self) -> Option<&dyn LogDerivatives> {
+        None
+    }
+
+    /// How far x and y on N are turned against each other, in radians: the geodesic distance
+    /// on S^n, the rotation angle on SO(3), the largest factor's on products; 0 (the default)
+    /// where N does not turn (R^p, surfaces). Neighbouring grid values of a curve more than a
+    /// quarter turn (π/2) apart are a jump that the grid does not resolve: such a fit is
+    /// reported as [`crate::StopReason::Unresolved`].
+    fn turn(&self, _x: &[f64], _y: &[f64]) -> f64 {
+        0.0
     }
 
     /// The manifold's boundary, if it has one (default `None`: every closed manifold); see
