@@ -134,6 +134,67 @@ pub mod problems {
         .samples(samples)
     }
 
+    /// The smooth rotation field of the volume benchmarks on [0, 1]³: the rotation by the
+    /// vector ω(x) = (1.2 x₀ − 0.4, 0.9 sin(2 x₁) + 0.3 x₂, 1.1 x₂ + 0.5 sin(3 x₀)), which turns
+    /// by up to about 100° across the box.
+    pub fn volume_rotation(x: [f64; 3]) -> [f64; 9] {
+        eells::manifold::SO3::from_scaled_axis([
+            1.2 * x[0] - 0.4,
+            0.9 * (2.0 * x[1]).sin() + 0.3 * x[2],
+            1.1 * x[2] + 0.5 * (3.0 * x[0]).sin(),
+        ])
+    }
+
+    /// The direction field of the volume benchmarks: [`volume_rotation`] applied to e₂ (the
+    /// third column of the rotation matrix, row-major).
+    pub fn volume_direction(x: [f64; 3]) -> [f64; 3] {
+        let r = volume_rotation(x);
+        [r[2], r[5], r[8]]
+    }
+
+    /// `data` positions in [0, 1]³ at pseudo-random places (fixed seed).
+    fn volume_positions(data: usize) -> Vec<[f64; 3]> {
+        let mut state = 2026u64;
+        (0..data)
+            .map(|_| std::array::from_fn(|_| uniform(&mut state)))
+            .collect()
+    }
+
+    /// A direction field in a box: [0, 1]³ on an n × n × n grid → S², through `data`
+    /// scattered directions of [`volume_direction`], C = 1e3 (the volume rows: 300 data on
+    /// 32³, 64³ and 128³ nodes).
+    pub fn volume_directions(n: usize, data: usize) -> Problem {
+        Problem::new(
+            Grid::cuboid([0.0; 3], [1.0; 3], [n; 3]).expect("at least 2 nodes per axis"),
+            Sphere::new(2),
+        )
+        .weight(1e3)
+        .samples(volume_direction_samples(data))
+    }
+
+    /// The data of [`volume_directions`]: `data` directions of [`volume_direction`] at
+    /// pseudo-random places in [0, 1]³ (fixed seed).
+    pub fn volume_direction_samples(data: usize) -> Vec<eells::Sample> {
+        volume_positions(data)
+            .into_iter()
+            .map(|x| eells::Sample::new(x, volume_direction(x)))
+            .collect()
+    }
+
+    /// A rotation field in a box: [0, 1]³ on an n × n × n grid → SO(3), through `data`
+    /// scattered rotations of [`volume_rotation`], C = 1e3.
+    pub fn volume_rotations(n: usize, data: usize) -> Problem {
+        let samples = volume_positions(data)
+            .into_iter()
+            .map(|x| eells::Sample::new(x, volume_rotation(x)));
+        Problem::new(
+            Grid::cuboid([0.0; 3], [1.0; 3], [n; 3]).expect("at least 2 nodes per axis"),
+            eells::manifold::SO3::new(),
+        )
+        .weight(1e3)
+        .samples(samples)
+    }
+
     /// `n` orientation samples at 100 Hz with ±30 % timing jitter (seconds) of a smooth
     /// rotation with 0.6° noise per axis, on SO(3), on a grid chosen from the data: the rows
     /// of the 1-D scale benchmarks (10⁵ and 10⁶ samples).

@@ -19,3 +19,4 @@ pub mod render;
 pub mod result_file;
 pub mod surface_report;
 pub mod surface_target;
+pub mod volume_figure;

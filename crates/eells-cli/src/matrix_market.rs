@@ -7,8 +7,10 @@ use std::path::Path;
 
 use eells::solver::LinearSystem;
 
-/// Write `system` as `dir/system_<n>.mtx` (the lower triangle, declared `symmetric`) and
-/// `dir/system_<n>_rhs.mtx` (the right-hand side, a dense `array`), n its number of unknowns.
+/// Write `system` as `dir/system_<n>.mtx` (the lower triangle, declared `symmetric`),
+/// `dir/system_<n>_rhs.mtx` (the right-hand side, a dense `array`) and, where the fit solved
+/// it, `dir/system_<n>_solution.mtx` (eells's solution, a dense `array`), n its number of
+/// unknowns.
 pub fn write_system(dir: &Path, system: &LinearSystem<'_>) -> std::io::Result<()> {
     let n = system.unknowns;
     std::fs::create_dir_all(dir)?;
@@ -29,12 +31,20 @@ pub fn write_system(dir: &Path, system: &LinearSystem<'_>) -> std::io::Result<()
         }
     }
     out.flush()?;
-    let rhs = std::fs::File::create(dir.join(format!("system_{n}_rhs.mtx")))?;
-    let mut out = std::io::BufWriter::new(rhs);
+    write_vector(&dir.join(format!("system_{n}_rhs.mtx")), system.rhs)?;
+    match system.solution {
+        Some(x) => write_vector(&dir.join(format!("system_{n}_solution.mtx")), x),
+        None => Ok(()),
+    }
+}
+
+/// Write `v` as a dense MatrixMarket column (`array real general`, shortest round-trip digits).
+fn write_vector(path: &Path, v: &[f64]) -> std::io::Result<()> {
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     writeln!(out, "%%MatrixMarket matrix array real general")?;
-    writeln!(out, "{n} 1")?;
-    for v in system.rhs {
-        writeln!(out, "{v:e}")?;
+    writeln!(out, "{} 1", v.len())?;
+    for x in v {
+        writeln!(out, "{x:e}")?;
     }
     out.flush()
 }
@@ -52,6 +62,7 @@ mod tests {
             row_idx: &[0, 1, 1],
             values: &[2.0, -1.0, 3.0],
             rhs: &[1.0, 0.5],
+            solution: Some(&[0.7, 0.4]),
         };
         let dir = tempfile::tempdir().unwrap();
         write_system(dir.path(), &system).unwrap();
@@ -65,5 +76,18 @@ mod tests {
             rhs.lines().skip(1).collect::<Vec<_>>(),
             ["2 1", "1e0", "5e-1"]
         );
+        let x = std::fs::read_to_string(dir.path().join("system_2_solution.mtx")).unwrap();
+        assert_eq!(
+            x.lines().skip(1).collect::<Vec<_>>(),
+            ["2 1", "7e-1", "4e-1"]
+        );
+        // no solution, no file
+        let dir = tempfile::tempdir().unwrap();
+        let unsolved = LinearSystem {
+            solution: None,
+            ..system
+        };
+        write_system(dir.path(), &unsolved).unwrap();
+        assert!(!dir.path().join("system_2_solution.mtx").exists());
     }
 }

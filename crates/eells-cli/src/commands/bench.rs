@@ -37,6 +37,11 @@ pub struct BenchArgs {
     /// MatrixMarket format (for `scripts/cholmod_compare.py`).
     #[arg(long, value_name = "DIR")]
     pub export_matrix: Option<PathBuf>,
+    /// Also solve every exported system with CHOLMOD (scripts/cholmod_compare.py, run by
+    /// $EELLS_REFERENCE_PYTHON or python3; scipy's splu without scikit-sparse) and print its
+    /// times and the difference of its solution from eells's under each row.
+    #[arg(long)]
+    pub reference: bool,
     /// Linear solver of the Newton systems: `auto` (the library's choice: ambient on large
     /// grids into S² and SO(3), else direct), `direct` (sparse Cholesky), `multigrid`
     /// (conjugate gradients preconditioned by a multigrid cycle, on every grid that can be
@@ -63,11 +68,11 @@ pub struct BenchArgs {
 }
 
 /// One benchmark problem.
-struct Case {
-    name: &'static str,
+pub(super) struct Case {
+    pub(super) name: &'static str,
     /// In the growth-exponent series.
-    series: bool,
-    build: fn() -> Problem,
+    pub(super) series: bool,
+    pub(super) build: fn() -> Problem,
 }
 
 fn cases(quick: bool) -> Vec<Case> {
@@ -209,13 +214,17 @@ fn cases(quick: bool) -> Vec<Case> {
             },
         ]);
     }
+    v.extend(super::bench_volume::cases(quick));
     v
 }
 
 /// One row of the table (one case, median over the runs).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 struct Row {
     name: String,
+    /// Why the case was not run: the memory estimate's refusal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    refused: Option<String>,
     points: usize,
     unknowns: usize,
     nnz: usize,
@@ -260,6 +269,9 @@ struct Row {
     #[serde(default)]
     multigrid_setup: f64,
     peak_mib: f64,
+    /// The reference solver's results on the exported systems (`--reference`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    reference: Vec<super::bench_reference::ReferenceRow>,
 }
 
 /// Run `eells bench`.
@@ -281,11 +293,31 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     }
     let exe = std::env::current_exe()
         .map_err(|e| CliError::new("bench", format!("cannot find the eells executable: {e}")))?;
+    let exports = args
+        .reference
+        .then(|| super::bench_reference::Exports::new(args.export_matrix.as_deref()))
+        .transpose()?;
+    let export_dir = exports
+        .as_ref()
+        .map(|e| e.dir.clone())
+        .or_else(|| args.export_matrix.clone());
     let mut rows = Vec::new();
     println!("{}", header());
     for case in selected {
-        let row = spawn_case(&exe, args, case)?;
+        let mut row = spawn_case(&exe, args, export_dir.as_deref(), case)?;
         println!("{}", format_row(&row));
+        if let (Some(e), None) = (&exports, &row.refused) {
+            row.reference = super::bench_reference::solve_case(&e.dir.join(case.name))?;
+            let per = |seconds: f64, count: usize| seconds / count.max(1) as f64;
+            println!(
+                "{}",
+                super::bench_reference::format_rows(
+                    &row.reference,
+                    per(row.factorisation, row.factorisations),
+                    per(row.solve, row.steps)
+                )
+            );
+        }
         if row.multigrid_levels > 0 {
             println!(
                 "  multigrid: {} coarse levels, coarsest {} unknowns, setup {:.3} s, CG iterations per system {:?}",
@@ -294,7 +326,14 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         }
         rows.push((case.series, row));
     }
-    let series: Vec<&Row> = rows.iter().filter(|(s, _)| *s).map(|(_, r)| r).collect();
+    if let Some(e) = exports {
+        e.finish();
+    }
+    let series: Vec<&Row> = rows
+        .iter()
+        .filter(|(s, r)| *s && r.refused.is_none())
+        .map(|(_, r)| r)
+        .collect();
     print_growth(&series);
     if let Some(path) = &args.json {
         let rows: Vec<&Row> = rows.iter().map(|(_, r)| r).collect();
@@ -326,7 +365,13 @@ fn run_child(args: &BenchArgs, name: &str) -> Result<(), CliError> {
 }
 
 /// Run `case` in a child process of `exe` with the parent's settings and read its row.
-fn spawn_case(exe: &std::path::Path, args: &BenchArgs, case: &Case) -> Result<Row, CliError> {
+/// (`export`: the directory of `--export-matrix` or of `--reference`).
+fn spawn_case(
+    exe: &std::path::Path,
+    args: &BenchArgs,
+    export: Option<&std::path::Path>,
+    case: &Case,
+) -> Result<Row, CliError> {
     let mut cmd = Command::new(exe);
     cmd.args(["bench", "--case", case.name]);
     if args.quick {
@@ -348,7 +393,7 @@ fn spawn_case(exe: &std::path::Path, args: &BenchArgs, case: &Case) -> Result<Ro
     if let Some(n) = args.multigrid_coarsest {
         cmd.args(["--multigrid-coarsest", &n.to_string()]);
     }
-    if let Some(dir) = &args.export_matrix {
+    if let Some(dir) = export {
         let dir = dir.join(case.name);
         std::fs::create_dir_all(&dir)
             .map_err(|e| CliError::new(dir.display(), format!("cannot create: {e}")))?;
@@ -418,6 +463,9 @@ fn header() -> String {
 }
 
 fn format_row(r: &Row) -> String {
+    if let Some(why) = &r.refused {
+        return format!("{:<24} refused: {why}", r.name);
+    }
     format!(
         "{:<24} {:>9} {:>9} {:>10} {:>6} {:>4} {:>9.4} {:>8.2} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>9.1} {:>6} {:>4}",
         r.name,
@@ -498,6 +546,13 @@ fn run_case(
     let mut options = eells::SolverOptions::default();
     options.advanced.linear_solver = linear_solver;
     let mut problem = (case.build)().options(options);
+    if let Err(e @ eells::Error::TooLarge { .. }) = problem.check_memory() {
+        return Ok(Row {
+            name: case.name.to_string(),
+            refused: Some(e.to_string()),
+            ..Row::default()
+        });
+    }
     if let Some(dir) = export {
         let dir = dir.to_path_buf();
         problem = problem.on_linear_system(move |system| {
@@ -553,6 +608,7 @@ fn run_case(
         multigrid_coarsest: t.multigrid_coarsest,
         multigrid_setup: t.multigrid_setup,
         peak_mib: peak_memory_mib(),
+        ..Row::default()
     })
 }
 

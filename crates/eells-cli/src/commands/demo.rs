@@ -3,7 +3,8 @@
 //! Writes `OUT/figure2.png` (one curve on S² through six markers, solved four ways) and
 //! `OUT/figure2.json` (per method: misfit, intrinsic Eells energy, spread of equally spaced
 //! samples), and prints the table; then `OUT/figure6.png` (hue colourisation of a generated
-//! black disc, uniform vs edge metric) with its hue errors.
+//! black disc, uniform vs edge metric) with its hue errors; then `OUT/volume.png` (three slices
+//! of a direction field in a box, 32³ nodes → S² through 300 scattered directions).
 
 use std::path::Path;
 
@@ -55,5 +56,16 @@ pub fn run(out: &Path) -> Result<(), CliError> {
         println!("{name:<10} {:>22.1} {:>23.1}", 360.0 * i, 360.0 * o);
     }
     println!("wrote {}", png6.display());
+
+    let (n, data) = (32, 300);
+    let volume = crate::volume_figure::compute(n, data)?;
+    let png_v = out.join("volume.png");
+    png_output::write(&png_v, &crate::volume_figure::draw(&volume)?)?;
+    println!(
+        "Volume: a direction field in [0, 1]^3 on {n}^3 nodes through {data} scattered directions (S^2); \
+         mean angle to the field the data came from on the slices: {:.2} deg",
+        crate::volume_figure::mean_error_degrees(&volume)?
+    );
+    println!("wrote {}", png_v.display());
     Ok(())
 }

@@ -1,6 +1,8 @@
 //! The subcommands, and the one error type they return.
 
 pub mod bench;
+mod bench_reference;
+mod bench_volume;
 pub mod colorize;
 pub mod compress;
 pub mod demo;

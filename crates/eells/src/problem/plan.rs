@@ -143,8 +143,12 @@ fn coarse_start(input: &PlanInput<'_>) -> Option<Grid> {
     if o.init != Init::Auto || grid.len() <= threshold || one_factorisation(input) {
         return None;
     }
-    let coarsen_twice = intended_path(o.advanced.linear_solver, input.manifold, grid.len())
-        == LinearPath::Ambient
+    let coarsen_twice = intended_path(
+        o.advanced.linear_solver,
+        input.manifold,
+        grid.len(),
+        grid.dim(),
+    ) == LinearPath::Ambient
         && grid.len() >= AMBIENT_MIN_NODES;
     let resolves = |c: &Grid| c.len() >= COARSE_NODES_PER_DATUM * input.samples;
     grid.coarsened()

@@ -34,8 +34,9 @@ pub(crate) fn ensure_fits(needed: u64, available: u64) -> Result<()> {
 pub(crate) const FILL_PER_LOG_NODES: f64 = 12.5;
 
 /// The parts of a Newton system that set its memory: grid size and dimension, tangent and
-/// ambient dimensions of N, and the block size of the matrix that is factored (m on the direct
-/// path, 1 on the ambient path, whose factor is the scalar matrix's).
+/// ambient dimensions of N, the block size of the matrix that is factored (m on the direct
+/// path, 1 on the ambient path, whose factor is the scalar matrix's) and how many nodes it has
+/// (all on the direct and ambient paths, the coarsest level's on the multigrid path).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct SystemSize {
     /// Grid nodes (a float: a product of axis sizes beyond `usize` only has to be refused).
@@ -48,6 +49,10 @@ pub(crate) struct SystemSize {
     pub ambient_dim: usize,
     /// Block size of the factored matrix.
     pub factor_block: usize,
+    /// Nodes of the factored matrix: `nodes`, or the coarsest multigrid level's.
+    pub factored_nodes: f64,
+    /// Whether a multigrid hierarchy (Galerkin operators, transfers) is held beside the matrix.
+    pub hierarchy: bool,
 }
 
 impl SystemSize {
@@ -59,7 +64,12 @@ impl SystemSize {
     ///   count faer's symbolic analysis gives), which the factorisation checks exactly (values and workspace) once the
     ///   pattern is analysed; N^{1/3} more in 3-D; little in 1-D;
     /// - the coarser grids of a coarse-to-fine start, whose solver may exist while the fine
-    ///   grid's is prepared: a factor 1 + 1/(2^d − 1) (the sum of the grid sizes 2^{-dk}).
+    ///   grid's is prepared: a factor 1 + 1/(2^d − 1) (the sum of the grid sizes 2^{-dk});
+    /// - on the multigrid path the factor is the coarsest level's (`factored_nodes`), and the
+    ///   hierarchy (Galerkin operators that couple more neighbours on fewer nodes, smoother
+    ///   blocks, CG and cycle vectors, transfers) three times the fine pattern plus 200 p
+    ///   bytes per node: 32³ → S² then gives 495 MB (measured peak 409 MiB), 64³ 2.6 GB
+    ///   (measured 2.2 GiB).
     ///
     /// At 1000² → S² it gives 4.8 GiB on the ambient path (measured peak 2.8 GiB) and
     /// 12.8 GiB on the direct one (measured 8.4 GiB).
@@ -68,14 +78,19 @@ impl SystemSize {
         let (m, p) = (self.tangent_dim as f64, self.ambient_dim as f64);
         let per_node_pattern = 25.0 * m * m * 16.0 + 200.0 + 40.0 * p * p;
         let b2 = (self.factor_block * self.factor_block) as f64;
+        let f = self.factored_nodes.min(n);
         let fill = match self.grid_dim {
             1 => 5.0 * b2 * 8.0,
-            2 => FILL_PER_LOG_NODES * 8.0 * b2 * n.log2().max(1.0),
-            _ => 40.0 * b2 * n.powf(1.0 / 3.0) * n.log2().max(1.0),
+            2 => FILL_PER_LOG_NODES * 8.0 * b2 * f.log2().max(1.0),
+            _ => 40.0 * b2 * f.powf(1.0 / 3.0) * f.log2().max(1.0),
         };
         let ladder = 1.0 + 1.0 / ((1u64 << self.grid_dim.min(3)) as f64 - 1.0);
-        let fill = fill * ladder;
-        let bytes = n * (per_node_pattern + fill);
+        let hierarchy = if self.hierarchy {
+            3.0 * per_node_pattern + 200.0 * p
+        } else {
+            0.0
+        };
+        let bytes = n * (per_node_pattern + hierarchy) + f * fill * ladder;
         if bytes >= u64::MAX as f64 {
             u64::MAX
         } else {
@@ -95,6 +110,8 @@ mod tests {
             tangent_dim: 2,
             ambient_dim: 3,
             factor_block,
+            factored_nodes: 1e6,
+            hierarchy: false,
         }
     }
 
@@ -111,9 +128,33 @@ mod tests {
         assert!(direct > 8.4, "{direct}");
         let huge = SystemSize {
             nodes: 1e300,
+            factored_nodes: 1e300,
             ..size(2)
         };
         assert_eq!(huge.estimate(), u64::MAX);
+    }
+
+    /// On a box into S² the multigrid path's estimate stays above its measured peaks (409 MiB
+    /// at 32³ nodes, 2240 MiB at 64³, coarsest level 9 826 unknowns) without refusing what
+    /// fits, and the direct path's, whose 3-D factor grows as N^{4/3} log N, is far larger.
+    #[test]
+    fn box_estimates_bracket_the_measured_multigrid_peaks() {
+        let mib = |nodes: f64, multigrid: bool| {
+            let size = SystemSize {
+                nodes,
+                grid_dim: 3,
+                tangent_dim: 2,
+                ambient_dim: 3,
+                factor_block: 2,
+                factored_nodes: if multigrid { 5000.0 } else { nodes },
+                hierarchy: multigrid,
+            };
+            (size.estimate() >> 20) as f64
+        };
+        let (small, large) = (mib(32768.0, true), mib(262144.0, true));
+        assert!(small > 409.0 && small < 800.0, "{small}");
+        assert!(large > 2240.0 && large < 4000.0, "{large}");
+        assert!(mib(262144.0, false) > 10.0 * large);
     }
 
     #[test]

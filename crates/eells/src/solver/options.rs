@@ -210,9 +210,10 @@ impl FactorReuse {
 /// How the Newton systems are solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearSolver {
-    /// The fit plan's choice (default): the ambient path on grids of at least 150 000 nodes into
-    /// N of tangent dimension ≥ 2 without boundary, direct otherwise (multigrid never: it lost on
-    /// photos, docs/decisions/).
+    /// The fit plan's choice (default): on boxes of more than 10 000 unknowns the multigrid
+    /// path (a 3-D factorisation costs N² flops); else the ambient path on grids of at least
+    /// 150 000 nodes into N of tangent dimension ≥ 2 without boundary, direct otherwise
+    /// (multigrid not on rectangles: it lost on photos, docs/decisions/).
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (with [`FactorReuse`]).
@@ -243,7 +244,8 @@ pub enum Interpolation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct MultigridOptions {
     /// Coarsen until a level has at most this many unknowns (then solve it by Cholesky).
-    /// Default 500 000: two grids on megapixel problems.
+    /// Default 500 000: two grids on megapixel problems. On boxes at most 10 000, whatever is
+    /// set: a 3-D factorisation costs O(N²) flops, so only a small coarsest level pays.
     pub coarsest_unknowns: usize,
     /// Gauss–Seidel sweeps before and after each coarse correction. Default 2.
     pub sweeps: usize,

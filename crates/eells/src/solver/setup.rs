@@ -5,12 +5,13 @@
 use super::assembly::{EnergyBlocks, Part, Parts};
 use super::data::DataTerm;
 use super::geometry::Geometry;
+use super::linalg::multigrid::coarsest_target;
 use super::memory::{self, SystemSize};
 use super::newton::Retraction;
 use super::observer::SystemObserver;
 use super::path::{intended_path, SystemPath};
 use super::system::System;
-use super::{LinearPath, LinearSolver, Ordering, ProgressFn, Stage, StepModel};
+use super::{LinearPath, LinearSolver, MultigridOptions, Ordering, ProgressFn, Stage, StepModel};
 use crate::domain::Grid;
 use crate::energy::Terms;
 use crate::error::Result;
@@ -62,9 +63,20 @@ pub(crate) fn estimate_memory_of(
         usize::MAX
     };
     let m = manifold.dim();
-    let factor_block = match intended_path(linear_solver, manifold, count) {
+    let path = intended_path(linear_solver, manifold, count, grid_dim);
+    let factor_block = match path {
         LinearPath::Ambient => 1,
         _ => m,
+    };
+    // the multigrid path factors its coarsest level only, of at most the target's unknowns
+    // (more only where axes too short to coarsen remain, which the factorisation's own exact
+    // check still refuses in time)
+    let factored_nodes = match path {
+        LinearPath::Multigrid => {
+            let o = multigrid_options(linear_solver);
+            nodes.min(coarsest_target(grid_dim, &o) as f64 / m.max(1) as f64)
+        }
+        _ => nodes,
     };
     SystemSize {
         nodes,
@@ -72,8 +84,19 @@ pub(crate) fn estimate_memory_of(
         tangent_dim: m,
         ambient_dim: manifold.ambient_dim(),
         factor_block,
+        factored_nodes,
+        hierarchy: path == LinearPath::Multigrid && factored_nodes < nodes,
     }
     .estimate()
+}
+
+/// The multigrid settings of `linear_solver`: its own, or the defaults where
+/// [`LinearSolver::Auto`] chose the path.
+fn multigrid_options(linear_solver: LinearSolver) -> MultigridOptions {
+    match linear_solver {
+        LinearSolver::Multigrid(o) => o,
+        _ => MultigridOptions::default(),
+    }
 }
 
 /// Everything fixed for one grid's Newton iterations.
@@ -104,11 +127,8 @@ impl<'a> Solver<'a> {
         let clock = std::time::Instant::now();
         let system = System::new(grid.len(), manifold, terms, edges, data)?;
         let order = setup.ordering.node_order(grid);
-        let intended = intended_path(setup.linear_solver, manifold, grid.len());
-        let multigrid = match setup.linear_solver {
-            LinearSolver::Multigrid(o) => o,
-            _ => Default::default(),
-        };
+        let intended = intended_path(setup.linear_solver, manifold, grid.len(), grid.dim());
+        let multigrid = multigrid_options(setup.linear_solver);
         let mut path = SystemPath::new(intended, grid, &system, multigrid, order, setup.ordering);
         if let Some(direct) = path.direct_mut() {
             direct.analyse(&system)?;

@@ -112,6 +112,12 @@ pub(crate) const MULTIGRID_MAX_CG: usize = 60;
 /// fastest measured setting (docs/decisions/0008-multigrid-not-chosen-by-auto.md).
 pub(crate) const COARSEST_UNKNOWNS: usize = 500_000;
 
+/// Most unknowns of the coarsest multigrid level on a box: a 3-D factorisation costs O(N²)
+/// flops and O(N^{4/3}) memory against O(N^{3/2}) and O(N log N) in 2-D, so a box's coarsest
+/// level is kept small (32³ → S²: 9 800 coarsest unknowns, 7.8 CPU s against 15.6 with the
+/// direct solve of 65 536; docs/decisions/0033-volumes.md).
+pub(crate) const COARSEST_UNKNOWNS_BOX: usize = 10_000;
+
 // --- Assembly ([`super::assembly`]) ---------------------------------------------------------
 
 /// Energy terms below which assembly runs on one thread (about 3 000 nodes in 2-D): thread

@@ -218,3 +218,10 @@ fn multigrid_reaches_the_direct_minimiser_with_log_map_differences_and_an_edge_m
         .samples(samples);
     same_minimiser(p, 1e3);
 }
+
+#[test]
+fn multigrid_reaches_the_direct_minimiser_in_a_box() {
+    // 10³ → S² with 40 scattered directions: the volume benchmark's field on a small box
+    // (2 000 unknowns, coarsened to 5³ and 3³)
+    same_minimiser(problems::volume_directions(10, 40), 1e3);
+}

@@ -59,6 +59,7 @@ use super::ordering::{nested_dissection_of_shape, Ordering};
 use super::{BlockPattern, Cholesky, SingleFactor};
 use crate::domain::Grid;
 use crate::error::Result;
+use crate::solver::tuning::COARSEST_UNKNOWNS_BOX;
 use crate::solver::{Interpolation, MultigridOptions};
 
 /// Interpolation from the coarse nodes of one axis to all its fine nodes.
@@ -189,6 +190,16 @@ impl Coarsening {
     }
 }
 
+/// The most unknowns of the coarsest level on a grid of `grid_dim` axes:
+/// `options.coarsest_unknowns`, on boxes at most [`COARSEST_UNKNOWNS_BOX`].
+pub(crate) fn coarsest_target(grid_dim: usize, options: &MultigridOptions) -> usize {
+    if grid_dim >= 3 {
+        options.coarsest_unknowns.min(COARSEST_UNKNOWNS_BOX)
+    } else {
+        options.coarsest_unknowns
+    }
+}
+
 /// The grid part of the hierarchy (fixed per problem): how each level is coarsened.
 #[derive(Debug, Clone)]
 pub(crate) struct Shape {
@@ -198,8 +209,8 @@ pub(crate) struct Shape {
 }
 
 impl Shape {
-    /// Coarsen `grid` until at most `options.coarsest_unknowns` unknowns (m per node) remain,
-    /// or no axis can be coarsened further. The coarsest level is factored in the elimination
+    /// Coarsen `grid` until at most [`coarsest_target`] unknowns (m per node) remain, or no
+    /// axis can be coarsened further. The coarsest level is factored in the elimination
     /// order `ordering` gives its grid: nested dissection on rectangles and boxes (its
     /// Galerkin operator with linear interpolation couples nodes at most two coarse steps
     /// apart, which the two-layer separators of [`super::ordering`] disconnect; at 1000²
@@ -215,7 +226,8 @@ impl Shape {
         let mut shape = grid.shape();
         let mut finest: Vec<usize> = (0..grid.len()).collect();
         let mut steps = Vec::new();
-        while shape.iter().product::<usize>() * m > options.coarsest_unknowns {
+        let target = coarsest_target(grid.dim(), options);
+        while shape.iter().product::<usize>() * m > target {
             let axes: Vec<Option<AxisTransfer>> = shape
                 .iter()
                 .zip(&periodic)

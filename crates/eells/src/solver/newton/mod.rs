@@ -248,7 +248,7 @@ impl Solver<'_> {
             damping: it.damping.value(),
         };
         self.system.regularise(geo, &mut buf.values, shifts);
-        self.observe(&buf.values, &delta);
+        let observed_rhs = self.observer.is_some().then(|| delta.clone());
         let outcome = self.path.solve(
             &self.system,
             geo,
@@ -257,6 +257,9 @@ impl Solver<'_> {
             request,
             &mut it.timings,
         )?;
+        if let Some(rhs) = observed_rhs {
+            self.observe(&buf.values, &rhs, outcome.solved.then_some(&delta[..]));
+        }
         let seconds = outcome.seconds;
         let timings = &mut it.timings;
         timings.assembly += clock.elapsed().as_secs_f64() - seconds.factor - seconds.solve;
@@ -319,8 +322,8 @@ impl Solver<'_> {
         }
     }
 
-    /// Hand the first system to the observer, once.
-    fn observe(&mut self, values: &[f64], rhs: &[f64]) {
+    /// Hand the first system and its solution to the observer, once.
+    fn observe(&mut self, values: &[f64], rhs: &[f64], solution: Option<&[f64]>) {
         if let Some(observer) = self.observer.take() {
             let symbolic = self.system.pattern.symbolic();
             observer(&LinearSystem {
@@ -329,6 +332,7 @@ impl Solver<'_> {
                 row_idx: symbolic.row_idx(),
                 values,
                 rhs,
+                solution,
             });
         }
     }

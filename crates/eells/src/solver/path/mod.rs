@@ -12,22 +12,31 @@ pub(crate) use multigrid::MultigridPath;
 use super::geometry::Geometry;
 use super::linalg::Seconds;
 use super::system::System;
-use super::tuning::{AMBIENT_MIN_NODES, MULTIGRID_MIN_UNKNOWNS};
+use super::tuning::{AMBIENT_MIN_NODES, COARSEST_UNKNOWNS_BOX, MULTIGRID_MIN_UNKNOWNS};
 use super::{LinearPath, LinearSolver, MultigridOptions, Timings};
 use crate::domain::Grid;
 use crate::error::Result;
 use crate::manifold::Manifold;
 
-/// The path `linear_solver` asks for on a grid of `nodes` nodes into N (before the checks that
-/// may fall back to the direct path: a grid multigrid cannot coarsen, an ambient scalar matrix
-/// that is not positive definite). The ambient path needs tangent dimension ≥ 2 and no boundary.
+/// The path `linear_solver` asks for on a grid of `nodes` nodes and `grid_dim` axes into N
+/// (before the checks that may fall back to the direct path: a grid multigrid cannot coarsen,
+/// an ambient scalar matrix that is not positive definite). The ambient path needs tangent
+/// dimension ≥ 2 and no boundary. On boxes [`LinearSolver::Auto`] takes the multigrid path
+/// beyond [`COARSEST_UNKNOWNS_BOX`] unknowns: a 3-D factor grows as N^{4/3} log N values and
+/// N² flops (32³ → S²: 7.8 against 18.6 CPU s, 409 against 1287 MiB; → SO(3): 13.9 against
+/// 57 CPU s; docs/decisions/0033-volumes.md).
 pub(crate) fn intended_path(
     linear_solver: LinearSolver,
     manifold: &dyn Manifold,
     nodes: usize,
+    grid_dim: usize,
 ) -> LinearPath {
     let ambient_fits = manifold.dim() >= 2 && manifold.boundary().is_none();
+    let unknowns = nodes.saturating_mul(manifold.dim());
     match linear_solver {
+        LinearSolver::Auto if grid_dim >= 3 && unknowns > COARSEST_UNKNOWNS_BOX => {
+            LinearPath::Multigrid
+        }
         LinearSolver::Ambient if ambient_fits => LinearPath::Ambient,
         LinearSolver::Auto if ambient_fits && nodes >= AMBIENT_MIN_NODES => LinearPath::Ambient,
         LinearSolver::Multigrid(_) => LinearPath::Multigrid,
@@ -139,5 +148,43 @@ impl SystemPath {
             }
             SystemPath::Multigrid(mg) => mg.solve(system, geo, values, rhs, request, timings),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::{Sphere, SO3};
+
+    /// Auto takes the multigrid path on boxes beyond the coarsest level's size only; rectangles
+    /// keep the ambient/direct rule, and an explicit choice is kept on boxes.
+    #[test]
+    fn auto_takes_multigrid_on_boxes_only() {
+        let (s2, so3) = (Sphere::new(2), SO3::new());
+        let just_above = COARSEST_UNKNOWNS_BOX / 2 + 1;
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, just_above, 3),
+            LinearPath::Multigrid
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, COARSEST_UNKNOWNS_BOX / 2, 3),
+            LinearPath::Direct
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &so3, 64 * 64 * 64, 3),
+            LinearPath::Multigrid
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, just_above, 2),
+            LinearPath::Direct
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, AMBIENT_MIN_NODES, 2),
+            LinearPath::Ambient
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Direct, &s2, 1 << 20, 3),
+            LinearPath::Direct
+        );
     }
 }
