@@ -64,6 +64,26 @@ def test_cuboid_domain():
     assert s.grid_values.shape == (5, 5, 5, 1)
 
 
+def test_direction_field_in_a_box():
+    # ψ(x) = (cos θ, sin θ, 0), θ = 1.2 x₀ − 0.3: a geodesic in x₀, constant across x₁, x₂,
+    # of zero Eells energy, so the interpolating spline is this field (as the CLI's
+    # fit_direction_field_in_a_box)
+    field = lambda p: np.stack([np.cos(1.2 * p[..., 0] - 0.3), np.sin(1.2 * p[..., 0] - 0.3), 0 * p[..., 0]], -1)
+    x = np.array(
+        [[0.1, 0.1, 0.1], [0.9, 0.2, 0.3], [0.2, 0.8, 0.4], [0.3, 0.3, 0.9], [0.7, 0.6, 0.5]]
+    )
+    s = through(eells.Cuboid((0, 0, 0), (1, 1, 1), (11, 4, 4)), eells.Sphere(2), x, field(x))
+    q = np.array([[0.35, 0.5, 0.5], [0.75, 0.1, 0.9], [0.05, 0.95, 0.3]])
+    t = 1.2 * q[:, 0] - 0.3
+    # h = 0.1 along x₀: measured 4e-5 in the values, 3e-4 in the derivative near x₀ = 0
+    assert np.abs(s(q) - field(q)).max() < 1e-4
+    d0 = 1.2 * np.stack([-np.sin(t), np.cos(t), 0 * t], -1)
+    assert np.abs(s(q, nu=(1, 0, 0)) - d0).max() < 2e-3
+    assert np.abs(s(q, nu=(0, 1, 0))).max() < 1e-12
+    assert np.abs(s(q, nu=(0, 0, 1))).max() < 1e-12
+    assert s.grid_values.shape == (11, 4, 4, 3)
+
+
 # ------------------------------------------------------------------------------------------
 # Manifolds: geodesic data give the geodesic, extrapolation included (at grid nodes).
 

@@ -42,8 +42,8 @@ pub struct BenchArgs {
     /// times and the difference of its solution from eells's under each row.
     #[arg(long)]
     pub reference: bool,
-    /// Linear solver of the Newton systems: `auto` (the library's choice: ambient on large
-    /// grids into S² and SO(3), else direct), `direct` (sparse Cholesky), `multigrid`
+    /// Linear solver of the Newton systems: `auto` (the library's choice: multigrid on boxes,
+    /// ambient on large grids into S² and SO(3), else direct), `direct` (sparse Cholesky), `multigrid`
     /// (conjugate gradients preconditioned by a multigrid cycle, on every grid that can be
     /// coarsened) or `ambient` (conjugate gradients preconditioned by the scalar free-solution
     /// factor per ambient component, on N of dimension ≥ 2), to compare them on the same cases.

@@ -48,7 +48,9 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
             "hue_14k_S1_logmap",
             "hue_50x50_S1",
             "hue_100x100_S1",
-            "hue_150x150_S1"
+            "hue_150x150_S1",
+            "volume_12x12x12_S2",
+            "volume_12x12x12_SO3"
         ]
     );
     for r in &rows {
@@ -130,4 +132,60 @@ fn unknown_case_is_one_line_error() {
         String::from_utf8_lossy(&out.stderr),
         "error: --only: matches no case\n"
     );
+}
+
+/// `--reference` solves every exported system again (CHOLMOD, or scipy's splu with a warning)
+/// and prints, per system, the residual and the difference from eells's solution, which the
+/// direct path makes a rounding error; skipped where python3 has no scipy.
+#[test]
+fn reference_solves_the_same_systems_to_the_same_solutions() {
+    let python = std::env::var("EELLS_REFERENCE_PYTHON").unwrap_or_else(|_| "python3".into());
+    let has_scipy = Command::new(&python)
+        .args(["-c", "import scipy.sparse.linalg, scipy.io"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !has_scipy {
+        eprintln!("skipped: {python} has no scipy");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("rows.json");
+    let out = eells()
+        .args([
+            "bench",
+            "--quick",
+            "--only",
+            "square_118",
+            "--reference",
+            "--json",
+        ])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("  reference"))
+        .collect();
+    // the coarse grid's system and the 11 × 11 grid's (2 unknowns per node)
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(
+        lines[1].contains("n = 242") && lines[1].contains("eells"),
+        "{stdout}"
+    );
+    let rows: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let reference = rows[0]["reference"].as_array().unwrap();
+    assert_eq!(reference.len(), 2);
+    for r in reference {
+        // a factorisation of a well-conditioned SPD system of a few hundred unknowns: both
+        // solutions are exact to a few hundred rounding errors
+        assert!(r["residual"].as_f64().unwrap() < 1e-10, "{r}");
+        assert!(r["difference"].as_f64().unwrap() < 1e-10, "{r}");
+    }
 }

@@ -14,3 +14,4 @@ mod keyframes_at;
 mod keyframes_cli;
 mod map_surface;
 mod stops;
+mod volume;
