@@ -55,13 +55,15 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
     );
     for r in &rows {
         assert_eq!(r.len(), 17, "{r:?}");
-        // the default linear solver is the direct one at these sizes (and at every size)
+        // the default linear solver is the direct one at these sizes (boxes: up to 10 000
+        // unknowns)
         assert_eq!(r[15], "direct", "{r:?}");
         // one fit each: a given weight, a given grid
         assert_eq!(r[5], "1", "{r:?}");
         let points: usize = r[1].parse().unwrap();
         let unknowns: usize = r[2].parse().unwrap();
-        assert!(unknowns == points || unknowns == 2 * points, "{r:?}");
+        // S¹ (1 per node), S² (2), SO(3) (3)
+        assert!((1..=3).any(|m| unknowns == m * points), "{r:?}");
         // converged (no "!") within the paper's budget of steps
         let steps: usize = r[4]
             .parse()
@@ -87,7 +89,7 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
     assert!(stdout.contains("peak memory growth (MiB ~ points^k): k = "));
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    assert_eq!(rows.as_array().unwrap().len(), 9);
+    assert_eq!(rows.as_array().unwrap().len(), 11);
     assert_eq!(rows[1]["unknowns"], 242);
 }
 
