@@ -12,7 +12,7 @@ pub(crate) use multigrid::MultigridPath;
 use super::geometry::Geometry;
 use super::linalg::Seconds;
 use super::system::System;
-use super::tuning::{AMBIENT_MIN_NODES, MULTIGRID_MIN_UNKNOWNS};
+use super::tuning::{AMBIENT_MIN_NODES, COARSEST_UNKNOWNS_BOX, MULTIGRID_MIN_UNKNOWNS};
 use super::{LinearPath, LinearSolver, MultigridOptions, Timings};
 use crate::domain::Grid;
 use crate::error::Result;
@@ -23,7 +23,10 @@ use crate::manifold::Manifold;
 /// an ambient scalar matrix that is not positive definite). The ambient path needs tangent
 /// dimension ≥ 2 and no boundary; `Auto` never takes it on 1-D grids, whose m-block systems
 /// the direct path factors as a band at about the cost of the ambient path's scalar band
-/// (decision 0032).
+/// (decision 0032). On boxes [`LinearSolver::Auto`] takes the multigrid path beyond
+/// [`COARSEST_UNKNOWNS_BOX`] unknowns: a 3-D factor grows as N^{4/3} log N values and N² flops
+/// (32³ → S²: 7.8 against 18.6 CPU s, 409 against 1287 MiB; → SO(3): 13.9 against 57 CPU s;
+/// docs/decisions/0033-volumes.md).
 pub(crate) fn intended_path(
     linear_solver: LinearSolver,
     manifold: &dyn Manifold,
@@ -31,7 +34,11 @@ pub(crate) fn intended_path(
     nodes: usize,
 ) -> LinearPath {
     let ambient_fits = manifold.dim() >= 2 && manifold.boundary().is_none();
+    let unknowns = nodes.saturating_mul(manifold.dim());
     match linear_solver {
+        LinearSolver::Auto if grid_dim >= 3 && unknowns > COARSEST_UNKNOWNS_BOX => {
+            LinearPath::Multigrid
+        }
         LinearSolver::Ambient if ambient_fits => LinearPath::Ambient,
         LinearSolver::Auto if ambient_fits && grid_dim >= 2 && nodes >= AMBIENT_MIN_NODES => {
             LinearPath::Ambient
@@ -145,5 +152,43 @@ impl SystemPath {
             }
             SystemPath::Multigrid(mg) => mg.solve(system, geo, values, rhs, request, timings),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::{Sphere, SO3};
+
+    /// Auto takes the multigrid path on boxes beyond the coarsest level's size only; rectangles
+    /// keep the ambient/direct rule, and an explicit choice is kept on boxes.
+    #[test]
+    fn auto_takes_multigrid_on_boxes_only() {
+        let (s2, so3) = (Sphere::new(2), SO3::new());
+        let just_above = COARSEST_UNKNOWNS_BOX / 2 + 1;
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, 3, just_above),
+            LinearPath::Multigrid
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, 3, COARSEST_UNKNOWNS_BOX / 2),
+            LinearPath::Direct
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &so3, 3, 64 * 64 * 64),
+            LinearPath::Multigrid
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, 2, just_above),
+            LinearPath::Direct
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Auto, &s2, 2, AMBIENT_MIN_NODES),
+            LinearPath::Ambient
+        );
+        assert_eq!(
+            intended_path(LinearSolver::Direct, &s2, 3, 1 << 20),
+            LinearPath::Direct
+        );
     }
 }
