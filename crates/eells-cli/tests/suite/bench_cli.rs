@@ -1,10 +1,7 @@
 //! `eells bench`: the table's shape, the JSON rows, the matrix export, and its errors.
 
+use crate::eells;
 use std::process::Command;
-
-fn eells() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_eells"))
-}
 
 #[test]
 fn quick_bench_prints_the_table_and_the_growth_exponent() {

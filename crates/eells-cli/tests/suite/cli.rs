@@ -2,15 +2,12 @@
 //! and for invalid input exit status 2 with exactly one `error: <path>: …` line.
 
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
+use crate::eells;
 use serde_json::{json, Value};
 
 pub(crate) const S: f64 = std::f64::consts::FRAC_1_SQRT_2;
-
-pub(crate) fn eells() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_eells"))
-}
 
 /// A temporary directory holding `problem.json`.
 pub(crate) struct Case {

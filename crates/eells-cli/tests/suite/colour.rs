@@ -1,24 +1,11 @@
 //! `eells colorize`, `eells compress` and `eells decompress` as a user runs them.
 
+use crate::{eells, ok};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn eells() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_eells"))
-}
+use std::process::Output;
 
 fn flower() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/flower_133x100.png")
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "status {:?}, stderr {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 /// Exit status 2 and exactly one `error:` line, returned.

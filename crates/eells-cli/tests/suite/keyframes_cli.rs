@@ -1,12 +1,9 @@
 //! `eells rotations` and `eells sphere-curve` driven as a user would: CSV keys in, CSV samples
 //! out; malformed keys give exit status 2 and one `error: FILE:LINE: …` line, no output file.
 
+use crate::eells;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn eells() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_eells"))
-}
+use std::process::Output;
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -15,3 +15,21 @@ mod keyframes_cli;
 mod map_surface;
 mod stops;
 mod volume;
+
+use std::process::{Command, Output};
+
+/// The `eells` executable under test.
+pub(crate) fn eells() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_eells"))
+}
+
+/// Success; returns stdout.
+pub(crate) fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "status {:?}, stderr {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
