@@ -63,6 +63,10 @@ pub struct BenchArgs {
     /// Multigrid: coarse corrections per level (1: V-cycle, 2: W-cycle).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=3))]
     pub multigrid_cycle_index: Option<u32>,
+    /// Differences of the energy terms in every case: `embedded` (the paper's) or `log-map`
+    /// (default: each case's own, the library's default unless the case names one).
+    #[arg(long, value_name = "KIND", value_parser = ["embedded", "log-map"])]
+    pub differences: Option<String>,
     /// Run one case in this process and print its JSON row (used by the parent run).
     #[arg(long, value_name = "NAME", hide = true)]
     pub case: Option<String>,
@@ -362,10 +366,15 @@ fn run_child(args: &BenchArgs, name: &str) -> Result<(), CliError> {
         .find(|c| c.name == name)
         .ok_or_else(|| CliError::new("--case", format!("no case named {name:?}")))?;
     let runs = args.runs.map(|r| r as usize).or(args.quick.then_some(1));
+    let differences = args.differences.as_deref().map(|d| match d {
+        "log-map" => Differences::LogMap,
+        _ => Differences::Embedded,
+    });
     let row = run_case(
         &case,
         runs,
         linear_solver(args),
+        differences,
         args.export_matrix.as_deref(),
     )?;
     println!(
@@ -392,6 +401,9 @@ fn spawn_case(
         cmd.args(["--runs", &r.to_string()]);
     }
     cmd.args(["--linear-solver", &args.linear_solver]);
+    if let Some(d) = &args.differences {
+        cmd.args(["--differences", d]);
+    }
     if let Some(k) = &args.multigrid_interpolation {
         cmd.args(["--multigrid-interpolation", k]);
     }
@@ -547,16 +559,21 @@ fn growth_exponent(points: &[(f64, f64)]) -> f64 {
 }
 
 /// Fit the case `runs` times (default: 5 if the first fit took under a second, else 1) and
-/// report the median run; with `export`, write the first system of every solver there.
+/// report the median run; `differences` replaces the case's own; with `export`, write the
+/// first system of every solver there.
 fn run_case(
     case: &Case,
     runs: Option<usize>,
     linear_solver: eells::solver::LinearSolver,
+    differences: Option<Differences>,
     export: Option<&std::path::Path>,
 ) -> Result<Row, CliError> {
     let mut options = eells::SolverOptions::default();
     options.advanced.linear_solver = linear_solver;
     let mut problem = (case.build)().options(options);
+    if let Some(d) = differences {
+        problem = problem.differences(d);
+    }
     if let Err(e @ eells::Error::TooLarge { .. }) = problem.check_memory() {
         return Ok(Row {
             name: case.name.to_string(),

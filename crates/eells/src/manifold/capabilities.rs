@@ -49,6 +49,90 @@ pub trait LogDerivatives: Send + Sync {
     /// The [`LogJet`] of log at (x, y) (both on N, y not in the cut locus of x) for the vector
     /// `a` (length p), into `out` (whose fields must have the lengths [`LogJet::new`] gives).
     fn log_jet(&self, x: &[f64], y: &[f64], a: &[f64], out: &mut LogJet);
+
+    /// The [`TangentLogJet`] of log at (x, y) for `a`: the [`LogJet`] on the tangent bases
+    /// `bx` of T_xN and `by` of T_yN (p × m each, row-major, the columns' ambient vectors), into
+    /// `out` (lengths as [`TangentLogJet::new`] gives). The default projects
+    /// [`LogDerivatives::log_jet`]; a closed form on the m tangent directions is cheaper where
+    /// m < p (SO(3): 3 directions instead of 9).
+    fn tangent_log_jet(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        a: &[f64],
+        bx: &[f64],
+        by: &[f64],
+        out: &mut TangentLogJet,
+    ) {
+        self.log_jet(x, y, a, &mut out.ambient);
+        out.project(bx, by);
+    }
+}
+
+/// A [`LogJet`] on tangent bases B_x, B_y (p × m, row-major): with both p × m matrices and
+/// the 2m × 2m matrix row-major,
+///
+/// * `fx` = ∂_x L B_x and `fy` = ∂_y L B_y;
+/// * `pair` = diag(B_x, B_y)ᵀ H diag(B_x, B_y), H the Hessian of a·L of [`LogJet::hess`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TangentLogJet {
+    /// ∂L/∂x B_x (p × m).
+    pub fx: Vec<f64>,
+    /// ∂L/∂y B_y (p × m).
+    pub fy: Vec<f64>,
+    /// The Hessian of a·L in tangent coordinates (2m × 2m, x first).
+    pub pair: Vec<f64>,
+    /// Storage of the ambient jet that the default [`LogDerivatives::tangent_log_jet`]
+    /// projects.
+    pub ambient: LogJet,
+}
+
+impl TangentLogJet {
+    /// Zeroed storage for N ⊂ R^p of dimension m.
+    pub fn new(p: usize, m: usize) -> Self {
+        TangentLogJet {
+            fx: vec![0.0; p * m],
+            fy: vec![0.0; p * m],
+            pair: vec![0.0; 4 * m * m],
+            ambient: LogJet::new(p),
+        }
+    }
+
+    /// `fx`, `fy` and `pair` from the ambient jet in `self.ambient` and the bases.
+    pub fn project(&mut self, bx: &[f64], by: &[f64]) {
+        let p = self.ambient.jx.len().isqrt();
+        let m = self.fx.len() / p.max(1);
+        let jet = &self.ambient;
+        for i in 0..p {
+            for b in 0..m {
+                let (mut fx, mut fy) = (0.0, 0.0);
+                for e in 0..p {
+                    fx += jet.jx[i * p + e] * bx[e * m + b];
+                    fy += jet.jy[i * p + e] * by[e * m + b];
+                }
+                self.fx[i * m + b] = fx;
+                self.fy[i * m + b] = fy;
+            }
+        }
+        let q = 2 * p;
+        let basis = |x: usize| if x == 0 { bx } else { by };
+        for x in 0..2 {
+            for y in 0..2 {
+                let (bx, by) = (basis(x), basis(y));
+                for a in 0..m {
+                    for b in 0..m {
+                        let mut v = 0.0;
+                        for i in 0..p {
+                            let row = &jet.hess[(x * p + i) * q + y * p..][..p];
+                            let hb: f64 = (0..p).map(|e| row[e] * by[e * m + b]).sum();
+                            v += bx[i * m + a] * hb;
+                        }
+                        self.pair[(x * m + a) * 2 * m + y * m + b] = v;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// First and second derivatives of L(x, y) = log_x(y) ∈ R^p, in ambient form, along curves

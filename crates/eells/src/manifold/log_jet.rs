@@ -24,7 +24,7 @@
 //! 1/(π − θ): θ is capped at π − [`CUT_LOCUS_MARGIN`], so the jet stays finite (and very
 //! steep) on exactly antipodal pairs, where log itself is not differentiable.
 
-use super::{Euclidean, LogDerivatives, LogJet, Manifold, Sphere, SO3};
+use super::{Euclidean, LogDerivatives, LogJet, Manifold, Sphere, TangentLogJet, SO3};
 
 /// How far below π the angle is capped in the derivatives (see the module docs).
 pub(crate) const CUT_LOCUS_MARGIN: f64 = 1e-6;
@@ -133,14 +133,17 @@ fn unit(i: usize) -> (M3, M3) {
 impl LogDerivatives for SO3 {
     fn log_jet(&self, x: &[f64], y: &[f64], a: &[f64], out: &mut LogJet) {
         let (xm, ym, am) = (m3(x), m3(y), m3(a));
-        let mut l = [0.0; 9];
-        self.log(x, y, &mut l);
-        // θ = |log| / √2 (Frobenius metric), accurate at 0 and π unlike acos of the trace
-        let theta = dot(&l, &l).sqrt() / std::f64::consts::SQRT_2;
-        let (f, f1, f2) = theta_over_sin(theta);
-        let (f, f1, f2) = (0.5 * f, 0.25 * f1, 0.125 * f2);
-        let d = ym - xm * ym.transpose() * xm;
-        let h = frob(&am, &d);
+        let So3Jet {
+            f,
+            f1,
+            f2,
+            d,
+            h,
+            hx,
+            hy,
+            gx,
+            gy,
+        } = So3Jet::at(self, x, y, &xm, &ym, &am);
         let yx = ym.transpose() * xm;
         let xy = xm * ym.transpose();
         for col in 0..9 {
@@ -152,10 +155,6 @@ impl LogDerivatives for SO3 {
                 out.jy[row * 9 + col] = jy[(row / 3, row % 3)];
             }
         }
-        // ∇h = (−(A Xᵀ Y + Y Xᵀ A); A − X Aᵀ X), ∇g = f̂′ h ∇τ + f̂ ∇h
-        let hx = -(am * xm.transpose() * ym + ym * xm.transpose() * am);
-        let hy = am - xm * am.transpose() * xm;
-        let (gx, gy) = (ym * (f1 * h) + hx * f, xm * (f1 * h) + hy * f);
         let omega = |base: &M3, u: &M3| base.transpose() * u;
         for i in 0..18 {
             let (u1, v1) = unit(i);
@@ -188,6 +187,158 @@ impl LogDerivatives for SO3 {
                 out.hess[i * 18 + j] = v;
                 out.hess[j * 18 + i] = v;
             }
+        }
+    }
+
+    /// In closed form on the three tangent directions (`so3_tangent_jet`); any other shape
+    /// of basis falls back to the projection.
+    fn tangent_log_jet(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        a: &[f64],
+        bx: &[f64],
+        by: &[f64],
+        out: &mut TangentLogJet,
+    ) {
+        if bx.len() == 27 && by.len() == 27 && out.fx.len() == 27 && out.pair.len() == 36 {
+            so3_tangent_jet(self, x, y, a, bx, by, out);
+        } else {
+            self.log_jet(x, y, a, &mut out.ambient);
+            out.project(bx, by);
+        }
+    }
+}
+
+/// The scalars and matrices of SO(3)'s jet at (X, Y) for A that both forms share: f̂, f̂′, f̂″,
+/// D = Y − X Yᵀ X, h = A:D, ∂h = (hx; hy) and ∇g = (gx; gy) (see the module docs).
+struct So3Jet {
+    f: f64,
+    f1: f64,
+    f2: f64,
+    d: M3,
+    h: f64,
+    hx: M3,
+    hy: M3,
+    gx: M3,
+    gy: M3,
+}
+
+impl So3Jet {
+    fn at(so3: &SO3, x: &[f64], y: &[f64], xm: &M3, ym: &M3, am: &M3) -> So3Jet {
+        let mut l = [0.0; 9];
+        so3.log(x, y, &mut l);
+        // θ = |log| / √2 (Frobenius metric), accurate at 0 and π unlike acos of the trace
+        let theta = dot(&l, &l).sqrt() / std::f64::consts::SQRT_2;
+        let (f, f1, f2) = theta_over_sin(theta);
+        let (f, f1, f2) = (0.5 * f, 0.25 * f1, 0.125 * f2);
+        let d = ym - xm * ym.transpose() * xm;
+        let h = frob(am, &d);
+        let hx = -(am * xm.transpose() * ym + ym * xm.transpose() * am);
+        let hy = am - xm * am.transpose() * xm;
+        let (gx, gy) = (ym * (f1 * h) + hx * f, xm * (f1 * h) + hy * f);
+        So3Jet {
+            f,
+            f1,
+            f2,
+            d,
+            h,
+            hx,
+            hy,
+            gx,
+            gy,
+        }
+    }
+}
+
+/// The columns of a 9 × 3 tangent basis (row-major) as matrices.
+fn columns(b: &[f64]) -> [M3; 3] {
+    std::array::from_fn(|c| M3::from_fn(|r, s| b[(3 * r + s) * 3 + c]))
+}
+
+/// The entries of a matrix into column `c` of a 9 × 3 row-major array.
+fn set_column(out: &mut [f64], c: usize, v: &M3) {
+    for i in 0..9 {
+        out[i * 3 + c] = v[(i / 3, i % 3)];
+    }
+}
+
+/// The jet's formulas of the module docs evaluated on the three tangent directions U_a = B_x e_a
+/// and V_b = B_y e_b instead of the 18 ambient ones. With τ_w, h_w the first derivatives of τ
+/// and h along a direction w, every entry is
+/// f̂″ h τ_w τ_w' + f̂′ (τ_w h_w' + h_w τ_w') + f̂′ h ∂²τ − f̂ ∂²β + ∇g·Π, and by pairs:
+///
+/// * (U_a, U_b): ∂²τ = 0, ∂²β = A:(U_a Yᵀ U_b + U_b Yᵀ U_a), ∇g·Π = ½ gx:(X(Ω_aΩ_b + Ω_bΩ_a)),
+///   Ω = XᵀU;
+/// * (V_a, V_b): ∂²τ = ∂²β = 0 (β is linear in Y), ∇g·Π = ½ gy:(Y(Ω'_aΩ'_b + Ω'_bΩ'_a)),
+///   Ω' = YᵀV;
+/// * (U_a, V_b): ∂²τ = U_a:V_b, ∂²β = A:(U_a V_bᵀ X + X V_bᵀ U_a) = V_b:(X Aᵀ U_a + U_a Aᵀ X),
+///   no normal acceleration.
+fn so3_tangent_jet(
+    so3: &SO3,
+    x: &[f64],
+    y: &[f64],
+    a: &[f64],
+    bx: &[f64],
+    by: &[f64],
+    out: &mut TangentLogJet,
+) {
+    let (xm, ym, am) = (m3(x), m3(y), m3(a));
+    let j = So3Jet::at(so3, x, y, &xm, &ym, &am);
+    let (us, vs) = (columns(bx), columns(by));
+    let (yx, xy) = (ym.transpose() * xm, xm * ym.transpose());
+    for c in 0..3 {
+        let (u, v) = (&us[c], &vs[c]);
+        let fx = j.d * (j.f1 * frob(&ym, u)) - (u * yx + xy * u) * j.f;
+        let fy = j.d * (j.f1 * frob(&xm, v)) + (v - xm * v.transpose() * xm) * j.f;
+        set_column(&mut out.fx, c, &fx);
+        set_column(&mut out.fy, c, &fy);
+    }
+    // first derivatives of τ and h along the six directions, x's first
+    let tau: [f64; 6] = std::array::from_fn(|i| {
+        if i < 3 {
+            frob(&ym, &us[i])
+        } else {
+            frob(&xm, &vs[i - 3])
+        }
+    });
+    let dh: [f64; 6] = std::array::from_fn(|i| {
+        if i < 3 {
+            frob(&j.hx, &us[i])
+        } else {
+            frob(&j.hy, &vs[i - 3])
+        }
+    });
+    let first = |i: usize, k: usize| {
+        j.f2 * j.h * tau[i] * tau[k] + j.f1 * (tau[i] * dh[k] + dh[i] * tau[k])
+    };
+    let omega_x: [M3; 3] = std::array::from_fn(|c| xm.transpose() * us[c]);
+    let omega_y: [M3; 3] = std::array::from_fn(|c| ym.transpose() * vs[c]);
+    let (gxt, gyt) = (xm.transpose() * j.gx, ym.transpose() * j.gy);
+    // A:(U_a Yᵀ U_b) = (U_aᵀ A):(Yᵀ U_b)
+    let ua: [M3; 3] = std::array::from_fn(|c| us[c].transpose() * am);
+    let yu: [M3; 3] = std::array::from_fn(|c| ym.transpose() * us[c]);
+    let (xat, atx) = (xm * am.transpose(), am.transpose() * xm);
+    let pair = &mut out.pair;
+    for a in 0..3 {
+        for b in 0..=a {
+            let d2beta = frob(&ua[a], &yu[b]) + frob(&ua[b], &yu[a]);
+            let sff_x = 0.5
+                * (frob(&gxt, &(omega_x[a] * omega_x[b])) + frob(&gxt, &(omega_x[b] * omega_x[a])));
+            let xx = first(a, b) - j.f * d2beta + sff_x;
+            let sff_y = 0.5
+                * (frob(&gyt, &(omega_y[a] * omega_y[b])) + frob(&gyt, &(omega_y[b] * omega_y[a])));
+            let yy = first(3 + a, 3 + b) + sff_y;
+            for (r, c, v) in [(a, b, xx), (3 + a, 3 + b, yy)] {
+                pair[r * 6 + c] = v;
+                pair[c * 6 + r] = v;
+            }
+        }
+        let w = xat * us[a] + us[a] * atx;
+        for b in 0..3 {
+            let v = first(a, 3 + b) + j.f1 * j.h * frob(&us[a], &vs[b]) - j.f * frob(&vs[b], &w);
+            pair[a * 6 + 3 + b] = v;
+            pair[(3 + b) * 6 + a] = v;
         }
     }
 }

@@ -41,7 +41,9 @@ pub mod testing;
 mod tolerance;
 mod torus;
 
-pub use capabilities::{Boundary, KnownGeometry, LogDerivatives, LogJet, ParallelFrame};
+pub use capabilities::{
+    Boundary, KnownGeometry, LogDerivatives, LogJet, ParallelFrame, TangentLogJet,
+};
 pub use circle::Circle;
 pub use euclidean::Euclidean;
 pub use jet::Jet;

@@ -183,6 +183,7 @@ fn check_log_jet(pr: &PairCase, rng: &mut Rng, bx: &[f64], y1: &[f64]) {
             )
         });
     }
+    check_tangent_log_jet(pr, ld, (&a, bx, &by), y1, &jet);
     let h = 1e-4;
     let zero = vec![0.0; p];
     for (du, dv) in [(&u, &zero), (&zero, &v), (&u, &v)] {
@@ -387,4 +388,34 @@ fn check_distance_hessian(pr: &PairCase, rng: &mut Rng, bx: &[f64], y1: &[f64], 
         ROUND,
         at,
     );
+}
+
+/// The tangent jet (the manifold's closed form where it has one) against the projection of the
+/// ambient jet checked above: both are sums of the same terms in another order, so they agree
+/// to round-off ([`ROUND`] relative to max(1, |a|)·max(1, |log|)·max(1, entries)).
+fn check_tangent_log_jet(
+    pr: &PairCase,
+    ld: &dyn crate::manifold::LogDerivatives,
+    (a, bx, by): (&[f64], &[f64], &[f64]),
+    y1: &[f64],
+    jet: &crate::manifold::LogJet,
+) {
+    let (m, x, p, n) = (pr.m, pr.x, pr.p, pr.n);
+    let mut tangent = crate::manifold::TangentLogJet::new(p, n);
+    ld.tangent_log_jet(x, y1, a, bx, by, &mut tangent);
+    let mut projected = crate::manifold::TangentLogJet::new(p, n);
+    projected.ambient = jet.clone();
+    projected.project(bx, by);
+    let at = pr.at_near(y1);
+    for (name, got, want) in [
+        ("tangent ∂_x log B_x", &tangent.fx, &projected.fx),
+        ("tangent ∂_y log B_y", &tangent.fy, &projected.fy),
+        ("tangent Hessian of a·log", &tangent.pair, &projected.pair),
+    ] {
+        let size = norm(a).max(1.0) * max_abs(want).max(1.0);
+        let err = max_abs(&add(got, want, -1.0));
+        expect(m, name, err, ROUND * size, || {
+            format!("{}\n  tangent {got:?}\n  projected {want:?}", at())
+        });
+    }
 }

@@ -16,7 +16,7 @@
 
 use super::local::LocalSystem;
 use super::{Input, Output};
-use crate::manifold::LogJet;
+use crate::manifold::TangentLogJet;
 use crate::solver::StepModel;
 
 /// Scratch of the intrinsic kernel.
@@ -24,11 +24,9 @@ pub(super) struct Scratch {
     local: LocalSystem,
     r: Vec<f64>,
     l: Vec<f64>,
-    jet: LogJet,
+    jet: TangentLogJet,
     /// F_α (p × m) per local node, in the local system's node order.
     frames: Vec<f64>,
-    /// Bᵀ H B of one pair (2m × 2m).
-    pair: Vec<f64>,
 }
 
 impl Scratch {
@@ -37,9 +35,8 @@ impl Scratch {
             local: LocalSystem::new(hessian),
             r: vec![0.0; p],
             l: vec![0.0; p],
-            jet: LogJet::new(p),
+            jet: TangentLogJet::new(p, m),
             frames: Vec::new(),
-            pair: vec![0.0; 4 * m * m],
         }
     }
 }
@@ -77,28 +74,22 @@ pub(super) fn term(input: &Input<'_, '_>, t: usize, s: &mut Scratch, out: &mut O
         if j == k {
             continue;
         }
-        derivatives.log_jet(point(k), point(j), &s.r, &mut s.jet);
         let bj = input.geo.basis(j, p, m);
+        derivatives.tangent_log_jet(point(k), point(j), &s.r, bk, bj, &mut s.jet);
         let jslot = s.local.slot(j);
         for i in 0..p {
             for b in 0..m {
-                let (mut fx, mut fy) = (0.0, 0.0);
-                for e in 0..p {
-                    fx += s.jet.jx[i * p + e] * bk[e * m + b];
-                    fy += s.jet.jy[i * p + e] * bj[e * m + b];
-                }
-                s.frames[(kslot * p + i) * m + b] += c * fx;
-                s.frames[(jslot * p + i) * m + b] += c * fy;
+                s.frames[(kslot * p + i) * m + b] += c * s.jet.fx[i * m + b];
+                s.frames[(jslot * p + i) * m + b] += c * s.jet.fy[i * m + b];
             }
         }
         if newton {
-            pair_hessian(&s.jet.hess, bk, bj, p, m, &mut s.pair);
             let slots = [kslot, jslot];
             for (x, &sx) in slots.iter().enumerate() {
                 for (y, &sy) in slots.iter().enumerate() {
                     for a in 0..m {
                         for b in 0..m {
-                            let v = s.pair[(x * m + a) * 2 * m + y * m + b];
+                            let v = s.jet.pair[(x * m + a) * 2 * m + y * m + b];
                             s.local.add(sx, sy, a, b, 2.0 * w * c * v);
                         }
                     }
@@ -126,26 +117,4 @@ pub(super) fn term(input: &Input<'_, '_>, t: usize, s: &mut Scratch, out: &mut O
         }
     }
     s.local.scatter(&system.pattern, out.values, out.grad, m);
-}
-
-/// diag(B_k, B_j)ᵀ H diag(B_k, B_j) (2m × 2m) of an ambient 2p × 2p Hessian, into `out`.
-fn pair_hessian(hess: &[f64], bk: &[f64], bj: &[f64], p: usize, m: usize, out: &mut [f64]) {
-    let q = 2 * p;
-    let basis = |x: usize| if x == 0 { bk } else { bj };
-    for x in 0..2 {
-        for y in 0..2 {
-            let (bx, by) = (basis(x), basis(y));
-            for a in 0..m {
-                for b in 0..m {
-                    let mut v = 0.0;
-                    for i in 0..p {
-                        let row = &hess[(x * p + i) * q + y * p..(x * p + i) * q + y * p + p];
-                        let hb: f64 = (0..p).map(|e| row[e] * by[e * m + b]).sum();
-                        v += bx[i * m + a] * hb;
-                    }
-                    out[(x * m + a) * 2 * m + y * m + b] = v;
-                }
-            }
-        }
-    }
 }
