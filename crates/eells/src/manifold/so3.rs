@@ -172,21 +172,19 @@ fn half_theta_cot(theta: f64) -> f64 {
 /// polished by Newton's method on the optimality condition skew(Rᵀz) = 0: with S = Rᵀz,
 /// R ← R exp([ω]×), ((tr S) I − sym S) ω = 2 vee(skew S). Convergence is quadratic, and the
 /// step is skipped where the system is singular or the step is not small (degenerate z).
+///
+/// Near SO(3) (det z > 0, max |zᵀz − I| ≤ [`NEAR_ROTATION`]) the SVD is replaced by the
+/// Newton–Schulz iteration R ← R (3I − RᵀR)/2 from R = z, which keeps the polar factor of
+/// its iterate and converges quadratically to it (|I − RᵀR| ← ¾|I − RᵀR|² + O(|·|³)), in at
+/// most 5 steps from the threshold; the same polish follows.
 fn closest_rotation(z: &[f64]) -> Option<Matrix3<f64>> {
     if z[..9].iter().any(|v| !v.is_finite()) {
         return None;
     }
-    // nalgebra's general SVD (DMatrix avoids the Matrix3 special case, which works with the
-    // eigenvalues of zᵀz and loses half the digits of small singular values).
-    let svd = DMatrix::from_row_slice(3, 3, &z[..9]).svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let mut u = Matrix3::from_fn(|i, j| u[(i, j)]);
-    let vt = Matrix3::from_fn(|i, j| vt[(i, j)]);
-    // U diag(1, 1, δ) Vᵀ: δ = −1 flips the smallest singular direction
-    if u.determinant() * vt.determinant() < 0.0 {
-        u.column_mut(2).neg_mut();
-    }
-    let mut r = u * vt;
+    let mut r = match newton_schulz(&matrix(z)) {
+        Some(r) => r,
+        None => svd_rotation(z)?,
+    };
     let z = matrix(z);
     for _ in 0..3 {
         let s = r.tr_mul(&z);
@@ -203,6 +201,44 @@ fn closest_rotation(z: &[f64]) -> Option<Matrix3<f64>> {
         }
     }
     Some(r)
+}
+
+/// Largest max |zᵀz − I| for which [`closest_rotation`] iterates instead of the SVD (the
+/// Newton–Schulz iteration converges for singular values in (0, √3); at this threshold they
+/// lie in [0.5, 1.3]).
+const NEAR_ROTATION: f64 = 0.25;
+
+/// The polar factor of z near SO(3) by the Newton–Schulz iteration (see
+/// [`closest_rotation`]), or `None` where z is not near SO(3).
+fn newton_schulz(z: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let id = Matrix3::identity();
+    if z.determinant() <= 0.0 || (z.tr_mul(z) - id).abs().max() > NEAR_ROTATION {
+        return None;
+    }
+    let mut r = *z;
+    for _ in 0..8 {
+        let g = r.tr_mul(&r);
+        if (g - id).abs().max() <= 1e-15 {
+            break;
+        }
+        r *= (id * 3.0 - g) * 0.5;
+    }
+    Some(r)
+}
+
+/// U diag(1, 1, δ) Vᵀ from the SVD z = U Σ Vᵀ, δ = det(U Vᵀ) (δ = −1 flips the smallest
+/// singular direction); `None` where the SVD fails.
+fn svd_rotation(z: &[f64]) -> Option<Matrix3<f64>> {
+    // nalgebra's general SVD (DMatrix avoids the Matrix3 special case, which works with the
+    // eigenvalues of zᵀz and loses half the digits of small singular values).
+    let svd = DMatrix::from_row_slice(3, 3, &z[..9]).svd(true, true);
+    let (u, vt) = (svd.u?, svd.v_t?);
+    let mut u = Matrix3::from_fn(|i, j| u[(i, j)]);
+    let vt = Matrix3::from_fn(|i, j| vt[(i, j)]);
+    if u.determinant() * vt.determinant() < 0.0 {
+        u.column_mut(2).neg_mut();
+    }
+    Some(u * vt)
 }
 
 /// Solve S[ω]× + [ω]×S = [k]× for symmetric S (the symmetric part of `s` is used), i.e.
@@ -725,6 +761,37 @@ mod tests {
             assert!(asym <= 4e-15, "case {case}: asymmetry of Rᵀz {asym:e}");
             assert!(max_diff(&mul_tn(&r, &r), &IDENTITY) <= 4e-15);
         }
+    }
+
+    #[test]
+    fn the_iteration_near_so3_gives_the_svd_polar_factor() {
+        // Every iterate is U p(H) for z = U H, so Rᵀz stays symmetric: the iteration meets the
+        // optimality condition to round-off (1e-14 on entries of size 1) without the polish,
+        // and agrees with the SVD's polar factor to that one's accuracy (about 1e-11, see
+        // `closest_rotation`; 1e-10 allowed).
+        let mut rng = Rng::new(4);
+        let mut iterated = 0;
+        for case in 0..200 {
+            let x = random_rotation(&mut rng);
+            let sc = [1e-2, 0.05, 0.08, 1e-8][case % 4];
+            let z: Vec<f64> = x.iter().map(|a| a + sc * rng.normal()).collect();
+            let Some(fast) = newton_schulz(&matrix(&z)) else {
+                continue;
+            };
+            iterated += 1;
+            let svd = svd_rotation(&z).expect("finite input");
+            let diff = (fast - svd).abs().max();
+            assert!(diff <= 1e-10, "case {case}: {diff:e}");
+            let st = fast.tr_mul(&matrix(&z));
+            let asym = (st - st.transpose()).abs().max();
+            assert!(asym <= 1e-14, "case {case}: asymmetry {asym:e}");
+            let orth = (fast.tr_mul(&fast) - Matrix3::identity()).abs().max();
+            assert!(orth <= 1e-15, "case {case}: orthogonality {orth:e}");
+        }
+        assert!(iterated >= 150, "only {iterated} cases near SO(3)");
+        // far from SO(3) or det ≤ 0: the SVD decides
+        assert!(newton_schulz(&(Matrix3::identity() * 2.0)).is_none());
+        assert!(newton_schulz(&Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0))).is_none());
     }
 
     #[test]

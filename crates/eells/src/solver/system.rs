@@ -22,9 +22,6 @@ pub(crate) struct System<'a> {
     /// Whether the energy terms' Newton blocks do not depend on the iterate (see
     /// [`energy_blocks_constant`]).
     pub constant_energy: bool,
-    /// The other threads' value and gradient arrays of [`System::assemble`], kept across
-    /// assemblies (allocated once; zeroed, not freshly mapped, on every assembly).
-    pub(crate) thread_buffers: std::sync::Mutex<Vec<(Vec<f64>, Vec<f64>)>>,
 }
 
 impl<'a> System<'a> {
@@ -55,7 +52,6 @@ impl<'a> System<'a> {
             data,
             constant_energy: energy_blocks_constant(terms, manifold),
             pattern,
-            thread_buffers: Default::default(),
         }
     }
 

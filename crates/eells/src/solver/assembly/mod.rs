@@ -123,39 +123,30 @@ impl System<'_> {
         } else {
             0
         };
-        // the other threads' arrays, kept on the system across assemblies
-        let mut chunks = std::mem::take(
-            &mut *self
-                .thread_buffers
-                .lock()
-                .unwrap_or_else(|e| e.into_inner()),
-        );
-        chunks.resize_with(threads - 1, Default::default);
-        let grad_len = out.grad.len();
-        chunks.par_iter_mut().enumerate().for_each(|(i, (v, g))| {
-            v.clear();
-            v.resize(values_len, 0.0);
-            g.clear();
-            g.resize(grad_len, 0.0);
-            let part = Output { values: v, grad: g };
-            let k = i + 1;
-            assemble_range(&input, chunk(k, nt), chunk(k, nd), part, hessian);
-        });
-        // (the sum in thread order keeps the reduction deterministic)
+        let chunks: Vec<(Vec<f64>, Vec<f64>)> = (1..threads)
+            .into_par_iter()
+            .map(|k| {
+                let mut v = vec![0.0; values_len];
+                let mut g = vec![0.0; out.grad.len()];
+                let part = Output {
+                    values: &mut v,
+                    grad: &mut g,
+                };
+                assemble_range(&input, chunk(k, nt), chunk(k, nd), part, hessian);
+                (v, g)
+            })
+            .collect();
+        // (the collect keeps the reduction order deterministic)
         let Output { values, grad } = out;
         let first = Output {
             values: &mut *values,
             grad: &mut *grad,
         };
         assemble_range(&input, chunk(0, nt), chunk(0, nd), first, hessian);
-        for (v, g) in &chunks {
-            values.iter_mut().zip(v).for_each(|(a, b)| *a += b);
-            grad.iter_mut().zip(g).for_each(|(a, b)| *a += b);
+        for (v, g) in chunks {
+            values.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
+            grad.iter_mut().zip(&g).for_each(|(a, b)| *a += b);
         }
-        *self
-            .thread_buffers
-            .lock()
-            .unwrap_or_else(|e| e.into_inner()) = chunks;
     }
 }
 
