@@ -188,3 +188,48 @@ fn reference_solves_the_same_systems_to_the_same_solutions() {
         assert!(r["difference"].as_f64().unwrap() < 1e-10, "{r}");
     }
 }
+
+#[test]
+fn differences_replaces_every_cases_own() {
+    // `hue_14k_S1` and `hue_14k_S1_logmap` differ only in their differences: under either
+    // `--differences` they are the same problem, so their Newton and CG counts agree, and the
+    // two settings do not (the embedded stencil's coarse solve takes another CG count)
+    let dir = tempfile::tempdir().unwrap();
+    let mut counts = Vec::new();
+    for d in ["embedded", "log-map"] {
+        let json = dir.path().join(format!("{d}.json"));
+        let out = eells()
+            .args([
+                "bench",
+                "--quick",
+                "--only",
+                "hue_14k",
+                "--differences",
+                d,
+                "--json",
+            ])
+            .arg(&json)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let key = |r: &serde_json::Value| {
+            ["steps", "coarse_steps", "cg_iterations", "nnz"].map(|k| r[k].as_u64().unwrap())
+        };
+        assert_eq!(rows.as_array().unwrap().len(), 2, "{rows}");
+        assert_eq!(key(&rows[0]), key(&rows[1]), "{d}: {rows}");
+        counts.push(key(&rows[0]));
+    }
+    assert_ne!(counts[0], counts[1]);
+    let out = eells()
+        .args(["bench", "--quick", "--differences", "intrinsic"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--differences"));
+}
