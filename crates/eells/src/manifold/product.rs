@@ -24,7 +24,7 @@ use std::ops::Range;
 
 use super::{
     check_finite, Boundary, InputTolerance, Jet, KnownGeometry, LogDerivatives, LogJet, Manifold,
-    ParallelFrame,
+    ParallelFrame, TangentLogJet,
 };
 
 /// The product N₁ × … × N_k of boxed manifolds.
@@ -213,6 +213,83 @@ impl LogDerivatives for Product {
                 }
             }
         }
+    }
+
+    /// Each factor's own tangent jet on its block of the bases, where both bases are block
+    /// diagonal (as [`Manifold::tangent_basis`] gives them); the projection otherwise.
+    fn tangent_log_jet(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        a: &[f64],
+        bx: &[f64],
+        by: &[f64],
+        out: &mut TangentLogJet,
+    ) {
+        let (p, n) = (self.p(), self.n());
+        if !(self.is_block_diagonal(bx) && self.is_block_diagonal(by)) {
+            self.log_jet(x, y, a, &mut out.ambient);
+            out.project(bx, by);
+            return;
+        }
+        out.fx.iter_mut().for_each(|v| *v = 0.0);
+        out.fy.iter_mut().for_each(|v| *v = 0.0);
+        out.pair.iter_mut().for_each(|v| *v = 0.0);
+        for (i, f) in self.factors.iter().enumerate() {
+            let (r, c) = (self.ambient_range(i), self.tangent_range(i));
+            let (pi, ni) = (r.len(), c.len());
+            let block = |b: &[f64]| -> Vec<f64> {
+                (0..pi)
+                    .flat_map(|row| b[(r.start + row) * n + c.start..][..ni].to_vec())
+                    .collect()
+            };
+            let mut jet = TangentLogJet::new(pi, ni);
+            f.log_derivatives()
+                .expect("every factor offers log derivatives")
+                .tangent_log_jet(
+                    &x[r.clone()],
+                    &y[r.clone()],
+                    &a[r.clone()],
+                    &block(bx),
+                    &block(by),
+                    &mut jet,
+                );
+            for row in 0..pi {
+                for col in 0..ni {
+                    out.fx[(r.start + row) * n + c.start + col] = jet.fx[row * ni + col];
+                    out.fy[(r.start + row) * n + c.start + col] = jet.fy[row * ni + col];
+                }
+            }
+            // local tangent index k < ni is x's c.start + k, k ≥ ni is y's n + c.start + k − ni
+            let global = |k: usize| {
+                if k < ni {
+                    c.start + k
+                } else {
+                    n + c.start + k - ni
+                }
+            };
+            for row in 0..2 * ni {
+                for col in 0..2 * ni {
+                    out.pair[global(row) * 2 * n + global(col)] = jet.pair[row * 2 * ni + col];
+                }
+            }
+        }
+        debug_assert_eq!(out.fx.len(), p * n);
+    }
+}
+
+impl Product {
+    /// Whether the p × n basis `b` is zero outside the factors' (ambient, tangent) blocks.
+    fn is_block_diagonal(&self, b: &[f64]) -> bool {
+        let n = self.n();
+        (0..self.factors.len()).all(|i| {
+            let c = self.tangent_range(i);
+            self.ambient_range(i).all(|row| {
+                (0..n)
+                    .filter(|col| !c.contains(col))
+                    .all(|col| b[row * n + col] == 0.0)
+            })
+        })
     }
 }
 
