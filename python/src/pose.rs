@@ -73,13 +73,7 @@ pub fn fit_pose(
         let keys = keys::check(&t, poses, &w, args.closed, &keys::poses_differ)?;
         let settings = args.settings()?;
         // `extend` and `nodes` are checked by the Python wrapper with the CLI's messages
-        let (a, b) = (keys.times[0], keys.times[keys.times.len() - 1]);
-        let domain = if args.closed {
-            (0.0, 1.0)
-        } else {
-            let margin = settings.extend * (b - a);
-            (a - margin, b + margin)
-        };
+        let domain = settings.domain(&keys.times, args.closed);
         let points = settings.nodes.unwrap_or(MIN_NODES);
         let grid = if args.closed {
             Grid::circle(points)

@@ -8,8 +8,8 @@
 
 use eells::{Energy, Error, SolverOptions};
 use eells_apps::rotations::{
-    canonical_quaternion, interpolate_rotations, interpolate_sphere, Frame, Method, Motion,
-    RotationKeys, RotationPath, Settings, SphereKeys, SpherePath, DEFAULT_EXTENSION,
+    canonical_quaternion, interpolate_rotations, interpolate_sphere, Frame, KeyframePath, Method,
+    Motion, RotationKeys, RotationPath, Settings, SphereKeys, SpherePath, DEFAULT_EXTENSION,
 };
 use eells_apps::Weighting;
 use numpy::ndarray::Array2;
@@ -199,8 +199,42 @@ pub fn sample_columns<const N: usize>(
     })
 }
 
-#[pymethods]
-impl RotationFit {
+/// The `#[pymethods]` of a keyframe fit class whose `path` is a [`KeyframePath`] and which
+/// keeps the merged key `times` and its `input_warnings`: the class's own methods, then the
+/// getters all of them share.
+macro_rules! keyframe_fit_methods {
+    ($class:ty { $($own:tt)* }) => {
+        #[pymethods]
+        impl $class {
+            $($own)*
+
+            /// Key times after merging repeats (n,).
+            #[getter]
+            fn times(&self) -> Vec<f64> {
+                self.times.clone()
+            }
+            /// Where the path is defined: (lo, hi).
+            #[getter]
+            fn domain(&self) -> (f64, f64) {
+                self.path.domain()
+            }
+            /// The fitted spline with its reports (spline methods only).
+            #[getter]
+            fn spline(&self) -> Option<FittedSpline> {
+                self.path.spline().map(FittedSpline::of)
+            }
+            /// The input's warning (keys normalised), then the spline's.
+            #[getter]
+            fn warnings(&self) -> Vec<String> {
+                let mut w = self.input_warnings.clone();
+                w.extend(self.path.warnings());
+                w
+            }
+        }
+    };
+}
+
+keyframe_fit_methods!(RotationFit {
     /// Rotations (m, 4) as canonical quaternions (w, x, y, z; w ≥ 0), angular velocity (m, 3)
     /// and angular acceleration (m, 3) in `frame` ("world" or "body") at the times `t` (m,).
     #[allow(clippy::type_complexity)]
@@ -233,30 +267,7 @@ impl RotationFit {
             array(py, m, 3, a)?,
         ))
     }
-
-    /// Key times after merging repeats (n,).
-    #[getter]
-    fn times(&self) -> Vec<f64> {
-        self.times.clone()
-    }
-    /// Where the path is defined: (lo, hi).
-    #[getter]
-    fn domain(&self) -> (f64, f64) {
-        self.path.domain()
-    }
-    /// The fitted spline with its reports (spline methods only).
-    #[getter]
-    fn spline(&self) -> Option<FittedSpline> {
-        self.path.spline().map(FittedSpline::of)
-    }
-    /// The input's warning (keys normalised), then the spline's.
-    #[getter]
-    fn warnings(&self) -> Vec<String> {
-        let mut w = self.input_warnings.clone();
-        w.extend(self.path.warnings());
-        w
-    }
-}
+});
 
 /// A fitted curve on S² (the CLI's `eells sphere-curve`).
 #[pyclass(module = "eells._eells", name = "SphereFit", frozen)]
@@ -305,8 +316,7 @@ pub fn fit_sphere(
     })
 }
 
-#[pymethods]
-impl SphereFit {
+keyframe_fit_methods!(SphereFit {
     /// Points (m, 3), velocities ẋ (m, 3) and covariant accelerations D_t ẋ (m, 3) at the
     /// times `t` (m,).
     #[allow(clippy::type_complexity)]
@@ -336,23 +346,4 @@ impl SphereFit {
             array(py, m, 3, a)?,
         ))
     }
-
-    #[getter]
-    fn times(&self) -> Vec<f64> {
-        self.times.clone()
-    }
-    #[getter]
-    fn domain(&self) -> (f64, f64) {
-        self.path.domain()
-    }
-    #[getter]
-    fn spline(&self) -> Option<FittedSpline> {
-        self.path.spline().map(FittedSpline::of)
-    }
-    #[getter]
-    fn warnings(&self) -> Vec<String> {
-        let mut w = self.input_warnings.clone();
-        w.extend(self.path.warnings());
-        w
-    }
-}
+});

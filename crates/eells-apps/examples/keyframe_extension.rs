@@ -13,8 +13,8 @@
 use std::time::Instant;
 
 use eells_apps::rotations::{
-    interpolate_rotations, Method, Motion, RotationKeys, Settings, Smoothing, UnitQuaternion,
-    Vector3, Weighting,
+    interpolate_rotations, KeyframePath, Method, Motion, RotationKeys, Settings, Smoothing,
+    UnitQuaternion, Vector3, Weighting,
 };
 
 /// SplitMix64, uniform in [0, 1).

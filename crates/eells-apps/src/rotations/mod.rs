@@ -50,7 +50,7 @@
 //!
 //! ```
 //! use eells_apps::rotations::{
-//!     interpolate_rotations, Frame, Method, Motion, RotationKeys, Settings,
+//!     interpolate_rotations, Frame, KeyframePath, Method, Motion, RotationKeys, Settings,
 //! };
 //! use nalgebra::{UnitQuaternion, Vector3};
 //! let keys = RotationKeys::new([
@@ -70,6 +70,7 @@
 //! ```
 
 mod analysis;
+mod curve;
 mod jet;
 mod so3;
 mod sphere;
@@ -82,6 +83,9 @@ pub use so3::{
     canonical_quaternion, interpolate_rotations, RotationKeys, RotationPath, RotationSample,
 };
 pub use sphere::{interpolate_sphere, SphereKeys, SpherePath, SphereSample, UNIT_TOLERANCE};
+
+pub use curve::KeyframePath;
+pub(crate) use curve::{Curve, Eval};
 
 pub use crate::Weighting;
 pub use eells::Smoothing;
@@ -203,7 +207,7 @@ impl Settings {
 
     /// The domain of a motion with key times `times`: the keys' range extended by e·T on
     /// either side (open), [0, 1) (closed).
-    pub(crate) fn domain(&self, times: &[f64], closed: bool) -> (f64, f64) {
+    pub fn domain(&self, times: &[f64], closed: bool) -> (f64, f64) {
         if closed {
             return (0.0, 1.0);
         }
@@ -238,100 +242,6 @@ pub(crate) struct Jet {
     pub x: Vec<f64>,
     pub v: Vector3<f64>,
     pub a: Vector3<f64>,
-}
-
-/// A curve as a function of the user's time t (embedded values and their rates).
-pub(crate) type Eval = Arc<dyn Fn(f64) -> Result<Jet> + Send + Sync>;
-
-/// A fitted curve and what the metrics need.
-#[derive(Clone)]
-pub(crate) struct Curve {
-    pub f: Eval,
-    pub closed: bool,
-    /// Where the curve is defined (open: the keys' range and the extension).
-    pub domain: (f64, f64),
-    pub times: Vec<f64>,
-    pub keys: Vec<Vec<f64>>,
-    pub weights: Vec<f64>,
-    /// The fitted spline (grid-based methods).
-    pub spline: Option<Spline>,
-}
-
-impl std::fmt::Debug for Curve {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Curve")
-            .field("closed", &self.closed)
-            .field("times", &self.times)
-            .finish_non_exhaustive()
-    }
-}
-
-impl Curve {
-    /// Range of t on which the curve is defined (closed: one period).
-    pub fn domain(&self) -> (f64, f64) {
-        self.domain
-    }
-
-    /// The keys' own range (closed: one period).
-    pub fn key_range(&self) -> (f64, f64) {
-        if self.closed {
-            (0.0, 1.0)
-        } else {
-            (self.times[0], self.times[self.times.len() - 1])
-        }
-    }
-
-    /// The curve and its rates at any finite t (`t` otherwise).
-    pub fn at(&self, t: f64) -> Result<Jet> {
-        if !t.is_finite() {
-            return Err(Error::invalid(
-                crate::input("t"),
-                format!("is not a finite number, got {}", eells::spec::show(t)),
-            ));
-        }
-        (self.f)(t)
-    }
-
-    pub fn metrics<G: Geometry>(&self) -> Metrics {
-        // the metrics evaluate at finite times inside the domain, where no evaluator fails
-        let f = |t: f64| self.at(t).map(|j| j.x).expect("a finite time");
-        let (lo, _) = self.domain;
-        analysis::metrics::<G>(&analysis::Subject {
-            f: &f,
-            times: &self.times,
-            keys: &self.keys,
-            weights: &self.weights,
-            closed: self.closed,
-            extension: if self.closed { 0.0 } else { self.times[0] - lo },
-        })
-    }
-
-    /// Uniform sample times over [lo, hi] (closed: t_k = lo + k (hi − lo)/n, k < n; open:
-    /// n points including both ends; `lo`, `hi` finite).
-    pub fn sample_times(&self, lo: f64, hi: f64, n: usize) -> Result<Vec<f64>> {
-        for (name, v) in [("lo", lo), ("hi", hi)] {
-            if !v.is_finite() {
-                return Err(Error::invalid(
-                    crate::input(name),
-                    format!("is not a finite number, got {}", eells::spec::show(v)),
-                ));
-            }
-        }
-        let h = if self.closed {
-            (hi - lo) / n as f64
-        } else {
-            (hi - lo) / (n.max(2) - 1) as f64
-        };
-        Ok((0..n)
-            .map(|k| {
-                if !self.closed && k + 1 == n && n > 1 {
-                    hi
-                } else {
-                    lo + k as f64 * h
-                }
-            })
-            .collect())
-    }
 }
 
 /// Check key times: finite, at least two keys, strictly increasing (repeats of the same value

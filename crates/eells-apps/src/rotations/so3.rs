@@ -6,11 +6,11 @@ use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
 use super::jet::{self, J};
 use super::{
-    check_times, check_weight, fit_grid, segment, Curve, Eval, Frame, Geometry, Jet, Method,
+    check_times, check_weight, segment, Curve, Eval, Frame, Geometry, Jet, KeyframePath, Method,
     Metrics, Motion, Settings,
 };
 use eells::manifold::{Manifold, SO3};
-use eells::{Error, Result, SolveReport, Spline};
+use eells::{Error, Result};
 
 /// The representative of ±q with w > 0 (ties broken by the first non-zero of x, y, z), with
 /// signed zeros cleared: q and −q map to bit-identical quaternions.
@@ -308,34 +308,14 @@ pub fn interpolate_rotations(
     let closed = motion == Motion::Closed;
     check_times(&keys.times, closed)?;
     settings.check()?;
-    let embedded = keys.embedded();
     let q: Vec<Quaternion<f64>> = keys.quats.iter().map(|q| q.into_inner()).collect();
     let times = keys.times.clone();
-    let (f, spline): (Eval, Option<Spline>) = match method {
-        Method::Eells | Method::Embed => {
-            let data = (
-                times.as_slice(),
-                embedded.as_slice(),
-                keys.weights.as_slice(),
-            );
-            let (f, s) = fit_grid::<So3Geom>(data, closed, method == Method::Embed, settings)?;
-            (f, Some(s))
-        }
-        Method::Slerp => (slerp_curve(times.clone(), q, closed), None),
-        Method::Squad => (squad_curve(times.clone(), q, closed), None),
-    };
-    Ok(RotationPath {
-        curve: Curve {
-            f,
-            closed,
-            domain: settings.domain(&times, closed),
-            times,
-            keys: embedded,
-            weights: keys.weights.clone(),
-            spline,
-        },
-        method,
-    })
+    let data = (times.clone(), keys.embedded(), keys.weights.clone());
+    let curve = Curve::fit::<So3Geom>(data, closed, method, settings, || match method {
+        Method::Squad => squad_curve(times, q, closed),
+        _ => slerp_curve(times, q, closed),
+    })?;
+    Ok(RotationPath { curve, method })
 }
 
 /// One sample of a rotation path.
@@ -405,40 +385,6 @@ impl RotationPath {
         Ok(self.at(t, Frame::World)?.rotation)
     }
 
-    /// Range of t the path is defined on: the keys' range plus [`Settings::extend`] times its
-    /// length on either side (open), [0, 1) (closed).
-    pub fn domain(&self) -> (f64, f64) {
-        self.curve.domain()
-    }
-
-    /// The keys' time range (closed: [0, 1)).
-    pub fn key_range(&self) -> (f64, f64) {
-        self.curve.key_range()
-    }
-
-    /// The method that made this path.
-    pub fn method(&self) -> Method {
-        self.method
-    }
-
-    /// The solver's report (grid-based methods only).
-    pub fn solve_report(&self) -> Option<&SolveReport> {
-        self.curve.spline.as_ref().map(|s| s.report())
-    }
-
-    /// The fitted spline (grid-based methods only): its smoothing, grid and solver reports.
-    pub fn spline(&self) -> Option<&Spline> {
-        self.curve.spline.as_ref()
-    }
-
-    /// The spline's [`Spline::warnings`] (none for slerp and SQUAD).
-    pub fn warnings(&self) -> Vec<String> {
-        self.curve
-            .spline
-            .as_ref()
-            .map_or(Vec::new(), |s| s.warnings())
-    }
-
     /// `n` equally spaced samples over [lo, hi] (finite; open: both ends included; closed:
     /// t_k = lo + k (hi − lo)/n, k < n), each [`RotationPath::at`] its time, with quaternion
     /// signs made continuous along the sequence.
@@ -459,9 +405,19 @@ impl RotationPath {
             })
             .collect()
     }
+}
 
-    /// The comparison metrics (see [`Metrics`]).
-    pub fn metrics(&self) -> Metrics {
+#[allow(private_interfaces)] // sealed, see `Fitted`
+impl super::curve::sealed::Fitted for RotationPath {
+    fn curve(&self) -> &Curve {
+        &self.curve
+    }
+    fn made_by(&self) -> Method {
+        self.method
+    }
+    fn measure(&self) -> Metrics {
         self.curve.metrics::<So3Geom>()
     }
 }
+
+impl KeyframePath for RotationPath {}

@@ -5,11 +5,11 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use super::{
-    check_times, check_weight, fit_grid, Curve, Eval, Frame, Geometry, Jet, Method, Metrics,
+    check_times, check_weight, Curve, Eval, Frame, Geometry, Jet, KeyframePath, Method, Metrics,
     Motion, Settings,
 };
 use eells::manifold::{Manifold, Sphere};
-use eells::{Error, Result, SolveReport, Spline};
+use eells::{Error, Result};
 
 pub(crate) struct S2Geom;
 
@@ -167,37 +167,18 @@ pub fn interpolate_sphere(
     check_times(&keys.times, closed)?;
     settings.check()?;
     let embedded: Vec<Vec<f64>> = keys.points.iter().map(|p| vec![p.x, p.y, p.z]).collect();
+    if method == Method::Squad {
+        return Err(Error::invalid(
+            crate::input("method"),
+            "squad interpolates rotations (quaternions); for S² use eells, slerp or embed",
+        ));
+    }
     let times = keys.times.clone();
-    let (f, spline): (Eval, Option<Spline>) = match method {
-        Method::Eells | Method::Embed => {
-            let data = (
-                times.as_slice(),
-                embedded.as_slice(),
-                keys.weights.as_slice(),
-            );
-            let (f, s) = fit_grid::<S2Geom>(data, closed, method == Method::Embed, settings)?;
-            (f, Some(s))
-        }
-        Method::Slerp => (slerp_curve(times.clone(), embedded.clone(), closed), None),
-        Method::Squad => {
-            return Err(Error::invalid(
-                crate::input("method"),
-                "squad interpolates rotations (quaternions); for S² use eells, slerp or embed",
-            ))
-        }
-    };
-    Ok(SpherePath {
-        curve: Curve {
-            f,
-            closed,
-            domain: settings.domain(&times, closed),
-            times,
-            keys: embedded,
-            weights: keys.weights.clone(),
-            spline,
-        },
-        method,
-    })
+    let data = (times.clone(), embedded.clone(), keys.weights.clone());
+    let curve = Curve::fit::<S2Geom>(data, closed, method, settings, || {
+        slerp_curve(times, embedded, closed)
+    })?;
+    Ok(SpherePath { curve, method })
 }
 
 /// One sample of a curve on S².
@@ -244,39 +225,6 @@ impl SpherePath {
         Ok(self.at(t)?.point)
     }
 
-    /// See [`super::RotationPath::domain`].
-    pub fn domain(&self) -> (f64, f64) {
-        self.curve.domain()
-    }
-
-    /// The keys' time range (closed: [0, 1)).
-    pub fn key_range(&self) -> (f64, f64) {
-        self.curve.key_range()
-    }
-
-    /// The method that made this path.
-    pub fn method(&self) -> Method {
-        self.method
-    }
-
-    /// The solver's report (grid-based methods only).
-    pub fn solve_report(&self) -> Option<&SolveReport> {
-        self.curve.spline.as_ref().map(|s| s.report())
-    }
-
-    /// The fitted spline (grid-based methods only).
-    pub fn spline(&self) -> Option<&Spline> {
-        self.curve.spline.as_ref()
-    }
-
-    /// The spline's [`Spline::warnings`] (none for slerp).
-    pub fn warnings(&self) -> Vec<String> {
-        self.curve
-            .spline
-            .as_ref()
-            .map_or(Vec::new(), |s| s.warnings())
-    }
-
     /// Samples as in [`super::RotationPath::sample`], each [`SpherePath::at`] its time (the
     /// frame does not matter on S²).
     pub fn sample(&self, lo: f64, hi: f64, n: usize, _frame: Frame) -> Result<Vec<SphereSample>> {
@@ -286,9 +234,19 @@ impl SpherePath {
             .map(|t| self.at(t))
             .collect()
     }
+}
 
-    /// The comparison metrics (see [`Metrics`]).
-    pub fn metrics(&self) -> Metrics {
+#[allow(private_interfaces)] // sealed, see `Fitted`
+impl super::curve::sealed::Fitted for SpherePath {
+    fn curve(&self) -> &Curve {
+        &self.curve
+    }
+    fn made_by(&self) -> Method {
+        self.method
+    }
+    fn measure(&self) -> Metrics {
         self.curve.metrics::<S2Geom>()
     }
 }
+
+impl KeyframePath for SpherePath {}

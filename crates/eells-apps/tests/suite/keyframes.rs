@@ -2,8 +2,8 @@
 //! smoothness at keys, sign and multiplication invariance, closed motions across t = 0.
 
 use eells_apps::rotations::{
-    interpolate_rotations, interpolate_sphere, Frame, Method, Motion, RotationKeys, RotationPath,
-    Settings, Smoothing, SphereKeys, Weighting,
+    interpolate_rotations, interpolate_sphere, Frame, KeyframePath, Method, Motion, RotationKeys,
+    RotationPath, Settings, Smoothing, SphereKeys, Weighting,
 };
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 

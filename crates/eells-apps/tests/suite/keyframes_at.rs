@@ -3,8 +3,8 @@
 //! no clamping outside the domain, and independence from the other times asked for.
 
 use eells_apps::rotations::{
-    interpolate_rotations, interpolate_sphere, Frame, Method, Motion, RotationKeys, RotationPath,
-    Settings, SphereKeys,
+    interpolate_rotations, interpolate_sphere, Frame, KeyframePath, Method, Motion, RotationKeys,
+    RotationPath, Settings, SphereKeys,
 };
 use nalgebra::{UnitQuaternion, Vector3};
 

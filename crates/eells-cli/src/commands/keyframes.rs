@@ -31,8 +31,8 @@ use std::path::PathBuf;
 
 use eells::{Energy, InputReport, InputTolerance, Smoothing, Spline};
 use eells_apps::rotations::{
-    interpolate_rotations, interpolate_sphere, Frame, Method, Metrics, Motion, RotationKeys,
-    RotationPath, Settings, SphereKeys, SpherePath, DEFAULT_EXTENSION, MIN_NODES,
+    interpolate_rotations, interpolate_sphere, Frame, KeyframePath, Method, Metrics, Motion,
+    RotationKeys, RotationPath, Settings, SphereKeys, SpherePath, DEFAULT_EXTENSION, MIN_NODES,
 };
 use eells_apps::Weighting;
 use serde_json::{json, Value};
@@ -413,6 +413,49 @@ fn report_json(
     serde_json::to_string_pretty(&v).expect("serialises") + "\n"
 }
 
+/// What the report says about `p`, fitted with (method, energy).
+fn fitted<P: KeyframePath>((method, energy): (Method, Energy), p: &P) -> Fitted<'_> {
+    Fitted {
+        label: label(method, energy),
+        metrics: p.metrics(),
+        spline: p.spline(),
+        warnings: p.warnings(),
+    }
+}
+
+/// The report of `rotations` or `sphere-curve`: the chosen fit (the cache's first) and one
+/// comparison row per `methods` entry, fitting what the cache lacks; prints the rows' table.
+fn report_text<P: KeyframePath + Clone>(
+    args: &KeyframeArgs,
+    command: (&str, &InputReport),
+    settings: &Settings,
+    cache: &mut Cache<P>,
+    methods: &[(Method, Energy)],
+    fit: impl Fn(Method, Energy) -> Result<P, CliError> + Copy,
+) -> Result<String, CliError> {
+    for &key in methods {
+        cache.get(key, fit)?;
+    }
+    let paths = &cache.paths;
+    let rows: Vec<Fitted> = methods
+        .iter()
+        .map(|key| {
+            let (_, p) = paths.iter().find(|(k, _)| k == key).expect("fitted above");
+            fitted(*key, p)
+        })
+        .collect();
+    let (key, chosen) = &paths[0];
+    let text = report_json(
+        args,
+        command,
+        (&fitted(*key, chosen), chosen.domain()),
+        settings,
+        &rows,
+    );
+    print!("{}", table(&rows));
+    Ok(text)
+}
+
 fn num(v: f64) -> String {
     format!("{v}")
 }
@@ -499,34 +542,16 @@ pub fn run_rotations(args: &KeyframeArgs) -> Result<(), CliError> {
     }
     let mut outputs: Vec<(PathBuf, Vec<u8>)> = vec![(args.out.clone(), csv.into_bytes())];
     if let Some(report) = &args.report {
-        let mut paths = Vec::new();
-        for (_, method, energy) in ROWS {
-            paths.push(((method, energy), cache.get((method, energy), fit)?));
-        }
-        let rows: Vec<Fitted> = paths
-            .iter()
-            .map(|((method, energy), p)| Fitted {
-                label: label(*method, *energy),
-                metrics: p.metrics(),
-                spline: p.spline(),
-                warnings: p.warnings(),
-            })
-            .collect();
-        let main = Fitted {
-            label: label(chosen.0, chosen.1),
-            metrics: path.metrics(),
-            spline: path.spline(),
-            warnings: path.warnings(),
-        };
-        let text = report_json(
+        let methods = ROWS.map(|(_, m, e)| (m, e));
+        let text = report_text(
             args,
             ("rotations", &input),
-            (&main, path.domain()),
             &settings,
-            &rows,
-        );
+            &mut cache,
+            &methods,
+            fit,
+        )?;
         outputs.push((report.clone(), text.into_bytes()));
-        print!("{}", table(&rows));
     }
     if let Some(png) = &args.figure {
         let paths = [
@@ -587,34 +612,20 @@ pub fn run_sphere(args: &KeyframeArgs) -> Result<(), CliError> {
     }
     let mut outputs: Vec<(PathBuf, Vec<u8>)> = vec![(args.out.clone(), csv.into_bytes())];
     if let Some(report) = &args.report {
-        let mut paths = Vec::new();
-        for (_, method, energy) in ROWS.into_iter().filter(|r| r.1 != Method::Squad) {
-            paths.push(((method, energy), cache.get((method, energy), fit)?));
-        }
-        let rows: Vec<Fitted> = paths
+        let methods: Vec<_> = ROWS
             .iter()
-            .map(|((method, energy), p)| Fitted {
-                label: label(*method, *energy),
-                metrics: p.metrics(),
-                spline: p.spline(),
-                warnings: p.warnings(),
-            })
+            .filter(|r| r.1 != Method::Squad)
+            .map(|r| (r.1, r.2))
             .collect();
-        let main = Fitted {
-            label: label(chosen.0, chosen.1),
-            metrics: path.metrics(),
-            spline: path.spline(),
-            warnings: path.warnings(),
-        };
-        let text = report_json(
+        let text = report_text(
             args,
             ("sphere-curve", &input),
-            (&main, path.domain()),
             &settings,
-            &rows,
-        );
+            &mut cache,
+            &methods,
+            fit,
+        )?;
         outputs.push((report.clone(), text.into_bytes()));
-        print!("{}", table(&rows));
     }
     if let Some(png) = &args.figure {
         let mut panels = Vec::new();
