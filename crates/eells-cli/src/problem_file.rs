@@ -389,7 +389,8 @@ pub fn parse_smoothing(text: &str) -> Result<Smoothing> {
     })
 }
 
-/// `"eval"`: a list of points, each checked to lie in the domain.
+/// `"eval"`: a list of points, each checked as the C² evaluator checks it (inside the domain,
+/// or beyond an interval's ends, where the spline continues geodesically).
 fn eval_points(v: &Value, path: &str, grid: &Grid) -> Result<Vec<Vec<f64>>> {
     array(v, path)?
         .iter()
@@ -397,7 +398,7 @@ fn eval_points(v: &Value, path: &str, grid: &Grid) -> Result<Vec<Vec<f64>>> {
         .map(|(i, item)| {
             let p = index(path, i);
             let x = point(item, &p)?;
-            grid.locate(&x).map_err(|e| at_point(e, &p))?;
+            grid.check_evaluable(&x).map_err(|e| at_point(e, &p))?;
             Ok(x)
         })
         .collect()

@@ -408,13 +408,13 @@ fn data_point_outside_the_domain() {
 
 #[test]
 fn eval_point_outside_the_domain() {
-    let line = invalid(|p| p["eval"] = json!([0.0, 0.5, 1.0, -0.1]), "eval[3]");
-    assert!(line.contains("outside the domain"), "{line}");
+    // a rectangle has no continuation (an interval's is tested below)
     let mut p = sphere_problem();
     p["domain"] = json!({"kind": "rectangle", "lo": [0, 0], "hi": [1, 1], "points": [4, 4]});
     p["data"] = json!([{"x": [0.5, 0.5], "y": [1, 0, 0]}]);
     p["eval"] = json!([[0.5, 0.5], [0.5, 2.0]]);
-    fails_with(&Case::json(&p), &[], "eval[1][1]");
+    let line = fails_with(&Case::json(&p), &[], "eval[1][1]");
+    assert!(line.contains("outside the domain"), "{line}");
 }
 
 #[test]
@@ -734,11 +734,47 @@ fn messages_are_the_librarys() {
     p["domain"] = json!({"kind": "rectangle", "lo": [0, 0], "hi": [1, 0], "points": [4, 4]});
     assert_eq!(cli_line(&p), format!("error: {lib}"));
 
-    // an eval point outside the domain, as the library's locate reports it
-    let lib = eells_cli::problem_file::at_point(grid().locate(&[2.0]).unwrap_err(), "eval[3]");
-    let mut p = sphere_problem();
-    p["eval"] = json!([0, 0.5, 1, 2.0]);
+    // an eval point outside a rectangle, as the library's evaluator reports it
+    let rect = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [5, 5]).unwrap();
+    let e = rect.check_evaluable(&[0.5, 2.0]).unwrap_err();
+    let lib = eells_cli::problem_file::at_point(e, "eval[1]");
+    let p = json!({
+        "domain": {"kind": "rectangle", "lo": [0, 0], "hi": [1, 1], "points": [5, 5]},
+        "manifold": {"kind": "euclidean", "dim": 1},
+        "weight": 1.0,
+        "data": [{"x": [0.5, 0.5], "y": 1.0}],
+        "eval": [[0.5, 0.5], [0.5, 2.0]]
+    });
     assert_eq!(cli_line(&p), format!("error: {lib}"));
+}
+
+/// Beyond an interval's ends `eval` gives the library's geodesic continuation, as
+/// `Spline::eval` and Python do: on S² the points at 1, 1.25 and 1.5 (past the domain
+/// [0, 1]) lie on one great circle, equally spaced.
+#[test]
+fn eval_beyond_an_interval_continues_geodesically() {
+    let mut p = sphere_problem();
+    p["eval"] = json!([1.0, 1.25, 1.5, -1.0]);
+    let r = stdout_json(&Case::json(&p).fit(&[]));
+    let at = |i: usize| -> Vec<f64> {
+        let v = r["eval"][i].as_array().unwrap();
+        v.iter().map(|c| c.as_f64().unwrap()).collect()
+    };
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let (a, b, c) = (at(0), at(1), at(2));
+    for v in [&a, &b, &c, &at(3)] {
+        assert!((dot(v, v) - 1.0).abs() < 1e-12, "{v:?}");
+    }
+    // equal angles a→b and b→c, and b in the plane of a and c (a great circle); the bounds
+    // are round-off of the closed-form geodesic, far below the π/4 steps of the data's speed
+    let (ab, bc) = (dot(&a, &b).acos(), dot(&b, &c).acos());
+    assert!(ab > 0.05 && (ab - bc).abs() < 1e-9, "{ab} {bc}");
+    let n = [
+        a[1] * c[2] - a[2] * c[1],
+        a[2] * c[0] - a[0] * c[2],
+        a[0] * c[1] - a[1] * c[0],
+    ];
+    assert!(dot(&n, &b).abs() < 1e-9 * dot(&n, &n).sqrt());
 }
 
 // ---------------------------------------------------------------------------------------------

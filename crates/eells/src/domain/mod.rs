@@ -293,6 +293,14 @@ impl Grid {
             .collect()
     }
 
+    /// Check that the C² evaluator ([`crate::Spline::eval`], [`crate::Spline::derivative`])
+    /// of a spline on this grid accepts x, before anything is fitted: inside the domain,
+    /// periodic axes anywhere, and on an interval also beyond its ends (the geodesic
+    /// continuation). Errors as the evaluator's ([`Field::Point`]).
+    pub fn check_evaluable(&self, x: &[f64]) -> Result<()> {
+        crate::interpolant::extrapolation::place(&self.axes, x).map(|_| ())
+    }
+
     /// Multilinear interpolation stencil of the point x (2^d corners, zero weights kept so
     /// the sparsity pattern does not depend on where inside its cell x falls).
     ///
