@@ -573,6 +573,8 @@ mod tests {
             hessian: 0.05,
             // dP is the exact derivative of P(π(x + tu)) (strict)
             projector: 1e-7,
+            chordal: false,
+            second_differences: crate::manifold::testing::FD2,
         };
         let on_mesh = |r: &mut Rng| {
             let u = r.unit_vector(3);

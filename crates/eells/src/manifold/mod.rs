@@ -33,6 +33,8 @@ mod jet;
 mod log_jet;
 #[cfg(feature = "mesh")]
 mod mesh_surface;
+#[cfg(feature = "mesh")]
+mod mesh_surface_smooth;
 mod product;
 mod so3;
 mod sphere;
@@ -47,6 +49,8 @@ pub use euclidean::Euclidean;
 pub use jet::Jet;
 #[cfg(feature = "mesh")]
 pub use mesh_surface::{MeshSurface, SurfacePoint, SNAP_TOLERANCE};
+#[cfg(feature = "mesh")]
+pub use mesh_surface_smooth::{SmoothMeshSurface, SUPPORT};
 pub(crate) use product::symbol as short_name;
 pub use product::Product;
 pub use so3::SO3;

@@ -9,7 +9,7 @@ use super::methods::{d2p, dp, exp, jacobian, project, projector, sff};
 use super::points::Case;
 use super::report::{expect, expect_close};
 use super::rng::{random_tangent, Rng};
-use super::{Tolerances, EXACT, FD2};
+use super::{Tolerances, EXACT};
 
 /// Π, dP and d²P at x along two pairs of random tangent vectors u, v (lengths in [0.5, 2),
 /// drawn from `rng`).
@@ -78,7 +78,7 @@ fn check_second_fundamental_form(d: &Directions, b: &[f64], tol: &Tolerances) {
             "Π vs finite-difference default",
             &h,
             &hfd,
-            FD2 * uv * s,
+            tol.second_differences * uv * s,
             atuv,
         );
         let accel = |w: &[f64]| -> Vec<f64> {
@@ -97,7 +97,7 @@ fn check_second_fundamental_form(d: &Directions, b: &[f64], tol: &Tolerances) {
             "Π vs geodesic acceleration of exp (polarised)",
             &h,
             &hgeo,
-            FD2 * uv * s,
+            tol.second_differences * uv * s,
             atuv,
         );
     }
@@ -142,7 +142,7 @@ fn check_projector_derivative(d: &Directions, b: &[f64], tol: &Tolerances) {
             "dP[u] vs finite-difference default",
             &dpu,
             &fd_projector_derivative(m, x, u),
-            FD2 * lu * s,
+            tol.second_differences * lu * s,
             atuv,
         );
     }
@@ -193,7 +193,7 @@ fn check_projector_second_derivative(d: &Directions, tol: &Tolerances) {
         "d²P[u,v] vs finite-difference default",
         &d2,
         &d2fd,
-        FD2 * uv * s,
+        tol.second_differences * uv * s,
         atuv,
     );
     let eps = 1e-5 / lv;

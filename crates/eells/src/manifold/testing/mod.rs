@@ -133,6 +133,19 @@ pub struct Tolerances {
     pub hessian: f64,
     /// dP and d²P against central differences of P and dP. Default [`FD1`].
     pub projector: f64,
+    /// Whether d is the chordal distance |x − y| of R^p restricted to N, with log_x(y) =
+    /// P_x(y − x), the exact −½∇_x d² (a mesh's smooth surface model). Then |log| ≤ d (equal
+    /// to second order) instead of |log| = d, log is checked against P_x(y − x) and d² against
+    /// |x − y|², exp∘log = id is not required (π(x + P(y − x)) ≠ y off the tangent plane), and
+    /// log(exp(v)) = v only to third order: within `log_of_exp` · |v|³ (κ²/2 for curvature
+    /// κ). Default false.
+    pub chordal: bool,
+    /// Π, dP and d²P against the trait's second-difference defaults (step 1e-4), relative.
+    /// Default [`FD2`]: the truncation ε²|∂⁴|/6 of a manifold whose curvature varies on a
+    /// scale ≳ 1. A surface whose curvature varies on the scale of a mesh's edges has larger
+    /// fourth derivatives; such a manifold states its measured truncation (and checks that it
+    /// shrinks as ε², which a wrong closed form would not).
+    pub second_differences: f64,
 }
 
 impl Default for Tolerances {
@@ -146,6 +159,8 @@ impl Default for Tolerances {
             gradient: FD1,
             hessian: FD2,
             projector: FD1,
+            chordal: false,
+            second_differences: FD2,
         }
     }
 }

@@ -42,8 +42,12 @@ pub fn check_pairs_with(
         };
         check_parallel_frame(&pr);
         let dxy = check_distance(&pr, tol);
-        let l = check_log_length(&pr, dxy);
         let bx = basis_of(m, &x);
+        let l = if tol.chordal {
+            check_chordal_log(&pr, &bx, dxy)
+        } else {
+            check_log_length(&pr, dxy)
+        };
         check_exp_of_log(&pr, &bx, &l, tol);
         if let Some(w) = &previous {
             check_triangle_inequality(&pr, w, dxy, tol);
@@ -251,7 +255,34 @@ fn check_log_length(pr: &PairCase, dxy: f64) -> Vec<f64> {
     l
 }
 
-/// log_x(y) = `l` is tangent at x (basis `bx`) and exp(x, l) = y.
+/// The chordal contract ([`Tolerances::chordal`]): d²(x, y) (given as `dxy`) = |x − y|²,
+/// log_x(y) = P_x(y − x) with P_x from the basis `bx`, hence |log| ≤ d. Returns log_x(y).
+fn check_chordal_log(pr: &PairCase, bx: &[f64], dxy: f64) -> Vec<f64> {
+    let (m, x, y, p, n, at) = (pr.m, pr.x, pr.y, pr.p, pr.n, pr.at());
+    let chord = add(y, x, -1.0);
+    let c2 = dot(&chord, &chord);
+    expect(
+        m,
+        "chordal: dist2(x, y) = |x − y|²",
+        (dxy - c2).abs(),
+        EXACT * c2.max(1.0),
+        || format!("{}\n  d² = {dxy:e}, |x − y|² = {c2:e}", at()),
+    );
+    let l = log(m, x, y);
+    let want = combine(bx, p, n, &coords(bx, p, n, &chord));
+    expect_close(
+        m,
+        "chordal: log_x(y) = P_x(y − x)",
+        &l,
+        &want,
+        EXACT * norm(&chord).max(1.0),
+        at,
+    );
+    l
+}
+
+/// log_x(y) = `l` is tangent at x (basis `bx`) and exp(x, l) = y (not for chordal distances,
+/// see [`Tolerances::chordal`]).
 fn check_exp_of_log(pr: &PairCase, bx: &[f64], l: &[f64], tol: &Tolerances) {
     let (m, x, y, s, p, n, at) = (pr.m, pr.x, pr.y, pr.s, pr.p, pr.n, pr.at());
     let lt = combine(bx, p, n, &coords(bx, p, n, l));
@@ -263,6 +294,9 @@ fn check_exp_of_log(pr: &PairCase, bx: &[f64], l: &[f64], tol: &Tolerances) {
         EXACT * norm(l).max(1.0),
         at,
     );
+    if tol.chordal {
+        return;
+    }
     expect_close(
         m,
         "exp(x, log(x, y)) = y",

@@ -336,12 +336,15 @@ fn check_exp_log(pt: &Case, rng: &mut Rng, b: &[f64], tol: &Tolerances) {
             || format!("{}\n  v = {v:?}\n  exp = {e:?}", at()),
         );
         let back = log(m, x, &e);
+        // chordal: log(exp(v)) = P(π(x + v) − x) = v + O(κ²|v|³) (the normal part of π is
+        // removed by P, its tangential part is third order)
+        let allowed = if tol.chordal { len * len } else { 1.0 } * tol.log_of_exp * len;
         expect_close(
             m,
             "log(x, exp(x, v)) = v",
             &back,
             &v,
-            tol.log_of_exp * len + 1e-13 * s,
+            allowed + 1e-13 * s,
             || format!("{}\n  |v| = {len:e}\n  exp = {e:?}", at()),
         );
     }
