@@ -4,7 +4,9 @@
 
 use std::sync::Arc;
 
-use eells::manifold::{InputTolerance, Manifold, MeshSurface, Sphere, SNAP_TOLERANCE};
+use eells::manifold::{
+    InputTolerance, Manifold, MeshSurface, SmoothMeshSurface, Sphere, SNAP_TOLERANCE,
+};
 use nalgebra::Vector3;
 
 /// The surface N ⊂ R³ a square is mapped onto.
@@ -12,8 +14,12 @@ use nalgebra::Vector3;
 pub enum Target {
     /// The unit sphere (`--mesh sphere`), exact.
     Sphere,
-    /// A triangle mesh read from a file (its name kept for reports).
+    /// A triangle mesh read from a file, flat triangles (`--surface-model flat`; its name
+    /// kept for reports).
     Mesh(Arc<MeshSurface>, String),
+    /// The smooth surface through a mesh's vertex tangent planes (`--surface-model smooth`,
+    /// the default).
+    Smooth(Arc<SmoothMeshSurface>, String),
 }
 
 /// A point snapped onto the surface.
@@ -38,6 +44,25 @@ impl Target {
         match self {
             Target::Sphere => Arc::new(Sphere::new(2)),
             Target::Mesh(m, _) => m.clone(),
+            Target::Smooth(m, _) => m.clone(),
+        }
+    }
+
+    /// The surface model's name for reports: `sphere`, `flat` or `smooth`.
+    pub fn model(&self) -> &'static str {
+        match self {
+            Target::Sphere => "sphere",
+            Target::Mesh(..) => "flat",
+            Target::Smooth(..) => "smooth",
+        }
+    }
+
+    /// The triangle mesh behind a mesh target.
+    pub fn mesh(&self) -> Option<&eells::TriangleMesh> {
+        match self {
+            Target::Sphere => None,
+            Target::Mesh(m, _) => Some(m.mesh()),
+            Target::Smooth(m, _) => Some(m.mesh()),
         }
     }
 
@@ -47,6 +72,7 @@ impl Target {
         match self {
             Target::Sphere => 1.0,
             Target::Mesh(m, _) => m.diagonal(),
+            Target::Smooth(m, _) => m.diagonal(),
         }
     }
 
@@ -56,7 +82,7 @@ impl Target {
     pub fn silent_snap(&self) -> f64 {
         match self {
             Target::Sphere => InputTolerance::STRICT,
-            Target::Mesh(..) => SNAP_TOLERANCE,
+            Target::Mesh(..) | Target::Smooth(..) => SNAP_TOLERANCE,
         }
     }
 
@@ -65,6 +91,7 @@ impl Target {
         match self {
             Target::Sphere => "unit sphere S^2 (analytic)".into(),
             Target::Mesh(m, name) => format!("{name}: {}", m.name()),
+            Target::Smooth(m, name) => format!("{name}: {}", m.name()),
         }
     }
 
@@ -82,6 +109,13 @@ impl Target {
             }
             Target::Mesh(m, _) => {
                 let q = m.closest_point(p).position;
+                Some(Snapped {
+                    position: q,
+                    distance: (Vector3::from(p) - Vector3::from(q)).norm(),
+                })
+            }
+            Target::Smooth(m, _) => {
+                let q = m.closest_point(p).0;
                 Some(Snapped {
                     position: q,
                     distance: (Vector3::from(p) - Vector3::from(q)).norm(),
@@ -108,10 +142,13 @@ impl Target {
                 let s = m.closest_point(p);
                 (s.position, s.normal)
             }
+            Target::Smooth(m, _) => m.closest_point(p),
         }
     }
 
-    /// Geodesic distance between two points of the surface.
+    /// Distance between two points of the surface as the model measures it: geodesic on the
+    /// sphere and on flat triangles, chordal |a − b| on the smooth surface (its data term's
+    /// distance, equal to the geodesic one to third order for near points).
     pub fn geodesic_distance(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
         match self {
             Target::Sphere => {
@@ -120,6 +157,7 @@ impl Target {
                 a.cross(&b).norm().atan2(a.dot(&b))
             }
             Target::Mesh(m, _) => m.geodesic_distance(a, b),
+            Target::Smooth(..) => (Vector3::from(a) - Vector3::from(b)).norm(),
         }
     }
 
@@ -128,6 +166,7 @@ impl Target {
         match self {
             Target::Sphere => ([-1.0; 3], [1.0; 3]),
             Target::Mesh(m, _) => m.mesh().bounding_box(),
+            Target::Smooth(m, _) => m.mesh().bounding_box(),
         }
     }
 
@@ -136,7 +175,7 @@ impl Target {
     pub fn default_up(&self) -> [f64; 3] {
         match self {
             Target::Sphere => [0.0, 0.0, 1.0],
-            Target::Mesh(..) => [0.0, 1.0, 0.0],
+            Target::Mesh(..) | Target::Smooth(..) => [0.0, 1.0, 0.0],
         }
     }
 
@@ -144,11 +183,8 @@ impl Target {
     pub fn draw_mesh(&self) -> DrawMesh {
         match self {
             Target::Sphere => uv_sphere(96, 48),
-            Target::Mesh(m, _) => DrawMesh {
-                vertices: m.mesh().vertices().to_vec(),
-                normals: m.mesh().vertex_normals().to_vec(),
-                triangles: m.mesh().triangles().to_vec(),
-            },
+            Target::Mesh(m, _) => draw(m.mesh()),
+            Target::Smooth(m, _) => draw(m.mesh()),
         }
     }
 
@@ -156,7 +192,18 @@ impl Target {
         match self {
             Target::Sphere => f(&Sphere::new(2)),
             Target::Mesh(m, _) => f(m.as_ref()),
+            Target::Smooth(m, _) => f(m.as_ref()),
         }
+    }
+}
+
+/// A mesh's own triangles and vertex normals, to draw it (the smooth surface lies within
+/// O(h²) of them).
+fn draw(mesh: &eells::TriangleMesh) -> DrawMesh {
+    DrawMesh {
+        vertices: mesh.vertices().to_vec(),
+        normals: mesh.vertex_normals().to_vec(),
+        triangles: mesh.triangles().to_vec(),
     }
 }
 

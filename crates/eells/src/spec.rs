@@ -19,7 +19,7 @@ mod names;
 
 pub use domain_spec::{per_axis, DomainKind, DomainSpec};
 #[cfg(feature = "mesh")]
-pub use manifold_spec::read_mesh_surface;
+pub use manifold_spec::{read_mesh_surface, read_smooth_mesh_surface};
 pub use manifold_spec::{ManifoldKind, ManifoldSpec};
 pub use metric_spec::MetricSpec;
 

@@ -83,6 +83,15 @@ impl MapMethod {
     }
 }
 
+/// `--surface-model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SurfaceModel {
+    /// The smooth surface through the vertex tangent planes (`SmoothMeshSurface`).
+    Smooth,
+    /// The flat triangles with interpolated normals (`MeshSurface`).
+    Flat,
+}
+
 /// Arguments of `eells map-surface`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct MapSurfaceArgs {
@@ -90,6 +99,11 @@ pub struct MapSurfaceArgs {
     /// (a file named "sphere" is `./sphere`).
     #[arg(long, value_name = "MESH")]
     pub mesh: PathBuf,
+    /// Surface model of a mesh: `smooth` (default: the C⁴ surface through the vertex tangent
+    /// planes, on which Newton converges) or `flat` (the triangles with interpolated normals,
+    /// the paper's setting; its objective is only piecewise smooth).
+    #[arg(long, value_enum, default_value = "smooth")]
+    pub surface_model: SurfaceModel,
     /// Markers: CSV lines u,v,x,y,z with an optional name ((u, v) in [0, 1]^2, target in R^3; header optional).
     #[arg(long, value_name = "MARKERS.csv")]
     pub markers: PathBuf,
@@ -131,8 +145,9 @@ pub struct MapSurfaceArgs {
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub max_iterations: usize,
     /// Convergence tolerance: largest change of a grid value in one step, relative to
-    /// max(1, largest |coordinate| of the targets) (default 1e-10 on the sphere; on a mesh,
-    /// 1e-5 of its bounding-box diagonal, as the mesh objective is only piecewise smooth).
+    /// max(1, largest |coordinate| of the targets) (default 1e-10 on the sphere and the smooth
+    /// surface model; with `--surface-model flat`, 1e-5 of the bounding-box diagonal, as that
+    /// objective is only piecewise smooth).
     #[arg(long, value_name = "T", value_parser = parse_positive, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// Refuse marker targets off the surface (further than 1e-6 from the unit sphere, 1e-4
@@ -228,6 +243,15 @@ pub fn run(args: &MapSurfaceArgs) -> Result<(), CliError> {
     if let Some(line) = input.snapped.summary("markers snapped onto the surface") {
         eprintln!("warning: {line}");
     }
+    if let Target::Smooth(m, _) = &input.target {
+        let failed = m.projection_failures();
+        if failed > 0 {
+            eprintln!(
+                "warning: {failed} closest-point projections onto the smooth surface stopped \
+                 short of Newton's tolerance (their last iterates were used)"
+            );
+        }
+    }
     for (i, f) in fits.maps.iter().enumerate() {
         let prefix = if i == 0 {
             String::new()
@@ -280,7 +304,7 @@ fn read_inputs(args: &MapSurfaceArgs) -> Result<Inputs, CliError> {
         .map(|s| parse_vector(s, "--up"))
         .transpose()?;
     let markers = read_markers(&args.markers)?;
-    let target = read_target(&args.mesh)?;
+    let target = read_target(&args.mesh, args.surface_model)?;
     let (texture, texture_name) = match &args.texture {
         Some(p) => (read_image(p)?.to_rgb8(), p.display().to_string()),
         None => (checkerboard(512), "checkerboard (built in)".to_string()),
@@ -540,6 +564,7 @@ fn report_json(
         "command": "eells map-surface",
         "surface": input.target.describe(),
         "mesh": args.mesh.display().to_string(),
+        "surface_model": input.target.model(),
         "markers_file": input.markers_name,
         "input": input_json(&input.snapped),
         "texture": input.texture_name,
@@ -582,13 +607,14 @@ fn markers_json(f: &Fitted, grid: &Grid, target: &Target, snaps: &[Snap]) -> Val
     )
 }
 
-/// Default `--tolerance`: 1e-10 on the sphere; on a mesh 1e-5 of its bounding-box diagonal
+/// Default `--tolerance`: 1e-10 on the sphere and the smooth surface (smooth objectives,
+/// quadratic convergence); on flat triangles 1e-5 of the mesh's bounding-box diagonal
 /// (docs/mesh.md: near the minimiser nodes oscillate across edges by up to ~1e-6 of the
 /// mesh's size, so a smaller tolerance only runs into the iteration cap), expressed relative
 /// to the solver's scale max(1, largest |target coordinate|).
 fn default_tolerance(target: &Target, snaps: &[Snap]) -> f64 {
     match target {
-        Target::Sphere => 1e-10,
+        Target::Sphere | Target::Smooth(..) => 1e-10,
         Target::Mesh(..) => {
             let (lo, hi) = target.bounding_box();
             let scale = snaps
@@ -600,14 +626,22 @@ fn default_tolerance(target: &Target, snaps: &[Snap]) -> f64 {
     }
 }
 
-/// The target surface named by `--mesh`.
-fn read_target(path: &Path) -> Result<Target, CliError> {
+/// The target surface named by `--mesh`, as `--surface-model` models a mesh.
+fn read_target(path: &Path, model: SurfaceModel) -> Result<Target, CliError> {
     if path.as_os_str() == "sphere" {
         return Ok(Target::Sphere);
     }
-    let surface = eells::spec::read_mesh_surface(path)
-        .map_err(|e| e.map_field(|_| eells::error::Field::Input("--mesh".into())))?;
-    Ok(Target::Mesh(Arc::new(surface), path.display().to_string()))
+    let field = |e: eells::Error| e.map_field(|_| eells::error::Field::Input("--mesh".into()));
+    let name = path.display().to_string();
+    Ok(match model {
+        SurfaceModel::Flat => {
+            Target::Mesh(Arc::new(eells::spec::read_mesh_surface(path).map_err(field)?), name)
+        }
+        SurfaceModel::Smooth => Target::Smooth(
+            Arc::new(eells::spec::read_smooth_mesh_surface(path).map_err(field)?),
+            name,
+        ),
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -729,6 +763,16 @@ fn summary(
             "stop": r.stop.as_str(),
             "gradient_norm": r.gradient_norm,
             "objective": r.objective,
+            // the finest grid's Newton iterations: tangent gradient (max-norm) at the start of
+            // the step, objective after it, the line search's step length, the largest change
+            // of a node, whether the exact Newton model was used
+            "history": r.history.iter().map(|h| json!({
+                "gradient_norm": h.gradient_norm,
+                "objective": h.objective,
+                "step_length": h.step_length,
+                "max_change": h.max_change,
+                "newton": h.newton,
+            })).collect::<Vec<_>>(),
         })
     };
     Ok(json!({

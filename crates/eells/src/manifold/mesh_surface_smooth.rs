@@ -35,9 +35,11 @@
 //! ½d²(·, y) along the projection retraction is I + ⟨Π(b_a, b_b), x − y⟩.
 //!
 //! **Boundaries** (open meshes, holes): the zero set runs on past the boundary edges until
-//! the weight sum B = Σ φ vanishes. N is cut at the smooth level curve B = τ, τ the median of
-//! B over the midpoints of the boundary edges (so the curve follows the boundary polygon,
-//! rounded over an edge length); a point whose closest point on f = 0 has B < τ is clamped
+//! the weight sum B = Σ φ vanishes. N is cut at the smooth level curve B = τ, τ half the
+//! median of B at the vertices: B is about that median inside (r_i scales with the local
+//! edge length, so B does not depend on the mesh's density) and about half of it at a
+//! straight boundary edge, so the curve follows the boundary polygon, rounded over an edge
+//! length, while seams (two boundaries that meet, B at full level) are bridged smoothly; a point whose closest point on f = 0 has B < τ is clamped
 //! onto that curve (Newton on the Lagrange conditions with both constraints), and a point on
 //! it reports the outward conormal −P ∇B / |P ∇B| ([`Boundary::boundary_conormal`]).
 
@@ -159,16 +161,16 @@ impl SmoothMeshSurface {
             mesh.vertex_normals().iter().map(|v| Vector3::from(*v)).collect(),
             &radii,
         );
-        let mut levels: Vec<f64> = edges
-            .iter()
-            .filter(|(_, &n)| n == 1)
-            .map(|(&(a, b), _)| {
-                let (pa, pb) = (mesh.vertices()[a as usize], mesh.vertices()[b as usize]);
-                field.jet(&((Vector3::from(pa) + Vector3::from(pb)) * 0.5)).b
-            })
-            .collect();
-        levels.sort_by(f64::total_cmp);
-        let tau = (!levels.is_empty()).then(|| levels[levels.len() / 2]);
+        // half the median weight sum at the vertices: a straight boundary edge sees half the
+        // vertices an interior point does, while a seam (two boundaries that meet) sees all
+        let open = edges.values().any(|&n| n == 1);
+        let tau = open.then(|| {
+            let mut levels: Vec<f64> = (mesh.vertices().iter())
+                .map(|p| field.jet(&Vector3::from(*p)).b)
+                .collect();
+            levels.sort_by(f64::total_cmp);
+            0.5 * levels[levels.len() / 2]
+        });
         let (lo, hi) = mesh.bounding_box();
         Ok(SmoothMeshSurface {
             diagonal: distance(hi, lo),
@@ -243,6 +245,10 @@ impl SmoothMeshSurface {
         let x0 = Vector3::new(start.x, start.y, start.z);
         let (step, tol) = (self.mean_edge, 1e-13 * self.diagonal.max(z.norm()));
         let mut p = projection::newton(&self.field, &z, x0, None, step, tol);
+        if !p.converged {
+            let x1 = projection::descend(&self.field, &z, x0, step, 60);
+            p = projection::newton(&self.field, &z, x1, None, step, tol);
+        }
         if let Some(tau) = self.tau {
             // beyond the boundary curve: clamp, starting again from the mesh (A vanishes
             // wherever B does, so an unclamped iterate may have run off into B = 0)
@@ -251,6 +257,9 @@ impl SmoothMeshSurface {
             }
         }
         if !p.converged {
+            if std::env::var_os("EELLS_DEBUG_PROJ").is_some() {
+                eprintln!("failed z {z:?} x0 {x0:?} x {:?} B {} tau {:?}", p.x, p.jet.b, self.tau);
+            }
             self.failures.fetch_add(1, Ordering::Relaxed);
         }
         p

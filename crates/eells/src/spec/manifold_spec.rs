@@ -282,6 +282,16 @@ pub fn read_mesh_surface(path: &Path) -> Result<MeshSurface> {
     MeshSurface::new(mesh).map_err(|e| Error::invalid(field(), format!("{}: {e}", path.display())))
 }
 
+/// The smooth surface model ([`SmoothMeshSurface`](crate::manifold::SmoothMeshSurface)) of
+/// the mesh in the file at `path`; errors as [`read_mesh_surface`]'s.
+#[cfg(feature = "mesh")]
+pub fn read_smooth_mesh_surface(path: &Path) -> Result<crate::manifold::SmoothMeshSurface> {
+    let field = || Field::Manifold(ManifoldPart::Path);
+    let mesh = TriangleMesh::read(path).map_err(|e| Error::invalid(field(), e.to_string()))?;
+    crate::manifold::SmoothMeshSurface::new(mesh)
+        .map_err(|e| Error::invalid(field(), format!("{}: {e}", path.display())))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

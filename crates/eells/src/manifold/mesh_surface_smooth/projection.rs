@@ -11,7 +11,7 @@
 //! side's derivative in z is (I; 0)): on the surface this is (I − t W)⁻¹ P with t = −μ|∇A|
 //! and W the shape operator, written in a basis-free form.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use super::field::{FieldJet, PlaneField};
 
@@ -31,10 +31,11 @@ pub(super) struct Projected {
 /// the closest mesh point).
 const MAX_NEWTON: usize = 40;
 
-/// The KKT matrix of the module docs (4 × 4, or 5 × 5 with the boundary constraint).
-fn kkt(j: &FieldJet, mu: f64, nu: Option<f64>) -> DMatrix<f64> {
-    let m = if nu.is_some() { 5 } else { 4 };
-    let mut k = DMatrix::zeros(m, m);
+/// The KKT matrix of the module docs, always 5 × 5: without the boundary constraint its last
+/// row and column are those of the identity (ν stays 0), which leaves the solution unchanged
+/// and keeps the matrix on the stack.
+fn kkt(j: &FieldJet, mu: f64, nu: Option<f64>) -> SMatrix<f64, 5, 5> {
+    let mut k = SMatrix::<f64, 5, 5>::zeros();
     let h = Matrix3::identity() + j.hess_a * mu + j.hess_b * nu.unwrap_or(0.0);
     for r in 0..3 {
         for c in 0..3 {
@@ -42,10 +43,13 @@ fn kkt(j: &FieldJet, mu: f64, nu: Option<f64>) -> DMatrix<f64> {
         }
         k[(r, 3)] = j.grad_a[r];
         k[(3, r)] = j.grad_a[r];
-        if m == 5 {
+        if nu.is_some() {
             k[(r, 4)] = j.grad_b[r];
             k[(4, r)] = j.grad_b[r];
         }
+    }
+    if nu.is_none() {
+        k[(4, 4)] = 1.0;
     }
     k
 }
@@ -64,8 +68,7 @@ pub(super) fn newton(
     let (mut mu, mut nu) = multipliers(&j, z, &x, tau.is_some());
     let mut converged = false;
     for _ in 0..MAX_NEWTON {
-        let m = if tau.is_some() { 5 } else { 4 };
-        let mut rhs = DVector::zeros(m);
+        let mut rhs = SVector::<f64, 5>::zeros();
         let r = x - z + j.grad_a * mu + j.grad_b * nu.unwrap_or(0.0);
         for i in 0..3 {
             rhs[i] = -r[i];
@@ -100,6 +103,35 @@ pub(super) fn newton(
     }
 }
 
+/// A slow but monotone approach to a local minimum of |x − z| on A = 0, for a start from which
+/// Newton's method did not converge (near a focal point, where the KKT matrix is close to
+/// singular): alternately move x by P (z − x) in its tangent plane and return to A = 0 along
+/// ∇A (Newton's method on A along the gradient line). Each round shortens |x − z| to first
+/// order; `rounds` of them, then Newton's method finishes from there.
+pub(super) fn descend(
+    field: &PlaneField,
+    z: &Vector3<f64>,
+    mut x: Vector3<f64>,
+    max_step: f64,
+    rounds: usize,
+) -> Vector3<f64> {
+    for _ in 0..rounds {
+        let j = field.jet(&x);
+        let n = j.grad_a / j.grad_a.norm().max(1e-300);
+        let mut t = (z - x) - n * n.dot(&(z - x));
+        let len = t.norm();
+        if len > max_step {
+            t *= max_step / len;
+        }
+        x += t * 0.5;
+        for _ in 0..3 {
+            let j = field.jet(&x);
+            x -= j.grad_a * (j.a / j.grad_a.norm_squared().max(1e-300));
+        }
+    }
+    x
+}
+
 /// The multipliers (μ, ν) that best balance z − x = μ ∇A + ν ∇B (least squares).
 fn multipliers(j: &FieldJet, z: &Vector3<f64>, x: &Vector3<f64>, clamped: bool) -> (f64, Option<f64>) {
     let r = z - x;
@@ -119,8 +151,7 @@ fn multipliers(j: &FieldJet, z: &Vector3<f64>, x: &Vector3<f64>, clamped: bool) 
 /// Dπ(z) at a projection `p` of z: the top-left block of K⁻¹ (module docs), row-major.
 pub(super) fn jacobian(p: &Projected, out: &mut [f64]) {
     let k = kkt(&p.jet, p.mu, p.nu);
-    let m = k.nrows();
-    let mut rhs = DMatrix::zeros(m, 3);
+    let mut rhs = SMatrix::<f64, 5, 3>::zeros();
     for i in 0..3 {
         rhs[(i, i)] = 1.0;
     }
