@@ -244,23 +244,29 @@ impl SmoothMeshSurface {
             .point;
         let x0 = Vector3::new(start.x, start.y, start.z);
         let (step, tol) = (self.mean_edge, 1e-13 * self.diagonal.max(z.norm()));
-        let mut p = projection::newton(&self.field, &z, x0, None, step, tol);
-        if !p.converged {
-            let x1 = projection::descend(&self.field, &z, x0, step, 60);
-            p = projection::newton(&self.field, &z, x1, None, step, tol);
-        }
+        let solve = |tau: Option<f64>| {
+            let p = projection::newton(&self.field, &z, x0, tau, step, tol);
+            if p.converged {
+                return p;
+            }
+            let x1 = projection::descend(&self.field, &z, x0, tau, step, 60);
+            projection::newton(&self.field, &z, x1, tau, step, tol)
+        };
+        let mut p = solve(None);
         if let Some(tau) = self.tau {
             // beyond the boundary curve: clamp, starting again from the mesh (A vanishes
             // wherever B does, so an unclamped iterate may have run off into B = 0)
             if p.jet.b < tau || !p.converged {
-                p = projection::newton(&self.field, &z, x0, Some(tau), step, tol);
+                p = solve(Some(tau));
             }
         }
         if !p.converged {
-            if std::env::var_os("EELLS_DEBUG_PROJ").is_some() {
-                eprintln!("failed z {z:?} x0 {x0:?} x {:?} B {} tau {:?}", p.x, p.jet.b, self.tau);
-            }
             self.failures.fetch_add(1, Ordering::Relaxed);
+            // an iterate that left the surface's neighbourhood: keep the closest mesh point
+            if !(p.x.iter().all(|c| c.is_finite()) && p.jet.b > 0.0 && (p.x - x0).norm() < 10.0 * step) {
+                p.x = x0;
+                p.jet = self.field.jet(&x0);
+            }
         }
         p
     }

@@ -103,30 +103,56 @@ pub(super) fn newton(
     }
 }
 
-/// A slow but monotone approach to a local minimum of |x − z| on A = 0, for a start from which
-/// Newton's method did not converge (near a focal point, where the KKT matrix is close to
-/// singular): alternately move x by P (z − x) in its tangent plane and return to A = 0 along
-/// ∇A (Newton's method on A along the gradient line). Each round shortens |x − z| to first
-/// order; `rounds` of them, then Newton's method finishes from there.
+/// A slow but steady approach to a local minimum of |x − z| on A = 0 (and B = τ with `tau`),
+/// for a start from which Newton's method did not converge (near a focal point, where the KKT
+/// matrix is nearly singular): alternately move x halfway along the part of z − x tangent to
+/// the constraints (capped at `max_step`) and return to them by minimum-norm Gauss–Newton
+/// steps. `rounds` of them, then Newton's method finishes from there.
 pub(super) fn descend(
     field: &PlaneField,
     z: &Vector3<f64>,
     mut x: Vector3<f64>,
+    tau: Option<f64>,
     max_step: f64,
     rounds: usize,
 ) -> Vector3<f64> {
+    // the constraint values and gradients at x: (A, ∇A) and, with `tau`, (B − τ, ∇B)
+    let constraints = |x: &Vector3<f64>| {
+        let j = field.jet(x);
+        let mut rows = vec![(j.a, j.grad_a)];
+        if let Some(t) = tau {
+            rows.push((j.b - t, j.grad_b));
+        }
+        rows
+    };
+    // the minimum-norm correction −Jᵀ (J Jᵀ)⁻¹ c, and the projector onto ker J
+    let solve = |rows: &[(f64, Vector3<f64>)]| -> (Vector3<f64>, Matrix3<f64>) {
+        let gram = nalgebra::DMatrix::from_fn(rows.len(), rows.len(), |r, c| rows[r].1.dot(&rows[c].1));
+        let Some(inv) = gram.try_inverse() else {
+            return (Vector3::zeros(), Matrix3::identity());
+        };
+        let mut corr = Vector3::zeros();
+        let mut range = Matrix3::zeros();
+        for r in 0..rows.len() {
+            for c in 0..rows.len() {
+                corr -= rows[r].1 * (inv[(r, c)] * rows[c].0);
+                range += rows[r].1 * rows[c].1.transpose() * inv[(r, c)];
+            }
+        }
+        (corr, Matrix3::identity() - range)
+    };
     for _ in 0..rounds {
-        let j = field.jet(&x);
-        let n = j.grad_a / j.grad_a.norm().max(1e-300);
-        let mut t = (z - x) - n * n.dot(&(z - x));
+        let (_, kernel) = solve(&constraints(&x));
+        let mut t = kernel * (z - x);
         let len = t.norm();
         if len > max_step {
             t *= max_step / len;
         }
         x += t * 0.5;
-        for _ in 0..3 {
-            let j = field.jet(&x);
-            x -= j.grad_a * (j.a / j.grad_a.norm_squared().max(1e-300));
+        for _ in 0..4 {
+            let c = solve(&constraints(&x)).0;
+            let l = c.norm();
+            x += if l > max_step { c * (max_step / l) } else { c };
         }
     }
     x
