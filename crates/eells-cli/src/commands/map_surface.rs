@@ -565,6 +565,12 @@ fn report_json(
         "surface": input.target.describe(),
         "mesh": args.mesh.display().to_string(),
         "surface_model": input.target.model(),
+        // closest-point projections onto the smooth surface that missed Newton's tolerance
+        // (also a warning line)
+        "projection_failures": match &input.target {
+            Target::Smooth(m, _) => m.projection_failures(),
+            _ => 0,
+        },
         "markers_file": input.markers_name,
         "input": input_json(&input.snapped),
         "texture": input.texture_name,

@@ -665,9 +665,53 @@ fn on_the_bunny_each_method_minimises_its_own_energy() {
         let e = num(method(&r, m), "marker_errors.max_geodesic");
         assert!(e < 1e-3, "{m}: {e}");
     }
-    // the marker targets were picked among the mesh's vertices: snapped by (almost) nothing
-    assert!(num(&r, "marker_errors.max_snap_distance") < 1e-5);
+    // the marker targets were picked among the mesh's vertices, which the smooth surface
+    // passes within O(r²κ) (measured 3.1e-4 m, 1.2e-3 of the 0.25 m diagonal)
+    assert!(num(&r, "marker_errors.max_snap_distance") < 1e-3);
+    assert_eq!(r["surface_model"], "smooth");
     // contraction of the harmonic map (0.31 vs 0.92 on 21 × 21)
     assert!(num(method(&r, "harmonic"), "hull.hull_area_ratio") < 0.6);
     assert!(num(method(&r, "eells"), "hull.hull_area_ratio") > 0.8);
+}
+
+#[test]
+fn on_the_bunny_the_smooth_surface_model_converges_to_a_small_gradient() {
+    // Fig. 1's command at 21 × 21 (the README's grid): with the smooth surface model Newton
+    // reaches the tolerance with a gradient of 2.5e-13 (the flat model stalls after 50 steps
+    // with 6.8e-2 left, decision 0029); 1e-8 separates the two by orders of magnitude.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run_ok(&[
+        "--mesh",
+        &repo("examples/data/bunny_5k.obj"),
+        "--markers",
+        &repo("examples/data/bunny_markers.csv"),
+        "--grid",
+        "21",
+        "--weight",
+        "1e4",
+        "--size",
+        "64",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let r = report(&out);
+    assert_eq!(r["solver"]["converged"], true, "{}", r["solver"]);
+    assert_eq!(r["solver"]["stop"], "tolerance");
+    let g = num(&r, "solver.gradient_norm");
+    assert!(g < 1e-8, "gradient {g}");
+    assert_eq!(r["projection_failures"], 0);
+    // superlinear convergence: somewhere two successive steps each cut the gradient by more
+    // than 100× (measured 0.15 → 3.0e-3 → 1.9e-5 → 1.3e-9 → 2.5e-13; a linearly converging
+    // or stalling iteration does not)
+    let g: Vec<f64> = r["solver"]["history"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["gradient_norm"].as_f64().unwrap())
+        .collect();
+    assert!(
+        g.windows(3).any(|w| w[1] < 1e-2 * w[0] && w[2] < 1e-2 * w[1]),
+        "{g:?}"
+    );
 }
