@@ -184,7 +184,15 @@ impl Target {
         match self {
             Target::Sphere => uv_sphere(96, 48),
             Target::Mesh(m, _) => draw(m.mesh()),
-            Target::Smooth(m, _) => draw(m.mesh()),
+            Target::Smooth(m, _) => {
+                // the mesh's vertices moved onto the smooth surface (within O(h²) of them), so
+                // that the map drawn on N is not hidden where N dips below the triangles
+                let mut d = draw(m.mesh());
+                for (v, n) in d.vertices.iter_mut().zip(d.normals.iter_mut()) {
+                    (*v, *n) = m.closest_point(*v);
+                }
+                d
+            }
         }
     }
 
