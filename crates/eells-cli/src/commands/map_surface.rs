@@ -640,9 +640,10 @@ fn read_target(path: &Path, model: SurfaceModel) -> Result<Target, CliError> {
     let field = |e: eells::Error| e.map_field(|_| eells::error::Field::Input("--mesh".into()));
     let name = path.display().to_string();
     Ok(match model {
-        SurfaceModel::Flat => {
-            Target::Mesh(Arc::new(eells::spec::read_mesh_surface(path).map_err(field)?), name)
-        }
+        SurfaceModel::Flat => Target::Mesh(
+            Arc::new(eells::spec::read_mesh_surface(path).map_err(field)?),
+            name,
+        ),
         SurfaceModel::Smooth => Target::Smooth(
             Arc::new(eells::spec::read_smooth_mesh_surface(path).map_err(field)?),
             name,

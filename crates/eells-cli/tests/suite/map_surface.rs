@@ -711,7 +711,8 @@ fn on_the_bunny_the_smooth_surface_model_converges_to_a_small_gradient() {
         .map(|s| s["gradient_norm"].as_f64().unwrap())
         .collect();
     assert!(
-        g.windows(3).any(|w| w[1] < 1e-2 * w[0] && w[2] < 1e-2 * w[1]),
+        g.windows(3)
+            .any(|w| w[1] < 1e-2 * w[0] && w[2] < 1e-2 * w[1]),
         "{g:?}"
     );
 }

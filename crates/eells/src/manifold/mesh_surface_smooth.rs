@@ -158,7 +158,10 @@ impl SmoothMeshSurface {
             .collect();
         let field = PlaneField::new(
             mesh.vertices().iter().map(|v| Vector3::from(*v)).collect(),
-            mesh.vertex_normals().iter().map(|v| Vector3::from(*v)).collect(),
+            mesh.vertex_normals()
+                .iter()
+                .map(|v| Vector3::from(*v))
+                .collect(),
             &radii,
         );
         // half the median weight sum at the vertices: a straight boundary edge sees half the
@@ -263,7 +266,10 @@ impl SmoothMeshSurface {
         if !p.converged {
             self.failures.fetch_add(1, Ordering::Relaxed);
             // an iterate that left the surface's neighbourhood: keep the closest mesh point
-            if !(p.x.iter().all(|c| c.is_finite()) && p.jet.b > 0.0 && (p.x - x0).norm() < 10.0 * step) {
+            if !(p.x.iter().all(|c| c.is_finite())
+                && p.jet.b > 0.0
+                && (p.x - x0).norm() < 10.0 * step)
+            {
                 p.x = x0;
                 p.jet = self.field.jet(&x0);
             }

@@ -156,7 +156,8 @@ impl PlaneField {
             let n = &self.normals[i];
             let l = n.dot(&d);
             let gw = d * (2.0 * w1 * ir2);
-            let hw = d * d.transpose() * (4.0 * w2 * ir2 * ir2) + Matrix3::identity() * (2.0 * w1 * ir2);
+            let hw =
+                d * d.transpose() * (4.0 * w2 * ir2 * ir2) + Matrix3::identity() * (2.0 * w1 * ir2);
             j.a += w * l;
             j.grad_a += gw * l + n * w;
             j.hess_a += hw * l + gw * n.transpose() + n * gw.transpose();
@@ -184,7 +185,8 @@ impl PlaneField {
                 Vector3::zeros()
             };
             let t3 = cubic + (d * u.dot(v) + u * dv + v * du) * (4.0 * w2 * ir2 * ir2);
-            let hw = |a: &Vector3<f64>| d * (4.0 * w2 * ir2 * ir2 * d.dot(a)) + a * (2.0 * w1 * ir2);
+            let hw =
+                |a: &Vector3<f64>| d * (4.0 * w2 * ir2 * ir2 * d.dot(a)) + a * (2.0 * w1 * ir2);
             let (hu, hv) = (hw(u), hw(v));
             out += t3 * l + n * hu.dot(v) + hu * n.dot(v) + hv * n.dot(u);
         });
@@ -220,7 +222,8 @@ mod tests {
             for k in 0..3 {
                 let e = Vector3::ith(k, h);
                 let (p, m) = (f.jet(&(x + e)), f.jet(&(x - e)));
-                let close = |a: f64, b: f64, s: f64| assert!((a - b).abs() < 1e-7 * s, "{a} vs {b}");
+                let close =
+                    |a: f64, b: f64, s: f64| assert!((a - b).abs() < 1e-7 * s, "{a} vs {b}");
                 close((p.a - m.a) / (2.0 * h), j.grad_a[k], 1.0 + j.grad_a.norm());
                 close((p.b - m.b) / (2.0 * h), j.grad_b[k], 1.0 + j.grad_b.norm());
                 for r in 0..3 {

@@ -127,7 +127,8 @@ pub(super) fn descend(
     };
     // the minimum-norm correction −Jᵀ (J Jᵀ)⁻¹ c, and the projector onto ker J
     let solve = |rows: &[(f64, Vector3<f64>)]| -> (Vector3<f64>, Matrix3<f64>) {
-        let gram = nalgebra::DMatrix::from_fn(rows.len(), rows.len(), |r, c| rows[r].1.dot(&rows[c].1));
+        let gram =
+            nalgebra::DMatrix::from_fn(rows.len(), rows.len(), |r, c| rows[r].1.dot(&rows[c].1));
         let Some(inv) = gram.try_inverse() else {
             return (Vector3::zeros(), Matrix3::identity());
         };
@@ -159,7 +160,12 @@ pub(super) fn descend(
 }
 
 /// The multipliers (μ, ν) that best balance z − x = μ ∇A + ν ∇B (least squares).
-fn multipliers(j: &FieldJet, z: &Vector3<f64>, x: &Vector3<f64>, clamped: bool) -> (f64, Option<f64>) {
+fn multipliers(
+    j: &FieldJet,
+    z: &Vector3<f64>,
+    x: &Vector3<f64>,
+    clamped: bool,
+) -> (f64, Option<f64>) {
     let r = z - x;
     if !clamped {
         let g2 = j.grad_a.norm_squared().max(1e-300);

@@ -30,7 +30,10 @@ fn patch(n: usize) -> TriangleMesh {
     let mut v = Vec::new();
     for j in 0..=n {
         for i in 0..=n {
-            let (x, y) = (2.0 * i as f64 / n as f64 - 1.0, 2.0 * j as f64 / n as f64 - 1.0);
+            let (x, y) = (
+                2.0 * i as f64 / n as f64 - 1.0,
+                2.0 * j as f64 / n as f64 - 1.0,
+            );
             v.push([x, y, 0.3 * (x * x - 0.5 * y * y)]);
         }
     }
@@ -81,7 +84,10 @@ fn icosphere_surface_is_close_to_the_sphere_and_smooth() {
         let r = Vector3::from(x).norm();
         assert!((r - 1.0).abs() < 2e-2, "radius {r}");
         let radial = Vector3::from(x) / r;
-        assert!(Vector3::from(n).dot(&radial) > 1.0 - 1e-3, "normal {n:?} at {x:?}");
+        assert!(
+            Vector3::from(n).dot(&radial) > 1.0 - 1e-3,
+            "normal {n:?} at {x:?}"
+        );
         let mut b = [0.0; 6];
         m.tangent_basis(&x, &mut b);
         let t = [b[0], b[2], b[4]];
@@ -95,17 +101,23 @@ fn icosphere_surface_is_close_to_the_sphere_and_smooth() {
 #[test]
 fn open_patch_passes_the_shared_suite_and_holds_its_boundary() {
     let m = SmoothMeshSurface::new(patch(10)).unwrap();
-    let tau = m.boundary_level().expect("an open mesh has a boundary level");
+    let tau = m
+        .boundary_level()
+        .expect("an open mesh has a boundary level");
     assert!(tau > 0.0);
     let inner = |r: &mut Rng| {
         let (a, b) = (r.range(-0.7, 0.7), r.range(-0.7, 0.7));
-        m.closest_point([a, b, 0.3 * (a * a - 0.5 * b * b) + 0.05]).0.to_vec()
+        m.closest_point([a, b, 0.3 * (a * a - 0.5 * b * b) + 0.05])
+            .0
+            .to_vec()
     };
     let tol = chordal();
     check_points_with(&m, &inner, 30, &tol);
     let near = |r: &mut Rng| {
         let x = inner(r);
-        let y = m.closest_point([x[0] + r.range(-0.2, 0.2), x[1] + r.range(-0.2, 0.2), x[2]]).0;
+        let y = m
+            .closest_point([x[0] + r.range(-0.2, 0.2), x[1] + r.range(-0.2, 0.2), x[2]])
+            .0;
         (x, y.to_vec())
     };
     check_pairs_with(&m, &near, 30, &tol);
@@ -120,7 +132,11 @@ fn open_patch_passes_the_shared_suite_and_holds_its_boundary() {
     for _ in 0..30 {
         let x = outside(&mut rng);
         let geo = m.geometry(&x);
-        assert!((geo.b - tau).abs() < 1e-12 * tau, "B = {} vs τ = {tau}", geo.b);
+        assert!(
+            (geo.b - tau).abs() < 1e-12 * tau,
+            "B = {} vs τ = {tau}",
+            geo.b
+        );
         // the boundary curve follows the square's edges within about one edge length (0.2)
         let edge = x[0].abs().max(x[1].abs());
         assert!((edge - 1.0).abs() < 0.2, "boundary point {x:?}");
@@ -139,7 +155,11 @@ fn open_patch_passes_the_shared_suite_and_holds_its_boundary() {
             m.project(&zm, &mut ym);
             (0..3).for_each(|r| fd[r * 3 + c] = (yp[r] - ym[r]) / (2.0 * h));
         }
-        let err = j.iter().zip(&fd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let err = j
+            .iter()
+            .zip(&fd)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(err < 1e-6, "clamped Dπ off by {err}: {j:?} vs {fd:?}");
     }
     assert_eq!(m.projection_failures(), 0);
@@ -154,25 +174,30 @@ fn second_derivatives_converge_at_second_order() {
     let m = sphere();
     let mut rng = Rng::new(11);
     for _ in 0..5 {
-        let x = m.closest_point({
-            let u = rng.unit_vector(3);
-            [u[0], u[1], u[2]]
-        })
-        .0;
+        let x = m
+            .closest_point({
+                let u = rng.unit_vector(3);
+                [u[0], u[1], u[2]]
+            })
+            .0;
         // tangent directions (d²P is defined for u, v ∈ T_xN)
         let geo = m.geometry(&x);
-        let (u, v) = (geo.p * Vector3::from_vec(rng.unit_vector(3)), geo.p * Vector3::from_vec(rng.unit_vector(3)));
+        let (u, v) = (
+            geo.p * Vector3::from_vec(rng.unit_vector(3)),
+            geo.p * Vector3::from_vec(rng.unit_vector(3)),
+        );
         let (u, v) = (u.as_slice(), v.as_slice());
         let mut d2 = [0.0; 9];
-        m.projector_second_derivative(&x, &u, &v, &mut d2);
+        m.projector_second_derivative(&x, u, v, &mut d2);
         let err = |eps: f64| {
             let mut acc = [0.0; 9];
             for sgn in [1.0, -1.0] {
                 let z: Vec<f64> = (0..3).map(|i| x[i] + sgn * eps * v[i]).collect();
                 let mut j = [0.0; 9];
                 m.project_jacobian(&z, &mut j);
-                let uu: Vec<f64> =
-                    (0..3).map(|r| (0..3).map(|c| j[r * 3 + c] * u[c]).sum()).collect();
+                let uu: Vec<f64> = (0..3)
+                    .map(|r| (0..3).map(|c| j[r * 3 + c] * u[c]).sum())
+                    .collect();
                 let mut y = [0.0; 3];
                 m.project(&z, &mut y);
                 let mut dp = [0.0; 9];
