@@ -232,6 +232,10 @@ impl SmoothMeshSurface {
         }
         let p = self.compute_projection(z);
         LAST_PROJECTION.with(|c| c.set(Some((key, p))));
+        // the projection's last jet is the field's at π(z): the solver's next questions are
+        // about that point
+        let at = (self.id, [0, 1, 2].map(|k| p.x[k].to_bits()));
+        LAST_GEOMETRY.with(|c| c.set(Some((at, Self::geometry_of(&p.jet)))));
         p
     }
 
@@ -286,12 +290,18 @@ impl SmoothMeshSurface {
                 return g;
             }
         }
-        let j = self.field.jet(&Vector3::new(x[0], x[1], x[2]));
+        let geo = Self::geometry_of(&self.field.jet(&Vector3::new(x[0], x[1], x[2])));
+        LAST_GEOMETRY.with(|c| c.set(Some((key, geo))));
+        geo
+    }
+
+    /// The geometry of N at a point of it, from the field's jet there.
+    fn geometry_of(j: &field::FieldJet) -> Geometry {
         let g = j.grad_a.norm().max(1e-300);
         let n = j.grad_a / g;
         let p = Matrix3::identity() - n * n.transpose();
         let h = j.hess_a / g;
-        let geo = Geometry {
+        Geometry {
             n,
             g,
             p,
@@ -299,9 +309,7 @@ impl SmoothMeshSurface {
             h,
             b: j.b,
             pgrad_b: p * j.grad_b,
-        };
-        LAST_GEOMETRY.with(|c| c.set(Some((key, geo))));
-        geo
+        }
     }
 
     /// n_uv of the module docs for tangent u, v (already projected).
