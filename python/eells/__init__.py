@@ -557,11 +557,28 @@ class MeshSurface(Manifold):
     seen from outside. The mesh is validated and cleaned as the library's
     ``TriangleMesh::new`` does (docs/mesh.md); errors name the file
     (``manifold.path: bunny.obj: line 7: …``) or the face (``manifold: face 3: …``).
+
+    ``model`` is the surface the mesh stands for, as ``"model"`` in a problem file and
+    ``--surface-model`` of ``eells map-surface``: ``"smooth"`` (default), the smooth implicit
+    surface through the vertex tangent planes, on which Newton converges; ``"flat"``, the
+    triangles under interpolated normals (the paper's setting).
     """
 
     def __init__(
-        self, path: Any = None, *, vertices: Any = None, faces: Any = None
+        self,
+        path: Any = None,
+        *,
+        vertices: Any = None,
+        faces: Any = None,
+        model: str = "smooth",
     ) -> None:
+        if not isinstance(model, str):
+            raise TypeError(f"manifold.model: expected a string, got {_describe(model)}")
+        if model not in ("smooth", "flat"):
+            raise ValueError(
+                f'manifold.model: unknown value "{model}" (expected one of: smooth, flat)'
+            )
+        self._model = model
         if (path is None) == (vertices is None and faces is None):
             raise TypeError("MeshSurface: expected either a path or vertices and faces")
         if path is not None:
@@ -591,20 +608,27 @@ class MeshSurface(Manifold):
         """The file the mesh was read from (None for a mesh given by arrays)."""
         return self._path
 
+    @property
+    def model(self) -> str:
+        """The surface model: ``"smooth"`` or ``"flat"``."""
+        return self._model
+
     def _spec(self):
         if self._path is not None:
-            return ("mesh", self._path)
-        return ("triangles", self._arrays[0], self._arrays[1])
+            return ("mesh", self._path, self._model)
+        return ("triangles", self._arrays[0], self._arrays[1], self._model)
 
     def _key(self):
         if self._path is not None:
-            return ("mesh", self._path)
-        return ("triangles", self._arrays[0].tobytes(), self._arrays[1].tobytes())
+            return ("mesh", self._path, self._model)
+        a = self._arrays
+        return ("triangles", a[0].tobytes(), a[1].tobytes(), self._model)
 
     def __repr__(self) -> str:
+        m = "" if self._model == "smooth" else f", model={self._model!r}"
         if self._path is not None:
-            return f"MeshSurface({self._path!r})"
-        return f"MeshSurface(vertices=<{len(self._arrays[0])}>, faces=<{len(self._arrays[1])}>)"
+            return f"MeshSurface({self._path!r}{m})"
+        return f"MeshSurface(vertices=<{len(self._arrays[0])}>, faces=<{len(self._arrays[1])}>{m})"
 
 
 # ------------------------------------------------------------------------------------------

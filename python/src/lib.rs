@@ -19,7 +19,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Arc;
 
 use eells::error::Field;
-use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MetricSpec};
+use eells::spec::{DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MetricSpec, SurfaceModel};
 use eells::{
     Differences, Energy, Error, Grid, Init, InputTolerance, Problem, Sample, Smoothing,
     SolverOptions, Spline,
@@ -66,8 +66,8 @@ fn grid(kind: &str, lo: &[f64], hi: &[f64], points: &[usize]) -> eells::Result<G
 }
 
 /// The library's manifold spec of the package's nested tuples: `(kind, dim)` (`dim` ignored
-/// by circle and so3), `("product", (factor, …))`, `("mesh", path)` or
-/// `("triangles", vertices (n, 3), faces (m, 3) as uint32)`. The library checks and builds
+/// by circle and so3), `("product", (factor, …))`, `("mesh", path, model)` or
+/// `("triangles", vertices (n, 3), faces (m, 3) as uint32, model)`. The library checks and builds
 /// it, so the checks and messages are the CLI's (`manifold.factors[1].dim: …`).
 fn manifold_spec(spec: &Bound<'_, PyAny>) -> PyResult<ManifoldSpec> {
     let tuple = spec.cast::<PyTuple>()?;
@@ -82,6 +82,7 @@ fn manifold_spec(spec: &Bound<'_, PyAny>) -> PyResult<ManifoldSpec> {
         ),
         "mesh" => ManifoldSpec::Mesh {
             path: payload.extract::<String>()?.into(),
+            model: surface_model(&tuple.get_item(2)?)?,
         },
         "triangles" => {
             let vertices: PyReadonlyArray2<'_, f64> = payload.extract()?;
@@ -89,6 +90,7 @@ fn manifold_spec(spec: &Bound<'_, PyAny>) -> PyResult<ManifoldSpec> {
             ManifoldSpec::Triangles {
                 vertices: triples(vertices.as_array()),
                 triangles: triples(faces.as_array()),
+                model: surface_model(&tuple.get_item(3)?)?,
             }
         }
         other => {
@@ -96,6 +98,13 @@ fn manifold_spec(spec: &Bound<'_, PyAny>) -> PyResult<ManifoldSpec> {
             ManifoldSpec::with_dim(kind, payload.extract()?).map_err(to_py)?
         }
     })
+}
+
+/// A mesh's surface model by name (`"smooth"` or `"flat"`; the package checks the name).
+fn surface_model(name: &Bound<'_, PyAny>) -> PyResult<SurfaceModel> {
+    let name: String = name.extract()?;
+    SurfaceModel::parse(&name)
+        .ok_or_else(|| to_py(unknown_value("manifold.model", &name, &SurfaceModel::NAMES)))
 }
 
 /// The rows of an (n, 3) array (the package checks the shape).

@@ -217,8 +217,8 @@ def write_obj(path, vertices, faces):
 def test_mesh_manifold(tmp_path):
     vertices, faces = icosphere(2)
     write_obj(tmp_path / "ico.obj", vertices, faces)
-    from_file = eells.MeshSurface(tmp_path / "ico.obj")
-    from_arrays = eells.MeshSurface(vertices=vertices, faces=faces)
+    from_file = eells.MeshSurface(tmp_path / "ico.obj", model="flat")
+    from_arrays = eells.MeshSurface(vertices=vertices, faces=faces, model="flat")
     towards = np.array([[1, -0.3, 0.2], [0.6, 0.6, 0.1], [0.7, -0.2, 0.8], [0.3, 0.4, 0.9]])
     markers = vertices[np.argmax(towards @ vertices.T, axis=1)]  # vertices: on the mesh
     x = np.array([[0, 0], [1, 0], [0, 1], [1, 1]], float)
@@ -235,6 +235,30 @@ def test_mesh_manifold(tmp_path):
         assert max(closest_on(vertices, faces, p) for p in g[::4]) < 1e-9
         assert np.linalg.norm(s([[0, 0]])[0] - markers[0]) < 0.05
     assert np.abs(fits[0].grid_values - fits[1].grid_values).max() < 1e-12
+
+
+def test_mesh_surface_models(tmp_path):
+    # the default is the smooth surface through the vertex tangent planes (docs/mesh.md):
+    # Newton meets the solver's default tolerance where the flat model needs 1e-4, from a
+    # file and from arrays alike, and the CLI's names and messages
+    vertices, faces = icosphere(2)
+    write_obj(tmp_path / "ico.obj", vertices, faces)
+    smooth = [eells.MeshSurface(tmp_path / "ico.obj"), eells.MeshSurface(vertices=vertices, faces=faces)]
+    assert [m.model for m in smooth] == ["smooth", "smooth"]
+    assert repr(eells.MeshSurface("a.obj", model="flat")) == "MeshSurface('a.obj', model='flat')"
+    towards = np.array([[1, -0.3, 0.2], [0.6, 0.6, 0.1], [0.7, -0.2, 0.8], [0.3, 0.4, 0.9]])
+    markers = vertices[np.argmax(towards @ vertices.T, axis=1)]
+    x = np.array([[0, 0], [1, 0], [0, 1], [1, 1]], float)
+    domain = eells.Rectangle((0, 0), (1, 1), (7, 7))
+    fits = [eells.Spline(domain, m, x, markers, weight=1e4, strict=False) for m in smooth]
+    for s in fits:
+        assert s.converged and s.stop == "tolerance"
+        # the smooth surface stays within a few % of the radius of this coarse icosphere
+        g = s.grid_values.reshape(-1, 3)
+        assert max(closest_on(vertices, faces, p) for p in g[::4]) < 0.05
+    assert np.abs(fits[0].grid_values - fits[1].grid_values).max() < 1e-12
+    with pytest.raises(ValueError, match=r'^manifold.model: unknown value "round" \(expected one of: smooth, flat\)$'):
+        eells.MeshSurface("a.obj", model="round")
 
 
 # ------------------------------------------------------------------------------------------

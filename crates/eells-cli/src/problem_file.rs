@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use eells::error::Field;
 use eells::spec::{
-    field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MetricSpec,
+    field, per_axis, DomainKind, DomainSpec, ManifoldKind, ManifoldSpec, MetricSpec, SurfaceModel,
     MIN_INTERVAL_POINTS, MIN_PERIODIC_POINTS,
 };
 use eells::{
@@ -232,9 +232,21 @@ fn manifold(v: &Value, path: &str, dir: &Path) -> Result<ManifoldSpec> {
                 .collect::<Result<Vec<_>>>()?;
             Ok(ManifoldSpec::Product(factors))
         }
-        ManifoldKind::Mesh => Ok(ManifoldSpec::Mesh {
-            path: file(obj, path, field::PATH, dir)?,
-        }),
+        ManifoldKind::Mesh => {
+            let model = match obj.get(field::MODEL) {
+                None => SurfaceModel::default(),
+                Some(v) => {
+                    let p = join(path, field::MODEL);
+                    let name = string(v, &p)?;
+                    SurfaceModel::parse(name)
+                        .ok_or_else(|| unknown_value(&p, name, &SurfaceModel::NAMES))?
+                }
+            };
+            Ok(ManifoldSpec::Mesh {
+                path: file(obj, path, field::PATH, dir)?,
+                model,
+            })
+        }
         _ => {
             let dim = if kind.takes_dim() {
                 count(required(obj, path, field::DIM)?, &join(path, field::DIM))?

@@ -20,7 +20,7 @@ mod names;
 pub use domain_spec::{per_axis, DomainKind, DomainSpec};
 #[cfg(feature = "mesh")]
 pub use manifold_spec::{read_mesh_surface, read_smooth_mesh_surface};
-pub use manifold_spec::{ManifoldKind, ManifoldSpec};
+pub use manifold_spec::{ManifoldKind, ManifoldSpec, SurfaceModel};
 pub use metric_spec::MetricSpec;
 
 use crate::error::{Error, Field};
@@ -71,6 +71,8 @@ pub mod field {
     pub const FACTORS: &str = "factors";
     /// The file of a mesh.
     pub const PATH: &str = "path";
+    /// A mesh manifold's surface model.
+    pub const MODEL: &str = "model";
     /// The lower ends of a domain's axes.
     pub const LO: &str = "lo";
     /// The upper ends of a domain's axes.

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 
 use serde_json::{json, Value};
 
-use crate::cli::{fails_with, stdout_json, Case};
+use crate::cli::{cli_line, fails_with, stdout_json, Case};
 
 /// The `eval` rows of a successful fit of `problem` (written in its own directory).
 fn eval_of(case: &Case) -> Vec<Vec<f64>> {
@@ -290,7 +290,7 @@ fn fit_mesh_manifold() {
         .collect();
     let p = json!({
         "domain": {"kind": "rectangle", "lo": [0, 0], "hi": [1, 1], "points": [7, 7]},
-        "manifold": {"kind": "mesh", "path": "ico.obj"},
+        "manifold": {"kind": "mesh", "path": "ico.obj", "model": "flat"},
         "weight": 1e4,
         // a piecewise flat surface: 1e-4 (far below the markers' 0.05), as in the library test
         "solver": {"tolerance": 1e-4},
@@ -307,6 +307,59 @@ fn fit_mesh_manifold() {
     }
     let corner = surface.closest_point(markers[0].1).position;
     assert!(max_gap(&v[1], &corner) < 0.05);
+
+    // the default model, the smooth surface through the vertex tangent planes, with the
+    // markers on it: Newton meets the solver's own tolerance and the values lie on that
+    // surface (the CLI built the smooth model, not the triangles)
+    use eells::manifold::Manifold;
+    let smooth = eells::manifold::SmoothMeshSurface::new(
+        eells::TriangleMesh::parse_obj(&icosphere_obj()).unwrap(),
+    )
+    .unwrap();
+    let on_smooth = |y: &[f64]| {
+        let mut out = [0.0; 3];
+        smooth.project(y, &mut out);
+        out
+    };
+    let d: Vec<(Value, Value)> = markers
+        .iter()
+        .map(|(x, y)| (json!(x), json!(on_smooth(y))))
+        .collect();
+    let mut p = p;
+    p["manifold"] = json!({"kind": "mesh", "path": "ico.obj"});
+    p["solver"] = json!({});
+    p["data"] = data(&d);
+    let case = Case::json(&p);
+    std::fs::write(case.path("ico.obj"), icosphere_obj()).unwrap();
+    let r = stdout_json(&case.fit(&[]));
+    assert_eq!(r["converged"], true, "{r}");
+    let rows: Vec<Vec<f64>> = r["eval"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|row| {
+            row.as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c.as_f64().unwrap())
+                .collect()
+        })
+        .collect();
+    for row in &rows {
+        assert!(
+            max_gap(row, &on_smooth(row)) < 1e-9,
+            "{row:?} is off the surface"
+        );
+    }
+    assert!(max_gap(&rows[1], &on_smooth(&markers[0].1)) < 0.05);
+
+    // an unknown model is refused with the known ones
+    p["manifold"]["model"] = json!("round");
+    let line = cli_line(&p);
+    assert_eq!(
+        line,
+        "error: manifold.model: unknown value \"round\" (expected one of: smooth, flat)"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -388,16 +388,26 @@ impl Manifold for SmoothMeshSurface {
     fn dist2(&self, x: &[f64], y: &[f64]) -> f64 {
         (vector(y) - vector(x)).norm_squared()
     }
+    /// A value on the smooth surface or on the mesh's triangles (a vertex, a point of a
+    /// face: the surface does not pass through them, decision 0029), each within
+    /// [`SNAP_TOLERANCE`] × the bounding-box diagonal, is accepted and projected onto the
+    /// smooth surface.
     fn from_natural(&self, natural: &[f64], out: &mut [f64]) -> Result<(), String> {
         check_finite(natural)?;
         let x = self.projected(natural).x;
         let d = (x - vector(natural)).norm();
         let allowed = SNAP_TOLERANCE * self.diagonal;
         if d > allowed {
-            return Err(format!(
-                "is not on the mesh surface (distance {d:e} from its closest point, allowed \
-                 {allowed:e} = {SNAP_TOLERANCE} × the bounding-box diagonal)"
-            ));
+            let q = Vector::new(natural[0], natural[1], natural[2]);
+            let on_mesh = self.bvh.project_local_point(q, false).point;
+            let dm = (Vector3::new(on_mesh.x, on_mesh.y, on_mesh.z) - vector(natural)).norm();
+            if dm > allowed {
+                return Err(format!(
+                    "is not on the mesh surface (distance {:e} from its closest point, allowed \
+                     {allowed:e} = {SNAP_TOLERANCE} × the bounding-box diagonal)",
+                    d.min(dm)
+                ));
+            }
         }
         out.copy_from_slice(x.as_slice());
         Ok(())

@@ -82,7 +82,7 @@ impl ManifoldKind {
             }
             ManifoldKind::Circle | ManifoldKind::So3 => &[field::KIND],
             ManifoldKind::Product => &[field::KIND, field::FACTORS],
-            ManifoldKind::Mesh => &[field::KIND, field::PATH],
+            ManifoldKind::Mesh => &[field::KIND, field::PATH, field::MODEL],
         }
     }
 }
@@ -117,6 +117,8 @@ pub enum ManifoldSpec {
         /// The file (a relative path is relative to the working directory; a problem file
         /// resolves its paths against its own directory first).
         path: PathBuf,
+        /// Which surface the mesh stands for.
+        model: SurfaceModel,
     },
     /// The surface of a triangle mesh given by its arrays, validated and cleaned as
     /// [`TriangleMesh::new`](crate::TriangleMesh::new) does (kind [`ManifoldKind::Mesh`];
@@ -126,7 +128,45 @@ pub enum ManifoldSpec {
         vertices: Vec<[f64; 3]>,
         /// Counter-clockwise triangles, as indices into `vertices`.
         triangles: Vec<[u32; 3]>,
+        /// Which surface the mesh stands for.
+        model: SurfaceModel,
     },
+}
+
+/// The surface a triangle mesh stands for (`"model"` of a mesh manifold; the CLI's
+/// `--surface-model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SurfaceModel {
+    /// The smooth implicit surface through the vertex tangent planes
+    /// ([`SmoothMeshSurface`](crate::manifold::SmoothMeshSurface)), on which Newton converges
+    /// (docs/decisions/0029).
+    #[default]
+    Smooth,
+    /// The flat triangles under interpolated normals ([`MeshSurface`](crate::manifold::MeshSurface)),
+    /// the paper's setting.
+    Flat,
+}
+
+impl SurfaceModel {
+    /// The names a spec uses, in order.
+    pub const NAMES: [&'static str; 2] = ["smooth", "flat"];
+
+    /// The model named `name` (`"smooth"` or `"flat"`).
+    pub fn parse(name: &str) -> Option<SurfaceModel> {
+        match name {
+            "smooth" => Some(SurfaceModel::Smooth),
+            "flat" => Some(SurfaceModel::Flat),
+            _ => None,
+        }
+    }
+
+    /// The model's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            SurfaceModel::Smooth => "smooth",
+            SurfaceModel::Flat => "flat",
+        }
+    }
 }
 
 impl ManifoldSpec {
@@ -201,18 +241,29 @@ impl ManifoldSpec {
                 Box::new(Product::new(built))
             }
             #[cfg(feature = "mesh")]
-            ManifoldSpec::Mesh { path } => Box::new(read_mesh_surface(path)?),
+            ManifoldSpec::Mesh { path, model } => match model {
+                SurfaceModel::Smooth => Box::new(read_smooth_mesh_surface(path)?),
+                SurfaceModel::Flat => Box::new(read_mesh_surface(path)?),
+            },
             #[cfg(feature = "mesh")]
             ManifoldSpec::Triangles {
                 vertices,
                 triangles,
+                model,
             } => {
                 let whole = || Field::Manifold(ManifoldPart::Whole);
+                let invalid = |e: String| Error::invalid(whole(), e);
                 let mesh = TriangleMesh::new(vertices.clone(), triangles.clone())
-                    .map_err(|e| Error::invalid(whole(), e.to_string()))?;
-                Box::new(
-                    MeshSurface::new(mesh).map_err(|e| Error::invalid(whole(), e.to_string()))?,
-                )
+                    .map_err(|e| invalid(e.to_string()))?;
+                match model {
+                    SurfaceModel::Smooth => Box::new(
+                        crate::manifold::SmoothMeshSurface::new(mesh)
+                            .map_err(|e| invalid(e.to_string()))?,
+                    ),
+                    SurfaceModel::Flat => {
+                        Box::new(MeshSurface::new(mesh).map_err(|e| invalid(e.to_string()))?)
+                    }
+                }
             }
             #[cfg(not(feature = "mesh"))]
             ManifoldSpec::Mesh { .. } | ManifoldSpec::Triangles { .. } => {
@@ -326,19 +377,29 @@ mod tests {
         }
         #[cfg(feature = "mesh")]
         {
-            let mesh = ManifoldSpec::Mesh { path: spot() }.build().unwrap();
-            assert!(mesh.name().starts_with("triangle mesh"), "{}", mesh.name());
-            assert_eq!((mesh.dim(), mesh.ambient_dim()), (2, 3));
+            for model in [SurfaceModel::Smooth, SurfaceModel::Flat] {
+                let mesh = ManifoldSpec::Mesh {
+                    path: spot(),
+                    model,
+                }
+                .build()
+                .unwrap();
+                let smooth = mesh.name().starts_with("smooth surface");
+                assert_eq!(smooth, model == SurfaceModel::Smooth, "{}", mesh.name());
+                assert_eq!((mesh.dim(), mesh.ambient_dim()), (2, 3));
+            }
             let ico = TriangleMesh::icosphere(1);
             let arrays = ManifoldSpec::Triangles {
                 vertices: ico.vertices().to_vec(),
                 triangles: ico.triangles().to_vec(),
+                model: SurfaceModel::default(),
             };
             assert_eq!(arrays.kind(), ManifoldKind::Mesh);
             assert_eq!(arrays.build().unwrap().dim(), 2);
             let bad = ManifoldSpec::Triangles {
                 vertices: ico.vertices().to_vec(),
                 triangles: vec![[0, 1, 99]],
+                model: SurfaceModel::Flat,
             };
             let e = err(ManifoldSpec::Product(vec![ManifoldSpec::Circle, bad]));
             assert!(e.starts_with("manifold.factors[1]: "), "{e}");
@@ -428,10 +489,12 @@ mod tests {
     fn mesh_errors_name_the_file() {
         let e = err(ManifoldSpec::Mesh {
             path: "/nonexistent/m.obj".into(),
+            model: SurfaceModel::Smooth,
         });
         assert!(e.starts_with("manifold.path: /nonexistent/m.obj: "), "{e}");
         let e = err(ManifoldSpec::Mesh {
             path: "surface.stl".into(),
+            model: SurfaceModel::Flat,
         });
         assert_eq!(
             e,
