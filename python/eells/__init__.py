@@ -779,12 +779,14 @@ class Spline:
         Stop when no grid value changes by more than this (relative to max(1, max |y|)).
     init : {"auto", "free", "homotopy"}, default "auto"
         Initialisation of the Newton iteration (see the Rust docs of ``eells::Init``).
-    differences : {"embedded", "log-map"}, default "embedded"
+    differences : {"embedded", "log-map"}, optional
         Second differences of the energy: the paper's embedded stencils, or log-map stencils
-        Σ c_j log_{Ψ_k}(Ψ_j): on flat manifolds (``CircleValues``, ``Torus``) the energy is
-        quadratic in the lifted angles and Newton needs a few steps (the CLI's default for every
-        colour command); on spheres and ``SO3`` they charge a jump between neighbours that the
-        embedded stencils miss (antipodal data, half turns). Refused on meshes (ValueError).
+        Σ c_j log_{Ψ_k}(Ψ_j). Default: "log-map" on ``Sphere(n)`` with n ≥ 2, ``SO3`` and
+        products containing them, where they charge a jump between neighbours that the
+        embedded stencils miss (antipodal data, half turns); "embedded" elsewhere. On flat
+        manifolds (``CircleValues``, ``Torus``) log-map makes the energy quadratic in the
+        lifted angles, so Newton needs a few steps (the CLI's default for every colour
+        command). "embedded" reproduces the paper. Refused on meshes (ValueError).
     metric : Metric, optional
         A conformal metric on the domain (Appendix D): per-node values, or the edge metric of
         an image (see :class:`Metric`); the domain needs its ``points``.
@@ -836,7 +838,7 @@ class Spline:
         max_iterations: int = 100,
         tolerance: float = 1e-10,
         init: str = "auto",
-        differences: str = "embedded",
+        differences: Optional[str] = None,
         metric: Optional["Metric"] = None,
         strict: bool = False,
     ) -> None:
@@ -862,8 +864,10 @@ class Spline:
             raise TypeError(f"energy: expected a string, got {_describe(energy)}")
         if not isinstance(init, str):
             raise TypeError(f"init: expected a string, got {_describe(init)}")
-        if not isinstance(differences, str):
-            raise TypeError(f"differences: expected a string, got {_describe(differences)}")
+        if differences is not None and not isinstance(differences, str):
+            raise TypeError(
+                f"differences: expected a string or None, got {_describe(differences)}"
+            )
         max_iterations = _count(max_iterations, "max_iterations")
         if not isinstance(strict, bool):
             raise TypeError(f"strict: expected True or False, got {_describe(strict)}")

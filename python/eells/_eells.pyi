@@ -64,7 +64,7 @@ def fit(
     max_iterations: int,
     tolerance: float,
     init: str,
-    differences: str,
+    differences: Optional[str],
 ) -> FittedSpline:
     """Fit (GIL released). Raises ValueError with the library's ``field: message``.
     ``grid_from_data``: the node counts of ``domain`` are replaced by ones chosen from the

@@ -244,7 +244,7 @@ fn fit(
     max_iterations: usize,
     tolerance: f64,
     init: String,
-    differences: String,
+    differences: Option<String>,
     metric: Option<Bound<'_, PyAny>>,
     strict: bool,
 ) -> PyResult<FittedSpline> {
@@ -270,9 +270,11 @@ fn fit(
         let grid = grid(&kind, &lo, &hi, &points)?;
         let man = manifold.build()?;
         Problem::with_shared(grid.clone(), man.clone()).check_memory()?;
-        let mut problem = Problem::with_shared(grid, man)
-            .energy(energy_of(&energy)?)
-            .differences(differences_of(&differences)?)
+        let mut problem = Problem::with_shared(grid, man).energy(energy_of(&energy)?);
+        if let Some(d) = &differences {
+            problem = problem.differences(differences_of(d)?);
+        }
+        let mut problem = problem
             .options(options_of(max_iterations, tolerance, &init)?)
             .input_tolerance(InputTolerance::strict(strict));
         if let Some(s) = smoothing {

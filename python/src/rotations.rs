@@ -71,6 +71,7 @@ impl FitArgs {
             weighting,
             nodes: self.nodes,
             extend: self.extend.unwrap_or(DEFAULT_EXTENSION),
+            differences: None,
             options,
         })
     }

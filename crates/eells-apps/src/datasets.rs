@@ -28,15 +28,17 @@ pub fn square_markers() -> [([f64; 2], [f64; 3]); 4] {
 /// through the public API so that `eells bench` and `cargo bench` time exactly the same fits.
 pub mod problems {
     use eells::manifold::Sphere;
-    use eells::{Grid, Problem};
+    use eells::{Differences, Grid, Problem};
 
     /// [0, 1] → S², `nodes` nodes, the six markers of [`super::FIGURE2_MARKERS`], C = 1e4
-    /// (the paper's 105-point line).
+    /// (the paper's 105-point line), with the paper's embedded differences (the library's
+    /// default on S² is log-map: `.differences(Differences::LogMap)` for that row).
     pub fn line(nodes: usize) -> Problem {
         let mut p = Problem::new(
             Grid::interval(0.0, 1.0, nodes).expect("at least 2 nodes"),
             Sphere::new(2),
         )
+        .differences(Differences::Embedded)
         .weight(1e4);
         for (t, y) in super::FIGURE2_MARKERS {
             p = p.sample([t], y);
@@ -45,12 +47,14 @@ pub mod problems {
     }
 
     /// [0, 1]² → S² on an n × n grid with the four markers of [`super::square_markers`],
-    /// C = 1e4 (the paper's "Lena" squares: n = 11, 27, 52 for 118, 726, 2.7k points).
+    /// C = 1e4 (the paper's "Lena" squares: n = 11, 27, 52 for 118, 726, 2.7k points), with
+    /// the paper's embedded differences like [`line`].
     pub fn square(n: usize) -> Problem {
         let mut p = Problem::new(
             Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).expect("at least 2 nodes per axis"),
             Sphere::new(2),
         )
+        .differences(Differences::Embedded)
         .weight(1e4);
         for (x, y) in super::square_markers() {
             p = p.sample(x, y);

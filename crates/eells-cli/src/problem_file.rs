@@ -327,8 +327,10 @@ fn energy(v: &Value, path: &str) -> Result<Energy> {
     }
 }
 
-/// `"differences"`: `"embedded"` (the paper's stencils, default) or `"log-map"` (intrinsic
-/// stencils for flat N: circle, torus; refused by the library on curved N).
+/// `"differences"`: `"embedded"` (the paper's stencils) or `"log-map"` (intrinsic stencils;
+/// refused by the library on meshes); absent: the library's default for N
+/// ([`Differences::for_manifold`]: log-map on spheres S^n, n ≥ 2, SO(3) and products with
+/// them, embedded elsewhere).
 fn differences(v: &Value, path: &str) -> Result<Differences> {
     match string(v, path)? {
         "embedded" => Ok(Differences::Embedded),

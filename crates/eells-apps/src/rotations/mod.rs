@@ -87,7 +87,7 @@ pub use crate::Weighting;
 pub use eells::Smoothing;
 
 use eells::manifold::{Euclidean, Manifold};
-use eells::{Energy, Error, Grid, Problem, Result, SolverOptions, Spline};
+use eells::{Differences, Energy, Error, Grid, Problem, Result, SolverOptions, Spline};
 
 /// Default extension e of an open motion's domain beyond the end keys, as a fraction of the
 /// keys' span: on a few hundred recorded keys it reaches a few key intervals, where the
@@ -162,6 +162,10 @@ pub struct Settings {
     /// The extension e of an open motion's domain on either side, as a fraction of the keys'
     /// span (finite, ≥ 0; default [`DEFAULT_EXTENSION`]; ignored by closed motions).
     pub extend: f64,
+    /// Stencils of the spline on S² or SO(3) (`None`, the default: the library's,
+    /// [`eells::Differences::for_manifold`], log-map); [`Method::Embed`] fits in R^p, where
+    /// both are the same.
+    pub differences: Option<Differences>,
     /// Solver settings.
     pub options: SolverOptions,
 }
@@ -173,6 +177,7 @@ impl Default for Settings {
             weighting: Weighting::Smoothing(Smoothing::Interpolate),
             nodes: None,
             extend: DEFAULT_EXTENSION,
+            differences: None,
             options: SolverOptions::default(),
         }
     }
@@ -400,11 +405,13 @@ pub(crate) fn fit_grid<G: Geometry>(
     } else {
         G::manifold()
     };
-    let mut problem = settings.weighting.apply(
-        Problem::with_shared(grid, manifold)
-            .energy(settings.energy)
-            .options(settings.options),
-    );
+    let mut problem = Problem::with_shared(grid, manifold)
+        .energy(settings.energy)
+        .options(settings.options);
+    if let (Some(d), false) = (settings.differences, flat) {
+        problem = problem.differences(d);
+    }
+    let mut problem = settings.weighting.apply(problem);
     if settings.nodes.is_none() {
         problem = problem.grid_from_data();
     }

@@ -98,6 +98,18 @@ fn cases(quick: bool) -> Vec<Case> {
             series: false,
             build: || problems::square(52),
         },
+        // the paper's rows use its embedded differences; the library's default on S² is
+        // log-map (decision 0034)
+        Case {
+            name: "line_105_S2_logmap",
+            series: false,
+            build: || problems::line(105).differences(Differences::LogMap),
+        },
+        Case {
+            name: "square_2.7k_S2_logmap",
+            series: false,
+            build: || problems::square(52).differences(Differences::LogMap),
+        },
         Case {
             name: "hue_14k_S1",
             series: false,
@@ -217,6 +229,11 @@ fn cases(quick: bool) -> Vec<Case> {
                 name: "square_300x300_S2",
                 series: false,
                 build: || problems::square(300),
+            },
+            Case {
+                name: "square_300x300_S2_logmap",
+                series: false,
+                build: || problems::square(300).differences(Differences::LogMap),
             },
             Case {
                 name: "square_1000x1000_S2",

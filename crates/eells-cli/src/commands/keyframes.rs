@@ -37,6 +37,7 @@ use eells_apps::rotations::{
 use eells_apps::Weighting;
 use serde_json::{json, Value};
 
+use super::differences_arg::DifferencesArg;
 use super::keys_csv::{read_rotation_keys, read_sphere_keys};
 use super::smoothing_args::{
     self, grid_json, input_json, print_input_warning, print_warnings, smoothing_json,
@@ -121,6 +122,10 @@ pub struct KeyframeArgs {
     /// Energy of the spline methods (eells, embed).
     #[arg(long, value_enum, default_value = "eells")]
     pub energy: EnergyArg,
+    /// Stencils of the eells method: `log-map` (default; charges a jump between neighbouring
+    /// nodes) or `embedded` (the paper's).
+    #[arg(long, value_enum)]
+    pub differences: Option<DifferencesArg>,
     /// Interpolation method.
     #[arg(long, value_enum, default_value = "eells")]
     pub method: MethodArg,
@@ -175,6 +180,7 @@ impl KeyframeArgs {
             weighting,
             nodes: self.nodes,
             extend: self.extend,
+            differences: self.differences.map(DifferencesArg::library),
             options: self.stops.apply(Settings::default().options),
         }
     }

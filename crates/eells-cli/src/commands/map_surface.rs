@@ -29,7 +29,7 @@ use std::time::Instant;
 
 use eells::manifold::{Euclidean, Manifold};
 use eells::{
-    Energy, Grid, GridReport, InputReport, InputTolerance, Problem, Sample, Smoothing,
+    Differences, Energy, Grid, GridReport, InputReport, InputTolerance, Problem, Sample, Smoothing,
     SmoothingReport, SolveReport, SolverOptions,
 };
 use eells_apps::Weighting;
@@ -37,6 +37,7 @@ use image::{Rgb, RgbImage};
 use nalgebra::{distance, Point3, Vector3};
 use serde_json::{json, Value};
 
+use super::differences_arg::DifferencesArg;
 use super::markers_csv::{read_markers, Marker};
 use super::smoothing_args::{self, grid_json, input_json, print_warnings, smoothing_json};
 use super::{read_image, CliError};
@@ -102,6 +103,10 @@ pub struct MapSurfaceArgs {
     /// The map.
     #[arg(long, value_enum, default_value = "eells")]
     pub method: MapMethod,
+    /// Stencils of the eells and harmonic maps onto the sphere: `log-map` (default there) or
+    /// `embedded` (the paper's); meshes have the embedded ones only.
+    #[arg(long, value_enum)]
+    pub differences: Option<DifferencesArg>,
     /// How closely the map follows the markers: `interpolate` (default: through every
     /// marker), `auto` (λ by generalised cross-validation) or a scale-free λ > 0.
     #[arg(long, value_name = "interpolate|auto|λ", allow_negative_numbers = true)]
@@ -433,6 +438,7 @@ fn fit_methods(
             &samples,
             weighting,
             options,
+            args.differences.map(DifferencesArg::library),
             &spinner,
         )?;
         maps.push(fit);
@@ -619,15 +625,21 @@ fn fit(
     samples: &[Sample],
     weighting: Weighting,
     options: SolverOptions,
+    differences: Option<Differences>,
     spinner: &Spinner,
 ) -> Result<Fitted, CliError> {
     let start = Instant::now();
+    let on_n = |energy| {
+        let p = Problem::with_shared(grid.clone(), manifold.clone()).energy(energy);
+        match differences {
+            Some(d) => p.differences(d),
+            None => p,
+        }
+    };
     let problem = match method {
         MapMethod::Project => Problem::new(grid.clone(), Euclidean::new(3)),
-        MapMethod::Eells => Problem::with_shared(grid.clone(), manifold.clone()),
-        MapMethod::Harmonic => {
-            Problem::with_shared(grid.clone(), manifold.clone()).energy(Energy::Harmonic)
-        }
+        MapMethod::Eells => on_n(Energy::Eells),
+        MapMethod::Harmonic => on_n(Energy::Harmonic),
     };
     let mut problem = weighting
         .apply(problem)

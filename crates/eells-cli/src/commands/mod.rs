@@ -6,6 +6,7 @@ mod bench_volume;
 pub mod colorize;
 pub mod compress;
 pub mod demo;
+pub mod differences_arg;
 pub mod fit;
 pub mod ik;
 pub mod keyframes;

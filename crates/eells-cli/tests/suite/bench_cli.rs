@@ -41,6 +41,8 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
             "square_118_S2",
             "square_726_S2",
             "square_2.7k_S2",
+            "line_105_S2_logmap",
+            "square_2.7k_S2_logmap",
             "hue_14k_S1",
             "hue_14k_S1_logmap",
             "hue_50x50_S1",

@@ -30,9 +30,10 @@
 //! first-order parts to the stencils and Ω-powers to the weights; see [`metric`] and
 //! `Terms::build_with_metric`.
 //!
-//! **Log-map second differences** ([`Differences::LogMap`], an option on every N that offers a
+//! **Log-map second differences** ([`Differences::LogMap`], available on every N that offers a
 //! parallel frame or the derivatives of log: circles, tori, spheres, SO(3), R^p and products of
-//! them). The embedded stencil P(Ψ_k) Σ_j c_j Ψ_j measures a turn between
+//! them; the default on spheres S^n, n ≥ 2, SO(3) and products containing them, see
+//! [`Differences::for_manifold`]). The embedded stencil P(Ψ_k) Σ_j c_j Ψ_j measures a turn between
 //! neighbours by the chord: on S¹ with Ψ_j = (cos θ_j, sin θ_j) its tangent coordinate is
 //! Σ_j c_j sin(θ_j − θ_k), which *falls* again beyond a quarter turn, so a jump of nearly π
 //! between two neighbours costs almost nothing, and an energy that is a sum of such terms has
@@ -85,7 +86,6 @@ pub(crate) use charts::{chart_residual, node_charts, Charts};
 pub use metric::Metric;
 pub(crate) use terms::Terms;
 
-#[cfg(doc)]
 use crate::manifold::Manifold;
 
 /// Which smoothness energy the spline minimises.
@@ -98,15 +98,35 @@ pub enum Energy {
     Harmonic,
 }
 
-/// How a stencil's values are combined on a curved N (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How a stencil's values are combined on a curved N (see the module docs). The default
+/// depends on N: [`Differences::for_manifold`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Differences {
-    /// P(Ψ_k) Σ_j c_j Ψ_j in the embedding, the paper's discretisation (the default).
-    #[default]
+    /// P(Ψ_k) Σ_j c_j Ψ_j in the embedding, the paper's discretisation (the default on R^p,
+    /// circles, tori and mesh surfaces).
     Embedded,
     /// Σ_j c_j log_{Ψ_k}(Ψ_j), the stencil in normal coordinates at the centre: quadratic in
     /// the lifted values on flat N (circle, tori), and charging jumps between neighbours on
-    /// curved N (spheres, SO(3)); for manifolds with a parallel frame
+    /// curved N (spheres, SO(3); the default there); for manifolds with a parallel frame
     /// ([`Manifold::parallel_frame`]) or log derivatives ([`Manifold::log_derivatives`]).
     LogMap,
+}
+
+impl Differences {
+    /// The default for N: [`Differences::LogMap`] on curved N that offer the derivatives of
+    /// log and no parallel frame — S^n for n ≥ 2, SO(3), and products that contain one of them
+    /// and whose other factors offer log derivatives too — so that no default fit can end in
+    /// a jump the embedded stencil does not charge (a step to the antipode costs 0 there);
+    /// [`Differences::Embedded`], the paper's, everywhere else (R^p, where both agree;
+    /// circles and tori; mesh surfaces, which have no log derivatives).
+    pub fn for_manifold(manifold: &dyn Manifold) -> Differences {
+        if !manifold.is_affine()
+            && manifold.parallel_frame().is_none()
+            && manifold.log_derivatives().is_some()
+        {
+            Differences::LogMap
+        } else {
+            Differences::Embedded
+        }
+    }
 }

@@ -10,7 +10,7 @@ const UNPROJECTED: usize = usize::MAX;
 
 /// The energy's stencil terms, stored flat: term t uses the nodes `idx[start[t]..start[t + 1]]`
 /// with the coefficients `coef[..]`, weight `weight[t]`, and is projected at its centre.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(crate) struct Terms {
     /// Offsets into `idx`/`coef`, one more than the number of terms.
     start: Vec<usize>,
@@ -122,9 +122,14 @@ impl Terms {
     pub fn build_with_metric(grid: &Grid, energy: Energy, metric: Option<&Metric>) -> Terms {
         debug_assert!(metric.is_none_or(|m| m.len() == grid.len()));
         let builder = Stencils::new(grid, metric);
+        // embedded until the problem chooses (`Terms::with_differences`)
         let mut terms = Terms {
             start: vec![0],
-            ..Default::default()
+            idx: Vec::new(),
+            coef: Vec::new(),
+            weight: Vec::new(),
+            center: Vec::new(),
+            differences: Differences::Embedded,
         };
         let mut nodes: Vec<(usize, f64)> = Vec::with_capacity(16);
         for k in 0..grid.len() {

@@ -7,7 +7,7 @@ use super::smoothing::Smoothing;
 use super::{Problem, Request, Sample, Spline};
 use crate::domain::{Axis, Grid, MAX_NODES};
 use crate::error::{Error, Result};
-use crate::solver::DataTerm;
+use crate::solver::{DataTerm, StopReason};
 
 /// Nodes per gap between consecutive distinct data in 1-D.
 const NODES_PER_GAP: f64 = 3.0;
@@ -19,6 +19,9 @@ const MIN_POINTS: usize = 9;
 const RELATIVE_ERROR: f64 = 1e-3;
 /// Grid doublings after the first choice before giving up on the target.
 const MAX_DOUBLINGS: usize = 4;
+/// Grid doublings of an unresolved fit (a jump) before reporting it: a jump that an 8× finer
+/// grid still has is not the grid's coarseness.
+const UNRESOLVED_DOUBLINGS: usize = 3;
 
 /// How the grid of a fit was chosen, and how well it resolves the data.
 #[derive(Debug, Clone, PartialEq)]
@@ -97,13 +100,30 @@ pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Sp
     }
     let fine = problem.on_points(&points)?;
     let mut spline = fine.fit_on_grid(request, None)?;
+    let mut fits = spline.smoothing().fits;
+    if spline.report().stop == StopReason::Unresolved {
+        spline = refine_unresolved(problem, spline, request, &mut fits, &mut capped)?;
+        if spline.report().stop == StopReason::Unresolved {
+            // still a jump: the change between grids would be the jump, not an error estimate
+            let mut smoothing = spline.smoothing();
+            smoothing.fits = fits;
+            let report = GridReport {
+                points: spline.grid().shape(),
+                from_data: true,
+                discretisation_error: None,
+                target: None,
+                crowded_cells: spline.grid_report().crowded_cells,
+                capped_by_memory: capped,
+            };
+            return Ok(spline.with_reports(smoothing, report));
+        }
+    }
     // refits and the comparison keep the λ found (scale-free: the same on every grid)
     let keep = match request {
         Request::Smoothing(Smoothing::Interpolate) | Request::Weight(_) => request,
         _ => Request::Smoothing(Smoothing::Lambda(spline.smoothing().lambda)),
     };
     let first = spline.smoothing();
-    let mut fits = first.fits;
     let mut estimate;
     let mut target;
     let mut doublings = 0;
@@ -155,6 +175,34 @@ pub(super) fn fit_on_data_grid(problem: &Problem, request: Request) -> Result<Sp
         capped_by_memory: capped && estimate > target,
     };
     Ok(spline.with_reports(smoothing, report))
+}
+
+/// Double a chosen grid while its fit is unresolved (a jump between neighbours, see
+/// `problem::seams`): a jump that only the grid's coarseness made is smoothed on a finer
+/// grid. At most [`UNRESOLVED_DOUBLINGS`] times and within the memory available (`capped` is set
+/// when memory stops it); each refit starts afresh (interpolating a jump would keep it) with
+/// the original request. Still unresolved at the cap, the finest fit is returned as it is:
+/// its stop stays [`StopReason::Unresolved`], with its warning. `fits` counts the fits.
+fn refine_unresolved(
+    problem: &Problem,
+    mut spline: Spline,
+    request: Request,
+    fits: &mut usize,
+    capped: &mut bool,
+) -> Result<Spline> {
+    for _ in 0..UNRESOLVED_DOUBLINGS {
+        if spline.report().stop != StopReason::Unresolved {
+            break;
+        }
+        let refined = problem.on_points(&finer(problem.grid.axes(), &spline.grid().shape()))?;
+        if refined.check_memory().is_err() {
+            *capped = true;
+            break;
+        }
+        spline = refined.fit_on_grid(request, None)?;
+        *fits += spline.smoothing().fits;
+    }
+    Ok(spline)
 }
 
 impl Problem {

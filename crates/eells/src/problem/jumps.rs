@@ -4,9 +4,10 @@
 //! A turn of more than a quarter (π/2, [`Manifold::turn`]) between two neighbouring nodes is
 //! not a smooth map sampled finely enough: the embedded stencil P(Ψ_k) Σ_j c_j Ψ_j even
 //! vanishes on a jump to the antipode, so such a map can be a zero of the discrete energy. The
-//! log-map stencil charges it (|log| = π), but a curve with such an edge is still not a
-//! resolved spline: the fit reports [`StopReason::Unresolved`] (on 1-D domains; see
-//! [`resolved_stop`] for why not on 2-D ones).
+//! log-map stencil charges it (|log| = π), but a map with such an edge is still not a
+//! resolved spline: the fit reports [`StopReason::Unresolved`] — on a curve at any such edge,
+//! on 2-D and 3-D grids where the wide edges form a seam rather than the core of a point
+//! (or line) defect that the data force ([`super::seams`]).
 //!
 //! **Start at antipodal data.** The free solution between antipodal data passes through (near)
 //! the centre of the sphere, or a singular matrix for SO(3), where the projection onto N has no
@@ -19,7 +20,9 @@
 //! replaces the plain projection only if its widest turn is smaller; a start without a jump is
 //! left alone.
 
+use super::seams::jump_clusters;
 use super::{grid_edges, project_onto};
+use crate::energy::Metric;
 use crate::manifold::Manifold;
 use crate::{Grid, StopReason};
 
@@ -88,23 +91,18 @@ pub(crate) fn project_start(man: &dyn Manifold, grid: &Grid, values: &mut [f64])
 }
 
 /// The stop of a fit whose Newton iteration stopped with `stop` at `values`: a converged
-/// result on a one-dimensional domain with a jump is [`StopReason::Unresolved`].
-///
-/// Only curves are checked: a map from a 2-D domain into S¹ (or one from a 3-D domain into S²) can be
-/// forced by its data to wind around a point, a topological defect (hue around a grey pixel)
-/// near which neighbouring values differ by up to a half turn at every resolution, so there
-/// a wide turn is not a sign of a grid that is too coarse.
+/// result with a jump the grid does not resolve — any jump edge on a curve, a seam on a 2-D
+/// or 3-D grid, never a defect's core ([`super::seams`]) — is [`StopReason::Unresolved`].
 pub(crate) fn resolved_stop(
     man: &dyn Manifold,
     grid: &Grid,
     values: &[f64],
+    metric: Option<&Metric>,
     stop: StopReason,
 ) -> StopReason {
-    if grid.axes().len() != 1 {
-        return stop;
-    }
-    match widest_turn(man, grid, values) {
-        Some((t, _)) if stop.is_converged() && t > QUARTER_TURN => StopReason::Unresolved,
-        _ => stop,
+    if stop.is_converged() && jump_clusters(man, grid, values, metric).seam.is_some() {
+        StopReason::Unresolved
+    } else {
+        stop
     }
 }

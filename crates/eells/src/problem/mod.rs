@@ -12,6 +12,7 @@ mod grid_choice;
 mod interpolate;
 mod jumps;
 mod plan;
+mod seams;
 pub mod smoothing;
 mod spline;
 
@@ -147,12 +148,13 @@ impl Problem {
 
     /// Same as [`Problem::new`] for a manifold already behind an `Arc` (e.g. chosen at run time).
     pub fn with_shared(grid: Grid, manifold: Arc<dyn Manifold>) -> Self {
+        let differences = Differences::for_manifold(manifold.as_ref());
         Problem {
             grid,
             manifold,
             energy: Energy::Eells,
             metric: None,
-            differences: Differences::Embedded,
+            differences,
             weight: None,
             smoothing: None,
             nodes_from_data: false,
@@ -196,10 +198,12 @@ impl Problem {
         self
     }
 
-    /// How stencils combine values on N (default [`Differences::Embedded`], the paper's).
-    /// [`Differences::LogMap`] (intrinsic second differences, see [`crate::energy`]) sees jumps
-    /// between neighbours that the embedded stencil misses; on flat N (circle, tori) its energy
-    /// is quadratic in the lifted values and Newton needs a few steps. [`Problem::fit`] refuses
+    /// How stencils combine values on N (default [`Differences::for_manifold`]: log-map on
+    /// S^n (n ≥ 2), SO(3) and products containing them, the paper's embedded stencils
+    /// elsewhere). [`Differences::LogMap`] (intrinsic second differences, see
+    /// [`crate::energy`]) sees jumps between neighbours that the embedded stencil misses; on
+    /// flat N (circle, tori) its energy is quadratic in the lifted values and Newton needs a
+    /// few steps. [`Differences::Embedded`] reproduces the paper. [`Problem::fit`] refuses
     /// it on N with neither a parallel frame nor log derivatives (a mesh surface).
     pub fn differences(mut self, differences: Differences) -> Self {
         self.differences = differences;
@@ -577,7 +581,13 @@ impl Problem {
         crowded_cells: usize,
     ) -> Result<Spline> {
         let mut report = report;
-        report.stop = jumps::resolved_stop(self.manifold(), &self.grid, &values, report.stop);
+        report.stop = jumps::resolved_stop(
+            self.manifold(),
+            &self.grid,
+            &values,
+            self.metric.as_deref(),
+            report.stop,
+        );
         if values.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical(
                 "the iteration produced non-finite values".into(),

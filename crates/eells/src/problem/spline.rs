@@ -257,17 +257,31 @@ impl Spline {
     /// neighbouring grid values and where.
     fn unresolved_warning(&self) -> String {
         let grid = &self.problem.grid;
+        let metric = self.problem.metric.as_deref();
         let (turn, (a, b)) =
-            super::jumps::widest_turn(self.manifold(), grid, &self.values).unwrap_or((0.0, (0, 0)));
+            super::seams::jump_clusters(self.manifold(), grid, &self.values, metric)
+                .seam
+                .unwrap_or((0.0, (0, 0)));
         let at = |k: usize| {
             let x = grid.node(k);
             let parts: Vec<String> = x.iter().map(|v| format!("{v:.4}")).collect();
             parts.join(", ")
         };
+        let along = if grid.dim() > 1 { " along a seam" } else { "" };
+        // the embedded stencil does not charge a jump to the antipode: say what does
+        let man = self.manifold();
+        let hint = if self.problem.differences == crate::Differences::Embedded
+            && !man.is_affine()
+            && (man.log_derivatives().is_some() || man.parallel_frame().is_some())
+        {
+            ", or use log-map differences, which charge such a jump"
+        } else {
+            ""
+        };
         format!(
             "the fit is unresolved: neighbouring grid values turn by {:.1}° (more than a quarter \
-             turn) between nodes at ({}) and ({}); the grid does not resolve the map there: \
-             refine the grid, or add data between",
+             turn) between nodes at ({}) and ({}){along}; the grid does not resolve the map \
+             there: refine the grid, or add data between{hint}",
             turn.to_degrees(),
             at(a),
             at(b)

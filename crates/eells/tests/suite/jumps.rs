@@ -239,3 +239,116 @@ fn log_map_and_embedded_splines_agree_to_second_order() {
         previous = gap;
     }
 }
+
+/// The largest turn between neighbouring grid values of a fit on a 2-D grid (radians).
+fn widest_turn_2d(spline: &eells::Spline, man: &dyn Manifold) -> f64 {
+    let p = man.ambient_dim();
+    let s = spline.grid().shape();
+    let v = spline.grid_values();
+    let at = |i: usize, j: usize| &v[(i + s[0] * j) * p..(i + s[0] * j + 1) * p];
+    let mut widest = 0.0f64;
+    for j in 0..s[1] {
+        for i in 0..s[0] {
+            if i + 1 < s[0] {
+                widest = widest.max(man.turn(at(i, j), at(i + 1, j)));
+            }
+            if j + 1 < s[1] {
+                widest = widest.max(man.turn(at(i, j), at(i, j + 1)));
+            }
+        }
+    }
+    widest
+}
+
+/// Antipodal data on a square → S²: (1,0,0) at x = 0.2 and (−1,0,0) at x = 0.8, three
+/// heights each. The embedded stencils leave a step at x = 0.5 across the whole square (energy
+/// 0): a seam, so `unresolved` with the warning naming it and suggesting log-map differences;
+/// the default (log-map) differences give a half great circle in x, constant in y, with every
+/// edge turning by about π/(0.6 (n − 1)) (a geodesic: energy 0 as well, but smooth).
+fn antipodal_square(n: usize) -> Problem {
+    let mut p = Problem::new(
+        Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
+        Sphere::new(2),
+    )
+    .weight(1e4);
+    for y in [0.2, 0.5, 0.8] {
+        p = p
+            .sample([0.2, y], [1.0, 0.0, 0.0])
+            .sample([0.8, y], [-1.0, 0.0, 0.0]);
+    }
+    p
+}
+
+#[test]
+fn antipodal_data_on_a_square_are_a_seam_under_embedded_and_smooth_by_default() {
+    let n = 11;
+    let embedded = antipodal_square(n)
+        .differences(Differences::Embedded)
+        .fit()
+        .unwrap();
+    assert_eq!(embedded.report().stop, StopReason::Unresolved);
+    let w = embedded.warnings();
+    assert!(
+        w.iter()
+            .any(|l| l.contains("unresolved") && l.contains("seam") && l.contains("log-map")),
+        "{w:?}"
+    );
+    let smooth = antipodal_square(n).fit().unwrap();
+    assert!(smooth.report().converged(), "{:?}", smooth.report().stop);
+    // π over 6 edges between the data (h = 0.1): 30° per edge, allowing 10 % for the ends
+    let widest = widest_turn_2d(&smooth, &Sphere::new(2));
+    assert!(
+        widest < 1.1 * std::f64::consts::PI / 6.0,
+        "{}",
+        widest.to_degrees()
+    );
+    assert!(smooth.warnings().is_empty(), "{:?}", smooth.warnings());
+}
+
+/// Hue winding once around a grey point (data on a ring about (0.5, 0.5), hue = the angle
+/// about it) forces a point defect: neighbours near the centre differ by up to a half turn
+/// on every grid. That is not a seam: converged on 21² and 41², with no warning.
+#[test]
+fn hue_winding_around_a_point_stays_converged() {
+    for n in [21, 41] {
+        let mut p = Problem::new(
+            Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
+            Circle::new(),
+        )
+        .weight(1e3);
+        for k in 0..12 {
+            let a = std::f64::consts::TAU * k as f64 / 12.0;
+            p = p.sample([0.5 + 0.3 * a.cos(), 0.5 + 0.3 * a.sin()], [a]);
+        }
+        let spline = p.fit().unwrap();
+        assert!(
+            spline.report().converged(),
+            "n = {n}: {:?}",
+            spline.report().stop
+        );
+        // the defect is there: some neighbours turn by more than a quarter turn
+        let widest = widest_turn_2d(&spline, &Circle::new());
+        assert!(widest > std::f64::consts::FRAC_PI_2, "n = {n}: {widest}");
+    }
+}
+
+/// A grid chosen from the data is doubled while the fit is unresolved, and a jump still
+/// there at the cap (three doublings) is reported `unresolved`: the embedded seam of
+/// [`antipodal_square`] costs nothing on every grid. The same data by default (log-map)
+/// converge on the first grid's size or finer, without doubling for a jump.
+#[test]
+fn a_chosen_grid_is_refined_while_unresolved() {
+    let seam = antipodal_square(2)
+        .differences(Differences::Embedded)
+        .grid_from_data()
+        .fit()
+        .unwrap();
+    assert_eq!(seam.report().stop, StopReason::Unresolved);
+    let g = seam.grid_report();
+    // 6 data: about 24 cells, at least 9 nodes per axis; then 17, 33, 65
+    assert_eq!(g.points, [65, 65], "{g:?}");
+    assert!(g.from_data && g.discretisation_error.is_none(), "{g:?}");
+    assert!(seam.smoothing().fits >= 4, "{:?}", seam.smoothing());
+    let smooth = antipodal_square(2).grid_from_data().fit().unwrap();
+    assert!(smooth.report().converged(), "{:?}", smooth.report().stop);
+}

@@ -345,8 +345,12 @@ fn a_map_onto_the_sphere_mesh_approaches_the_map_onto_the_sphere_as_the_mesh_is_
     // on the analytic sphere: the mesh's geometry differs from the sphere's by O(h) in the
     // tangent planes and O(h²) in positions, so the splines must approach the sphere's one.
     let grid = Grid::rectangle([0.0, 0.0], [1.0, 1.0], [13, 13]).unwrap();
+    // the embedded stencils on both (a mesh has no others; the sphere's default, log-map,
+    // differs from them by O(h²) on this grid, more than the mesh's finest level's error)
     let fit = |m: std::sync::Arc<dyn Manifold>| {
-        let mut p = Problem::with_shared(grid.clone(), m.clone()).weight(1e4);
+        let mut p = Problem::with_shared(grid.clone(), m.clone())
+            .differences(eells::Differences::Embedded)
+            .weight(1e4);
         for (x, y) in eells_apps::datasets::square_markers() {
             let mut q = [0.0; 3];
             m.project(&y, &mut q);

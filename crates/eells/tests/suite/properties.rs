@@ -185,7 +185,12 @@ proptest! {
         };
         let energy = if harmonic { Energy::Harmonic } else { Energy::Eells };
         let man: std::sync::Arc<dyn Manifold> = manifold(kind).into();
-        let mut p = Problem::with_shared(grid.clone(), man.clone()).energy(energy).weight(10f64.powf(log_c));
+        // the embedded stencils, which `independent_energy` recomputes (log-map energies are
+        // checked against central differences by the assembly checks and `log_map.rs`)
+        let mut p = Problem::with_shared(grid.clone(), man.clone())
+            .energy(energy)
+            .differences(eells::Differences::Embedded)
+            .weight(10f64.powf(log_c));
         for (x, u) in &data {
             let x: Vec<f64> = if two_d { x.to_vec() } else { vec![x[0]] };
             p = p.sample(x, value(kind, *u));

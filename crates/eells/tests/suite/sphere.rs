@@ -89,12 +89,16 @@ fn four_markers(n: usize, step: StepModel) -> (Problem, eells::Spline) {
     )
 }
 
+/// The paper's problem with the paper's (embedded) stencils: its Algorithm 1, the
+/// frozen-projector step, is a step for them (with log-map differences the intrinsic blocks
+/// have no projector to freeze, and it reaches the stationary point).
 fn four_markers_with(n: usize, options: SolverOptions) -> (Problem, eells::Spline) {
     let s = 0.5f64.sqrt();
     let problem = Problem::new(
         Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).unwrap(),
         Sphere::new(2),
     )
+    .differences(eells::Differences::Embedded)
     .weight(1e4)
     .sample([0.2, 0.2], [1.0, 0.0, 0.0])
     .sample([0.8, 0.25], [0.0, 1.0, 0.0])
