@@ -48,7 +48,7 @@ pub mod problems {
 
     /// [0, 1]² → S² on an n × n grid with the four markers of [`super::square_markers`],
     /// C = 1e4 (the paper's "Lena" squares: n = 11, 27, 52 for 118, 726, 2.7k points), with
-    /// the paper's embedded differences like [`line`].
+    /// the paper's embedded differences like [`line()`].
     pub fn square(n: usize) -> Problem {
         let mut p = Problem::new(
             Grid::rectangle([0.0, 0.0], [1.0, 1.0], [n, n]).expect("at least 2 nodes per axis"),

@@ -81,14 +81,14 @@ fn quick_bench_prints_the_table_and_the_growth_exponent() {
         );
     }
     assert_eq!(rows[0][1], "105");
-    assert_eq!(rows[4][1], "13300");
+    assert_eq!(rows[6][1], "13300");
     assert!(
         stdout.contains("growth exponent (time ~ points^k, hue series 2500..22500 points): k = ")
     );
     assert!(stdout.contains("peak memory growth (MiB ~ points^k): k = "));
     let rows: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    assert_eq!(rows.as_array().unwrap().len(), 11);
+    assert_eq!(rows.as_array().unwrap().len(), 13);
     assert_eq!(rows[1]["unknowns"], 242);
 }
 

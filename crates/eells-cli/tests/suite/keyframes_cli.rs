@@ -508,3 +508,36 @@ fn warnings_are_printed_and_reported() {
     assert_eq!(format!("warning: {}", listed[0].as_str().unwrap()), first);
     assert!(out.exists());
 }
+
+/// `--differences`: log-map by default, `embedded` for the paper's stencils; both give the
+/// same spline to O(h²) on the README's closed loop (a given λ, one fit each; interpolating,
+/// 3.5e-5 rad at the samples: above 1e-7, so the flag does change the stencils, below 1e-3 rad,
+/// the scale of h² here), and an unknown value is an error with exit status 2.
+#[test]
+fn differences_flag_chooses_the_stencils() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = data("keys_closed.csv");
+    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    let lambda = ["--closed", "--smoothing", "1e-8"];
+    ok("rotations", &keys, &a, &lambda);
+    ok(
+        "rotations",
+        &keys,
+        &b,
+        &[&lambda[..], &["--differences", "embedded"]].concat(),
+    );
+    let gap = rows(&a)
+        .iter()
+        .zip(rows(&b))
+        .map(|(x, y)| angle(&x[1..5], &y[1..5]))
+        .fold(0.0, f64::max);
+    assert!(gap > 1e-7 && gap < 1e-3, "{gap}");
+    let bad = run(
+        "rotations",
+        &keys,
+        &a,
+        &["--closed", "--differences", "chord"],
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--differences"));
+}
