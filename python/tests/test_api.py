@@ -156,3 +156,19 @@ def test_docstring_examples():
     import doctest
 
     assert doctest.testmod(eells).failed == 0
+
+
+def test_default_differences_give_antipodal_data_a_smooth_map():
+    # antipodal data on a square → S² (decision 0034): the default (log-map on spheres) gives a
+    # half great circle along x; the paper's embedded stencils a step at x = 0.5 that costs
+    # nothing, a seam reported as unresolved with the library's warning
+    x = np.array([[0.2, y] for y in (0.2, 0.5, 0.8)] + [[0.8, y] for y in (0.2, 0.5, 0.8)])
+    y = np.array([[1.0, 0.0, 0.0]] * 3 + [[-1.0, 0.0, 0.0]] * 3)
+    dom = eells.Rectangle((0, 0), (1, 1), points=(11, 11))
+    smooth = eells.Spline(dom, eells.Sphere(2), x, y, weight=1e4)
+    assert smooth.converged
+    mid = smooth([[0.5, 0.5]])[0]
+    assert abs(mid[0]) < 1e-3  # the half-way point is a quarter turn from both data
+    with pytest.warns(eells.EellsWarning, match="unresolved.*seam"):
+        step = eells.Spline(dom, eells.Sphere(2), x, y, weight=1e4, differences="embedded")
+    assert step.stop == "unresolved" and not step.converged
