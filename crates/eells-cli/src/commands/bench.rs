@@ -80,170 +80,102 @@ pub(super) struct Case {
     pub(super) build: fn() -> Problem,
 }
 
+/// A benchmark case outside the growth-exponent series.
+fn case(name: &'static str, build: fn() -> Problem) -> Case {
+    Case {
+        name,
+        series: false,
+        build,
+    }
+}
+
+/// A benchmark case in the growth-exponent series.
+fn series(name: &'static str, build: fn() -> Problem) -> Case {
+    Case {
+        name,
+        series: true,
+        build,
+    }
+}
+
 fn cases(quick: bool) -> Vec<Case> {
     let mut v = vec![
-        Case {
-            name: "line_105_S2",
-            series: false,
-            build: || problems::line(105),
-        },
-        Case {
-            name: "square_118_S2",
-            series: false,
-            build: || problems::square(11),
-        },
-        Case {
-            name: "square_726_S2",
-            series: false,
-            build: || problems::square(27),
-        },
-        Case {
-            name: "square_2.7k_S2",
-            series: false,
-            build: || problems::square(52),
-        },
+        case("line_105_S2", || problems::line(105)),
+        case("square_118_S2", || problems::square(11)),
+        case("square_726_S2", || problems::square(27)),
+        case("square_2.7k_S2", || problems::square(52)),
         // the paper's rows use its embedded differences; the library's default on S² is
         // log-map (decision 0034)
-        Case {
-            name: "line_105_S2_logmap",
-            series: false,
-            build: || problems::line(105).differences(Differences::LogMap),
-        },
-        Case {
-            name: "square_2.7k_S2_logmap",
-            series: false,
-            build: || problems::square(52).differences(Differences::LogMap),
-        },
-        Case {
-            name: "hue_14k_S1",
-            series: false,
-            build: || problems::hue(133, 100, 266),
-        },
+        case("line_105_S2_logmap", || {
+            problems::line(105).differences(Differences::LogMap)
+        }),
+        case("square_2.7k_S2_logmap", || {
+            problems::square(52).differences(Differences::LogMap)
+        }),
+        case("hue_14k_S1", || problems::hue(133, 100, 266)),
         // the same with log-map differences (the CLI's choice for hue; quadratic in the lifted
         // angle, energy blocks assembled once per grid)
-        Case {
-            name: "hue_14k_S1_logmap",
-            series: false,
-            build: || problems::hue(133, 100, 266).differences(Differences::LogMap),
-        },
+        case("hue_14k_S1_logmap", || {
+            problems::hue(133, 100, 266).differences(Differences::LogMap)
+        }),
     ];
     // smoothing: GCV against one fit at a given λ of the same size, interpolation and GCV of
     // 10⁵ and 10⁶ rotation samples
     if !quick {
         v.extend([
-            Case {
-                name: "line_10k_R1_lambda",
-                series: false,
-                build: || problems::noisy_line(10_000, Smoothing::Lambda(1e-6)),
-            },
-            Case {
-                name: "line_10k_R1_auto",
-                series: false,
-                build: || problems::noisy_line(10_000, Smoothing::Auto),
-            },
-            Case {
-                name: "square_200x200_R1_lambda",
-                series: false,
-                build: || problems::noisy_square(200, 2000, Smoothing::Lambda(1e-4)),
-            },
-            Case {
-                name: "square_200x200_R1_auto",
-                series: false,
-                build: || problems::noisy_square(200, 2000, Smoothing::Auto),
-            },
-            Case {
-                name: "imu_10k_SO3_interp",
-                series: false,
-                build: || problems::imu_rotations(10_000, Smoothing::Interpolate),
-            },
-            Case {
-                name: "imu_10k_SO3_auto",
-                series: false,
-                build: || problems::imu_rotations(10_000, Smoothing::Auto),
-            },
-            Case {
-                name: "imu_100k_SO3_interp",
-                series: false,
-                build: || problems::imu_rotations(100_000, Smoothing::Interpolate),
-            },
-            Case {
-                name: "imu_100k_SO3_auto",
-                series: false,
-                build: || problems::imu_rotations(100_000, Smoothing::Auto),
-            },
-            Case {
-                name: "imu_1M_SO3_interp",
-                series: false,
-                build: || problems::imu_rotations(1_000_000, Smoothing::Interpolate),
-            },
-            Case {
-                name: "imu_1M_SO3_auto",
-                series: false,
-                build: || problems::imu_rotations(1_000_000, Smoothing::Auto),
-            },
+            case("line_10k_R1_lambda", || {
+                problems::noisy_line(10_000, Smoothing::Lambda(1e-6))
+            }),
+            case("line_10k_R1_auto", || {
+                problems::noisy_line(10_000, Smoothing::Auto)
+            }),
+            case("square_200x200_R1_lambda", || {
+                problems::noisy_square(200, 2000, Smoothing::Lambda(1e-4))
+            }),
+            case("square_200x200_R1_auto", || {
+                problems::noisy_square(200, 2000, Smoothing::Auto)
+            }),
+            case("imu_10k_SO3_interp", || {
+                problems::imu_rotations(10_000, Smoothing::Interpolate)
+            }),
+            case("imu_10k_SO3_auto", || {
+                problems::imu_rotations(10_000, Smoothing::Auto)
+            }),
+            case("imu_100k_SO3_interp", || {
+                problems::imu_rotations(100_000, Smoothing::Interpolate)
+            }),
+            case("imu_100k_SO3_auto", || {
+                problems::imu_rotations(100_000, Smoothing::Auto)
+            }),
+            case("imu_1M_SO3_interp", || {
+                problems::imu_rotations(1_000_000, Smoothing::Interpolate)
+            }),
+            case("imu_1M_SO3_auto", || {
+                problems::imu_rotations(1_000_000, Smoothing::Auto)
+            }),
         ]);
     }
     // hue images with 2 % of the pixels as data (1000²: 20 000 data, the target problem)
     if quick {
         v.extend([
-            Case {
-                name: "hue_50x50_S1",
-                series: true,
-                build: || problems::hue(50, 50, 50),
-            },
-            Case {
-                name: "hue_100x100_S1",
-                series: true,
-                build: || problems::hue(100, 100, 200),
-            },
-            Case {
-                name: "hue_150x150_S1",
-                series: true,
-                build: || problems::hue(150, 150, 450),
-            },
+            series("hue_50x50_S1", || problems::hue(50, 50, 50)),
+            series("hue_100x100_S1", || problems::hue(100, 100, 200)),
+            series("hue_150x150_S1", || problems::hue(150, 150, 450)),
         ]);
     } else {
         v.extend([
-            Case {
-                name: "hue_100x100_S1",
-                series: true,
-                build: || problems::hue(100, 100, 200),
-            },
-            Case {
-                name: "hue_200x200_S1",
-                series: true,
-                build: || problems::hue(200, 200, 800),
-            },
-            Case {
-                name: "hue_500x500_S1",
-                series: true,
-                build: || problems::hue(500, 500, 5000),
-            },
-            Case {
-                name: "hue_1000x1000_S1",
-                series: true,
-                build: || problems::hue(1000, 1000, 20_000),
-            },
-            Case {
-                name: "hue_1000x1000_S1_logmap",
-                series: false,
-                build: || problems::hue(1000, 1000, 20_000).differences(Differences::LogMap),
-            },
-            Case {
-                name: "square_300x300_S2",
-                series: false,
-                build: || problems::square(300),
-            },
-            Case {
-                name: "square_300x300_S2_logmap",
-                series: false,
-                build: || problems::square(300).differences(Differences::LogMap),
-            },
-            Case {
-                name: "square_1000x1000_S2",
-                series: false,
-                build: || problems::square(1000),
-            },
+            series("hue_100x100_S1", || problems::hue(100, 100, 200)),
+            series("hue_200x200_S1", || problems::hue(200, 200, 800)),
+            series("hue_500x500_S1", || problems::hue(500, 500, 5000)),
+            series("hue_1000x1000_S1", || problems::hue(1000, 1000, 20_000)),
+            case("hue_1000x1000_S1_logmap", || {
+                problems::hue(1000, 1000, 20_000).differences(Differences::LogMap)
+            }),
+            case("square_300x300_S2", || problems::square(300)),
+            case("square_300x300_S2_logmap", || {
+                problems::square(300).differences(Differences::LogMap)
+            }),
+            case("square_1000x1000_S2", || problems::square(1000)),
         ]);
     }
     v.extend(super::bench_volume::cases(quick));
