@@ -138,6 +138,7 @@ def _args(
     max_iterations: Any,
     tolerance: Any,
     strict: Any,
+    differences: Any = None,
 ) -> Dict[str, Any]:
     """The shared keywords, checked with the CLI's messages (``nodes: must be at least 3``)."""
     if weight is not None:
@@ -176,6 +177,9 @@ def _args(
         "max_iterations": int(max_iterations),
         "tolerance": float(tolerance),
         "strict": bool(strict),
+        "differences": None
+        if differences is None
+        else _choice(differences, "differences", ("log-map", "embedded")),
     }
 
 
@@ -307,6 +311,10 @@ class RotationSpline(_KeyframeSpline):
         The CLI's ``--method``: the Eells spline, piecewise slerp, Shoemake's SQUAD (both
         holding the end keys outside the keys' range), or the spline in R⁹ projected.
     energy : {"eells", "harmonic"}, default "eells"
+    differences : {"log-map", "embedded"}, optional
+        The CLI's ``--differences``: the library's default (log-map on SO(3) and S², which
+        charges a jump between neighbours, so keys half a turn apart give a smooth turn), or
+        the paper's embedded stencils.
     max_iterations : int, default 100
     tolerance : float, default 1e-10
 
@@ -341,6 +349,7 @@ class RotationSpline(_KeyframeSpline):
         frame: str = "body",
         method: str = "eells",
         energy: str = "eells",
+        differences: Optional[str] = None,
         max_iterations: int = 100,
         tolerance: float = 1e-10,
     ) -> None:
@@ -349,7 +358,7 @@ class RotationSpline(_KeyframeSpline):
         if weight is not None and smoothing == "interpolate":
             smoothing = None  # the default gives way to a raw weight
         args = _args(smoothing, weight, nodes, extend, closed, energy,
-                     _choice(method, "method", _METHODS_SO3), max_iterations, tolerance, strict)
+                     _choice(method, "method", _METHODS_SO3), max_iterations, tolerance, strict, differences)
         self._frame = _frame(frame)
         self._scalar_first = bool(scalar_first)
         self._finish(_eells.fit_rotations(t, rows, _weights(weights, t.shape[0]), args))
@@ -429,6 +438,7 @@ class SphereSpline(_KeyframeSpline):
         strict: bool = False,
         method: str = "eells",
         energy: str = "eells",
+        differences: Optional[str] = None,
         max_iterations: int = 100,
         tolerance: float = 1e-10,
     ) -> None:
@@ -441,7 +451,7 @@ class SphereSpline(_KeyframeSpline):
         if weight is not None and smoothing == "interpolate":
             smoothing = None
         args = _args(smoothing, weight, nodes, extend, closed, energy,
-                     _choice(method, "method", _METHODS_S2), max_iterations, tolerance, strict)
+                     _choice(method, "method", _METHODS_S2), max_iterations, tolerance, strict, differences)
         self._frame = "world"
         self._finish(_eells.fit_sphere(t, p, _weights(weights, t.shape[0]), args))
 
@@ -507,6 +517,7 @@ class PoseSpline(_KeyframeSpline):
         strict: bool = False,
         frame: str = "body",
         energy: str = "eells",
+        differences: Optional[str] = None,
         max_iterations: int = 100,
         tolerance: float = 1e-10,
     ) -> None:
@@ -530,7 +541,7 @@ class PoseSpline(_KeyframeSpline):
         if weight is not None and smoothing == "interpolate":
             smoothing = None
         args = _args(smoothing, weight, nodes, extend, closed, energy, "eells",
-                     max_iterations, tolerance, strict)
+                     max_iterations, tolerance, strict, differences)
         self._frame = _frame(frame)
         self._scalar_first = bool(scalar_first)
         self._finish(_eells.fit_pose(t, p, rows, _weights(weights, n), args))

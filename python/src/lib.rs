@@ -318,7 +318,8 @@ fn energy_of(name: &str) -> eells::Result<Energy> {
     }
 }
 
-fn differences_of(name: &str) -> eells::Result<Differences> {
+/// The library's differences named `name` (`"embedded"`, `"log-map"`), with the CLI's message.
+pub(crate) fn differences_of(name: &str) -> eells::Result<Differences> {
     match name {
         "embedded" => Ok(Differences::Embedded),
         "log-map" => Ok(Differences::LogMap),

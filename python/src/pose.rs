@@ -90,6 +90,9 @@ pub fn fit_pose(
         if settings.nodes.is_none() {
             problem = problem.grid_from_data();
         }
+        if let Some(d) = settings.differences {
+            problem = problem.differences(d);
+        }
         for ((t, (p, q)), w) in keys.times.iter().zip(&keys.values).zip(&keys.weights) {
             let mut y: Vec<f64> = p.iter().copied().collect();
             y.extend(SO3::from_rotation(&q.to_rotation_matrix()));

@@ -35,11 +35,13 @@ pub struct FitArgs {
     max_iterations: usize,
     tolerance: f64,
     strict: bool,
+    differences: Option<String>,
 }
 
 impl FitArgs {
     /// The CLI's settings: `--smoothing` (default interpolate) or `--weight`, `--nodes`,
-    /// `--extend` (default [`DEFAULT_EXTENSION`]), `--energy`, the stops.
+    /// `--extend` (default [`DEFAULT_EXTENSION`]), `--energy`, `--differences` (default the
+    /// library's for the manifold), the stops.
     pub fn settings(&self) -> eells::Result<Settings> {
         let weighting = match (&self.weight, &self.smoothing) {
             (Some(_), Some(_)) => {
@@ -71,7 +73,11 @@ impl FitArgs {
             weighting,
             nodes: self.nodes,
             extend: self.extend.unwrap_or(DEFAULT_EXTENSION),
-            differences: None,
+            differences: self
+                .differences
+                .as_deref()
+                .map(crate::differences_of)
+                .transpose()?,
             options,
         })
     }

@@ -326,8 +326,8 @@ def _read_csv(path):
     return lines[0].split(","), np.array([[float(v) for v in l.split(",")] for l in lines[1:]])
 
 
-@pytest.mark.parametrize("frame", ["body", "world"])
-def test_identical_to_the_cli(tmp_path, frame):
+@pytest.mark.parametrize("frame,differences", [("body", None), ("world", None), ("world", "embedded")])
+def test_identical_to_the_cli(tmp_path, frame, differences):
     exe = cli()
     if exe is None:
         pytest.skip("no CLI binary")
@@ -339,13 +339,14 @@ def test_identical_to_the_cli(tmp_path, frame):
     (tmp_path / "at.csv").write_text("t\n" + "\n".join(repr(float(v)) for v in at) + "\n")
     run = subprocess.run(
         [exe, "rotations", str(tmp_path / "keys.csv"), "--out", str(tmp_path / "o.csv"),
-         "--at", str(tmp_path / "at.csv"), "--frame", frame],
+         "--at", str(tmp_path / "at.csv"), "--frame", frame]
+        + ([] if differences is None else ["--differences", differences]),
         capture_output=True, text=True, timeout=120,
     )
     assert run.returncode == 0, run.stderr
     header, table = _read_csv(tmp_path / "o.csv")
     assert header[:9] == ["t", "w", "x", "y", "z", "wx", "wy", "wz", "alpha"]
-    s = eells.RotationSpline(times, q, frame=frame)
+    s = eells.RotationSpline(times, q, frame=frame, differences=differences)
     t = table[:, 0]
     assert np.array_equal(t, at)
     ours = s.quat(t, scalar_first=True)
@@ -355,6 +356,23 @@ def test_identical_to_the_cli(tmp_path, frame):
     assert np.abs(ours * sign - table[:, 1:5]).max() < 1e-12
     assert np.abs(s(t, 1) - table[:, 5:8]).max() < 1e-9
     assert np.abs(np.linalg.norm(s(t, 2), axis=1) - table[:, 8]).max() < 1e-9
+
+
+def test_differences_keyword_is_the_clis():
+    # log-map (the default on SO(3)) and the paper's embedded stencils are two discretisations
+    # of one energy: their curves differ by O(h²), far more than round-off and far less than
+    # the keys' spacing
+    times = np.array([0.0, 0.4, 1.1, 1.5, 2.6, 3.0])
+    q = true_rotation(times).as_quat()
+    t = np.linspace(0, 3, 61)
+    default = eells.RotationSpline(times, q)
+    logmap = eells.RotationSpline(times, q, differences="log-map")
+    embedded = eells.RotationSpline(times, q, differences="embedded")
+    assert np.array_equal(default.quat(t), logmap.quat(t))
+    angle = (default(t).inv() * embedded(t)).magnitude().max()
+    assert 1e-9 < angle < 1e-3, angle
+    with pytest.raises(ValueError, match=r'^differences: unknown value "intrinsic" \(expected one of: log-map, embedded\)$'):
+        eells.SphereSpline(times, np.eye(3)[[0, 1, 2, 0, 1, 2]], differences="intrinsic")
 
 
 def test_sphere_identical_to_the_cli(tmp_path):
