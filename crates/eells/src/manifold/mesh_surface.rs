@@ -151,16 +151,22 @@ impl std::fmt::Debug for MeshSurface {
     }
 }
 
+/// parry3d's bounding-volume hierarchy over the triangles of `mesh`, for closest points on
+/// them (both surface models start their projections from it).
+pub(super) fn search_tree(mesh: &TriangleMesh) -> Result<TriMesh, MeshError> {
+    let verts: Vec<Vector> = mesh
+        .vertices()
+        .iter()
+        .map(|v| Vector::new(v[0], v[1], v[2]))
+        .collect();
+    TriMesh::with_flags(verts, mesh.triangles().to_vec(), TriMeshFlags::empty())
+        .map_err(|e| MeshError::Empty(format!("cannot build the search tree: {e}")))
+}
+
 impl MeshSurface {
     /// Build the search structures (BVH, adjacency) of a validated mesh.
     pub fn new(mesh: TriangleMesh) -> Result<Self, MeshError> {
-        let verts: Vec<Vector> = mesh
-            .vertices()
-            .iter()
-            .map(|v| Vector::new(v[0], v[1], v[2]))
-            .collect();
-        let bvh = TriMesh::with_flags(verts, mesh.triangles().to_vec(), TriMeshFlags::empty())
-            .map_err(|e| MeshError::Empty(format!("cannot build the search tree: {e}")))?;
+        let bvh = search_tree(&mesh)?;
         let nt = mesh.triangles().len();
         let mut face_normals = Vec::with_capacity(nt);
         let mut gradients = Vec::with_capacity(nt);

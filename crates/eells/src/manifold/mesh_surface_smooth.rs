@@ -53,7 +53,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use nalgebra::{Matrix3, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+use parry3d_f64::shape::TriMesh;
 
 use super::{check_finite, Boundary, Manifold, Sphere, SNAP_TOLERANCE};
 use crate::mesh::{distance, MeshError, TriangleMesh};
@@ -125,13 +125,7 @@ impl SmoothMeshSurface {
     /// Build the surface of a validated mesh: the support radii, the neighbour grid, the
     /// search tree for the starting points, and on an open mesh the boundary level τ.
     pub fn new(mesh: TriangleMesh) -> Result<Self, MeshError> {
-        let verts: Vec<Vector> = mesh
-            .vertices()
-            .iter()
-            .map(|v| Vector::new(v[0], v[1], v[2]))
-            .collect();
-        let bvh = TriMesh::with_flags(verts, mesh.triangles().to_vec(), TriMeshFlags::empty())
-            .map_err(|e| MeshError::Empty(format!("cannot build the search tree: {e}")))?;
+        let bvh = super::mesh_surface::search_tree(&mesh)?;
         let nv = mesh.vertices().len();
         let (mut sum, mut count) = (vec![0.0; nv], vec![0usize; nv]);
         let mut edges: std::collections::HashMap<(u32, u32), usize> =

@@ -663,21 +663,7 @@ mod tests {
     /// The flat patch [0, 1]² as a mesh of 2n² triangles: an open mesh, boundary on all sides.
     #[cfg(feature = "mesh")]
     fn patch(n: usize) -> crate::TriangleMesh {
-        let mut v = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                v.push([i as f64 / n as f64, j as f64 / n as f64, 0.0]);
-            }
-        }
-        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-        let mut f = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        crate::TriangleMesh::new(v, f).unwrap()
+        crate::TriangleMesh::height_field([0.0, 0.0], [1.0, 1.0], n, |_, _| 0.0).unwrap()
     }
 
     /// The shared suite's boundary checks on points of the patch's edges, alone and as the first

@@ -249,6 +249,36 @@ impl TriangleMesh {
         let (v, f) = icosphere(subdivisions.min(8));
         TriangleMesh::new(v, f).expect("the icosphere is a valid mesh")
     }
+
+    /// The height field z = `height(x, y)` over the rectangle [lo, hi] (finite, lo < hi on
+    /// both axes): an open mesh of n × n cells (n ≥ 1), each split along its diagonal from
+    /// (x_i, y_j) to (x_{i+1}, y_{j+1}), counter-clockwise seen from +z. Errors as
+    /// [`TriangleMesh::new`]'s (a height that is not finite).
+    pub fn height_field(
+        lo: [f64; 2],
+        hi: [f64; 2],
+        n: usize,
+        height: impl Fn(f64, f64) -> f64,
+    ) -> Result<TriangleMesh, MeshError> {
+        let n = n.max(1);
+        let at = |k: usize, a: usize| lo[a] + (hi[a] - lo[a]) * k as f64 / n as f64;
+        let mut v = Vec::with_capacity((n + 1) * (n + 1));
+        for j in 0..=n {
+            for i in 0..=n {
+                let (x, y) = (at(i, 0), at(j, 1));
+                v.push([x, y, height(x, y)]);
+            }
+        }
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        let mut f = Vec::with_capacity(2 * n * n);
+        for j in 0..n {
+            for i in 0..n {
+                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        TriangleMesh::new(v, f)
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -270,25 +270,7 @@ fn small_distances_are_exact_unfoldings() {
 
 /// A flat square [lo, hi]² at z = 0, n × n cells, each split along a diagonal.
 fn flat_square(lo: f64, hi: f64, n: usize) -> TriangleMesh {
-    let mut v = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            let (x, y) = (
-                lo + (hi - lo) * i as f64 / n as f64,
-                lo + (hi - lo) * j as f64 / n as f64,
-            );
-            v.push([x, y, 0.0]);
-        }
-    }
-    let mut f = Vec::new();
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    for j in 0..n {
-        for i in 0..n {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    TriangleMesh::new(v, f).unwrap()
+    TriangleMesh::height_field([lo, lo], [hi, hi], n, |_, _| 0.0).unwrap()
 }
 
 #[test]

@@ -27,25 +27,10 @@ fn sphere() -> SmoothMeshSurface {
 
 /// A patch of the paraboloid z = 0.3 (x² − 0.5 y²) over [−1, 1]², n × n squares.
 fn patch(n: usize) -> TriangleMesh {
-    let mut v = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            let (x, y) = (
-                2.0 * i as f64 / n as f64 - 1.0,
-                2.0 * j as f64 / n as f64 - 1.0,
-            );
-            v.push([x, y, 0.3 * (x * x - 0.5 * y * y)]);
-        }
-    }
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    let mut f = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    TriangleMesh::new(v, f).unwrap()
+    TriangleMesh::height_field([-1.0, -1.0], [1.0, 1.0], n, |x, y| {
+        0.3 * (x * x - 0.5 * y * y)
+    })
+    .unwrap()
 }
 
 #[test]
