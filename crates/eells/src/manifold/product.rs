@@ -193,25 +193,10 @@ impl LogDerivatives for Product {
             f.log_derivatives()
                 .expect("every factor offers log derivatives")
                 .log_jet(&x[r.clone()], &y[r.clone()], &a[r.clone()], &mut jet);
-            for row in 0..pi {
-                for col in 0..pi {
-                    out.jx[(r.start + row) * p + r.start + col] = jet.jx[row * pi + col];
-                    out.jy[(r.start + row) * p + r.start + col] = jet.jy[row * pi + col];
-                }
-            }
-            // local index k < pi is x's coordinate r.start + k, k ≥ pi is y's p + r.start + k − pi
-            let global = |k: usize| {
-                if k < pi {
-                    r.start + k
-                } else {
-                    p + r.start + k - pi
-                }
-            };
-            for row in 0..2 * pi {
-                for col in 0..2 * pi {
-                    out.hess[global(row) * 2 * p + global(col)] = jet.hess[row * 2 * pi + col];
-                }
-            }
+            let at = (r.start, r.start);
+            place_block(&mut out.jx, p, at, &jet.jx, (pi, pi));
+            place_block(&mut out.jy, p, at, &jet.jy, (pi, pi));
+            place_pair(&mut out.hess, p, r.start, &jet.hess, pi);
         }
     }
 
@@ -254,27 +239,40 @@ impl LogDerivatives for Product {
                     &block(by),
                     &mut jet,
                 );
-            for row in 0..pi {
-                for col in 0..ni {
-                    out.fx[(r.start + row) * n + c.start + col] = jet.fx[row * ni + col];
-                    out.fy[(r.start + row) * n + c.start + col] = jet.fy[row * ni + col];
-                }
-            }
-            // local tangent index k < ni is x's c.start + k, k ≥ ni is y's n + c.start + k − ni
-            let global = |k: usize| {
-                if k < ni {
-                    c.start + k
-                } else {
-                    n + c.start + k - ni
-                }
-            };
-            for row in 0..2 * ni {
-                for col in 0..2 * ni {
-                    out.pair[global(row) * 2 * n + global(col)] = jet.pair[row * 2 * ni + col];
-                }
-            }
+            let at = (r.start, c.start);
+            place_block(&mut out.fx, n, at, &jet.fx, (pi, ni));
+            place_block(&mut out.fy, n, at, &jet.fy, (pi, ni));
+            place_pair(&mut out.pair, n, c.start, &jet.pair, ni);
         }
         debug_assert_eq!(out.fx.len(), p * n);
+    }
+}
+
+/// Write the row-major `rows × cols` matrix `block` into the row-major matrix `out` with
+/// `out_cols` columns, its first entry at (row, col) = `at`.
+fn place_block(
+    out: &mut [f64],
+    out_cols: usize,
+    at: (usize, usize),
+    block: &[f64],
+    (rows, cols): (usize, usize),
+) {
+    for r in 0..rows {
+        let dst = (at.0 + r) * out_cols + at.1;
+        out[dst..dst + cols].copy_from_slice(&block[r * cols..(r + 1) * cols]);
+    }
+}
+
+/// Write a factor's 2k × 2k matrix over (its x coordinates, its y coordinates) into the
+/// product's 2K × 2K one over (x, y), the factor's coordinates starting at `start` in each
+/// half: local index i < k is global `start + i`, i ≥ k is `K + start + i − k`.
+fn place_pair(out: &mut [f64], total: usize, start: usize, local: &[f64], k: usize) {
+    for (row, local_row) in local.chunks_exact(2 * k).enumerate() {
+        let global_row = (row / k) * total + start + row % k;
+        for (half, src) in local_row.chunks_exact(k).enumerate() {
+            let dst = global_row * 2 * total + half * total + start;
+            out[dst..dst + k].copy_from_slice(src);
+        }
     }
 }
 
